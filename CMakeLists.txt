@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(splitloop VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(SPLITLOOP_WERROR "Treat compiler warnings as errors" OFF)
+option(SPLITLOOP_NATIVE "Compile with -march=native (not portable)" OFF)
+option(SPLITLOOP_BUILD_TESTS "Build the test suite" ON)
+option(SPLITLOOP_BUILD_BENCH "Build the benchmarks" ON)
+set(SPLITLOOP_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# Library dependencies: Debian packages only, nothing is fetched.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+find_package(Threads REQUIRED)
+
+add_library(splitloop_warnings INTERFACE)
+target_compile_options(splitloop_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                                                    -Wnon-virtual-dtor -Wconversion-null)
+if(SPLITLOOP_WERROR)
+  target_compile_options(splitloop_warnings INTERFACE -Werror)
+endif()
+if(SPLITLOOP_NATIVE)
+  add_compile_options(-march=native)
+endif()
+if(SPLITLOOP_SANITIZE)
+  add_compile_options(-fsanitize=${SPLITLOOP_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${SPLITLOOP_SANITIZE})
+endif()
+
+# splitloop_module(<name> SOURCES ... DEPS ...): one library per folder of src/.
+function(splitloop_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(splitloop_${name} STATIC ${ARG_SOURCES})
+  add_library(splitloop::${name} ALIAS splitloop_${name})
+  target_include_directories(splitloop_${name}
+    PUBLIC ${PROJECT_SOURCE_DIR}/include
+    PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(splitloop_${name} PUBLIC ${ARG_DEPS}
+                        PRIVATE splitloop_warnings ${ARG_PRIVATE_DEPS})
+endfunction()
+
+add_subdirectory(src)
+add_subdirectory(peers)
+add_subdirectory(apps)
+
+if(SPLITLOOP_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SPLITLOOP_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+add_executable(splitloop
+  splitloop/main.cpp
+  splitloop/cmd_model.cpp)
+target_link_libraries(splitloop PRIVATE splitloop::plant CLI11::CLI11 nlohmann_json::nlohmann_json
+                                        splitloop_warnings)
+target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

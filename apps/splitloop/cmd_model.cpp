@@ -1,0 +1,184 @@
+// `splitloop model FILE`: prints a robot model and its dynamics at a state,
+// so a user can inspect a robot and compare splitloop with any other engine.
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+
+namespace splitloop::app {
+namespace {
+
+struct ModelArgs {
+  std::string file;
+  std::vector<double> q, v, a;
+  bool degrees = false;
+  bool json = false;
+};
+
+Vec state_vector(const std::vector<double>& values, int n, const char* flag, bool degrees,
+                 const dynamics::Model& model) {
+  if (values.empty()) return Vec::Zero(n);
+  if (static_cast<int>(values.size()) != n)
+    throw Error(expected_found(flag, cat(n, " values (one per joint of '", model.name(), "')"),
+                               cat(values.size())));
+  Vec out(n);
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(values[i]))
+      throw Error(expected_found(flag, "finite numbers", cat(values[i])));
+    const bool angular = model.joint(i).type == dynamics::JointType::kRevolute;
+    out[i] = degrees && angular ? values[i] * M_PI / 180.0 : values[i];
+  }
+  return out;
+}
+
+nlohmann::json to_json(const Vec& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
+  return j;
+}
+
+nlohmann::json to_json(const Mat& m) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    j.push_back(row);
+  }
+  return j;
+}
+
+/// Infinite limits ("none") become JSON null.
+nlohmann::json limit_json(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
+void print_vector(std::ostream& os, const char* label, const Vec& v) {
+  os << std::setw(26) << std::left << label << std::right;
+  for (int i = 0; i < v.size(); ++i) os << std::setw(15) << v[i];
+  os << "\n";
+}
+
+std::string limit_text(double x, double scale) {
+  if (!std::isfinite(x)) return "-";
+  std::ostringstream os;
+  os << std::setprecision(5) << x * scale;
+  return os.str();
+}
+
+int run_model(const ModelArgs& args) {
+  const dynamics::Model model = dynamics::load_urdf(args.file);
+  const int n = model.nv();
+  const Vec q = state_vector(args.q, n, "--q", args.degrees, model);
+  const Vec v = state_vector(args.v, n, "--v", args.degrees, model);
+  const Vec a = state_vector(args.a, n, "--a", args.degrees, model);
+
+  dynamics::Data data(model);
+  const Mat B = dynamics::crba(model, data, q);
+  const Vec g = dynamics::gravity(model, data, q);
+  const Vec nb = dynamics::bias(model, data, q, v);
+  const Vec tau = dynamics::rnea(model, data, q, v, a);
+  const Vec fr = dynamics::friction_torque(model, data, v);
+  const Vec u = tau + fr;
+
+  if (args.json) {
+    nlohmann::json j;
+    j["model"] = {{"name", model.name()},
+                  {"file", args.file},
+                  {"base_link", model.spec().base_link},
+                  {"joints", n},
+                  {"moving_mass_kg", model.total_mass()},
+                  {"gravity", {model.gravity().x(), model.gravity().y(), model.gravity().z()}}};
+    nlohmann::json joints = nlohmann::json::array();
+    for (int i = 0; i < n; ++i) {
+      const dynamics::JointSpec& js = model.joint(i);
+      joints.push_back({{"name", js.name},
+                        {"link", js.link},
+                        {"type", js.type == dynamics::JointType::kRevolute ? "revolute" : "prismatic"},
+                        {"axis", {js.axis.x(), js.axis.y(), js.axis.z()}},
+                        {"lower", limit_json(js.limits.lower)},
+                        {"upper", limit_json(js.limits.upper)},
+                        {"velocity_limit", limit_json(js.limits.velocity)},
+                        {"effort_limit", limit_json(js.limits.effort)},
+                        {"viscous_friction", js.friction.viscous},
+                        {"coulomb_friction", js.friction.coulomb},
+                        {"body_mass_kg", js.inertial.mass}});
+    }
+    j["model"]["joint_list"] = joints;
+    j["state"] = {{"q", to_json(q)}, {"v", to_json(v)}, {"a", to_json(a)}, {"units", "SI (rad, m)"}};
+    j["B"] = to_json(B);
+    j["g"] = to_json(g);
+    j["n"] = to_json(nb);
+    j["friction"] = to_json(fr);
+    j["tau"] = to_json(tau);
+    j["u"] = to_json(u);
+    std::cout << std::setprecision(17) << j.dump(2) << "\n";
+    return 0;
+  }
+
+  std::cout << "model '" << model.name() << "' from " << args.file << ": " << n
+            << " joints, base '" << model.spec().base_link << "', moving mass "
+            << model.total_mass() << " kg, gravity (" << model.gravity().transpose() << ") m/s^2\n\n";
+  std::cout << std::left << std::setw(4) << "#" << std::setw(16) << "joint" << std::setw(11) << "type"
+            << std::setw(22) << "axis" << std::right << std::setw(11) << "lower" << std::setw(11)
+            << "upper" << std::setw(10) << "vel" << std::setw(10) << "effort" << std::setw(10)
+            << "Fv" << std::setw(10) << "Fd" << std::setw(10) << "mass" << "\n";
+  for (int i = 0; i < n; ++i) {
+    const dynamics::JointSpec& js = model.joint(i);
+    const bool rev = js.type == dynamics::JointType::kRevolute;
+    const double scale = rev ? 180.0 / M_PI : 1.0;
+    std::ostringstream axis;
+    axis << std::setprecision(3) << "(" << js.axis.x() << " " << js.axis.y() << " " << js.axis.z()
+         << ")";
+    std::cout << std::left << std::setw(4) << i << std::setw(16) << js.name << std::setw(11)
+              << (rev ? "revolute" : "prismatic") << std::setw(22) << axis.str() << std::right
+              << std::setw(11) << limit_text(js.limits.lower, scale) << std::setw(11)
+              << limit_text(js.limits.upper, scale) << std::setw(10)
+              << limit_text(js.limits.velocity, 1.0) << std::setw(10)
+              << limit_text(js.limits.effort, 1.0) << std::setw(10) << js.friction.viscous
+              << std::setw(10) << js.friction.coulomb << std::setw(10) << js.inertial.mass << "\n";
+  }
+  std::cout << "units: limits in deg (revolute) or m, vel in rad/s or m/s, effort in N m or N,\n"
+               "       Fv viscous [N m s/rad], Fd Coulomb [N m], mass of the moving body [kg]\n\n";
+  std::cout << std::setprecision(8);
+  print_vector(std::cout, "q [rad]", q);
+  print_vector(std::cout, "v [rad/s]", v);
+  print_vector(std::cout, "a [rad/s^2]", a);
+  std::cout << "\nB(q) [kg m^2]\n";
+  for (int r = 0; r < n; ++r) {
+    std::cout << std::setw(26) << "";
+    for (int c = 0; c < n; ++c) std::cout << std::setw(15) << B(r, c);
+    std::cout << "\n";
+  }
+  std::cout << "\n";
+  print_vector(std::cout, "g(q) [N m]", g);
+  print_vector(std::cout, "n(q,v) = C v + g [N m]", nb);
+  print_vector(std::cout, "tau = B a + n [N m]", tau);
+  print_vector(std::cout, "friction(v) [N m]", fr);
+  print_vector(std::cout, "u = tau + friction [N m]", u);
+  return 0;
+}
+
+}  // namespace
+
+Command add_model_command(CLI::App& app) {
+  auto args = std::make_shared<ModelArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "model", "Print a robot model (URDF) and B, g, n, tau at a joint state");
+  cmd->add_option("file", args->file, "URDF file of a serial arm")->required();
+  cmd->add_option("--q", args->q, "joint positions, one per joint [rad] (default 0)")
+      ->expected(1, kMaxJoints);
+  cmd->add_option("--v", args->v, "joint velocities [rad/s] (default 0)")->expected(1, kMaxJoints);
+  cmd->add_option("--a", args->a, "joint accelerations [rad/s^2] (default 0)")
+      ->expected(1, kMaxJoints);
+  cmd->add_flag("--deg", args->degrees, "read --q/--v/--a of revolute joints in degrees");
+  cmd->add_flag("--json", args->json, "print JSON instead of text");
+  return [args] { return run_model(*args); };
+}
+
+}  // namespace splitloop::app

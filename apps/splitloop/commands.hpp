@@ -1,0 +1,14 @@
+#pragma once
+// Each subcommand of `splitloop` registers itself on the CLI11 app and returns
+// the function that runs it (returning the process exit code).
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace splitloop::app {
+
+using Command = std::function<int()>;
+
+Command add_model_command(CLI::App& app);
+
+}  // namespace splitloop::app

@@ -1,0 +1,41 @@
+// splitloop: networked robot control with a split sliding-mode controller.
+// One program, one subcommand per job; `splitloop --help` lists them.
+
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "splitloop/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "splitloop: inverse dynamics + second-order sliding-mode control of robot arms, split "
+      "between a Main Controller and a Remote Controller over a delaying, lossy network."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "splitloop 0.1.0");
+
+  std::map<CLI::App*, splitloop::app::Command> commands;
+  const auto add = [&](splitloop::app::Command (*make)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    splitloop::app::Command run = make(app);
+    commands[app.get_subcommands({})[before]] = std::move(run);
+  };
+  add(&splitloop::app::add_model_command);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run();
+  } catch (const splitloop::Error& e) {
+    std::cerr << "splitloop: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "splitloop: internal error: " << e.what() << "\n";
+    return 3;
+  }
+  return 0;
+}

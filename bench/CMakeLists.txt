@@ -1,0 +1,19 @@
+find_package(benchmark REQUIRED)
+
+add_library(splitloop_bench_support STATIC support/bench_main.cpp)
+target_include_directories(splitloop_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(splitloop_bench_support PUBLIC benchmark::benchmark PRIVATE splitloop_warnings)
+target_compile_definitions(splitloop_bench_support PUBLIC SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(SPLITLOOP_HAVE_MUJOCO)
+  add_executable(dynamics_bench dynamics_bench.cpp)
+  target_link_libraries(dynamics_bench PRIVATE splitloop::plant splitloop_mujoco_peer
+                                               splitloop_bench_support splitloop_warnings)
+  if(SPLITLOOP_BUILD_TESTS)
+    # Smoke test: the benchmark runs and prints its ratio table (no timing asserted).
+    add_test(NAME bench_smoke.dynamics_bench
+             COMMAND dynamics_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
+    set_tests_properties(bench_smoke.dynamics_bench PROPERTIES
+      PASS_REGULAR_EXPRESSION "rnea/panda +[0-9.]+ +[0-9.]+ +[0-9.]+x")
+  endif()
+endif()

@@ -1,0 +1,54 @@
+#pragma once
+// Rigid-body algorithms for serial arms, as free functions over
+// (const Model&, Data&, inputs). Each is allocation-free, noexcept, and writes
+// its result into `data`, returning a reference to it (Pinocchio's style).
+//
+// Conventions: q [rad|m], v = q' [rad/s|m/s], a = q'' [rad/s^2|m/s^2], all of
+// size model.nv(). Gravity acts as model.gravity() in the base frame. Callers
+// pass vectors of the right size; sizes are checked by debug assertions only.
+
+#include "splitloop/core/status.hpp"
+#include "splitloop/dynamics/data.hpp"
+#include "splitloop/dynamics/model.hpp"
+
+namespace splitloop::dynamics {
+
+/// Inverse dynamics tau = B(q) a + C(q,v) v + g(q) (no friction) by the
+/// recursive Newton-Euler algorithm. Writes data.tau.
+const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v,
+                const Vec& a) noexcept;
+
+/// Bias forces n(q,v) = C(q,v) v + g(q) (RNEA with a = 0). Writes data.n.
+const Vec& bias(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept;
+
+/// Gravity torques g(q) (RNEA with v = a = 0). Writes data.g.
+const Vec& gravity(const Model& model, Data& data, const Vec& q) noexcept;
+
+/// Joint-space inertia matrix B(q) by the composite-rigid-body algorithm.
+/// Writes data.B (full, symmetric).
+const Mat& crba(const Model& model, Data& data, const Vec& q) noexcept;
+
+/// Friction torques of the model's joints at velocity v. Writes data.friction.
+const Vec& friction_torque(const Model& model, Data& data, const Vec& v) noexcept;
+
+/// Friction of one joint (see JointFriction).
+double friction_torque(const JointFriction& f, double v) noexcept;
+
+/// Forward dynamics q'' = B(q)^-1 (u - n(q,v) - friction(v)) by CRBA + RNEA and
+/// a Cholesky factorisation of B. Writes data.qdd (and data.B, data.L,
+/// data.n, data.friction). Returns kNotPositive if B is not positive
+/// definite, kNotFinite if the result is not finite.
+Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec& v,
+                        const Vec& u) noexcept;
+
+/// World poses of all joint frames at q. Writes data.world_rot, data.world_pos.
+void forward_kinematics(const Model& model, Data& data, const Vec& q) noexcept;
+
+/// Kinetic energy 1/2 v' B(q) v [J]. Writes data.B.
+double kinetic_energy(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept;
+
+/// Potential energy -sum_i m_i gravity . c_i [J], zero with every centre of
+/// mass at the base origin's height. Writes data.world_*.
+double potential_energy(const Model& model, Data& data, const Vec& q) noexcept;
+
+}  // namespace splitloop::dynamics

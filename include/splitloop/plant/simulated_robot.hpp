@@ -1,0 +1,95 @@
+#pragma once
+// The simulated robot ("true plant"): rigid-body dynamics with friction,
+// integrated at a fixed substep, behind the Robot interface, with the
+// imperfections of a real arm: torque saturation, first-order actuator lag,
+// resolver quantisation and sensor noise.
+
+#include <cstdint>
+
+#include "splitloop/core/random.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
+#include "splitloop/dynamics/data.hpp"
+#include "splitloop/dynamics/model.hpp"
+#include "splitloop/plant/robot.hpp"
+
+namespace splitloop::plant {
+
+enum class Integrator : std::uint8_t {
+  kRk4,                // classical 4th-order Runge-Kutta
+  kSemiImplicitEuler,  // v += h a(q, v); q += h v (MuJoCo's "Euler")
+};
+
+struct PlantConfig {
+  /// Integration substep [ns] (default 0.1 ms). Time spans that are not a
+  /// multiple of it end with one shorter step, so event times are exact.
+  TimeNs substep = 100'000;
+  Integrator integrator = Integrator::kRk4;
+  /// Per joint, size n; an empty vector means "off" for every joint.
+  Vec quantisation;          // resolver step [rad]; 0 = continuous
+  Vec quantisation_offset;   // where the grid sits, in counts, within [0, 1)
+  Vec noise_std;             // Gaussian position noise [rad]; 0 = none
+  Vec actuator_time_constant;  // first-order torque lag [s]; 0 = instantaneous
+  Vec torque_limit;          // |u| limit [N m]; empty = the model's effort limits
+  std::uint64_t seed = 0;    // sensor noise stream
+};
+
+/// Counters a run reports; never reset by the plant itself.
+struct PlantCounters {
+  std::uint64_t substeps = 0;
+  std::uint64_t writes = 0;
+  std::uint64_t saturated_writes = 0;   // a write clipped by the torque limit
+  std::uint64_t rejected_writes = 0;    // NaN/Inf or wrong size: previous command kept
+  std::uint64_t dynamics_failures = 0;  // forward dynamics failed: step skipped
+};
+
+class SimulatedRobot final : public Robot {
+ public:
+  /// Starts at rest-or-moving state (q0, v0) at time 0 with zero torque.
+  /// Throws splitloop::Error on a config that does not fit the model, or on
+  /// friction too stiff for the substep (see docs/plant.md).
+  SimulatedRobot(dynamics::Model model, PlantConfig config, const Vec& q0, const Vec& v0);
+
+  int dof() const noexcept override { return model_.nv(); }
+  Status read(TimeNs t, JointMeasurement& out) noexcept override;
+  Status write(TimeNs t, const Vec& u) noexcept override;
+
+  /// Integrates up to time t with the held command (no-op if t <= time()).
+  void advance_to(TimeNs t) noexcept;
+
+  /// Places the robot at (q, v) now, keeping time and command (tests,
+  /// benchmarks, and scenarios that start the arm on its reference).
+  Status reset_state(const Vec& q, const Vec& v) noexcept;
+
+  // Ground truth, for logs and tests.
+  TimeNs time() const noexcept { return time_; }
+  const Vec& q() const noexcept { return q_; }
+  const Vec& v() const noexcept { return v_; }
+  const Vec& commanded_torque() const noexcept { return command_; }
+  const Vec& applied_torque() const noexcept { return applied_; }
+  const PlantCounters& counters() const noexcept { return counters_; }
+  const dynamics::Model& model() const noexcept { return model_; }
+  const PlantConfig& config() const noexcept { return config_; }
+  /// Kinetic + potential energy of the true state [J].
+  double energy() noexcept;
+
+ private:
+  void step(double h) noexcept;
+  void step_rk4(double h) noexcept;
+  void step_euler(double h) noexcept;
+  /// Acceleration at (q, v) with actuator torque tau; false if dynamics failed.
+  bool accel(const Vec& q, const Vec& v, const Vec& tau, Vec& out) noexcept;
+
+  dynamics::Model model_;
+  PlantConfig config_;
+  dynamics::Data data_;
+  Rng rng_;
+  TimeNs time_ = 0;
+  Vec q_, v_;
+  Vec command_;   // held torque command (after saturation)
+  Vec applied_;   // actuator output (lags the command)
+  Vec lag_rate_;  // 1/T per joint, 0 where there is no lag
+  bool has_lag_ = false;
+  PlantCounters counters_;
+};
+
+}  // namespace splitloop::plant

@@ -1,0 +1,44 @@
+#pragma once
+// How the true plant differs from the identified model the controller uses.
+//
+// The identified model (e.g. config/robots/smart3s2_planar.urdf) is what
+// identification produced; the real robot differs by parameter errors and by
+// effects the model lacks. perturb() builds the true plant's model from the
+// identified one.
+
+#include <cstdint>
+#include <vector>
+
+#include "splitloop/dynamics/model.hpp"
+
+namespace splitloop::plant {
+
+struct UncertaintyProfile {
+  // Relative errors of the true plant, in percent. Per joint: one value applies
+  // to every joint, n values to each in turn, none means 0.
+  std::vector<double> mass_pct;     // link mass (centre of mass kept)
+  std::vector<double> com_pct;      // centre-of-mass distance from the joint frame origin
+  std::vector<double> inertia_pct;  // rotational inertia about the centre of mass
+  std::vector<double> viscous_pct;  // viscous friction Fv
+  std::vector<double> coulomb_pct;  // Coulomb friction Fd
+  /// Extra uniform random error in [-random_pct, +random_pct] percent, drawn
+  /// per joint and per parameter from `seed`, added to the errors above.
+  double random_pct = 0.0;
+  std::uint64_t seed = 0;
+
+  // Effects the identified model lacks.
+  /// Stribeck breakaway: static friction = ratio x Coulomb (>= 1; 1 = none).
+  double stribeck_ratio = 1.0;
+  double stribeck_velocity = 0.0;  // [rad/s]; 0 = no Stribeck peak
+  /// Smoothing of the plant's Coulomb sign, v_eps [rad/s]: the true plant
+  /// needs it > 0 for a non-stiff integration (see docs/plant.md).
+  double sign_smoothing = 0.01;
+};
+
+/// The true plant's spec: identified spec with the profile applied. Throws
+/// splitloop::Error if a per-joint list has neither 0, 1 nor n entries, or if
+/// an error drives a mass, inertia or friction negative.
+dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified,
+                            const UncertaintyProfile& profile);
+
+}  // namespace splitloop::plant

@@ -1,0 +1,69 @@
+#include "splitloop/plant/uncertainty.hpp"
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/core/random.hpp"
+
+namespace splitloop::plant {
+namespace {
+
+/// Percent error of joint i from a per-joint list (empty, one value, or n).
+double pct(const std::vector<double>& list, std::size_t i, std::size_t n, const char* name) {
+  if (list.empty()) return 0.0;
+  if (list.size() == 1) return list[0];
+  if (list.size() != n)
+    throw Error(expected_found(cat("uncertainty ", name), cat("1 or ", n, " values"),
+                               cat(list.size())));
+  return list[i];
+}
+
+double scaled(double value, double percent, const std::string& what) {
+  const double out = value * (1.0 + percent / 100.0);
+  if (!(out >= 0.0))
+    throw Error(expected_found(what, "a non-negative value after the error",
+                               cat(out, " (", percent, "% of ", value, ")")));
+  return out;
+}
+
+}  // namespace
+
+dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified,
+                            const UncertaintyProfile& p) {
+  if (!(p.random_pct >= 0.0))
+    throw Error(expected_found("uncertainty random_pct", ">= 0", cat(p.random_pct)));
+  if (!(p.stribeck_ratio >= 1.0))
+    throw Error(expected_found("uncertainty stribeck_ratio", ">= 1", cat(p.stribeck_ratio)));
+  if (!(p.stribeck_velocity >= 0.0))
+    throw Error(expected_found("uncertainty stribeck_velocity", ">= 0 [rad/s]",
+                               cat(p.stribeck_velocity)));
+  if (!(p.sign_smoothing >= 0.0))
+    throw Error(expected_found("uncertainty sign_smoothing", ">= 0 [rad/s]",
+                               cat(p.sign_smoothing)));
+
+  dynamics::ModelSpec spec = identified;
+  const std::size_t n = spec.joints.size();
+  Rng rng(p.seed);
+  const auto draw = [&] { return p.random_pct > 0.0 ? rng.uniform(-p.random_pct, p.random_pct) : 0.0; };
+  for (std::size_t i = 0; i < n; ++i) {
+    dynamics::JointSpec& j = spec.joints[i];
+    const std::string where = cat("true plant joint '", j.name, "' ");
+    dynamics::Inertial& in = j.inertial;
+    in.mass = scaled(in.mass, pct(p.mass_pct, i, n, "mass_pct") + draw(), where + "mass");
+    const double com_scale = 1.0 + (pct(p.com_pct, i, n, "com_pct") + draw()) / 100.0;
+    in.com *= com_scale;
+    const double inertia_pct = pct(p.inertia_pct, i, n, "inertia_pct") + draw();
+    if (!(1.0 + inertia_pct / 100.0 >= 0.0))
+      throw Error(expected_found(where + "inertia", "an error above -100%", cat(inertia_pct)));
+    in.inertia *= 1.0 + inertia_pct / 100.0;
+    dynamics::JointFriction& f = j.friction;
+    f.viscous = scaled(f.viscous, pct(p.viscous_pct, i, n, "viscous_pct") + draw(),
+                       where + "viscous friction");
+    f.coulomb = scaled(f.coulomb, pct(p.coulomb_pct, i, n, "coulomb_pct") + draw(),
+                       where + "Coulomb friction");
+    f.stribeck_velocity = p.stribeck_velocity;
+    f.stribeck_static = p.stribeck_ratio * f.coulomb;
+    f.sign_smoothing = p.sign_smoothing;
+  }
+  return spec;
+}
+
+}  // namespace splitloop::plant

@@ -1,0 +1,42 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(splitloop_test_support INTERFACE)
+target_include_directories(splitloop_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(splitloop_test_support INTERFACE
+  SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(splitloop_test_support INTERFACE GTest::gmock GTest::gtest GTest::gtest_main)
+
+# splitloop_test(<name> SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
+function(splitloop_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE splitloop_test_support splitloop_warnings ${ARG_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+splitloop_test(dynamics_tests
+  SOURCES dynamics/smart3s2_closed_form_test.cpp dynamics/properties_test.cpp
+          dynamics/urdf_test.cpp
+  LIBS splitloop::dynamics)
+
+splitloop_test(plant_tests
+  SOURCES plant/energy_test.cpp plant/simulated_robot_test.cpp plant/uncertainty_test.cpp
+  LIBS splitloop::plant)
+
+# Its own binary: it replaces the global operator new to count allocations.
+splitloop_test(realtime_noalloc_tests
+  SOURCES realtime/noalloc_test.cpp
+  LIBS splitloop::plant)
+
+if(SPLITLOOP_HAVE_MUJOCO)
+  splitloop_test(mujoco_oracle_tests
+    SOURCES oracle/mujoco_oracle_test.cpp
+    LIBS splitloop::dynamics splitloop_mujoco_peer)
+endif()
+
+splitloop_test(cli_tests
+  SOURCES apps/model_command_test.cpp
+  LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
+add_dependencies(cli_tests splitloop)

@@ -1,0 +1,95 @@
+// The true plant differs from the identified model as the profile says.
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/plant/uncertainty.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::plant {
+namespace {
+
+using ::testing::HasSubstr;
+
+const dynamics::ModelSpec& identified() {
+  static const dynamics::ModelSpec s =
+      dynamics::load_urdf_spec(test::robot_path("smart3s2_planar.urdf"));
+  return s;
+}
+
+TEST(Uncertainty, EmptyProfileOnlySmoothsTheSign) {
+  const dynamics::ModelSpec t = perturb(identified(), {});
+  for (std::size_t i = 0; i < t.joints.size(); ++i) {
+    EXPECT_EQ(t.joints[i].inertial.mass, identified().joints[i].inertial.mass);
+    EXPECT_EQ(t.joints[i].friction.coulomb, identified().joints[i].friction.coulomb);
+    EXPECT_EQ(t.joints[i].friction.sign_smoothing, 0.01);
+  }
+}
+
+TEST(Uncertainty, ScalesPerJointOrForAll) {
+  UncertaintyProfile p;
+  p.mass_pct = {10.0};
+  p.coulomb_pct = {-50.0, 0.0, 20.0};
+  p.inertia_pct = {5.0};
+  p.com_pct = {-10.0};
+  const dynamics::ModelSpec t = perturb(identified(), p);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& a = identified().joints[i];
+    const auto& b = t.joints[i];
+    EXPECT_DOUBLE_EQ(b.inertial.mass, a.inertial.mass * 1.1);
+    EXPECT_DOUBLE_EQ(b.inertial.inertia(1, 1), a.inertial.inertia(1, 1) * 1.05);
+    EXPECT_DOUBLE_EQ(b.inertial.com.z(), a.inertial.com.z() * 0.9);
+  }
+  EXPECT_DOUBLE_EQ(t.joints[0].friction.coulomb, identified().joints[0].friction.coulomb * 0.5);
+  EXPECT_DOUBLE_EQ(t.joints[2].friction.coulomb, identified().joints[2].friction.coulomb * 1.2);
+}
+
+TEST(Uncertainty, RandomErrorsAreSeededAndBounded) {
+  UncertaintyProfile p;
+  p.random_pct = 10.0;
+  p.seed = 3;
+  const dynamics::ModelSpec a = perturb(identified(), p);
+  const dynamics::ModelSpec b = perturb(identified(), p);
+  p.seed = 4;
+  const dynamics::ModelSpec c = perturb(identified(), p);
+  bool differs = false;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double m0 = identified().joints[i].inertial.mass;
+    EXPECT_EQ(a.joints[i].inertial.mass, b.joints[i].inertial.mass);
+    EXPECT_LE(std::abs(a.joints[i].inertial.mass / m0 - 1.0), 0.1);
+    differs |= a.joints[i].inertial.mass != c.joints[i].inertial.mass;
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(Uncertainty, StribeckBreakaway) {
+  UncertaintyProfile p;
+  p.stribeck_ratio = 1.4;
+  p.stribeck_velocity = 0.05;
+  const dynamics::ModelSpec t = perturb(identified(), p);
+  EXPECT_DOUBLE_EQ(t.joints[1].friction.stribeck_static, 1.4 * 14.705);
+  EXPECT_DOUBLE_EQ(t.joints[1].friction.stribeck_velocity, 0.05);
+}
+
+TEST(Uncertainty, BadProfilesAreRefused) {
+  UncertaintyProfile p;
+  p.mass_pct = {1.0, 2.0};
+  EXPECT_THROW(
+      {
+        try {
+          perturb(identified(), p);
+        } catch (const Error& e) {
+          EXPECT_THAT(e.what(), HasSubstr("expected 1 or 3 values, found 2"));
+          throw;
+        }
+      },
+      Error);
+  UncertaintyProfile q;
+  q.mass_pct = {-150.0};
+  EXPECT_THROW(perturb(identified(), q), Error);
+  UncertaintyProfile r;
+  r.stribeck_ratio = 0.5;
+  EXPECT_THROW(perturb(identified(), r), Error);
+}
+
+}  // namespace
+}  // namespace splitloop::plant
