@@ -11,89 +11,97 @@ namespace {
 // All loops below work on the canonical joints (axis +z, see CanonicalJoint):
 // the motion subspace S is e_z (angular for revolute, linear for prismatic).
 
-/// Fills data.rot / data.trans, the pose of each joint frame in its parent, at q.
+/// Fills data.cos_q, sin_q and trans: the pose of each joint frame in its parent, at q.
 void joint_transforms(const Model& model, Data& data, const Vec& q) noexcept {
   const int n = model.nv();
   for (int i = 0; i < n; ++i) {
     const CanonicalJoint& j = model.canonical(i);
     if (!j.prismatic) {
-      double s, c;
-      ::sincos(q[i], &s, &c);
-      // R0 * Rz(q): only the first two columns mix
-      data.rot[i].col(0).noalias() = c * j.rotation.col(0) + s * j.rotation.col(1);
-      data.rot[i].col(1).noalias() = c * j.rotation.col(1) - s * j.rotation.col(0);
-      data.rot[i].col(2) = j.rotation.col(2);
+      ::sincos(q[i], &data.sin_q[i], &data.cos_q[i]);
       data.trans[i] = j.translation;
     } else {
-      data.rot[i] = j.rotation;
-      data.trans[i].noalias() = j.translation + j.rotation.col(2) * q[i];
+      data.cos_q[i] = 1.0;
+      data.sin_q[i] = 0.0;
+      data.trans[i].noalias() = j.translation + j.rotation.matrix.col(2) * q[i];
     }
   }
 }
 
-/// x + e_z * s
-inline void add_z(Vec3& x, double s) noexcept { x.z() += s; }
-/// x += w x (e_z s) = s (w_y, -w_x, 0)
-inline void add_cross_z(Vec3& x, const Vec3& w, double s) noexcept {
-  x.x() += s * w.y();
-  x.y() -= s * w.x();
+/// The rotation of joint i (child -> parent) at the q of the last joint_transforms.
+inline spatial::JointRotation rotation(const Model& model, const Data& d, int i) noexcept {
+  return {model.canonical(i).rotation, d.cos_q[i], d.sin_q[i]};
 }
 
 /// Recursive Newton-Euler over precomputed transforms. kVel / kAcc drop the
-/// velocity / acceleration terms at compile time (bias and gravity use them).
-template <bool kVel, bool kAcc>
+/// velocity / acceleration terms at compile time (bias and gravity use them);
+/// kGravity = false drops gravity (inertia_product). The arithmetic is on
+/// plain 3-vectors (spatial::V3): for 3-element vectors Eigen's SSE2 packets
+/// cost more in shuffles and spills than they save.
+template <bool kVel, bool kAcc, bool kGravity = true>
 void rnea_pass(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& out) noexcept {
+  using spatial::V3;
   const int n = model.nv();
-  const Vec3 base_acc = -model.gravity();  // gravity as a fictitious base acceleration
+  V3 w{}, v{}, dw{};
+  V3 dv = kGravity ? -V3(model.gravity()) : V3{};  // gravity as a fictitious base acceleration
   for (int i = 0; i < n; ++i) {
     const CanonicalJoint& j = model.canonical(i);
-    const Mat3& R = d.rot[i];
-    const Vec3& p = d.trans[i];
-    Vec3& w = d.w[i];
-    Vec3& v = d.v[i];
-    Vec3& dw = d.dw[i];
-    Vec3& dv = d.dv[i];
+    const spatial::JointRotation R = rotation(model, d, i);
+    // carry the parent's motion into frame i
     if (i == 0) {
-      w.setZero();
-      v.setZero();
-      dw.setZero();
-      dv.noalias() = R.transpose() * base_acc;
+      dv = R.transpose_times(dv);
     } else {
+      const V3 p(d.trans[i]);
       if constexpr (kVel) {
-        w.noalias() = R.transpose() * d.w[i - 1];
-        v.noalias() = R.transpose() * (d.v[i - 1] + d.w[i - 1].cross(p));
+        v = R.transpose_times(v + cross(w, p));
+        w = R.transpose_times(w);
       }
-      dw.noalias() = R.transpose() * d.dw[i - 1];
-      dv.noalias() = R.transpose() * (d.dv[i - 1] + d.dw[i - 1].cross(p));
+      dv = R.transpose_times(dv + cross(dw, p));
+      dw = R.transpose_times(dw);
     }
+    // add the joint's own motion (S = e_z) and the velocity-product terms
     if constexpr (kVel) {
+      const double s = qd[i];
       if (!j.prismatic) {
-        add_z(w, qd[i]);
-        add_cross_z(dw, w, qd[i]);
-        add_cross_z(dv, v, qd[i]);
+        w.z += s;
+        dw.x += s * w.y;
+        dw.y -= s * w.x;
+        dv.x += s * v.y;
+        dv.y -= s * v.x;
       } else {
-        add_z(v, qd[i]);
-        add_cross_z(dv, w, qd[i]);
+        v.z += s;
+        dv.x += s * w.y;
+        dv.y -= s * w.x;
       }
     }
-    if constexpr (kAcc) add_z(j.prismatic ? dv : dw, qdd[i]);
+    if constexpr (kAcc) {
+      if (j.prismatic) dv.z += qdd[i];
+      else dw.z += qdd[i];
+    }
     // f = I a + v x* (I v)
     const SpatialInertia& I = j.body;
-    d.fn[i].noalias() = I.I * dw + I.h.cross(dv);
-    d.ff[i].noalias() = I.m * dv - I.h.cross(dw);
+    const V3 h(I.h);
+    V3 fn = spatial::mul(I.I, dw) + cross(h, dv);
+    V3 ff = I.m * dv - cross(h, dw);
     if constexpr (kVel) {
-      const Vec3 nv = I.I * w + I.h.cross(v);
-      const Vec3 fv = I.m * v - I.h.cross(w);
-      d.fn[i] += w.cross(nv) + v.cross(fv);
-      d.ff[i] += w.cross(fv);
+      const V3 nv = spatial::mul(I.I, w) + cross(h, v);
+      const V3 fv = I.m * v - cross(h, w);
+      fn = fn + cross(w, nv) + cross(v, fv);
+      ff = ff + cross(w, fv);
     }
+    fn.store(d.fn[i]);
+    ff.store(d.ff[i]);
   }
+  // accumulate the forces towards the base; tau_i = S' f_i
+  V3 fn{}, ff{};
   for (int i = n - 1; i >= 0; --i) {
-    out[i] = model.canonical(i).prismatic ? d.ff[i].z() : d.fn[i].z();
+    fn = fn + V3(d.fn[i]);
+    ff = ff + V3(d.ff[i]);
+    out[i] = model.canonical(i).prismatic ? ff.z : fn.z;
     if (i > 0) {
-      const Vec3 f = d.rot[i] * d.ff[i];
-      d.fn[i - 1].noalias() += d.rot[i] * d.fn[i] + d.trans[i].cross(f);
-      d.ff[i - 1] += f;
+      const spatial::JointRotation R = rotation(model, d, i);
+      const V3 f = R * ff;
+      fn = R * fn + cross(V3(d.trans[i]), f);
+      ff = f;
     }
   }
 }
@@ -103,25 +111,29 @@ void crba_pass(const Model& model, Data& d) noexcept {
   const int n = model.nv();
   for (int i = 0; i < n; ++i) d.composite[i] = model.canonical(i).body;
   for (int i = n - 1; i > 0; --i)
-    spatial::add(d.composite[i - 1], spatial::to_parent(d.composite[i], d.rot[i], d.trans[i]));
+    spatial::add(d.composite[i - 1],
+                 spatial::to_parent(d.composite[i], rotation(model, d, i), d.trans[i]));
+  using spatial::V3;
   for (int i = 0; i < n; ++i) {
     const SpatialInertia& Ic = d.composite[i];
+    const bool prismatic = model.canonical(i).prismatic;
     // F = Ic S_i, a force in frame i.
-    Vec3 fn, ff;
-    if (!model.canonical(i).prismatic) {
-      fn = Ic.I.col(2);
-      ff = Vec3(-Ic.h.y(), Ic.h.x(), 0.0);  // -h x e_z
+    V3 fn, ff;
+    if (!prismatic) {
+      fn = V3(Ic.I(0, 2), Ic.I(1, 2), Ic.I(2, 2));
+      ff = V3(-Ic.h.y(), Ic.h.x(), 0.0);  // -h x e_z
     } else {
-      fn = Vec3(Ic.h.y(), -Ic.h.x(), 0.0);  // h x e_z
-      ff = Vec3(0.0, 0.0, Ic.m);
+      fn = V3(Ic.h.y(), -Ic.h.x(), 0.0);  // h x e_z
+      ff = V3(0.0, 0.0, Ic.m);
     }
-    d.B(i, i) = model.canonical(i).prismatic ? ff.z() : fn.z();
+    d.B(i, i) = prismatic ? ff.z : fn.z;
     for (int k = i; k > 0; --k) {
       // carry F from frame k to frame k-1
-      const Vec3 f = d.rot[k] * ff;
-      fn = d.rot[k] * fn + d.trans[k].cross(f);
+      const spatial::JointRotation R = rotation(model, d, k);
+      const V3 f = R * ff;
+      fn = R * fn + cross(V3(d.trans[k]), f);
       ff = f;
-      const double b = model.canonical(k - 1).prismatic ? ff.z() : fn.z();
+      const double b = model.canonical(k - 1).prismatic ? ff.z : fn.z;
       d.B(i, k - 1) = b;
       d.B(k - 1, i) = b;
     }
@@ -171,6 +183,13 @@ const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v,
   return data.tau;
 }
 
+const Vec& inertia_product(const Model& model, Data& data, const Vec& q, const Vec& y) noexcept {
+  assert(q.size() == model.nv() && y.size() == model.nv());
+  joint_transforms(model, data, q);
+  rnea_pass<false, true, false>(model, data, y, y, data.tau);
+  return data.tau;
+}
+
 const Vec& bias(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept {
   assert(q.size() == model.nv() && v.size() == model.nv());
   joint_transforms(model, data, q);
@@ -198,7 +217,7 @@ double friction_torque(const JointFriction& f, double v) noexcept {
   double coulomb = f.coulomb;
   if (f.stribeck_velocity > 0.0) {
     const double r = v / f.stribeck_velocity;
-    coulomb += (f.stribeck_static - f.coulomb) * std::exp(-r * r);
+    if (r * r < 40.0) coulomb += (f.stribeck_static - f.coulomb) * std::exp(-r * r);  // else < 5e-18
   }
   return f.viscous * v + coulomb * sgn;
 }
@@ -226,12 +245,13 @@ Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec&
 void forward_kinematics(const Model& model, Data& data, const Vec& q) noexcept {
   joint_transforms(model, data, q);
   for (int i = 0; i < model.nv(); ++i) {
+    const Mat3 R = rotation(model, data, i).matrix();
     if (i == 0) {
-      data.world_rot[0] = data.rot[0];
+      data.world_rot[0] = R;
       data.world_pos[0] = data.trans[0];
     } else {
       data.world_pos[i].noalias() = data.world_pos[i - 1] + data.world_rot[i - 1] * data.trans[i];
-      data.world_rot[i].noalias() = data.world_rot[i - 1] * data.rot[i];
+      data.world_rot[i].noalias() = data.world_rot[i - 1] * R;
     }
   }
 }

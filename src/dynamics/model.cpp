@@ -74,6 +74,35 @@ void check_joint(const JointSpec& j) {
 
 }  // namespace
 
+FixedRotation FixedRotation::of(const Mat3& m) {
+  FixedRotation r;
+  r.matrix = m;
+  r.is_permutation = true;
+  for (int row = 0; row < 3; ++row) {
+    int hits = 0;
+    for (int col = 0; col < 3; ++col) {
+      const double x = m(row, col);
+      if (std::abs(std::abs(x) - 1.0) < 1e-12) {
+        r.index[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(col);
+        r.sign[static_cast<std::size_t>(row)] = x > 0 ? 1.0 : -1.0;
+        ++hits;
+      } else if (std::abs(x) > 1e-12) {
+        hits = 2;  // not a permutation row
+      }
+    }
+    if (hits != 1) r.is_permutation = false;
+  }
+  r.is_identity = false;
+  if (r.is_permutation) {
+    r.is_identity = r.index[0] == 0 && r.index[1] == 1 && r.index[2] == 2 && r.sign[0] > 0 &&
+                    r.sign[1] > 0 && r.sign[2] > 0;
+    r.matrix.setZero();
+    for (int row = 0; row < 3; ++row)
+      r.matrix(row, r.index[static_cast<std::size_t>(row)]) = r.sign[static_cast<std::size_t>(row)];
+  }
+  return r;
+}
+
 Model::Model(ModelSpec spec) : spec_(std::move(spec)) {
   const std::string where = cat("model '", spec_.name, "'");
   const auto n = spec_.joints.size();
@@ -95,9 +124,22 @@ Model::Model(ModelSpec spec) : spec_(std::move(spec)) {
   canonical_.reserve(n);
   Mat3 parent_q = Mat3::Identity();
   for (const JointSpec& j : spec_.joints) {
-    const Mat3 q = spatial::frame_with_z_along(j.axis);
+    Mat3 q = spatial::frame_with_z_along(j.axis);
+    Mat3 r0 = parent_q.transpose() * j.origin_rotation * q;
+    // Spin Q about its z so that R0 becomes a signed permutation, when R0's
+    // z column (this axis seen from the parent's canonical frame) is a
+    // coordinate axis: then turn R0's x column onto a coordinate axis too.
+    int k = 0;
+    const bool z_on_axis = std::abs(r0.col(2).cwiseAbs().maxCoeff(&k) - 1.0) < 1e-12;
+    if (z_on_axis && !FixedRotation::of(r0).is_permutation) {
+      const int a = (k + 1) % 3;  // a coordinate axis orthogonal to e_k
+      const double phi = std::atan2(r0(a, 1), r0(a, 0));  // Rz(phi) e_x lands on e_a
+      const Mat3 spin = Eigen::AngleAxisd(phi, Vec3::UnitZ()).toRotationMatrix();
+      q = q * spin;
+      r0 = r0 * spin;
+    }
     CanonicalJoint c;
-    c.rotation = parent_q.transpose() * j.origin_rotation * q;
+    c.rotation = FixedRotation::of(r0);
     c.translation = parent_q.transpose() * j.origin_translation;
     c.prismatic = j.type == JointType::kPrismatic;
     c.body = spatial::body_inertia(j.inertial.mass, q.transpose() * j.inertial.com,
@@ -142,7 +184,8 @@ Data::Data(const Model& model)
       L(Mat::Zero(nv, nv)),
       rhs(Vec::Zero(nv)) {
   for (int i = 0; i < kMaxJoints; ++i) {
-    rot[i].setIdentity();
+    cos_q[i] = 1.0;
+    sin_q[i] = 0.0;
     trans[i].setZero();
     w[i].setZero();
     v[i].setZero();

@@ -14,8 +14,9 @@
 //   (the Panda's doubles from the first 5 s to the last). omega_max is
 //   ~10 rad/s on the heavy SMART3-S2 and ~1000 rad/s on the Panda's light
 //   wrist, so we assert 1e-3 and 0.2 respectively over 10 s (measured 1.3e-4
-//   and 0.08), and that halving h shrinks the error >= 1.5x (2x for 1st
-//   order). Use RK4 where energy matters; Euler is there for speed.
+//   and 0.08), and, over 1 s like RK4's order, that halving h shrinks the
+//   error >= 1.5x (2x for 1st order). Use RK4 where energy matters; Euler is
+//   there for speed.
 
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
@@ -87,13 +88,17 @@ TEST_P(Energy, Rk4ConservesEnergyToFourthOrder) {
 }
 
 TEST_P(Energy, SemiImplicitEulerErrorIsBoundedAndFirstOrder) {
-  const EnergyError e1 = energy_error(GetParam().robot, Integrator::kSemiImplicitEuler, 100'000);
-  const EnergyError e2 = energy_error(GetParam().robot, Integrator::kSemiImplicitEuler, 50'000);
-  std::cout << "[ measured ] semi-implicit Euler relative energy error over 10 s: h=0.1ms "
-            << e1.overall() << " (first 5 s " << e1.first_half << ", last 5 s " << e1.second_half
-            << "), h=0.05ms " << e2.overall() << ", ratio " << e1.overall() / e2.overall() << "\n";
-  EXPECT_LE(e1.overall(), GetParam().euler_bound);
-  EXPECT_GE(e1.overall() / e2.overall(), 1.5);
+  const EnergyError e = energy_error(GetParam().robot, Integrator::kSemiImplicitEuler, 100'000);
+  const double e1 =
+      energy_error(GetParam().robot, Integrator::kSemiImplicitEuler, 100'000, kNsPerS).overall();
+  const double e2 =
+      energy_error(GetParam().robot, Integrator::kSemiImplicitEuler, 50'000, kNsPerS).overall();
+  std::cout << "[ measured ] semi-implicit Euler relative energy error over 10 s at h=0.1ms: "
+            << e.overall() << " (first 5 s " << e.first_half << ", last 5 s " << e.second_half
+            << "); over 1 s at h=0.1ms " << e1 << ", h=0.05ms " << e2 << ", ratio " << e1 / e2
+            << "\n";
+  EXPECT_LE(e.overall(), GetParam().euler_bound);
+  EXPECT_GE(e1 / e2, 1.5);
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, Energy,

@@ -28,6 +28,10 @@ const Vec& gravity(const Model& model, Data& data, const Vec& q) noexcept;
 /// Writes data.B (full, symmetric).
 const Mat& crba(const Model& model, Data& data, const Vec& q) noexcept;
 
+/// B(q) y without forming B: RNEA with no gravity and no velocity, O(n).
+/// Writes data.tau.
+const Vec& inertia_product(const Model& model, Data& data, const Vec& q, const Vec& y) noexcept;
+
 /// Friction torques of the model's joints at velocity v. Writes data.friction.
 const Vec& friction_torque(const Model& model, Data& data, const Vec& v) noexcept;
 

@@ -14,8 +14,9 @@ struct Data {
 
   int nv;
 
-  // Per-joint kinematics (joint i relative to its parent), filled by every algorithm.
-  std::array<Mat3, kMaxJoints> rot;    // rotation: joint frame -> parent frame
+  // Per-joint kinematics (joint i relative to its parent), filled by every
+  // algorithm: the joint rotation is R0 Rz(q), kept as (cos q, sin q).
+  std::array<double, kMaxJoints> cos_q, sin_q;
   std::array<Vec3, kMaxJoints> trans;  // joint frame origin in the parent frame [m]
 
   // RNEA workspace: spatial velocity, acceleration and force per body (body frame).

@@ -7,6 +7,7 @@
 // about, or slides along, `axis` (a unit vector in its own frame). A body is
 // the link the joint moves plus every link rigidly fixed to it.
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -73,12 +74,27 @@ struct SpatialInertia {
   Mat3 I = Mat3::Zero();
 };
 
+/// A fixed rotation, kept as a signed permutation when it is one (URDF
+/// origins are mostly multiples of 90 degrees): applying it is then free.
+struct FixedRotation {
+  Mat3 matrix = Mat3::Identity();
+  bool is_identity = true;
+  bool is_permutation = true;
+  std::array<std::uint8_t, 3> index{0, 1, 2};  // (matrix x)[r] = sign[r] * x[index[r]]
+  std::array<double, 3> sign{1.0, 1.0, 1.0};
+  /// Entries within 1e-12 of 0 or +-1 are snapped: a URDF's rounded pi/2
+  /// (cos = 6e-17) counts as exact.
+  static FixedRotation of(const Mat3& m);
+};
+
 /// A joint as the algorithms see it: its frame re-expressed so that the joint
 /// axis is +z (the rotation Q with Q e_z = axis is folded into the origins and
-/// inertias at construction). Then the motion subspace is a unit vector and a
-/// joint rotation is a 2x2 mix of two columns.
+/// inertias at construction), with Q's spin about z chosen so the fixed
+/// rotation to the parent is a signed permutation where possible (identity
+/// for parallel axes). The motion subspace is then a unit vector and the
+/// joint rotation R0 Rz(q) costs 6 flops to apply.
 struct CanonicalJoint {
-  Mat3 rotation;      // joint frame at q = 0 in the parent's canonical frame
+  FixedRotation rotation;  // R0: joint frame at q = 0 in the parent's canonical frame
   Vec3 translation;   // [m]
   bool prismatic = false;
   SpatialInertia body;  // of the moving body, about the joint origin, canonical axes
