@@ -1,6 +1,7 @@
 add_executable(splitloop
   splitloop/main.cpp
-  splitloop/cmd_model.cpp)
-target_link_libraries(splitloop PRIVATE splitloop::plant CLI11::CLI11 nlohmann_json::nlohmann_json
+  splitloop/cmd_model.cpp
+  splitloop/cmd_run.cpp)
+target_link_libraries(splitloop PRIVATE splitloop::experiment CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

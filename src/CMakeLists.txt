@@ -14,3 +14,21 @@ splitloop_module(dynamics
 splitloop_module(plant
   SOURCES plant/simulated_robot.cpp plant/uncertainty.cpp
   DEPS splitloop::dynamics)
+
+splitloop_module(control
+  SOURCES control/reference.cpp control/velocity_estimator.cpp control/laws.cpp
+          control/controller.cpp
+  DEPS splitloop::dynamics)
+
+splitloop_module(net
+  SOURCES net/channel.cpp
+  DEPS splitloop::core)
+
+splitloop_module(node
+  SOURCES node/nodes.cpp node/cosim.cpp
+  DEPS splitloop::control splitloop::net splitloop::plant)
+
+splitloop_module(experiment
+  SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
+          experiment/runner.cpp experiment/outputs.cpp
+  DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

@@ -10,5 +10,6 @@ namespace splitloop::app {
 using Command = std::function<int()>;
 
 Command add_model_command(CLI::App& app);
+Command add_run_command(CLI::App& app);
 
 }  // namespace splitloop::app

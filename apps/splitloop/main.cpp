@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
     commands[app.get_subcommands({})[before]] = std::move(run);
   };
   add(&splitloop::app::add_model_command);
+  add(&splitloop::app::add_run_command);
 
   try {
     app.parse(argc, argv);

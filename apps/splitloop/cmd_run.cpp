@@ -1,0 +1,84 @@
+// `splitloop run SCENARIO.yaml`: one experiment in virtual time; prints what
+// it measured, writes log.csv and summary.json.
+
+#include <iomanip>
+#include <iostream>
+
+#include "commands.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/runner.hpp"
+
+namespace splitloop::app {
+namespace {
+
+struct RunArgs {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> set;
+  bool no_csv = false;
+};
+
+void print_vec(std::ostream& os, const char* label, const Vec& v, int precision = 4) {
+  os << "  " << std::left << std::setw(30) << label << std::right << std::fixed
+     << std::setprecision(precision);
+  for (int i = 0; i < v.size(); ++i) os << std::setw(11) << v[i];
+  os << "\n";
+  os.unsetf(std::ios::floatfield);
+}
+
+void print_link(std::ostream& os, const char* label, const node::LinkStats& l) {
+  os << "  " << std::left << std::setw(30) << label << std::right << "sent " << l.sent
+     << ", delivered " << l.delivered << ", stale " << l.stale << ", lost " << l.lost
+     << ", in flight at the end " << l.in_flight << "\n";
+}
+
+int run(const RunArgs& args) {
+  std::vector<experiment::Override> overrides;
+  for (const auto& s : args.set) overrides.push_back(experiment::parse_override(s));
+  const experiment::Scenario sc = experiment::load_scenario(args.scenario, overrides);
+  const experiment::RunOutcome r = experiment::run_scenario(sc, !args.no_csv);
+  const experiment::Metrics& m = r.metrics;
+
+  std::cout << "scenario '" << sc.name << "': " << control::to_string(sc.reference.type) << " reference, "
+            << node::to_string(sc.placement) << " placement, T_max " << sc.downlink.t_max_ms
+            << " ms, loss " << sc.downlink.loss * 100 << " %, seed " << sc.seed << ", "
+            << sc.duration_s << " s simulated in " << std::setprecision(3) << r.wall_s * 1e3
+            << " ms\n";
+  print_vec(std::cout, "RMS error (eq. 20) [deg]", m.rms_deg);
+  print_vec(std::cout, ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s [deg]").c_str(),
+            m.rms_settled_deg);
+  print_vec(std::cout, "max |error| [deg]", m.max_abs_deg);
+  print_vec(std::cout, "chattering index [N m]", m.chattering_nm, 3);
+  print_vec(std::cout, "RMS torque [N m]", m.rms_torque_nm, 2);
+  if (sc.placement != node::Placement::kLocal) {
+    print_link(std::cout, "uplink (samples)", m.uplink);
+    print_link(std::cout, "downlink (commands)", m.downlink);
+    std::cout << "  " << std::left << std::setw(30) << "age of applied command [ms]" << std::right
+              << "mean " << m.command_age_ms.mean << ", p50 " << m.command_age_ms.p50 << ", p99 "
+              << m.command_age_ms.p99 << ", max " << m.command_age_ms.max << "\n";
+  }
+  std::cout << "  saturated writes " << m.saturated_writes << ", controller faults "
+            << m.controller_faults << ", RC periods before the first command "
+            << m.rc_without_command << "\n";
+
+  const std::string out = args.out.empty() ? "results/" + sc.name : args.out;
+  experiment::make_dirs(out);
+  if (!args.no_csv) experiment::write_csv(out + "/log.csv", r.result.log);
+  experiment::write_file(out + "/summary.json", experiment::summary_json(r).dump(2) + "\n");
+  std::cout << "wrote " << out << "/summary.json" << (args.no_csv ? "" : " and log.csv") << "\n";
+  return m.finite ? 0 : 1;
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand("run", "Run one scenario in virtual time (deterministic)");
+  cmd->add_option("scenario", args->scenario, "scenario YAML (see config/experiments/)")->required();
+  cmd->add_option("--out", args->out, "output folder (default results/<name>)");
+  cmd->add_option("--set", args->set, "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
+  cmd->add_flag("--no-csv", args->no_csv, "write summary.json only");
+  return [args] { return run(*args); };
+}
+
+}  // namespace splitloop::app

@@ -1,0 +1,138 @@
+#pragma once
+// The paper's controller (section 4) as blocks behind one interface.
+//
+//   u = tau' + tau'',  tau' = B^(q) y,  tau'' = n^(q, q')          (eq. 12)
+//   n^ = C^ q' + Fv^ q' + Fd^ sgn(q') + g^(q)   (identified model)
+//
+// - InverseDynamicsController: everything in one place (placements `local`
+//   on the RC and `central` on the MC): reference, law -> y, u = B^ y + n^.
+// - HBlock ("heavy", MC in `split`): n^(q, q') from the newest sample.
+// - LwBlock ("lightweight", RC in `split`): reference, law -> y,
+//   tau' = B^(q) y, u = tau' + the newest n^ received. With friction_on_rc
+//   the RC adds Fv^ q' + Fd^ sgn(q') from its fresh sample and the MC's n^
+//   leaves them out (DESIGN section 3).
+//
+// configure() is not real time: it validates and allocates. update() is real
+// time: noexcept, allocation-free, returns a Status; it never applies a
+// non-finite output (kNotFinite, output left unchanged).
+
+#include <memory>
+
+#include "splitloop/control/laws.hpp"
+#include "splitloop/control/reference.hpp"
+#include "splitloop/core/status.hpp"
+#include "splitloop/core/time.hpp"
+#include "splitloop/dynamics/data.hpp"
+#include "splitloop/dynamics/model.hpp"
+
+namespace splitloop::control {
+
+struct ControllerConfig {
+  const dynamics::Model* identified = nullptr;  // the controller's model (kept by value inside)
+  ReferenceSpec reference;
+  LawSpec law;
+  double dt = 1e-3;             // control period [s]
+  double sign_smoothing = 0.0;  // v_eps of the identified Coulomb sign; 0 = exact sign (paper)
+  bool friction_on_rc = false;  // split: friction terms computed on the RC
+};
+
+struct ControllerInput {
+  TimeNs t = 0;                      // time the sample was taken [ns]
+  const Vec* q = nullptr;            // measured positions [rad]
+  const Vec* v = nullptr;            // estimated velocities [rad/s]
+  const Vec* remote_n = nullptr;     // LwBlock: newest n^ from the MC [N m]; nullptr if none yet
+};
+
+struct ControllerOutput {
+  Vec u;      // torque command [N m] (InverseDynamicsController, LwBlock)
+  Vec n_hat;  // model term [N m] (HBlock)
+  Vec y;      // acceleration command [rad/s^2] (where a law runs)
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  virtual void configure(const ControllerConfig& config) = 0;
+  virtual Status update(const ControllerInput& in, ControllerOutput& out) noexcept = 0;
+};
+
+/// The identified model's terms, with the controller's Coulomb sign.
+class ModelTerms {
+ public:
+  ModelTerms() = default;
+  void configure(const dynamics::Model& identified, double sign_smoothing);
+  int nv() const noexcept { return model_ ? model_->nv() : 0; }
+  /// n^ = C^ v + g^ (+ Fv^ v + Fd^ sgn v if with_friction).
+  const Vec& n_hat(const Vec& q, const Vec& v, bool with_friction) noexcept;
+  /// Fv^ v + Fd^ sgn v.
+  const Vec& friction(const Vec& v) noexcept;
+  /// g^(q).
+  const Vec& gravity(const Vec& q) noexcept;
+  /// B^(q) y.
+  const Vec& inertia_times(const Vec& q, const Vec& y) noexcept;
+  const dynamics::Model& model() const { return *model_; }
+
+ private:
+  std::unique_ptr<dynamics::Model> model_;
+  std::unique_ptr<dynamics::Data> data_;
+  Vec n_;
+};
+
+/// Reference + acceleration law: y for a sample taken at time t.
+class Tracker {
+ public:
+  void configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt);
+  Status update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept;
+  void restart() noexcept { started_ = false; }
+  const ReferenceSample& reference() const noexcept { return ref_sample_; }
+  const TrackingError& error() const noexcept { return error_; }
+  const AccelerationLaw& law() const noexcept { return *law_; }
+
+ private:
+  std::unique_ptr<Reference> reference_;
+  std::unique_ptr<AccelerationLaw> law_;
+  ReferenceSample ref_sample_;
+  TrackingError error_;
+  bool started_ = false;
+};
+
+class InverseDynamicsController final : public Controller {
+ public:
+  void configure(const ControllerConfig& config) override;
+  Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+  const Tracker& tracker() const noexcept { return tracker_; }
+  ModelTerms& terms() noexcept { return terms_; }
+
+ private:
+  ModelTerms terms_;
+  Tracker tracker_;
+  Vec y_, u_;
+};
+
+class HBlock final : public Controller {
+ public:
+  void configure(const ControllerConfig& config) override;
+  Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+
+ private:
+  ModelTerms terms_;
+  bool friction_ = true;
+};
+
+class LwBlock final : public Controller {
+ public:
+  void configure(const ControllerConfig& config) override;
+  /// Without a remote n^ yet (in.remote_n == nullptr) the RC uses its own
+  /// g^(q) in its place, and says so with Status::kNoData.
+  Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+  const Tracker& tracker() const noexcept { return tracker_; }
+  ModelTerms& terms() noexcept { return terms_; }
+
+ private:
+  ModelTerms terms_;
+  Tracker tracker_;
+  bool friction_on_rc_ = false;
+  Vec y_, u_;
+};
+
+}  // namespace splitloop::control

@@ -1,0 +1,72 @@
+#pragma once
+// Reference trajectories q_d(t) with three derivatives (DESIGN section 4).
+//
+// step:   q_d = base + A H(t - t_step)
+// sin:    q_d = base + A sin(2 pi f t)
+// spline: paper eq. 19, q_d' piecewise constant +A, 0, -A, 0 over a period P
+//
+// Where a derivative does not exist (the step's jump, the spline's velocity
+// corners) it is a Dirac impulse, and we use 0: the SOSM's difference form of
+// the integrated feed-forward (DESIGN section 2) then still carries the jump
+// of q_d' into y through beta (q_d'_k - q_d'_(k-1)), which is exactly the
+// integral of beta q_d'' across the corner.
+//
+// Smoothed variants (smooth_s > 0) show what the corners cost: the step
+// becomes a quintic ramp over smooth_s, the sinusoid fades in over smooth_s
+// (so a robot at rest can start on it), and each spline velocity corner
+// becomes a quintic blend that starts at the corner and lasts smooth_s.
+
+#include <memory>
+#include <string>
+
+#include "splitloop/core/time.hpp"
+#include "splitloop/core/types.hpp"
+
+namespace splitloop::control {
+
+/// The reference at one instant; every vector has size n, in joint units.
+struct ReferenceSample {
+  Vec q;   // q_d [rad]
+  Vec v;   // q_d' [rad/s]
+  Vec a;   // q_d'' [rad/s^2]
+  Vec j;   // q_d''' [rad/s^3]
+};
+
+enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline };
+
+struct ReferenceSpec {
+  ReferenceType type = ReferenceType::kSin;
+  Vec base;            // offset [rad] (step: the level before the step; spline: q_d(0))
+  Vec amplitude;       // step height / sine amplitude [rad]; spline: velocity A [rad/s]
+  double frequency_hz = 0.25;  // sin
+  double step_time_s = 0.5;    // step
+  double period_s = 6.0;       // spline period P
+  double smooth_s = 0.0;       // 0 = sharp (paper); > 0 = smoothed variant
+};
+
+/// Evaluates a reference at any time: noexcept and allocation-free.
+class Reference {
+ public:
+  /// Validates the spec (sizes, finite values, positive period). Throws splitloop::Error.
+  explicit Reference(ReferenceSpec spec);
+  int size() const noexcept { return static_cast<int>(spec_.base.size()); }
+  const ReferenceSpec& spec() const noexcept { return spec_; }
+  /// Fills out (resizes to n, within capacity) with q_d and derivatives at t.
+  void sample(TimeNs t, ReferenceSample& out) const noexcept;
+
+ private:
+  ReferenceSpec spec_;
+};
+
+/// One scalar quintic "smoothstep" S(x) = 6x^5 - 15x^4 + 10x^3 on [0, 1]
+/// (0 below, 1 above) and its derivatives; exposed for tests.
+struct Smoothstep {
+  double s, d1, d2, d3;
+};
+Smoothstep smoothstep(double x) noexcept;
+/// Integral of S from 0 to x (x clamped below at 0; linear above 1).
+double smoothstep_integral(double x) noexcept;
+
+std::string to_string(ReferenceType t);
+
+}  // namespace splitloop::control

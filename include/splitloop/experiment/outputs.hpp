@@ -1,0 +1,27 @@
+#pragma once
+// What runs leave on disk: a CSV log (a `t` column first, one column per
+// signal and joint: PlotJuggler and pandas read it as is) and summary.json.
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "splitloop/experiment/runner.hpp"
+
+namespace splitloop::experiment {
+
+/// Columns: t, qd_i, q_i, e_deg_i, u_i, s_i, y_i (i = 1..n), age_ms.
+void write_csv(const std::string& path, const node::RunLog& log);
+
+nlohmann::json to_json(const Vec& v);
+nlohmann::json to_json(const Metrics& m);
+/// The scenario's identity: what a results table needs to tell runs apart.
+nlohmann::json describe(const Scenario& s);
+/// describe() + metrics + run facts.
+nlohmann::json summary_json(const RunOutcome& run);
+
+/// Writes text to a file; throws splitloop::Error naming the path if it cannot.
+void write_file(const std::string& path, const std::string& text);
+/// Creates a folder (and parents); throws splitloop::Error if it cannot.
+void make_dirs(const std::string& path);
+
+}  // namespace splitloop::experiment

@@ -1,0 +1,82 @@
+#pragma once
+// One experiment, as a YAML scenario describes it (docs/scenarios.md lists
+// every key): robot, true vs identified parameters, controller and gains,
+// placement, rates, network, reference, duration, seed.
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "splitloop/control/laws.hpp"
+#include "splitloop/control/reference.hpp"
+#include "splitloop/control/velocity_estimator.hpp"
+#include "splitloop/net/channel.hpp"
+#include "splitloop/node/cosim.hpp"
+#include "splitloop/node/nodes.hpp"
+#include "splitloop/plant/simulated_robot.hpp"
+#include "splitloop/plant/uncertainty.hpp"
+
+namespace splitloop::experiment {
+
+enum class Start : std::uint8_t {
+  kOnReference,  // q(0) = q_d(0), q'(0) = q_d'(0): the arm placed on its reference
+  kRest,         // q(0) = q_d(0), q'(0) = 0
+  kExplicit,     // q(0) = q0, q'(0) = 0
+};
+
+struct Scenario {
+  std::string name;
+  std::string file;  // where it came from ("" if built in code)
+  std::string urdf;  // identified model (resolved path)
+  Start start = Start::kOnReference;
+  Vec q0;            // kExplicit [rad]
+
+  plant::PlantConfig plant;
+  bool random_quantisation_offset = true;  // grid offset drawn from the seed
+  plant::UncertaintyProfile uncertainty;
+
+  control::ReferenceSpec reference;
+  control::LawSpec law;
+  double sign_smoothing = 0.0;  // controller's Coulomb sign (0 = exact, as the paper)
+  bool friction_on_rc = false;
+  control::EstimatorSpec estimator;
+
+  node::Placement placement = node::Placement::kSplit;
+  node::Timing timing;        // networked placements
+  node::Timing local_timing;  // the local placement (500 Hz)
+  net::ChannelSpec uplink, downlink;
+
+  double duration_s = 12.0;
+  double settling_s = 2.0;  // metrics are also reported after this time
+  std::uint64_t seed = 1;
+  double log_rate_hz = 1000.0;
+
+  /// The timing that applies to this placement.
+  const node::Timing& active_timing() const {
+    return placement == node::Placement::kLocal ? local_timing : timing;
+  }
+  /// Network T_max of the downlink (the one the tables quote) [ms].
+  double t_max_ms() const { return downlink.t_max_ms; }
+};
+
+/// A --set override: dotted key and YAML value text.
+using Override = std::pair<std::string, std::string>;
+/// Parses "key=value"; throws splitloop::Error otherwise.
+Override parse_override(const std::string& text);
+
+/// Loads a scenario file, applies the overrides, validates everything.
+/// Relative paths inside are relative to the file's folder.
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {});
+/// The same from an already loaded YAML tree (`file` names it in messages).
+Scenario parse_scenario(const YAML::Node& root, const std::string& file);
+
+/// The paper's reference of this type for an n = 3 arm (DESIGN section 4):
+/// step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline
+/// +-(70, 40, 60) deg/s, period 6 s, q_d(0) = (-20, 0, 0) deg.
+control::ReferenceSpec paper_reference(control::ReferenceType type, int n);
+
+std::string to_string(Start s);
+
+}  // namespace splitloop::experiment

@@ -1,0 +1,91 @@
+#pragma once
+// Strict reading of YAML configuration: every key must be known, every value
+// of the expected type and range. Errors name the file, the line, the full
+// key (e.g. network.t_max_ms), what was expected and what was found.
+//
+//   YamlReader r(node, "scenario.yaml");
+//   double t = r.number("t_max_ms", 0.0, at_least(0));
+//   r.finish();   // throws on any key that was not read
+
+#include <yaml-cpp/yaml.h>
+
+#include <functional>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "splitloop/core/types.hpp"
+
+namespace splitloop::experiment {
+
+/// Allowed values of a number: [min, max], and > 0 when `positive`.
+struct Range {
+  std::optional<double> min;
+  std::optional<double> max;
+  bool positive = false;
+};
+inline Range at_least(double lo) {
+  Range r;
+  r.min = lo;
+  return r;
+}
+inline Range between(double lo, double hi) {
+  Range r;
+  r.min = lo;
+  r.max = hi;
+  return r;
+}
+inline Range positive(std::optional<double> hi = std::nullopt) {
+  Range r;
+  r.positive = true;
+  r.max = hi;
+  return r;
+}
+
+class YamlReader {
+ public:
+  /// `node` must be a map (or null, meaning all defaults). `path` is the key
+  /// prefix ("" at the top), `file` names the source in messages.
+  YamlReader(const YAML::Node& node, std::string file, std::string path = "");
+
+  bool has(const std::string& key) const;
+  /// Reads a number (int or float). Missing: `fallback`.
+  double number(const std::string& key, double fallback, Range range = {});
+  std::int64_t integer(const std::string& key, std::int64_t fallback, Range range = {});
+  bool boolean(const std::string& key, bool fallback);
+  std::string string(const std::string& key, const std::string& fallback);
+  /// One of `choices`.
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& choices);
+  /// n numbers: a list of n, or one number for all joints. Missing: `fallback`
+  /// (which may be empty, meaning "not given": returns size 0).
+  Vec per_joint(const std::string& key, int n, const Vec& fallback, Range range = {},
+                double scale = 1.0);
+  /// A nested map, read with its own reader (keys checked by its finish()).
+  YamlReader child(const std::string& key);
+
+  /// The error text for this reader's key: "<file>:<line>: <path.key>: ...".
+  std::string where(const std::string& key) const;
+  /// Throws if any key of the map was never read.
+  void finish() const;
+
+ private:
+  YAML::Node find(const std::string& key) const;
+  double to_number(const YAML::Node& v, const std::string& key) const;
+  void check_range(double x, const std::string& key, const Range& r) const;
+
+  YAML::Node node_;
+  std::string file_, path_;
+  std::set<std::string> read_;
+};
+
+/// Loads a YAML file; throws splitloop::Error with the file and line on a
+/// syntax error.
+YAML::Node load_yaml(const std::string& path);
+
+/// Sets a dotted key to a value given as YAML text ("30", "[1, 2]", "split"),
+/// creating maps on the way: the mechanism behind --set.
+void set_path(YAML::Node& root, const std::string& dotted_key, const std::string& yaml_value);
+
+}  // namespace splitloop::experiment

@@ -1,0 +1,147 @@
+#include "splitloop/control/controller.hpp"
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
+
+namespace splitloop::control {
+
+// ---------------------------------------------------------------- ModelTerms
+
+void ModelTerms::configure(const dynamics::Model& identified, double sign_smoothing) {
+  if (!(sign_smoothing >= 0.0))
+    throw Error(expected_found("controller sign_smoothing", ">= 0 [rad/s]", cat(sign_smoothing)));
+  dynamics::ModelSpec spec = identified.spec();
+  for (auto& j : spec.joints) j.friction.sign_smoothing = sign_smoothing;
+  model_ = std::make_unique<dynamics::Model>(std::move(spec));
+  data_ = std::make_unique<dynamics::Data>(*model_);
+  n_ = Vec::Zero(model_->nv());
+}
+
+const Vec& ModelTerms::n_hat(const Vec& q, const Vec& v, bool with_friction) noexcept {
+  n_ = dynamics::bias(*model_, *data_, q, v);
+  if (with_friction) n_ += dynamics::friction_torque(*model_, *data_, v);
+  return n_;
+}
+
+const Vec& ModelTerms::friction(const Vec& v) noexcept {
+  return dynamics::friction_torque(*model_, *data_, v);
+}
+
+const Vec& ModelTerms::gravity(const Vec& q) noexcept { return dynamics::gravity(*model_, *data_, q); }
+
+const Vec& ModelTerms::inertia_times(const Vec& q, const Vec& y) noexcept {
+  return dynamics::inertia_product(*model_, *data_, q, y);
+}
+
+// ---------------------------------------------------------------- Tracker
+
+void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt) {
+  if (ref.base.size() != n)
+    throw Error(expected_found("reference", cat(n, " joints (the model's)"),
+                               cat(ref.base.size())));
+  reference_ = std::make_unique<Reference>(ref);
+  law_ = make_law(law);
+  law_->configure(n, dt);
+  ref_sample_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+  error_ = {Vec::Zero(n), Vec::Zero(n)};
+  started_ = false;
+}
+
+Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
+  reference_->sample(t, ref_sample_);
+  error_.x1 = ref_sample_.q - q;
+  error_.x2 = ref_sample_.v - v;
+  if (!started_) {
+    law_->reset(error_, ref_sample_);
+    started_ = true;
+  }
+  return law_->update(error_, ref_sample_, y);
+}
+
+namespace {
+
+void check_common(const ControllerConfig& c) {
+  if (c.identified == nullptr) throw Error("controller: no identified model given");
+  if (!(c.dt > 0.0)) throw Error(expected_found("controller dt", "> 0 [s]", cat(c.dt)));
+}
+
+bool inputs_ok(const ControllerInput& in, int n) noexcept {
+  return in.q && in.v && in.q->size() == n && in.v->size() == n && all_finite(*in.q) &&
+         all_finite(*in.v);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------- full controller
+
+void InverseDynamicsController::configure(const ControllerConfig& config) {
+  check_common(config);
+  terms_.configure(*config.identified, config.sign_smoothing);
+  const int n = terms_.nv();
+  tracker_.configure(config.reference, config.law, n, config.dt);
+  y_ = Vec::Zero(n);
+  u_ = Vec::Zero(n);
+}
+
+Status InverseDynamicsController::update(const ControllerInput& in,
+                                         ControllerOutput& out) noexcept {
+  const int n = terms_.nv();
+  if (!inputs_ok(in, n)) return Status::kInvalid;
+  const Status s = tracker_.update(in.t, *in.q, *in.v, y_);
+  if (s != Status::kOk) return s;
+  u_ = terms_.inertia_times(*in.q, y_);
+  u_ += terms_.n_hat(*in.q, *in.v, true);
+  if (!all_finite(u_)) return Status::kNotFinite;
+  out.u = u_;
+  out.y = y_;
+  return Status::kOk;
+}
+
+// ---------------------------------------------------------------- H block
+
+void HBlock::configure(const ControllerConfig& config) {
+  check_common(config);
+  terms_.configure(*config.identified, config.sign_smoothing);
+  friction_ = !config.friction_on_rc;
+}
+
+Status HBlock::update(const ControllerInput& in, ControllerOutput& out) noexcept {
+  if (!inputs_ok(in, terms_.nv())) return Status::kInvalid;
+  const Vec& n = terms_.n_hat(*in.q, *in.v, friction_);
+  if (!all_finite(n)) return Status::kNotFinite;
+  out.n_hat = n;
+  return Status::kOk;
+}
+
+// ---------------------------------------------------------------- LW block
+
+void LwBlock::configure(const ControllerConfig& config) {
+  check_common(config);
+  terms_.configure(*config.identified, config.sign_smoothing);
+  const int n = terms_.nv();
+  tracker_.configure(config.reference, config.law, n, config.dt);
+  friction_on_rc_ = config.friction_on_rc;
+  y_ = Vec::Zero(n);
+  u_ = Vec::Zero(n);
+}
+
+Status LwBlock::update(const ControllerInput& in, ControllerOutput& out) noexcept {
+  const int n = terms_.nv();
+  if (!inputs_ok(in, n)) return Status::kInvalid;
+  const Status s = tracker_.update(in.t, *in.q, *in.v, y_);
+  if (s != Status::kOk) return s;
+  u_ = terms_.inertia_times(*in.q, y_);  // tau' = B^(q) y
+  const bool have_remote = in.remote_n != nullptr && in.remote_n->size() == n;
+  if (have_remote) {
+    u_ += *in.remote_n;
+    if (friction_on_rc_) u_ += terms_.friction(*in.v);
+  } else {
+    u_ += terms_.gravity(*in.q);  // nothing from the MC yet: hold against gravity
+  }
+  if (!all_finite(u_)) return Status::kNotFinite;
+  out.u = u_;
+  out.y = y_;
+  return have_remote ? Status::kOk : Status::kNoData;
+}
+
+}  // namespace splitloop::control

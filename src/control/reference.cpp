@@ -1,0 +1,156 @@
+#include "splitloop/control/reference.hpp"
+
+#include <cmath>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::control {
+
+Smoothstep smoothstep(double x) noexcept {
+  if (x <= 0.0) return {0.0, 0.0, 0.0, 0.0};
+  if (x >= 1.0) return {1.0, 0.0, 0.0, 0.0};
+  const double x2 = x * x, x3 = x2 * x;
+  return {x3 * (10.0 - 15.0 * x + 6.0 * x2), 30.0 * x2 * (1.0 - x) * (1.0 - x),
+          60.0 * x * (1.0 - x) * (1.0 - 2.0 * x), 60.0 * (1.0 - 6.0 * x + 6.0 * x2)};
+}
+
+double smoothstep_integral(double x) noexcept {
+  if (x <= 0.0) return 0.0;
+  if (x >= 1.0) return 0.5 + (x - 1.0);  // the integral over [0, 1] is 1/2
+  const double x4 = x * x * x * x;
+  return x4 * (2.5 - 3.0 * x + x * x);  // x^6 - 3 x^5 + 2.5 x^4
+}
+
+std::string to_string(ReferenceType t) {
+  switch (t) {
+    case ReferenceType::kStep: return "step";
+    case ReferenceType::kSin: return "sin";
+    case ReferenceType::kSpline: return "spline";
+  }
+  return "?";
+}
+
+Reference::Reference(ReferenceSpec spec) : spec_(std::move(spec)) {
+  const auto n = spec_.base.size();
+  if (n == 0) throw Error(expected_found("reference base", "one value per joint", "none"));
+  if (spec_.amplitude.size() != n)
+    throw Error(expected_found("reference amplitude", cat(n, " values (one per joint)"),
+                               cat(spec_.amplitude.size())));
+  if (!all_finite(spec_.base) || !all_finite(spec_.amplitude))
+    throw Error(expected_found("reference", "finite base and amplitude", "NaN/Inf"));
+  if (!(spec_.smooth_s >= 0.0) || !std::isfinite(spec_.smooth_s))
+    throw Error(expected_found("reference smooth_s", ">= 0 [s]", cat(spec_.smooth_s)));
+  if (spec_.type == ReferenceType::kSin &&
+      (!(spec_.frequency_hz > 0.0) || !std::isfinite(spec_.frequency_hz)))
+    throw Error(expected_found("reference frequency_hz", "> 0", cat(spec_.frequency_hz)));
+  if (spec_.type == ReferenceType::kSpline) {
+    if (!(spec_.period_s > 0.0) || !std::isfinite(spec_.period_s))
+      throw Error(expected_found("reference period_s", "> 0", cat(spec_.period_s)));
+    // corners at 1, 3, 4 s of a 6 s period (eq. 19), scaled with the period
+    if (spec_.smooth_s > spec_.period_s / 6.0)
+      throw Error(expected_found("reference smooth_s", cat("<= period/6 = ", spec_.period_s / 6.0,
+                                                          " s (blends must not overlap)"),
+                                 cat(spec_.smooth_s)));
+  }
+  if (spec_.type == ReferenceType::kStep && !std::isfinite(spec_.step_time_s))
+    throw Error(expected_found("reference step_time_s", "a finite time", cat(spec_.step_time_s)));
+}
+
+namespace {
+
+/// Velocity profile of eq. 19 in units of A: +1 on [0,1), 0 on [1,3), -1 on
+/// [3,4), 0 on [4,6), scaled to the period. Each corner c has time t_c and
+/// velocity jump dv_c (in units of A).
+struct Corner {
+  double t, dv;
+};
+constexpr Corner kCorners[] = {{0.0, 1.0}, {1.0, -1.0}, {3.0, -1.0}, {4.0, 1.0}};
+
+}  // namespace
+
+void Reference::sample(TimeNs t_ns, ReferenceSample& out) const noexcept {
+  const int n = size();
+  out.q.resize(n);
+  out.v.resize(n);
+  out.a.resize(n);
+  out.j.resize(n);
+  const double t = to_seconds(t_ns);
+  const double T = spec_.smooth_s;
+  switch (spec_.type) {
+    case ReferenceType::kStep: {
+      double s = 1.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
+      if (T > 0.0) {
+        const Smoothstep ss = smoothstep((t - spec_.step_time_s) / T);
+        s = ss.s;
+        d1 = ss.d1 / T;
+        d2 = ss.d2 / (T * T);
+        d3 = ss.d3 / (T * T * T);
+      } else if (t < spec_.step_time_s) {
+        s = 0.0;
+      }
+      for (int i = 0; i < n; ++i) {
+        const double A = spec_.amplitude[i];
+        out.q[i] = spec_.base[i] + A * s;
+        out.v[i] = A * d1;
+        out.a[i] = A * d2;
+        out.j[i] = A * d3;
+      }
+      break;
+    }
+    case ReferenceType::kSin: {
+      const double w = 2.0 * M_PI * spec_.frequency_hz;
+      double sn, cs;
+      ::sincos(w * t, &sn, &cs);
+      // fade-in envelope e(t) (1 when sharp) and its derivatives
+      Smoothstep e{1.0, 0.0, 0.0, 0.0};
+      if (T > 0.0) {
+        const Smoothstep ss = smoothstep(t / T);
+        e = {ss.s, ss.d1 / T, ss.d2 / (T * T), ss.d3 / (T * T * T)};
+      }
+      for (int i = 0; i < n; ++i) {
+        const double A = spec_.amplitude[i];
+        const double f0 = A * sn, f1 = A * w * cs, f2 = -A * w * w * sn, f3 = -A * w * w * w * cs;
+        out.q[i] = spec_.base[i] + e.s * f0;
+        out.v[i] = e.d1 * f0 + e.s * f1;
+        out.a[i] = e.d2 * f0 + 2.0 * e.d1 * f1 + e.s * f2;
+        out.j[i] = e.d3 * f0 + 3.0 * e.d2 * f1 + 3.0 * e.d1 * f2 + e.s * f3;
+      }
+      break;
+    }
+    case ReferenceType::kSpline: {
+      const double P = spec_.period_s;
+      const double scale = P / 6.0;  // eq. 19's corners at 1, 3, 4 of 6 s
+      const double cycles = t >= 0.0 ? std::floor(t / P) : 0.0;
+      const double tau = t >= 0.0 ? t - cycles * P : 0.0;
+      // Over one full period the displacement is A * (1 - 1) * scale = 0.
+      double pos = 0.0, vel = 0.0, acc = 0.0, jerk = 0.0;  // in units of A
+      for (const Corner& c : kCorners) {
+        const double tc = c.t * scale;
+        if (T > 0.0) {
+          const double x = (tau - tc) / T;
+          const Smoothstep ss = smoothstep(x);
+          pos += c.dv * T * smoothstep_integral(x);
+          vel += c.dv * ss.s;
+          acc += c.dv * ss.d1 / T;
+          jerk += c.dv * ss.d2 / (T * T);
+        } else if (tau >= tc) {
+          pos += c.dv * (tau - tc);
+          vel += c.dv;
+        }
+      }
+      // Smoothed blends that start at a corner may spill past the period end
+      // only for the last corner (4 s): its tail [4, 4 + T] lies inside the
+      // period since T <= P/6. So each period is self-contained.
+      for (int i = 0; i < n; ++i) {
+        const double A = spec_.amplitude[i];
+        out.q[i] = spec_.base[i] + A * pos;
+        out.v[i] = A * vel;
+        out.a[i] = A * acc;
+        out.j[i] = A * jerk;
+      }
+      break;
+    }
+  }
+}
+
+}  // namespace splitloop::control

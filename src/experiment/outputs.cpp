@@ -1,0 +1,138 @@
+#include "splitloop/experiment/outputs.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::experiment {
+
+void write_file(const std::string& path, const std::string& text) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
+  f << text;
+  if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
+}
+
+void make_dirs(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) throw Error(cat("cannot create folder '", path, "': ", ec.message()));
+}
+
+void write_csv(const std::string& path, const node::RunLog& log) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
+  const int n = log.n;
+  std::string header = "t";
+  for (const char* name : {"qd", "q", "e_deg", "u", "s", "y"})
+    for (int i = 1; i <= n; ++i) header += cat(",", name, "_", i);
+  header += ",age_ms\n";
+  std::fputs(header.c_str(), f);
+  char buf[64];
+  std::string line;
+  for (std::size_t k = 0; k < log.rows(); ++k) {
+    line.clear();
+    std::snprintf(buf, sizeof buf, "%.4f", log.t[k]);
+    line += buf;
+    const auto col = [&](const std::vector<double>& v, double scale) {
+      for (int i = 0; i < n; ++i) {
+        std::snprintf(buf, sizeof buf, ",%.9g", v[k * n + i] * scale);
+        line += buf;
+      }
+    };
+    col(log.qd, 1.0);
+    col(log.q, 1.0);
+    for (int i = 0; i < n; ++i) {
+      std::snprintf(buf, sizeof buf, ",%.9g", (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI);
+      line += buf;
+    }
+    col(log.u, 1.0);
+    col(log.s, 1.0);
+    col(log.y, 1.0);
+    std::snprintf(buf, sizeof buf, ",%.4f\n", log.age_ms[k]);
+    line += buf;
+    std::fputs(line.c_str(), f);
+  }
+  if (std::fclose(f) != 0) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
+}
+
+nlohmann::json to_json(const Vec& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
+  return j;
+}
+
+namespace {
+
+nlohmann::json link_json(const node::LinkStats& l) {
+  return {{"sent", l.sent}, {"delivered", l.delivered}, {"stale", l.stale}, {"lost", l.lost},
+          {"in_flight", l.in_flight}};
+}
+
+nlohmann::json dist_json(const Distribution& d) {
+  return {{"mean", d.mean}, {"p50", d.p50}, {"p99", d.p99}, {"max", d.max}, {"count", d.count}};
+}
+
+}  // namespace
+
+nlohmann::json to_json(const Metrics& m) {
+  return {{"rms_deg", to_json(m.rms_deg)},
+          {"rms_settled_deg", to_json(m.rms_settled_deg)},
+          {"max_abs_deg", to_json(m.max_abs_deg)},
+          {"chattering_nm", to_json(m.chattering_nm)},
+          {"rms_torque_nm", to_json(m.rms_torque_nm)},
+          {"samples", m.samples},
+          {"command_age_ms", dist_json(m.command_age_ms)},
+          {"uplink", link_json(m.uplink)},
+          {"downlink", link_json(m.downlink)},
+          {"saturated_writes", m.saturated_writes},
+          {"rejected_writes", m.rejected_writes},
+          {"controller_faults", m.controller_faults},
+          {"rc_ticks_without_command", m.rc_without_command},
+          {"finite", m.finite}};
+}
+
+nlohmann::json describe(const Scenario& s) {
+  const char* law = s.law.type == control::LawSpec::Type::kSosm ? "sosm"
+                    : s.law.type == control::LawSpec::Type::kPd ? "pd"
+                    : s.law.type == control::LawSpec::Type::kSmc ? "smc"
+                                                                 : "super_twisting";
+  return {{"name", s.name},
+          {"file", s.file},
+          {"robot", s.urdf},
+          {"reference", control::to_string(s.reference.type)},
+          {"placement", node::to_string(s.placement)},
+          {"t_max_ms", s.downlink.t_max_ms},
+          {"uplink_t_max_ms", s.uplink.t_max_ms},
+          {"loss", s.downlink.loss},
+          {"law", law},
+          {"beta", s.law.sosm.beta},
+          {"form", s.law.sosm.form == control::SosmForm::kPaper ? "paper" : "compensated"},
+          {"friction_on_rc", s.friction_on_rc},
+          {"integrator", s.plant.integrator == plant::Integrator::kRk4 ? "rk4" : "euler"},
+          {"start", to_string(s.start)},
+          {"duration_s", s.duration_s},
+          {"settling_s", s.settling_s},
+          {"seed", s.seed}};
+}
+
+nlohmann::json summary_json(const RunOutcome& run) {
+  nlohmann::json j = describe(run.scenario);
+  if (!run.error.empty()) {
+    j["error"] = run.error;
+    return j;
+  }
+  j["metrics"] = to_json(run.metrics);
+  j["wall_s"] = run.wall_s;
+  j["rc_ticks"] = run.result.rc_ticks;
+  j["mc_ticks"] = run.result.mc_ticks;
+  j["plant_substeps"] = run.result.plant.substeps;
+  return j;
+}
+
+}  // namespace splitloop::experiment

@@ -1,0 +1,206 @@
+#include "splitloop/experiment/yaml_reader.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::experiment {
+namespace {
+
+std::string describe(const YAML::Node& v) {
+  if (!v || v.IsNull()) return "nothing";
+  if (v.IsScalar()) return cat("'", v.Scalar(), "'");
+  if (v.IsSequence()) return cat("a list of ", v.size());
+  if (v.IsMap()) return "a map";
+  return "something else";
+}
+
+std::string join(const std::vector<std::string>& xs) {
+  std::string out;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    if (i) out += i + 1 == xs.size() ? " or " : ", ";
+    out += xs[i];
+  }
+  return out;
+}
+
+}  // namespace
+
+YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string path)
+    : node_(node), file_(std::move(file)), path_(std::move(path)) {
+  if (node_ && !node_.IsNull() && !node_.IsMap())
+    throw Error(expected_found(where(""), "a map of keys", describe(node_)));
+}
+
+std::string YamlReader::where(const std::string& key) const {
+  const YAML::Node v = key.empty() ? YAML::Node(YAML::NodeType::Undefined) : find(key);
+  const YAML::Mark mark = v ? v.Mark() : node_.Mark();
+  std::string s = file_;
+  if (mark.line >= 0) s += cat(":", mark.line + 1);
+  const std::string full = path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
+  if (!full.empty()) s += ": " + full;
+  return s;
+}
+
+YAML::Node YamlReader::find(const std::string& key) const {
+  if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node& map = node_;  // const lookup: never inserts
+  return map[key];
+}
+
+bool YamlReader::has(const std::string& key) const { return static_cast<bool>(find(key)); }
+
+double YamlReader::to_number(const YAML::Node& v, const std::string& key) const {
+  if (!v.IsScalar()) throw Error(expected_found(where(key), "a number", describe(v)));
+  const std::string& text = v.Scalar();
+  std::size_t used = 0;
+  double x = 0.0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty() || !std::isfinite(x))
+    throw Error(expected_found(where(key), "a finite number", describe(v)));
+  return x;
+}
+
+void YamlReader::check_range(double x, const std::string& key, const Range& r) const {
+  if (r.positive && !(x > 0.0))
+    throw Error(expected_found(where(key), "a number > 0", cat(x)));
+  if (r.min && x < *r.min) throw Error(expected_found(where(key), cat("a number >= ", *r.min), cat(x)));
+  if (r.max && x > *r.max) throw Error(expected_found(where(key), cat("a number <= ", *r.max), cat(x)));
+}
+
+double YamlReader::number(const std::string& key, double fallback, Range range) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return fallback;
+  const double x = to_number(v, key);
+  check_range(x, key, range);
+  return x;
+}
+
+std::int64_t YamlReader::integer(const std::string& key, std::int64_t fallback, Range range) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return fallback;
+  const double x = to_number(v, key);
+  if (x != std::floor(x) || std::abs(x) > 9e15)
+    throw Error(expected_found(where(key), "an integer", describe(v)));
+  check_range(x, key, range);
+  return static_cast<std::int64_t>(x);
+}
+
+bool YamlReader::boolean(const std::string& key, bool fallback) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return fallback;
+  if (v.IsScalar()) {
+    const std::string& t = v.Scalar();
+    if (t == "true" || t == "yes" || t == "on") return true;
+    if (t == "false" || t == "no" || t == "off") return false;
+  }
+  throw Error(expected_found(where(key), "true or false", describe(v)));
+}
+
+std::string YamlReader::string(const std::string& key, const std::string& fallback) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return fallback;
+  if (!v.IsScalar()) throw Error(expected_found(where(key), "a string", describe(v)));
+  return v.Scalar();
+}
+
+std::string YamlReader::choice(const std::string& key, const std::string& fallback,
+                               const std::vector<std::string>& choices) {
+  const std::string s = string(key, fallback);
+  for (const auto& c : choices)
+    if (s == c) return s;
+  throw Error(expected_found(where(key), join(choices), cat("'", s, "'")));
+}
+
+Vec YamlReader::per_joint(const std::string& key, int n, const Vec& fallback, Range range,
+                          double scale) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return fallback;
+  Vec out(n);
+  if (v.IsScalar()) {
+    const double x = to_number(v, key);
+    check_range(x, key, range);
+    out.setConstant(x * scale);
+    return out;
+  }
+  if (!v.IsSequence() || static_cast<int>(v.size()) != n)
+    throw Error(expected_found(where(key), cat("one number or a list of ", n, " (one per joint)"),
+                               describe(v)));
+  for (int i = 0; i < n; ++i) {
+    const double x = to_number(v[static_cast<std::size_t>(i)], cat(key, "[", i, "]"));
+    check_range(x, cat(key, "[", i, "]"), range);
+    out[i] = x * scale;
+  }
+  return out;
+}
+
+YamlReader YamlReader::child(const std::string& key) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  return YamlReader(v ? v : YAML::Node(), file_, path_.empty() ? key : path_ + "." + key);
+}
+
+void YamlReader::finish() const {
+  if (!node_ || !node_.IsMap()) return;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (!read_.count(key)) {
+      std::vector<std::string> known(read_.begin(), read_.end());
+      throw Error(expected_found(where(key), cat("one of the keys ", join(known)),
+                                 cat("unknown key '", key, "'")));
+    }
+  }
+}
+
+YAML::Node load_yaml(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw Error(cat("cannot read '", path, "': no such file"));
+  try {
+    return YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw Error(cat(path, ":", e.mark.line + 1, ":", e.mark.column + 1, ": malformed YAML: ", e.msg));
+  }
+}
+
+void set_path(YAML::Node& root, const std::string& dotted_key, const std::string& yaml_value) {
+  if (dotted_key.empty()) throw Error(expected_found("--set", "key=value", "an empty key"));
+  YAML::Node value;
+  try {
+    value = YAML::Load(yaml_value);
+  } catch (const YAML::Exception& e) {
+    throw Error(expected_found(cat("--set ", dotted_key), "a YAML value",
+                               cat("'", yaml_value, "' (", e.msg, ")")));
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(dotted_key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  // yaml-cpp nodes are handles: walk with fresh handles, assign in place.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = chain.back()[parts[i]];
+    if (!next || next.IsNull()) {
+      chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      next = chain.back()[parts[i]];
+    }
+    if (!next.IsMap())
+      throw Error(expected_found(cat("--set ", dotted_key), cat("'", parts[i], "' to be a map"),
+                                 "a value"));
+    chain.push_back(next);
+  }
+  chain.back()[parts.back()] = value;
+}
+
+}  // namespace splitloop::experiment

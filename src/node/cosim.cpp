@@ -1,0 +1,204 @@
+#include "splitloop/node/cosim.hpp"
+
+#include <queue>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::node {
+namespace {
+
+// Order of events at the same instant.
+enum class Kind : std::uint8_t { kDeliverToMc, kDeliverToRc, kActuate, kLog, kRcTick, kMcTick };
+
+struct Event {
+  TimeNs t;
+  Kind kind;
+  std::uint64_t order;  // insertion order: ties resolved first-in first-out
+  std::uint32_t slot;   // index of the message / torque payload
+};
+
+struct Later {
+  bool operator()(const Event& a, const Event& b) const noexcept {
+    if (a.t != b.t) return a.t > b.t;
+    if (a.kind != b.kind) return a.kind > b.kind;
+    return a.order > b.order;
+  }
+};
+
+/// Fixed pool of payloads reused by index (messages in flight, torques).
+template <typename T>
+class Pool {
+ public:
+  std::uint32_t put(const T& value) {
+    std::uint32_t i;
+    if (!free_.empty()) {
+      i = free_.back();
+      free_.pop_back();
+      items_[i] = value;
+    } else {
+      i = static_cast<std::uint32_t>(items_.size());
+      items_.push_back(value);
+    }
+    return i;
+  }
+  T take(std::uint32_t i) {
+    free_.push_back(i);
+    return items_[i];
+  }
+
+ private:
+  std::vector<T> items_;
+  std::vector<std::uint32_t> free_;
+};
+
+void append(std::vector<double>& dst, const Vec& v) {
+  for (int i = 0; i < v.size(); ++i) dst.push_back(v[i]);
+}
+
+}  // namespace
+
+void validate(const CosimConfig& c) {
+  const Timing& t = c.timing;
+  const auto require = [](bool okay, const char* name, const char* expected, TimeNs found) {
+    if (!okay)
+      throw Error(expected_found(cat("timing ", name), expected, cat(found * 1e-6, " ms")));
+  };
+  require(t.rc_period > 0, "rc_period", "> 0", t.rc_period);
+  require(t.mc_period > 0, "mc_period", "> 0", t.mc_period);
+  require(t.rc_exec >= 0 && t.rc_exec < t.rc_period, "rc_exec", "in [0, rc_period)", t.rc_exec);
+  require(t.rc_send >= 0 && t.rc_send < t.rc_period, "rc_send", "in [0, rc_period)", t.rc_send);
+  require(t.mc_phase >= 0 && t.mc_phase < t.mc_period, "mc_phase", "in [0, mc_period)",
+          t.mc_phase);
+  require(t.mc_exec >= 0 && t.mc_exec < t.mc_period, "mc_exec", "in [0, mc_period)", t.mc_exec);
+  require(c.duration > 0, "duration", "> 0", c.duration);
+  require(c.log_period > 0, "log_period", "> 0", c.log_period);
+  net::validate(c.uplink, "network.uplink");
+  net::validate(c.downlink, "network.downlink");
+}
+
+CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode& rc,
+                      McNode* mc) {
+  const bool networked = cfg.placement != Placement::kLocal;
+  if (networked && mc == nullptr) throw Error("co-simulation: the placement needs an MC node");
+  if (rc.placement() != cfg.placement)
+    throw Error(expected_found("co-simulation RC node placement", to_string(cfg.placement),
+                               to_string(rc.placement())));
+  validate(cfg);
+  const Timing& tm = cfg.timing;
+  const int n = robot.dof();
+  const control::Reference reference(cfg.reference);
+  net::ChannelModel uplink(cfg.uplink, Rng::derive(cfg.seed, 1));
+  net::ChannelModel downlink(cfg.downlink, Rng::derive(cfg.seed, 2));
+
+  CosimResult result;
+  RunLog& log = result.log;
+  log.n = n;
+  const auto rows = static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1;
+  log.t.reserve(rows);
+  for (auto* v : {&log.qd, &log.q, &log.u, &log.s, &log.y}) v->reserve(rows * n);
+  log.age_ms.reserve(rows);
+  result.tick_age_ms.reserve(static_cast<std::size_t>(cfg.duration / tm.rc_period) + 1);
+
+  std::priority_queue<Event, std::vector<Event>, Later> queue;
+  std::uint64_t order = 0;
+  const auto schedule = [&](TimeNs t, Kind k, std::uint32_t slot = 0) {
+    if (t <= cfg.duration) queue.push({t, k, order++, slot});
+  };
+  Pool<net::Sample> samples;
+  Pool<net::Command> commands;
+  Pool<Vec> torques;
+
+  schedule(0, Kind::kRcTick);
+  schedule(0, Kind::kLog);
+  if (networked) schedule(tm.mc_phase, Kind::kMcTick);
+
+  plant::JointMeasurement meas;
+  meas.q = Vec::Zero(n);
+  RcTick rc_out;
+  McTick mc_out;
+  control::ReferenceSample ref;
+  double last_age_ms = -1.0;
+  const Vec zeros = Vec::Zero(n);
+  Vec last_y = zeros;  // acceleration command of whichever node runs the law
+
+  while (!queue.empty()) {
+    const Event ev = queue.top();
+    queue.pop();
+    switch (ev.kind) {
+      case Kind::kRcTick: {
+        robot.read(ev.t, meas);
+        const Status st = rc.tick(meas, rc_out);
+        ++result.rc_ticks;
+        if (st == Status::kNoData) ++result.rc_without_command;
+        else if (!ok(st)) ++result.controller_faults;
+        schedule(ev.t + tm.rc_exec, Kind::kActuate, torques.put(rc_out.u));
+        if (rc.tracker()) last_y = rc_out.y;
+        if (rc_out.command_age >= 0) {
+          last_age_ms = static_cast<double>(rc_out.command_age) * 1e-6;
+          result.tick_age_ms.push_back(last_age_ms);
+        }
+        if (rc_out.send) {
+          ++result.uplink.sent;
+          const net::ChannelModel::Fate f = uplink.next();
+          if (f.lost) ++result.uplink.lost;
+          else schedule(ev.t + tm.rc_send + f.delay, Kind::kDeliverToMc, samples.put(rc_out.sample));
+        }
+        schedule(ev.t + tm.rc_period, Kind::kRcTick);
+        break;
+      }
+      case Kind::kActuate:
+        robot.write(ev.t, torques.take(ev.slot));
+        break;
+      case Kind::kMcTick: {
+        const Status st = mc->tick(ev.t, mc_out);
+        ++result.mc_ticks;
+        if (!ok(st) && st != Status::kNoData) ++result.controller_faults;
+        if (mc->tracker() && mc_out.send) last_y = mc_out.y;
+        if (mc_out.send) {
+          ++result.downlink.sent;
+          const net::ChannelModel::Fate f = downlink.next();
+          if (f.lost) ++result.downlink.lost;
+          else schedule(ev.t + tm.mc_exec + f.delay, Kind::kDeliverToRc, commands.put(mc_out.command));
+        }
+        schedule(ev.t + tm.mc_period, Kind::kMcTick);
+        break;
+      }
+      case Kind::kDeliverToMc: {
+        const std::uint64_t before = mc->inbox().stale();
+        mc->receive(samples.take(ev.slot));
+        (mc->inbox().stale() > before ? result.uplink.stale : result.uplink.delivered)++;
+        break;
+      }
+      case Kind::kDeliverToRc: {
+        const std::uint64_t before = rc.inbox().stale();
+        rc.receive(commands.take(ev.slot));
+        (rc.inbox().stale() > before ? result.downlink.stale : result.downlink.delivered)++;
+        break;
+      }
+      case Kind::kLog: {
+        robot.advance_to(ev.t);
+        reference.sample(ev.t, ref);
+        log.t.push_back(to_seconds(ev.t));
+        append(log.qd, ref.q);
+        append(log.q, robot.q());
+        append(log.u, robot.commanded_torque());
+        const control::Tracker* tr = rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr);
+        append(log.s, tr ? tr->law().sliding() : zeros);
+        append(log.y, last_y);
+        log.age_ms.push_back(last_age_ms);
+        schedule(ev.t + cfg.log_period, Kind::kLog);
+        break;
+      }
+    }
+  }
+  // Messages still queued never arrived.
+  result.uplink.in_flight =
+      result.uplink.sent - result.uplink.lost - result.uplink.delivered - result.uplink.stale;
+  result.downlink.in_flight = result.downlink.sent - result.downlink.lost -
+                              result.downlink.delivered - result.downlink.stale;
+  robot.advance_to(cfg.duration);
+  result.plant = robot.counters();
+  return result;
+}
+
+}  // namespace splitloop::node
