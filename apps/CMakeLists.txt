@@ -1,7 +1,10 @@
 add_executable(splitloop
   splitloop/main.cpp
   splitloop/cmd_model.cpp
-  splitloop/cmd_run.cpp)
+  splitloop/cmd_run.cpp
+  splitloop/cmd_table2.cpp
+  splitloop/cmd_sweep.cpp)
 target_link_libraries(splitloop PRIVATE splitloop::experiment CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(splitloop PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -30,5 +30,6 @@ splitloop_module(node
 
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
-          experiment/runner.cpp experiment/outputs.cpp
+          experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
+          experiment/table2.cpp
   DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

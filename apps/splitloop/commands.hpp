@@ -11,5 +11,7 @@ using Command = std::function<int()>;
 
 Command add_model_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
+Command add_table2_command(CLI::App& app);
+Command add_sweep_command(CLI::App& app);
 
 }  // namespace splitloop::app

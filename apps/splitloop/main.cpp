@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   };
   add(&splitloop::app::add_model_command);
   add(&splitloop::app::add_run_command);
+  add(&splitloop::app::add_table2_command);
+  add(&splitloop::app::add_sweep_command);
 
   try {
     app.parse(argc, argv);

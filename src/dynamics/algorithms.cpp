@@ -140,8 +140,9 @@ void crba_pass(const Model& model, Data& d) noexcept {
   }
 }
 
-/// In-place Cholesky B = L L^T; false if B is not positive definite.
-bool cholesky(const Mat& B, Mat& L, int n) noexcept {
+/// Solves B x = b by an in-place Cholesky factorisation B = L L^T (L in the
+/// lower triangle of `L`); false if B is not positive definite.
+bool cholesky_solve(const Mat& B, Mat& L, const double* b, double* x, int n) noexcept {
   for (int j = 0; j < n; ++j) {
     double diag = B(j, j);
     for (int k = 0; k < j; ++k) diag -= L(j, k) * L(j, k);
@@ -150,27 +151,22 @@ bool cholesky(const Mat& B, Mat& L, int n) noexcept {
     L(j, j) = ljj;
     const double inv = 1.0 / ljj;
     for (int i = j + 1; i < n; ++i) {
-      double x = B(i, j);
-      for (int k = 0; k < j; ++k) x -= L(i, k) * L(j, k);
-      L(i, j) = x * inv;
-      L(j, i) = 0.0;
+      double s = B(i, j);
+      for (int k = 0; k < j; ++k) s -= L(i, k) * L(j, k);
+      L(i, j) = s * inv;
     }
   }
+  for (int i = 0; i < n; ++i) {  // L y = b
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= L(i, k) * x[k];
+    x[i] = s / L(i, i);
+  }
+  for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+    double s = x[i];
+    for (int k = i + 1; k < n; ++k) s -= L(k, i) * x[k];
+    x[i] = s / L(i, i);
+  }
   return true;
-}
-
-/// Solves L L^T x = b in place (b becomes x).
-void cholesky_solve(const Mat& L, Vec& b, int n) noexcept {
-  for (int i = 0; i < n; ++i) {
-    double x = b[i];
-    for (int k = 0; k < i; ++k) x -= L(i, k) * b[k];
-    b[i] = x / L(i, i);
-  }
-  for (int i = n - 1; i >= 0; --i) {
-    double x = b[i];
-    for (int k = i + 1; k < n; ++k) x -= L(k, i) * b[k];
-    b[i] = x / L(i, i);
-  }
 }
 
 }  // namespace
@@ -234,11 +230,13 @@ Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec&
   joint_transforms(model, data, q);
   crba_pass(model, data);
   rnea_pass<true, false>(model, data, v, v, data.n);
-  friction_torque(model, data, v);
-  data.rhs = u - data.n - data.friction;
-  if (!cholesky(data.B, data.L, n)) return Status::kNotPositive;
-  cholesky_solve(data.L, data.rhs, n);
-  data.qdd = data.rhs;
+  double rhs[kMaxJoints];
+  for (int i = 0; i < n; ++i) {
+    data.friction[i] = friction_torque(model.joint(i).friction, v[i]);
+    rhs[i] = u[i] - data.n[i] - data.friction[i];
+  }
+  data.qdd.resize(n);
+  if (!cholesky_solve(data.B, data.L, rhs, data.qdd.data(), n)) return Status::kNotPositive;
   return all_finite(data.qdd) ? Status::kOk : Status::kNotFinite;
 }
 

@@ -181,8 +181,7 @@ Data::Data(const Model& model)
       friction(Vec::Zero(nv)),
       qdd(Vec::Zero(nv)),
       B(Mat::Zero(nv, nv)),
-      L(Mat::Zero(nv, nv)),
-      rhs(Vec::Zero(nv)) {
+      L(Mat::Zero(nv, nv)) {
   for (int i = 0; i < kMaxJoints; ++i) {
     cos_q[i] = 1.0;
     sin_q[i] = 0.0;

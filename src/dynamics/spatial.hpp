@@ -16,7 +16,11 @@ struct V3 {
   V3() = default;
   V3(double a, double b, double c) : x(a), y(b), z(c) {}
   explicit V3(const Vec3& e) : x(e.x()), y(e.y()), z(e.z()) {}
-  void store(Vec3& e) const noexcept { e << x, y, z; }
+  void store(Vec3& e) const noexcept {
+    e.x() = x;
+    e.y() = y;
+    e.z() = z;
+  }
 };
 inline V3 operator+(const V3& a, const V3& b) noexcept { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
 inline V3 operator-(const V3& a, const V3& b) noexcept { return {a.x - b.x, a.y - b.y, a.z - b.z}; }

@@ -67,6 +67,21 @@ Metrics compute_metrics(const node::CosimResult& r, double settling_s) {
   m.rejected_writes = r.plant.rejected_writes;
   m.controller_faults = r.controller_faults;
   m.rc_without_command = r.rc_without_command;
+  if (!r.model_term_error.empty()) {
+    const std::size_t rows = r.model_term_error.size() / static_cast<std::size_t>(n);
+    m.model_term_error_rms_nm = Vec::Zero(n);
+    m.model_term_error_p99_nm = Vec::Zero(n);
+    for (int i = 0; i < n; ++i) {
+      std::vector<double> col(rows);
+      double s2 = 0;
+      for (std::size_t k = 0; k < rows; ++k) {
+        col[k] = r.model_term_error[k * n + i];
+        s2 += col[k] * col[k];
+      }
+      m.model_term_error_rms_nm[i] = std::sqrt(s2 / static_cast<double>(rows));
+      m.model_term_error_p99_nm[i] = distribution(std::move(col)).p99;
+    }
+  }
   return m;
 }
 

@@ -81,7 +81,7 @@ nlohmann::json dist_json(const Distribution& d) {
 }  // namespace
 
 nlohmann::json to_json(const Metrics& m) {
-  return {{"rms_deg", to_json(m.rms_deg)},
+  nlohmann::json j = {{"rms_deg", to_json(m.rms_deg)},
           {"rms_settled_deg", to_json(m.rms_settled_deg)},
           {"max_abs_deg", to_json(m.max_abs_deg)},
           {"chattering_nm", to_json(m.chattering_nm)},
@@ -95,6 +95,11 @@ nlohmann::json to_json(const Metrics& m) {
           {"controller_faults", m.controller_faults},
           {"rc_ticks_without_command", m.rc_without_command},
           {"finite", m.finite}};
+  if (m.model_term_error_rms_nm.size()) {
+    j["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
+    j["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);
+  }
+  return j;
 }
 
 nlohmann::json describe(const Scenario& s) {

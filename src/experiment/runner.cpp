@@ -61,14 +61,15 @@ RunOutcome run_scenario(const Scenario& sc, bool keep_log) {
   cfg.duration = from_seconds(sc.duration_s);
   cfg.log_period = from_seconds(1.0 / sc.log_rate_hz);
   cfg.reference = sc.reference;
+  cfg.diagnose_model_term = sc.diagnose_model_term;
 
   RunOutcome out;
   out.scenario = sc;
   out.result = node::run_cosim(cfg, robot, rc, mc.get());
   out.metrics = compute_metrics(out.result, sc.settling_s);
   if (!keep_log) out.result.log = {};
-  out.result.tick_age_ms.clear();
-  out.result.tick_age_ms.shrink_to_fit();
+  out.result.tick_age_ms = {};
+  out.result.model_term_error = {};
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
@@ -84,7 +85,7 @@ std::vector<RunOutcome> run_batch(const std::vector<Scenario>& scenarios,
   const auto work = [&] {
     for (std::size_t i; (i = next.fetch_add(1)) < scenarios.size();) {
       try {
-        outcomes[i] = run_scenario(scenarios[i], options.keep_logs);
+        outcomes[i] = run_scenario(scenarios[i], options.keep_log ? options.keep_log(i) : options.keep_logs);
       } catch (const std::exception& e) {
         outcomes[i].scenario = scenarios[i];
         outcomes[i].error = e.what();

@@ -263,6 +263,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
                                cat(sc.settling_s)));
   sc.seed = static_cast<std::uint64_t>(top.integer("seed", 1, at_least(0)));
   sc.log_rate_hz = top.number("log_rate_hz", 1000.0, positive(100000));
+  sc.diagnose_model_term = top.boolean("diagnose_model_term", false);
   top.finish();
 
   // cross-checks that need several sections

@@ -120,6 +120,7 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
   double last_age_ms = -1.0;
   const Vec zeros = Vec::Zero(n);
   Vec last_y = zeros;  // acceleration command of whichever node runs the law
+  Vec d_err = zeros;
 
   while (!queue.empty()) {
     const Event ev = queue.top();
@@ -137,6 +138,8 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
           last_age_ms = static_cast<double>(rc_out.command_age) * 1e-6;
           result.tick_age_ms.push_back(last_age_ms);
         }
+        if (cfg.diagnose_model_term && rc.model_term_error(d_err))
+          for (int i = 0; i < n; ++i) result.model_term_error.push_back(std::abs(d_err[i]));
         if (rc_out.send) {
           ++result.uplink.sent;
           const net::ChannelModel::Fate f = uplink.next();

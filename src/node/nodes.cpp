@@ -55,8 +55,16 @@ void RcNode::receive(const net::Command& c) noexcept {
   inbox_.offer(c);
 }
 
+bool RcNode::model_term_error(Vec& d) noexcept {
+  if (config_.placement != Placement::kSplit || !inbox_.has() || last_q_.size() == 0) return false;
+  const Vec& fresh = lw_.terms().n_hat(last_q_, estimator_.velocity(), !config_.control.friction_on_rc);
+  d = inbox_.get().values - fresh;
+  return true;
+}
+
 Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
   const Vec& v = estimator_.update(m.q);
+  last_q_ = m.q;
   const bool networked = config_.placement != Placement::kLocal;
   out.send = networked;
   if (networked) {

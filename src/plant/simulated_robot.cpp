@@ -174,13 +174,15 @@ void SimulatedRobot::step(double h) noexcept {
 }
 
 void SimulatedRobot::step_euler(double h) noexcept {
-  Vec a(model_.nv());
-  if (!accel(q_, v_, applied_, a)) {
+  if (dynamics::forward_dynamics(model_, data_, q_, v_, applied_) != Status::kOk) {
     ++counters_.dynamics_failures;
     return;
   }
-  v_ += h * a;
-  q_ += h * v_;
+  const int n = model_.nv();
+  for (int i = 0; i < n; ++i) {
+    v_[i] += h * data_.qdd[i];
+    q_[i] += h * v_[i];
+  }
   if (has_lag_) {
     // exact first-order response over the step
     for (int i = 0; i < model_.nv(); ++i)

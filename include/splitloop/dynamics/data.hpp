@@ -35,8 +35,7 @@ struct Data {
   Vec friction;  // friction_torque: [N m]
   Vec qdd;       // forward_dynamics: joint accelerations [rad/s^2]
   Mat B;         // crba: joint-space inertia matrix [kg m^2]
-  Mat L;         // forward_dynamics: Cholesky factor of B (lower)
-  Vec rhs;       // forward_dynamics: scratch
+  Mat L;         // forward_dynamics: Cholesky factor of B (lower triangle)
 };
 
 }  // namespace splitloop::dynamics

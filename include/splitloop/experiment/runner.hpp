@@ -27,6 +27,8 @@ RunOutcome run_scenario(const Scenario& scenario, bool keep_log = true);
 struct BatchOptions {
   int threads = 0;        // 0: one per core
   bool keep_logs = false;
+  /// If set, decides per scenario index whether its log is kept (overrides keep_logs).
+  std::function<bool(std::size_t index)> keep_log;
   /// Called after each run (from the worker threads, serialised).
   std::function<void(std::size_t done, std::size_t total)> progress;
 };

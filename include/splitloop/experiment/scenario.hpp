@@ -52,6 +52,7 @@ struct Scenario {
   double settling_s = 2.0;  // metrics are also reported after this time
   std::uint64_t seed = 1;
   double log_rate_hz = 1000.0;
+  bool diagnose_model_term = false;  // see node::CosimConfig
 
   /// The timing that applies to this placement.
   const node::Timing& active_timing() const {

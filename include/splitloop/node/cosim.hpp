@@ -42,6 +42,9 @@ struct CosimConfig {
   TimeNs duration = 12 * kNsPerS;
   TimeNs log_period = kNsPerMs;
   control::ReferenceSpec reference;  // the reference the error is measured against
+  /// Split only: measure eq. 14's disturbance d each RC period (costs one
+  /// n^ evaluation per period; off by default).
+  bool diagnose_model_term = false;
 };
 
 struct LinkStats {
@@ -71,6 +74,8 @@ struct CosimResult {
   std::uint64_t rc_ticks = 0, mc_ticks = 0;
   std::uint64_t rc_without_command = 0;  // RC ticks before any command arrived
   std::uint64_t controller_faults = 0;   // updates that returned an error status
+  /// diagnose_model_term: |d_i| per RC period, row-major (n per row) [N m].
+  std::vector<double> model_term_error;
 };
 
 /// Throws splitloop::Error naming the field if a timing or channel is out of range.

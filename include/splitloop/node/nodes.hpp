@@ -60,6 +60,12 @@ class RcNode {
   const control::Tracker* tracker() const noexcept;
   const Vec& velocity() const noexcept { return estimator_.velocity(); }
 
+  /// Diagnostics (split only, not for the real-time path): the disturbance
+  /// of paper eq. 14, d = n^ applied (computed by the MC from an older
+  /// sample) - n^ of the RC's newest sample, for the last tick [N m].
+  /// False if there is nothing to compare yet.
+  bool model_term_error(Vec& d) noexcept;
+
  private:
   RcNodeConfig config_;
   control::VelocityEstimator estimator_;
@@ -70,6 +76,7 @@ class RcNode {
   control::ControllerOutput out_;
   std::uint64_t next_seq_ = 1;
   Vec u_;
+  Vec last_q_;  // the newest sample, for model_term_error
 };
 
 struct McNodeConfig {

@@ -1,0 +1,101 @@
+// `splitloop sweep SCENARIO.yaml --set key=from:step:to --seeds 5`: every
+// combination of the swept values, several seeds each, on all cores; a table
+// and a plot of RMS against the first swept key.
+
+#include <iomanip>
+#include <iostream>
+
+#include "commands.hpp"
+#include "progress.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/sweep.hpp"
+#include "splitloop/experiment/yaml_reader.hpp"
+
+namespace splitloop::app {
+namespace {
+
+struct SweepArgs {
+  std::string scenario;
+  std::vector<std::string> set;
+  int seeds = 5;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string out;
+  bool no_plot = false;
+};
+
+int run(const SweepArgs& a) {
+  if (a.set.empty())
+    throw Error(expected_found("sweep", "at least one --set key=values", "none"));
+  std::vector<experiment::SweepAxis> axes;
+  for (const auto& s : a.set) axes.push_back(experiment::parse_axis(s));
+  experiment::SweepOptions opt;
+  opt.seeds = a.seeds;
+  opt.first_seed = a.seed;
+  opt.batch.threads = a.threads;
+  ProgressBar bar("sweep");
+  opt.batch.progress = [&](std::size_t d, std::size_t t) { bar.update(d, t); };
+  const YAML::Node base = experiment::load_yaml(a.scenario);
+  const experiment::SweepResult r = experiment::run_sweep(base, a.scenario, axes, opt);
+
+  std::cout << "mean over " << a.seeds << " seeds of eq. 20 RMS [deg]\n";
+  for (const auto& ax : axes) std::cout << std::left << std::setw(22) << ax.key;
+  const int n = r.points.empty() ? 0 : static_cast<int>(r.points.front().mean_rms_deg.size());
+  for (int j = 1; j <= n; ++j) std::cout << std::setw(12) << ("joint " + std::to_string(j));
+  std::cout << "failed\n";
+  nlohmann::json j;
+  j["scenario"] = a.scenario;
+  j["seeds"] = a.seeds;
+  j["axes"] = nlohmann::json::array();
+  for (const auto& ax : axes) j["axes"].push_back({{"key", ax.key}, {"values", ax.values}});
+  j["points"] = nlohmann::json::array();
+  for (const auto& p : r.points) {
+    for (const auto& v : p.values) std::cout << std::left << std::setw(22) << v;
+    for (int i = 0; i < n; ++i)
+      std::cout << std::setw(12) << std::fixed << std::setprecision(4) << p.mean_rms_deg[i];
+    std::cout.unsetf(std::ios::floatfield);
+    std::cout << p.failed << "\n";
+    nlohmann::json per_seed = nlohmann::json::array();
+    for (const auto& run : p.runs)
+      per_seed.push_back(run.error.empty() ? experiment::to_json(run.metrics.rms_deg)
+                                           : nlohmann::json(run.error));
+    j["points"].push_back({{"values", p.values},
+                           {"rms_deg", experiment::to_json(p.mean_rms_deg)},
+                           {"rms_settled_deg", experiment::to_json(p.mean_rms_settled_deg)},
+                           {"max_abs_deg", experiment::to_json(p.mean_max_abs_deg)},
+                           {"failed", p.failed},
+                           {"rms_deg_per_seed", per_seed}});
+  }
+  std::cout << r.runs << " runs in " << r.wall_s << " s\n";
+  const std::string out = a.out.empty() ? "results/sweep" : a.out;
+  experiment::make_dirs(out);
+  experiment::write_file(out + "/sweep.json", j.dump(1) + "\n");
+  std::cout << "wrote " << out << "/sweep.json";
+  if (!a.no_plot) {
+    const std::string cmd = "/usr/bin/python3 '" + data_path("scripts/plot_sweep.py") + "' '" + out +
+                            "/sweep.json' '" + out + "/sweep.png'";
+    if (std::system(cmd.c_str()) == 0) std::cout << " and sweep.png";
+    else std::cout << " (the plot failed: " << cmd << ")";
+  }
+  std::cout << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_sweep_command(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  CLI::App* cmd = app.add_subcommand("sweep", "Sweep scenario keys over values and seeds, on all cores");
+  cmd->add_option("scenario", a->scenario, "base scenario YAML")->required();
+  cmd->add_option("--set", a->set,
+                  "key=from:step:to, key=a,b,c or key=value (repeatable; the first is the plot's x)");
+  cmd->add_option("--seeds", a->seeds, "seeds per point")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", a->seed, "first seed")->capture_default_str();
+  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")->check(CLI::Range(0, 256));
+  cmd->add_option("--out", a->out, "output folder (default results/sweep)");
+  cmd->add_flag("--no-plot", a->no_plot, "skip the plot");
+  return [a] { return run(*a); };
+}
+
+}  // namespace splitloop::app

@@ -1,0 +1,110 @@
+// `splitloop table2`: the paper's nine cases plus `local` for each reference,
+// over several seeds; our table beside the paper's; results.json, report.md,
+// per-case traces and the figures.
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+
+#include "commands.hpp"
+#include "progress.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/table2.hpp"
+
+namespace splitloop::app {
+namespace {
+
+struct Table2Args {
+  std::string scenario = "config/experiments/table2.yaml";
+  std::string out = "results/table2";
+  std::uint64_t seed = 1;
+  int seeds = 5;
+  int threads = 0;
+  bool no_studies = false;
+  bool no_plots = false;
+};
+
+std::string trace_name(const experiment::Table2Case& c) {
+  std::string s = control::to_string(c.reference) + "_" + node::to_string(c.placement);
+  if (c.placement != node::Placement::kLocal) s += "_" + std::to_string(static_cast<int>(c.t_max_ms)) + "ms";
+  return s + ".csv";
+}
+
+/// Runs the plot script with the system python3 (Debian's matplotlib lives there).
+std::string make_plots(const std::string& out, double& seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string script = data_path("scripts/plot_table2.py");
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "' 2>&1";
+  std::string output;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  int status = -1;
+  if (p) {
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, p)) output += buf;
+    status = ::pclose(p);
+  }
+  seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (status != 0) return "Plots could not be made (`" + cmd + "`): " + output;
+  return "Plots made by `scripts/plot_table2.py` (system python3, matplotlib).";
+}
+
+int run(const Table2Args& a) {
+  experiment::Table2Options opt;
+  opt.seeds = a.seeds;
+  opt.first_seed = a.seed;
+  opt.studies = !a.no_studies;
+  opt.batch.threads = a.threads;
+  if (a.seeds < 1) throw Error(expected_found("--seeds", ">= 1", std::to_string(a.seeds)));
+  ProgressBar bar("table2");
+  std::size_t studies_total = 0;
+  opt.batch.progress = [&](std::size_t done, std::size_t total) {
+    bar.update(done, total);
+    studies_total = total;
+  };
+  const experiment::Table2Report report = experiment::run_table2(data_path(a.scenario), opt);
+  std::cout << experiment::console_table(report);
+
+  experiment::make_dirs(a.out + "/traces");
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& c : report.cases)
+    experiment::write_csv(a.out + "/traces/" + trace_name(c.spec), c.runs.front().result.log);
+  nlohmann::json results = experiment::results_json(report);
+  for (std::size_t i = 0; i < report.cases.size(); ++i)
+    results["cases"][i]["trace"] = "traces/" + trace_name(report.cases[i].spec);
+  const double outputs_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  results["timing"]["outputs_s"] = outputs_s;
+  experiment::write_file(a.out + "/results.json", results.dump(1) + "\n");
+
+  double plots_s = 0.0;
+  std::string note = "Plots were not made (--no-plots).";
+  if (!a.no_plots) note = make_plots(a.out, plots_s);
+  results["timing"]["plots_s"] = plots_s;
+  experiment::write_file(a.out + "/results.json", results.dump(1) + "\n");
+  std::string md = experiment::report_markdown(report, note);
+  md += "- writing traces and results: " + std::to_string(outputs_s).substr(0, 5) + " s\n";
+  md += "- plots: " + std::to_string(plots_s).substr(0, 5) + " s\n";
+  experiment::write_file(a.out + "/report.md", md);
+  std::cout << "outputs " << outputs_s << " s, plots " << plots_s << " s\n";
+  std::cout << note << "\nwrote " << a.out << "/report.md, results.json, traces/\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_table2_command(CLI::App& app) {
+  auto a = std::make_shared<Table2Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "table2", "Reproduce the paper's Table 2 in simulation, with the report and its figures");
+  cmd->add_option("--scenario", a->scenario, "base scenario")->capture_default_str();
+  cmd->add_option("--out", a->out, "output folder")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "first seed (seeds change delays and sensor offsets)")
+      ->capture_default_str();
+  cmd->add_option("--seeds", a->seeds, "seeds per case")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")->check(CLI::Range(0, 256));
+  cmd->add_flag("--no-studies", a->no_studies, "skip the sweeps beyond the paper");
+  cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
+  return [a] { return run(*a); };
+}
+
+}  // namespace splitloop::app

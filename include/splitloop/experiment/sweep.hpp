@@ -1,0 +1,57 @@
+#pragma once
+// Parameter sweeps: a base scenario, one or more axes (a key and its values),
+// several seeds per point. Every combination of axis values is a point; every
+// point runs once per seed; all runs go through run_batch (both cores).
+//
+// Axis syntax (the --set of `splitloop sweep`):
+//   network.t_max_ms=0:10:200     from:step:to, inclusive
+//   placement=central,split       a list
+//   controller.beta=10            one value
+
+#include <string>
+#include <vector>
+
+#include "splitloop/experiment/runner.hpp"
+
+namespace splitloop::experiment {
+
+struct SweepAxis {
+  std::string key;
+  std::vector<std::string> values;  // YAML text, applied with set_path
+};
+/// Parses an axis; throws splitloop::Error naming the problem.
+SweepAxis parse_axis(const std::string& text);
+
+struct SweepPoint {
+  std::vector<std::string> values;  // one per axis
+  std::vector<RunOutcome> runs;     // one per seed
+  Vec mean_rms_deg, mean_rms_settled_deg, mean_max_abs_deg;
+  std::size_t failed = 0;           // runs that could not be built or were not finite
+};
+
+struct SweepResult {
+  std::vector<SweepAxis> axes;
+  std::vector<SweepPoint> points;
+  double wall_s = 0.0;
+  std::size_t runs = 0;
+};
+
+struct SweepOptions {
+  int seeds = 5;
+  std::uint64_t first_seed = 1;
+  std::vector<Override> fixed;  // applied to every run before the axes
+  BatchOptions batch;
+};
+
+/// The scenarios of a sweep, in point-major, seed-minor order.
+std::vector<Scenario> sweep_scenarios(const YAML::Node& base, const std::string& file,
+                                      const std::vector<SweepAxis>& axes,
+                                      const SweepOptions& options);
+
+SweepResult run_sweep(const YAML::Node& base, const std::string& file,
+                      const std::vector<SweepAxis>& axes, const SweepOptions& options);
+
+/// Mean over runs that finished (finite); NaN-free.
+Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::* field);
+
+}  // namespace splitloop::experiment

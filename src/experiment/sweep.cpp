@@ -1,0 +1,126 @@
+#include "splitloop/experiment/sweep.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/experiment/yaml_reader.hpp"
+
+namespace splitloop::experiment {
+namespace {
+
+std::string number_text(double x) {
+  std::ostringstream os;
+  os.precision(12);
+  os << x;
+  return os.str();
+}
+
+}  // namespace
+
+SweepAxis parse_axis(const std::string& text) {
+  const Override kv = parse_override(text);
+  SweepAxis axis{kv.first, {}};
+  const std::string& v = kv.second;
+  const auto colon = std::count(v.begin(), v.end(), ':');
+  if (colon == 2) {
+    double from, step, to;
+    char c1, c2;
+    std::istringstream is(v);
+    if (!(is >> from >> c1 >> step >> c2 >> to) || !is.eof() || c1 != ':' || c2 != ':')
+      throw Error(expected_found(cat("--set ", axis.key), "from:step:to with numbers", cat("'", v, "'")));
+    if (!(step > 0) || to < from)
+      throw Error(expected_found(cat("--set ", axis.key), "step > 0 and to >= from", cat("'", v, "'")));
+    const auto count = static_cast<long>(std::floor((to - from) / step + 1e-9)) + 1;
+    if (count > 10000)
+      throw Error(expected_found(cat("--set ", axis.key), "at most 10000 values", cat(count)));
+    for (long k = 0; k < count; ++k) axis.values.push_back(number_text(from + static_cast<double>(k) * step));
+  } else if (colon == 0) {
+    std::stringstream ss(v);
+    for (std::string item; std::getline(ss, item, ',');) {
+      if (item.empty())
+        throw Error(expected_found(cat("--set ", axis.key), "comma-separated values", cat("'", v, "'")));
+      axis.values.push_back(item);
+    }
+  } else {
+    throw Error(expected_found(cat("--set ", axis.key), "a value, a list a,b,c or a range from:step:to",
+                               cat("'", v, "'")));
+  }
+  if (axis.values.empty())
+    throw Error(expected_found(cat("--set ", axis.key), "at least one value", "none"));
+  return axis;
+}
+
+std::vector<Scenario> sweep_scenarios(const YAML::Node& base, const std::string& file,
+                                      const std::vector<SweepAxis>& axes,
+                                      const SweepOptions& options) {
+  if (options.seeds < 1) throw Error(expected_found("--seeds", ">= 1", cat(options.seeds)));
+  std::size_t points = 1;
+  for (const auto& a : axes) points *= a.values.size();
+  std::vector<Scenario> out;
+  out.reserve(points * static_cast<std::size_t>(options.seeds));
+  for (std::size_t p = 0; p < points; ++p) {
+    YAML::Node root = YAML::Clone(base);
+    for (const auto& [k, v] : options.fixed) set_path(root, k, v);
+    std::size_t rest = p;
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      const auto& axis = axes[a];
+      set_path(root, axis.key, axis.values[rest % axis.values.size()]);
+      rest /= axis.values.size();
+    }
+    for (int s = 0; s < options.seeds; ++s) {
+      set_path(root, "seed", number_text(static_cast<double>(options.first_seed + static_cast<std::uint64_t>(s))));
+      out.push_back(parse_scenario(root, file));
+    }
+  }
+  return out;
+}
+
+Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::* field) {
+  Vec sum;
+  int count = 0;
+  for (const RunOutcome& r : runs) {
+    if (!r.error.empty() || !r.metrics.finite) continue;
+    const Vec& v = r.metrics.*field;
+    if (sum.size() == 0) sum = Vec::Zero(v.size());
+    sum += v;
+    ++count;
+  }
+  if (count == 0) return Vec::Constant(runs.empty() ? 0 : runs.front().scenario.reference.base.size(),
+                                       std::nan(""));
+  return sum / count;
+}
+
+SweepResult run_sweep(const YAML::Node& base, const std::string& file,
+                      const std::vector<SweepAxis>& axes, const SweepOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<Scenario> scenarios = sweep_scenarios(base, file, axes, options);
+  std::vector<RunOutcome> outcomes = run_batch(scenarios, options.batch);
+  SweepResult result;
+  result.axes = axes;
+  result.runs = outcomes.size();
+  const auto seeds = static_cast<std::size_t>(options.seeds);
+  for (std::size_t p = 0; p * seeds < outcomes.size(); ++p) {
+    SweepPoint point;
+    std::size_t rest = p;
+    point.values.resize(axes.size());
+    for (std::size_t a = axes.size(); a-- > 0;) {
+      point.values[a] = axes[a].values[rest % axes[a].values.size()];
+      rest /= axes[a].values.size();
+    }
+    for (std::size_t s = 0; s < seeds; ++s) {
+      RunOutcome& r = outcomes[p * seeds + s];
+      if (!r.error.empty() || !r.metrics.finite) ++point.failed;
+      point.runs.push_back(std::move(r));
+    }
+    point.mean_rms_deg = mean_of(point.runs, &Metrics::rms_deg);
+    point.mean_rms_settled_deg = mean_of(point.runs, &Metrics::rms_settled_deg);
+    point.mean_max_abs_deg = mean_of(point.runs, &Metrics::max_abs_deg);
+    result.points.push_back(std::move(point));
+  }
+  result.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace splitloop::experiment
