@@ -24,10 +24,27 @@ splitloop_test(plant_tests
   SOURCES plant/energy_test.cpp plant/simulated_robot_test.cpp plant/uncertainty_test.cpp
   LIBS splitloop::plant)
 
+splitloop_test(control_tests
+  SOURCES control/reference_test.cpp control/sosm_test.cpp control/estimator_test.cpp
+          control/controllers_test.cpp
+  LIBS splitloop::experiment)
+
+splitloop_test(net_tests
+  SOURCES net/channel_test.cpp
+  LIBS splitloop::net)
+
+splitloop_test(node_tests
+  SOURCES node/cosim_test.cpp
+  LIBS splitloop::experiment)
+
+splitloop_test(experiment_tests
+  SOURCES experiment/scenario_test.cpp
+  LIBS splitloop::experiment)
+
 # Its own binary: it replaces the global operator new to count allocations.
 splitloop_test(realtime_noalloc_tests
   SOURCES realtime/noalloc_test.cpp
-  LIBS splitloop::plant)
+  LIBS splitloop::experiment)
 
 if(SPLITLOOP_HAVE_MUJOCO)
   splitloop_test(mujoco_oracle_tests
@@ -36,7 +53,8 @@ if(SPLITLOOP_HAVE_MUJOCO)
 endif()
 
 splitloop_test(cli_tests
-  SOURCES apps/model_command_test.cpp
+  SOURCES apps/model_command_test.cpp apps/experiment_commands_test.cpp
+          experiment/table2_claims_test.cpp
   LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(cli_tests splitloop)

@@ -5,7 +5,12 @@
 #include <memory>
 #include <vector>
 
+#include "splitloop/control/controller.hpp"
+#include "splitloop/control/velocity_estimator.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
+#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/net/channel.hpp"
+#include "splitloop/node/nodes.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "support/alloc_counter.hpp"
@@ -72,6 +77,94 @@ TEST_P(NoAlloc, SimulatedRobotReadWriteAdvance) {
       robot.write(t + 50'000, u);
     }
     EXPECT_EQ(c.count(), 0u);
+  }
+}
+
+TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
+  for (const auto type : {control::LawSpec::Type::kSosm, control::LawSpec::Type::kPd,
+                          control::LawSpec::Type::kSmc, control::LawSpec::Type::kSuperTwisting}) {
+    control::ControllerConfig cfg;
+    cfg.identified = &model;
+    cfg.reference = experiment::paper_reference(control::ReferenceType::kSpline, n);
+    cfg.reference.smooth_s = 0.1;
+    cfg.law.type = type;
+    cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
+    cfg.law.pd = {Vec::Constant(n, 100.0), Vec::Constant(n, 20.0)};
+    cfg.law.smc.k = Vec::Constant(n, 10.0);
+    cfg.law.super_twisting.k1 = Vec::Constant(n, 5.0);
+    cfg.law.super_twisting.k2 = Vec::Constant(n, 50.0);
+    cfg.sign_smoothing = 0.01;
+    control::InverseDynamicsController full;
+    control::HBlock h;
+    control::LwBlock lw;
+    full.configure(cfg);
+    h.configure(cfg);
+    lw.configure(cfg);
+    control::ControllerOutput out{Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+    const Vec v = test::random_vec(rng, n, -1, 1);
+    AllocCounter c;
+    for (int k = 0; k < 20; ++k) {
+      const Vec q = test::random_vec(rng, n, -1, 1);
+      const TimeNs t = k * kNsPerMs;
+      full.update({t, &q, &v, nullptr}, out);
+      h.update({t, &q, &v, nullptr}, out);
+      lw.update({t, &q, &v, &out.n_hat}, out);
+      lw.update({t, &q, &v, nullptr}, out);
+    }
+    EXPECT_EQ(c.count(), 0u) << control::to_string(type);
+  }
+}
+
+TEST_P(NoAlloc, EstimatorsReferencesChannels) {
+  control::VelocityEstimator fd({control::EstimatorType::kFilteredDifference, 100, {}, 1}, n, 1e-3);
+  control::VelocityEstimator lev({control::EstimatorType::kLevant, 0, Vec::Constant(n, 10), 10}, n, 1e-3);
+  const control::Reference ref(experiment::paper_reference(control::ReferenceType::kSin, n));
+  control::ReferenceSample rs{Vec::Zero(n), Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+  net::ChannelSpec spec;
+  spec.t_max_ms = 10;
+  spec.loss = 0.1;
+  spec.burst.enabled = true;
+  net::ChannelModel ch(spec, 1);
+  net::Latest<net::Sample> slot;
+  net::Sample sample{0, 0, Vec::Zero(n), Vec::Zero(n)};
+  AllocCounter c;
+  for (int k = 0; k < 50; ++k) {
+    const Vec q = Vec::Constant(n, 0.01 * k);
+    fd.update(q);
+    lev.update(q);
+    ref.sample(k * kNsPerMs, rs);
+    (void)ch.next();
+    sample.seq = static_cast<std::uint64_t>(k % 7);
+    slot.offer(sample);
+  }
+  EXPECT_EQ(c.count(), 0u);
+}
+
+TEST_P(NoAlloc, NodeTicksAndReceives) {
+  for (const node::Placement p : {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
+    control::ControllerConfig cfg;
+    cfg.identified = &model;
+    cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, n);
+    cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
+    node::RcNode rc({p, cfg, {}});
+    std::unique_ptr<node::McNode> mc;
+    if (p != node::Placement::kLocal) mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg});
+    plant::JointMeasurement m{0, Vec::Zero(n)};
+    node::RcTick rt;
+    node::McTick mt;
+    rt.u = Vec::Zero(n);
+    AllocCounter c;
+    for (int k = 0; k < 30; ++k) {
+      m.t = k * kNsPerMs;
+      m.q = Vec::Constant(n, 0.001 * k);
+      rc.tick(m, rt);
+      if (mc) {
+        mc->receive(rt.sample);
+        mc->tick(m.t, mt);
+        if (mt.send) rc.receive(mt.command);
+      }
+    }
+    EXPECT_EQ(c.count(), 0u) << node::to_string(p);
   }
 }
 

@@ -1,0 +1,140 @@
+// Scenarios: the shipped ones load; every kind of mistake (unknown key,
+// wrong type, out of range, wrong list length, bad --set) gives an error
+// naming the file, line, key, what was expected and what was found.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/experiment/sweep.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::experiment {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+/// A file of its own per process and call: ctest runs these tests in parallel.
+std::string write_temp(const std::string& name, const std::string& text) {
+  static int counter = 0;
+  const auto path = std::filesystem::temp_directory_path() /
+                    (std::to_string(::getpid()) + "_" + std::to_string(counter++) + "_" + name);
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string error_of(const std::string& yaml, const std::vector<Override>& o = {}) {
+  const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
+  const std::string path = write_temp("splitloop_scenario.yaml", head + yaml);
+  try {
+    (void)load_scenario(path, o);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Scenario, ShippedScenariosLoad) {
+  for (const auto& entry : std::filesystem::directory_iterator(test::source_path("config/experiments"))) {
+    if (entry.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(entry.path().string());
+    const Scenario s = load_scenario(entry.path().string());
+    EXPECT_EQ(s.reference.base.size(), 3);
+  }
+}
+
+TEST(Scenario, Table2Defaults) {
+  const Scenario s = load_scenario(test::source_path("config/experiments/table2.yaml"));
+  EXPECT_EQ(s.placement, node::Placement::kSplit);
+  EXPECT_EQ(s.downlink.t_max_ms, 30.0);
+  EXPECT_EQ(s.uplink.t_max_ms, 30.0);
+  EXPECT_EQ(s.law.sosm.w_max, Vec(Vec3(230, 1330, 10220)));
+  EXPECT_EQ(s.law.sosm.form, control::SosmForm::kCompensated);
+  EXPECT_EQ(s.timing.rc_period, kNsPerMs);
+  EXPECT_EQ(s.local_timing.rc_period, 2 * kNsPerMs);
+}
+
+TEST(Scenario, OverridesApply) {
+  const Scenario s = load_scenario(test::source_path("config/experiments/table2.yaml"),
+                                   {{"network.t_max_ms", "12"}, {"placement", "central"},
+                                    {"controller.w_max", "[1, 2, 3]"}, {"network.downlink.loss", "0.5"}});
+  EXPECT_EQ(s.placement, node::Placement::kCentral);
+  EXPECT_EQ(s.uplink.t_max_ms, 12.0);
+  EXPECT_EQ(s.downlink.loss, 0.5);
+  EXPECT_EQ(s.uplink.loss, 0.0);
+  EXPECT_EQ(s.law.sosm.w_max, Vec(Vec3(1, 2, 3)));
+}
+
+TEST(Scenario, UnknownKeyNamesItAndTheLine) {
+  EXPECT_THAT(error_of("network:\n  t_max_ms: 3\n  tmax: 4\n"),
+              AllOf(HasSubstr(":5: network.tmax"), HasSubstr("unknown key 'tmax'"),
+                    HasSubstr("t_max_ms")));
+  EXPECT_THAT(error_of("duration: 3\n"), HasSubstr("unknown key 'duration'"));
+}
+
+TEST(Scenario, WrongTypesAndValues) {
+  EXPECT_THAT(error_of("network:\n  t_max_ms: abc\n"),
+              AllOf(HasSubstr(":4: network.t_max_ms"), HasSubstr("expected a finite number"),
+                    HasSubstr("found 'abc'")));
+  EXPECT_THAT(error_of("network:\n  loss: 1.5\n"),
+              AllOf(HasSubstr("network.loss"), HasSubstr("expected a number <= 1"), HasSubstr("found 1.5")));
+  EXPECT_THAT(error_of("placement: remote\n"),
+              AllOf(HasSubstr("placement"), HasSubstr("local, central or split"), HasSubstr("'remote'")));
+  EXPECT_THAT(error_of("controller:\n  w_max: [1, 2]\n"),
+              AllOf(HasSubstr("controller.w_max"), HasSubstr("a list of 3"), HasSubstr("a list of 2")));
+  EXPECT_THAT(error_of("controller:\n  friction_on_rc: maybe\n"), HasSubstr("expected true or false"));
+  EXPECT_THAT(error_of("timing:\n  rc_exec_ms: 5\n"),
+              AllOf(HasSubstr("rc_exec"), HasSubstr("in [0, rc_period)")));
+  EXPECT_THAT(error_of("duration_s: 2\nsettling_s: 3\n"), HasSubstr("less than duration_s"));
+  EXPECT_THAT(error_of("network: 5\n"), AllOf(HasSubstr("network"), HasSubstr("expected a map")));
+  EXPECT_THAT(error_of("seed: 1.5\n"), AllOf(HasSubstr("seed"), HasSubstr("an integer")));
+}
+
+TEST(Scenario, MissingRobotAndFiles) {
+  const std::string path = write_temp("splitloop_norobot.yaml", "placement: split\n");
+  EXPECT_THROW(
+      {
+        try {
+          load_scenario(path);
+        } catch (const Error& e) {
+          EXPECT_THAT(e.what(), HasSubstr("robot.urdf"));
+          throw;
+        }
+      },
+      Error);
+  EXPECT_THROW(load_scenario("/nonexistent.yaml"), Error);
+  const std::string bad = write_temp("splitloop_bad.yaml", "robot: [unclosed\n");
+  try {
+    load_scenario(bad);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("malformed YAML"));
+  }
+}
+
+TEST(Scenario, OverrideSyntax) {
+  EXPECT_THROW(parse_override("novalue"), Error);
+  EXPECT_THROW(parse_override("=3"), Error);
+  EXPECT_EQ(parse_override("a.b=c=d").second, "c=d");
+}
+
+TEST(SweepAxis, RangesAndLists) {
+  const SweepAxis a = parse_axis("network.t_max_ms=0:10:30");
+  EXPECT_EQ(a.key, "network.t_max_ms");
+  EXPECT_EQ(a.values, (std::vector<std::string>{"0", "10", "20", "30"}));
+  EXPECT_EQ(parse_axis("placement=central,split").values.size(), 2u);
+  EXPECT_EQ(parse_axis("controller.beta=0.5:0.25:1").values,
+            (std::vector<std::string>{"0.5", "0.75", "1"}));
+  EXPECT_THROW(parse_axis("x=0:0:10"), Error);
+  EXPECT_THROW(parse_axis("x=10:1:0"), Error);
+  EXPECT_THROW(parse_axis("x=a:b:c"), Error);
+  EXPECT_THROW(parse_axis("x=1,,2"), Error);
+  EXPECT_THROW(parse_axis("x=1:2"), Error);
+}
+
+}  // namespace
+}  // namespace splitloop::experiment
