@@ -9,11 +9,18 @@ if(SPLITLOOP_HAVE_MUJOCO)
   add_executable(dynamics_bench dynamics_bench.cpp)
   target_link_libraries(dynamics_bench PRIVATE splitloop::plant splitloop_mujoco_peer
                                                splitloop_bench_support splitloop_warnings)
+  add_executable(control_bench control_bench.cpp)
+  target_link_libraries(control_bench PRIVATE splitloop::experiment splitloop_mujoco_peer
+                                              splitloop_bench_support splitloop_warnings)
   if(SPLITLOOP_BUILD_TESTS)
-    # Smoke test: the benchmark runs and prints its ratio table (no timing asserted).
+    # Smoke tests: each benchmark runs and prints its ratio table (no timing asserted).
     add_test(NAME bench_smoke.dynamics_bench
              COMMAND dynamics_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
     set_tests_properties(bench_smoke.dynamics_bench PROPERTIES
       PASS_REGULAR_EXPRESSION "rnea/panda +[0-9.]+ +[0-9.]+ +[0-9.]+x")
+    add_test(NAME bench_smoke.control_bench
+             COMMAND control_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
+    set_tests_properties(bench_smoke.control_bench PROPERTIES
+      PASS_REGULAR_EXPRESSION "central_step/smart3s2 +[0-9.]+ +[0-9.]+ +[0-9.]+x")
   endif()
 endif()
