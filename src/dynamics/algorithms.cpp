@@ -106,8 +106,136 @@ void rnea_pass(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& 
   }
 }
 
+// ---------------------------------------------------------------- planar kernels
+//
+// For a planar chain (Model::planar(): every joint revolute about the common
+// canonical z, every fixed rotation after joint 0's the identity) a spatial motion reduces to
+// (w; vx, vy) and a force to (n; fx, fy): the other components never reach a
+// joint torque (forces along z have no moment about z lines; moments about x
+// and y are taken by the bearings). Joint rotation: Rz(q), the same in every
+// frame. Spatial inertia: (m; hx, hy; Izz about the origin).
+
+struct Rot2 {
+  double c, s;
+  // R x and R^T x for the 2-D part
+  void apply(double x, double y, double& ox, double& oy) const noexcept {
+    ox = c * x - s * y;
+    oy = s * x + c * y;
+  }
+  void apply_t(double x, double y, double& ox, double& oy) const noexcept {
+    ox = c * x + s * y;
+    oy = -s * x + c * y;
+  }
+};
+
+template <bool kVel, bool kAcc, bool kGravity>
+void rnea_planar(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& out) noexcept {
+  const int n = model.nv();
+  double w = 0.0, vx = 0.0, vy = 0.0, dw = 0.0;
+  // gravity as a base acceleration, in joint 0's canonical frame before its Rz
+  double dvx = kGravity ? model.base_acceleration_canonical().x() : 0.0;
+  double dvy = kGravity ? model.base_acceleration_canonical().y() : 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Rot2 R{d.cos_q[i], d.sin_q[i]};
+    const double px = d.trans[i].x(), py = d.trans[i].y();
+    if constexpr (kVel) {
+      // v' = R^T (v + w x p), w x p = w (-py, px)
+      R.apply_t(vx - w * py, vy + w * px, vx, vy);
+    }
+    R.apply_t(dvx - dw * py, dvy + dw * px, dvx, dvy);
+    if constexpr (kVel) {
+      const double s = qd[i];
+      w += s;
+      // v x (e_z s) = s (vy, -vx); the angular part w x e_z is 0 in the plane
+      dvx += s * vy;
+      dvy -= s * vx;
+    }
+    if constexpr (kAcc) dw += qdd[i];
+    const SpatialInertia& I = model.canonical(i).body;
+    const double hx = I.h.x(), hy = I.h.y(), izz = I.I(2, 2), m = I.m;
+    // f = I a: n = Izz dw + (h x dv)_z; f = m dv - h x (dw e_z) = m dv - dw (hy, -hx)
+    double fn = izz * dw + hx * dvy - hy * dvx;
+    double fx = m * dvx - dw * hy;
+    double fy = m * dvy + dw * hx;
+    if constexpr (kVel) {
+      // I v, then v x* (I v): n += (v x f)_z, f += w x f
+      const double nv = izz * w + hx * vy - hy * vx;
+      const double fvx = m * vx - w * hy, fvy = m * vy + w * hx;
+      (void)nv;  // w x n = 0 for two z moments
+      fn += vx * fvy - vy * fvx;
+      fx += -w * fvy;
+      fy += w * fvx;
+    }
+    d.fn[i].z() = fn;
+    d.ff[i].x() = fx;
+    d.ff[i].y() = fy;
+  }
+  double fn = 0.0, fx = 0.0, fy = 0.0;
+  for (int i = n - 1; i >= 0; --i) {
+    fn += d.fn[i].z();
+    fx += d.ff[i].x();
+    fy += d.ff[i].y();
+    out[i] = fn;
+    if (i > 0) {
+      // to the parent: f' = R f, n' = n + (p x f')_z
+      double gx, gy;
+      Rot2{d.cos_q[i], d.sin_q[i]}.apply(fx, fy, gx, gy);
+      fn += d.trans[i].x() * gy - d.trans[i].y() * gx;
+      fx = gx;
+      fy = gy;
+    }
+  }
+}
+
+void crba_planar(const Model& model, Data& d) noexcept {
+  const int n = model.nv();
+  // composite (m, hx, hy, Izz), carried to each parent
+  double m[kMaxJoints], hx[kMaxJoints], hy[kMaxJoints], izz[kMaxJoints];
+  for (int i = 0; i < n; ++i) {
+    const SpatialInertia& I = model.canonical(i).body;
+    m[i] = I.m;
+    hx[i] = I.h.x();
+    hy[i] = I.h.y();
+    izz[i] = I.I(2, 2);
+  }
+  for (int i = n - 1; i > 0; --i) {
+    double bx, by;
+    Rot2{d.cos_q[i], d.sin_q[i]}.apply(hx[i], hy[i], bx, by);
+    const double px = d.trans[i].x(), py = d.trans[i].y();
+    m[i - 1] += m[i];
+    hx[i - 1] += bx + m[i] * px;
+    hy[i - 1] += by + m[i] * py;
+    izz[i - 1] += izz[i] + 2.0 * (px * bx + py * by) + m[i] * (px * px + py * py);
+  }
+  for (int i = 0; i < n; ++i) {
+    // F = Ic S_i = (Izz; -hy, hx)
+    double fn = izz[i], fx = -hy[i], fy = hx[i];
+    d.B(i, i) = fn;
+    for (int k = i; k > 0; --k) {
+      double gx, gy;
+      Rot2{d.cos_q[k], d.sin_q[k]}.apply(fx, fy, gx, gy);
+      fn += d.trans[k].x() * gy - d.trans[k].y() * gx;
+      fx = gx;
+      fy = gy;
+      d.B(i, k - 1) = fn;
+      d.B(k - 1, i) = fn;
+    }
+  }
+}
+
+/// The RNEA variant for this model: planar kernels where they apply.
+template <bool kVel, bool kAcc, bool kGravity = true>
+void rnea_any(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& out) noexcept {
+  if (model.planar()) rnea_planar<kVel, kAcc, kGravity>(model, d, qd, qdd, out);
+  else rnea_pass<kVel, kAcc, kGravity>(model, d, qd, qdd, out);
+}
+
 /// Composite-rigid-body algorithm over precomputed transforms.
 void crba_pass(const Model& model, Data& d) noexcept {
+  if (model.planar()) {
+    crba_planar(model, d);
+    return;
+  }
   const int n = model.nv();
   for (int i = 0; i < n; ++i) d.composite[i] = model.canonical(i).body;
   for (int i = n - 1; i > 0; --i)
@@ -175,28 +303,28 @@ const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v,
                 const Vec& a) noexcept {
   assert(q.size() == model.nv() && v.size() == model.nv() && a.size() == model.nv());
   joint_transforms(model, data, q);
-  rnea_pass<true, true>(model, data, v, a, data.tau);
+  rnea_any<true, true>(model, data, v, a, data.tau);
   return data.tau;
 }
 
 const Vec& inertia_product(const Model& model, Data& data, const Vec& q, const Vec& y) noexcept {
   assert(q.size() == model.nv() && y.size() == model.nv());
   joint_transforms(model, data, q);
-  rnea_pass<false, true, false>(model, data, y, y, data.tau);
+  rnea_any<false, true, false>(model, data, y, y, data.tau);
   return data.tau;
 }
 
 const Vec& bias(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept {
   assert(q.size() == model.nv() && v.size() == model.nv());
   joint_transforms(model, data, q);
-  rnea_pass<true, false>(model, data, v, v, data.n);
+  rnea_any<true, false>(model, data, v, v, data.n);
   return data.n;
 }
 
 const Vec& gravity(const Model& model, Data& data, const Vec& q) noexcept {
   assert(q.size() == model.nv());
   joint_transforms(model, data, q);
-  rnea_pass<false, false>(model, data, q, q, data.g);
+  rnea_any<false, false>(model, data, q, q, data.g);
   return data.g;
 }
 
@@ -229,7 +357,7 @@ Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec&
   assert(q.size() == n && v.size() == n && u.size() == n);
   joint_transforms(model, data, q);
   crba_pass(model, data);
-  rnea_pass<true, false>(model, data, v, v, data.n);
+  rnea_any<true, false>(model, data, v, v, data.n);
   double rhs[kMaxJoints];
   for (int i = 0; i < n; ++i) {
     data.friction[i] = friction_torque(model.joint(i).friction, v[i]);

@@ -103,7 +103,7 @@ FixedRotation FixedRotation::of(const Mat3& m) {
   return r;
 }
 
-Model::Model(ModelSpec spec) : spec_(std::move(spec)) {
+Model::Model(ModelSpec spec, ModelOptions options) : spec_(std::move(spec)) {
   const std::string where = cat("model '", spec_.name, "'");
   const auto n = spec_.joints.size();
   if (n == 0) throw Error(expected_found(where, "at least one moving joint", "none"));
@@ -148,6 +148,11 @@ Model::Model(ModelSpec spec) : spec_(std::move(spec)) {
     canonical_.push_back(c);
     parent_q = q;
   }
+
+  planar_ = options.planar_kernels;
+  for (std::size_t i = 0; i < canonical_.size(); ++i)
+    planar_ = planar_ && !canonical_[i].prismatic && (i == 0 || canonical_[i].rotation.is_identity);
+  base_acc_canonical_ = canonical_.front().rotation.matrix.transpose() * (-spec_.gravity);
 
   // Every joint must move some mass or inertia, or B(q) is singular. Check at
   // q = 0 (a joint that moves nothing there moves nothing anywhere).

@@ -137,3 +137,59 @@ TEST(Friction, ViscousCoulombStribeckAndSmoothing) {
 
 }  // namespace
 }  // namespace splitloop::dynamics
+
+namespace splitloop::dynamics {
+namespace {
+
+// The planar kernels against the general ones on the same planar robot.
+TEST(PlanarKernels, AgreeWithTheGeneralAlgorithms) {
+  const ModelSpec spec = load_urdf_spec(test::robot_path("smart3s2_planar.urdf"));
+  const Model planar(spec);
+  ModelOptions general_only;
+  general_only.planar_kernels = false;
+  const Model general(spec, general_only);
+  ASSERT_TRUE(planar.planar());
+  ASSERT_FALSE(general.planar());
+  EXPECT_FALSE(load_urdf(test::robot_path("panda.urdf")).planar());
+  Data dp(planar), dg(general);
+  Rng rng(test::test_seed());
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec q = test::random_vec(rng, 3, -M_PI, M_PI), v = test::random_vec(rng, 3, -3, 3),
+              a = test::random_vec(rng, 3, -10, 10);
+    EXPECT_LE(test::rel_error(rnea(planar, dp, q, v, a), rnea(general, dg, q, v, a)), 1e-12);
+    EXPECT_LE(test::rel_error(bias(planar, dp, q, v), bias(general, dg, q, v)), 1e-12);
+    EXPECT_LE(test::rel_error(gravity(planar, dp, q), gravity(general, dg, q)), 1e-12);
+    EXPECT_LE(test::rel_error(crba(planar, dp, q), crba(general, dg, q)), 1e-12);
+    EXPECT_LE(test::rel_error(inertia_product(planar, dp, q, a), inertia_product(general, dg, q, a)),
+              1e-12);
+    ASSERT_EQ(forward_dynamics(planar, dp, q, v, a), Status::kOk);
+    ASSERT_EQ(forward_dynamics(general, dg, q, v, a), Status::kOk);
+    EXPECT_LE(test::rel_error(dp.qdd, dg.qdd), 1e-10);
+  }
+}
+
+TEST(PlanarKernels, TiltedBaseAndOffsetsAlongTheAxis) {
+  // a planar arm on a tilted base, with offsets along its axes and products
+  // of inertia out of the plane: still planar, still exact
+  ModelSpec spec = load_urdf_spec(test::robot_path("smart3s2_planar.urdf"));
+  spec.joints[0].origin_rotation = Eigen::AngleAxisd(0.3, Vec3(1, 2, 0.5).normalized()).toRotationMatrix();
+  spec.joints[1].origin_translation += Vec3(0, 0.07, 0);  // along the y axes
+  spec.joints[2].inertial.inertia(0, 1) = spec.joints[2].inertial.inertia(1, 0) = 0.01;
+  spec.joints[2].inertial.com += Vec3(0.0, 0.02, 0.01);
+  const Model planar(spec);
+  ModelOptions general_only;
+  general_only.planar_kernels = false;
+  const Model general(spec, general_only);
+  ASSERT_TRUE(planar.planar());
+  Data dp(planar), dg(general);
+  Rng rng(test::test_seed());
+  for (int trial = 0; trial < 100; ++trial) {
+    const Vec q = test::random_vec(rng, 3, -M_PI, M_PI), v = test::random_vec(rng, 3, -3, 3),
+              a = test::random_vec(rng, 3, -10, 10);
+    EXPECT_LE(test::rel_error(rnea(planar, dp, q, v, a), rnea(general, dg, q, v, a)), 1e-12);
+    EXPECT_LE(test::rel_error(crba(planar, dp, q), crba(general, dg, q)), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace splitloop::dynamics

@@ -103,9 +103,16 @@ struct CanonicalJoint {
 
 /// Immutable, validated model. Construction checks the spec and throws
 /// splitloop::Error naming the joint and the problem.
+/// Choices about how the algorithms run, not about the robot.
+struct ModelOptions {
+  /// Use the planar kernels when the chain is planar (see Model::planar()).
+  /// Off only to check them against the general ones.
+  bool planar_kernels = true;
+};
+
 class Model {
  public:
-  explicit Model(ModelSpec spec);
+  explicit Model(ModelSpec spec, ModelOptions options = {});
 
   /// Number of joints n (1..kMaxJoints).
   int nv() const noexcept { return static_cast<int>(spec_.joints.size()); }
@@ -121,9 +128,21 @@ class Model {
   /// Index of the joint with this name, or -1.
   int joint_index(const std::string& name) const noexcept;
 
+  /// True when every joint is revolute about one common axis (in canonical
+  /// frames: every fixed rotation after the first is the identity). Then all motion is in the
+  /// plane normal to that axis, and forces along it or moments about other
+  /// axes never reach a joint torque: the algorithms use exact planar kernels
+  /// (scalar angular velocity, 2-D linear velocity, I_zz), several times
+  /// cheaper. The paper's SMART3-S2 arm is such a chain.
+  bool planar() const noexcept { return planar_; }
+  /// Planar kernels: -gravity in joint 0's canonical frame at q = 0.
+  const Vec3& base_acceleration_canonical() const noexcept { return base_acc_canonical_; }
+
  private:
   ModelSpec spec_;
   std::vector<CanonicalJoint> canonical_;
+  bool planar_ = false;
+  Vec3 base_acc_canonical_ = Vec3::Zero();
 };
 
 }  // namespace splitloop::dynamics
