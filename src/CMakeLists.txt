@@ -21,12 +21,19 @@ splitloop_module(control
   DEPS splitloop::dynamics)
 
 splitloop_module(net
-  SOURCES net/channel.cpp
-  DEPS splitloop::core)
+  SOURCES net/channel.cpp net/wire.cpp net/auth.cpp net/udp.cpp
+  DEPS splitloop::core PkgConfig::SODIUM)
+
+
+
+
+splitloop_module(rt
+  SOURCES rt/periodic.cpp
+  DEPS splitloop::core Threads::Threads)
 
 splitloop_module(node
   SOURCES node/nodes.cpp node/cosim.cpp
-  DEPS splitloop::control splitloop::net splitloop::plant)
+  DEPS splitloop::control splitloop::net splitloop::plant splitloop::rt)
 
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp

@@ -34,7 +34,7 @@ splitloop_test(net_tests
   LIBS splitloop::net)
 
 splitloop_test(node_tests
-  SOURCES node/cosim_test.cpp
+  SOURCES node/cosim_test.cpp node/safety_test.cpp
   LIBS splitloop::experiment)
 
 splitloop_test(experiment_tests

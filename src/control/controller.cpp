@@ -47,8 +47,31 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
   started_ = false;
 }
 
+void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
+  reference_->sample(t, ref_sample_);
+  rejoin_e0_ = q - ref_sample_.q;
+  rejoin_ev_ = v - ref_sample_.v;
+  rejoin_t0_ = t;
+  rejoin_T_ = duration_s > 0.0 ? duration_s : 1e-3;
+  rejoin_until_ = t + from_seconds(rejoin_T_);
+  started_ = false;
+}
+
 Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
   reference_->sample(t, ref_sample_);
+  if (t < rejoin_until_ && rejoin_e0_.size() == q.size()) {
+    // o = phi (e0 + ev dt), phi = 1 - S(tau): add o and its derivatives
+    const double T = rejoin_T_, dt = to_seconds(t - rejoin_t0_);
+    const Smoothstep S = smoothstep(dt / T);
+    const double p0 = 1.0 - S.s, p1 = -S.d1 / T, p2 = -S.d2 / (T * T), p3 = -S.d3 / (T * T * T);
+    for (int i = 0; i < q.size(); ++i) {
+      const double base = rejoin_e0_[i] + rejoin_ev_[i] * dt, ev = rejoin_ev_[i];
+      ref_sample_.q[i] += p0 * base;
+      ref_sample_.v[i] += p1 * base + p0 * ev;
+      ref_sample_.a[i] += p2 * base + 2.0 * p1 * ev;
+      ref_sample_.j[i] += p3 * base + 3.0 * p2 * ev;
+    }
+  }
   error_.x1 = ref_sample_.q - q;
   error_.x2 = ref_sample_.v - v;
   if (!started_) {

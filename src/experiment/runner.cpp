@@ -44,12 +44,12 @@ RunOutcome run_scenario(const Scenario& sc, bool keep_log) {
   cc.sign_smoothing = sc.sign_smoothing;
   cc.friction_on_rc = sc.friction_on_rc;
 
-  node::RcNode rc({sc.placement, cc, sc.estimator});
+  node::RcNode rc({sc.placement, cc, sc.estimator, sc.safety});
   std::unique_ptr<node::McNode> mc;
   if (sc.placement != node::Placement::kLocal) {
     control::ControllerConfig mcc = cc;
     mcc.dt = to_seconds(timing.mc_period);
-    mc = std::make_unique<node::McNode>(node::McNodeConfig{sc.placement, mcc});
+    mc = std::make_unique<node::McNode>(node::McNodeConfig{sc.placement, mcc, sc.safety.rejoin_s});
   }
 
   node::CosimConfig cfg;

@@ -34,6 +34,8 @@ void read_channel(YamlReader& r, net::ChannelSpec& c) {
   c.loss = r.number("loss", c.loss, between(0, 1));
   c.reorder_probability = r.number("reorder_probability", c.reorder_probability, between(0, 1));
   c.reorder_extra_ms = r.number("reorder_extra_ms", c.reorder_extra_ms, at_least(0));
+  c.outage_start_ms = r.number("outage_start_ms", c.outage_start_ms);
+  c.outage_end_ms = r.number("outage_end_ms", c.outage_end_ms);
   if (r.has("gilbert_elliott")) {
     YamlReader g = r.child("gilbert_elliott");
     c.burst.enabled = g.boolean("enabled", true);
@@ -232,6 +234,22 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.estimator.lipschitz = est.per_joint("lipschitz", n, constant(n, 50.0), positive());
   sc.estimator.substeps = static_cast<int>(est.integer("substeps", 10, between(1, 1000)));
   est.finish();
+
+  // --- the RC's guard
+  YamlReader saf = top.child("safety");
+  sc.safety.enabled = saf.boolean("enabled", true);
+  sc.safety.stale_after = ms(saf.number("stale_ms", 50.0, positive()));
+  sc.safety.mode = saf.choice("mode", "hold", {"hold", "brake"}) == "hold" ? node::SafeMode::kHold
+                                                                          : node::SafeMode::kBrake;
+  sc.safety.hold_kp = saf.per_joint("hold_kp", n, Vec(), positive());
+  sc.safety.hold_kd = saf.per_joint("hold_kd", n, Vec(), positive());
+  sc.safety.torque_rate = saf.number("torque_rate", 2000.0, positive());
+  sc.safety.torque_limit = saf.per_joint("torque_limit", n, Vec(), positive());
+  sc.safety.velocity_limit = saf.per_joint("velocity_limit", n, Vec(), positive());
+  sc.safety.position_margin = saf.number("position_margin_rad", 0.05, at_least(0));
+  sc.safety.resume_after = static_cast<int>(saf.integer("resume_after", 10, between(1, 100000)));
+  sc.safety.rejoin_s = saf.number("rejoin_s", 1.0, positive());
+  saf.finish();
 
   // --- placement and timing
   sc.placement = node::parse_placement(top.choice("placement", "split", {"local", "central", "split"}));

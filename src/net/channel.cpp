@@ -29,10 +29,20 @@ void validate(const ChannelSpec& s, const char* where) {
   probability(s.burst.loss_bad, where, "gilbert_elliott.loss_bad");
   probability(s.reorder_probability, where, "reorder_probability");
   non_negative(s.reorder_extra_ms, where, "reorder_extra_ms");
+  if (s.outage_start_ms >= 0.0 && !(s.outage_end_ms > s.outage_start_ms))
+    throw Error(expected_found(cat(where, ".outage_end_ms"), "> outage_start_ms", cat(s.outage_end_ms)));
 }
 
 ChannelModel::ChannelModel(const ChannelSpec& spec, std::uint64_t seed) : spec_(spec), rng_(seed) {
   validate(spec, "channel");
+}
+
+ChannelModel::Fate ChannelModel::next(TimeNs t) noexcept {
+  Fate f = next();
+  if (spec_.outage_start_ms >= 0.0 && t >= from_ms(spec_.outage_start_ms) &&
+      t < from_ms(spec_.outage_end_ms))
+    f.lost = true;
+  return f;
 }
 
 ChannelModel::Fate ChannelModel::next() noexcept {

@@ -142,7 +142,7 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
           for (int i = 0; i < n; ++i) result.model_term_error.push_back(std::abs(d_err[i]));
         if (rc_out.send) {
           ++result.uplink.sent;
-          const net::ChannelModel::Fate f = uplink.next();
+          const net::ChannelModel::Fate f = uplink.next(ev.t);
           if (f.lost) ++result.uplink.lost;
           else schedule(ev.t + tm.rc_send + f.delay, Kind::kDeliverToMc, samples.put(rc_out.sample));
         }
@@ -159,7 +159,7 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         if (mc->tracker() && mc_out.send) last_y = mc_out.y;
         if (mc_out.send) {
           ++result.downlink.sent;
-          const net::ChannelModel::Fate f = downlink.next();
+          const net::ChannelModel::Fate f = downlink.next(ev.t);
           if (f.lost) ++result.downlink.lost;
           else schedule(ev.t + tm.mc_exec + f.delay, Kind::kDeliverToRc, commands.put(mc_out.command));
         }
@@ -201,6 +201,7 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
                               result.downlink.delivered - result.downlink.stale;
   robot.advance_to(cfg.duration);
   result.plant = robot.counters();
+  result.safety = rc.safety();
   return result;
 }
 

@@ -1,6 +1,10 @@
 #include "splitloop/node/nodes.hpp"
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
+
+#include <algorithm>
+#include <cmath>
 
 namespace splitloop::node {
 
@@ -9,6 +13,17 @@ std::string to_string(Placement p) {
     case Placement::kLocal: return "local";
     case Placement::kCentral: return "central";
     case Placement::kSplit: return "split";
+  }
+  return "?";
+}
+
+const char* to_string(SafeReason r) noexcept {
+  switch (r) {
+    case SafeReason::kNone: return "none";
+    case SafeReason::kStale: return "stale-commands";
+    case SafeReason::kVelocity: return "velocity-limit";
+    case SafeReason::kPosition: return "position-limit";
+    case SafeReason::kNotFinite: return "non-finite-torque";
   }
   return "?";
 }
@@ -37,6 +52,66 @@ RcNode::RcNode(const RcNodeConfig& config)
   }
   out_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   u_ = Vec::Zero(n);
+
+  // The guard: its own copy of the model, gains and limits fixed here.
+  const dynamics::Model& model = *config_.control.identified;
+  const SafetyConfig& sc = config_.safety;
+  guard_.configure(model, 0.01);
+  dynamics::Data data(model);
+  const Mat B = dynamics::crba(model, data, Vec::Zero(n));
+  const auto per_joint = [&](const Vec& given, const char* name, auto fallback) {
+    if (given.size() == 0) {
+      Vec v(n);
+      for (int i = 0; i < n; ++i) v[i] = fallback(i);
+      return v;
+    }
+    if (given.size() != n)
+      throw Error(expected_found(cat("safety ", name), cat(n, " values"), cat(given.size())));
+    for (int i = 0; i < n; ++i)
+      if (!(given[i] > 0.0)) throw Error(expected_found(cat("safety ", name, "[", i, "]"), "> 0", cat(given[i])));
+    return given;
+  };
+  const double w = 15.0;
+  kp_ = per_joint(sc.hold_kp, "hold_kp", [&](int i) { return B(i, i) * w * w; });
+  kd_ = per_joint(sc.hold_kd, "hold_kd", [&](int i) { return B(i, i) * 2.0 * 0.9 * w; });
+  tau_limit_ = per_joint(sc.torque_limit, "torque_limit", [&](int i) { return model.joint(i).limits.effort; });
+  vel_limit_ = per_joint(sc.velocity_limit, "velocity_limit", [&](int i) { return model.joint(i).limits.velocity; });
+  pos_lo_ = Vec(n);
+  pos_hi_ = Vec(n);
+  for (int i = 0; i < n; ++i) {
+    pos_lo_[i] = model.joint(i).limits.lower - sc.position_margin;
+    pos_hi_[i] = model.joint(i).limits.upper + sc.position_margin;
+  }
+  if (sc.stale_after <= 0) throw Error(expected_found("safety stale_after", "> 0 ms", cat(sc.stale_after)));
+  if (sc.resume_after < 1) throw Error(expected_found("safety resume_after", ">= 1", cat(sc.resume_after)));
+  if (!(sc.torque_rate > 0.0)) throw Error(expected_found("safety torque_rate", "> 0 [N m/s]", cat(sc.torque_rate)));
+  hold_q_ = Vec::Zero(n);
+  last_u_ = Vec::Zero(n);
+}
+
+void RcNode::trip(SafeReason r, const Vec& q) noexcept {
+  if (safe_reason_ == SafeReason::kNone) {
+    ++safety_counters_.trips;
+    hold_q_ = q;
+  }
+  // a latched reason is never downgraded to a stale one
+  if (safe_reason_ == SafeReason::kNone || safe_reason_ == SafeReason::kStale) safe_reason_ = r;
+  fresh_in_row_ = 0;
+}
+
+void RcNode::safe_torque(const Vec& q, const Vec& v) noexcept {
+  const Vec& g = guard_.gravity(q);
+  const int n = q.size();
+  if (config_.safety.mode == SafeMode::kHold) {
+    for (int i = 0; i < n; ++i) u_[i] = g[i] + kp_[i] * (hold_q_[i] - q[i]) - kd_[i] * v[i];
+  } else {
+    const double step = config_.safety.torque_rate * config_.control.dt;
+    for (int i = 0; i < n; ++i) {
+      const double target = g[i] - kd_[i] * v[i];
+      u_[i] = last_u_[i] + std::clamp(target - last_u_[i], -step, step);
+    }
+  }
+  if (!all_finite(u_)) u_.setZero();  // the model itself failed: the least harmful torque
 }
 
 const control::Tracker* RcNode::tracker() const noexcept {
@@ -100,9 +175,60 @@ Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
       }
       break;
   }
+
+  // ---- the guard
+  const SafetyConfig& sc = config_.safety;
+  if (sc.enabled) {
+    if (networked && inbox_.has()) {
+      // watchdog on the newest valid command's age; a fresh stream ends a stale trip
+      const net::Command& c = inbox_.get();
+      const bool fresh = m.t - c.t_sample <= sc.stale_after;
+      const bool newer = c.seq != last_command_seq_;
+      last_command_seq_ = c.seq;
+      had_command_ = true;
+      if (!fresh) {
+        trip(SafeReason::kStale, m.q);
+      } else if (safe_reason_ == SafeReason::kStale) {
+        fresh_in_row_ = newer ? fresh_in_row_ + 1 : fresh_in_row_;
+        if (fresh_in_row_ >= sc.resume_after) {
+          safe_reason_ = SafeReason::kNone;
+          ++safety_counters_.resumes;
+          // the law restarts from the arm, and rejoins the reference smoothly
+          if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, v, sc.rejoin_s);
+        }
+      }
+    }
+    for (int i = 0; i < m.q.size(); ++i) {
+      if (std::abs(v[i]) > vel_limit_[i]) trip(SafeReason::kVelocity, m.q);
+      if (m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i]) trip(SafeReason::kPosition, m.q);
+    }
+    if (!all_finite(u_)) {
+      ++safety_counters_.nonfinite;
+      trip(SafeReason::kNotFinite, m.q);
+    }
+    if (safe_reason_ != SafeReason::kNone) {
+      safe_torque(m.q, v);
+      ++safety_counters_.safe_ticks;
+      status = Status::kStale;
+    }
+    bool clamped = false;
+    for (int i = 0; i < u_.size(); ++i) {
+      const double c = std::clamp(u_[i], -tau_limit_[i], tau_limit_[i]);
+      clamped |= c != u_[i];
+      u_[i] = c;
+    }
+    safety_counters_.clamped_ticks += clamped;
+  } else if (!all_finite(u_)) {
+    ++safety_counters_.nonfinite;
+    u_.setZero();
+  }
+  last_u_ = u_;
+  out.sample.safe = safe_reason_ != SafeReason::kNone;
   out.u = u_;
   out.y = out_.y;
   out.status = status;
+  out.safe = safe_reason_ != SafeReason::kNone;
+  out.reason = safe_reason_;
   return status;
 }
 
@@ -137,6 +263,9 @@ Status McNode::tick(TimeNs /*now*/, McTick& out) noexcept {
   const control::ControllerInput in{s.t_sample, &s.q, &s.v, nullptr};
   Status status;
   if (config_.placement == Placement::kCentral) {
+    // while the RC holds, the law restarts from where the arm is, so that the
+    // first commands after it resumes rejoin the reference from there
+    if (s.safe) full_.rejoin(s.t_sample, s.q, s.v, config_.rejoin_s);
     status = full_.update(in, out_);
     out.command.kind = net::CommandKind::kTorque;
     if (ok(status)) out.command.values = out_.u;

@@ -146,9 +146,9 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
     cfg.identified = &model;
     cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, n);
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
-    node::RcNode rc({p, cfg, {}});
+    node::RcNode rc({p, cfg, {}, {}});
     std::unique_ptr<node::McNode> mc;
-    if (p != node::Placement::kLocal) mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg});
+    if (p != node::Placement::kLocal) mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg, 1.0});
     plant::JointMeasurement m{0, Vec::Zero(n)};
     node::RcTick rt;
     node::McTick mt;

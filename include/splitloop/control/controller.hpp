@@ -84,6 +84,11 @@ class Tracker {
   void configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt);
   Status update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept;
   void restart() noexcept { started_ = false; }
+  /// Restarts the law and rejoins the reference from (q, v) at time t: the
+  /// reference followed is q_d + o(t), with o(t) = (1 - S(tau)) (e0 + ev (t - t0)),
+  /// tau = (t - t0) / duration, S the quintic smoothstep, e0 = q - q_d(t0),
+  /// ev = v - q_d'(t0): it starts on the arm and reaches q_d after `duration`.
+  void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept;
   const ReferenceSample& reference() const noexcept { return ref_sample_; }
   const TrackingError& error() const noexcept { return error_; }
   const AccelerationLaw& law() const noexcept { return *law_; }
@@ -94,12 +99,19 @@ class Tracker {
   ReferenceSample ref_sample_;
   TrackingError error_;
   bool started_ = false;
+  // rejoin offset (active while rejoin_until_ > t)
+  TimeNs rejoin_t0_ = 0, rejoin_until_ = 0;
+  double rejoin_T_ = 0.0;
+  Vec rejoin_e0_, rejoin_ev_;
 };
 
 class InverseDynamicsController final : public Controller {
  public:
   void configure(const ControllerConfig& config) override;
   Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+  void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
+    tracker_.rejoin(t, q, v, duration_s);
+  }
   const Tracker& tracker() const noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
 
@@ -127,6 +139,10 @@ class LwBlock final : public Controller {
   Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
   const Tracker& tracker() const noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
+  /// After a safe-state hold: the law restarts and rejoins the reference from (q, v).
+  void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
+    tracker_.rejoin(t, q, v, duration_s);
+  }
 
  private:
   ModelTerms terms_;

@@ -42,6 +42,7 @@ struct Scenario {
   double sign_smoothing = 0.0;  // controller's Coulomb sign (0 = exact, as the paper)
   bool friction_on_rc = false;
   control::EstimatorSpec estimator;
+  node::SafetyConfig safety;
 
   node::Placement placement = node::Placement::kSplit;
   node::Timing timing;        // networked placements

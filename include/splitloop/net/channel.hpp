@@ -34,6 +34,10 @@ struct ChannelSpec {
   GilbertElliott burst;          // burst loss on top of `loss`
   double reorder_probability = 0.0;  // chance of an extra delay...
   double reorder_extra_ms = 0.0;     // ...of this much [ms]
+  /// Everything sent in [outage_start_ms, outage_end_ms) is lost: a cable
+  /// pulled, or the sender dead (start < 0: no outage).
+  double outage_start_ms = -1.0;
+  double outage_end_ms = -1.0;
 };
 
 /// Throws splitloop::Error naming the field if a spec is out of range.
@@ -50,6 +54,8 @@ class ChannelModel {
     TimeNs delay = 0;  // from send to arrival [ns]
   };
   Fate next() noexcept;
+  /// The same, for a message sent at time t (outages apply).
+  Fate next(TimeNs t) noexcept;
   const ChannelSpec& spec() const noexcept { return spec_; }
 
  private:

@@ -16,6 +16,7 @@ struct Sample {
   TimeNs t_sample = 0;    // when the sensors were read (RC clock)
   Vec q;                  // joint positions [rad]
   Vec v;                  // estimated joint velocities [rad/s]
+  bool safe = false;      // the RC is in its safe state (the MC restarts its law from q)
 };
 
 enum class CommandKind : std::uint8_t {

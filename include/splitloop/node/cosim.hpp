@@ -74,6 +74,7 @@ struct CosimResult {
   std::uint64_t rc_ticks = 0, mc_ticks = 0;
   std::uint64_t rc_without_command = 0;  // RC ticks before any command arrived
   std::uint64_t controller_faults = 0;   // updates that returned an error status
+  SafetyCounters safety;  // the RC's guard
   /// diagnose_model_term: |d_i| per RC period, row-major (n per row) [N m].
   std::vector<double> model_term_error;
 };

@@ -28,12 +28,52 @@ std::string to_string(Placement p);
 /// Parses "local" | "central" | "split"; throws splitloop::Error otherwise.
 Placement parse_placement(const std::string& s);
 
+enum class SafeMode : std::uint8_t {
+  kHold,   // PD to the position where the safe state began, plus the RC's own g^(q)
+  kBrake,  // g^(q) - kd q', reached with a bounded torque rate: a controlled stop
+};
+
+enum class SafeReason : std::uint8_t {
+  kNone = 0,
+  kStale,      // the newest valid command is older than stale_after (resumes on a fresh stream)
+  kVelocity,   // |q'| beyond the limit (latched)
+  kPosition,   // q beyond the limits (latched)
+  kNotFinite,  // the controller produced NaN/Inf (latched)
+};
+const char* to_string(SafeReason r) noexcept;
+
+/// The RC's guard between its controller and the robot (networked
+/// placements; `local` has no network to lose but keeps the limits).
+struct SafetyConfig {
+  bool enabled = true;
+  TimeNs stale_after = 50 * kNsPerMs;  // watchdog: age of the newest valid command [ns]
+  SafeMode mode = SafeMode::kHold;
+  Vec hold_kp;            // [N m/rad]; empty: B^_ii(q0) * 15^2
+  Vec hold_kd;            // [N m s/rad]; empty: B^_ii(q0) * 2 * 0.9 * 15
+  double torque_rate = 2000.0;  // brake: |du/dt| bound [N m/s]
+  Vec torque_limit;       // |u| clamp [N m]; empty: the model's effort limits
+  Vec velocity_limit;     // |q'| trip [rad/s]; empty: the model's velocity limits
+  double position_margin = 0.05;  // trip this far beyond the model's joint limits [rad]
+  int resume_after = 10;  // fresh commands in a row that end a stale trip
+  double rejoin_s = 1.0;  // after a resume, blend from the arm back onto the reference [s]
+};
+
 struct RcNodeConfig {
   Placement placement = Placement::kSplit;
   /// The RC's controller: the whole law (local), LW (split), or only the
   /// model for holding against gravity until the first command (central).
   control::ControllerConfig control;
   control::EstimatorSpec estimator;
+  SafetyConfig safety;
+};
+
+/// Counters of the RC's guard.
+struct SafetyCounters {
+  std::uint64_t trips = 0;          // entries into the safe state
+  std::uint64_t resumes = 0;
+  std::uint64_t safe_ticks = 0;     // periods spent in the safe state
+  std::uint64_t clamped_ticks = 0;  // periods whose torque hit the clamp
+  std::uint64_t nonfinite = 0;      // controller outputs refused as NaN/Inf
 };
 
 /// What one RC period produced.
@@ -42,8 +82,10 @@ struct RcTick {
   Vec y;                    // acceleration command, where the law runs on the RC [rad/s^2]
   bool send = false;        // a sample to send to the MC
   net::Sample sample;
-  Status status = Status::kOk;  // kNoData: no command yet, holding against gravity
+  Status status = Status::kOk;  // kNoData: no command yet; kStale: in the safe state
   TimeNs command_age = -1;  // now - sample time of the command applied; -1 if none
+  bool safe = false;        // the torque came from the safe-state law
+  SafeReason reason = SafeReason::kNone;
 };
 
 class RcNode {
@@ -59,6 +101,10 @@ class RcNode {
   /// The law running on the RC (local, split), or nullptr (central).
   const control::Tracker* tracker() const noexcept;
   const Vec& velocity() const noexcept { return estimator_.velocity(); }
+
+  bool safe() const noexcept { return safe_reason_ != SafeReason::kNone; }
+  SafeReason safe_reason() const noexcept { return safe_reason_; }
+  const SafetyCounters& safety() const noexcept { return safety_counters_; }
 
   /// Diagnostics (split only, not for the real-time path): the disturbance
   /// of paper eq. 14, d = n^ applied (computed by the MC from an older
@@ -77,11 +123,23 @@ class RcNode {
   std::uint64_t next_seq_ = 1;
   Vec u_;
   Vec last_q_;  // the newest sample, for model_term_error
+
+  // safety
+  void trip(SafeReason r, const Vec& q) noexcept;
+  void safe_torque(const Vec& q, const Vec& v) noexcept;
+  control::ModelTerms guard_;  // the RC's own model for the safe state
+  SafeReason safe_reason_ = SafeReason::kNone;
+  SafetyCounters safety_counters_;
+  Vec hold_q_, kp_, kd_, tau_limit_, vel_limit_, pos_lo_, pos_hi_, last_u_;
+  std::uint64_t last_command_seq_ = 0;
+  int fresh_in_row_ = 0;
+  bool had_command_ = false;
 };
 
 struct McNodeConfig {
   Placement placement = Placement::kSplit;  // central or split
   control::ControllerConfig control;
+  double rejoin_s = 1.0;  // central: while the RC is safe, its law restarts from the RC's q
 };
 
 struct McTick {

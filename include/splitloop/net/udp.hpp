@@ -1,0 +1,110 @@
+#pragma once
+// UDP over IPv4 or IPv6, non-blocking, with batched receive and send
+// (recvmmsg / sendmmsg) into buffers allocated once. Nothing here blocks or
+// allocates after construction; setup errors throw splitloop::Error.
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+
+#include "splitloop/net/wire.hpp"
+
+struct mmsghdr;
+
+namespace splitloop::net {
+
+/// A socket address.
+struct Endpoint {
+  sockaddr_storage addr{};
+  socklen_t len = 0;
+  bool valid() const noexcept { return len > 0; }
+  std::string text() const;  // "127.0.0.1:47000", "[::1]:47000"
+  bool operator==(const Endpoint& o) const noexcept;
+};
+
+/// Resolves "host:port" ("127.0.0.1:47000", "[::1]:47000", "localhost:0").
+/// Throws splitloop::Error naming the text and what was expected.
+Endpoint resolve(const std::string& host_port);
+
+/// Datagrams received in one call, with their sources.
+class RecvBatch {
+ public:
+  static constexpr int kCapacity = 64;
+  RecvBatch();
+  ~RecvBatch();
+  RecvBatch(const RecvBatch&) = delete;
+  RecvBatch& operator=(const RecvBatch&) = delete;
+  int size() const noexcept { return count_; }
+  std::span<const std::uint8_t> datagram(int i) const noexcept;
+  const Endpoint& source(int i) const noexcept { return sources_[static_cast<std::size_t>(i)]; }
+  bool truncated(int i) const noexcept { return truncated_[static_cast<std::size_t>(i)]; }
+
+ private:
+  friend class UdpSocket;
+  std::array<std::array<std::uint8_t, kMaxDatagram + 1>, kCapacity> bufs_{};
+  std::array<Endpoint, kCapacity> sources_{};
+  std::array<std::size_t, kCapacity> lengths_{};
+  std::array<bool, kCapacity> truncated_{};
+  mmsghdr* msgs_;
+  void* iov_;
+  int count_ = 0;
+};
+
+/// Datagrams to send in one call.
+class SendBatch {
+ public:
+  static constexpr int kCapacity = 64;
+  SendBatch();
+  ~SendBatch();
+  SendBatch(const SendBatch&) = delete;
+  SendBatch& operator=(const SendBatch&) = delete;
+  /// A buffer for the next datagram, or an empty span if the batch is full.
+  std::span<std::uint8_t> next() noexcept;
+  /// Commits the last next() buffer with `size` bytes to `to`.
+  void commit(std::size_t size, const Endpoint& to) noexcept;
+  int size() const noexcept { return count_; }
+  void clear() noexcept { count_ = 0; }
+
+ private:
+  friend class UdpSocket;
+  std::array<std::array<std::uint8_t, kMaxDatagram>, kCapacity> bufs_{};
+  std::array<Endpoint, kCapacity> dests_{};
+  std::array<std::size_t, kCapacity> lengths_{};
+  mmsghdr* msgs_;
+  void* iov_;
+  int count_ = 0;
+};
+
+class UdpSocket {
+ public:
+  UdpSocket() = default;
+  /// Binds a non-blocking socket to "host:port" (port 0: any free port).
+  static UdpSocket bind(const std::string& host_port);
+  ~UdpSocket();
+  UdpSocket(UdpSocket&& o) noexcept;
+  UdpSocket& operator=(UdpSocket&& o) noexcept;
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+
+  int fd() const noexcept { return fd_; }
+  Endpoint local() const;
+
+  /// Sends one datagram; false if the kernel would block or refused it.
+  bool send_to(std::span<const std::uint8_t> data, const Endpoint& to) noexcept;
+  /// Receives one datagram into buf; returns its size, or -1 if none is
+  /// waiting. A datagram longer than buf is reported as buf.size() + 1.
+  long receive(std::span<std::uint8_t> buf, Endpoint& from) noexcept;
+  /// Receives up to RecvBatch::kCapacity waiting datagrams; returns the count.
+  int receive_batch(RecvBatch& batch) noexcept;
+  /// Sends the batch; returns how many went out. Clears the batch.
+  int send_batch(SendBatch& batch) noexcept;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace splitloop::net

@@ -1,0 +1,210 @@
+#include "splitloop/net/udp.hpp"
+
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::net {
+
+std::string Endpoint::text() const {
+  char host[INET6_ADDRSTRLEN] = "?";
+  int port = 0;
+  if (addr.ss_family == AF_INET) {
+    const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
+    ::inet_ntop(AF_INET, &a->sin_addr, host, sizeof host);
+    port = ntohs(a->sin_port);
+    return cat(host, ":", port);
+  }
+  if (addr.ss_family == AF_INET6) {
+    const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
+    ::inet_ntop(AF_INET6, &a->sin6_addr, host, sizeof host);
+    port = ntohs(a->sin6_port);
+    return cat("[", host, "]:", port);
+  }
+  return "(none)";
+}
+
+bool Endpoint::operator==(const Endpoint& o) const noexcept {
+  if (addr.ss_family != o.addr.ss_family) return false;
+  if (addr.ss_family == AF_INET) {
+    const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
+    const auto* b = reinterpret_cast<const sockaddr_in*>(&o.addr);
+    return a->sin_port == b->sin_port && a->sin_addr.s_addr == b->sin_addr.s_addr;
+  }
+  if (addr.ss_family == AF_INET6) {
+    const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
+    const auto* b = reinterpret_cast<const sockaddr_in6*>(&o.addr);
+    return a->sin6_port == b->sin6_port && std::memcmp(&a->sin6_addr, &b->sin6_addr, 16) == 0;
+  }
+  return false;
+}
+
+Endpoint resolve(const std::string& text) {
+  std::string host, port;
+  if (!text.empty() && text.front() == '[') {
+    const auto close = text.find(']');
+    if (close == std::string::npos || close + 1 >= text.size() || text[close + 1] != ':')
+      throw Error(expected_found("address", "[ipv6]:port", cat("'", text, "'")));
+    host = text.substr(1, close - 1);
+    port = text.substr(close + 2);
+  } else {
+    const auto colon = text.rfind(':');
+    if (colon == std::string::npos || text.find(':') != colon)
+      throw Error(expected_found("address", "host:port or [ipv6]:port", cat("'", text, "'")));
+    host = text.substr(0, colon);
+    port = text.substr(colon + 1);
+  }
+  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 ||
+      std::stoul(port) > 65535)
+    throw Error(expected_found(cat("address '", text, "' port"), "a number 0..65535", cat("'", port, "'")));
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_DGRAM;
+  hints.ai_flags = AI_NUMERICSERV;
+  addrinfo* res = nullptr;
+  const int rc = ::getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &res);
+  if (rc != 0 || res == nullptr)
+    throw Error(cat("cannot resolve '", text, "': ", ::gai_strerror(rc)));
+  Endpoint e;
+  std::memcpy(&e.addr, res->ai_addr, res->ai_addrlen);
+  e.len = static_cast<socklen_t>(res->ai_addrlen);
+  ::freeaddrinfo(res);
+  return e;
+}
+
+// ---------------------------------------------------------------- batches
+
+RecvBatch::RecvBatch() : msgs_(new mmsghdr[kCapacity]), iov_(new iovec[kCapacity]) {
+  auto* iov = static_cast<iovec*>(iov_);
+  for (int i = 0; i < kCapacity; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    iov[i] = {bufs_[k].data(), bufs_[k].size()};
+    std::memset(&msgs_[i], 0, sizeof(mmsghdr));
+    msgs_[i].msg_hdr.msg_iov = &iov[i];
+    msgs_[i].msg_hdr.msg_iovlen = 1;
+    msgs_[i].msg_hdr.msg_name = &sources_[k].addr;
+    msgs_[i].msg_hdr.msg_namelen = sizeof(sockaddr_storage);
+  }
+}
+RecvBatch::~RecvBatch() {
+  delete[] msgs_;
+  delete[] static_cast<iovec*>(iov_);
+}
+std::span<const std::uint8_t> RecvBatch::datagram(int i) const noexcept {
+  const auto k = static_cast<std::size_t>(i);
+  return {bufs_[k].data(), lengths_[k]};
+}
+
+SendBatch::SendBatch() : msgs_(new mmsghdr[kCapacity]), iov_(new iovec[kCapacity]) {}
+SendBatch::~SendBatch() {
+  delete[] msgs_;
+  delete[] static_cast<iovec*>(iov_);
+}
+std::span<std::uint8_t> SendBatch::next() noexcept {
+  if (count_ >= kCapacity) return {};
+  return bufs_[static_cast<std::size_t>(count_)];
+}
+void SendBatch::commit(std::size_t size, const Endpoint& to) noexcept {
+  if (count_ >= kCapacity || size == 0) return;
+  const auto k = static_cast<std::size_t>(count_);
+  lengths_[k] = size;
+  dests_[k] = to;
+  ++count_;
+}
+
+// ---------------------------------------------------------------- socket
+
+UdpSocket UdpSocket::bind(const std::string& host_port) {
+  const Endpoint e = resolve(host_port);
+  UdpSocket s;
+  s.fd_ = ::socket(e.addr.ss_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (s.fd_ < 0) throw Error(cat("cannot open a UDP socket for '", host_port, "': ", std::strerror(errno)));
+  const int buf = 4 << 20;
+  ::setsockopt(s.fd_, SOL_SOCKET, SO_RCVBUF, &buf, sizeof buf);
+  ::setsockopt(s.fd_, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
+  if (::bind(s.fd_, reinterpret_cast<const sockaddr*>(&e.addr), e.len) != 0)
+    throw Error(cat("cannot bind UDP '", host_port, "': ", std::strerror(errno)));
+  return s;
+}
+
+UdpSocket::~UdpSocket() {
+  if (fd_ >= 0) ::close(fd_);
+}
+UdpSocket::UdpSocket(UdpSocket&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+UdpSocket& UdpSocket::operator=(UdpSocket&& o) noexcept {
+  if (this != &o) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = o.fd_;
+    o.fd_ = -1;
+  }
+  return *this;
+}
+
+Endpoint UdpSocket::local() const {
+  Endpoint e;
+  e.len = sizeof(e.addr);
+  if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&e.addr), &e.len) != 0)
+    throw Error(cat("getsockname: ", std::strerror(errno)));
+  return e;
+}
+
+bool UdpSocket::send_to(std::span<const std::uint8_t> data, const Endpoint& to) noexcept {
+  const ssize_t n = ::sendto(fd_, data.data(), data.size(), MSG_DONTWAIT,
+                             reinterpret_cast<const sockaddr*>(&to.addr), to.len);
+  return n == static_cast<ssize_t>(data.size());
+}
+
+long UdpSocket::receive(std::span<std::uint8_t> buf, Endpoint& from) noexcept {
+  from.len = sizeof(from.addr);
+  const ssize_t n = ::recvfrom(fd_, buf.data(), buf.size(), MSG_DONTWAIT | MSG_TRUNC,
+                               reinterpret_cast<sockaddr*>(&from.addr), &from.len);
+  if (n < 0) return -1;
+  return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1 : static_cast<long>(n);
+}
+
+int UdpSocket::receive_batch(RecvBatch& b) noexcept {
+  for (int i = 0; i < RecvBatch::kCapacity; ++i) {
+    b.msgs_[i].msg_hdr.msg_namelen = sizeof(sockaddr_storage);
+    b.msgs_[i].msg_hdr.msg_flags = 0;
+  }
+  const int n = ::recvmmsg(fd_, b.msgs_, RecvBatch::kCapacity, MSG_DONTWAIT, nullptr);
+  b.count_ = n > 0 ? n : 0;
+  for (int i = 0; i < b.count_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const std::size_t len = b.msgs_[i].msg_len;
+    b.truncated_[k] = (b.msgs_[i].msg_hdr.msg_flags & MSG_TRUNC) != 0 || len > kMaxDatagram;
+    b.lengths_[k] = std::min(len, kMaxDatagram);
+    b.sources_[k].len = b.msgs_[i].msg_hdr.msg_namelen;
+  }
+  return b.count_;
+}
+
+int UdpSocket::send_batch(SendBatch& b) noexcept {
+  auto* iov = static_cast<iovec*>(b.iov_);
+  for (int i = 0; i < b.count_; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    iov[i] = {b.bufs_[k].data(), b.lengths_[k]};
+    std::memset(&b.msgs_[i], 0, sizeof(mmsghdr));
+    b.msgs_[i].msg_hdr.msg_iov = &iov[i];
+    b.msgs_[i].msg_hdr.msg_iovlen = 1;
+    b.msgs_[i].msg_hdr.msg_name = &b.dests_[k].addr;
+    b.msgs_[i].msg_hdr.msg_namelen = b.dests_[k].len;
+  }
+  int sent = 0;
+  while (sent < b.count_) {
+    const int n = ::sendmmsg(fd_, b.msgs_ + sent, static_cast<unsigned>(b.count_ - sent), MSG_DONTWAIT);
+    if (n <= 0) break;
+    sent += n;
+  }
+  b.count_ = 0;
+  return sent;
+}
+
+}  // namespace splitloop::net

@@ -1,0 +1,107 @@
+// The RC's guard in virtual time: an MC that goes silent (a downlink outage)
+// puts the RC in its safe state within the watchdog bound, the arm stays
+// near where it was, and a fresh stream brings it back; limits and NaN.
+
+#include "splitloop/experiment/runner.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop {
+namespace {
+
+experiment::Scenario scenario(const std::vector<experiment::Override>& extra) {
+  std::vector<experiment::Override> o = {{"duration_s", "4"}, {"settling_s", "0.5"},
+                                         {"network.t_max_ms", "5"}};
+  o.insert(o.end(), extra.begin(), extra.end());
+  return experiment::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
+}
+
+/// Index of the first log row at or after t [s].
+std::size_t row_at(const node::RunLog& log, double t) {
+  std::size_t k = 0;
+  while (k < log.rows() && log.t[k] < t) ++k;
+  return k;
+}
+
+class Outage : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
+  for (const char* placement : {"split", "central"}) {
+    SCOPED_TRACE(placement);
+    const experiment::RunOutcome r = experiment::run_scenario(scenario(
+        {{"placement", placement}, {"safety.mode", GetParam()}, {"safety.stale_ms", "50"},
+         {"network.downlink.outage_start_ms", "1000"}, {"network.downlink.outage_end_ms", "2000"}}));
+    const node::RunLog& log = r.result.log;
+    const int n = log.n;
+    // the command applied ages from 1 s on; the guard trips when it passes 50 ms
+    double tripped_at = -1, resumed_at = -1;
+    for (std::size_t k = 0; k < log.rows(); ++k) {
+      const double age = log.age_ms[k];
+      if (tripped_at < 0 && log.t[k] >= 1.0 && age > 50.0) tripped_at = log.t[k];
+      if (tripped_at > 0 && resumed_at < 0 && log.t[k] > 2.0 && age >= 0 && age < 10) resumed_at = log.t[k];
+    }
+    ASSERT_GT(tripped_at, 0.0);
+    EXPECT_LE(tripped_at, 1.0 + 0.050 + 0.005 + 0.002);  // the bound, its max delay, a period
+    EXPECT_EQ(r.result.safety.trips, 1u);
+    EXPECT_EQ(r.result.safety.resumes, 1u);
+    // in the safe state the arm moves little: it holds (or brakes to a stop)
+    const std::size_t a = row_at(log, 1.1), b = row_at(log, 1.95);
+    for (int i = 0; i < n; ++i) {
+      double lo = 1e9, hi = -1e9;
+      for (std::size_t k = a; k < b; ++k) {
+        lo = std::min(lo, log.q[k * n + i]);
+        hi = std::max(hi, log.q[k * n + i]);
+      }
+      EXPECT_LT(hi - lo, GetParam() == "hold" ? 0.02 : 0.2) << "joint " << i << " wandered";
+    }
+    // after the outage the stream is fresh again; once the rejoin (1 s) is
+    // over, tracking is as good as in the same run without an outage
+    ASSERT_GT(resumed_at, 0.0);
+    const experiment::RunOutcome base =
+        experiment::run_scenario(scenario({{"placement", placement}, {"safety.mode", GetParam()}}));
+    const auto worst_after = [&](const node::RunLog& l, double t0) {
+      double w = 0;
+      for (std::size_t k = row_at(l, t0); k < l.rows(); ++k)
+        for (int i = 0; i < n; ++i) w = std::max(w, std::abs(l.qd[k * n + i] - l.q[k * n + i]));
+      return w * 180 / M_PI;
+    };
+    const double after = worst_after(log, resumed_at + 1.05), usual = worst_after(base.result.log, resumed_at + 1.05);
+    std::cout << "[ measured ] " << placement << " " << GetParam() << ": tripped at " << tripped_at
+              << " s, resumed at " << resumed_at << " s; max |e| after the rejoin " << after
+              << " deg (without the outage " << usual << " deg)\n";
+    EXPECT_LE(after, 2.0 * usual + 0.05);
+    EXPECT_TRUE(r.metrics.finite);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, Outage, ::testing::Values("hold", "brake"));
+
+TEST(Safety, BrakeBoundsTheTorqueRate) {
+  const experiment::RunOutcome r = experiment::run_scenario(scenario(
+      {{"placement", "central"}, {"safety.mode", "brake"}, {"safety.torque_rate", "500"},
+       {"network.downlink.outage_start_ms", "1000"}, {"network.downlink.outage_end_ms", "3000"}}));
+  const node::RunLog& log = r.result.log;
+  const int n = log.n;
+  const std::size_t a = row_at(log, 1.06), b = row_at(log, 2.9);
+  for (std::size_t k = a + 1; k < b; ++k)
+    for (int i = 0; i < n; ++i)
+      EXPECT_LE(std::abs(log.u[k * n + i] - log.u[(k - 1) * n + i]), 500 * 1e-3 + 1e-9)
+          << "t = " << log.t[k];
+}
+
+TEST(Safety, VelocityLimitLatches) {
+  // a 0.1 rad/s limit the sinusoid exceeds: the guard trips and stays safe
+  const experiment::RunOutcome r =
+      experiment::run_scenario(scenario({{"safety.velocity_limit", "0.1"}}));
+  EXPECT_EQ(r.result.safety.trips, 1u);
+  EXPECT_EQ(r.result.safety.resumes, 0u);
+  EXPECT_GT(r.result.safety.safe_ticks, 3000u);
+}
+
+TEST(Safety, TorqueClampIsCounted) {
+  const experiment::RunOutcome r = experiment::run_scenario(scenario({{"safety.torque_limit", "20"}}));
+  EXPECT_GT(r.result.safety.clamped_ticks, 0u);
+  for (double u : r.result.log.u) EXPECT_LE(std::abs(u), 20.0 + 1e-12);
+}
+
+}  // namespace
+}  // namespace splitloop
