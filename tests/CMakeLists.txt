@@ -30,7 +30,7 @@ splitloop_test(control_tests
   LIBS splitloop::experiment)
 
 splitloop_test(net_tests
-  SOURCES net/channel_test.cpp
+  SOURCES net/channel_test.cpp net/wire_test.cpp net/key_file_test.cpp
   LIBS splitloop::net)
 
 splitloop_test(node_tests

@@ -1,0 +1,70 @@
+// Key files: created with mode 0600 from the system's random source, read
+// back, and refused when readable by others, malformed or missing.
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/net/auth.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::net {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string temp(const std::string& name) {
+  const auto p = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_" + name);
+  std::filesystem::remove(p);
+  return p.string();
+}
+
+std::string error_of(const std::string& path) {
+  try {
+    (void)load_key_file(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(KeyFile, WrittenPrivateAndReadBack) {
+  const std::string path = temp("key_ok");
+  write_key_file(path);
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  const MacKey k = load_key_file(path);
+  EXPECT_TRUE(k.present);
+  const std::string other = temp("key_ok2");
+  write_key_file(other);
+  EXPECT_NE(load_key_file(other).bytes, k.bytes);  // random, not fixed
+  EXPECT_THROW(write_key_file(path), Error);       // never overwrites
+  std::filesystem::remove(path);
+  std::filesystem::remove(other);
+}
+
+TEST(KeyFile, RefusesOpenPermissions) {
+  const std::string path = temp("key_open");
+  write_key_file(path);
+  ::chmod(path.c_str(), 0644);
+  EXPECT_THAT(error_of(path), AllOf(HasSubstr("permissions"), HasSubstr("0644"), HasSubstr("chmod 600")));
+  std::filesystem::remove(path);
+}
+
+TEST(KeyFile, RefusesMalformedAndMissing) {
+  const std::string path = temp("key_bad");
+  std::ofstream(path) << "not a key\n";
+  ::chmod(path.c_str(), 0600);
+  EXPECT_THAT(error_of(path), HasSubstr("64 hexadecimal characters"));
+  std::ofstream(path) << std::string(64, 'z') << "\n";
+  EXPECT_THAT(error_of(path), HasSubstr("hexadecimal"));
+  std::filesystem::remove(path);
+  EXPECT_THAT(error_of(path), HasSubstr("No such file"));
+}
+
+}  // namespace
+}  // namespace splitloop::net
