@@ -40,6 +40,12 @@ estimator:
 
 placement: split
 
+safety:                      # the RC's guard (docs/safety.md)
+  stale_ms: 50
+  trip_on_limits: false      # Table 2 measures the controllers: limit violations are only
+                             # counted (central's chatter at 12 ms exceeds joint 3's velocity
+                             # limit; a guarded cell would stop there: see the report)
+
 timing:
   control_hz: 1000           # RC and MC, networked placements
   rc_exec_ms: 0.1

@@ -67,6 +67,7 @@ Metrics compute_metrics(const node::CosimResult& r, double settling_s) {
   m.rejected_writes = r.plant.rejected_writes;
   m.controller_faults = r.controller_faults;
   m.rc_without_command = r.rc_without_command;
+  m.safety = r.safety;
   if (!r.model_term_error.empty()) {
     const std::size_t rows = r.model_term_error.size() / static_cast<std::size_t>(n);
     m.model_term_error_rms_nm = Vec::Zero(n);

@@ -94,6 +94,14 @@ nlohmann::json to_json(const Metrics& m) {
           {"rejected_writes", m.rejected_writes},
           {"controller_faults", m.controller_faults},
           {"rc_ticks_without_command", m.rc_without_command},
+          {"safety",
+           {{"trips", m.safety.trips},
+            {"resumes", m.safety.resumes},
+            {"safe_ticks", m.safety.safe_ticks},
+            {"clamped_ticks", m.safety.clamped_ticks},
+            {"nonfinite", m.safety.nonfinite},
+            {"velocity_violations", m.safety.velocity_violations},
+            {"position_violations", m.safety.position_violations}}},
           {"finite", m.finite}};
   if (m.model_term_error_rms_nm.size()) {
     j["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);

@@ -247,6 +247,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.safety.torque_limit = saf.per_joint("torque_limit", n, Vec(), positive());
   sc.safety.velocity_limit = saf.per_joint("velocity_limit", n, Vec(), positive());
   sc.safety.position_margin = saf.number("position_margin_rad", 0.05, at_least(0));
+  sc.safety.trip_on_limits = saf.boolean("trip_on_limits", true);
   sc.safety.resume_after = static_cast<int>(saf.integer("resume_after", 10, between(1, 100000)));
   sc.safety.rejoin_s = saf.number("rejoin_s", 1.0, positive());
   saf.finish();

@@ -374,18 +374,25 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
 
   md << "## Ours beside the paper's\n\n";
   md << md_row({"reference", "placement", "ours, whole run (j1 / j2 / j3)", "ours, settled",
-                "paper (real robot)"});
-  md << md_row({"---", "---", "---", "---", "---"});
+                "paper (real robot)", "periods beyond a velocity limit"});
+  md << md_row({"---", "---", "---", "---", "---", "---"});
   for (const CaseResult& c : r.cases) {
     std::string paper = "-";
     if (c.spec.paper) {
       paper.clear();
       for (std::size_t j = 0; j < 3; ++j) paper += (j ? " / " : "") + fmt((*c.spec.paper)[j]);
     }
+    std::uint64_t fast = 0;
+    for (const auto& run : c.runs) fast += run.metrics.safety.velocity_violations;
     md << md_row({ref_name(c.spec.reference), c.spec.label(), vec_cells(c.mean_rms_deg),
-                  vec_cells(c.mean_rms_settled_deg), paper});
+                  vec_cells(c.mean_rms_settled_deg), paper,
+                  cat(fmt(static_cast<double>(fast) / static_cast<double>(c.runs.size()), 0), " / ",
+                      c.runs.front().metrics.samples)});
   }
-  md << "\nPer-seed values are in `results.json` (`rms_deg_per_seed`).\n\n";
+  md << "\nPer-seed values are in `results.json` (`rms_deg_per_seed`). The last column counts the RC "
+        "periods (mean over seeds) where some joint's estimated velocity exceeded its limit: the RC's "
+        "guard only counts them here (`safety.trip_on_limits: false`); on a guarded cell, a non-zero "
+        "count means the arm would have been stopped.\n\n";
 
   md << "## The paper's claims\n\n";
   for (const Check& c : r.checks)

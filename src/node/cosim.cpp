@@ -110,7 +110,8 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
 
   schedule(0, Kind::kRcTick);
   schedule(0, Kind::kLog);
-  if (networked) schedule(tm.mc_phase, Kind::kMcTick);
+  const bool on_arrival = mc_serves_on_arrival(cfg.placement);
+  if (networked && !on_arrival) schedule(tm.mc_phase, Kind::kMcTick);
 
   plant::JointMeasurement meas;
   meas.q = Vec::Zero(n);
@@ -153,6 +154,7 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         robot.write(ev.t, torques.take(ev.slot));
         break;
       case Kind::kMcTick: {
+        // periodic (central) or one per fresh sample (split, ev.slot = 1)
         const Status st = mc->tick(ev.t, mc_out);
         ++result.mc_ticks;
         if (!ok(st) && st != Status::kNoData) ++result.controller_faults;
@@ -163,13 +165,16 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
           if (f.lost) ++result.downlink.lost;
           else schedule(ev.t + tm.mc_exec + f.delay, Kind::kDeliverToRc, commands.put(mc_out.command));
         }
-        schedule(ev.t + tm.mc_period, Kind::kMcTick);
+        if (!on_arrival) schedule(ev.t + tm.mc_period, Kind::kMcTick);
         break;
       }
       case Kind::kDeliverToMc: {
-        const std::uint64_t before = mc->inbox().stale();
-        mc->receive(samples.take(ev.slot));
-        (mc->inbox().stale() > before ? result.uplink.stale : result.uplink.delivered)++;
+        if (mc->receive(samples.take(ev.slot))) {
+          ++result.uplink.delivered;
+          if (on_arrival) schedule(ev.t, Kind::kMcTick);  // served now, sent after mc_exec
+        } else {
+          ++result.uplink.stale;
+        }
         break;
       }
       case Kind::kDeliverToRc: {

@@ -198,10 +198,15 @@ Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
         }
       }
     }
+    bool fast = false, far = false;
     for (int i = 0; i < m.q.size(); ++i) {
-      if (std::abs(v[i]) > vel_limit_[i]) trip(SafeReason::kVelocity, m.q);
-      if (m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i]) trip(SafeReason::kPosition, m.q);
+      fast |= std::abs(v[i]) > vel_limit_[i];
+      far |= m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i];
     }
+    safety_counters_.velocity_violations += fast;
+    safety_counters_.position_violations += far;
+    if (sc.trip_on_limits && fast) trip(SafeReason::kVelocity, m.q);
+    if (sc.trip_on_limits && far) trip(SafeReason::kPosition, m.q);
     if (!all_finite(u_)) {
       ++safety_counters_.nonfinite;
       trip(SafeReason::kNotFinite, m.q);
@@ -250,7 +255,7 @@ const control::Tracker* McNode::tracker() const noexcept {
   return config_.placement == Placement::kCentral ? &full_.tracker() : nullptr;
 }
 
-void McNode::receive(const net::Sample& s) noexcept { inbox_.offer(s); }
+bool McNode::receive(const net::Sample& s) noexcept { return inbox_.offer(s); }
 
 Status McNode::tick(TimeNs /*now*/, McTick& out) noexcept {
   out.send = false;

@@ -90,11 +90,16 @@ TEST(Safety, BrakeBoundsTheTorqueRate) {
 
 TEST(Safety, VelocityLimitLatches) {
   // a 0.1 rad/s limit the sinusoid exceeds: the guard trips and stays safe
-  const experiment::RunOutcome r =
-      experiment::run_scenario(scenario({{"safety.velocity_limit", "0.1"}}));
+  const experiment::RunOutcome r = experiment::run_scenario(
+      scenario({{"safety.velocity_limit", "0.1"}, {"safety.trip_on_limits", "true"}}));
   EXPECT_EQ(r.result.safety.trips, 1u);
   EXPECT_EQ(r.result.safety.resumes, 0u);
   EXPECT_GT(r.result.safety.safe_ticks, 3000u);
+  // counted only, when the scenario says so
+  const experiment::RunOutcome counted = experiment::run_scenario(
+      scenario({{"safety.velocity_limit", "0.1"}, {"safety.trip_on_limits", "false"}}));
+  EXPECT_EQ(counted.result.safety.trips, 0u);
+  EXPECT_GT(counted.result.safety.velocity_violations, 1000u);
 }
 
 TEST(Safety, TorqueClampIsCounted) {

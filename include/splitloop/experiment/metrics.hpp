@@ -34,6 +34,7 @@ struct Metrics {
   node::LinkStats uplink, downlink;
   std::uint64_t saturated_writes = 0, rejected_writes = 0, controller_faults = 0;
   std::uint64_t rc_without_command = 0;
+  node::SafetyCounters safety;
   bool finite = true;  // no NaN/Inf anywhere in the log
   /// With diagnose_model_term: eq. 14's |d| per joint, RMS and p99 [N m].
   Vec model_term_error_rms_nm, model_term_error_p99_nm;

@@ -25,6 +25,12 @@ namespace splitloop::node {
 
 enum class Placement : std::uint8_t { kLocal, kCentral, kSplit };
 std::string to_string(Placement p);
+
+/// When the MC computes. The H block (split) is stateless: the same sample
+/// gives the same n^, so the MC answers each new sample as it arrives. The
+/// central law integrates y at its period, so the MC ticks it on its clock,
+/// from the newest sample it holds (the paper's periodic task).
+constexpr bool mc_serves_on_arrival(Placement p) noexcept { return p == Placement::kSplit; }
 /// Parses "local" | "central" | "split"; throws splitloop::Error otherwise.
 Placement parse_placement(const std::string& s);
 
@@ -54,6 +60,9 @@ struct SafetyConfig {
   Vec torque_limit;       // |u| clamp [N m]; empty: the model's effort limits
   Vec velocity_limit;     // |q'| trip [rad/s]; empty: the model's velocity limits
   double position_margin = 0.05;  // trip this far beyond the model's joint limits [rad]
+  /// Velocity / position limits trip the safe state (true), or are only
+  /// counted (false: for experiments that measure a controller past them).
+  bool trip_on_limits = true;
   int resume_after = 10;  // fresh commands in a row that end a stale trip
   double rejoin_s = 1.0;  // after a resume, blend from the arm back onto the reference [s]
 };
@@ -74,6 +83,8 @@ struct SafetyCounters {
   std::uint64_t safe_ticks = 0;     // periods spent in the safe state
   std::uint64_t clamped_ticks = 0;  // periods whose torque hit the clamp
   std::uint64_t nonfinite = 0;      // controller outputs refused as NaN/Inf
+  std::uint64_t velocity_violations = 0;  // periods with |q'| beyond the limit
+  std::uint64_t position_violations = 0;  // periods with q beyond the limits
 };
 
 /// What one RC period produced.
@@ -95,6 +106,9 @@ class RcNode {
   Status tick(const plant::JointMeasurement& m, RcTick& out) noexcept;
   /// A command from the MC arrived (newest-wins by sequence number).
   void receive(const net::Command& c) noexcept;
+  /// A new session (the MC may have restarted and counts from 1 again):
+  /// forget the newest command; the watchdog keeps running on its age.
+  void begin_session() noexcept { inbox_.clear(); }
 
   Placement placement() const noexcept { return config_.placement; }
   const net::Latest<net::Command>& inbox() const noexcept { return inbox_; }
@@ -152,8 +166,10 @@ struct McTick {
 class McNode {
  public:
   explicit McNode(const McNodeConfig& config);
-  /// A sample from the RC arrived (newest-wins).
-  void receive(const net::Sample& s) noexcept;
+  /// A sample from the RC arrived (newest-wins). True if it became the newest.
+  bool receive(const net::Sample& s) noexcept;
+  /// A new session: sequence numbers restart, so forget the newest sample.
+  void begin_session() noexcept { inbox_.clear(); }
   /// One MC period: computes from the newest sample (if any) the command to send.
   Status tick(TimeNs now, McTick& out) noexcept;
 
