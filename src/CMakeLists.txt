@@ -32,11 +32,11 @@ splitloop_module(rt
   DEPS splitloop::core Threads::Threads)
 
 splitloop_module(node
-  SOURCES node/nodes.cpp node/cosim.cpp
+  SOURCES node/nodes.cpp node/cosim.cpp node/link.cpp node/rc_runtime.cpp node/mc_runtime.cpp
   DEPS splitloop::control splitloop::net splitloop::plant splitloop::rt)
 
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
           experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
-          experiment/table2.cpp
+          experiment/table2.cpp experiment/deploy.cpp
   DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

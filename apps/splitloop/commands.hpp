@@ -13,5 +13,9 @@ Command add_model_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
 Command add_table2_command(CLI::App& app);
 Command add_sweep_command(CLI::App& app);
+Command add_keygen_command(CLI::App& app);
+Command add_mc_command(CLI::App& app);
+Command add_rc_command(CLI::App& app);
+Command add_loopback_command(CLI::App& app);
 
 }  // namespace splitloop::app

@@ -94,20 +94,54 @@ nlohmann::json to_json(const Metrics& m) {
           {"rejected_writes", m.rejected_writes},
           {"controller_faults", m.controller_faults},
           {"rc_ticks_without_command", m.rc_without_command},
-          {"safety",
-           {{"trips", m.safety.trips},
-            {"resumes", m.safety.resumes},
-            {"safe_ticks", m.safety.safe_ticks},
-            {"clamped_ticks", m.safety.clamped_ticks},
-            {"nonfinite", m.safety.nonfinite},
-            {"velocity_violations", m.safety.velocity_violations},
-            {"position_violations", m.safety.position_violations}}},
+          {"safety", to_json(m.safety)},
           {"finite", m.finite}};
   if (m.model_term_error_rms_nm.size()) {
     j["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
     j["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);
   }
   return j;
+}
+
+nlohmann::json to_json(const rt::Histogram& h) {
+  const auto us = [](TimeNs ns) { return static_cast<double>(ns) * 1e-3; };
+  return {{"count", h.count()},          {"mean_us", h.mean_ns() * 1e-3},
+          {"p50_us", us(h.percentile(0.5))}, {"p99_us", us(h.percentile(0.99))},
+          {"p999_us", us(h.percentile(0.999))}, {"max_us", us(h.max())}};
+}
+
+nlohmann::json to_json(const rt::CycleStats& c) {
+  return {{"cycles", c.cycles},
+          {"overruns", c.overruns},
+          {"missed_periods", c.missed_periods},
+          {"wakeup_latency", to_json(c.wakeup)},
+          {"compute_time", to_json(c.compute)}};
+}
+
+nlohmann::json to_json(const rt::RtReport& r) {
+  return {{"sched_fifo", r.fifo}, {"memory_locked", r.locked}, {"pinned", r.pinned}, {"warnings", r.warnings}};
+}
+
+nlohmann::json to_json(const node::ReceiveCounters& c) {
+  nlohmann::json refused = nlohmann::json::object();
+  for (int i = 1; i < net::kWireErrorCount; ++i)
+    refused[net::to_string(static_cast<net::WireError>(i))] = c.refused[static_cast<std::size_t>(i)];
+  return {{"accepted", c.accepted},          {"handshakes", c.handshakes},
+          {"refused", refused},               {"truncated", c.truncated},
+          {"unknown_robot", c.unknown_robot}, {"wrong_session", c.wrong_session},
+          {"wrong_type", c.wrong_type},       {"replayed", c.replayed},
+          {"too_old", c.too_old},             {"total", c.total()},
+          {"refused_total", c.refused_total()}};
+}
+
+nlohmann::json to_json(const node::SafetyCounters& s) {
+  return {{"trips", s.trips},
+          {"resumes", s.resumes},
+          {"safe_ticks", s.safe_ticks},
+          {"clamped_ticks", s.clamped_ticks},
+          {"nonfinite", s.nonfinite},
+          {"velocity_violations", s.velocity_violations},
+          {"position_violations", s.position_violations}};
 }
 
 nlohmann::json describe(const Scenario& s) {

@@ -91,8 +91,26 @@ RecvBatch::RecvBatch() : msgs_(new mmsghdr[kCapacity]), iov_(new iovec[kCapacity
     msgs_[i].msg_hdr.msg_iovlen = 1;
     msgs_[i].msg_hdr.msg_name = &sources_[k].addr;
     msgs_[i].msg_hdr.msg_namelen = sizeof(sockaddr_storage);
+    msgs_[i].msg_hdr.msg_control = controls_[k].data();
+    msgs_[i].msg_hdr.msg_controllen = controls_[k].size();
   }
 }
+
+namespace {
+
+/// The SO_TIMESTAMPNS arrival time in a received message's control data, or 0.
+TimeNs arrival_time(msghdr& h) noexcept {
+  for (cmsghdr* c = CMSG_FIRSTHDR(&h); c != nullptr; c = CMSG_NXTHDR(&h, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts;
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
 RecvBatch::~RecvBatch() {
   delete[] msgs_;
   delete[] static_cast<iovec*>(iov_);
@@ -169,9 +187,33 @@ long UdpSocket::receive(std::span<std::uint8_t> buf, Endpoint& from) noexcept {
   return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1 : static_cast<long>(n);
 }
 
+long UdpSocket::receive(std::span<std::uint8_t> buf, Endpoint& from, TimeNs& arrival) noexcept {
+  iovec iov{buf.data(), buf.size()};
+  char control[64];
+  msghdr h{};
+  h.msg_name = &from.addr;
+  h.msg_namelen = sizeof(from.addr);
+  h.msg_iov = &iov;
+  h.msg_iovlen = 1;
+  h.msg_control = control;
+  h.msg_controllen = sizeof control;
+  const ssize_t n = ::recvmsg(fd_, &h, MSG_DONTWAIT | MSG_TRUNC);
+  if (n < 0) return -1;
+  from.len = h.msg_namelen;
+  arrival = arrival_time(h);
+  return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1 : static_cast<long>(n);
+}
+
+void UdpSocket::enable_timestamps() {
+  const int on = 1;
+  if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on) != 0)
+    throw Error(cat("SO_TIMESTAMPNS: ", std::strerror(errno)));
+}
+
 int UdpSocket::receive_batch(RecvBatch& b) noexcept {
   for (int i = 0; i < RecvBatch::kCapacity; ++i) {
     b.msgs_[i].msg_hdr.msg_namelen = sizeof(sockaddr_storage);
+    b.msgs_[i].msg_hdr.msg_controllen = b.controls_[static_cast<std::size_t>(i)].size();
     b.msgs_[i].msg_hdr.msg_flags = 0;
   }
   const int n = ::recvmmsg(fd_, b.msgs_, RecvBatch::kCapacity, MSG_DONTWAIT, nullptr);
@@ -182,6 +224,7 @@ int UdpSocket::receive_batch(RecvBatch& b) noexcept {
     b.truncated_[k] = (b.msgs_[i].msg_hdr.msg_flags & MSG_TRUNC) != 0 || len > kMaxDatagram;
     b.lengths_[k] = std::min(len, kMaxDatagram);
     b.sources_[k].len = b.msgs_[i].msg_hdr.msg_namelen;
+    b.arrivals_[k] = arrival_time(b.msgs_[i].msg_hdr);
   }
   return b.count_;
 }

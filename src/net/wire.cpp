@@ -213,9 +213,11 @@ WireError decode_header(std::span<const std::uint8_t> in, Header& h) noexcept {
   h.session = r.u64();
   h.seq = r.u64();
   h.send_time = r.i64();
+  if (known(type)) h.type = static_cast<MsgType>(type);
+  // the header and the HELLO / REJECT layouts never change between versions,
+  // so a peer of another version can still be told why it is refused
   if (h.version != kVersion) return WireError::kBadVersion;
   if (!known(type)) return WireError::kBadType;
-  h.type = static_cast<MsgType>(type);
   const bool handshake = h.type == MsgType::kHello || h.type == MsgType::kWelcome || h.type == MsgType::kReject;
   if (h.joints > kMaxJoints || (!handshake && h.joints == 0) || (h.type == MsgType::kHello && h.joints == 0))
     return WireError::kBadJoints;

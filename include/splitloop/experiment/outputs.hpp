@@ -6,6 +6,8 @@
 #include <string>
 
 #include "splitloop/experiment/runner.hpp"
+#include "splitloop/node/link.hpp"
+#include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::experiment {
 
@@ -18,6 +20,13 @@ nlohmann::json to_json(const Metrics& m);
 nlohmann::json describe(const Scenario& s);
 /// describe() + metrics + run facts.
 nlohmann::json summary_json(const RunOutcome& run);
+
+/// Real-time results.
+nlohmann::json to_json(const rt::Histogram& h);  // ns -> {count, mean_us, p50_us, p99_us, p999_us, max_us}
+nlohmann::json to_json(const rt::CycleStats& c);
+nlohmann::json to_json(const rt::RtReport& r);
+nlohmann::json to_json(const node::ReceiveCounters& c);
+nlohmann::json to_json(const node::SafetyCounters& c);
 
 /// Writes text to a file; throws splitloop::Error naming the path if it cannot.
 void write_file(const std::string& path, const std::string& text);

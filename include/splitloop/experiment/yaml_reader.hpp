@@ -64,6 +64,8 @@ class YamlReader {
                 double scale = 1.0);
   /// A nested map, read with its own reader (keys checked by its finish()).
   YamlReader child(const std::string& key);
+  /// Marks a key as known when the caller reads it by other means (a list).
+  void mark_read(const std::string& key) { read_.insert(key); }
 
   /// The error text for this reader's key: "<file>:<line>: <path.key>: ...".
   std::string where(const std::string& key) const;

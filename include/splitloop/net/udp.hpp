@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 
+#include "splitloop/core/time.hpp"
 #include "splitloop/net/wire.hpp"
 
 struct mmsghdr;
@@ -42,6 +43,8 @@ class RecvBatch {
   std::span<const std::uint8_t> datagram(int i) const noexcept;
   const Endpoint& source(int i) const noexcept { return sources_[static_cast<std::size_t>(i)]; }
   bool truncated(int i) const noexcept { return truncated_[static_cast<std::size_t>(i)]; }
+  /// Kernel arrival time (CLOCK_REALTIME [ns]) if timestamps are enabled, else 0.
+  TimeNs arrival(int i) const noexcept { return arrivals_[static_cast<std::size_t>(i)]; }
 
  private:
   friend class UdpSocket;
@@ -49,6 +52,8 @@ class RecvBatch {
   std::array<Endpoint, kCapacity> sources_{};
   std::array<std::size_t, kCapacity> lengths_{};
   std::array<bool, kCapacity> truncated_{};
+  std::array<TimeNs, kCapacity> arrivals_{};
+  std::array<std::array<char, 64>, kCapacity> controls_{};
   mmsghdr* msgs_;
   void* iov_;
   int count_ = 0;
@@ -98,6 +103,11 @@ class UdpSocket {
   /// Receives one datagram into buf; returns its size, or -1 if none is
   /// waiting. A datagram longer than buf is reported as buf.size() + 1.
   long receive(std::span<std::uint8_t> buf, Endpoint& from) noexcept;
+  /// The same, with the kernel's arrival time (CLOCK_REALTIME [ns]; 0 if
+  /// timestamps were not enabled with enable_timestamps()).
+  long receive(std::span<std::uint8_t> buf, Endpoint& from, TimeNs& arrival) noexcept;
+  /// Asks the kernel to timestamp arriving datagrams (SO_TIMESTAMPNS).
+  void enable_timestamps();
   /// Receives up to RecvBatch::kCapacity waiting datagrams; returns the count.
   int receive_batch(RecvBatch& batch) noexcept;
   /// Sends the batch; returns how many went out. Clears the batch.

@@ -115,7 +115,10 @@ std::size_t encode_command(const Header& h, const Command& c, const MacKey& key,
                            std::span<std::uint8_t> out) noexcept;
 
 /// Step 1 of decoding: the header alone (magic, version, type, joint count
-/// within capacity, size consistent with type and flags). The receiver then
+/// within capacity, size consistent with type and flags). On kBadVersion the
+/// header fields are still filled in: the header and the HELLO and REJECT
+/// payloads keep their layout in every version, so the two sides can still
+/// say which versions they speak. The receiver then
 /// picks the key from the robot id and session, and verifies.
 WireError decode_header(std::span<const std::uint8_t> in, Header& h) noexcept;
 /// Step 2: the tag, against `key` (kUnauthenticated if it fails or is

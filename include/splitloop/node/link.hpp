@@ -1,0 +1,84 @@
+#pragma once
+// What the real-time runtimes share about the link: counters of every
+// datagram by fate, and the sender-side impairment (the paper delayed each
+// message on sending; splitloop uses the co-simulation's channel model).
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+#include "splitloop/net/auth.hpp"
+#include "splitloop/net/channel.hpp"
+#include "splitloop/net/udp.hpp"
+#include "splitloop/net/wire.hpp"
+
+namespace splitloop::node {
+
+/// Every datagram received ends in exactly one of these.
+struct ReceiveCounters {
+  std::uint64_t accepted = 0;         // verified and handed on
+  std::array<std::uint64_t, net::kWireErrorCount> refused{};  // by net::WireError
+  std::uint64_t truncated = 0;        // longer than any valid datagram
+  std::uint64_t unknown_robot = 0;    // no such robot id here
+  std::uint64_t wrong_session = 0;    // not the active (or pending) session
+  std::uint64_t wrong_type = 0;       // a valid type the receiver never expects
+  std::uint64_t replayed = 0;         // seen before (replay window)
+  std::uint64_t too_old = 0;          // older than the replay window
+  std::uint64_t handshakes = 0;       // HELLO / WELCOME / REJECT handled
+  std::uint64_t total() const noexcept;
+  std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes; }
+};
+
+/// Sends datagrams, through the channel model when it impairs anything: a
+/// fixed ring carries them from the real-time thread (which never blocks) to
+/// a sender thread that releases each at its due time (within ~50 us).
+class Sender {
+ public:
+  /// `mirror` (tests, "tap"): every datagram actually sent is also sent there.
+  Sender(net::UdpSocket& socket, const net::ChannelSpec& spec, std::uint64_t seed,
+         net::Endpoint mirror = {});
+  ~Sender();
+  Sender(const Sender&) = delete;
+  Sender& operator=(const Sender&) = delete;
+
+  /// From the real-time thread. Direct when unimpaired; otherwise lost or
+  /// queued by the channel's fate for a message sent now.
+  void send(std::span<const std::uint8_t> bytes, const net::Endpoint& to, TimeNs now) noexcept;
+
+  std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
+  std::uint64_t injected_losses() const noexcept { return lost_; }
+  std::uint64_t overflows() const noexcept { return overflow_; }
+  std::uint64_t send_failures() const noexcept { return failed_.load(std::memory_order_relaxed); }
+  bool impaired() const noexcept { return impaired_; }
+
+ private:
+  struct Slot {
+    TimeNs due;
+    std::size_t len;
+    net::Endpoint to;
+    std::array<std::uint8_t, net::kMaxDatagram> bytes;
+  };
+  void put(std::span<const std::uint8_t> bytes, const net::Endpoint& to) noexcept;
+  void run() noexcept;
+
+  net::UdpSocket& socket_;
+  net::ChannelModel channel_;
+  net::Endpoint mirror_;
+  bool impaired_;
+  // single-producer single-consumer ring
+  static constexpr std::size_t kRing = 4096;
+  std::vector<Slot> ring_;
+  std::atomic<std::size_t> head_{0}, tail_{0};
+  std::vector<Slot> pending_;  // the sender thread's own
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  std::atomic<std::uint64_t> sent_{0}, failed_{0};
+  std::uint64_t lost_ = 0, overflow_ = 0;
+};
+
+/// CLOCK_REALTIME [ns], the clock of kernel receive timestamps.
+TimeNs realtime_now() noexcept;
+
+}  // namespace splitloop::node

@@ -1,0 +1,95 @@
+#pragma once
+// The Remote Controller for real: RcNode (the same code as in the
+// co-simulation) driven by a periodic real-time loop, a robot behind the
+// plant::Robot interface (the simulated plant stepped in real time, or a
+// driver), and an authenticated UDP session with the MC.
+//
+// Session: the RC sends HELLO (tagged with the hello key) until a WELCOME
+// for its nonce arrives; the experiment clock starts then. Every sample is
+// tagged with the session key. In the safe state the RC sends HELLO again
+// (the MC may have restarted), takes a WELCOME for its new nonce as a new
+// session, and resumes only after a fresh stream of commands (RcNode).
+//
+// One process may drive several robots (a fleet, for load tests): each has
+// its own socket, session, plant and node; one thread ticks them all.
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "splitloop/node/cosim.hpp"
+#include "splitloop/node/link.hpp"
+#include "splitloop/node/nodes.hpp"
+#include "splitloop/plant/simulated_robot.hpp"
+#include "splitloop/rt/periodic.hpp"
+
+namespace splitloop::node {
+
+struct RcRobotSetup {
+  std::uint32_t robot_id = 1;
+  std::shared_ptr<const dynamics::Model> identified;  // the controller's model
+  std::unique_ptr<plant::Robot> robot;                // what the RC drives
+  const plant::SimulatedRobot* truth = nullptr;       // the same, when simulated: for the log
+  RcNodeConfig node;                                  // its control.identified -> *identified
+  control::ReferenceSpec reference;                   // the log's ground truth
+  net::ChannelSpec uplink;                            // impairment injected on send
+  std::uint64_t seed = 1;
+  net::Endpoint mc;
+  std::string bind = "127.0.0.1:0";
+  net::MacKey psk;  // absent: no authentication (lab only, loudly warned)
+};
+
+struct RcRuntimeConfig {
+  std::vector<RcRobotSetup> robots;
+  TimeNs period = kNsPerMs;
+  TimeNs duration = 10 * kNsPerS;
+  TimeNs handshake_timeout = 5 * kNsPerS;
+  TimeNs hello_interval = 100 * kNsPerMs;
+  rt::RtSettings rt;
+  net::Endpoint mirror;  // tests: every datagram sent is mirrored here
+  bool log = true;       // keep the 1 kHz log (for metrics and CSV)
+};
+
+struct SafetyEvent {
+  TimeNs t = 0;  // experiment time [ns]
+  bool entered = true;
+  SafeReason reason = SafeReason::kNone;
+};
+
+struct RcRobotResult {
+  std::uint32_t robot_id = 0;
+  CosimResult run;  // log, link, plant and safety counters: what compute_metrics reads
+  ReceiveCounters received;
+  std::uint64_t samples_sent = 0, hellos_sent = 0, sessions = 0;
+  std::uint64_t injected_losses = 0, send_failures = 0, overflows = 0;
+  rt::Histogram round_trip;  // kernel arrival of a command - sending of its sample [ns]
+  std::vector<SafetyEvent> events;
+  std::string failure;  // set if the robot's run failed (rejected, no MC, ...)
+};
+
+struct RcRunResult {
+  std::vector<RcRobotResult> robots;
+  rt::CycleStats cycles;
+  rt::RtReport rt;
+  bool ok = true;
+};
+
+class RcRuntime {
+ public:
+  /// Binds sockets, allocates logs; throws splitloop::Error on bad setup.
+  explicit RcRuntime(RcRuntimeConfig config);
+  ~RcRuntime();
+  /// Runs until every robot has finished (duration) or failed, or stop().
+  RcRunResult run();
+  /// From a signal handler or another thread.
+  void stop() noexcept { stop_.store(true); }
+
+ private:
+  struct Robot;
+  RcRuntimeConfig config_;
+  std::vector<std::unique_ptr<Robot>> robots_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace splitloop::node

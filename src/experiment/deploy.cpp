@@ -1,0 +1,184 @@
+#include "splitloop/experiment/deploy.hpp"
+
+#include <filesystem>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/yaml_reader.hpp"
+#include "splitloop/net/auth.hpp"
+
+namespace splitloop::experiment {
+namespace {
+
+std::string relative_to(const std::string& file, const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
+  return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
+}
+
+net::MacKey read_key(YamlReader& r, const std::string& file, bool& authenticated) {
+  const std::string key = r.string("key", "");
+  if (key.empty())
+    throw Error(expected_found(r.where("key"), "a key file, or `none` to run without authentication",
+                               "nothing"));
+  if (key == "none") {
+    authenticated = false;
+    return {};
+  }
+  return net::load_key_file(relative_to(file, key));
+}
+
+rt::RtSettings read_rt(YamlReader r) {
+  rt::RtSettings s;
+  s.priority = static_cast<int>(r.integer("priority", 0, between(0, 99)));
+  s.cpu = static_cast<int>(r.integer("cpu", -1, between(-1, 1023)));
+  s.lock_memory = r.boolean("lock_memory", true);
+  s.strict = r.boolean("strict", false);
+  r.finish();
+  return s;
+}
+
+std::vector<Override> read_overrides(YamlReader& r) {
+  std::vector<Override> out;
+  const std::string joined = r.string("scenario_set", "");
+  std::size_t start = 0;
+  while (start < joined.size()) {
+    const std::size_t end = joined.find(';', start);
+    const std::string item = joined.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!item.empty()) out.push_back(parse_override(item));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+/// The models, plant, node and reference of robot `id` running scenario `sc`.
+node::RcRobotSetup rc_robot(const Scenario& sc, std::uint32_t id) {
+  node::RcRobotSetup s;
+  s.robot_id = id;
+  auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
+  s.identified = identified;
+  const int n = identified->nv();
+  plant::UncertaintyProfile unc = sc.uncertainty;
+  unc.seed = Rng::derive(sc.seed, 10);
+  plant::PlantConfig pc = sc.plant;
+  pc.seed = Rng::derive(sc.seed, 11);
+  if (sc.random_quantisation_offset) {
+    Rng rng(Rng::derive(sc.seed, 12));
+    pc.quantisation_offset = Vec(n);
+    for (int i = 0; i < n; ++i) pc.quantisation_offset[i] = rng.uniform();
+  }
+  const control::Reference reference(sc.reference);
+  control::ReferenceSample r0;
+  reference.sample(0, r0);
+  Vec q0 = r0.q, v0 = Vec::Zero(n);
+  if (sc.start == Start::kOnReference) v0 = r0.v;
+  if (sc.start == Start::kExplicit) q0 = sc.q0;
+  auto robot = std::make_unique<plant::SimulatedRobot>(dynamics::Model(plant::perturb(identified->spec(), unc)),
+                                                       pc, q0, v0);
+  s.truth = robot.get();
+  s.robot = std::move(robot);
+  control::ControllerConfig cc;
+  cc.identified = identified.get();
+  cc.reference = sc.reference;
+  cc.law = sc.law;
+  cc.dt = to_seconds(sc.timing.rc_period);
+  cc.sign_smoothing = sc.sign_smoothing;
+  cc.friction_on_rc = sc.friction_on_rc;
+  s.node = {sc.placement, cc, sc.estimator, sc.safety};
+  s.reference = sc.reference;
+  s.uplink = sc.uplink;
+  s.seed = Rng::derive(sc.seed, 14 + id);
+  return s;
+}
+
+}  // namespace
+
+RcDeployment load_rc_config(const std::string& path) {
+  YamlReader top(load_yaml(path), path);
+  RcDeployment d;
+  const std::string scenario = relative_to(path, top.string("scenario", ""));
+  if (scenario.empty()) throw Error(expected_found(top.where("scenario"), "a scenario file", "nothing"));
+  const std::vector<Override> overrides = read_overrides(top);
+  const auto first_id = static_cast<std::uint32_t>(top.integer("robot_id", 1, between(1, 4e9)));
+  const int count = static_cast<int>(top.integer("robots", 1, between(1, 1000)));
+  const net::Endpoint mc = net::resolve(top.string("mc", "127.0.0.1:47000"));
+  const std::string bind = top.string("bind", "127.0.0.1:0");
+  const net::MacKey psk = read_key(top, path, d.authenticated);
+  d.runtime.rt = read_rt(top.child("realtime"));
+  d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, positive()));
+  d.runtime.log = top.boolean("log", true);
+  const std::string mirror = top.string("mirror", "");
+  if (!mirror.empty()) d.runtime.mirror = net::resolve(mirror);
+  d.out = relative_to(path, top.string("out", "results/rc"));
+  top.finish();
+  for (int k = 0; k < count; ++k) {
+    std::vector<Override> o = overrides;
+    o.push_back({"seed", std::to_string(k + 1)});  // fleets: each robot its own seed unless set
+    if (k == 0) o.pop_back();
+    Scenario sc = load_scenario(scenario, o);
+    if (sc.placement == node::Placement::kLocal)
+      throw Error(expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
+    node::RcRobotSetup s = rc_robot(sc, first_id + static_cast<std::uint32_t>(k));
+    s.mc = mc;
+    s.bind = bind;
+    s.psk = psk;
+    d.runtime.period = sc.timing.rc_period;
+    d.runtime.duration = from_seconds(sc.duration_s);
+    d.runtime.robots.push_back(std::move(s));
+    d.scenarios.push_back(std::move(sc));
+  }
+  return d;
+}
+
+McDeployment load_mc_config(const std::string& path) {
+  const YAML::Node root = load_yaml(path);
+  YamlReader top(root, path);
+  McDeployment d;
+  d.runtime.bind = top.string("bind", "127.0.0.1:47000");
+  d.runtime.duration = from_seconds(top.number("duration_s", 0.0, at_least(0)));
+  d.runtime.rt = read_rt(top.child("realtime"));
+  d.out = relative_to(path, top.string("out", "results/mc"));
+  d.address_file = relative_to(path, top.string("address_file", ""));
+  const std::string mirror = top.string("mirror", "");
+  if (!mirror.empty()) d.runtime.mirror = net::resolve(mirror);
+  const YAML::Node robots = root["robots"];
+  top.mark_read("robots");  // a list, read below
+  if (!robots || !robots.IsSequence() || robots.size() == 0)
+    throw Error(expected_found(top.where("robots"), "a list of robots (id, key, scenario)", "nothing"));
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    YamlReader r(robots[i], path, cat("robots[", i, "]"));
+    const auto id = static_cast<std::uint32_t>(r.integer("id", 0, between(1, 4e9)));
+    const int count = static_cast<int>(r.integer("count", 1, between(1, 1000)));
+    const std::string scenario = relative_to(path, r.string("scenario", ""));
+    if (scenario.empty()) throw Error(expected_found(r.where("scenario"), "a scenario file", "nothing"));
+    const std::vector<Override> overrides = read_overrides(r);
+    const net::MacKey psk = read_key(r, path, d.authenticated);
+    r.finish();
+    const Scenario sc = load_scenario(scenario, overrides);
+    if (sc.placement == node::Placement::kLocal)
+      throw Error(expected_found(cat(scenario, ": placement"), "central or split for an MC", "local"));
+    for (int k = 0; k < count; ++k) {
+      node::McRobotSetup s;
+      s.robot_id = id + static_cast<std::uint32_t>(k);
+      auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
+      s.identified = identified;
+      control::ControllerConfig cc;
+      cc.identified = identified.get();
+      cc.reference = sc.reference;
+      cc.law = sc.law;
+      cc.dt = to_seconds(sc.timing.mc_period);
+      cc.sign_smoothing = sc.sign_smoothing;
+      cc.friction_on_rc = sc.friction_on_rc;
+      s.node = {sc.placement, cc, sc.safety.rejoin_s};
+      s.psk = psk;
+      s.downlink = sc.downlink;
+      s.seed = Rng::derive(sc.seed, 100 + s.robot_id);
+      d.runtime.period = sc.timing.mc_period;
+      d.runtime.robots.push_back(std::move(s));
+    }
+  }
+  top.finish();
+  return d;
+}
+
+}  // namespace splitloop::experiment

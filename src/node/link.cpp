@@ -1,0 +1,91 @@
+#include "splitloop/node/link.hpp"
+
+#include <ctime>
+
+#include "splitloop/rt/periodic.hpp"
+
+namespace splitloop::node {
+
+std::uint64_t ReceiveCounters::total() const noexcept {
+  std::uint64_t t = accepted + truncated + unknown_robot + wrong_session + wrong_type + replayed +
+                    too_old + handshakes;
+  for (std::uint64_t r : refused) t += r;
+  return t;
+}
+
+TimeNs realtime_now() noexcept {
+  timespec ts;
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
+Sender::Sender(net::UdpSocket& socket, const net::ChannelSpec& spec, std::uint64_t seed,
+               net::Endpoint mirror)
+    : socket_(socket), channel_(spec, seed), mirror_(mirror) {
+  impaired_ = spec.t_max_ms > 0.0 || spec.loss > 0.0 || spec.burst.enabled ||
+              spec.reorder_probability > 0.0 || spec.outage_start_ms >= 0.0 ||
+              spec.base_latency_ms > 0.5;  // a base latency well above loopback's
+  if (impaired_) {
+    ring_.resize(kRing);
+    pending_.reserve(kRing);
+    thread_ = std::thread([this] { run(); });
+  }
+}
+
+Sender::~Sender() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+void Sender::put(std::span<const std::uint8_t> bytes, const net::Endpoint& to) noexcept {
+  if (socket_.send_to(bytes, to)) sent_.fetch_add(1, std::memory_order_relaxed);
+  else failed_.fetch_add(1, std::memory_order_relaxed);
+  if (mirror_.valid()) socket_.send_to(bytes, mirror_);
+}
+
+void Sender::send(std::span<const std::uint8_t> bytes, const net::Endpoint& to, TimeNs now) noexcept {
+  if (!impaired_) {
+    put(bytes, to);
+    return;
+  }
+  const net::ChannelModel::Fate f = channel_.next();
+  if (f.lost) {
+    ++lost_;
+    return;
+  }
+  const std::size_t head = head_.load(std::memory_order_relaxed);
+  if (head - tail_.load(std::memory_order_acquire) >= kRing || bytes.size() > net::kMaxDatagram) {
+    ++overflow_;
+    return;
+  }
+  Slot& s = ring_[head % kRing];
+  s.due = now + f.delay;
+  s.len = bytes.size();
+  s.to = to;
+  std::copy(bytes.begin(), bytes.end(), s.bytes.begin());
+  head_.store(head + 1, std::memory_order_release);
+}
+
+void Sender::run() noexcept {
+  while (true) {
+    const bool stopping = stop_.load();
+    std::size_t tail = tail_.load(std::memory_order_relaxed);
+    const std::size_t head = head_.load(std::memory_order_acquire);
+    for (; tail != head && pending_.size() < pending_.capacity(); ++tail) pending_.push_back(ring_[tail % kRing]);
+    tail_.store(tail, std::memory_order_release);
+    const TimeNs now = rt::now();
+    for (std::size_t i = 0; i < pending_.size();) {
+      if (pending_[i].due <= now || stopping) {
+        put({pending_[i].bytes.data(), pending_[i].len}, pending_[i].to);
+        pending_[i] = pending_.back();
+        pending_.pop_back();
+      } else {
+        ++i;
+      }
+    }
+    if (stopping) break;
+    rt::sleep_until(rt::now() + 50 * kNsPerUs);
+  }
+}
+
+}  // namespace splitloop::node
