@@ -58,3 +58,10 @@ splitloop_test(cli_tests
   LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(cli_tests splitloop)
+
+# Real processes over real sockets on 127.0.0.1 (slow: seconds each, run in real time).
+splitloop_test(realtime_process_tests
+  SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp
+  LIBS splitloop::experiment nlohmann_json::nlohmann_json)
+target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
+add_dependencies(realtime_process_tests splitloop)

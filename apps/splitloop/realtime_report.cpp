@@ -51,12 +51,13 @@ nlohmann::json rc_summary(const experiment::Scenario& sc, const node::RcRobotRes
   j["mode"] = "real time";
   j["robot_id"] = r.robot_id;
   j["received"] = experiment::to_json(r.received);
+  j["unrouted"] = experiment::to_json(run.unrouted);  // the RC process's, shared by its robots
   j["round_trip"] = experiment::to_json(r.round_trip);
   j["samples_sent"] = r.samples_sent;
   j["hellos_sent"] = r.hellos_sent;
   j["sessions"] = r.sessions;
   j["injected_losses"] = r.injected_losses;
-  j["send_failures"] = r.send_failures;
+  j["send_failures"] = r.send_failures + run.send_failures;
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : r.events)
     events.push_back({{"t_s", to_seconds(e.t)}, {"event", e.entered ? "safe" : "resumed"},

@@ -38,18 +38,23 @@ void VelocityEstimator::reset(const Vec& q, const Vec& v0) noexcept {
   started_ = true;
 }
 
-const Vec& VelocityEstimator::update(const Vec& q) noexcept {
+const Vec& VelocityEstimator::update(const Vec& q, double dt) noexcept {
   if (!started_) {
     reset(q, Vec::Zero(n_));
     return v_;
   }
+  if (!(dt > 0.0)) dt = dt_;
   if (spec_.type == EstimatorType::kFilteredDifference) {
+    // the filter's pole follows the actual interval
+    const double a = dt == dt_ ? alpha_
+                     : spec_.cutoff_hz > 0.0 ? 1.0 - std::exp(-2.0 * M_PI * spec_.cutoff_hz * dt)
+                                             : 1.0;
     for (int i = 0; i < n_; ++i) {
-      const double raw = (q[i] - last_q_[i]) / dt_;
-      v_[i] += alpha_ * (raw - v_[i]);
+      const double raw = (q[i] - last_q_[i]) / dt;
+      v_[i] += a * (raw - v_[i]);
     }
   } else {
-    const double h = dt_ / spec_.substeps;
+    const double h = dt / spec_.substeps;
     for (int i = 0; i < n_; ++i) {
       const double L = spec_.lipschitz[i];
       const double l1 = 1.5 * std::sqrt(L), l0 = 1.1 * L;

@@ -104,6 +104,7 @@ RcDeployment load_rc_config(const std::string& path) {
   const net::Endpoint mc = net::resolve(top.string("mc", "127.0.0.1:47000"));
   const std::string bind = top.string("bind", "127.0.0.1:0");
   const net::MacKey psk = read_key(top, path, d.authenticated);
+  d.runtime.bind = bind;
   d.runtime.rt = read_rt(top.child("realtime"));
   d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, positive()));
   d.runtime.log = top.boolean("log", true);
@@ -120,7 +121,6 @@ RcDeployment load_rc_config(const std::string& path) {
       throw Error(expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
     node::RcRobotSetup s = rc_robot(sc, first_id + static_cast<std::uint32_t>(k));
     s.mc = mc;
-    s.bind = bind;
     s.psk = psk;
     d.runtime.period = sc.timing.rc_period;
     d.runtime.duration = from_seconds(sc.duration_s);

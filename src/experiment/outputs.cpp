@@ -130,7 +130,8 @@ nlohmann::json to_json(const node::ReceiveCounters& c) {
           {"refused", refused},               {"truncated", c.truncated},
           {"unknown_robot", c.unknown_robot}, {"wrong_session", c.wrong_session},
           {"wrong_type", c.wrong_type},       {"replayed", c.replayed},
-          {"too_old", c.too_old},             {"total", c.total()},
+          {"too_old", c.too_old},             {"late", c.late},
+          {"total", c.total()},
           {"refused_total", c.refused_total()}};
 }
 

@@ -8,7 +8,7 @@ namespace splitloop::node {
 
 std::uint64_t ReceiveCounters::total() const noexcept {
   std::uint64_t t = accepted + truncated + unknown_robot + wrong_session + wrong_type + replayed +
-                    too_old + handshakes;
+                    too_old + handshakes + late;
   for (std::uint64_t r : refused) t += r;
   return t;
 }

@@ -129,9 +129,15 @@ void McRuntime::handle(std::span<const std::uint8_t> d, const net::Endpoint& fro
   };
 
   if (h.type == net::MsgType::kHello || e == net::WireError::kBadVersion) {
-    // a HELLO of another version: its layout beyond the header is unknown,
-    // but its tag (if any) still covers it: check it before answering
-    const net::WireError v = e == net::WireError::kBadVersion ? net::WireError::kNone : net::verify(d, h, r.hello_key);
+    // a HELLO of another version: the header, the HELLO and the tag keep
+    // their layout across versions, so it is verified before it is answered
+    const bool hello_size = d.size() == net::kHeaderSize + net::payload_size(net::MsgType::kHello, h.joints) +
+                                            ((h.flags & net::kFlagAuthenticated) ? net::kTagSize : 0);
+    if (e == net::WireError::kBadVersion && (h.type != net::MsgType::kHello || !hello_size)) {
+      ++rc.refused[static_cast<std::size_t>(e)];
+      return;
+    }
+    const net::WireError v = net::verify(d, h, r.hello_key);
     if (v != net::WireError::kNone) {
       ++rc.refused[static_cast<std::size_t>(v)];
       return;
@@ -267,6 +273,17 @@ McRunResult McRuntime::run() {
         deadline += late * config_.period;
       }
     }
+  }
+  // what arrived before the stop is still counted (and answered)
+  {
+    const TimeNs now = rt::now();
+    for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
+      for (int i = 0; i < got; ++i) {
+        if (rbatch_->truncated(i)) ++result_.unrouted.truncated;
+        else handle(rbatch_->datagram(i), rbatch_->source(i), rbatch_->arrival(i), now);
+      }
+    }
+    socket_.send_batch(batch_);
   }
   McRunResult out = std::move(result_);
   for (auto& rp : robots_) {

@@ -138,8 +138,10 @@ bool RcNode::model_term_error(Vec& d) noexcept {
 }
 
 Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
-  const Vec& v = estimator_.update(m.q);
+  const double dt = last_t_ >= 0 && m.t > last_t_ ? to_seconds(m.t - last_t_) : config_.control.dt;
+  const Vec& v = estimator_.update(m.q, dt);
   last_q_ = m.q;
+  last_t_ = m.t;
   const bool networked = config_.placement != Placement::kLocal;
   out.send = networked;
   if (networked) {

@@ -33,8 +33,12 @@ class VelocityEstimator {
 
   /// Starts from position q with velocity v0 (usually 0).
   void reset(const Vec& q, const Vec& v0) noexcept;
-  /// Feeds the next sample; returns the velocity estimate [rad/s].
-  const Vec& update(const Vec& q) noexcept;
+  /// Feeds the next sample, taken one nominal period after the last;
+  /// returns the velocity estimate [rad/s].
+  const Vec& update(const Vec& q) noexcept { return update(q, dt_); }
+  /// The same, `dt` [s] after the last sample (a real loop that missed a
+  /// period must not read the longer gap as a higher speed).
+  const Vec& update(const Vec& q, double dt) noexcept;
   const Vec& velocity() const noexcept { return v_; }
   const EstimatorSpec& spec() const noexcept { return spec_; }
 

@@ -27,8 +27,9 @@ struct ReceiveCounters {
   std::uint64_t replayed = 0;         // seen before (replay window)
   std::uint64_t too_old = 0;          // older than the replay window
   std::uint64_t handshakes = 0;       // HELLO / WELCOME / REJECT handled
+  std::uint64_t late = 0;             // valid traffic that arrived after the run ended
   std::uint64_t total() const noexcept;
-  std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes; }
+  std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes - late; }
 };
 
 /// Sends datagrams, through the channel model when it impairs anything: a

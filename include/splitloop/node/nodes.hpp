@@ -137,6 +137,7 @@ class RcNode {
   std::uint64_t next_seq_ = 1;
   Vec u_;
   Vec last_q_;  // the newest sample, for model_term_error
+  TimeNs last_t_ = -1;  // its time: the estimator divides by the actual interval
 
   // safety
   void trip(SafeReason r, const Vec& q) noexcept;

@@ -11,11 +11,13 @@
 // session, and resumes only after a fresh stream of commands (RcNode).
 //
 // One process may drive several robots (a fleet, for load tests): each has
-// its own socket, session, plant and node; one thread ticks them all.
+// its own session, plant and node; they share one socket (batched receive,
+// demultiplexed by robot id; batched send) and one thread ticks them all.
 
 #include <atomic>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "splitloop/node/cosim.hpp"
@@ -36,12 +38,12 @@ struct RcRobotSetup {
   net::ChannelSpec uplink;                            // impairment injected on send
   std::uint64_t seed = 1;
   net::Endpoint mc;
-  std::string bind = "127.0.0.1:0";
   net::MacKey psk;  // absent: no authentication (lab only, loudly warned)
 };
 
 struct RcRuntimeConfig {
   std::vector<RcRobotSetup> robots;
+  std::string bind = "127.0.0.1:0";  // one socket for every robot of this process
   TimeNs period = kNsPerMs;
   TimeNs duration = 10 * kNsPerS;
   TimeNs handshake_timeout = 5 * kNsPerS;
@@ -70,6 +72,8 @@ struct RcRobotResult {
 
 struct RcRunResult {
   std::vector<RcRobotResult> robots;
+  ReceiveCounters unrouted;  // refused before a robot was known (malformed, unknown id)
+  std::uint64_t send_failures = 0;  // datagrams the kernel did not take from the batch
   rt::CycleStats cycles;
   rt::RtReport rt;
   bool ok = true;
@@ -87,8 +91,19 @@ class RcRuntime {
 
  private:
   struct Robot;
+  void receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
+               TimeNs arrival, TimeNs deadline);
+  void send(Robot& r, std::size_t len, TimeNs now);
+  void flush();
+  std::uint64_t batch_failures_ = 0;
+
   RcRuntimeConfig config_;
+  net::UdpSocket socket_;
   std::vector<std::unique_ptr<Robot>> robots_;
+  std::unordered_map<std::uint32_t, std::size_t> index_;
+  std::unique_ptr<net::RecvBatch> rbatch_;
+  net::SendBatch sbatch_;
+  ReceiveCounters unrouted_;
   std::atomic<bool> stop_{false};
 };
 

@@ -1,0 +1,190 @@
+// Hostile traffic and load, with real processes on loopback:
+// - 10^5 random, truncated, forged, oversized, mis-addressed and replayed
+//   datagrams sent at the RC and the MC during a run: none accepted, every
+//   one counted, control unaffected;
+// - one MC serving 50 robots at 1 kHz on these 2 cores, per-robot p99 round
+//   trip reported.
+
+#include <atomic>
+#include <deque>
+
+#include "realtime/realtime_support.hpp"
+#include "splitloop/core/random.hpp"
+#include "splitloop/net/wire.hpp"
+
+namespace splitloop {
+namespace {
+
+const std::string kBin = SPLITLOOP_BIN;
+
+/// Sends `count` hostile datagrams to each target over `seconds`, replaying
+/// and mangling what it hears on the tap (where both processes mirror).
+struct Fuzzer {
+  net::UdpSocket tap = net::UdpSocket::bind("127.0.0.1:0");
+  net::UdpSocket out = net::UdpSocket::bind("127.0.0.1:0");
+  std::deque<std::vector<std::uint8_t>> to_mc_pool, to_rc_pool;  // legit datagrams heard
+  std::array<std::uint64_t, 8> kinds{};
+  std::uint64_t sent_to_mc = 0, sent_to_rc = 0;
+
+  void listen() {
+    std::array<std::uint8_t, net::kMaxDatagram> buf;
+    net::Endpoint from;
+    for (long n; (n = tap.receive(buf, from)) > 0;) {
+      net::Header h;
+      if (net::decode_header({buf.data(), static_cast<std::size_t>(n)}, h) != net::WireError::kNone) continue;
+      auto& pool = h.type == net::MsgType::kSample || h.type == net::MsgType::kHello ? to_mc_pool : to_rc_pool;
+      pool.emplace_back(buf.begin(), buf.begin() + n);
+      if (pool.size() > 2000) pool.pop_front();
+    }
+  }
+
+  std::vector<std::uint8_t> make(Rng& rng, const std::deque<std::vector<std::uint8_t>>& pool) {
+    const int kind = static_cast<int>(rng.next() % 8);
+    ++kinds[static_cast<std::size_t>(kind)];
+    std::vector<std::uint8_t> d;
+    const bool have = !pool.empty();
+    const auto pick = [&] { return pool[rng.next() % pool.size()]; };
+    switch (have ? kind : 0) {
+      case 0:  // random bytes
+        d.resize(rng.next() % 600);
+        for (auto& b : d) b = static_cast<std::uint8_t>(rng.next());
+        break;
+      case 1:  // truncated
+        d = pick();
+        d.resize(rng.next() % d.size());
+        break;
+      case 2:  // one flipped bit: forged
+        d = pick();
+        d[rng.next() % d.size()] ^= static_cast<std::uint8_t>(1u << (rng.next() % 8));
+        break;
+      case 3:  // replayed as is
+        d = pick();
+        break;
+      case 4: {  // well formed, tagged with a key we made up
+        d = pick();
+        net::MacKey k;
+        for (auto& b : k.bytes) b = static_cast<std::uint8_t>(rng.next());
+        k.present = true;
+        std::array<std::uint8_t, net::kTagSize> tag;
+        net::mac(k, {d.data(), d.size() - net::kTagSize}, tag);
+        std::copy(tag.begin(), tag.end(), d.end() - net::kTagSize);
+        break;
+      }
+      case 5:  // someone else's robot id
+        d = pick();
+        d[8] = static_cast<std::uint8_t>(d[8] + 1 + rng.next() % 200);
+        break;
+      case 6:  // oversized
+        d = pick();
+        d.resize(net::kMaxDatagram + 1 + rng.next() % 400, 0xAB);
+        break;
+      default:  // a header lie: magic, version, type or joint count
+        d = pick();
+        d[4 + rng.next() % 4] ^= 0x40;
+        break;
+    }
+    return d;
+  }
+
+  void run(int mc_port, int rc_port, std::uint64_t count, double seconds, std::uint64_t seed) {
+    Rng rng(seed);
+    const net::Endpoint mc = net::resolve("127.0.0.1:" + std::to_string(mc_port));
+    const net::Endpoint rc = net::resolve("127.0.0.1:" + std::to_string(rc_port));
+    const auto start = std::chrono::steady_clock::now();
+    for (std::uint64_t i = 0; i < 2 * count; ++i) {
+      listen();
+      const bool at_mc = (i % 2) == 0;
+      const std::vector<std::uint8_t> d = make(rng, at_mc ? to_mc_pool : to_rc_pool);
+      // pace: count datagrams per target over `seconds`
+      const auto due = start + std::chrono::duration<double>(seconds * static_cast<double>(i) / (2.0 * count));
+      std::this_thread::sleep_until(due);
+      if (out.send_to(d, at_mc ? mc : rc)) (at_mc ? sent_to_mc : sent_to_rc)++;
+    }
+  }
+};
+
+TEST(Hostile, TenToTheFiveDatagramsNoneAcceptedAllCounted) {
+  test::Scratch s("hostile");
+  Fuzzer fuzz;
+  const std::string tap = fuzz.tap.local().text();
+  const int mc_port = test::free_port(), rc_port = test::free_port();
+  const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  const std::string o = "duration_s=7;network.t_max_ms=0";
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, 1, "mirror: " + tap + "\n"));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, scenario, o, 1, "mirror: " + tap + "\n"));
+  test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
+  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
+  test::Child rc({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  fuzz.run(mc_port, rc_port, 50'000, 5.0, test::test_seed());
+  ASSERT_EQ(rc.wait(), 0) << test::read_text(s.path("rc.log"));
+  mc.signal(SIGTERM);
+  mc.wait();
+
+  const auto r = test::read_json(s.path("rc/summary.json"));
+  const auto m = test::read_json(s.path("mc/mc.json"));
+  ASSERT_TRUE(r.contains("received") && m.contains("robots")) << test::read_text(s.path("rc.log"));
+  const auto& mr = m["robots"][0];
+  std::cout << "[ measured ] sent " << fuzz.sent_to_mc << " at the MC, " << fuzz.sent_to_rc
+            << " at the RC; RC refused " << r["received"]["refused_total"] << " + unrouted "
+            << r["unrouted"]["refused_total"] << " (of which oversized " << r["unrouted"]["truncated"] << ")"
+            << "; RC send failures " << r["send_failures"] << "\n[ measured ] MC refused " << mr["received"]["refused_total"] << " + unrouted "
+            << m["unrouted"]["refused_total"] << ", handshakes " << mr["received"]["handshakes"] << "\n";
+  EXPECT_EQ(fuzz.sent_to_mc + fuzz.sent_to_rc, 100'000u);
+  std::cout << "[ measured ] MC received " << mr["received"]["total"].get<std::uint64_t>() + m["unrouted"]["total"].get<std::uint64_t>()
+            << " datagrams; the RC sent it " << r["samples_sent"].get<std::uint64_t>() + r["hellos_sent"].get<std::uint64_t>()
+            << ", the fuzzer " << fuzz.sent_to_mc << "\n";
+  // none accepted: what each side accepted is exactly what the other sent
+  EXPECT_EQ(mr["samples"], r["samples_sent"]);
+  // (the command answering the last sample arrives after the RC's run ended: "late")
+  EXPECT_EQ(r["received"]["accepted"].get<std::uint64_t>() + r["received"]["late"].get<std::uint64_t>(),
+            mr["commands_sent"].get<std::uint64_t>());
+  // all counted: every hostile datagram is refused at the RC (by its robot,
+  // or before a robot is known)...
+  EXPECT_EQ(r["received"]["refused_total"].get<std::uint64_t>() + r["unrouted"]["refused_total"].get<std::uint64_t>(),
+            fuzz.sent_to_rc);
+  // ...and at the MC, where replayed HELLOs are handshakes (answered, rate limited, never trusted)
+  const std::uint64_t mc_counted = mr["received"]["refused_total"].get<std::uint64_t>() +
+                                   m["unrouted"]["refused_total"].get<std::uint64_t>() +
+                                   mr["received"]["handshakes"].get<std::uint64_t>() -
+                                   r["hellos_sent"].get<std::uint64_t>();
+  EXPECT_EQ(mc_counted, fuzz.sent_to_mc);
+  // control unaffected
+  EXPECT_EQ(r["metrics"]["safety"]["trips"], 0);
+  EXPECT_EQ(r["sessions"], 1);
+  for (int j = 0; j < 3; ++j) EXPECT_LT(r["metrics"]["rms_deg"][j].get<double>(), 0.1);
+}
+
+TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
+  test::Scratch s("fifty");
+  const int mc_port = test::free_port();
+  const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;plant.integrator=euler";
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, 50));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, 50, "log: true\n"));
+  test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
+  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
+  const int rc_exit = test::Child({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log")).wait();
+  mc.signal(SIGTERM);
+  mc.wait();
+  ASSERT_EQ(rc_exit, 0) << test::read_text(s.path("rc.log"));
+  const auto fleet = test::read_json(s.path("rc/fleet.json"));
+  ASSERT_EQ(fleet.size(), 50u);
+  std::vector<double> p99;
+  for (const auto& robot : fleet) {
+    EXPECT_EQ(robot["failure"], "") << robot["robot_id"];
+    p99.push_back(robot["round_trip"]["p99_us"].get<double>());
+    for (int j = 0; j < 3; ++j) EXPECT_LT(robot["rms_deg"][j].get<double>(), 0.2) << robot["robot_id"];
+  }
+  std::sort(p99.begin(), p99.end());
+  const auto m = test::read_json(s.path("mc/mc.json"));
+  std::cout << "[ measured ] 50 robots: per-robot round-trip p99 [us] min " << p99.front() << ", median "
+            << p99[25] << ", max " << p99.back() << "; RC loop " << test::read_text(s.path("rc.log")).substr(
+                   test::read_text(s.path("rc.log")).find("RC loop"))
+            << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
+  // a bound with room for this VM's millisecond stalls; the figures are printed above
+  EXPECT_LT(p99[25], 2000.0);
+}
+
+}  // namespace
+}  // namespace splitloop

@@ -1,0 +1,173 @@
+// The real system on loopback, as real processes over real sockets: the
+// paper's split sinusoid under 30 ms of jitter tracks within 1.5x of the same
+// scenario in virtual time; the MC killed mid-run puts the RC in its safe
+// state within the bound and a restarted MC brings it back; version and
+// joint-count mismatches are refused with both sides named.
+
+#include "realtime/realtime_support.hpp"
+#include "splitloop/net/wire.hpp"
+
+namespace splitloop {
+namespace {
+
+using ::testing::HasSubstr;
+const std::string kBin = SPLITLOOP_BIN;
+
+TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
+  test::Scratch s("loopback");
+  const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  const auto lb = test::run(kBin + " loopback " + scenario + " --out " + s.path("lb"));
+  ASSERT_EQ(lb.exit_code, 0) << lb.out;
+  const auto virt = test::run(kBin + " run " + scenario + " --no-csv --out " + s.path("virtual"));
+  ASSERT_EQ(virt.exit_code, 0) << virt.out;
+  const auto real = test::read_json(s.path("lb/summary.json"));
+  const auto sim = test::read_json(s.path("virtual/summary.json"));
+  ASSERT_TRUE(real.contains("metrics")) << lb.out;
+  // the same form as `splitloop run`
+  for (const char* key : {"reference", "placement", "t_max_ms", "seed"}) EXPECT_EQ(real[key], sim[key]) << key;
+  for (int j = 0; j < 3; ++j) {
+    const double r = real["metrics"]["rms_deg"][j], v = sim["metrics"]["rms_deg"][j];
+    std::cout << "[ measured ] joint " << j + 1 << ": loopback " << r << " deg, virtual " << v << " deg, ratio "
+              << r / v << "\n";
+    EXPECT_LE(r, 1.5 * v) << "joint " << j + 1;
+  }
+  EXPECT_EQ(real["metrics"]["safety"]["trips"], 0);
+  EXPECT_GT(real["metrics"]["uplink"]["stale"].get<int>(), 0);  // the jitter was injected for real
+  EXPECT_TRUE(real["received"]["refused_total"] == 0);
+}
+
+TEST(Loopback, McKilledThenRestarted) {
+  test::Scratch s("mckill");
+  const int mc_port = test::free_port(), rc_port = test::free_port();
+  const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  const std::string o = "duration_s=9;network.t_max_ms=5;safety.stale_ms=50";
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, scenario, o));
+  auto mc = std::make_unique<test::Child>(std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")},
+                                          s.path("mc1.log"));
+  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
+  test::Child rc({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log"));
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  mc->signal(SIGKILL);  // no goodbye
+  mc->wait();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  mc = std::make_unique<test::Child>(std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")},
+                                     s.path("mc2.log"));
+  ASSERT_EQ(rc.wait(), 0) << test::read_text(s.path("rc.log"));
+  mc->signal(SIGTERM);
+  mc->wait();
+
+  const auto j = test::read_json(s.path("rc/summary.json"));
+  const auto& events = j["safety_events"];
+  ASSERT_GE(events.size(), 2u) << j.dump(2);
+  EXPECT_EQ(events[0]["event"], "safe");
+  EXPECT_EQ(events[0]["reason"], "stale-commands");
+  EXPECT_EQ(events[1]["event"], "resumed");
+  EXPECT_EQ(j["sessions"], 2);  // the first MC's, then the restarted one's
+
+  // when did the commands stop? the log's age column starts growing there
+  std::ifstream csv(s.path("rc/log.csv"));
+  std::string line;
+  std::getline(csv, line);
+  double last_fresh = -1, t_safe = events[0]["t_s"], t_resume = events[1]["t_s"];
+  double hold_lo[3] = {1e9, 1e9, 1e9}, hold_hi[3] = {-1e9, -1e9, -1e9}, worst_after = 0, worst_safe = 0;
+  while (std::getline(csv, line)) {
+    std::vector<double> c;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) c.push_back(std::stod(x));
+    const double t = c[0], age = c.back();
+    if (t < t_safe && age >= 0 && age < 10) last_fresh = t;
+    for (int i = 0; i < 3; ++i) {
+      const double q = c[4 + i], e = std::abs(c[7 + i]);
+      if (t > t_safe + 0.05 && t < t_resume) {
+        hold_lo[i] = std::min(hold_lo[i], q);
+        hold_hi[i] = std::max(hold_hi[i], q);
+        worst_safe = std::max(worst_safe, e);
+      }
+      if (t > t_resume + 1.2) worst_after = std::max(worst_after, e);
+    }
+  }
+  std::cout << "[ measured ] commands stopped at " << last_fresh << " s, safe at " << t_safe
+            << " s, resumed at " << t_resume << " s; max |e| while safe " << worst_safe
+            << " deg, after the rejoin " << worst_after << " deg\n";
+  // the watchdog bound, plus one period, plus the age of the last command (<= 5 ms + 1 ms)
+  EXPECT_LE(t_safe - last_fresh, 0.050 + 0.001 + 0.0065);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(hold_hi[i] - hold_lo[i], 0.02) << "joint " << i + 1 << " drifted";
+  EXPECT_LT(worst_safe, 90.0);   // bounded: the reference moves on, the arm does not
+  EXPECT_LT(worst_after, 1.0);   // tracking again
+}
+
+TEST(Handshake, VersionAndJointMismatchesAreRefusedNamingBothSides) {
+  test::Scratch s("handshake");
+  const int mc_port = test::free_port();
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, test::scenario_file("split_sin_30ms.yaml"), ""));
+  test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
+  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
+  net::crypto_init();
+  const net::MacKey hk = net::hello_key(net::load_key_file(s.key()), 1);
+  net::UdpSocket sock = net::UdpSocket::bind("127.0.0.1:0");
+  const net::Endpoint to = net::resolve("127.0.0.1:" + std::to_string(mc_port));
+  const auto exchange = [&](std::uint8_t version, std::uint8_t joints) {
+    net::Header h;
+    h.type = net::MsgType::kHello;
+    h.joints = joints;
+    h.robot_id = 1;
+    h.seq = 1;
+    net::Hello hello;
+    hello.placement = static_cast<std::uint8_t>(net::Placement8::kSplit);
+    std::array<std::uint8_t, net::kMaxDatagram> buf{};
+    h.version = version;  // an RC of another version, with the robot's key
+    const std::size_t n = net::encode_hello(h, hello, hk, buf);
+    sock.send_to({buf.data(), n}, to);
+    net::Endpoint from;
+    for (int i = 0; i < 200; ++i) {
+      const long got = sock.receive(buf, from);
+      if (got > 0) {
+        net::Header rh;
+        EXPECT_EQ(net::decode_header({buf.data(), static_cast<std::size_t>(got)}, rh), net::WireError::kNone);
+        EXPECT_EQ(rh.type, net::MsgType::kReject);
+        EXPECT_EQ(net::verify({buf.data(), static_cast<std::size_t>(got)}, rh, hk), net::WireError::kNone);
+        net::Reject r;
+        net::decode_reject({buf.data(), static_cast<std::size_t>(got)}, r);
+        return r;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ADD_FAILURE() << "no answer from the MC";
+    return net::Reject{};
+  };
+  const net::Reject v = exchange(2, 3);
+  EXPECT_EQ(v.reason, net::RejectReason::kVersionMismatch);
+  EXPECT_EQ(v.expected, net::kVersion);
+  EXPECT_EQ(v.found, 2u);
+  const net::Reject j = exchange(net::kVersion, 5);
+  EXPECT_EQ(j.reason, net::RejectReason::kJoints);
+  EXPECT_EQ(j.expected, 3u);
+  EXPECT_EQ(j.found, 5u);
+}
+
+TEST(Handshake, RcExplainsARefusal) {
+  test::Scratch s("refusal");
+  const int mc_port = test::free_port(), rc_port = test::free_port();
+  // the MC runs the central placement, the RC split: refused, both named
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, test::scenario_file("split_sin_30ms.yaml"), "placement=central"));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, test::scenario_file("split_sin_30ms.yaml"), "duration_s=1;settling_s=0.5"));
+  test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
+  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
+  const auto r = test::run(kBin + " rc --config " + s.path("rc.yaml"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.out, HasSubstr("the MC refused robot 1: its placement is 1, this RC's is 2"));
+}
+
+TEST(Handshake, WithoutKeyWarnsLoudly) {
+  test::Scratch s("nokey");
+  const auto r = test::run(kBin + " loopback " + test::scenario_file("split_sin_30ms.yaml") +
+                           " --no-key --set duration_s=1 --set settling_s=0.5 --out " + s.path("lb"));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_THAT(test::read_text(s.path("lb/mc.log")), HasSubstr("WITHOUT authentication"));
+  EXPECT_THAT(test::read_text(s.path("lb/rc.log")), HasSubstr("WITHOUT authentication"));
+  EXPECT_THAT(r.out, HasSubstr("NOT authenticated"));
+}
+
+}  // namespace
+}  // namespace splitloop

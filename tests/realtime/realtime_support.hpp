@@ -1,0 +1,86 @@
+#pragma once
+// Helpers for the real-process tests: a scratch folder, keys, MC and RC
+// configuration files, free ports, and reading the results back.
+
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "splitloop/net/auth.hpp"
+#include "splitloop/net/udp.hpp"
+#include "support/process.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::test {
+
+struct Scratch {
+  std::string dir;
+  explicit Scratch(const std::string& name) {
+    dir = (std::filesystem::temp_directory_path() / ("splitloop_" + name + "_" + std::to_string(::getpid()))).string();
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+  ~Scratch() {
+    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
+    else std::cout << "[ kept     ] " << dir << "\n";
+  }
+  std::string path(const std::string& f) const { return dir + "/" + f; }
+  void write(const std::string& f, const std::string& text) const { std::ofstream(path(f)) << text; }
+  std::string key() const {
+    const std::string k = path("robot.key");
+    if (!std::filesystem::exists(k)) net::write_key_file(k);
+    return k;
+  }
+};
+
+/// A UDP port free right now on 127.0.0.1.
+inline int free_port() {
+  net::UdpSocket s = net::UdpSocket::bind("127.0.0.1:0");
+  const std::string t = s.local().text();
+  return std::stoi(t.substr(t.rfind(':') + 1));
+}
+
+inline std::string scenario_file(const std::string& name) {
+  return source_path("config/experiments/" + name);
+}
+
+/// mc.yaml serving robots id..id+count-1 running `scenario` with `overrides` (k=v;k=v).
+inline std::string mc_yaml(const Scratch& s, int port, const std::string& scenario, const std::string& overrides,
+                           int count = 1, const std::string& extra = "") {
+  return "bind: 127.0.0.1:" + std::to_string(port) + "\naddress_file: mc.address\nout: mc\n" + extra +
+         "robots:\n  - id: 1\n    count: " + std::to_string(count) + "\n    key: " + s.key() +
+         "\n    scenario: " + scenario + "\n    scenario_set: \"" + overrides + "\"\n";
+}
+
+inline std::string rc_yaml(const Scratch& s, int mc_port, int rc_port, const std::string& scenario,
+                           const std::string& overrides, int robots = 1, const std::string& extra = "") {
+  return "scenario: " + scenario + "\nrobot_id: 1\nrobots: " + std::to_string(robots) + "\nmc: 127.0.0.1:" +
+         std::to_string(mc_port) + "\nbind: 127.0.0.1:" + std::to_string(rc_port) + "\nkey: " + s.key() +
+         "\nout: rc\nscenario_set: \"" + overrides + "\"\n" + extra;
+}
+
+inline bool wait_for_file(const std::string& path, double seconds) {
+  for (int i = 0; i < seconds * 100; ++i) {
+    if (std::filesystem::exists(path)) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+inline nlohmann::json read_json(const std::string& path) {
+  std::ifstream f(path);
+  return f ? nlohmann::json::parse(f) : nlohmann::json();
+}
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+}  // namespace splitloop::test
