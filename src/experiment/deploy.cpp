@@ -51,8 +51,9 @@ std::vector<Override> read_overrides(YamlReader& r) {
   return out;
 }
 
-/// The models, plant, node and reference of robot `id` running scenario `sc`.
-node::RcRobotSetup rc_robot(const Scenario& sc, std::uint32_t id) {
+}  // namespace
+
+node::RcRobotSetup make_rc_robot(const Scenario& sc, std::uint32_t id) {
   node::RcRobotSetup s;
   s.robot_id = id;
   auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
@@ -91,7 +92,23 @@ node::RcRobotSetup rc_robot(const Scenario& sc, std::uint32_t id) {
   return s;
 }
 
-}  // namespace
+node::McRobotSetup make_mc_robot(const Scenario& sc, std::uint32_t id) {
+  node::McRobotSetup s;
+  s.robot_id = id;
+  auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
+  s.identified = identified;
+  control::ControllerConfig cc;
+  cc.identified = identified.get();
+  cc.reference = sc.reference;
+  cc.law = sc.law;
+  cc.dt = to_seconds(sc.timing.mc_period);
+  cc.sign_smoothing = sc.sign_smoothing;
+  cc.friction_on_rc = sc.friction_on_rc;
+  s.node = {sc.placement, cc, sc.safety.rejoin_s};
+  s.downlink = sc.downlink;
+  s.seed = Rng::derive(sc.seed, 100 + id);
+  return s;
+}
 
 RcDeployment load_rc_config(const std::string& path) {
   YamlReader top(load_yaml(path), path);
@@ -119,7 +136,7 @@ RcDeployment load_rc_config(const std::string& path) {
     Scenario sc = load_scenario(scenario, o);
     if (sc.placement == node::Placement::kLocal)
       throw Error(expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
-    node::RcRobotSetup s = rc_robot(sc, first_id + static_cast<std::uint32_t>(k));
+    node::RcRobotSetup s = make_rc_robot(sc, first_id + static_cast<std::uint32_t>(k));
     s.mc = mc;
     s.psk = psk;
     d.runtime.period = sc.timing.rc_period;
@@ -158,21 +175,8 @@ McDeployment load_mc_config(const std::string& path) {
     if (sc.placement == node::Placement::kLocal)
       throw Error(expected_found(cat(scenario, ": placement"), "central or split for an MC", "local"));
     for (int k = 0; k < count; ++k) {
-      node::McRobotSetup s;
-      s.robot_id = id + static_cast<std::uint32_t>(k);
-      auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
-      s.identified = identified;
-      control::ControllerConfig cc;
-      cc.identified = identified.get();
-      cc.reference = sc.reference;
-      cc.law = sc.law;
-      cc.dt = to_seconds(sc.timing.mc_period);
-      cc.sign_smoothing = sc.sign_smoothing;
-      cc.friction_on_rc = sc.friction_on_rc;
-      s.node = {sc.placement, cc, sc.safety.rejoin_s};
+      node::McRobotSetup s = make_mc_robot(sc, id + static_cast<std::uint32_t>(k));
       s.psk = psk;
-      s.downlink = sc.downlink;
-      s.seed = Rng::derive(sc.seed, 100 + s.robot_id);
       d.runtime.period = sc.timing.mc_period;
       d.runtime.robots.push_back(std::move(s));
     }

@@ -21,7 +21,7 @@ TimeNs realtime_now() noexcept {
 
 Sender::Sender(net::UdpSocket& socket, const net::ChannelSpec& spec, std::uint64_t seed,
                net::Endpoint mirror)
-    : socket_(socket), channel_(spec, seed), mirror_(mirror) {
+    : socket_(socket), channel_(spec, seed), created_(rt::now()), mirror_(mirror) {
   impaired_ = spec.t_max_ms > 0.0 || spec.loss > 0.0 || spec.burst.enabled ||
               spec.reorder_probability > 0.0 || spec.outage_start_ms >= 0.0 ||
               spec.base_latency_ms > 0.5;  // a base latency well above loopback's
@@ -48,7 +48,7 @@ void Sender::send(std::span<const std::uint8_t> bytes, const net::Endpoint& to, 
     put(bytes, to);
     return;
   }
-  const net::ChannelModel::Fate f = channel_.next();
+  const net::ChannelModel::Fate f = channel_.next(now - created_);
   if (f.lost) {
     ++lost_;
     return;

@@ -53,7 +53,8 @@ McRuntime::McRuntime(McRuntimeConfig config)
 
 McRuntime::~McRuntime() = default;
 
-void McRuntime::send(Robot& r, std::span<const std::uint8_t> bytes, const net::Endpoint& to, TimeNs now) {
+void McRuntime::send(Robot& r, std::span<const std::uint8_t> bytes, const net::Endpoint& to,
+                     TimeNs now) {
   if (r.sender->impaired()) {
     r.sender->send(bytes, to, now);
     return;
@@ -92,7 +93,8 @@ void McRuntime::handle(std::span<const std::uint8_t> d, const net::Endpoint& fro
   const auto robot_it = e == net::WireError::kNone || e == net::WireError::kBadVersion
                             ? index_.find(h.robot_id)
                             : index_.end();
-  if (e != net::WireError::kNone && !(e == net::WireError::kBadVersion && robot_it != index_.end())) {
+  if (e != net::WireError::kNone &&
+      !(e == net::WireError::kBadVersion && robot_it != index_.end())) {
     ++result_.unrouted.refused[static_cast<std::size_t>(e)];
     return;
   }
@@ -131,8 +133,9 @@ void McRuntime::handle(std::span<const std::uint8_t> d, const net::Endpoint& fro
   if (h.type == net::MsgType::kHello || e == net::WireError::kBadVersion) {
     // a HELLO of another version: the header, the HELLO and the tag keep
     // their layout across versions, so it is verified before it is answered
-    const bool hello_size = d.size() == net::kHeaderSize + net::payload_size(net::MsgType::kHello, h.joints) +
-                                            ((h.flags & net::kFlagAuthenticated) ? net::kTagSize : 0);
+    const bool hello_size =
+        d.size() == net::kHeaderSize + net::payload_size(net::MsgType::kHello, h.joints) +
+                        ((h.flags & net::kFlagAuthenticated) ? net::kTagSize : 0);
     if (e == net::WireError::kBadVersion && (h.type != net::MsgType::kHello || !hello_size)) {
       ++rc.refused[static_cast<std::size_t>(e)];
       return;
@@ -152,19 +155,22 @@ void McRuntime::handle(std::span<const std::uint8_t> d, const net::Endpoint& fro
       return;
     }
     ++rc.handshakes;
-    if (h.joints != n) return reject(net::RejectReason::kJoints, static_cast<std::uint32_t>(n), h.joints);
+    if (h.joints != n)
+      return reject(net::RejectReason::kJoints, static_cast<std::uint32_t>(n), h.joints);
     const auto mine = static_cast<std::uint8_t>(r.setup.node.placement == Placement::kCentral
                                                     ? net::Placement8::kCentral
                                                     : net::Placement8::kSplit);
-    if (r.hello.placement != mine) return reject(net::RejectReason::kPlacement, mine, r.hello.placement);
+    if (r.hello.placement != mine)
+      return reject(net::RejectReason::kPlacement, mine, r.hello.placement);
     if (!answer_allowed()) return;
     Robot::Session& p = r.pending;
     p.id = net::random_u64() | 1;  // never 0
     net::Welcome w;
     w.rc_nonce = r.hello.nonce;
     net::random_bytes(w.mc_nonce);
-    p.key = r.setup.psk.present ? net::session_key(r.setup.psk, r.setup.robot_id, w.rc_nonce, w.mc_nonce, p.id)
-                                : net::MacKey{};
+    p.key = r.setup.psk.present
+                ? net::session_key(r.setup.psk, r.setup.robot_id, w.rc_nonce, w.mc_nonce, p.id)
+                : net::MacKey{};
     p.peer = from;
     p.replay.reset();
     net::Header wh;
@@ -184,7 +190,7 @@ void McRuntime::handle(std::span<const std::uint8_t> d, const net::Endpoint& fro
   }
   Robot::Session* s = h.session != 0 && h.session == r.active.id    ? &r.active
                       : h.session != 0 && h.session == r.pending.id ? &r.pending
-                                                                     : nullptr;
+                                                                    : nullptr;
   if (s == nullptr) {
     ++rc.wrong_session;
     return;
@@ -229,62 +235,74 @@ void McRuntime::handle(std::span<const std::uint8_t> d, const net::Endpoint& fro
 }
 
 McRunResult McRuntime::run() {
+  begin();
+  while (cycle()) {
+  }
+  return finish();
+}
+
+void McRuntime::begin() {
   result_.rt = rt::apply(config_.rt);
-  TimeNs deadline = rt::now() + config_.period;
-  const TimeNs end = config_.duration > 0 ? rt::now() + config_.duration : 0;
+  deadline_ = rt::now() + config_.period;
+  end_ = config_.duration > 0 ? rt::now() + config_.duration : 0;
+  for (const auto& r : robots_) any_central_ |= !mc_serves_on_arrival(r->setup.node.placement);
+}
+
+bool McRuntime::cycle() {
+  if (stop_.load() || (end_ != 0 && rt::now() >= end_)) return false;
+  // wait for datagrams or the next deadline, whichever comes first
   pollfd pfd{socket_.fd(), POLLIN, 0};
-  bool any_central = false;
-  for (const auto& r : robots_) any_central |= !mc_serves_on_arrival(r->setup.node.placement);
-  rt::CycleStats& stats = result_.cycles;
-  while (!stop_.load() && (end == 0 || rt::now() < end)) {
-    // wait for datagrams or the next deadline, whichever comes first
-    const TimeNs wait = std::max<TimeNs>(0, deadline - rt::now());
-    timespec ts{static_cast<time_t>(wait / kNsPerS), static_cast<long>(wait % kNsPerS)};
-    ::ppoll(&pfd, 1, &ts, nullptr);
-    TimeNs now = rt::now();
-    for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
-      for (int i = 0; i < got; ++i) {
-        if (rbatch_->truncated(i)) {
-          ++result_.unrouted.truncated;
-          continue;
-        }
-        handle(rbatch_->datagram(i), rbatch_->source(i), rbatch_->arrival(i), now);
+  const TimeNs wait = std::max<TimeNs>(0, deadline_ - rt::now());
+  timespec ts{static_cast<time_t>(wait / kNsPerS), static_cast<long>(wait % kNsPerS)};
+  ::ppoll(&pfd, 1, &ts, nullptr);
+  TimeNs now = rt::now();
+  for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
+    for (int i = 0; i < got; ++i) {
+      if (rbatch_->truncated(i)) {
+        ++result_.unrouted.truncated;
+        continue;
       }
-      if (got < net::RecvBatch::kCapacity) break;
+      handle(rbatch_->datagram(i), rbatch_->source(i), rbatch_->arrival(i), now);
     }
+    if (got < net::RecvBatch::kCapacity) break;
+  }
+  socket_.send_batch(batch_);
+  now = rt::now();
+  if (now >= deadline_) {
+    // the periodic part: central robots tick on the newest sample they sent
+    rt::CycleStats& stats = result_.cycles;
+    stats.wakeup.add(now - deadline_);
+    const TimeNs start = now;
+    if (any_central_)
+      for (auto& rp : robots_)
+        if (!mc_serves_on_arrival(rp->setup.node.placement)) serve(*rp, now, 0);
     socket_.send_batch(batch_);
-    now = rt::now();
-    if (now >= deadline) {
-      // the periodic part: central robots tick on the newest sample they sent
-      stats.wakeup.add(now - deadline);
-      const TimeNs start = now;
-      if (any_central)
-        for (auto& rp : robots_)
-          if (!mc_serves_on_arrival(rp->setup.node.placement)) serve(*rp, now, 0);
-      socket_.send_batch(batch_);
-      const TimeNs finish = rt::now();
-      stats.compute.add(finish - start);
-      ++stats.cycles;
-      deadline += config_.period;
-      if (finish > deadline) {
-        ++stats.overruns;
-        const TimeNs late = (finish - deadline) / config_.period;
-        stats.missed_periods += static_cast<std::uint64_t>(late);
-        deadline += late * config_.period;
-      }
+    const TimeNs finish_t = rt::now();
+    stats.compute.add(finish_t - start);
+    ++stats.cycles;
+    deadline_ += config_.period;
+    if (finish_t > deadline_) {
+      ++stats.overruns;
+      const TimeNs late = (finish_t - deadline_) / config_.period;
+      stats.missed_periods += static_cast<std::uint64_t>(late);
+      deadline_ += late * config_.period;
     }
   }
+  return true;
+}
+
+McRunResult McRuntime::finish() {
   // what arrived before the stop is still counted (and answered)
-  {
-    const TimeNs now = rt::now();
-    for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
-      for (int i = 0; i < got; ++i) {
-        if (rbatch_->truncated(i)) ++result_.unrouted.truncated;
-        else handle(rbatch_->datagram(i), rbatch_->source(i), rbatch_->arrival(i), now);
-      }
+  const TimeNs now = rt::now();
+  for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
+    for (int i = 0; i < got; ++i) {
+      if (rbatch_->truncated(i))
+        ++result_.unrouted.truncated;
+      else
+        handle(rbatch_->datagram(i), rbatch_->source(i), rbatch_->arrival(i), now);
     }
-    socket_.send_batch(batch_);
   }
+  socket_.send_batch(batch_);
   McRunResult out = std::move(result_);
   for (auto& rp : robots_) {
     rp->result.injected_losses = rp->sender->injected_losses();

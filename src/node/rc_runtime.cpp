@@ -253,14 +253,25 @@ void RcRuntime::send(Robot& r, std::size_t len, TimeNs now) {
 }
 
 RcRunResult RcRuntime::run() {
-  RcRunResult out;
-  out.rt = rt::apply(config_.rt);
-  rt::PeriodicTask task(config_.period);
-  const TimeNs started = rt::now();
-  bool any_active = true;
-  while (any_active && !stop_.load()) {
+  begin();
+  while (cycle()) {
+  }
+  return finish();
+}
+
+void RcRuntime::begin() {
+  rt_report_ = rt::apply(config_.rt);
+  task_ = std::make_unique<rt::PeriodicTask>(config_.period);
+  started_ = rt::now();
+}
+
+bool RcRuntime::cycle() {
+  if (stop_.load()) return false;
+  rt::PeriodicTask& task = *task_;
+  const TimeNs started = started_;
+  {
     const TimeNs deadline = task.wait();
-    any_active = false;
+    bool any_active = false;
     // ---- everything that arrived since the last period, for every robot
     for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
       for (int i = 0; i < got; ++i) {
@@ -304,7 +315,8 @@ RcRunResult RcRuntime::run() {
       const TimeNs mono = rt::now();
       // ---- HELLO while connecting, and again while safe (the MC may have restarted)
       // (only when the commands went stale: a limit trip is not the network's doing)
-    const bool want_hello = r.phase == Phase::kConnecting || r.node.safe_reason() == SafeReason::kStale;
+      const bool want_hello =
+          r.phase == Phase::kConnecting || r.node.safe_reason() == SafeReason::kStale;
       if (want_hello && mono - r.last_hello >= config_.hello_interval) {
         net::Hello hello;
         hello.placement = static_cast<std::uint8_t>(r.setup.node.placement == Placement::kCentral
@@ -380,8 +392,14 @@ RcRunResult RcRuntime::run() {
     }
     flush();
     task.done();
+    return any_active;
   }
-  out.cycles = task.stats();
+}
+
+RcRunResult RcRuntime::finish() {
+  RcRunResult out;
+  out.rt = rt_report_;
+  out.cycles = task_->stats();
   out.unrouted = unrouted_;
   out.send_failures = batch_failures_;
   for (auto& rp : robots_) {

@@ -10,7 +10,13 @@
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/net/channel.hpp"
+#include "splitloop/experiment/deploy.hpp"
+#include "splitloop/net/auth.hpp"
+#include "splitloop/net/udp.hpp"
+#include "splitloop/net/wire.hpp"
 #include "splitloop/node/nodes.hpp"
+
+#include <thread>
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "support/alloc_counter.hpp"
@@ -166,6 +172,104 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
     }
     EXPECT_EQ(c.count(), 0u) << node::to_string(p);
   }
+}
+
+TEST(NoAllocNet, CodecMacReplayWindowAndBatches) {
+  net::crypto_init();
+  net::MacKey key;
+  key.present = true;
+  net::Header h;
+  h.joints = 3;
+  h.robot_id = 1;
+  net::Sample s{1, 0, Vec3(1, 2, 3), Vec3(4, 5, 6)}, sd;
+  net::Command c{net::CommandKind::kModelTerm, 1, 1, 0, Vec3(1, 2, 3)}, cd;
+  std::array<std::uint8_t, net::kMaxDatagram> buf;
+  net::ReplayWindow window;
+  net::UdpSocket a = net::UdpSocket::bind("127.0.0.1:0"), b = net::UdpSocket::bind("[::1]:0");
+  net::UdpSocket c4 = net::UdpSocket::bind("127.0.0.1:0");
+  const net::Endpoint to = c4.local();
+  net::RecvBatch rb;
+  net::SendBatch sb;
+  test::AllocCounter count;
+  for (int k = 0; k < 100; ++k) {
+    h.seq = static_cast<std::uint64_t>(k);
+    std::size_t n = net::encode_sample(h, s, key, buf);
+    net::Header d;
+    net::decode_header({buf.data(), n}, d);
+    net::verify({buf.data(), n}, d, key);
+    net::decode_sample({buf.data(), n}, d, sd);
+    n = net::encode_command(h, c, key, buf);
+    net::decode_header({buf.data(), n}, d);
+    net::decode_command({buf.data(), n}, d, cd);
+    window.check_and_mark(static_cast<std::uint64_t>(k % 70));
+    a.send_to({buf.data(), n}, to);
+    std::span<std::uint8_t> slot = sb.next();
+    std::copy(buf.begin(), buf.begin() + static_cast<long>(n), slot.begin());
+    sb.commit(n, to);
+    a.send_batch(sb);
+    c4.receive_batch(rb);
+  }
+  EXPECT_EQ(count.count(), 0u);
+  EXPECT_GT(rb.size(), 0);  // the datagrams did go through
+}
+
+// The real-time loops themselves: an MC thread and an RC in this process,
+// over real sockets, with jitter injected and a downlink outage, so that
+// the safe state, the new session and the resume all happen while counted.
+TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
+  net::crypto_init();
+  experiment::Scenario sc = experiment::load_scenario(
+      test::source_path("config/experiments/split_sin_30ms.yaml"),
+      {{"duration_s", "2.5"}, {"settling_s", "1"}, {"network.t_max_ms", "5"},
+       {"network.downlink.outage_start_ms", "800"}, {"network.downlink.outage_end_ms", "1100"},
+       {"plant.integrator", "euler"}});
+  net::MacKey psk;
+  for (std::size_t i = 0; i < psk.bytes.size(); ++i) psk.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
+  psk.present = true;
+
+  node::McRuntimeConfig mcc;
+  mcc.bind = "127.0.0.1:0";
+  mcc.robots.push_back(experiment::make_mc_robot(sc, 1));
+  mcc.robots.back().psk = psk;
+  node::McRuntime mc(mcc);
+
+  node::RcRuntimeConfig rcc;
+  rcc.robots.push_back(experiment::make_rc_robot(sc, 1));
+  rcc.robots.back().psk = psk;
+  rcc.robots.back().mc = mc.local();
+  rcc.duration = from_seconds(sc.duration_s);
+  node::RcRuntime rc(std::move(rcc));
+
+  std::size_t mc_allocs = 0, mc_cycles = 0;
+  std::thread mc_thread([&] {
+    mc.begin();
+    test::AllocCounter c;
+    while (mc.cycle()) ++mc_cycles;
+    mc_allocs = c.count();
+  });
+  rc.begin();
+  std::size_t rc_allocs = 0, rc_cycles = 0;
+  {
+    test::AllocCounter c;
+    while (rc.cycle()) ++rc_cycles;
+    rc_allocs = c.count();
+  }
+  mc.stop();
+  mc_thread.join();
+  const node::RcRunResult r = rc.finish();
+  const node::McRunResult m = mc.finish();
+  ASSERT_EQ(r.robots.size(), 1u);
+  std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].sessions << " sessions, "
+            << r.robots[0].hellos_sent << " hellos, " << r.robots[0].run.safety.trips << " trips, " << r.robots[0].run.safety.resumes
+            << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].commands_sent << " commands\n";
+  // while safe the RC said HELLO again (the MC's WELCOMEs were lost in the
+  // same outage, so it resumed in its first session once commands came back)
+  EXPECT_GE(r.robots[0].hellos_sent, 2u);
+  EXPECT_EQ(r.robots[0].run.safety.trips, 1u);
+  EXPECT_EQ(r.robots[0].run.safety.resumes, 1u);
+  EXPECT_GT(m.robots[0].commands_sent, 1000u);
+  EXPECT_EQ(rc_allocs, 0u);
+  EXPECT_EQ(mc_allocs, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, NoAlloc,

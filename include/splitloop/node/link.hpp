@@ -32,7 +32,8 @@ struct ReceiveCounters {
   std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes - late; }
 };
 
-/// Sends datagrams, through the channel model when it impairs anything: a
+/// Sends datagrams, through the channel model when it impairs anything (an
+/// outage window counts from the Sender's creation, about the run's start): a
 /// fixed ring carries them from the real-time thread (which never blocks) to
 /// a sender thread that releases each at its due time (within ~50 us).
 class Sender {
@@ -66,6 +67,7 @@ class Sender {
 
   net::UdpSocket& socket_;
   net::ChannelModel channel_;
+  TimeNs created_;  // outage windows count from here
   net::Endpoint mirror_;
   bool impaired_;
   // single-producer single-consumer ring

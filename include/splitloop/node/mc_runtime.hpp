@@ -67,7 +67,14 @@ class McRuntime {
   ~McRuntime();
   /// The address actually bound (port 0 picks a free one).
   net::Endpoint local() const { return socket_.local(); }
+  /// begin(), cycle() while it returns true, finish().
   McRunResult run();
+  void begin();
+  /// Waits for datagrams or the next deadline, serves what came, ticks the
+  /// central robots at their deadline: allocation-free. False once stopped
+  /// or past the duration.
+  bool cycle();
+  McRunResult finish();
   void stop() noexcept { stop_.store(true); }
 
  private:
@@ -84,6 +91,8 @@ class McRuntime {
   std::atomic<bool> stop_{false};
   net::SendBatch batch_;
   std::unique_ptr<net::RecvBatch> rbatch_;
+  TimeNs deadline_ = 0, end_ = 0;
+  bool any_central_ = false;
 };
 
 }  // namespace splitloop::node

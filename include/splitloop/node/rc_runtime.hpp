@@ -84,8 +84,16 @@ class RcRuntime {
   /// Binds sockets, allocates logs; throws splitloop::Error on bad setup.
   explicit RcRuntime(RcRuntimeConfig config);
   ~RcRuntime();
-  /// Runs until every robot has finished (duration) or failed, or stop().
+  /// Runs until every robot has finished (duration) or failed, or stop():
+  /// begin(), cycle() while it returns true, finish().
   RcRunResult run();
+  /// Applies the real-time settings and starts the periodic task.
+  void begin();
+  /// One period (sleeps until its deadline first): allocation-free.
+  /// False once every robot is done or failed, or stop() was called.
+  bool cycle();
+  /// Gathers the results (allocates).
+  RcRunResult finish();
   /// From a signal handler or another thread.
   void stop() noexcept { stop_.store(true); }
 
@@ -105,6 +113,9 @@ class RcRuntime {
   net::SendBatch sbatch_;
   ReceiveCounters unrouted_;
   std::atomic<bool> stop_{false};
+  std::unique_ptr<rt::PeriodicTask> task_;
+  rt::RtReport rt_report_;
+  TimeNs started_ = 0;
 };
 
 }  // namespace splitloop::node
