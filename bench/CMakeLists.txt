@@ -5,6 +5,22 @@ target_include_directories(splitloop_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE
 target_link_libraries(splitloop_bench_support PUBLIC benchmark::benchmark PRIVATE splitloop_warnings)
 target_compile_definitions(splitloop_bench_support PUBLIC SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+add_executable(net_bench net_bench.cpp)
+target_link_libraries(net_bench PRIVATE splitloop::net splitloop_bench_support splitloop_warnings)
+
+add_executable(realtime_bench realtime_bench.cpp)
+target_link_libraries(realtime_bench PRIVATE splitloop::experiment splitloop_warnings)
+target_compile_definitions(realtime_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(SPLITLOOP_BUILD_TESTS)
+  add_test(NAME bench_smoke.net_bench COMMAND net_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
+  set_tests_properties(bench_smoke.net_bench PROPERTIES
+    PASS_REGULAR_EXPRESSION "codec_mac/sample +[0-9.]+ +[0-9.]+ +[0-9.]+x")
+  add_test(NAME bench_smoke.realtime_bench COMMAND realtime_bench --quick)
+  set_tests_properties(bench_smoke.realtime_bench PROPERTIES
+    PASS_REGULAR_EXPRESSION "round trip: splitloop .* raw UDP .* ratio")
+endif()
+
 if(SPLITLOOP_HAVE_MUJOCO)
   add_executable(dynamics_bench dynamics_bench.cpp)
   target_link_libraries(dynamics_bench PRIVATE splitloop::plant splitloop_mujoco_peer

@@ -1,0 +1,515 @@
+// The real-time system's speed, each figure beside a peer measured by this
+// same program on this same machine:
+//
+//   round trip   RC -> MC -> RC over loopback UDP: encode + tag, send; the MC
+//                verifies, decodes, computes n^ (H block), encodes + tags,
+//                sends back; the RC verifies and decodes. Peer: a raw UDP
+//                ping-pong of the same datagram sizes. Both sides busy-poll.
+//   wake-up      the RC loop's periodic task (clock_nanosleep, absolute
+//                deadlines) at 1 kHz. Peer: cyclictest (rt-tests) with the
+//                same period, priority and count.
+//   capacity     robots one MC thread serves at 1 kHz with every robot's
+//                round-trip p99 under 1 ms. Peer: a raw batched UDP echo
+//                server (recvmmsg / sendmmsg) under the same load generator.
+//
+// Prints distributions (median, p99, max) and ratios; --json FILE writes them.
+
+#include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "splitloop/control/controller.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/deploy.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/net/auth.hpp"
+#include "splitloop/net/udp.hpp"
+#include "splitloop/net/wire.hpp"
+#include "splitloop/node/link.hpp"
+#include "splitloop/node/mc_runtime.hpp"
+#include "splitloop/rt/periodic.hpp"
+
+namespace sl = splitloop;
+using sl::TimeNs;
+
+namespace {
+
+void pin(int cpu) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(cpu % static_cast<int>(std::thread::hardware_concurrency()), &set);
+  pthread_setaffinity_np(pthread_self(), sizeof set, &set);
+}
+
+struct Dist {
+  double p50_us = 0, p99_us = 0, max_us = 0;
+  std::uint64_t count = 0;
+};
+Dist dist(const sl::rt::Histogram& h) {
+  return {static_cast<double>(h.percentile(0.5)) / 1e3, static_cast<double>(h.percentile(0.99)) / 1e3,
+          static_cast<double>(h.max()) / 1e3, h.count()};
+}
+nlohmann::json to_json(const Dist& d) {
+  return {{"p50_us", d.p50_us}, {"p99_us", d.p99_us}, {"max_us", d.max_us}, {"count", d.count}};
+}
+std::string text(const Dist& d) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "median " << d.p50_us << " us, p99 " << d.p99_us << " us, max " << d.max_us << " us (" << d.count << ")";
+  return os.str();
+}
+
+sl::net::MacKey fixed_key(std::uint8_t seed) {
+  sl::net::MacKey k;
+  for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(seed + 7 * i);
+  k.present = true;
+  return k;
+}
+
+// ---------------------------------------------------------------- round trip
+
+struct RoundTrip {
+  Dist splitloop, raw;
+};
+
+RoundTrip round_trip(int rounds) {
+  const std::shared_ptr<const sl::dynamics::Model> model = std::make_shared<const sl::dynamics::Model>(
+      sl::dynamics::load_urdf(std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/smart3s2_planar.urdf"));
+  sl::control::ControllerConfig cc;
+  cc.identified = model.get();
+  cc.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
+  cc.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
+  const sl::net::MacKey key = fixed_key(9);
+  std::size_t sample_len = 0, command_len = 0;
+  RoundTrip out;
+
+  for (int mode = 0; mode < 2; ++mode) {  // 0: splitloop, 1: raw
+    sl::net::UdpSocket rc = sl::net::UdpSocket::bind("127.0.0.1:0");
+    sl::net::UdpSocket mc = sl::net::UdpSocket::bind("127.0.0.1:0");
+    const sl::net::Endpoint to_mc = mc.local();
+    std::atomic<bool> stop{false};
+    std::thread server([&] {
+      pin(0);
+      sl::control::HBlock h;
+      h.configure(cc);
+      sl::control::ControllerOutput o;
+      std::array<std::uint8_t, sl::net::kMaxDatagram> in{}, outb{};
+      sl::net::Sample s;
+      sl::net::Command c{sl::net::CommandKind::kModelTerm, 0, 0, 0, sl::Vec3::Zero()};
+      sl::net::Endpoint from;
+      std::uint64_t seq = 0;
+      while (!stop.load(std::memory_order_relaxed)) {
+        const long n = mc.receive(in, from);
+        if (n <= 0) continue;
+        if (mode == 1) {  // raw: answer with as many bytes as a model term
+          mc.send_to({in.data(), command_len}, from);
+          continue;
+        }
+        const std::span<const std::uint8_t> d{in.data(), static_cast<std::size_t>(n)};
+        sl::net::Header hd;
+        if (sl::net::decode_header(d, hd) != sl::net::WireError::kNone) continue;
+        if (sl::net::verify(d, hd, key) != sl::net::WireError::kNone) continue;
+        if (sl::net::decode_sample(d, hd, s) != sl::net::WireError::kNone) continue;
+        h.update({s.t_sample, &s.q, &s.v, nullptr}, o);
+        c.values = o.n_hat;
+        c.sample_seq = s.seq;
+        c.t_sample = s.t_sample;
+        hd.seq = ++seq;
+        const std::size_t len = sl::net::encode_command(hd, c, key, outb);
+        mc.send_to({outb.data(), len}, from);
+      }
+    });
+    pin(1);
+    sl::rt::Histogram hist;
+    std::array<std::uint8_t, sl::net::kMaxDatagram> buf{}, in{};
+    sl::net::Header h;
+    h.joints = 3;
+    h.robot_id = 1;
+    h.session = 5;
+    sl::net::Sample s{0, 0, sl::Vec3(0.1, 0.2, 0.3), sl::Vec3(0.4, 0.5, 0.6)};
+    sl::net::Command c;
+    sl::net::Endpoint from;
+    for (int k = 0; k < rounds + 200; ++k) {
+      const TimeNs t0 = sl::rt::now();
+      std::size_t len;
+      if (mode == 0) {
+        h.seq = s.seq = static_cast<std::uint64_t>(k + 1);
+        s.t_sample = t0;
+        len = sl::net::encode_sample(h, s, key, buf);
+        sample_len = len;
+      } else {
+        len = sample_len;
+      }
+      rc.send_to({buf.data(), len}, to_mc);
+      long n;
+      while ((n = rc.receive(in, from)) <= 0) {
+      }
+      if (mode == 0) {
+        sl::net::Header hd;
+        const std::span<const std::uint8_t> d{in.data(), static_cast<std::size_t>(n)};
+        if (sl::net::decode_header(d, hd) == sl::net::WireError::kNone &&
+            sl::net::verify(d, hd, key) == sl::net::WireError::kNone)
+          sl::net::decode_command(d, hd, c);
+        command_len = static_cast<std::size_t>(n);
+      }
+      if (k >= 200) hist.add(sl::rt::now() - t0);  // the first 200 warm up
+    }
+    stop.store(true);
+    rc.send_to({buf.data(), 1}, to_mc);  // wake the server's loop
+    server.join();
+    (mode == 0 ? out.splitloop : out.raw) = dist(hist);
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- wake-up latency
+
+struct WakeUp {
+  Dist splitloop, cyclictest;
+  bool fifo = false;
+  std::string note;
+};
+
+WakeUp wake_up(int loops) {
+  WakeUp w;
+  // ours, in a thread of its own with the same settings cyclictest gets
+  std::thread t([&] {
+    sl::rt::RtSettings s;
+    s.priority = 80;
+    s.lock_memory = true;
+    s.cpu = 1;
+    const sl::rt::RtReport r = sl::rt::apply(s);
+    w.fifo = r.fifo;
+    sl::rt::PeriodicTask task(sl::kNsPerMs);
+    for (int k = 0; k < loops; ++k) {
+      task.wait();
+      task.done();
+    }
+    w.splitloop = dist(task.stats().wakeup);
+  });
+  t.join();
+  const std::string cmd = std::string("cyclictest -q -m -t1 -a1 -i1000 -l ") + std::to_string(loops) +
+                          " -h 20000" + (w.fifo ? " -p80" : "") + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) {
+    w.note = "cyclictest could not be started";
+    return w;
+  }
+  sl::rt::Histogram h;
+  char line[256];
+  std::uint64_t total = 0;
+  double max_us = 0;
+  while (std::fgets(line, sizeof line, p)) {
+    unsigned long bucket = 0, count = 0;
+    if (line[0] != '#' && std::sscanf(line, "%lu %lu", &bucket, &count) == 2) {
+      for (unsigned long i = 0; i < count; ++i) h.add(static_cast<TimeNs>(bucket) * 1000 + 500);
+      total += count;
+    }
+    unsigned long m;
+    if (std::sscanf(line, "# Max Latencies: %lu", &m) == 1) max_us = static_cast<double>(m);
+  }
+  const int rc = ::pclose(p);
+  if (rc != 0 || total == 0) {
+    w.note = "cyclictest (rt-tests) did not run: " + cmd;
+    return w;
+  }
+  w.cyclictest = dist(h);
+  if (max_us > 0) w.cyclictest.max_us = max_us;  // its own exact maximum
+  return w;
+}
+
+// ---------------------------------------------------------------- capacity
+
+/// N robots' worth of samples at 1 kHz from one thread, with sessions,
+/// tags and a kernel-timestamped round trip per robot.
+struct Generator {
+  int n;
+  bool raw;
+  sl::net::MacKey psk = fixed_key(3);
+  sl::net::UdpSocket sock = sl::net::UdpSocket::bind("127.0.0.1:0");
+  sl::net::Endpoint server;
+  struct Robot {
+    std::uint64_t session = 0, seq = 0;
+    sl::net::MacKey key;
+    std::array<std::uint8_t, sl::net::kNonceSize> nonce{};
+    std::array<TimeNs, 1024> sent{};
+    sl::rt::Histogram rtt;
+  };
+  std::vector<Robot> robots;
+  sl::rt::Histogram cycle;
+  std::size_t sample_len = 0;
+
+  Generator(int count, bool raw_mode, sl::net::Endpoint to) : n(count), raw(raw_mode), server(to), robots(count) {
+    sock.enable_timestamps();
+  }
+
+  bool handshake() {
+    if (raw) return true;
+    std::array<std::uint8_t, sl::net::kMaxDatagram> buf{};
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      int pending = 0;
+      for (int i = 0; i < n; ++i) {
+        Robot& r = robots[static_cast<std::size_t>(i)];
+        if (r.session) continue;
+        ++pending;
+        sl::net::random_bytes(r.nonce);
+        sl::net::Header h;
+        h.type = sl::net::MsgType::kHello;
+        h.joints = 3;
+        h.robot_id = static_cast<std::uint32_t>(i + 1);
+        h.seq = static_cast<std::uint64_t>(attempt + 1);
+        sl::net::Hello hello;
+        hello.placement = static_cast<std::uint8_t>(sl::net::Placement8::kSplit);
+        hello.period_us = 1000;
+        hello.nonce = r.nonce;
+        const std::size_t len = sl::net::encode_hello(h, hello, sl::net::hello_key(psk, h.robot_id), buf);
+        sock.send_to({buf.data(), len}, server);
+      }
+      if (pending == 0) return true;
+      const TimeNs until = sl::rt::now() + 100 * sl::kNsPerMs;
+      sl::net::Endpoint from;
+      while (sl::rt::now() < until) {
+        const long got = sock.receive(buf, from);
+        if (got <= 0) continue;
+        const std::span<const std::uint8_t> d{buf.data(), static_cast<std::size_t>(got)};
+        sl::net::Header h;
+        sl::net::Welcome w;
+        if (sl::net::decode_header(d, h) != sl::net::WireError::kNone || h.type != sl::net::MsgType::kWelcome ||
+            h.robot_id < 1 || h.robot_id > static_cast<std::uint32_t>(n))
+          continue;
+        Robot& r = robots[h.robot_id - 1];
+        sl::net::decode_welcome(d, w);
+        const sl::net::MacKey k = sl::net::session_key(psk, h.robot_id, r.nonce, w.mc_nonce, h.session);
+        if (sl::net::verify(d, h, k) != sl::net::WireError::kNone || w.rc_nonce != r.nonce) continue;
+        r.session = h.session;
+        r.key = k;
+      }
+    }
+    return false;
+  }
+
+  void run(TimeNs duration) {
+    pin(1);
+    sl::net::SendBatch out;
+    sl::net::RecvBatch in;
+    sl::rt::PeriodicTask task(sl::kNsPerMs);
+    const TimeNs end = sl::rt::now() + duration, warm = sl::rt::now() + 200 * sl::kNsPerMs;
+    sl::net::Sample s{0, 0, sl::Vec3(0.1, 0.2, 0.3), sl::Vec3(0.4, 0.5, 0.6)};
+    sl::net::Command c;
+    while (sl::rt::now() < end) {
+      task.wait();
+      const TimeNs t0 = sl::rt::now();
+      for (int i = 0; i < n; ++i) {
+        Robot& r = robots[static_cast<std::size_t>(i)];
+        std::span<std::uint8_t> slot = out.next();
+        if (slot.empty()) {
+          sock.send_batch(out);
+          slot = out.next();
+        }
+        sl::net::Header h;
+        h.joints = 3;
+        h.robot_id = static_cast<std::uint32_t>(i + 1);
+        h.session = r.session;
+        h.seq = s.seq = ++r.seq;
+        std::size_t len;
+        if (raw) {
+          len = sample_len;
+          std::memcpy(slot.data(), &h.robot_id, 4);
+          std::memcpy(slot.data() + 4, &h.seq, 8);
+        } else {
+          len = sl::net::encode_sample(h, s, r.key, slot);
+          sample_len = len;
+        }
+        r.sent[r.seq % 1024] = sl::node::realtime_now();
+        out.commit(len, server);
+      }
+      sock.send_batch(out);
+      // replies
+      for (int got; (got = sock.receive_batch(in)) > 0;) {
+        for (int k = 0; k < got; ++k) {
+          const std::span<const std::uint8_t> d = in.datagram(k);
+          std::uint32_t id;
+          std::uint64_t seq;
+          if (raw) {
+            std::memcpy(&id, d.data(), 4);
+            std::memcpy(&seq, d.data() + 4, 8);
+          } else {
+            sl::net::Header h;
+            if (sl::net::decode_header(d, h) != sl::net::WireError::kNone) continue;
+            id = h.robot_id;
+            if (id < 1 || id > static_cast<std::uint32_t>(n)) continue;
+            if (sl::net::verify(d, h, robots[id - 1].key) != sl::net::WireError::kNone) continue;
+            if (sl::net::decode_command(d, h, c) != sl::net::WireError::kNone) continue;
+            seq = c.sample_seq;
+          }
+          if (id < 1 || id > static_cast<std::uint32_t>(n)) continue;
+          Robot& r = robots[id - 1];
+          if (in.arrival(k) > 0 && sl::rt::now() > warm && r.seq - seq < 1000)
+            r.rtt.add(in.arrival(k) - r.sent[seq % 1024]);
+        }
+        if (got < sl::net::RecvBatch::kCapacity) break;
+      }
+      cycle.add(sl::rt::now() - t0);
+      task.done();
+    }
+  }
+};
+
+/// Raw batched echo server (the peer): every datagram back to its sender,
+/// cut to the size of a model term.
+void echo_server(sl::net::UdpSocket& sock, std::atomic<bool>& stop, std::size_t reply_len) {
+  pin(0);
+  sl::net::RecvBatch in;
+  sl::net::SendBatch out;
+  pollfd pfd{sock.fd(), POLLIN, 0};
+  while (!stop.load()) {
+    timespec ts{0, 1'000'000};
+    ::ppoll(&pfd, 1, &ts, nullptr);
+    for (int got; (got = sock.receive_batch(in)) > 0;) {
+      for (int k = 0; k < got; ++k) {
+        std::span<std::uint8_t> slot = out.next();
+        const std::span<const std::uint8_t> d = in.datagram(k);
+        std::memcpy(slot.data(), d.data(), std::min(d.size(), reply_len));
+        out.commit(reply_len, in.source(k));
+      }
+      sock.send_batch(out);
+      if (got < sl::net::RecvBatch::kCapacity) break;
+    }
+  }
+}
+
+struct CapacityPoint {
+  int robots = 0;
+  double worst_p99_us = 0, median_p99_us = 0, generator_p99_us = 0;
+  std::uint64_t replies = 0, expected = 0;
+};
+
+CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
+  CapacityPoint pt;
+  pt.robots = n;
+  std::atomic<bool> stop{false};
+  std::unique_ptr<sl::node::McRuntime> mc;
+  sl::net::UdpSocket echo;
+  std::thread server;
+  sl::net::Endpoint to;
+  if (raw) {
+    echo = sl::net::UdpSocket::bind("127.0.0.1:0");
+    to = echo.local();
+    server = std::thread([&] { echo_server(echo, stop, 36 + 8 + 8 + 24 + 16); });
+  } else {
+    const sl::experiment::Scenario sc = sl::experiment::load_scenario(
+        std::string(SPLITLOOP_SOURCE_DIR) + "/config/experiments/split_sin_30ms.yaml", {{"network.t_max_ms", "0"}});
+    sl::node::McRuntimeConfig cfg;
+    cfg.bind = "127.0.0.1:0";
+    cfg.max_welcomes_per_second = 1000000;
+    for (int i = 0; i < n; ++i) {
+      cfg.robots.push_back(sl::experiment::make_mc_robot(sc, static_cast<std::uint32_t>(i + 1)));
+      cfg.robots.back().psk = fixed_key(3);
+    }
+    mc = std::make_unique<sl::node::McRuntime>(cfg);
+    to = mc->local();
+    server = std::thread([&] {
+      pin(0);
+      mc->begin();
+      while (!stop.load() && mc->cycle()) {
+      }
+    });
+  }
+  Generator g(n, raw, to);
+  if (raw) g.sample_len = 36 + 9 + 48 + 16;
+  if (!g.handshake()) {
+    stop.store(true);
+    if (mc) mc->stop();
+    server.join();
+    pt.worst_p99_us = -1;
+    return pt;
+  }
+  g.run(duration);
+  stop.store(true);
+  if (mc) mc->stop();
+  server.join();
+  std::vector<double> p99;
+  for (auto& r : g.robots) {
+    p99.push_back(static_cast<double>(r.rtt.percentile(0.99)) / 1e3);
+    pt.replies += r.rtt.count();
+  }
+  std::sort(p99.begin(), p99.end());
+  pt.worst_p99_us = p99.back();
+  pt.median_p99_us = p99[p99.size() / 2];
+  pt.generator_p99_us = static_cast<double>(g.cycle.percentile(0.99)) / 1e3;
+  pt.expected = static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>((duration - 200 * sl::kNsPerMs) / sl::kNsPerMs);
+  return pt;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool quick = false;
+  std::string json_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--quick") quick = true;
+    else if (a == "--json" && i + 1 < argc) json_path = argv[++i];
+    else {
+      std::cerr << "usage: realtime_bench [--quick] [--json FILE]\n";
+      return 2;
+    }
+  }
+  sl::net::crypto_init();
+  nlohmann::json j;
+
+  const RoundTrip rtt = round_trip(quick ? 2000 : 20000);
+  std::cout << "round trip: splitloop " << text(rtt.splitloop) << "\n            raw UDP   " << text(rtt.raw)
+            << "\n            ratio (splitloop / raw UDP): median " << rtt.splitloop.p50_us / rtt.raw.p50_us
+            << "x, p99 " << rtt.splitloop.p99_us / rtt.raw.p99_us << "x\n";
+  j["round_trip"] = {{"splitloop", to_json(rtt.splitloop)}, {"raw_udp", to_json(rtt.raw)},
+                     {"ratio_median", rtt.splitloop.p50_us / rtt.raw.p50_us},
+                     {"ratio_p99", rtt.splitloop.p99_us / rtt.raw.p99_us}};
+
+  const WakeUp w = wake_up(quick ? 500 : 20000);
+  std::cout << "wake-up at 1 kHz (" << (w.fifo ? "SCHED_FIFO 80" : "normal scheduler") << "): splitloop "
+            << text(w.splitloop) << "\n";
+  if (w.note.empty()) {
+    std::cout << "                 cyclictest " << text(w.cyclictest) << "\n                 ratio p99 "
+              << w.splitloop.p99_us / w.cyclictest.p99_us << "x\n";
+    j["wake_up"] = {{"splitloop", to_json(w.splitloop)}, {"cyclictest", to_json(w.cyclictest)},
+                    {"sched_fifo", w.fifo}, {"ratio_p99", w.splitloop.p99_us / w.cyclictest.p99_us}};
+  } else {
+    std::cout << "                 " << w.note << "\n";
+    j["wake_up"] = {{"splitloop", to_json(w.splitloop)}, {"note", w.note}};
+  }
+
+  const std::vector<int> counts = quick ? std::vector<int>{20} : std::vector<int>{50, 100, 200, 300, 400, 600, 800};
+  const TimeNs duration = quick ? 400 * sl::kNsPerMs : 2 * sl::kNsPerS;
+  for (bool raw : {false, true}) {
+    const char* who = raw ? "raw echo" : "splitloop MC";
+    int best = 0;
+    nlohmann::json pts = nlohmann::json::array();
+    for (int n : counts) {
+      const CapacityPoint p = capacity_point(n, raw, duration);
+      const bool ok = p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
+      std::cout << "capacity, " << who << ": " << n << " robots at 1 kHz: per-robot round-trip p99 median "
+                << p.median_p99_us << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/"
+                << p.expected << "; generator cycle p99 " << p.generator_p99_us << " us" << (ok ? "" : "  <- over")
+                << "\n";
+      pts.push_back({{"robots", n}, {"median_p99_us", p.median_p99_us}, {"worst_p99_us", p.worst_p99_us},
+                     {"replies", p.replies}, {"expected", p.expected}, {"generator_cycle_p99_us", p.generator_p99_us},
+                     {"under_1ms", ok}});
+      if (ok) best = n;
+      else break;
+    }
+    std::cout << "capacity, " << who << ": " << best << " robots with every p99 < 1 ms\n";
+    j[raw ? "capacity_raw_echo" : "capacity_mc"] = {{"points", pts}, {"robots_under_1ms", best}};
+  }
+  if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
+  return 0;
+}
