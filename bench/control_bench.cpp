@@ -99,7 +99,8 @@ void lw_block_splitloop(benchmark::State& st, const std::string& m) {
   std::size_t k = 0;
   for (auto _ : st) {
     const std::size_t i = k % kStates;
-    benchmark::DoNotOptimize(lw.update({static_cast<TimeNs>(k++) * kNsPerMs, &f.q[i], &f.v[i], &n_hat}, out));
+    benchmark::DoNotOptimize(
+        lw.update({static_cast<TimeNs>(k++) * kNsPerMs, &f.q[i], &f.v[i], &n_hat}, out));
   }
 }
 void lw_block_mujoco(benchmark::State& st, const std::string& m) {
@@ -125,7 +126,8 @@ void central_step_splitloop(benchmark::State& st, const std::string& m) {
   std::size_t k = 0;
   for (auto _ : st) {
     const std::size_t i = k % kStates;
-    benchmark::DoNotOptimize(c.update({static_cast<TimeNs>(k++) * kNsPerMs, &f.q[i], &f.v[i], nullptr}, out));
+    benchmark::DoNotOptimize(
+        c.update({static_cast<TimeNs>(k++) * kNsPerMs, &f.q[i], &f.v[i], nullptr}, out));
   }
 }
 void central_step_mujoco(benchmark::State& st, const std::string& m) {
@@ -143,15 +145,19 @@ void central_step_mujoco(benchmark::State& st, const std::string& m) {
   }
 }
 
-#define SPLITLOOP_CONTROL_PAIR(algo)                                                            \
-  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2"))                        \
-      ->Name(#algo "/smart3s2/splitloop")->Apply(add_statistics);                               \
-  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))                           \
-      ->Name(#algo "/smart3s2/mujoco")->Apply(add_statistics);                                  \
-  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))                              \
-      ->Name(#algo "/panda/splitloop")->Apply(add_statistics);                                  \
-  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))                                 \
-      ->Name(#algo "/panda/mujoco")->Apply(add_statistics)
+#define SPLITLOOP_CONTROL_PAIR(algo)                                     \
+  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2")) \
+      ->Name(#algo "/smart3s2/splitloop")                                \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))    \
+      ->Name(#algo "/smart3s2/mujoco")                                   \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))       \
+      ->Name(#algo "/panda/splitloop")                                   \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))          \
+      ->Name(#algo "/panda/mujoco")                                      \
+      ->Apply(add_statistics)
 
 SPLITLOOP_CONTROL_PAIR(h_block);
 SPLITLOOP_CONTROL_PAIR(lw_block);

@@ -226,18 +226,18 @@ void plant_step_mujoco(benchmark::State& st, const std::string& m) {
   mm->opt.integrator = saved_integrator;
 }
 
-#define SPLITLOOP_BENCH_PAIR(algo)                                                               \
-  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2"))                         \
-      ->Name(#algo "/smart3s2/splitloop")                                                        \
-      ->Apply(add_statistics);                                                                   \
-  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))                            \
-      ->Name(#algo "/smart3s2/mujoco")                                                           \
-      ->Apply(add_statistics);                                                                   \
-  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))                               \
-      ->Name(#algo "/panda/splitloop")                                                           \
-      ->Apply(add_statistics);                                                                   \
-  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))                                  \
-      ->Name(#algo "/panda/mujoco")                                                              \
+#define SPLITLOOP_BENCH_PAIR(algo)                                       \
+  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2")) \
+      ->Name(#algo "/smart3s2/splitloop")                                \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))    \
+      ->Name(#algo "/smart3s2/mujoco")                                   \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))       \
+      ->Name(#algo "/panda/splitloop")                                   \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))          \
+      ->Name(#algo "/panda/mujoco")                                      \
       ->Apply(add_statistics)
 
 SPLITLOOP_BENCH_PAIR(rnea);

@@ -53,8 +53,10 @@ void codec_splitloop(benchmark::State& st) {
     net::Header d;
     net::decode_header({buf.data(), n}, d);
     benchmark::DoNotOptimize(net::verify({buf.data(), n}, d, f.key));
-    if constexpr (kSample) net::decode_sample({buf.data(), n}, d, s);
-    else net::decode_command({buf.data(), n}, d, c);
+    if constexpr (kSample)
+      net::decode_sample({buf.data(), n}, d, s);
+    else
+      net::decode_command({buf.data(), n}, d, c);
     benchmark::DoNotOptimize(buf.data());
   }
 }
@@ -70,7 +72,8 @@ void codec_hmac_sha256(benchmark::State& st) {
   for (auto _ : st) {
     net::Header h = f.h;
     h.seq = ++seq;
-    std::size_t n = kSample ? net::encode_sample(h, f.sample, {}, buf) : net::encode_command(h, f.command, {}, buf);
+    std::size_t n = kSample ? net::encode_sample(h, f.sample, {}, buf)
+                            : net::encode_command(h, f.command, {}, buf);
     crypto_auth_hmacsha256(tag.data(), buf.data(), n, f.hmac_key.data());
     std::memcpy(buf.data() + n, tag.data(), 16);  // truncated to the same 16 bytes
     n += 16;
@@ -78,8 +81,10 @@ void codec_hmac_sha256(benchmark::State& st) {
     net::decode_header({buf.data(), n - 16}, d);
     crypto_auth_hmacsha256(tag.data(), buf.data(), n - 16, f.hmac_key.data());
     benchmark::DoNotOptimize(sodium_memcmp(tag.data(), buf.data() + n - 16, 16));
-    if constexpr (kSample) net::decode_sample({buf.data(), n - 16}, d, s);
-    else net::decode_command({buf.data(), n - 16}, d, c);
+    if constexpr (kSample)
+      net::decode_sample({buf.data(), n - 16}, d, s);
+    else
+      net::decode_command({buf.data(), n - 16}, d, c);
     benchmark::DoNotOptimize(buf.data());
   }
 }
@@ -102,10 +107,14 @@ BENCHMARK(codec_splitloop<true>)->Name("codec_mac/sample/splitloop")->Apply(add_
 BENCHMARK(codec_hmac_sha256<true>)->Name("codec_mac/sample/hmac_sha256")->Apply(add_statistics);
 BENCHMARK(codec_memcpy<true>)->Name("codec_mac/sample/memcpy")->Apply(add_statistics);
 BENCHMARK(codec_splitloop<false>)->Name("codec_mac/model_term/splitloop")->Apply(add_statistics);
-BENCHMARK(codec_hmac_sha256<false>)->Name("codec_mac/model_term/hmac_sha256")->Apply(add_statistics);
+BENCHMARK(codec_hmac_sha256<false>)
+    ->Name("codec_mac/model_term/hmac_sha256")
+    ->Apply(add_statistics);
 BENCHMARK(codec_memcpy<false>)->Name("codec_mac/model_term/memcpy")->Apply(add_statistics);
 
 }  // namespace
 }  // namespace splitloop::bench
 
-int main(int argc, char** argv) { return splitloop::bench::run_benchmarks(argc, argv, "hmac_sha256"); }
+int main(int argc, char** argv) {
+  return splitloop::bench::run_benchmarks(argc, argv, "hmac_sha256");
+}

@@ -55,8 +55,9 @@ struct Dist {
   std::uint64_t count = 0;
 };
 Dist dist(const sl::rt::Histogram& h) {
-  return {static_cast<double>(h.percentile(0.5)) / 1e3, static_cast<double>(h.percentile(0.99)) / 1e3,
-          static_cast<double>(h.max()) / 1e3, h.count()};
+  return {static_cast<double>(h.percentile(0.5)) / 1e3,
+          static_cast<double>(h.percentile(0.99)) / 1e3, static_cast<double>(h.max()) / 1e3,
+          h.count()};
 }
 nlohmann::json to_json(const Dist& d) {
   return {{"p50_us", d.p50_us}, {"p99_us", d.p99_us}, {"max_us", d.max_us}, {"count", d.count}};
@@ -64,13 +65,15 @@ nlohmann::json to_json(const Dist& d) {
 std::string text(const Dist& d) {
   std::ostringstream os;
   os.precision(4);
-  os << "median " << d.p50_us << " us, p99 " << d.p99_us << " us, max " << d.max_us << " us (" << d.count << ")";
+  os << "median " << d.p50_us << " us, p99 " << d.p99_us << " us, max " << d.max_us << " us ("
+     << d.count << ")";
   return os.str();
 }
 
 sl::net::MacKey fixed_key(std::uint8_t seed) {
   sl::net::MacKey k;
-  for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(seed + 7 * i);
+  for (std::size_t i = 0; i < k.bytes.size(); ++i)
+    k.bytes[i] = static_cast<std::uint8_t>(seed + 7 * i);
   k.present = true;
   return k;
 }
@@ -82,8 +85,9 @@ struct RoundTrip {
 };
 
 RoundTrip round_trip(int rounds) {
-  const std::shared_ptr<const sl::dynamics::Model> model = std::make_shared<const sl::dynamics::Model>(
-      sl::dynamics::load_urdf(std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/smart3s2_planar.urdf"));
+  const std::shared_ptr<const sl::dynamics::Model> model =
+      std::make_shared<const sl::dynamics::Model>(sl::dynamics::load_urdf(
+          std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/smart3s2_planar.urdf"));
   sl::control::ControllerConfig cc;
   cc.identified = model.get();
   cc.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
@@ -197,8 +201,8 @@ WakeUp wake_up(int loops) {
     w.splitloop = dist(task.stats().wakeup);
   });
   t.join();
-  const std::string cmd = std::string("cyclictest -q -m -t1 -a1 -i1000 -l ") + std::to_string(loops) +
-                          " -h 20000" + (w.fifo ? " -p80" : "") + " 2>&1";
+  const std::string cmd = std::string("cyclictest -q -m -t1 -a1 -i1000 -l ") +
+                          std::to_string(loops) + " -h 20000" + (w.fifo ? " -p80" : "") + " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) {
     w.note = "cyclictest could not be started";
@@ -248,7 +252,8 @@ struct Generator {
   sl::rt::Histogram cycle;
   std::size_t sample_len = 0;
 
-  Generator(int count, bool raw_mode, sl::net::Endpoint to) : n(count), raw(raw_mode), server(to), robots(count) {
+  Generator(int count, bool raw_mode, sl::net::Endpoint to)
+      : n(count), raw(raw_mode), server(to), robots(count) {
     sock.enable_timestamps();
   }
 
@@ -271,7 +276,8 @@ struct Generator {
         hello.placement = static_cast<std::uint8_t>(sl::net::Placement8::kSplit);
         hello.period_us = 1000;
         hello.nonce = r.nonce;
-        const std::size_t len = sl::net::encode_hello(h, hello, sl::net::hello_key(psk, h.robot_id), buf);
+        const std::size_t len =
+            sl::net::encode_hello(h, hello, sl::net::hello_key(psk, h.robot_id), buf);
         sock.send_to({buf.data(), len}, server);
       }
       if (pending == 0) return true;
@@ -283,13 +289,16 @@ struct Generator {
         const std::span<const std::uint8_t> d{buf.data(), static_cast<std::size_t>(got)};
         sl::net::Header h;
         sl::net::Welcome w;
-        if (sl::net::decode_header(d, h) != sl::net::WireError::kNone || h.type != sl::net::MsgType::kWelcome ||
-            h.robot_id < 1 || h.robot_id > static_cast<std::uint32_t>(n))
+        if (sl::net::decode_header(d, h) != sl::net::WireError::kNone ||
+            h.type != sl::net::MsgType::kWelcome || h.robot_id < 1 ||
+            h.robot_id > static_cast<std::uint32_t>(n))
           continue;
         Robot& r = robots[h.robot_id - 1];
         sl::net::decode_welcome(d, w);
-        const sl::net::MacKey k = sl::net::session_key(psk, h.robot_id, r.nonce, w.mc_nonce, h.session);
-        if (sl::net::verify(d, h, k) != sl::net::WireError::kNone || w.rc_nonce != r.nonce) continue;
+        const sl::net::MacKey k =
+            sl::net::session_key(psk, h.robot_id, r.nonce, w.mc_nonce, h.session);
+        if (sl::net::verify(d, h, k) != sl::net::WireError::kNone || w.rc_nonce != r.nonce)
+          continue;
         r.session = h.session;
         r.key = k;
       }
@@ -407,7 +416,8 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
     server = std::thread([&] { echo_server(echo, stop, 36 + 8 + 8 + 24 + 16); });
   } else {
     const sl::experiment::Scenario sc = sl::experiment::load_scenario(
-        std::string(SPLITLOOP_SOURCE_DIR) + "/config/experiments/split_sin_30ms.yaml", {{"network.t_max_ms", "0"}});
+        std::string(SPLITLOOP_SOURCE_DIR) + "/config/experiments/split_sin_30ms.yaml",
+        {{"network.t_max_ms", "0"}});
     sl::node::McRuntimeConfig cfg;
     cfg.bind = "127.0.0.1:0";
     cfg.max_welcomes_per_second = 1000000;
@@ -446,7 +456,8 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
   pt.worst_p99_us = p99.back();
   pt.median_p99_us = p99[p99.size() / 2];
   pt.generator_p99_us = static_cast<double>(g.cycle.percentile(0.99)) / 1e3;
-  pt.expected = static_cast<std::uint64_t>(n) * static_cast<std::uint64_t>((duration - 200 * sl::kNsPerMs) / sl::kNsPerMs);
+  pt.expected = static_cast<std::uint64_t>(n) *
+                static_cast<std::uint64_t>((duration - 200 * sl::kNsPerMs) / sl::kNsPerMs);
   return pt;
 }
 
@@ -457,8 +468,10 @@ int main(int argc, char** argv) {
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--quick") quick = true;
-    else if (a == "--json" && i + 1 < argc) json_path = argv[++i];
+    if (a == "--quick")
+      quick = true;
+    else if (a == "--json" && i + 1 < argc)
+      json_path = argv[++i];
     else {
       std::cerr << "usage: realtime_bench [--quick] [--json FILE]\n";
       return 2;
@@ -468,27 +481,33 @@ int main(int argc, char** argv) {
   nlohmann::json j;
 
   const RoundTrip rtt = round_trip(quick ? 2000 : 20000);
-  std::cout << "round trip: splitloop " << text(rtt.splitloop) << "\n            raw UDP   " << text(rtt.raw)
-            << "\n            ratio (splitloop / raw UDP): median " << rtt.splitloop.p50_us / rtt.raw.p50_us
-            << "x, p99 " << rtt.splitloop.p99_us / rtt.raw.p99_us << "x\n";
-  j["round_trip"] = {{"splitloop", to_json(rtt.splitloop)}, {"raw_udp", to_json(rtt.raw)},
+  std::cout << "round trip: splitloop " << text(rtt.splitloop) << "\n            raw UDP   "
+            << text(rtt.raw) << "\n            ratio (splitloop / raw UDP): median "
+            << rtt.splitloop.p50_us / rtt.raw.p50_us << "x, p99 "
+            << rtt.splitloop.p99_us / rtt.raw.p99_us << "x\n";
+  j["round_trip"] = {{"splitloop", to_json(rtt.splitloop)},
+                     {"raw_udp", to_json(rtt.raw)},
                      {"ratio_median", rtt.splitloop.p50_us / rtt.raw.p50_us},
                      {"ratio_p99", rtt.splitloop.p99_us / rtt.raw.p99_us}};
 
   const WakeUp w = wake_up(quick ? 500 : 20000);
-  std::cout << "wake-up at 1 kHz (" << (w.fifo ? "SCHED_FIFO 80" : "normal scheduler") << "): splitloop "
-            << text(w.splitloop) << "\n";
+  std::cout << "wake-up at 1 kHz (" << (w.fifo ? "SCHED_FIFO 80" : "normal scheduler")
+            << "): splitloop " << text(w.splitloop) << "\n";
   if (w.note.empty()) {
-    std::cout << "                 cyclictest " << text(w.cyclictest) << "\n                 ratio p99 "
-              << w.splitloop.p99_us / w.cyclictest.p99_us << "x\n";
-    j["wake_up"] = {{"splitloop", to_json(w.splitloop)}, {"cyclictest", to_json(w.cyclictest)},
-                    {"sched_fifo", w.fifo}, {"ratio_p99", w.splitloop.p99_us / w.cyclictest.p99_us}};
+    std::cout << "                 cyclictest " << text(w.cyclictest)
+              << "\n                 ratio p99 " << w.splitloop.p99_us / w.cyclictest.p99_us
+              << "x\n";
+    j["wake_up"] = {{"splitloop", to_json(w.splitloop)},
+                    {"cyclictest", to_json(w.cyclictest)},
+                    {"sched_fifo", w.fifo},
+                    {"ratio_p99", w.splitloop.p99_us / w.cyclictest.p99_us}};
   } else {
     std::cout << "                 " << w.note << "\n";
     j["wake_up"] = {{"splitloop", to_json(w.splitloop)}, {"note", w.note}};
   }
 
-  const std::vector<int> counts = quick ? std::vector<int>{20} : std::vector<int>{50, 100, 200, 300, 400, 600, 800};
+  const std::vector<int> counts =
+      quick ? std::vector<int>{20} : std::vector<int>{50, 100, 200, 300, 400, 600, 800};
   const TimeNs duration = quick ? 400 * sl::kNsPerMs : 2 * sl::kNsPerS;
   for (bool raw : {false, true}) {
     const char* who = raw ? "raw echo" : "splitloop MC";
@@ -496,16 +515,24 @@ int main(int argc, char** argv) {
     nlohmann::json pts = nlohmann::json::array();
     for (int n : counts) {
       const CapacityPoint p = capacity_point(n, raw, duration);
-      const bool ok = p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
-      std::cout << "capacity, " << who << ": " << n << " robots at 1 kHz: per-robot round-trip p99 median "
-                << p.median_p99_us << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/"
-                << p.expected << "; generator cycle p99 " << p.generator_p99_us << " us" << (ok ? "" : "  <- over")
-                << "\n";
-      pts.push_back({{"robots", n}, {"median_p99_us", p.median_p99_us}, {"worst_p99_us", p.worst_p99_us},
-                     {"replies", p.replies}, {"expected", p.expected}, {"generator_cycle_p99_us", p.generator_p99_us},
+      const bool ok =
+          p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
+      std::cout << "capacity, " << who << ": " << n
+                << " robots at 1 kHz: per-robot round-trip p99 median " << p.median_p99_us
+                << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/"
+                << p.expected << "; generator cycle p99 " << p.generator_p99_us << " us"
+                << (ok ? "" : "  <- over") << "\n";
+      pts.push_back({{"robots", n},
+                     {"median_p99_us", p.median_p99_us},
+                     {"worst_p99_us", p.worst_p99_us},
+                     {"replies", p.replies},
+                     {"expected", p.expected},
+                     {"generator_cycle_p99_us", p.generator_p99_us},
                      {"under_1ms", ok}});
-      if (ok) best = n;
-      else break;
+      if (ok)
+        best = n;
+      else
+        break;
     }
     std::cout << "capacity, " << who << ": " << best << " robots with every p99 < 1 ms\n";
     j[raw ? "capacity_raw_echo" : "capacity_mc"] = {{"points", pts}, {"robots_under_1ms", best}};

@@ -75,21 +75,26 @@ int run(const LoopbackArgs& a) {
   for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
   const experiment::Scenario sc = experiment::load_scenario(a.scenario, overrides);
   if (sc.placement == node::Placement::kLocal)
-    throw Error(expected_found(cat(a.scenario, ": placement"), "central or split (loopback runs an MC and an RC)",
-                               "local"));
-  const std::string out = std::filesystem::absolute(a.out.empty() ? "results/loopback/" + sc.name : a.out).string();
+    throw Error(expected_found(cat(a.scenario, ": placement"),
+                               "central or split (loopback runs an MC and an RC)", "local"));
+  const std::string out =
+      std::filesystem::absolute(a.out.empty() ? "results/loopback/" + sc.name : a.out).string();
   std::filesystem::remove_all(out);
   experiment::make_dirs(out);
   const std::string scenario = std::filesystem::absolute(a.scenario).string();
   const std::string key = a.no_key ? "none" : out + "/robot.key";
   if (!a.no_key) net::write_key_file(key);
-  const std::string rt = cat("realtime: {priority: ", a.priority, ", strict: ", a.strict ? "true" : "false", "}\n");
-  const std::string overrides_line = a.set.empty() ? "" : "    scenario_set: \"" + quote_overrides(a.set) + "\"\n";
+  const std::string rt =
+      cat("realtime: {priority: ", a.priority, ", strict: ", a.strict ? "true" : "false", "}\n");
+  const std::string overrides_line =
+      a.set.empty() ? "" : "    scenario_set: \"" + quote_overrides(a.set) + "\"\n";
 
-  experiment::write_file(out + "/mc.yaml",
-                         "# written by splitloop loopback\nbind: 127.0.0.1:0\naddress_file: mc.address\n"
-                         "out: mc\n" + rt + "robots:\n  - id: 1\n    key: " + key + "\n    scenario: " + scenario + "\n" +
-                             overrides_line);
+  experiment::write_file(
+      out + "/mc.yaml",
+      "# written by splitloop loopback\nbind: 127.0.0.1:0\naddress_file: mc.address\n"
+      "out: mc\n" +
+          rt + "robots:\n  - id: 1\n    key: " + key + "\n    scenario: " + scenario + "\n" +
+          overrides_line);
   const pid_t mc = spawn({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log");
   // wait for the MC to listen
   std::string address;
@@ -99,7 +104,8 @@ int run(const LoopbackArgs& a) {
     if (address.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     int status;
     if (::waitpid(mc, &status, WNOHANG) == mc) {
-      std::cerr << "the MC exited early; its log (" << out << "/mc.log):\n" << std::ifstream(out + "/mc.log").rdbuf();
+      std::cerr << "the MC exited early; its log (" << out << "/mc.log):\n"
+                << std::ifstream(out + "/mc.log").rdbuf();
       return 1;
     }
   }
@@ -107,19 +113,22 @@ int run(const LoopbackArgs& a) {
     ::kill(mc, SIGKILL);
     throw Error("the MC did not start listening within 5 s (see " + out + "/mc.log)");
   }
-  experiment::write_file(out + "/rc.yaml",
-                         "# written by splitloop loopback\nscenario: " + scenario + "\nrobot_id: 1\nmc: " + address +
-                             "\nbind: 127.0.0.1:0\nkey: " + key + "\nout: rc\n" + rt +
-                             (a.set.empty() ? "" : "scenario_set: \"" + quote_overrides(a.set) + "\"\n"));
+  experiment::write_file(
+      out + "/rc.yaml",
+      "# written by splitloop loopback\nscenario: " + scenario + "\nrobot_id: 1\nmc: " + address +
+          "\nbind: 127.0.0.1:0\nkey: " + key + "\nout: rc\n" + rt +
+          (a.set.empty() ? "" : "scenario_set: \"" + quote_overrides(a.set) + "\"\n"));
   const auto started = std::chrono::steady_clock::now();
   const pid_t rc = spawn({"splitloop", "rc", "--config", out + "/rc.yaml"}, out + "/rc.log");
   const int rc_status = wait_for(rc);
   ::kill(mc, SIGTERM);
   const int mc_status = wait_for(mc);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   if (rc_status != 0 || !std::filesystem::exists(out + "/rc/summary.json")) {
-    std::cerr << "the RC failed (exit " << rc_status << "); its log:\n" << std::ifstream(out + "/rc.log").rdbuf();
+    std::cerr << "the RC failed (exit " << rc_status << "); its log:\n"
+              << std::ifstream(out + "/rc.log").rdbuf();
     return 1;
   }
   nlohmann::json summary = read_json(out + "/rc/summary.json");
@@ -128,7 +137,8 @@ int run(const LoopbackArgs& a) {
     summary["mc"] = read_json(out + "/mc/mc.json");
     const auto& robot = summary["mc"]["robots"][0];
     auto& m = summary["metrics"];
-    m["uplink"]["delivered"] = robot["samples"].get<std::uint64_t>() - robot["stale_samples"].get<std::uint64_t>();
+    m["uplink"]["delivered"] =
+        robot["samples"].get<std::uint64_t>() - robot["stale_samples"].get<std::uint64_t>();
     m["uplink"]["stale"] = robot["stale_samples"];
     m["uplink"]["refused"] = robot["received"]["refused_total"];
     m["downlink"]["sent"] = robot["commands_sent"];
@@ -137,17 +147,21 @@ int run(const LoopbackArgs& a) {
   summary["wall_s"] = wall;
   summary["mode"] = "loopback (real time, MC and RC processes on 127.0.0.1)";
   experiment::write_file(out + "/summary.json", summary.dump(2) + "\n");
-  std::filesystem::copy_file(out + "/rc/log.csv", out + "/log.csv", std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(out + "/rc/log.csv", out + "/log.csv",
+                             std::filesystem::copy_options::overwrite_existing);
 
   std::cout << std::ifstream(out + "/rc.log").rdbuf() << std::ifstream(out + "/mc.log").rdbuf();
   const auto& m = summary["metrics"];
   std::cout << "loopback '" << sc.name << "': " << sc.duration_s << " s in real time ("
             << (a.no_key ? "NOT authenticated" : "authenticated") << ")\n"
-            << "  RMS [deg] " << m["rms_deg"].dump() << "\n  uplink " << m["uplink"].dump() << "\n  downlink "
-            << m["downlink"].dump() << "\n  RC cycles " << summary["cycles"].dump() << "\n"
+            << "  RMS [deg] " << m["rms_deg"].dump() << "\n  uplink " << m["uplink"].dump()
+            << "\n  downlink " << m["downlink"].dump() << "\n  RC cycles "
+            << summary["cycles"].dump() << "\n"
             << "wrote " << out << "/summary.json and log.csv\n";
-  const bool ok = rc_status == 0 && mc_status == 0 && m["finite"].get<bool>() && m["controller_faults"] == 0;
-  if (!ok) std::cerr << "loopback FAILED (RC exit " << rc_status << ", MC exit " << mc_status << ")\n";
+  const bool ok =
+      rc_status == 0 && mc_status == 0 && m["finite"].get<bool>() && m["controller_faults"] == 0;
+  if (!ok)
+    std::cerr << "loopback FAILED (RC exit " << rc_status << ", MC exit " << mc_status << ")\n";
   return ok ? 0 : 1;
 }
 
@@ -157,10 +171,12 @@ Command add_loopback_command(CLI::App& app) {
   auto a = std::make_shared<LoopbackArgs>();
   CLI::App* cmd = app.add_subcommand(
       "loopback", "Run a scenario in real time: MC and RC as separate processes on 127.0.0.1");
-  cmd->add_option("scenario", a->scenario, "scenario YAML (placement central or split)")->required();
+  cmd->add_option("scenario", a->scenario, "scenario YAML (placement central or split)")
+      ->required();
   cmd->add_option("--out", a->out, "output folder (default results/loopback/<name>)");
   cmd->add_option("--set", a->set, "override a scenario key (repeatable)");
-  cmd->add_option("--priority", a->priority, "SCHED_FIFO priority of both loops (0: normal scheduler)")
+  cmd->add_option("--priority", a->priority,
+                  "SCHED_FIFO priority of both loops (0: normal scheduler)")
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--strict", a->strict, "fail if the real-time settings cannot be applied");
   cmd->add_flag("--no-key", a->no_key, "run without authentication (lab only: warned loudly)");

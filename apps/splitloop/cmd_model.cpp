@@ -97,20 +97,22 @@ int run_model(const ModelArgs& args) {
     nlohmann::json joints = nlohmann::json::array();
     for (int i = 0; i < n; ++i) {
       const dynamics::JointSpec& js = model.joint(i);
-      joints.push_back({{"name", js.name},
-                        {"link", js.link},
-                        {"type", js.type == dynamics::JointType::kRevolute ? "revolute" : "prismatic"},
-                        {"axis", {js.axis.x(), js.axis.y(), js.axis.z()}},
-                        {"lower", limit_json(js.limits.lower)},
-                        {"upper", limit_json(js.limits.upper)},
-                        {"velocity_limit", limit_json(js.limits.velocity)},
-                        {"effort_limit", limit_json(js.limits.effort)},
-                        {"viscous_friction", js.friction.viscous},
-                        {"coulomb_friction", js.friction.coulomb},
-                        {"body_mass_kg", js.inertial.mass}});
+      joints.push_back(
+          {{"name", js.name},
+           {"link", js.link},
+           {"type", js.type == dynamics::JointType::kRevolute ? "revolute" : "prismatic"},
+           {"axis", {js.axis.x(), js.axis.y(), js.axis.z()}},
+           {"lower", limit_json(js.limits.lower)},
+           {"upper", limit_json(js.limits.upper)},
+           {"velocity_limit", limit_json(js.limits.velocity)},
+           {"effort_limit", limit_json(js.limits.effort)},
+           {"viscous_friction", js.friction.viscous},
+           {"coulomb_friction", js.friction.coulomb},
+           {"body_mass_kg", js.inertial.mass}});
     }
     j["model"]["joint_list"] = joints;
-    j["state"] = {{"q", to_json(q)}, {"v", to_json(v)}, {"a", to_json(a)}, {"units", "SI (rad, m)"}};
+    j["state"] = {
+        {"q", to_json(q)}, {"v", to_json(v)}, {"a", to_json(a)}, {"units", "SI (rad, m)"}};
     j["B"] = to_json(B);
     j["g"] = to_json(g);
     j["n"] = to_json(nb);
@@ -121,13 +123,14 @@ int run_model(const ModelArgs& args) {
     return 0;
   }
 
-  std::cout << "model '" << model.name() << "' from " << args.file << ": " << n
-            << " joints, base '" << model.spec().base_link << "', moving mass "
-            << model.total_mass() << " kg, gravity (" << model.gravity().transpose() << ") m/s^2\n\n";
-  std::cout << std::left << std::setw(4) << "#" << std::setw(16) << "joint" << std::setw(11) << "type"
-            << std::setw(22) << "axis" << std::right << std::setw(11) << "lower" << std::setw(11)
-            << "upper" << std::setw(10) << "vel" << std::setw(10) << "effort" << std::setw(10)
-            << "Fv" << std::setw(10) << "Fd" << std::setw(10) << "mass" << "\n";
+  std::cout << "model '" << model.name() << "' from " << args.file << ": " << n << " joints, base '"
+            << model.spec().base_link << "', moving mass " << model.total_mass() << " kg, gravity ("
+            << model.gravity().transpose() << ") m/s^2\n\n";
+  std::cout << std::left << std::setw(4) << "#" << std::setw(16) << "joint" << std::setw(11)
+            << "type" << std::setw(22) << "axis" << std::right << std::setw(11) << "lower"
+            << std::setw(11) << "upper" << std::setw(10) << "vel" << std::setw(10) << "effort"
+            << std::setw(10) << "Fv" << std::setw(10) << "Fd" << std::setw(10) << "mass"
+            << "\n";
   for (int i = 0; i < n; ++i) {
     const dynamics::JointSpec& js = model.joint(i);
     const bool rev = js.type == dynamics::JointType::kRevolute;
@@ -168,8 +171,8 @@ int run_model(const ModelArgs& args) {
 
 Command add_model_command(CLI::App& app) {
   auto args = std::make_shared<ModelArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "model", "Print a robot model (URDF) and B, g, n, tau at a joint state");
+  CLI::App* cmd =
+      app.add_subcommand("model", "Print a robot model (URDF) and B, g, n, tau at a joint state");
   cmd->add_option("file", args->file, "URDF file of a serial arm")->required();
   cmd->add_option("--q", args->q, "joint positions, one per joint [rad] (default 0)")
       ->expected(1, kMaxJoints);

@@ -13,7 +13,8 @@ namespace {
 
 int run_keygen(const std::string& path) {
   net::write_key_file(path);
-  std::cout << "wrote a new 32-byte key to " << path << " (mode 0600); give the same file to the RC "
+  std::cout << "wrote a new 32-byte key to " << path
+            << " (mode 0600); give the same file to the RC "
             << "and to the MC entry of that robot\n";
   return 0;
 }
@@ -60,10 +61,12 @@ int run_rc(const std::string& config, bool strict) {
     experiment::Metrics m;
     const nlohmann::json j = rc_summary(d.scenarios[i], r.robots[i], r, m);
     finite = finite && m.finite;
-    const std::string dir = r.robots.size() == 1 ? d.out : d.out + "/robot_" + std::to_string(r.robots[i].robot_id);
+    const std::string dir =
+        r.robots.size() == 1 ? d.out : d.out + "/robot_" + std::to_string(r.robots[i].robot_id);
     experiment::make_dirs(dir);
     experiment::write_file(dir + "/summary.json", j.dump(2) + "\n");
-    if (i == 0 && !r.robots[i].run.log.t.empty()) experiment::write_csv(dir + "/log.csv", r.robots[i].run.log);
+    if (i == 0 && !r.robots[i].run.log.t.empty())
+      experiment::write_csv(dir + "/log.csv", r.robots[i].run.log);
     if (r.robots.size() <= 4) std::cout << rc_text(d.scenarios[i], r.robots[i], m);
     fleet.push_back({{"robot_id", r.robots[i].robot_id},
                      {"rms_deg", j["metrics"]["rms_deg"]},
@@ -72,10 +75,10 @@ int run_rc(const std::string& config, bool strict) {
   }
   if (r.robots.size() > 1) experiment::write_file(d.out + "/fleet.json", fleet.dump(2) + "\n");
   std::cout << "RC loop: " << r.cycles.cycles << " cycles, wake-up latency [us] p50 "
-            << r.cycles.wakeup.percentile(0.5) / 1000 << " p99 " << r.cycles.wakeup.percentile(0.99) / 1000
-            << " max " << r.cycles.wakeup.max() / 1000 << ", compute p99 "
-            << r.cycles.compute.percentile(0.99) / 1000 << " us, overruns " << r.cycles.overruns
-            << "\nwrote " << d.out << "/summary.json\n";
+            << r.cycles.wakeup.percentile(0.5) / 1000 << " p99 "
+            << r.cycles.wakeup.percentile(0.99) / 1000 << " max " << r.cycles.wakeup.max() / 1000
+            << ", compute p99 " << r.cycles.compute.percentile(0.99) / 1000 << " us, overruns "
+            << r.cycles.overruns << "\nwrote " << d.out << "/summary.json\n";
   return r.ok && finite ? 0 : 1;
 }
 
@@ -83,7 +86,8 @@ int run_rc(const std::string& config, bool strict) {
 
 Command add_keygen_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("keygen", "Create a pre-shared key file for one robot (mode 0600)");
+  CLI::App* cmd =
+      app.add_subcommand("keygen", "Create a pre-shared key file for one robot (mode 0600)");
   cmd->add_option("file", *path, "the key file to create (never overwritten)")->required();
   return [path] { return run_keygen(*path); };
 }
@@ -91,18 +95,22 @@ Command add_keygen_command(CLI::App& app) {
 Command add_mc_command(CLI::App& app) {
   auto config = std::make_shared<std::string>();
   auto strict = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("mc", "Run the Main Controller: serve robots over UDP until stopped");
+  CLI::App* cmd =
+      app.add_subcommand("mc", "Run the Main Controller: serve robots over UDP until stopped");
   cmd->add_option("--config", *config, "MC configuration (YAML; see docs/realtime.md)")->required();
-  cmd->add_flag("--strict", *strict, "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
+  cmd->add_flag("--strict", *strict,
+                "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
   return [config, strict] { return run_mc(*config, *strict); };
 }
 
 Command add_rc_command(CLI::App& app) {
   auto config = std::make_shared<std::string>();
   auto strict = std::make_shared<bool>(false);
-  CLI::App* cmd = app.add_subcommand("rc", "Run a Remote Controller: drive a robot with the MC's help");
+  CLI::App* cmd =
+      app.add_subcommand("rc", "Run a Remote Controller: drive a robot with the MC's help");
   cmd->add_option("--config", *config, "RC configuration (YAML; see docs/realtime.md)")->required();
-  cmd->add_flag("--strict", *strict, "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
+  cmd->add_flag("--strict", *strict,
+                "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
   return [config, strict] { return run_rc(*config, *strict); };
 }
 

@@ -39,13 +39,14 @@ int run(const RunArgs& args) {
   const experiment::RunOutcome r = experiment::run_scenario(sc, !args.no_csv);
   const experiment::Metrics& m = r.metrics;
 
-  std::cout << "scenario '" << sc.name << "': " << control::to_string(sc.reference.type) << " reference, "
-            << node::to_string(sc.placement) << " placement, T_max " << sc.downlink.t_max_ms
-            << " ms, loss " << sc.downlink.loss * 100 << " %, seed " << sc.seed << ", "
-            << sc.duration_s << " s simulated in " << std::setprecision(3) << r.wall_s * 1e3
-            << " ms\n";
+  std::cout << "scenario '" << sc.name << "': " << control::to_string(sc.reference.type)
+            << " reference, " << node::to_string(sc.placement) << " placement, T_max "
+            << sc.downlink.t_max_ms << " ms, loss " << sc.downlink.loss * 100 << " %, seed "
+            << sc.seed << ", " << sc.duration_s << " s simulated in " << std::setprecision(3)
+            << r.wall_s * 1e3 << " ms\n";
   print_vec(std::cout, "RMS error (eq. 20) [deg]", m.rms_deg);
-  print_vec(std::cout, ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s [deg]").c_str(),
+  print_vec(std::cout,
+            ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s [deg]").c_str(),
             m.rms_settled_deg);
   print_vec(std::cout, "max |error| [deg]", m.max_abs_deg);
   print_vec(std::cout, "chattering index [N m]", m.chattering_nm, 3);
@@ -74,9 +75,11 @@ int run(const RunArgs& args) {
 Command add_run_command(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "Run one scenario in virtual time (deterministic)");
-  cmd->add_option("scenario", args->scenario, "scenario YAML (see config/experiments/)")->required();
+  cmd->add_option("scenario", args->scenario, "scenario YAML (see config/experiments/)")
+      ->required();
   cmd->add_option("--out", args->out, "output folder (default results/<name>)");
-  cmd->add_option("--set", args->set, "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
+  cmd->add_option("--set", args->set,
+                  "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
   cmd->add_flag("--no-csv", args->no_csv, "write summary.json only");
   return [args] { return run(*args); };
 }

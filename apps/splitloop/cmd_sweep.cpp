@@ -26,18 +26,20 @@ struct SweepArgs {
 };
 
 int run(const SweepArgs& a) {
-  if (a.set.empty())
-    throw Error(expected_found("sweep", "at least one --set key=values", "none"));
+  if (a.set.empty()) throw Error(expected_found("sweep", "at least one --set key=values", "none"));
   // Keys with one value are fixed overrides; the others are the sweep's axes.
   std::vector<experiment::SweepAxis> axes;
   experiment::SweepOptions opt;
   for (const auto& s : a.set) {
     experiment::SweepAxis axis = experiment::parse_axis(s);
-    if (axis.values.size() == 1) opt.fixed.push_back({axis.key, axis.values.front()});
-    else axes.push_back(std::move(axis));
+    if (axis.values.size() == 1)
+      opt.fixed.push_back({axis.key, axis.values.front()});
+    else
+      axes.push_back(std::move(axis));
   }
   if (axes.empty())
-    throw Error(expected_found("sweep", "at least one --set with several values (a,b or from:step:to)",
+    throw Error(expected_found("sweep",
+                               "at least one --set with several values (a,b or from:step:to)",
                                "only single values"));
   opt.seeds = a.seeds;
   opt.first_seed = a.seed;
@@ -81,10 +83,12 @@ int run(const SweepArgs& a) {
   experiment::write_file(out + "/sweep.json", j.dump(1) + "\n");
   std::cout << "wrote " << out << "/sweep.json";
   if (!a.no_plot) {
-    const std::string cmd = "/usr/bin/python3 '" + data_path("scripts/plot_sweep.py") + "' '" + out +
-                            "/sweep.json' '" + out + "/sweep.png'";
-    if (std::system(cmd.c_str()) == 0) std::cout << " and sweep.png";
-    else std::cout << " (the plot failed: " << cmd << ")";
+    const std::string cmd = "/usr/bin/python3 '" + data_path("scripts/plot_sweep.py") + "' '" +
+                            out + "/sweep.json' '" + out + "/sweep.png'";
+    if (std::system(cmd.c_str()) == 0)
+      std::cout << " and sweep.png";
+    else
+      std::cout << " (the plot failed: " << cmd << ")";
   }
   std::cout << "\n";
   return 0;
@@ -94,13 +98,18 @@ int run(const SweepArgs& a) {
 
 Command add_sweep_command(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
-  CLI::App* cmd = app.add_subcommand("sweep", "Sweep scenario keys over values and seeds, on all cores");
+  CLI::App* cmd =
+      app.add_subcommand("sweep", "Sweep scenario keys over values and seeds, on all cores");
   cmd->add_option("scenario", a->scenario, "base scenario YAML")->required();
-  cmd->add_option("--set", a->set,
-                  "key=from:step:to, key=a,b,c or key=value (repeatable; the first is the plot's x)");
-  cmd->add_option("--seeds", a->seeds, "seeds per point")->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option(
+      "--set", a->set,
+      "key=from:step:to, key=a,b,c or key=value (repeatable; the first is the plot's x)");
+  cmd->add_option("--seeds", a->seeds, "seeds per point")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", a->seed, "first seed")->capture_default_str();
-  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")->check(CLI::Range(0, 256));
+  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
+      ->check(CLI::Range(0, 256));
   cmd->add_option("--out", a->out, "output folder (default results/sweep)");
   cmd->add_flag("--no-plot", a->no_plot, "skip the plot");
   return [a] { return run(*a); };

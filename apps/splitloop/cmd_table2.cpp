@@ -27,7 +27,8 @@ struct Table2Args {
 
 std::string trace_name(const experiment::Table2Case& c) {
   std::string s = control::to_string(c.reference) + "_" + node::to_string(c.placement);
-  if (c.placement != node::Placement::kLocal) s += "_" + std::to_string(static_cast<int>(c.t_max_ms)) + "ms";
+  if (c.placement != node::Placement::kLocal)
+    s += "_" + std::to_string(static_cast<int>(c.t_max_ms)) + "ms";
   return s + ".csv";
 }
 
@@ -72,7 +73,8 @@ int run(const Table2Args& a) {
   nlohmann::json results = experiment::results_json(report);
   for (std::size_t i = 0; i < report.cases.size(); ++i)
     results["cases"][i]["trace"] = "traces/" + trace_name(report.cases[i].spec);
-  const double outputs_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double outputs_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   results["timing"]["outputs_s"] = outputs_s;
   experiment::write_file(a.out + "/results.json", results.dump(1) + "\n");
 
@@ -100,8 +102,11 @@ Command add_table2_command(CLI::App& app) {
   cmd->add_option("--out", a->out, "output folder")->capture_default_str();
   cmd->add_option("--seed", a->seed, "first seed (seeds change delays and sensor offsets)")
       ->capture_default_str();
-  cmd->add_option("--seeds", a->seeds, "seeds per case")->capture_default_str()->check(CLI::Range(1, 1000));
-  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")->check(CLI::Range(0, 256));
+  cmd->add_option("--seeds", a->seeds, "seeds per case")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
+      ->check(CLI::Range(0, 256));
   cmd->add_flag("--no-studies", a->no_studies, "skip the sweeps beyond the paper");
   cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
   return [a] { return run(*a); };

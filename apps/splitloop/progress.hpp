@@ -18,8 +18,9 @@ class ProgressBar {
     const int pct = static_cast<int>(100 * done / total);
     if (tty_) {
       const int width = 30, filled = static_cast<int>(width * done / total);
-      std::fprintf(stderr, "\r%s [%s%s] %zu/%zu runs", label_.c_str(), std::string(filled, '#').c_str(),
-                   std::string(width - filled, ' ').c_str(), done, total);
+      std::fprintf(stderr, "\r%s [%s%s] %zu/%zu runs", label_.c_str(),
+                   std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(), done,
+                   total);
       if (done == total) std::fprintf(stderr, "\n");
     } else if (pct / 10 > last_decile_ || done == total) {
       last_decile_ = pct / 10;

@@ -60,7 +60,8 @@ nlohmann::json rc_summary(const experiment::Scenario& sc, const node::RcRobotRes
   j["send_failures"] = r.send_failures + run.send_failures;
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : r.events)
-    events.push_back({{"t_s", to_seconds(e.t)}, {"event", e.entered ? "safe" : "resumed"},
+    events.push_back({{"t_s", to_seconds(e.t)},
+                      {"event", e.entered ? "safe" : "resumed"},
                       {"reason", node::to_string(e.reason)}});
   j["safety_events"] = events;
   j["cycles"] = experiment::to_json(run.cycles);
@@ -83,8 +84,9 @@ std::string rc_text(const experiment::Scenario& sc, const node::RcRobotResult& r
   os << "  round trip [us] p50 " << r.round_trip.percentile(0.5) / 1000 << ", p99 "
      << r.round_trip.percentile(0.99) / 1000 << ", max " << r.round_trip.max() / 1000
      << "; age of applied command [ms] p99 " << m.command_age_ms.p99 << "\n";
-  os << "  safety: trips " << m.safety.trips << ", resumes " << m.safety.resumes << ", periods safe "
-     << m.safety.safe_ticks << ", torque clamped " << m.safety.clamped_ticks << "\n";
+  os << "  safety: trips " << m.safety.trips << ", resumes " << m.safety.resumes
+     << ", periods safe " << m.safety.safe_ticks << ", torque clamped " << m.safety.clamped_ticks
+     << "\n";
   for (const auto& e : r.events)
     os << "    t = " << to_seconds(e.t) << " s: " << (e.entered ? "SAFE STATE (" : "resumed (")
        << node::to_string(e.reason) << ")\n";

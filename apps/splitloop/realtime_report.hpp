@@ -5,9 +5,8 @@
 #include <atomic>
 #include <csignal>
 #include <functional>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"

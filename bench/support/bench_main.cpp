@@ -74,8 +74,9 @@ int run_benchmarks(int argc, char** argv, const char* peer) {
   // splitloop's defaults unless the command line says otherwise.
   std::vector<char*> args(argv, argv + argc);
   const auto has = [&](const char* flag) {
-    return std::any_of(args.begin(), args.end(),
-                       [&](const char* a) { return std::strncmp(a, flag, std::strlen(flag)) == 0; });
+    return std::any_of(args.begin(), args.end(), [&](const char* a) {
+      return std::strncmp(a, flag, std::strlen(flag)) == 0;
+    });
   };
   static char reps[] = "--benchmark_repetitions=30";
   static char min_time[] = "--benchmark_min_time=0.01";

@@ -7,8 +7,7 @@ namespace splitloop::peers {
 MujocoPeer::MujocoPeer(const std::string& path) {
   char error[1024] = {0};
   model_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  if (model_ == nullptr)
-    throw std::runtime_error("MuJoCo could not load '" + path + "': " + error);
+  if (model_ == nullptr) throw std::runtime_error("MuJoCo could not load '" + path + "': " + error);
   model_->opt.disableflags |= mjDSBL_CONSTRAINT;
   data_ = mj_makeData(model_);
 }

@@ -27,7 +27,9 @@ const Vec& ModelTerms::friction(const Vec& v) noexcept {
   return dynamics::friction_torque(*model_, *data_, v);
 }
 
-const Vec& ModelTerms::gravity(const Vec& q) noexcept { return dynamics::gravity(*model_, *data_, q); }
+const Vec& ModelTerms::gravity(const Vec& q) noexcept {
+  return dynamics::gravity(*model_, *data_, q);
+}
 
 const Vec& ModelTerms::inertia_times(const Vec& q, const Vec& y) noexcept {
   return dynamics::inertia_product(*model_, *data_, q, y);
@@ -37,8 +39,7 @@ const Vec& ModelTerms::inertia_times(const Vec& q, const Vec& y) noexcept {
 
 void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt) {
   if (ref.base.size() != n)
-    throw Error(expected_found("reference", cat(n, " joints (the model's)"),
-                               cat(ref.base.size())));
+    throw Error(expected_found("reference", cat(n, " joints (the model's)"), cat(ref.base.size())));
   reference_ = std::make_unique<Reference>(ref);
   law_ = make_law(law);
   law_->configure(n, dt);

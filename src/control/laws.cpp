@@ -188,20 +188,28 @@ Status SuperTwistingLaw::update(const TrackingError& e, const ReferenceSample& r
 
 std::unique_ptr<AccelerationLaw> make_law(const LawSpec& spec) {
   switch (spec.type) {
-    case LawSpec::Type::kSosm: return std::make_unique<SosmLaw>(spec.sosm);
-    case LawSpec::Type::kPd: return std::make_unique<PdLaw>(spec.pd);
-    case LawSpec::Type::kSmc: return std::make_unique<SmcLaw>(spec.smc);
-    case LawSpec::Type::kSuperTwisting: return std::make_unique<SuperTwistingLaw>(spec.super_twisting);
+    case LawSpec::Type::kSosm:
+      return std::make_unique<SosmLaw>(spec.sosm);
+    case LawSpec::Type::kPd:
+      return std::make_unique<PdLaw>(spec.pd);
+    case LawSpec::Type::kSmc:
+      return std::make_unique<SmcLaw>(spec.smc);
+    case LawSpec::Type::kSuperTwisting:
+      return std::make_unique<SuperTwistingLaw>(spec.super_twisting);
   }
   throw Error("unknown law type");
 }
 
 std::string to_string(LawSpec::Type t) {
   switch (t) {
-    case LawSpec::Type::kSosm: return "sosm";
-    case LawSpec::Type::kPd: return "pd";
-    case LawSpec::Type::kSmc: return "smc";
-    case LawSpec::Type::kSuperTwisting: return "super_twisting";
+    case LawSpec::Type::kSosm:
+      return "sosm";
+    case LawSpec::Type::kPd:
+      return "pd";
+    case LawSpec::Type::kSmc:
+      return "smc";
+    case LawSpec::Type::kSuperTwisting:
+      return "super_twisting";
   }
   return "?";
 }

@@ -23,9 +23,12 @@ double smoothstep_integral(double x) noexcept {
 
 std::string to_string(ReferenceType t) {
   switch (t) {
-    case ReferenceType::kStep: return "step";
-    case ReferenceType::kSin: return "sin";
-    case ReferenceType::kSpline: return "spline";
+    case ReferenceType::kStep:
+      return "step";
+    case ReferenceType::kSin:
+      return "sin";
+    case ReferenceType::kSpline:
+      return "spline";
   }
   return "?";
 }
@@ -48,9 +51,10 @@ Reference::Reference(ReferenceSpec spec) : spec_(std::move(spec)) {
       throw Error(expected_found("reference period_s", "> 0", cat(spec_.period_s)));
     // corners at 1, 3, 4 s of a 6 s period (eq. 19), scaled with the period
     if (spec_.smooth_s > spec_.period_s / 6.0)
-      throw Error(expected_found("reference smooth_s", cat("<= period/6 = ", spec_.period_s / 6.0,
-                                                          " s (blends must not overlap)"),
-                                 cat(spec_.smooth_s)));
+      throw Error(expected_found(
+          "reference smooth_s",
+          cat("<= period/6 = ", spec_.period_s / 6.0, " s (blends must not overlap)"),
+          cat(spec_.smooth_s)));
   }
   if (spec_.type == ReferenceType::kStep && !std::isfinite(spec_.step_time_s))
     throw Error(expected_found("reference step_time_s", "a finite time", cat(spec_.step_time_s)));

@@ -46,7 +46,7 @@ const Vec& VelocityEstimator::update(const Vec& q, double dt) noexcept {
   if (!(dt > 0.0)) dt = dt_;
   if (spec_.type == EstimatorType::kFilteredDifference) {
     // the filter's pole follows the actual interval
-    const double a = dt == dt_ ? alpha_
+    const double a = dt == dt_               ? alpha_
                      : spec_.cutoff_hz > 0.0 ? 1.0 - std::exp(-2.0 * M_PI * spec_.cutoff_hz * dt)
                                              : 1.0;
     for (int i = 0; i < n_; ++i) {

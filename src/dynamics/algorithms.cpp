@@ -74,8 +74,10 @@ void rnea_pass(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& 
       }
     }
     if constexpr (kAcc) {
-      if (j.prismatic) dv.z += qdd[i];
-      else dw.z += qdd[i];
+      if (j.prismatic)
+        dv.z += qdd[i];
+      else
+        dw.z += qdd[i];
     }
     // f = I a + v x* (I v)
     const SpatialInertia& I = j.body;
@@ -226,8 +228,10 @@ void crba_planar(const Model& model, Data& d) noexcept {
 /// The RNEA variant for this model: planar kernels where they apply.
 template <bool kVel, bool kAcc, bool kGravity = true>
 void rnea_any(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& out) noexcept {
-  if (model.planar()) rnea_planar<kVel, kAcc, kGravity>(model, d, qd, qdd, out);
-  else rnea_pass<kVel, kAcc, kGravity>(model, d, qd, qdd, out);
+  if (model.planar())
+    rnea_planar<kVel, kAcc, kGravity>(model, d, qd, qdd, out);
+  else
+    rnea_pass<kVel, kAcc, kGravity>(model, d, qd, qdd, out);
 }
 
 /// Composite-rigid-body algorithm over precomputed transforms.
@@ -299,8 +303,7 @@ bool cholesky_solve(const Mat& B, Mat& L, const double* b, double* x, int n) noe
 
 }  // namespace
 
-const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v,
-                const Vec& a) noexcept {
+const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v, const Vec& a) noexcept {
   assert(q.size() == model.nv() && v.size() == model.nv() && a.size() == model.nv());
   joint_transforms(model, data, q);
   rnea_any<true, true>(model, data, v, a, data.tau);
@@ -341,13 +344,15 @@ double friction_torque(const JointFriction& f, double v) noexcept {
   double coulomb = f.coulomb;
   if (f.stribeck_velocity > 0.0) {
     const double r = v / f.stribeck_velocity;
-    if (r * r < 40.0) coulomb += (f.stribeck_static - f.coulomb) * std::exp(-r * r);  // else < 5e-18
+    if (r * r < 40.0)
+      coulomb += (f.stribeck_static - f.coulomb) * std::exp(-r * r);  // else < 5e-18
   }
   return f.viscous * v + coulomb * sgn;
 }
 
 const Vec& friction_torque(const Model& model, Data& data, const Vec& v) noexcept {
-  for (int i = 0; i < model.nv(); ++i) data.friction[i] = friction_torque(model.joint(i).friction, v[i]);
+  for (int i = 0; i < model.nv(); ++i)
+    data.friction[i] = friction_torque(model.joint(i).friction, v[i]);
   return data.friction;
 }
 

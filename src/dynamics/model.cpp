@@ -4,10 +4,10 @@
 #include <cmath>
 #include <set>
 
+#include "spatial.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/data.hpp"
-#include "spatial.hpp"
 
 namespace splitloop::dynamics {
 namespace {
@@ -45,8 +45,7 @@ void check_joint(const JointSpec& j) {
   if (!finite(j.origin_translation) || !finite(j.origin_rotation))
     throw Error(expected_found(where + " origin", "finite values", "NaN/Inf"));
   const Mat3& R = j.origin_rotation;
-  if ((R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
-      R.determinant() < 0.0)
+  if ((R.transpose() * R - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 || R.determinant() < 0.0)
     throw Error(expected_found(where + " origin rotation", "a proper rotation matrix",
                                "a matrix that is not orthonormal"));
   if (!finite(j.axis) || j.axis.norm() < 1e-12)
@@ -67,8 +66,8 @@ void check_joint(const JointSpec& j) {
                              std::pair{"stribeck_velocity", f.stribeck_velocity},
                              std::pair{"sign_smoothing", f.sign_smoothing}}) {
     if (!finite(value) || value < 0.0)
-      throw Error(expected_found(cat(where, " friction ", name), "a finite value >= 0",
-                                 cat(value)));
+      throw Error(
+          expected_found(cat(where, " friction ", name), "a finite value >= 0", cat(value)));
   }
 }
 
@@ -132,7 +131,7 @@ Model::Model(ModelSpec spec, ModelOptions options) : spec_(std::move(spec)) {
     int k = 0;
     const bool z_on_axis = std::abs(r0.col(2).cwiseAbs().maxCoeff(&k) - 1.0) < 1e-12;
     if (z_on_axis && !FixedRotation::of(r0).is_permutation) {
-      const int a = (k + 1) % 3;  // a coordinate axis orthogonal to e_k
+      const int a = (k + 1) % 3;                          // a coordinate axis orthogonal to e_k
       const double phi = std::atan2(r0(a, 1), r0(a, 0));  // Rz(phi) e_x lands on e_a
       const Mat3 spin = Eigen::AngleAxisd(phi, Vec3::UnitZ()).toRotationMatrix();
       q = q * spin;

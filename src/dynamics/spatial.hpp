@@ -155,7 +155,8 @@ inline SpatialInertia to_parent(const SpatialInertia& in, const JointRotation& R
     const Mat3& Q = R.r0.matrix;
     double QM[3][3];
     for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) QM[r][k] = Q(r, 0) * M[0][k] + Q(r, 1) * M[1][k] + Q(r, 2) * M[2][k];
+      for (int k = 0; k < 3; ++k)
+        QM[r][k] = Q(r, 0) * M[0][k] + Q(r, 1) * M[1][k] + Q(r, 2) * M[2][k];
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 3; ++k)
         RIR[r][k] = QM[r][0] * Q(k, 0) + QM[r][1] * Q(k, 1) + QM[r][2] * Q(k, 2);

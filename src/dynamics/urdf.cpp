@@ -1,16 +1,16 @@
 #include "splitloop/dynamics/urdf.hpp"
 
+#include <console_bridge/console.h>
 #include <tinyxml.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
 #include <cerrno>
-#include <console_bridge/console.h>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <sstream>
-#include <urdf_parser/urdf_parser.h>
 
 #include "splitloop/core/error.hpp"
 
@@ -107,13 +107,20 @@ void collect_body(const urdf::ModelInterface& model, const urdf::LinkConstShared
 
 std::string joint_type_name(int type) {
   switch (type) {
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    case urdf::Joint::FIXED: return "fixed";
-    default: return "unknown";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
   }
 }
 
@@ -156,9 +163,9 @@ JointSpec make_joint(const urdf::Joint& j, const Pose& pose, const std::string& 
     s.friction.viscous = j.dynamics->damping;
     s.friction.coulomb = j.dynamics->friction;
     if (!(s.friction.viscous >= 0.0) || !(s.friction.coulomb >= 0.0))
-      throw Error(expected_found(where + " <dynamics>", "damping >= 0 and friction >= 0",
-                                 cat("damping=", s.friction.viscous,
-                                     " friction=", s.friction.coulomb)));
+      throw Error(
+          expected_found(where + " <dynamics>", "damping >= 0 and friction >= 0",
+                         cat("damping=", s.friction.viscous, " friction=", s.friction.coulomb)));
   }
   return s;
 }
@@ -218,9 +225,9 @@ ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin) {
     }
     const Exit exit = exits.front();
     if (spec.joints.size() == static_cast<std::size_t>(kMaxJoints))
-      throw Error(expected_found(origin, cat("at most ", kMaxJoints, " moving joints"),
-                                 cat("more (joint '", exit.joint->name, "' is number ",
-                                     kMaxJoints + 1, ")")));
+      throw Error(expected_found(
+          origin, cat("at most ", kMaxJoints, " moving joints"),
+          cat("more (joint '", exit.joint->name, "' is number ", kMaxJoints + 1, ")")));
     JointSpec joint = make_joint(*exit.joint, exit.pose, origin);
     const urdf::LinkConstSharedPtr child = model->getLink(exit.joint->child_link_name);
     if (!child->inertial)

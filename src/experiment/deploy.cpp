@@ -18,8 +18,8 @@ std::string relative_to(const std::string& file, const std::string& path) {
 net::MacKey read_key(YamlReader& r, const std::string& file, bool& authenticated) {
   const std::string key = r.string("key", "");
   if (key.empty())
-    throw Error(expected_found(r.where("key"), "a key file, or `none` to run without authentication",
-                               "nothing"));
+    throw Error(expected_found(r.where("key"),
+                               "a key file, or `none` to run without authentication", "nothing"));
   if (key == "none") {
     authenticated = false;
     return {};
@@ -43,7 +43,8 @@ std::vector<Override> read_overrides(YamlReader& r) {
   std::size_t start = 0;
   while (start < joined.size()) {
     const std::size_t end = joined.find(';', start);
-    const std::string item = joined.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    const std::string item =
+        joined.substr(start, end == std::string::npos ? std::string::npos : end - start);
     if (!item.empty()) out.push_back(parse_override(item));
     if (end == std::string::npos) break;
     start = end + 1;
@@ -74,8 +75,8 @@ node::RcRobotSetup make_rc_robot(const Scenario& sc, std::uint32_t id) {
   Vec q0 = r0.q, v0 = Vec::Zero(n);
   if (sc.start == Start::kOnReference) v0 = r0.v;
   if (sc.start == Start::kExplicit) q0 = sc.q0;
-  auto robot = std::make_unique<plant::SimulatedRobot>(dynamics::Model(plant::perturb(identified->spec(), unc)),
-                                                       pc, q0, v0);
+  auto robot = std::make_unique<plant::SimulatedRobot>(
+      dynamics::Model(plant::perturb(identified->spec(), unc)), pc, q0, v0);
   s.truth = robot.get();
   s.robot = std::move(robot);
   control::ControllerConfig cc;
@@ -114,7 +115,8 @@ RcDeployment load_rc_config(const std::string& path) {
   YamlReader top(load_yaml(path), path);
   RcDeployment d;
   const std::string scenario = relative_to(path, top.string("scenario", ""));
-  if (scenario.empty()) throw Error(expected_found(top.where("scenario"), "a scenario file", "nothing"));
+  if (scenario.empty())
+    throw Error(expected_found(top.where("scenario"), "a scenario file", "nothing"));
   const std::vector<Override> overrides = read_overrides(top);
   const auto first_id = static_cast<std::uint32_t>(top.integer("robot_id", 1, between(1, 4e9)));
   const int count = static_cast<int>(top.integer("robots", 1, between(1, 1000)));
@@ -135,7 +137,8 @@ RcDeployment load_rc_config(const std::string& path) {
     if (k == 0) o.pop_back();
     Scenario sc = load_scenario(scenario, o);
     if (sc.placement == node::Placement::kLocal)
-      throw Error(expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
+      throw Error(
+          expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
     node::RcRobotSetup s = make_rc_robot(sc, first_id + static_cast<std::uint32_t>(k));
     s.mc = mc;
     s.psk = psk;
@@ -161,19 +164,22 @@ McDeployment load_mc_config(const std::string& path) {
   const YAML::Node robots = root["robots"];
   top.mark_read("robots");  // a list, read below
   if (!robots || !robots.IsSequence() || robots.size() == 0)
-    throw Error(expected_found(top.where("robots"), "a list of robots (id, key, scenario)", "nothing"));
+    throw Error(
+        expected_found(top.where("robots"), "a list of robots (id, key, scenario)", "nothing"));
   for (std::size_t i = 0; i < robots.size(); ++i) {
     YamlReader r(robots[i], path, cat("robots[", i, "]"));
     const auto id = static_cast<std::uint32_t>(r.integer("id", 0, between(1, 4e9)));
     const int count = static_cast<int>(r.integer("count", 1, between(1, 1000)));
     const std::string scenario = relative_to(path, r.string("scenario", ""));
-    if (scenario.empty()) throw Error(expected_found(r.where("scenario"), "a scenario file", "nothing"));
+    if (scenario.empty())
+      throw Error(expected_found(r.where("scenario"), "a scenario file", "nothing"));
     const std::vector<Override> overrides = read_overrides(r);
     const net::MacKey psk = read_key(r, path, d.authenticated);
     r.finish();
     const Scenario sc = load_scenario(scenario, overrides);
     if (sc.placement == node::Placement::kLocal)
-      throw Error(expected_found(cat(scenario, ": placement"), "central or split for an MC", "local"));
+      throw Error(
+          expected_found(cat(scenario, ": placement"), "central or split for an MC", "local"));
     for (int k = 0; k < count; ++k) {
       node::McRobotSetup s = make_mc_robot(sc, id + static_cast<std::uint32_t>(k));
       s.psk = psk;

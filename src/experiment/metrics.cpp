@@ -53,12 +53,14 @@ Metrics compute_metrics(const node::CosimResult& r, double settling_s) {
     }
   }
   const auto root = [](const Vec& s, std::size_t count) {
-    return count > 1 ? Vec((s / static_cast<double>(count - 1)).cwiseSqrt()) : Vec(Vec::Zero(s.size()));
+    return count > 1 ? Vec((s / static_cast<double>(count - 1)).cwiseSqrt())
+                     : Vec(Vec::Zero(s.size()));
   };
   m.rms_deg = root(sum2, N);  // eq. 20: N - 1
   m.rms_settled_deg = root(sum2_settled, settled);
   m.max_abs_deg = max_abs;
-  m.chattering_nm = N > 2 ? Vec((chatter / static_cast<double>(N - 2)).cwiseSqrt()) : Vec(Vec::Zero(n));
+  m.chattering_nm =
+      N > 2 ? Vec((chatter / static_cast<double>(N - 2)).cwiseSqrt()) : Vec(Vec::Zero(n));
   m.rms_torque_nm = N > 0 ? Vec((torque2 / static_cast<double>(N)).cwiseSqrt()) : Vec(Vec::Zero(n));
   m.command_age_ms = distribution(r.tick_age_ms);
   m.uplink = r.uplink;

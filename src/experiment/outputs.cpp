@@ -48,7 +48,8 @@ void write_csv(const std::string& path, const node::RunLog& log) {
     col(log.qd, 1.0);
     col(log.q, 1.0);
     for (int i = 0; i < n; ++i) {
-      std::snprintf(buf, sizeof buf, ",%.9g", (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI);
+      std::snprintf(buf, sizeof buf, ",%.9g",
+                    (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI);
       line += buf;
     }
     col(log.u, 1.0);
@@ -70,7 +71,10 @@ nlohmann::json to_json(const Vec& v) {
 namespace {
 
 nlohmann::json link_json(const node::LinkStats& l) {
-  return {{"sent", l.sent}, {"delivered", l.delivered}, {"stale", l.stale}, {"lost", l.lost},
+  return {{"sent", l.sent},
+          {"delivered", l.delivered},
+          {"stale", l.stale},
+          {"lost", l.lost},
           {"in_flight", l.in_flight}};
 }
 
@@ -82,20 +86,20 @@ nlohmann::json dist_json(const Distribution& d) {
 
 nlohmann::json to_json(const Metrics& m) {
   nlohmann::json j = {{"rms_deg", to_json(m.rms_deg)},
-          {"rms_settled_deg", to_json(m.rms_settled_deg)},
-          {"max_abs_deg", to_json(m.max_abs_deg)},
-          {"chattering_nm", to_json(m.chattering_nm)},
-          {"rms_torque_nm", to_json(m.rms_torque_nm)},
-          {"samples", m.samples},
-          {"command_age_ms", dist_json(m.command_age_ms)},
-          {"uplink", link_json(m.uplink)},
-          {"downlink", link_json(m.downlink)},
-          {"saturated_writes", m.saturated_writes},
-          {"rejected_writes", m.rejected_writes},
-          {"controller_faults", m.controller_faults},
-          {"rc_ticks_without_command", m.rc_without_command},
-          {"safety", to_json(m.safety)},
-          {"finite", m.finite}};
+                      {"rms_settled_deg", to_json(m.rms_settled_deg)},
+                      {"max_abs_deg", to_json(m.max_abs_deg)},
+                      {"chattering_nm", to_json(m.chattering_nm)},
+                      {"rms_torque_nm", to_json(m.rms_torque_nm)},
+                      {"samples", m.samples},
+                      {"command_age_ms", dist_json(m.command_age_ms)},
+                      {"uplink", link_json(m.uplink)},
+                      {"downlink", link_json(m.downlink)},
+                      {"saturated_writes", m.saturated_writes},
+                      {"rejected_writes", m.rejected_writes},
+                      {"controller_faults", m.controller_faults},
+                      {"rc_ticks_without_command", m.rc_without_command},
+                      {"safety", to_json(m.safety)},
+                      {"finite", m.finite}};
   if (m.model_term_error_rms_nm.size()) {
     j["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
     j["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);
@@ -105,9 +109,12 @@ nlohmann::json to_json(const Metrics& m) {
 
 nlohmann::json to_json(const rt::Histogram& h) {
   const auto us = [](TimeNs ns) { return static_cast<double>(ns) * 1e-3; };
-  return {{"count", h.count()},          {"mean_us", h.mean_ns() * 1e-3},
-          {"p50_us", us(h.percentile(0.5))}, {"p99_us", us(h.percentile(0.99))},
-          {"p999_us", us(h.percentile(0.999))}, {"max_us", us(h.max())}};
+  return {{"count", h.count()},
+          {"mean_us", h.mean_ns() * 1e-3},
+          {"p50_us", us(h.percentile(0.5))},
+          {"p99_us", us(h.percentile(0.99))},
+          {"p999_us", us(h.percentile(0.999))},
+          {"max_us", us(h.max())}};
 }
 
 nlohmann::json to_json(const rt::CycleStats& c) {
@@ -119,18 +126,27 @@ nlohmann::json to_json(const rt::CycleStats& c) {
 }
 
 nlohmann::json to_json(const rt::RtReport& r) {
-  return {{"sched_fifo", r.fifo}, {"memory_locked", r.locked}, {"pinned", r.pinned}, {"warnings", r.warnings}};
+  return {{"sched_fifo", r.fifo},
+          {"memory_locked", r.locked},
+          {"pinned", r.pinned},
+          {"warnings", r.warnings}};
 }
 
 nlohmann::json to_json(const node::ReceiveCounters& c) {
   nlohmann::json refused = nlohmann::json::object();
   for (int i = 1; i < net::kWireErrorCount; ++i)
-    refused[net::to_string(static_cast<net::WireError>(i))] = c.refused[static_cast<std::size_t>(i)];
-  return {{"accepted", c.accepted},          {"handshakes", c.handshakes},
-          {"refused", refused},               {"truncated", c.truncated},
-          {"unknown_robot", c.unknown_robot}, {"wrong_session", c.wrong_session},
-          {"wrong_type", c.wrong_type},       {"replayed", c.replayed},
-          {"too_old", c.too_old},             {"late", c.late},
+    refused[net::to_string(static_cast<net::WireError>(i))] =
+        c.refused[static_cast<std::size_t>(i)];
+  return {{"accepted", c.accepted},
+          {"handshakes", c.handshakes},
+          {"refused", refused},
+          {"truncated", c.truncated},
+          {"unknown_robot", c.unknown_robot},
+          {"wrong_session", c.wrong_session},
+          {"wrong_type", c.wrong_type},
+          {"replayed", c.replayed},
+          {"too_old", c.too_old},
+          {"late", c.late},
           {"total", c.total()},
           {"refused_total", c.refused_total()}};
 }
@@ -146,8 +162,8 @@ nlohmann::json to_json(const node::SafetyCounters& s) {
 }
 
 nlohmann::json describe(const Scenario& s) {
-  const char* law = s.law.type == control::LawSpec::Type::kSosm ? "sosm"
-                    : s.law.type == control::LawSpec::Type::kPd ? "pd"
+  const char* law = s.law.type == control::LawSpec::Type::kSosm  ? "sosm"
+                    : s.law.type == control::LawSpec::Type::kPd  ? "pd"
                     : s.law.type == control::LawSpec::Type::kSmc ? "smc"
                                                                  : "super_twisting";
   return {{"name", s.name},

@@ -85,7 +85,8 @@ std::vector<RunOutcome> run_batch(const std::vector<Scenario>& scenarios,
   const auto work = [&] {
     for (std::size_t i; (i = next.fetch_add(1)) < scenarios.size();) {
       try {
-        outcomes[i] = run_scenario(scenarios[i], options.keep_log ? options.keep_log(i) : options.keep_logs);
+        outcomes[i] =
+            run_scenario(scenarios[i], options.keep_log ? options.keep_log(i) : options.keep_logs);
       } catch (const std::exception& e) {
         outcomes[i].scenario = scenarios[i];
         outcomes[i].error = e.what();

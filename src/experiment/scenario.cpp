@@ -25,12 +25,12 @@ control::ReferenceType parse_reference_type(const std::string& s) {
 void read_channel(YamlReader& r, net::ChannelSpec& c) {
   c.base_latency_ms = r.number("base_latency_ms", c.base_latency_ms, at_least(0));
   c.t_max_ms = r.number("t_max_ms", c.t_max_ms, at_least(0));
-  c.distribution = r.choice("distribution", c.distribution == net::DelayDistribution::kUniform
-                                                ? "uniform"
-                                                : "constant",
-                            {"uniform", "constant"}) == "uniform"
-                       ? net::DelayDistribution::kUniform
-                       : net::DelayDistribution::kConstant;
+  c.distribution =
+      r.choice("distribution",
+               c.distribution == net::DelayDistribution::kUniform ? "uniform" : "constant",
+               {"uniform", "constant"}) == "uniform"
+          ? net::DelayDistribution::kUniform
+          : net::DelayDistribution::kConstant;
   c.loss = r.number("loss", c.loss, between(0, 1));
   c.reorder_probability = r.number("reorder_probability", c.reorder_probability, between(0, 1));
   c.reorder_extra_ms = r.number("reorder_extra_ms", c.reorder_extra_ms, at_least(0));
@@ -60,9 +60,12 @@ void read_timing(YamlReader& r, node::Timing& t, const char* rate_key, double de
 
 std::string to_string(Start s) {
   switch (s) {
-    case Start::kOnReference: return "on_reference";
-    case Start::kRest: return "rest";
-    case Start::kExplicit: return "explicit";
+    case Start::kOnReference:
+      return "on_reference";
+    case Start::kRest:
+      return "rest";
+    case Start::kExplicit:
+      return "explicit";
   }
   return "?";
 }
@@ -70,7 +73,8 @@ std::string to_string(Start s) {
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw Error(expected_found("--set", "key=value (e.g. network.t_max_ms=30)", cat("'", text, "'")));
+    throw Error(
+        expected_found("--set", "key=value (e.g. network.t_max_ms=30)", cat("'", text, "'")));
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
@@ -109,18 +113,22 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.file = file;
   const std::filesystem::path dir =
       file.empty() ? std::filesystem::current_path() : std::filesystem::path(file).parent_path();
-  sc.name = top.string("name", file.empty() ? "scenario" : std::filesystem::path(file).stem().string());
+  sc.name =
+      top.string("name", file.empty() ? "scenario" : std::filesystem::path(file).stem().string());
 
   // --- robot
   YamlReader robot = top.child("robot");
   const std::string urdf = robot.string("urdf", "");
   if (urdf.empty())
     throw Error(expected_found(robot.where("urdf"), "the path of the robot's URDF", "nothing"));
-  sc.urdf = std::filesystem::path(urdf).is_absolute() ? urdf : (dir / urdf).lexically_normal().string();
+  sc.urdf =
+      std::filesystem::path(urdf).is_absolute() ? urdf : (dir / urdf).lexically_normal().string();
   const dynamics::Model identified = dynamics::load_urdf(sc.urdf);
   const int n = identified.nv();
   const std::string start = robot.choice("start", "on_reference", {"on_reference", "rest", "q0"});
-  sc.start = start == "on_reference" ? Start::kOnReference : start == "rest" ? Start::kRest : Start::kExplicit;
+  sc.start = start == "on_reference" ? Start::kOnReference
+             : start == "rest"       ? Start::kRest
+                                     : Start::kExplicit;
   sc.q0 = robot.per_joint("q0_deg", n, Vec(), {}, kDeg);
   if (sc.start == Start::kExplicit && sc.q0.size() == 0)
     throw Error(expected_found(robot.where("q0_deg"), "joint positions for start: q0", "nothing"));
@@ -128,9 +136,9 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
 
   // --- plant (the true robot)
   YamlReader plant = top.child("plant");
-  sc.plant.integrator =
-      plant.choice("integrator", "rk4", {"rk4", "euler"}) == "rk4" ? plant::Integrator::kRk4
-                                                                   : plant::Integrator::kSemiImplicitEuler;
+  sc.plant.integrator = plant.choice("integrator", "rk4", {"rk4", "euler"}) == "rk4"
+                            ? plant::Integrator::kRk4
+                            : plant::Integrator::kSemiImplicitEuler;
   sc.plant.substep = ms(plant.number("substep_ms", 0.1, positive()));
   sc.plant.quantisation =
       plant.per_joint("quantisation_rad", n, constant(n, 2.0 * M_PI / 1048576.0), at_least(0));
@@ -138,7 +146,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
     sc.random_quantisation_offset = true;
   } else if (plant.has("quantisation_offset")) {
     sc.random_quantisation_offset = false;
-    sc.plant.quantisation_offset = plant.per_joint("quantisation_offset", n, Vec(), between(0, 0.999999));
+    sc.plant.quantisation_offset =
+        plant.per_joint("quantisation_offset", n, Vec(), between(0, 0.999999));
   } else {
     plant.string("quantisation_offset", "random");
   }
@@ -226,10 +235,10 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
 
   // --- velocity estimator (on the RC)
   YamlReader est = top.child("estimator");
-  sc.estimator.type = est.choice("type", "filtered_difference", {"filtered_difference", "levant"}) ==
-                              "levant"
-                          ? control::EstimatorType::kLevant
-                          : control::EstimatorType::kFilteredDifference;
+  sc.estimator.type =
+      est.choice("type", "filtered_difference", {"filtered_difference", "levant"}) == "levant"
+          ? control::EstimatorType::kLevant
+          : control::EstimatorType::kFilteredDifference;
   sc.estimator.cutoff_hz = est.number("cutoff_hz", 200.0, at_least(0));
   sc.estimator.lipschitz = est.per_joint("lipschitz", n, constant(n, 50.0), positive());
   sc.estimator.substeps = static_cast<int>(est.integer("substeps", 10, between(1, 1000)));
@@ -240,7 +249,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.safety.enabled = saf.boolean("enabled", true);
   sc.safety.stale_after = ms(saf.number("stale_ms", 50.0, positive()));
   sc.safety.mode = saf.choice("mode", "hold", {"hold", "brake"}) == "hold" ? node::SafeMode::kHold
-                                                                          : node::SafeMode::kBrake;
+                                                                           : node::SafeMode::kBrake;
   sc.safety.hold_kp = saf.per_joint("hold_kp", n, Vec(), positive());
   sc.safety.hold_kd = saf.per_joint("hold_kd", n, Vec(), positive());
   sc.safety.torque_rate = saf.number("torque_rate", 2000.0, positive());
@@ -253,7 +262,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   saf.finish();
 
   // --- placement and timing
-  sc.placement = node::parse_placement(top.choice("placement", "split", {"local", "central", "split"}));
+  sc.placement =
+      node::parse_placement(top.choice("placement", "split", {"local", "central", "split"}));
   YamlReader tm = top.child("timing");
   read_timing(tm, sc.timing, "control_hz", 1000.0, "rc_exec_ms", 0.1);
   sc.timing.rc_send = ms(tm.number("rc_send_ms", 0.02, at_least(0)));
@@ -278,8 +288,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.duration_s = top.number("duration_s", 12.0, positive(3600));
   sc.settling_s = top.number("settling_s", 2.0, at_least(0));
   if (sc.settling_s >= sc.duration_s)
-    throw Error(expected_found(top.where("settling_s"), cat("less than duration_s = ", sc.duration_s),
-                               cat(sc.settling_s)));
+    throw Error(expected_found(top.where("settling_s"),
+                               cat("less than duration_s = ", sc.duration_s), cat(sc.settling_s)));
   sc.seed = static_cast<std::uint64_t>(top.integer("seed", 1, at_least(0)));
   sc.log_rate_hz = top.number("log_rate_hz", 1000.0, positive(100000));
   sc.diagnose_model_term = top.boolean("diagnose_model_term", false);

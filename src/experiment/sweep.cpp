@@ -29,23 +29,27 @@ SweepAxis parse_axis(const std::string& text) {
     char c1, c2;
     std::istringstream is(v);
     if (!(is >> from >> c1 >> step >> c2 >> to) || !is.eof() || c1 != ':' || c2 != ':')
-      throw Error(expected_found(cat("--set ", axis.key), "from:step:to with numbers", cat("'", v, "'")));
+      throw Error(
+          expected_found(cat("--set ", axis.key), "from:step:to with numbers", cat("'", v, "'")));
     if (!(step > 0) || to < from)
-      throw Error(expected_found(cat("--set ", axis.key), "step > 0 and to >= from", cat("'", v, "'")));
+      throw Error(
+          expected_found(cat("--set ", axis.key), "step > 0 and to >= from", cat("'", v, "'")));
     const auto count = static_cast<long>(std::floor((to - from) / step + 1e-9)) + 1;
     if (count > 10000)
       throw Error(expected_found(cat("--set ", axis.key), "at most 10000 values", cat(count)));
-    for (long k = 0; k < count; ++k) axis.values.push_back(number_text(from + static_cast<double>(k) * step));
+    for (long k = 0; k < count; ++k)
+      axis.values.push_back(number_text(from + static_cast<double>(k) * step));
   } else if (colon == 0) {
     std::stringstream ss(v);
     for (std::string item; std::getline(ss, item, ',');) {
       if (item.empty())
-        throw Error(expected_found(cat("--set ", axis.key), "comma-separated values", cat("'", v, "'")));
+        throw Error(
+            expected_found(cat("--set ", axis.key), "comma-separated values", cat("'", v, "'")));
       axis.values.push_back(item);
     }
   } else {
-    throw Error(expected_found(cat("--set ", axis.key), "a value, a list a,b,c or a range from:step:to",
-                               cat("'", v, "'")));
+    throw Error(expected_found(cat("--set ", axis.key),
+                               "a value, a list a,b,c or a range from:step:to", cat("'", v, "'")));
   }
   if (axis.values.empty())
     throw Error(expected_found(cat("--set ", axis.key), "at least one value", "none"));
@@ -70,14 +74,16 @@ std::vector<Scenario> sweep_scenarios(const YAML::Node& base, const std::string&
       rest /= axis.values.size();
     }
     for (int s = 0; s < options.seeds; ++s) {
-      set_path(root, "seed", number_text(static_cast<double>(options.first_seed + static_cast<std::uint64_t>(s))));
+      set_path(
+          root, "seed",
+          number_text(static_cast<double>(options.first_seed + static_cast<std::uint64_t>(s))));
       out.push_back(parse_scenario(root, file));
     }
   }
   return out;
 }
 
-Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::* field) {
+Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::*field) {
   Vec sum;
   int count = 0;
   for (const RunOutcome& r : runs) {
@@ -87,8 +93,9 @@ Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::* field) {
     sum += v;
     ++count;
   }
-  if (count == 0) return Vec::Constant(runs.empty() ? 0 : runs.front().scenario.reference.base.size(),
-                                       std::nan(""));
+  if (count == 0)
+    return Vec::Constant(runs.empty() ? 0 : runs.front().scenario.reference.base.size(),
+                         std::nan(""));
   return sum / count;
 }
 

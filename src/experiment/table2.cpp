@@ -79,14 +79,17 @@ nlohmann::json sweep_json(const SweepResult& s) {
     // the first seed's link and diagnosis, for the explanation
     if (!p.runs.empty() && p.runs.front().error.empty()) {
       const Metrics& m = p.runs.front().metrics;
-      pj["command_age_ms"] = {{"mean", m.command_age_ms.mean}, {"p99", m.command_age_ms.p99},
+      pj["command_age_ms"] = {{"mean", m.command_age_ms.mean},
+                              {"p99", m.command_age_ms.p99},
                               {"max", m.command_age_ms.max}};
       if (m.model_term_error_rms_nm.size()) {
         pj["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
         pj["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);
       }
-      pj["downlink"] = {{"sent", m.downlink.sent}, {"delivered", m.downlink.delivered},
-                        {"stale", m.downlink.stale}, {"lost", m.downlink.lost}};
+      pj["downlink"] = {{"sent", m.downlink.sent},
+                        {"delivered", m.downlink.delivered},
+                        {"stale", m.downlink.stale},
+                        {"lost", m.downlink.lost}};
     }
     j["points"].push_back(pj);
   }
@@ -111,7 +114,8 @@ const std::vector<Table2Case>& table2_cases() {
         {{{0.0179, 0.0528, 0.0794}, {0.0585, 0.7718, 0.2128}, {0.0069, 0.0470, 0.0833}}},
         {{{0.0200, 0.0906, 0.2201}, {0.1558, 0.8339, 0.6524}, {0.0232, 0.1280, 0.2490}}},
         {{{1.529, 0.2911, 0.1772}, {1.9012, 0.5625, 0.7612}, {1.4858, 0.2725, 0.1948}}}};
-    const ReferenceType refs[3] = {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline};
+    const ReferenceType refs[3] = {ReferenceType::kStep, ReferenceType::kSin,
+                                   ReferenceType::kSpline};
     std::vector<Table2Case> v;
     for (int r = 0; r < 3; ++r) {
       v.push_back({refs[r], Placement::kLocal, 0.0, std::nullopt});
@@ -124,7 +128,8 @@ const std::vector<Table2Case>& table2_cases() {
   return cases;
 }
 
-const CaseResult* find_case(const Table2Report& r, ReferenceType ref, Placement p, double t_max_ms) {
+const CaseResult* find_case(const Table2Report& r, ReferenceType ref, Placement p,
+                            double t_max_ms) {
   for (const auto& c : r.cases)
     if (c.spec.reference == ref && c.spec.placement == p && c.spec.t_max_ms == t_max_ms) return &c;
   return nullptr;
@@ -144,8 +149,10 @@ std::vector<Threshold> split_thresholds(const Table2Report& r, const SweepResult
       const SweepPoint* p = point(sweep, {ref_name(ref), texts({x})[0]});
       if (!p || t.fails_from) continue;
       const double v = p->mean_rms_deg[j];
-      if (std::isfinite(v) && p->failed == 0 && v <= 1.5 * c0->mean_rms_deg[j]) t.holds_up_to = x;
-      else t.fails_from = x;
+      if (std::isfinite(v) && p->failed == 0 && v <= 1.5 * c0->mean_rms_deg[j])
+        t.holds_up_to = x;
+      else
+        t.fails_from = x;
     }
     out.push_back(t);
   }
@@ -210,8 +217,10 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
     const CaseResult* c0 = find_case(report, ref, Placement::kCentral, 0);
     const CaseResult* c12 = find_case(report, ref, Placement::kCentral, 12);
     const CaseResult* s30 = find_case(report, ref, Placement::kSplit, 30);
-    Check split{cat("split at 30 ms <= 1.5 x central at 0 ms, every joint: ", ref_name(ref)), true, ""};
-    Check central{cat("central at 12 ms >= 3 x central at 0 ms, some joint: ", ref_name(ref)), false, ""};
+    Check split{cat("split at 30 ms <= 1.5 x central at 0 ms, every joint: ", ref_name(ref)), true,
+                ""};
+    Check central{cat("central at 12 ms >= 3 x central at 0 ms, some joint: ", ref_name(ref)),
+                  false, ""};
     for (int j = 0; j < c0->mean_rms_deg.size(); ++j) {
       const double rs = s30->mean_rms_deg[j] / c0->mean_rms_deg[j];
       const double rc = c12->mean_rms_deg[j] / c0->mean_rms_deg[j];
@@ -232,19 +241,21 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   so.batch = options.batch;
   const SweepAxis refs{"reference.type", {"step", "sin", "spline"}};
   so.fixed = {{"placement", "split"}, {"diagnose_model_term", "true"}};
-  report.t_max_sweep = run_sweep(base, base_file, {refs, {"network.t_max_ms", texts(kTmaxValues)}}, so);
+  report.t_max_sweep =
+      run_sweep(base, base_file, {refs, {"network.t_max_ms", texts(kTmaxValues)}}, so);
   so.fixed = {{"placement", "central"}, {"reference.type", "sin"}};
-  report.t_max_central_sweep = run_sweep(base, base_file, {{"network.t_max_ms", texts(kTmaxValues)}}, so);
+  report.t_max_central_sweep =
+      run_sweep(base, base_file, {{"network.t_max_ms", texts(kTmaxValues)}}, so);
   so.fixed = {{"placement", "split"}, {"network.t_max_ms", "30"}, {"diagnose_model_term", "true"}};
   report.loss_sweep = run_sweep(base, base_file, {refs, {"network.loss", texts(kLossValues)}}, so);
   so.fixed = {{"reference.type", "sin"}, {"placement", "split"}, {"network.t_max_ms", "30"}};
-  report.integrator_sweep = run_sweep(base, base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
+  report.integrator_sweep =
+      run_sweep(base, base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
   so.seeds = std::min(options.seeds, 3);
   so.fixed = {{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}};
-  report.beta_sweep = run_sweep(base, base_file,
-                                {{"controller.form", {"paper", "compensated"}},
-                                 {"controller.beta", texts(kBetaValues)}},
-                                so);
+  report.beta_sweep = run_sweep(
+      base, base_file,
+      {{"controller.form", {"paper", "compensated"}}, {"controller.beta", texts(kBetaValues)}}, so);
   report.studies_wall_s = seconds_since(t1);
   return report;
 }
@@ -301,8 +312,10 @@ nlohmann::json results_json(const Table2Report& r) {
         nlohmann::json a = nlohmann::json::array();
         for (const auto& t : ts)
           a.push_back({{"joint", t.joint + 1},
-                       {"holds_up_to", t.holds_up_to ? nlohmann::json(*t.holds_up_to) : nlohmann::json(nullptr)},
-                       {"fails_from", t.fails_from ? nlohmann::json(*t.fails_from) : nlohmann::json(nullptr)}});
+                       {"holds_up_to",
+                        t.holds_up_to ? nlohmann::json(*t.holds_up_to) : nlohmann::json(nullptr)},
+                       {"fails_from",
+                        t.fails_from ? nlohmann::json(*t.fails_from) : nlohmann::json(nullptr)}});
         return a;
       };
       th[ref_name(ref)] = {{"t_max_ms", tj(split_thresholds(r, r.t_max_sweep, ref))},
@@ -311,8 +324,9 @@ nlohmann::json results_json(const Table2Report& r) {
       th[ref_name(ref)]["central_0ms_rms_deg"] = to_json(c0->mean_rms_deg);
     }
     j["studies"]["split_limits"] = th;
-    j["studies"]["beta"]["stable_betas"] = {{"paper", stable_betas(r.beta_sweep, "paper")},
-                                            {"compensated", stable_betas(r.beta_sweep, "compensated")}};
+    j["studies"]["beta"]["stable_betas"] = {
+        {"paper", stable_betas(r.beta_sweep, "paper")},
+        {"compensated", stable_betas(r.beta_sweep, "compensated")}};
   }
   return j;
 }
@@ -325,7 +339,8 @@ std::string console_table(const Table2Report& r) {
   for (int j = 1; j <= 3; ++j) os << std::setw(20) << cat("joint ", j);
   os << "\n";
   for (const CaseResult& c : r.cases) {
-    os << std::left << std::setw(8) << ref_name(c.spec.reference) << std::setw(22) << c.spec.label();
+    os << std::left << std::setw(8) << ref_name(c.spec.reference) << std::setw(22)
+       << c.spec.label();
     for (int j = 0; j < c.mean_rms_deg.size() && j < 3; ++j) {
       std::string cell = fmt(c.mean_rms_deg[j]);
       if (c.spec.paper) cell += " (" + fmt((*c.spec.paper)[static_cast<std::size_t>(j)]) + ")";
@@ -340,7 +355,8 @@ std::string console_table(const Table2Report& r) {
      << " s simulated, " << r.cases_substeps << " plant substeps in " << fmt(r.cases_wall_s, 3)
      << " s wall (" << fmt(static_cast<double>(r.cases_substeps) / r.cases_wall_s / 1e6, 2)
      << " M substeps/s, " << fmt(r.cases_simulated_s / r.cases_wall_s, 0) << "x real time)\n";
-  if (r.options.studies) os << "studies (sweeps beyond the paper): " << fmt(r.studies_wall_s, 2) << " s\n";
+  if (r.options.studies)
+    os << "studies (sweeps beyond the paper): " << fmt(r.studies_wall_s, 2) << " s\n";
   return os.str();
 }
 
@@ -366,7 +382,8 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
   md << "# Table 2 in simulation\n\n";
   md << "Generated by `splitloop table2` from `" << r.base_file << "` (" << r.options.seeds
      << " seeds from " << r.options.first_seed
-     << "). Every number below was computed by this run; rerunning with the same seeds gives the same "
+     << "). Every number below was computed by this run; rerunning with the same seeds gives the "
+        "same "
         "numbers.\n\n";
   md << "Error: `q_d - q` of the true plant, sampled at " << base.log_rate_hz
      << " Hz by the logger; RMS by eq. 20 (`N - 1`), in degrees, mean over seeds. Runs last "
@@ -389,40 +406,52 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
                   cat(fmt(static_cast<double>(fast) / static_cast<double>(c.runs.size()), 0), " / ",
                       c.runs.front().metrics.samples)});
   }
-  md << "\nPer-seed values are in `results.json` (`rms_deg_per_seed`). The last column counts the RC "
-        "periods (mean over seeds) where some joint's estimated velocity exceeded its limit: the RC's "
-        "guard only counts them here (`safety.trip_on_limits: false`); on a guarded cell, a non-zero "
+  md << "\nPer-seed values are in `results.json` (`rms_deg_per_seed`). The last column counts the "
+        "RC "
+        "periods (mean over seeds) where some joint's estimated velocity exceeded its limit: the "
+        "RC's "
+        "guard only counts them here (`safety.trip_on_limits: false`); on a guarded cell, a "
+        "non-zero "
         "count means the arm would have been stopped.\n\n";
 
   md << "## The paper's claims\n\n";
   for (const Check& c : r.checks)
-    md << "- **" << (c.passed ? "holds" : "does not hold") << "**: " << c.name << " (" << c.detail << ")\n";
+    md << "- **" << (c.passed ? "holds" : "does not hold") << "**: " << c.name << " (" << c.detail
+       << ")\n";
   md << "\n";
 
   md << "## What drives our absolute numbers\n\n"
-     << "We did not tune the plant to the paper's numbers. They differ because the plant is a model; "
+     << "We did not tune the plant to the paper's numbers. They differ because the plant is a "
+        "model; "
         "these choices set them:\n\n"
-     << "- **Start**: the arm is placed on its reference at t = 0 (`robot.start: " << to_string(base.start)
-     << "`), so the sinusoid has no start transient; the step (2 deg at " << base.reference.step_time_s
-     << " s) is dominated by its transient, hence the settled column; the spline's velocity corners "
-        "(q_d'' and q_d''' are Dirac impulses, taken as 0) cost joint 1 most, whose W_max = 230 rad/s^3 "
+     << "- **Start**: the arm is placed on its reference at t = 0 (`robot.start: "
+     << to_string(base.start) << "`), so the sinusoid has no start transient; the step (2 deg at "
+     << base.reference.step_time_s
+     << " s) is dominated by its transient, hence the settled column; the spline's velocity "
+        "corners "
+        "(q_d'' and q_d''' are Dirac impulses, taken as 0) cost joint 1 most, whose W_max = 230 "
+        "rad/s^3 "
         "is smallest for ~100 kg m^2 of inertia.\n"
      << "- **Sensor**: resolver quantisation " << fmt(base.plant.quantisation[0] * 1e6, 2)
      << " urad (2^20 counts per revolution, assumed) on a grid offset drawn per seed; no noise.\n"
      << "- **Velocity**: filtered difference at " << fmt(base.estimator.cutoff_hz, 0)
      << " Hz on the RC; the exact-sign Coulomb term of n^ flips on its noise near zero velocity.\n"
      << "- **Mismatch**: masses, centres of mass, inertias and friction off by 5-20 %, Stribeck "
-        "breakaway (x" << base.uncertainty.stribeck_ratio << ") the model lacks, actuator lag "
+        "breakaway (x"
+     << base.uncertainty.stribeck_ratio << ") the model lacks, actuator lag "
      << fmt(base.plant.actuator_time_constant[0] * 1e3, 1) << " ms (see the scenario file).\n"
      << "- **beta** = " << base.law.sosm.beta << " 1/s (not given in the paper), "
      << (base.law.sosm.form == control::SosmForm::kPaper ? "paper" : "compensated") << " form.\n"
-     << "- **Timing**: RC and MC at 1 kHz, MC phase 0.5 ms after the RC; local at 500 Hz with 1 ms of "
-        "computation; base network latency " << base.downlink.base_latency_ms << " ms.\n\n";
+     << "- **Timing**: RC and MC at 1 kHz, MC phase 0.5 ms after the RC; local at 500 Hz with 1 ms "
+        "of "
+        "computation; base network latency "
+     << base.downlink.base_latency_ms << " ms.\n\n";
 
   md << "## Figures\n\n" << plot_note << "\n\n";
   md << "![Figure 7](fig7_step.png)\n\n*Like the paper's Figure 7: step reference, central with "
         "jitter <= 12 ms (left) vs split with jitter <= 30 ms (right).*\n\n";
-  md << "![Figure 8](fig8_sin.png)\n\n*Like Figure 8: sinusoidal reference tracked by split, jitter "
+  md << "![Figure 8](fig8_sin.png)\n\n*Like Figure 8: sinusoidal reference tracked by split, "
+        "jitter "
         "<= 30 ms.*\n\n";
   md << "![Figure 9](fig9_spline.png)\n\n*Like Figure 9: spline reference tracked by split, jitter "
         "<= 30 ms.*\n\n";
@@ -431,9 +460,12 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
 
   if (r.options.studies) {
     md << "## Beyond the paper: where split stops holding\n\n"
-       << "Split swept in T_max (0 to 200 ms) and, at 30 ms, in loss (0 to 50 %, and on to 100 %), every reference, "
-       << r.options.seeds << " seeds per point. Holding means: mean RMS within 1.5x of central at 0 ms "
-          "of the same reference (the table's case), on that joint. ![split vs T_max](sweep_t_max.png) "
+       << "Split swept in T_max (0 to 200 ms) and, at 30 ms, in loss (0 to 50 %, and on to 100 %), "
+          "every reference, "
+       << r.options.seeds
+       << " seeds per point. Holding means: mean RMS within 1.5x of central at 0 ms "
+          "of the same reference (the table's case), on that joint. ![split vs "
+          "T_max](sweep_t_max.png) "
           "![split vs loss](sweep_loss.png)\n\n";
     for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
       const CaseResult* c0 = find_case(r, ref, Placement::kCentral, 0);
@@ -441,7 +473,7 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
       std::string sep;
       for (const Threshold& t : split_thresholds(r, r.t_max_sweep, ref)) {
         md << sep << "joint " << t.joint + 1 << " "
-           << (!t.fails_from ? "holds to 200 ms"
+           << (!t.fails_from    ? "holds to 200 ms"
                : !t.holds_up_to ? cat("fails already at ", fmt(*t.fails_from, 0), " ms")
                                 : cat("holds to ", fmt(*t.holds_up_to, 0), " ms, fails from ",
                                       fmt(*t.fails_from, 0), " ms"));
@@ -451,25 +483,26 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
       sep.clear();
       for (const Threshold& t : split_thresholds(r, r.loss_sweep, ref)) {
         md << sep << "joint " << t.joint + 1 << " "
-           << (!t.fails_from ? "holds to 100 %"
+           << (!t.fails_from    ? "holds to 100 %"
                : !t.holds_up_to ? cat("fails already at ", fmt(*t.fails_from * 100, 0), " %")
                                 : cat("holds to ", fmt(*t.holds_up_to * 100, 0), " %, fails from ",
                                       fmt(*t.fails_from * 100, 0), " %"));
         sep = "; ";
       }
       md << ".\n\n";
-      md << md_row({"T_max [ms]", "split RMS [deg]", "ratio to central at 0 ms", "age of n^ p99 [ms]",
-                    "eq. 14 d: RMS [N m]", "d: p99 [N m]"});
+      md << md_row({"T_max [ms]", "split RMS [deg]", "ratio to central at 0 ms",
+                    "age of n^ p99 [ms]", "eq. 14 d: RMS [N m]", "d: p99 [N m]"});
       md << md_row({"---", "---", "---", "---", "---", "---"});
       for (double t : kTmaxValues) {
         const SweepPoint* ps = point(r.t_max_sweep, {ref_name(ref), texts({t})[0]});
         if (!ps) continue;
         const Metrics& m = ps->runs.front().metrics;
-        md << md_row({texts({t})[0], vec_cells(ps->mean_rms_deg),
-                      vec_cells(ps->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
-                      fmt(m.command_age_ms.p99, 1),
-                      m.model_term_error_rms_nm.size() ? vec_cells(m.model_term_error_rms_nm, 1) : "-",
-                      m.model_term_error_p99_nm.size() ? vec_cells(m.model_term_error_p99_nm, 1) : "-"});
+        md << md_row(
+            {texts({t})[0], vec_cells(ps->mean_rms_deg),
+             vec_cells(ps->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
+             fmt(m.command_age_ms.p99, 1),
+             m.model_term_error_rms_nm.size() ? vec_cells(m.model_term_error_rms_nm, 1) : "-",
+             m.model_term_error_p99_nm.size() ? vec_cells(m.model_term_error_p99_nm, 1) : "-"});
       }
       md << "\n";
     }
@@ -487,22 +520,32 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
     bool all_hold = true;
     for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline})
       for (const auto* sw : {&r.t_max_sweep, &r.loss_sweep})
-        for (const Threshold& t : split_thresholds(r, *sw, ref)) all_hold = all_hold && !t.fails_from;
+        for (const Threshold& t : split_thresholds(r, *sw, ref))
+          all_hold = all_hold && !t.fails_from;
     md << "**What the sweeps say.** "
-       << (all_hold ? "Split never left the 1.5x band: not at T_max = 200 ms, not at 50 % loss, and not "
-                      "even at 100 % downlink loss, where n^ never arrives and the RC adds its own g^(q) "
-                      "in its place."
-                    : "Split leaves the 1.5x band where the lists above say.")
-       << "\n\n**Why.** In split, the SOSM and tau' = B^ y run on the RC's own fresh samples whatever "
+       << (all_hold
+               ? "Split never left the 1.5x band: not at T_max = 200 ms, not at 50 % loss, and not "
+                 "even at 100 % downlink loss, where n^ never arrives and the RC adds its own "
+                 "g^(q) "
+                 "in its place."
+               : "Split leaves the 1.5x band where the lists above say.")
+       << "\n\n**Why.** In split, the SOSM and tau' = B^ y run on the RC's own fresh samples "
+          "whatever "
           "the network does; only n^ arrives late, and its lateness is eq. 14's disturbance "
-          "d = n^(q(t-T), q'(t-T)) - n^(q(t), q'(t)), measured above on the RC every period. It grows "
+          "d = n^(q(t-T), q'(t-T)) - n^(q(t), q'(t)), measured above on the RC every period. It "
+          "grows "
           "with the age of the n^ applied, but the age grows much slower than T_max: at 1 kHz many "
           "messages are in flight and newest-wins keeps the luckiest (p99 age "
-       << fmt(point(r.t_max_sweep, {"sin", "200"}) ? point(r.t_max_sweep, {"sin", "200"})->runs.front().metrics.command_age_ms.p99 : 0, 0)
-       << " ms at T_max = 200 ms). And d is bounded by the range n^ sweeps along the trajectory, which the "
+       << fmt(point(r.t_max_sweep, {"sin", "200"})
+                  ? point(r.t_max_sweep, {"sin", "200"})->runs.front().metrics.command_age_ms.p99
+                  : 0,
+              0)
+       << " ms at T_max = 200 ms). And d is bounded by the range n^ sweeps along the trajectory, "
+          "which the "
           "SOSM rejects while W_max > 1.9 |F| (eq. 11, alpha* = 0.9), with d's share of F about "
           "beta B^-1 d plus its rate. From the measured p99 |d| at T_max = 200 ms and B^(0):\n\n";
-    md << md_row({"reference", "1.9 beta p99(abs d_i) / B^_ii [rad/s^3] (j1 / j2 / j3)", "W_max", "margin W_max / that"});
+    md << md_row({"reference", "1.9 beta p99(abs d_i) / B^_ii [rad/s^3] (j1 / j2 / j3)", "W_max",
+                  "margin W_max / that"});
     md << md_row({"---", "---", "---", "---"});
     for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
       const SweepPoint* p = point(r.t_max_sweep, {ref_name(ref), "200"});
@@ -513,15 +556,22 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
         need[i] = 1.9 * base.law.sosm.beta * d[i] / B0(i, i);
         margin[i] = base.law.sosm.w_max[i] / need[i];
       }
-      md << md_row({ref_name(ref), vec_cells(need, 1), vec_cells(base.law.sosm.w_max, 0), vec_cells(margin, 1)});
+      md << md_row({ref_name(ref), vec_cells(need, 1), vec_cells(base.law.sosm.w_max, 0),
+                    vec_cells(margin, 1)});
     }
-    md << "\nThe Coulomb term's sign flips make d jump by 2 Fd (133 N m on joint 1) when n^ is computed "
-          "from a velocity of the other sign: the rate part of F spikes there, and the SOSM rides it "
-          "through. Table 1's W_max, tuned on the real robot for its whole model error, leaves this much "
-          "room, so the delay only matters when it makes the disturbance comparable to W_max: faster "
-          "references, heavier payloads, or a smaller W_max. Central, in contrast, applies the whole "
+    md << "\nThe Coulomb term's sign flips make d jump by 2 Fd (133 N m on joint 1) when n^ is "
+          "computed "
+          "from a velocity of the other sign: the rate part of F spikes there, and the SOSM rides "
+          "it "
+          "through. Table 1's W_max, tuned on the real robot for its whole model error, leaves "
+          "this much "
+          "room, so the delay only matters when it makes the disturbance comparable to W_max: "
+          "faster "
+          "references, heavier payloads, or a smaller W_max. Central, in contrast, applies the "
+          "whole "
           "switching law late, and degrades from the first milliseconds of jitter. "
-          "`controller.friction_on_rc: true` removes the friction part of d by computing it on the RC "
+          "`controller.friction_on_rc: true` removes the friction part of d by computing it on the "
+          "RC "
           "from the fresh sample (DESIGN section 3).\n\n";
     md << "## The beta each SOSM form tolerates\n\n"
        << "Central at 0 ms, sinusoid, " << std::min(r.options.seeds, 3)
@@ -549,16 +599,20 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
       md << "## Plant integrator check\n\nSplit at 30 ms, sinusoid: semi-implicit Euler "
          << vec_cells(eu->mean_rms_deg) << " deg vs RK4 " << vec_cells(rk->mean_rms_deg)
          << " deg; largest relative difference "
-         << fmt(100.0 * ((eu->mean_rms_deg - rk->mean_rms_deg).cwiseAbs().cwiseQuotient(rk->mean_rms_deg))
-                            .maxCoeff(), 2)
+         << fmt(100.0 * ((eu->mean_rms_deg - rk->mean_rms_deg)
+                             .cwiseAbs()
+                             .cwiseQuotient(rk->mean_rms_deg))
+                            .maxCoeff(),
+                2)
          << " %.\n\n";
     }
   }
 
   md << "## Time\n\n"
-     << "- simulations of the table's cases: " << r.cases_runs << " runs, " << fmt(r.cases_simulated_s, 0)
-     << " s simulated, " << r.cases_substeps << " plant substeps, in " << fmt(r.cases_wall_s, 3)
-     << " s of wall time on " << (r.options.batch.threads > 0 ? cat(r.options.batch.threads) : std::string("all"))
+     << "- simulations of the table's cases: " << r.cases_runs << " runs, "
+     << fmt(r.cases_simulated_s, 0) << " s simulated, " << r.cases_substeps
+     << " plant substeps, in " << fmt(r.cases_wall_s, 3) << " s of wall time on "
+     << (r.options.batch.threads > 0 ? cat(r.options.batch.threads) : std::string("all"))
      << " cores (" << fmt(static_cast<double>(r.cases_substeps) / r.cases_wall_s / 1e6, 2)
      << " M substeps/s)\n";
   if (r.options.studies) md << "- studies: " << fmt(r.studies_wall_s, 2) << " s\n";

@@ -68,10 +68,11 @@ double YamlReader::to_number(const YAML::Node& v, const std::string& key) const 
 }
 
 void YamlReader::check_range(double x, const std::string& key, const Range& r) const {
-  if (r.positive && !(x > 0.0))
-    throw Error(expected_found(where(key), "a number > 0", cat(x)));
-  if (r.min && x < *r.min) throw Error(expected_found(where(key), cat("a number >= ", *r.min), cat(x)));
-  if (r.max && x > *r.max) throw Error(expected_found(where(key), cat("a number <= ", *r.max), cat(x)));
+  if (r.positive && !(x > 0.0)) throw Error(expected_found(where(key), "a number > 0", cat(x)));
+  if (r.min && x < *r.min)
+    throw Error(expected_found(where(key), cat("a number >= ", *r.min), cat(x)));
+  if (r.max && x > *r.max)
+    throw Error(expected_found(where(key), cat("a number <= ", *r.max), cat(x)));
 }
 
 double YamlReader::number(const std::string& key, double fallback, Range range) {
@@ -170,7 +171,8 @@ YAML::Node load_yaml(const std::string& path) {
   try {
     return YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    throw Error(cat(path, ":", e.mark.line + 1, ":", e.mark.column + 1, ": malformed YAML: ", e.msg));
+    throw Error(
+        cat(path, ":", e.mark.line + 1, ":", e.mark.column + 1, ": malformed YAML: ", e.msg));
   }
 }
 

@@ -59,8 +59,8 @@ MacKey load_key_file(const std::string& path) {
                                cat(text.size(), " characters")));
   MacKey key;
   std::size_t bin_len = 0;
-  if (sodium_hex2bin(key.bytes.data(), key.bytes.size(), text.c_str(), text.size(), nullptr, &bin_len,
-                     nullptr) != 0 ||
+  if (sodium_hex2bin(key.bytes.data(), key.bytes.size(), text.c_str(), text.size(), nullptr,
+                     &bin_len, nullptr) != 0 ||
       bin_len != kKeySize)
     throw Error(expected_found(cat("key file '", path, "'"), "64 hexadecimal characters",
                                "other characters"));

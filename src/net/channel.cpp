@@ -30,7 +30,8 @@ void validate(const ChannelSpec& s, const char* where) {
   probability(s.reorder_probability, where, "reorder_probability");
   non_negative(s.reorder_extra_ms, where, "reorder_extra_ms");
   if (s.outage_start_ms >= 0.0 && !(s.outage_end_ms > s.outage_start_ms))
-    throw Error(expected_found(cat(where, ".outage_end_ms"), "> outage_start_ms", cat(s.outage_end_ms)));
+    throw Error(
+        expected_found(cat(where, ".outage_end_ms"), "> outage_start_ms", cat(s.outage_end_ms)));
 }
 
 ChannelModel::ChannelModel(const ChannelSpec& spec, std::uint64_t seed) : spec_(spec), rng_(seed) {
@@ -56,8 +57,8 @@ ChannelModel::Fate ChannelModel::next() noexcept {
   const double u_reorder = rng_.uniform();
 
   double delay_ms = spec_.base_latency_ms;
-  delay_ms += spec_.distribution == DelayDistribution::kUniform ? u_delay * spec_.t_max_ms
-                                                                : spec_.t_max_ms;
+  delay_ms +=
+      spec_.distribution == DelayDistribution::kUniform ? u_delay * spec_.t_max_ms : spec_.t_max_ms;
   if (u_reorder < spec_.reorder_probability) delay_ms += spec_.reorder_extra_ms;
   f.delay = from_ms(delay_ms);
 

@@ -61,9 +61,10 @@ Endpoint resolve(const std::string& text) {
     host = text.substr(0, colon);
     port = text.substr(colon + 1);
   }
-  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos || port.size() > 5 ||
-      std::stoul(port) > 65535)
-    throw Error(expected_found(cat("address '", text, "' port"), "a number 0..65535", cat("'", port, "'")));
+  if (port.empty() || port.find_first_not_of("0123456789") != std::string::npos ||
+      port.size() > 5 || std::stoul(port) > 65535)
+    throw Error(
+        expected_found(cat("address '", text, "' port"), "a number 0..65535", cat("'", port, "'")));
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_DGRAM;
@@ -143,7 +144,8 @@ UdpSocket UdpSocket::bind(const std::string& host_port) {
   const Endpoint e = resolve(host_port);
   UdpSocket s;
   s.fd_ = ::socket(e.addr.ss_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (s.fd_ < 0) throw Error(cat("cannot open a UDP socket for '", host_port, "': ", std::strerror(errno)));
+  if (s.fd_ < 0)
+    throw Error(cat("cannot open a UDP socket for '", host_port, "': ", std::strerror(errno)));
   const int buf = 4 << 20;
   ::setsockopt(s.fd_, SOL_SOCKET, SO_RCVBUF, &buf, sizeof buf);
   ::setsockopt(s.fd_, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
@@ -184,7 +186,8 @@ long UdpSocket::receive(std::span<std::uint8_t> buf, Endpoint& from) noexcept {
   const ssize_t n = ::recvfrom(fd_, buf.data(), buf.size(), MSG_DONTWAIT | MSG_TRUNC,
                                reinterpret_cast<sockaddr*>(&from.addr), &from.len);
   if (n < 0) return -1;
-  return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1 : static_cast<long>(n);
+  return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1
+                                              : static_cast<long>(n);
 }
 
 long UdpSocket::receive(std::span<std::uint8_t> buf, Endpoint& from, TimeNs& arrival) noexcept {
@@ -201,7 +204,8 @@ long UdpSocket::receive(std::span<std::uint8_t> buf, Endpoint& from, TimeNs& arr
   if (n < 0) return -1;
   from.len = h.msg_namelen;
   arrival = arrival_time(h);
-  return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1 : static_cast<long>(n);
+  return n > static_cast<ssize_t>(buf.size()) ? static_cast<long>(buf.size()) + 1
+                                              : static_cast<long>(n);
 }
 
 void UdpSocket::enable_timestamps() {
@@ -242,7 +246,8 @@ int UdpSocket::send_batch(SendBatch& b) noexcept {
   }
   int sent = 0;
   while (sent < b.count_) {
-    const int n = ::sendmmsg(fd_, b.msgs_ + sent, static_cast<unsigned>(b.count_ - sent), MSG_DONTWAIT);
+    const int n =
+        ::sendmmsg(fd_, b.msgs_ + sent, static_cast<unsigned>(b.count_ - sent), MSG_DONTWAIT);
     if (n <= 0) break;
     sent += n;
   }

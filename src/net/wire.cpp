@@ -54,13 +54,15 @@ class Reader {
   std::uint8_t u8() noexcept { return in_[at_++]; }
   std::uint32_t u32() noexcept {
     std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<std::uint32_t>(in_[at_ + static_cast<std::size_t>(i)]) << (8 * i);
+    for (int i = 0; i < 4; ++i)
+      v |= static_cast<std::uint32_t>(in_[at_ + static_cast<std::size_t>(i)]) << (8 * i);
     at_ += 4;
     return v;
   }
   std::uint64_t u64() noexcept {
     std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(in_[at_ + static_cast<std::size_t>(i)]) << (8 * i);
+    for (int i = 0; i < 8; ++i)
+      v |= static_cast<std::uint64_t>(in_[at_ + static_cast<std::size_t>(i)]) << (8 * i);
     at_ += 8;
     return v;
   }
@@ -88,7 +90,8 @@ void write_header(Writer& w, const Header& h, bool authenticated, std::size_t pa
   w.u32(kMagic);
   w.u8(h.version);
   w.u8(static_cast<std::uint8_t>(h.type));
-  w.u8(static_cast<std::uint8_t>((h.flags & ~kFlagAuthenticated) | (authenticated ? kFlagAuthenticated : 0)));
+  w.u8(static_cast<std::uint8_t>((h.flags & ~kFlagAuthenticated) |
+                                 (authenticated ? kFlagAuthenticated : 0)));
   w.u8(h.joints);
   w.u32(h.robot_id);
   w.u64(h.session);
@@ -120,16 +123,26 @@ std::size_t encode(Header h, MsgType type, const MacKey& key, std::span<std::uin
 
 const char* to_string(WireError e) noexcept {
   switch (e) {
-    case WireError::kNone: return "ok";
-    case WireError::kTooShort: return "too-short";
-    case WireError::kBadMagic: return "bad-magic";
-    case WireError::kBadVersion: return "bad-version";
-    case WireError::kBadType: return "bad-type";
-    case WireError::kBadJoints: return "bad-joint-count";
-    case WireError::kBadSize: return "bad-size";
-    case WireError::kNotFinite: return "not-finite";
-    case WireError::kUnauthenticated: return "unauthenticated";
-    case WireError::kUnexpectedTag: return "unexpected-tag";
+    case WireError::kNone:
+      return "ok";
+    case WireError::kTooShort:
+      return "too-short";
+    case WireError::kBadMagic:
+      return "bad-magic";
+    case WireError::kBadVersion:
+      return "bad-version";
+    case WireError::kBadType:
+      return "bad-type";
+    case WireError::kBadJoints:
+      return "bad-joint-count";
+    case WireError::kBadSize:
+      return "bad-size";
+    case WireError::kNotFinite:
+      return "not-finite";
+    case WireError::kUnauthenticated:
+      return "unauthenticated";
+    case WireError::kUnexpectedTag:
+      return "unexpected-tag";
   }
   return "?";
 }
@@ -137,12 +150,17 @@ const char* to_string(WireError e) noexcept {
 std::size_t payload_size(MsgType type, int n) noexcept {
   const auto un = static_cast<std::size_t>(n);
   switch (type) {
-    case MsgType::kHello: return 1 + 4 + kNonceSize;
-    case MsgType::kWelcome: return 2 * kNonceSize;
-    case MsgType::kReject: return 1 + 4 + 4;
-    case MsgType::kSample: return 8 + 1 + 16 * un;       // t_sample, flags, q[n], v[n]
+    case MsgType::kHello:
+      return 1 + 4 + kNonceSize;
+    case MsgType::kWelcome:
+      return 2 * kNonceSize;
+    case MsgType::kReject:
+      return 1 + 4 + 4;
+    case MsgType::kSample:
+      return 8 + 1 + 16 * un;  // t_sample, flags, q[n], v[n]
     case MsgType::kModelTerm:
-    case MsgType::kTorque: return 8 + 8 + 8 * un;        // sample_seq, t_sample, values[n]
+    case MsgType::kTorque:
+      return 8 + 8 + 8 * un;  // sample_seq, t_sample, values[n]
   }
   return 0;
 }
@@ -218,8 +236,10 @@ WireError decode_header(std::span<const std::uint8_t> in, Header& h) noexcept {
   // so a peer of another version can still be told why it is refused
   if (h.version != kVersion) return WireError::kBadVersion;
   if (!known(type)) return WireError::kBadType;
-  const bool handshake = h.type == MsgType::kHello || h.type == MsgType::kWelcome || h.type == MsgType::kReject;
-  if (h.joints > kMaxJoints || (!handshake && h.joints == 0) || (h.type == MsgType::kHello && h.joints == 0))
+  const bool handshake =
+      h.type == MsgType::kHello || h.type == MsgType::kWelcome || h.type == MsgType::kReject;
+  if (h.joints > kMaxJoints || (!handshake && h.joints == 0) ||
+      (h.type == MsgType::kHello && h.joints == 0))
     return WireError::kBadJoints;
   const std::size_t tag = (h.flags & kFlagAuthenticated) ? kTagSize : 0;
   if (in.size() != kHeaderSize + payload_size(h.type, h.joints) + tag) return WireError::kBadSize;
@@ -233,8 +253,9 @@ WireError verify(std::span<const std::uint8_t> in, const Header& h, const MacKey
   std::array<std::uint8_t, kTagSize> expected;
   const std::size_t body = in.size() - kTagSize;
   mac(key, in.first(body), expected);
-  return sodium_memcmp(expected.data(), in.data() + body, kTagSize) == 0 ? WireError::kNone
-                                                                          : WireError::kUnauthenticated;
+  return sodium_memcmp(expected.data(), in.data() + body, kTagSize) == 0
+             ? WireError::kNone
+             : WireError::kUnauthenticated;
 }
 
 WireError decode_hello(std::span<const std::uint8_t> in, Hello& p) noexcept {

@@ -67,8 +67,7 @@ void validate(const CosimConfig& c) {
   require(t.mc_period > 0, "mc_period", "> 0", t.mc_period);
   require(t.rc_exec >= 0 && t.rc_exec < t.rc_period, "rc_exec", "in [0, rc_period)", t.rc_exec);
   require(t.rc_send >= 0 && t.rc_send < t.rc_period, "rc_send", "in [0, rc_period)", t.rc_send);
-  require(t.mc_phase >= 0 && t.mc_phase < t.mc_period, "mc_phase", "in [0, mc_period)",
-          t.mc_phase);
+  require(t.mc_phase >= 0 && t.mc_phase < t.mc_period, "mc_phase", "in [0, mc_period)", t.mc_phase);
   require(t.mc_exec >= 0 && t.mc_exec < t.mc_period, "mc_exec", "in [0, mc_period)", t.mc_exec);
   require(c.duration > 0, "duration", "> 0", c.duration);
   require(c.log_period > 0, "log_period", "> 0", c.log_period);
@@ -131,8 +130,10 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         robot.read(ev.t, meas);
         const Status st = rc.tick(meas, rc_out);
         ++result.rc_ticks;
-        if (st == Status::kNoData) ++result.rc_without_command;
-        else if (!ok(st)) ++result.controller_faults;
+        if (st == Status::kNoData)
+          ++result.rc_without_command;
+        else if (!ok(st))
+          ++result.controller_faults;
         schedule(ev.t + tm.rc_exec, Kind::kActuate, torques.put(rc_out.u));
         if (rc.tracker()) last_y = rc_out.y;
         if (rc_out.command_age >= 0) {
@@ -144,8 +145,10 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         if (rc_out.send) {
           ++result.uplink.sent;
           const net::ChannelModel::Fate f = uplink.next(ev.t);
-          if (f.lost) ++result.uplink.lost;
-          else schedule(ev.t + tm.rc_send + f.delay, Kind::kDeliverToMc, samples.put(rc_out.sample));
+          if (f.lost)
+            ++result.uplink.lost;
+          else
+            schedule(ev.t + tm.rc_send + f.delay, Kind::kDeliverToMc, samples.put(rc_out.sample));
         }
         schedule(ev.t + tm.rc_period, Kind::kRcTick);
         break;
@@ -162,8 +165,10 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         if (mc_out.send) {
           ++result.downlink.sent;
           const net::ChannelModel::Fate f = downlink.next(ev.t);
-          if (f.lost) ++result.downlink.lost;
-          else schedule(ev.t + tm.mc_exec + f.delay, Kind::kDeliverToRc, commands.put(mc_out.command));
+          if (f.lost)
+            ++result.downlink.lost;
+          else
+            schedule(ev.t + tm.mc_exec + f.delay, Kind::kDeliverToRc, commands.put(mc_out.command));
         }
         if (!on_arrival) schedule(ev.t + tm.mc_period, Kind::kMcTick);
         break;

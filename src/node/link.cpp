@@ -38,12 +38,15 @@ Sender::~Sender() {
 }
 
 void Sender::put(std::span<const std::uint8_t> bytes, const net::Endpoint& to) noexcept {
-  if (socket_.send_to(bytes, to)) sent_.fetch_add(1, std::memory_order_relaxed);
-  else failed_.fetch_add(1, std::memory_order_relaxed);
+  if (socket_.send_to(bytes, to))
+    sent_.fetch_add(1, std::memory_order_relaxed);
+  else
+    failed_.fetch_add(1, std::memory_order_relaxed);
   if (mirror_.valid()) socket_.send_to(bytes, mirror_);
 }
 
-void Sender::send(std::span<const std::uint8_t> bytes, const net::Endpoint& to, TimeNs now) noexcept {
+void Sender::send(std::span<const std::uint8_t> bytes, const net::Endpoint& to,
+                  TimeNs now) noexcept {
   if (!impaired_) {
     put(bytes, to);
     return;
@@ -71,7 +74,8 @@ void Sender::run() noexcept {
     const bool stopping = stop_.load();
     std::size_t tail = tail_.load(std::memory_order_relaxed);
     const std::size_t head = head_.load(std::memory_order_acquire);
-    for (; tail != head && pending_.size() < pending_.capacity(); ++tail) pending_.push_back(ring_[tail % kRing]);
+    for (; tail != head && pending_.size() < pending_.capacity(); ++tail)
+      pending_.push_back(ring_[tail % kRing]);
     tail_.store(tail, std::memory_order_release);
     const TimeNs now = rt::now();
     for (std::size_t i = 0; i < pending_.size();) {

@@ -1,29 +1,37 @@
 #include "splitloop/node/nodes.hpp"
 
-#include "splitloop/core/error.hpp"
-#include "splitloop/dynamics/algorithms.hpp"
-
 #include <algorithm>
 #include <cmath>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
 
 namespace splitloop::node {
 
 std::string to_string(Placement p) {
   switch (p) {
-    case Placement::kLocal: return "local";
-    case Placement::kCentral: return "central";
-    case Placement::kSplit: return "split";
+    case Placement::kLocal:
+      return "local";
+    case Placement::kCentral:
+      return "central";
+    case Placement::kSplit:
+      return "split";
   }
   return "?";
 }
 
 const char* to_string(SafeReason r) noexcept {
   switch (r) {
-    case SafeReason::kNone: return "none";
-    case SafeReason::kStale: return "stale-commands";
-    case SafeReason::kVelocity: return "velocity-limit";
-    case SafeReason::kPosition: return "position-limit";
-    case SafeReason::kNotFinite: return "non-finite-torque";
+    case SafeReason::kNone:
+      return "none";
+    case SafeReason::kStale:
+      return "stale-commands";
+    case SafeReason::kVelocity:
+      return "velocity-limit";
+    case SafeReason::kPosition:
+      return "position-limit";
+    case SafeReason::kNotFinite:
+      return "non-finite-torque";
   }
   return "?";
 }
@@ -44,8 +52,12 @@ RcNode::RcNode(const RcNodeConfig& config)
   if (config_.control.identified == nullptr) throw Error("RC node: no identified model given");
   const int n = config_.control.identified->nv();
   switch (config_.placement) {
-    case Placement::kLocal: full_.configure(config_.control); break;
-    case Placement::kSplit: lw_.configure(config_.control); break;
+    case Placement::kLocal:
+      full_.configure(config_.control);
+      break;
+    case Placement::kSplit:
+      lw_.configure(config_.control);
+      break;
     case Placement::kCentral:
       hold_.configure(*config_.control.identified, config_.control.sign_smoothing);
       break;
@@ -68,23 +80,29 @@ RcNode::RcNode(const RcNodeConfig& config)
     if (given.size() != n)
       throw Error(expected_found(cat("safety ", name), cat(n, " values"), cat(given.size())));
     for (int i = 0; i < n; ++i)
-      if (!(given[i] > 0.0)) throw Error(expected_found(cat("safety ", name, "[", i, "]"), "> 0", cat(given[i])));
+      if (!(given[i] > 0.0))
+        throw Error(expected_found(cat("safety ", name, "[", i, "]"), "> 0", cat(given[i])));
     return given;
   };
   const double w = 15.0;
   kp_ = per_joint(sc.hold_kp, "hold_kp", [&](int i) { return B(i, i) * w * w; });
   kd_ = per_joint(sc.hold_kd, "hold_kd", [&](int i) { return B(i, i) * 2.0 * 0.9 * w; });
-  tau_limit_ = per_joint(sc.torque_limit, "torque_limit", [&](int i) { return model.joint(i).limits.effort; });
-  vel_limit_ = per_joint(sc.velocity_limit, "velocity_limit", [&](int i) { return model.joint(i).limits.velocity; });
+  tau_limit_ = per_joint(sc.torque_limit, "torque_limit",
+                         [&](int i) { return model.joint(i).limits.effort; });
+  vel_limit_ = per_joint(sc.velocity_limit, "velocity_limit",
+                         [&](int i) { return model.joint(i).limits.velocity; });
   pos_lo_ = Vec(n);
   pos_hi_ = Vec(n);
   for (int i = 0; i < n; ++i) {
     pos_lo_[i] = model.joint(i).limits.lower - sc.position_margin;
     pos_hi_[i] = model.joint(i).limits.upper + sc.position_margin;
   }
-  if (sc.stale_after <= 0) throw Error(expected_found("safety stale_after", "> 0 ms", cat(sc.stale_after)));
-  if (sc.resume_after < 1) throw Error(expected_found("safety resume_after", ">= 1", cat(sc.resume_after)));
-  if (!(sc.torque_rate > 0.0)) throw Error(expected_found("safety torque_rate", "> 0 [N m/s]", cat(sc.torque_rate)));
+  if (sc.stale_after <= 0)
+    throw Error(expected_found("safety stale_after", "> 0 ms", cat(sc.stale_after)));
+  if (sc.resume_after < 1)
+    throw Error(expected_found("safety resume_after", ">= 1", cat(sc.resume_after)));
+  if (!(sc.torque_rate > 0.0))
+    throw Error(expected_found("safety torque_rate", "> 0 [N m/s]", cat(sc.torque_rate)));
   hold_q_ = Vec::Zero(n);
   last_u_ = Vec::Zero(n);
 }
@@ -116,9 +134,12 @@ void RcNode::safe_torque(const Vec& q, const Vec& v) noexcept {
 
 const control::Tracker* RcNode::tracker() const noexcept {
   switch (config_.placement) {
-    case Placement::kLocal: return &full_.tracker();
-    case Placement::kSplit: return &lw_.tracker();
-    case Placement::kCentral: return nullptr;
+    case Placement::kLocal:
+      return &full_.tracker();
+    case Placement::kSplit:
+      return &lw_.tracker();
+    case Placement::kCentral:
+      return nullptr;
   }
   return nullptr;
 }
@@ -132,7 +153,8 @@ void RcNode::receive(const net::Command& c) noexcept {
 
 bool RcNode::model_term_error(Vec& d) noexcept {
   if (config_.placement != Placement::kSplit || !inbox_.has() || last_q_.size() == 0) return false;
-  const Vec& fresh = lw_.terms().n_hat(last_q_, estimator_.velocity(), !config_.control.friction_on_rc);
+  const Vec& fresh =
+      lw_.terms().n_hat(last_q_, estimator_.velocity(), !config_.control.friction_on_rc);
   d = inbox_.get().values - fresh;
   return true;
 }
@@ -245,8 +267,12 @@ McNode::McNode(const McNodeConfig& config) : config_(config) {
   if (config_.control.identified == nullptr) throw Error("MC node: no identified model given");
   const int n = config_.control.identified->nv();
   switch (config_.placement) {
-    case Placement::kCentral: full_.configure(config_.control); break;
-    case Placement::kSplit: h_.configure(config_.control); break;
+    case Placement::kCentral:
+      full_.configure(config_.control);
+      break;
+    case Placement::kSplit:
+      h_.configure(config_.control);
+      break;
     case Placement::kLocal:
       throw Error(expected_found("MC node placement", "central or split", "local (no MC)"));
   }

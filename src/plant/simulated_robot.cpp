@@ -13,8 +13,8 @@ namespace {
 Vec per_joint(const Vec& v, int n, double fill, const char* name) {
   if (v.size() == 0) return Vec::Constant(n, fill);
   if (v.size() != n)
-    throw Error(expected_found(cat("plant ", name), cat(n, " values (one per joint)"),
-                               cat(v.size())));
+    throw Error(
+        expected_found(cat("plant ", name), cat(n, " values (one per joint)"), cat(v.size())));
   if (!all_finite(v)) throw Error(expected_found(cat("plant ", name), "finite values", "NaN/Inf"));
   return v;
 }
@@ -40,17 +40,19 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
   Vec effort(n);
   for (int i = 0; i < n; ++i) effort[i] = model_.joint(i).limits.effort;
   config_.quantisation = per_joint(config_.quantisation, n, 0.0, "quantisation");
-  config_.quantisation_offset = per_joint(config_.quantisation_offset, n, 0.0, "quantisation_offset");
+  config_.quantisation_offset =
+      per_joint(config_.quantisation_offset, n, 0.0, "quantisation_offset");
   config_.noise_std = per_joint(config_.noise_std, n, 0.0, "noise_std");
   config_.actuator_time_constant =
       per_joint(config_.actuator_time_constant, n, 0.0, "actuator_time_constant");
-  config_.torque_limit = config_.torque_limit.size() == 0 ? effort
-                                                          : per_joint(config_.torque_limit, n, 0.0,
-                                                                      "torque_limit");
+  config_.torque_limit = config_.torque_limit.size() == 0
+                             ? effort
+                             : per_joint(config_.torque_limit, n, 0.0, "torque_limit");
   const double h = to_seconds(config_.substep);
   lag_rate_ = Vec::Zero(n);
   for (int i = 0; i < n; ++i) {
-    require(config_.quantisation[i] >= 0.0, "quantisation", i, ">= 0 [rad]", config_.quantisation[i]);
+    require(config_.quantisation[i] >= 0.0, "quantisation", i, ">= 0 [rad]",
+            config_.quantisation[i]);
     require(config_.quantisation_offset[i] >= 0.0 && config_.quantisation_offset[i] < 1.0,
             "quantisation_offset", i, "a fraction of a count in [0, 1)",
             config_.quantisation_offset[i]);
@@ -195,9 +197,7 @@ void SimulatedRobot::step_rk4(double h) noexcept {
   // State (q, v, applied torque); the torque lags the held command.
   Vec a1(n), a2(n), a3(n), a4(n);
   Vec q(n), v(n), tau(n);
-  const auto tau_rate = [&](const Vec& x) -> Vec {
-    return (command_ - x).cwiseProduct(lag_rate_);
-  };
+  const auto tau_rate = [&](const Vec& x) -> Vec { return (command_ - x).cwiseProduct(lag_rate_); };
   bool ok = accel(q_, v_, applied_, a1);
   const Vec t1 = tau_rate(applied_);
 

@@ -11,8 +11,8 @@ double pct(const std::vector<double>& list, std::size_t i, std::size_t n, const 
   if (list.empty()) return 0.0;
   if (list.size() == 1) return list[0];
   if (list.size() != n)
-    throw Error(expected_found(cat("uncertainty ", name), cat("1 or ", n, " values"),
-                               cat(list.size())));
+    throw Error(
+        expected_found(cat("uncertainty ", name), cat("1 or ", n, " values"), cat(list.size())));
   return list[i];
 }
 
@@ -26,23 +26,24 @@ double scaled(double value, double percent, const std::string& what) {
 
 }  // namespace
 
-dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified,
-                            const UncertaintyProfile& p) {
+dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified, const UncertaintyProfile& p) {
   if (!(p.random_pct >= 0.0))
     throw Error(expected_found("uncertainty random_pct", ">= 0", cat(p.random_pct)));
   if (!(p.stribeck_ratio >= 1.0))
     throw Error(expected_found("uncertainty stribeck_ratio", ">= 1", cat(p.stribeck_ratio)));
   if (!(p.stribeck_velocity >= 0.0))
-    throw Error(expected_found("uncertainty stribeck_velocity", ">= 0 [rad/s]",
-                               cat(p.stribeck_velocity)));
+    throw Error(
+        expected_found("uncertainty stribeck_velocity", ">= 0 [rad/s]", cat(p.stribeck_velocity)));
   if (!(p.sign_smoothing >= 0.0))
-    throw Error(expected_found("uncertainty sign_smoothing", ">= 0 [rad/s]",
-                               cat(p.sign_smoothing)));
+    throw Error(
+        expected_found("uncertainty sign_smoothing", ">= 0 [rad/s]", cat(p.sign_smoothing)));
 
   dynamics::ModelSpec spec = identified;
   const std::size_t n = spec.joints.size();
   Rng rng(p.seed);
-  const auto draw = [&] { return p.random_pct > 0.0 ? rng.uniform(-p.random_pct, p.random_pct) : 0.0; };
+  const auto draw = [&] {
+    return p.random_pct > 0.0 ? rng.uniform(-p.random_pct, p.random_pct) : 0.0;
+  };
   for (std::size_t i = 0; i < n; ++i) {
     dynamics::JointSpec& j = spec.joints[i];
     const std::string where = cat("true plant joint '", j.name, "' ");

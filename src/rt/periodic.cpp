@@ -31,8 +31,8 @@ Histogram::Histogram() = default;
 int Histogram::bucket(TimeNs d) noexcept {
   if (d < 0) d = 0;
   const TimeNs us = d / 1000;
-  if (us < 1000) return static_cast<int>(us);                      // 1 us buckets
-  if (us < 10'000) return 1000 + static_cast<int>((us - 1000) / 10);  // 10 us
+  if (us < 1000) return static_cast<int>(us);                             // 1 us buckets
+  if (us < 10'000) return 1000 + static_cast<int>((us - 1000) / 10);      // 10 us
   if (us < 100'000) return 1900 + static_cast<int>((us - 10'000) / 100);  // 100 us
   return kBuckets - 1;
 }
@@ -100,24 +100,31 @@ RtReport apply(const RtSettings& s) {
     r.warnings.push_back(what);
   };
   if (s.lock_memory) {
-    if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0) r.locked = true;
-    else refuse(cat("mlockall failed: ", std::strerror(errno), "; pages may fault in the loop"));
+    if (::mlockall(MCL_CURRENT | MCL_FUTURE) == 0)
+      r.locked = true;
+    else
+      refuse(cat("mlockall failed: ", std::strerror(errno), "; pages may fault in the loop"));
   }
   if (s.cpu >= 0) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(s.cpu, &set);
-    if (::pthread_setaffinity_np(::pthread_self(), sizeof set, &set) == 0) r.pinned = true;
-    else refuse(cat("cannot pin to CPU ", s.cpu, ": ", std::strerror(errno)));
+    if (::pthread_setaffinity_np(::pthread_self(), sizeof set, &set) == 0)
+      r.pinned = true;
+    else
+      refuse(cat("cannot pin to CPU ", s.cpu, ": ", std::strerror(errno)));
   }
   if (s.priority > 0) {
-    if (s.priority > 99) throw Error(expected_found("real-time priority", "1..99", cat(s.priority)));
+    if (s.priority > 99)
+      throw Error(expected_found("real-time priority", "1..99", cat(s.priority)));
     sched_param sp{};
     sp.sched_priority = s.priority;
     const int rc = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp);
-    if (rc == 0) r.fifo = true;
-    else refuse(cat("cannot run SCHED_FIFO at priority ", s.priority, ": ", std::strerror(rc),
-                    "; the loop runs under the normal scheduler"));
+    if (rc == 0)
+      r.fifo = true;
+    else
+      refuse(cat("cannot run SCHED_FIFO at priority ", s.priority, ": ", std::strerror(rc),
+                 "; the loop runs under the normal scheduler"));
   }
   return r;
 }

@@ -25,7 +25,8 @@ std::string temp_dir(const std::string& name) {
 
 TEST(RunCommand, WritesACsvWithTimeFirstAndASummary) {
   const std::string out = temp_dir("splitloop_run_test");
-  const auto r = test::run(kBin + " run " + kTable2 + " --set duration_s=2 --set settling_s=1 --out " + out);
+  const auto r =
+      test::run(kBin + " run " + kTable2 + " --set duration_s=2 --set settling_s=1 --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("RMS error (eq. 20) [deg]"));
   std::ifstream csv(out + "/log.csv");
@@ -42,7 +43,8 @@ TEST(RunCommand, WritesACsvWithTimeFirstAndASummary) {
 }
 
 TEST(RunCommand, BadOverrideAndBadFile) {
-  auto r = test::run(kBin + " run " + kTable2 + " --set network.t_max_ms=fast --no-csv --out /tmp/x");
+  auto r =
+      test::run(kBin + " run " + kTable2 + " --set network.t_max_ms=fast --no-csv --out /tmp/x");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.out, HasSubstr("network.t_max_ms: expected a finite number, found 'fast'"));
   r = test::run(kBin + " run /nonexistent.yaml");
@@ -57,7 +59,8 @@ TEST(SweepCommand, TableJsonAndBothCores) {
   const std::string out = temp_dir("splitloop_sweep_test");
   const auto r = test::run(kBin + " sweep " + kTable2 +
                            " --set network.t_max_ms=0:15:30 --set placement=central,split --seeds 2"
-                           " --set duration_s=1 --set settling_s=0.5 --no-plot --out " + out);
+                           " --set duration_s=1 --set settling_s=0.5 --no-plot --out " +
+                           out);
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("12 runs"));
   std::ifstream f(out + "/sweep.json");

@@ -29,11 +29,12 @@ experiment::Scenario nominal(const std::string& law, node::Placement p) {
 class EveryLaw : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryLaw, TracksOnTheNominalPlant) {
-  for (node::Placement p : {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
+  for (node::Placement p :
+       {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
     const experiment::RunOutcome r = experiment::run_scenario(nominal(GetParam(), p), false);
     const double worst = r.metrics.rms_settled_deg.maxCoeff();
-    std::cout << "[ measured ] " << GetParam() << " " << node::to_string(p)
-              << " settled RMS [deg] " << r.metrics.rms_settled_deg.transpose() << "\n";
+    std::cout << "[ measured ] " << GetParam() << " " << node::to_string(p) << " settled RMS [deg] "
+              << r.metrics.rms_settled_deg.transpose() << "\n";
     // the sinusoid's amplitude is 30-40 deg: every law must be two orders better
     EXPECT_LT(worst, 0.3) << GetParam() << " in " << node::to_string(p);
     EXPECT_TRUE(r.metrics.finite);

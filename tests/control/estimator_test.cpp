@@ -53,8 +53,10 @@ TEST(Levant, TracksASinusoidWithinItsBound) {
 TEST(Estimator, RefusesBadSpecs) {
   EXPECT_THROW(VelocityEstimator({EstimatorType::kLevant, 0.0, Vec::Constant(2, 1.0), 10}, 3, 1e-3),
                Error);
-  EXPECT_THROW(VelocityEstimator({EstimatorType::kFilteredDifference, -1.0, {}, 10}, 3, 1e-3), Error);
-  EXPECT_THROW(VelocityEstimator({EstimatorType::kFilteredDifference, 10.0, {}, 10}, 3, 0.0), Error);
+  EXPECT_THROW(VelocityEstimator({EstimatorType::kFilteredDifference, -1.0, {}, 10}, 3, 1e-3),
+               Error);
+  EXPECT_THROW(VelocityEstimator({EstimatorType::kFilteredDifference, 10.0, {}, 10}, 3, 0.0),
+               Error);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // (central differences), smoothed variants continuous, spline periodic.
 
 #include "splitloop/control/reference.hpp"
+
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "support/test_support.hpp"
@@ -23,8 +24,10 @@ void expect_consistent(const Reference& r, double t, double tol) {
   const ReferenceSample m = at(r, t - h), c = at(r, t), p = at(r, t + h);
   for (int i = 0; i < r.size(); ++i) {
     EXPECT_NEAR((p.q[i] - m.q[i]) / (2 * h), c.v[i], tol) << "v, joint " << i << ", t = " << t;
-    EXPECT_NEAR((p.v[i] - m.v[i]) / (2 * h), c.a[i], tol * 100) << "a, joint " << i << ", t = " << t;
-    EXPECT_NEAR((p.a[i] - m.a[i]) / (2 * h), c.j[i], tol * 1e4) << "j, joint " << i << ", t = " << t;
+    EXPECT_NEAR((p.v[i] - m.v[i]) / (2 * h), c.a[i], tol * 100)
+        << "a, joint " << i << ", t = " << t;
+    EXPECT_NEAR((p.a[i] - m.a[i]) / (2 * h), c.j[i], tol * 1e4)
+        << "j, joint " << i << ", t = " << t;
   }
 }
 

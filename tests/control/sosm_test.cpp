@@ -49,7 +49,7 @@ TEST(SosmExtremum, StartsAtXi0AndDetectsOneSampleLate) {
   j.step(2.0);
   j.step(3.0);
   EXPECT_DOUBLE_EQ(j.law.xi_max()[0], 1.0);  // still rising: no extremum yet
-  j.step(2.5);  // the peak was the previous sample, seen only now
+  j.step(2.5);                               // the peak was the previous sample, seen only now
   EXPECT_DOUBLE_EQ(j.law.xi_max()[0], 3.0);
   j.step(1.0);
   j.step(-0.5);

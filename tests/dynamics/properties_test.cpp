@@ -110,7 +110,8 @@ TEST_P(DynamicsProperties, KineticEnergyIsHalfVBV) {
   const Vec q = random_q();
   const Vec v = random_v();
   const Mat B = crba(model, data, q);
-  EXPECT_NEAR(kinetic_energy(model, data, q, v), 0.5 * v.dot(B * v), 1e-12 * v.squaredNorm() * B.norm());
+  EXPECT_NEAR(kinetic_energy(model, data, q, v), 0.5 * v.dot(B * v),
+              1e-12 * v.squaredNorm() * B.norm());
   EXPECT_GT(kinetic_energy(model, data, q, v), 0.0);
 }
 
@@ -160,8 +161,9 @@ TEST(PlanarKernels, AgreeWithTheGeneralAlgorithms) {
     EXPECT_LE(test::rel_error(bias(planar, dp, q, v), bias(general, dg, q, v)), 1e-12);
     EXPECT_LE(test::rel_error(gravity(planar, dp, q), gravity(general, dg, q)), 1e-12);
     EXPECT_LE(test::rel_error(crba(planar, dp, q), crba(general, dg, q)), 1e-12);
-    EXPECT_LE(test::rel_error(inertia_product(planar, dp, q, a), inertia_product(general, dg, q, a)),
-              1e-12);
+    EXPECT_LE(
+        test::rel_error(inertia_product(planar, dp, q, a), inertia_product(general, dg, q, a)),
+        1e-12);
     ASSERT_EQ(forward_dynamics(planar, dp, q, v, a), Status::kOk);
     ASSERT_EQ(forward_dynamics(general, dg, q, v, a), Status::kOk);
     EXPECT_LE(test::rel_error(dp.qdd, dg.qdd), 1e-10);
@@ -172,7 +174,8 @@ TEST(PlanarKernels, TiltedBaseAndOffsetsAlongTheAxis) {
   // a planar arm on a tilted base, with offsets along its axes and products
   // of inertia out of the plane: still planar, still exact
   ModelSpec spec = load_urdf_spec(test::robot_path("smart3s2_planar.urdf"));
-  spec.joints[0].origin_rotation = Eigen::AngleAxisd(0.3, Vec3(1, 2, 0.5).normalized()).toRotationMatrix();
+  spec.joints[0].origin_rotation =
+      Eigen::AngleAxisd(0.3, Vec3(1, 2, 0.5).normalized()).toRotationMatrix();
   spec.joints[1].origin_translation += Vec3(0, 0.07, 0);  // along the y axes
   spec.joints[2].inertial.inertia(0, 1) = spec.joints[2].inertial.inertia(1, 0) = 0.01;
   spec.joints[2].inertial.com += Vec3(0.0, 0.02, 0.01);

@@ -116,8 +116,8 @@ TEST_F(Smart3s2ClosedForm, BiasMatchesChristoffelForm) {
     const Vec v = test::random_vec(rng, 3, -3.0, 3.0);
     const Vec3 n = bias(model, data, q, v);
     const Vec3 expected = closed_Cv(q, v) + closed_g(q);
-    EXPECT_LE(test::rel_error(n, expected), 1e-9) << "q = " << q.transpose()
-                                                   << ", v = " << v.transpose();
+    EXPECT_LE(test::rel_error(n, expected), 1e-9)
+        << "q = " << q.transpose() << ", v = " << v.transpose();
     // and the velocity part alone (gravity off), which g could otherwise mask
     const Vec3 cv = n - gravity(model, data, q);
     EXPECT_LE(test::rel_error(cv, closed_Cv(q, v), 1e-9), 1e-9);

@@ -2,12 +2,13 @@
 // joints merge into their moving body, and every kind of bad file is refused
 // with one clear message naming the file, the element and what was expected.
 
+#include "splitloop/dynamics/urdf.hpp"
+
 #include <filesystem>
 #include <fstream>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
-#include "splitloop/dynamics/urdf.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::dynamics {
@@ -97,6 +98,9 @@ struct BadCase {
   std::vector<const char*> fragments;
 };
 
+// Readable test logs: gtest otherwise dumps the parameter's raw bytes.
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.file; }
+
 class BadUrdf : public ::testing::TestWithParam<BadCase> {};
 
 TEST_P(BadUrdf, GivesOneClearMessage) {
@@ -111,8 +115,7 @@ TEST_P(BadUrdf, GivesOneClearMessage) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, BadUrdf,
     ::testing::Values(
-        BadCase{"does_not_exist.urdf", {"no such file"}},
-        BadCase{"empty.urdf", {"malformed XML"}},
+        BadCase{"does_not_exist.urdf", {"no such file"}}, BadCase{"empty.urdf", {"malformed XML"}},
         BadCase{"malformed.urdf", {"malformed XML", ":5:"}},
         BadCase{"not_a_robot.urdf", {"expected a <robot> root element", "found <sdf>"}},
         BadCase{"missing_inertial.urdf",
@@ -133,7 +136,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"mimic_joint.urdf", {"<joint name=\"j2\">", "mimic"}},
         BadCase{"massless_tip.urdf", {"joint 'j1'", "mass or inertia"}}),
     [](const ::testing::TestParamInfo<BadCase>& param_info) {
-      return test::FileStemName{}(::testing::TestParamInfo<std::string>(param_info.param.file, param_info.index));
+      return test::FileStemName{}(
+          ::testing::TestParamInfo<std::string>(param_info.param.file, param_info.index));
     });
 
 TEST(BadUrdfCapacity, MoreJointsThanCapacity) {

@@ -2,13 +2,14 @@
 // wrong type, out of range, wrong list length, bad --set) gives an error
 // naming the file, line, key, what was expected and what was found.
 
+#include "splitloop/experiment/scenario.hpp"
+
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/scenario.hpp"
 #include "splitloop/experiment/sweep.hpp"
 #include "support/test_support.hpp"
 
@@ -39,7 +40,8 @@ std::string error_of(const std::string& yaml, const std::vector<Override>& o = {
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
-  for (const auto& entry : std::filesystem::directory_iterator(test::source_path("config/experiments"))) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(test::source_path("config/experiments"))) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
     const Scenario s = load_scenario(entry.path().string());
@@ -60,8 +62,10 @@ TEST(Scenario, Table2Defaults) {
 
 TEST(Scenario, OverridesApply) {
   const Scenario s = load_scenario(test::source_path("config/experiments/table2.yaml"),
-                                   {{"network.t_max_ms", "12"}, {"placement", "central"},
-                                    {"controller.w_max", "[1, 2, 3]"}, {"network.downlink.loss", "0.5"}});
+                                   {{"network.t_max_ms", "12"},
+                                    {"placement", "central"},
+                                    {"controller.w_max", "[1, 2, 3]"},
+                                    {"network.downlink.loss", "0.5"}});
   EXPECT_EQ(s.placement, node::Placement::kCentral);
   EXPECT_EQ(s.uplink.t_max_ms, 12.0);
   EXPECT_EQ(s.downlink.loss, 0.5);
@@ -70,9 +74,9 @@ TEST(Scenario, OverridesApply) {
 }
 
 TEST(Scenario, UnknownKeyNamesItAndTheLine) {
-  EXPECT_THAT(error_of("network:\n  t_max_ms: 3\n  tmax: 4\n"),
-              AllOf(HasSubstr(":5: network.tmax"), HasSubstr("unknown key 'tmax'"),
-                    HasSubstr("t_max_ms")));
+  EXPECT_THAT(
+      error_of("network:\n  t_max_ms: 3\n  tmax: 4\n"),
+      AllOf(HasSubstr(":5: network.tmax"), HasSubstr("unknown key 'tmax'"), HasSubstr("t_max_ms")));
   EXPECT_THAT(error_of("duration: 3\n"), HasSubstr("unknown key 'duration'"));
 }
 
@@ -81,12 +85,16 @@ TEST(Scenario, WrongTypesAndValues) {
               AllOf(HasSubstr(":4: network.t_max_ms"), HasSubstr("expected a finite number"),
                     HasSubstr("found 'abc'")));
   EXPECT_THAT(error_of("network:\n  loss: 1.5\n"),
-              AllOf(HasSubstr("network.loss"), HasSubstr("expected a number <= 1"), HasSubstr("found 1.5")));
-  EXPECT_THAT(error_of("placement: remote\n"),
-              AllOf(HasSubstr("placement"), HasSubstr("local, central or split"), HasSubstr("'remote'")));
-  EXPECT_THAT(error_of("controller:\n  w_max: [1, 2]\n"),
-              AllOf(HasSubstr("controller.w_max"), HasSubstr("a list of 3"), HasSubstr("a list of 2")));
-  EXPECT_THAT(error_of("controller:\n  friction_on_rc: maybe\n"), HasSubstr("expected true or false"));
+              AllOf(HasSubstr("network.loss"), HasSubstr("expected a number <= 1"),
+                    HasSubstr("found 1.5")));
+  EXPECT_THAT(
+      error_of("placement: remote\n"),
+      AllOf(HasSubstr("placement"), HasSubstr("local, central or split"), HasSubstr("'remote'")));
+  EXPECT_THAT(
+      error_of("controller:\n  w_max: [1, 2]\n"),
+      AllOf(HasSubstr("controller.w_max"), HasSubstr("a list of 3"), HasSubstr("a list of 2")));
+  EXPECT_THAT(error_of("controller:\n  friction_on_rc: maybe\n"),
+              HasSubstr("expected true or false"));
   EXPECT_THAT(error_of("timing:\n  rc_exec_ms: 5\n"),
               AllOf(HasSubstr("rc_exec"), HasSubstr("in [0, rc_period)")));
   EXPECT_THAT(error_of("duration_s: 2\nsettling_s: 3\n"), HasSubstr("less than duration_s"));

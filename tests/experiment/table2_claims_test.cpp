@@ -22,12 +22,14 @@ class Table2 : public ::testing::Test {
             ("splitloop_table2_test_" + std::to_string(::getpid())))
                .string();
     std::filesystem::remove_all(out_);
-    result_ = test::run(std::string(SPLITLOOP_BIN) + " table2 --no-studies --no-plots --out " + out_ +
-                        " --scenario " + test::source_path("config/experiments/table2.yaml"));
+    result_ =
+        test::run(std::string(SPLITLOOP_BIN) + " table2 --no-studies --no-plots --out " + out_ +
+                  " --scenario " + test::source_path("config/experiments/table2.yaml"));
     std::ifstream f(out_ + "/results.json");
     if (f) results_ = nlohmann::json::parse(f);
   }
-  static const nlohmann::json& find(const std::string& ref, const std::string& placement, double t) {
+  static const nlohmann::json& find(const std::string& ref, const std::string& placement,
+                                    double t) {
     for (const auto& c : results_["cases"])
       if (c["reference"] == ref && c["placement"] == placement && c["t_max_ms"] == t) return c;
     throw std::runtime_error("no case " + ref + " " + placement);

@@ -2,8 +2,9 @@
 // Gilbert-Elliott bursts, determinism for a seed; and newest-wins receiving
 // under reordering and bursts.
 
-#include "splitloop/core/error.hpp"
 #include "splitloop/net/channel.hpp"
+
+#include "splitloop/core/error.hpp"
 #include "splitloop/net/messages.hpp"
 #include "support/test_support.hpp"
 
@@ -96,7 +97,8 @@ TEST(NewestWins, KeepsTheHighestSequenceUnderReordering) {
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i + 1;
   // reorder with bursts: shuffle within windows of 20, as a 20 ms jitter would
   for (std::size_t w = 0; w < order.size(); w += 20)
-    for (std::size_t i = w + 19; i > w; --i) std::swap(order[i], order[w + rng.next() % (i - w + 1)]);
+    for (std::size_t i = w + 19; i > w; --i)
+      std::swap(order[i], order[w + rng.next() % (i - w + 1)]);
   std::uint64_t newest = 0, fresh = 0, stale = 0;
   for (std::uint64_t seq : order) {
     Sample s;

@@ -51,7 +51,8 @@ TEST(KeyFile, RefusesOpenPermissions) {
   const std::string path = temp("key_open");
   write_key_file(path);
   ::chmod(path.c_str(), 0644);
-  EXPECT_THAT(error_of(path), AllOf(HasSubstr("permissions"), HasSubstr("0644"), HasSubstr("chmod 600")));
+  EXPECT_THAT(error_of(path),
+              AllOf(HasSubstr("permissions"), HasSubstr("0644"), HasSubstr("chmod 600")));
   std::filesystem::remove(path);
 }
 

@@ -3,10 +3,11 @@
 // every malformed, truncated, forged or out-of-range datagram refused with
 // its reason.
 
+#include "splitloop/net/wire.hpp"
+
 #include <string>
 
 #include "splitloop/net/auth.hpp"
-#include "splitloop/net/wire.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::net {
@@ -95,7 +96,8 @@ TEST_F(Wire, GoldenModelTermAndHello) {
   Hello hello;
   hello.placement = static_cast<std::uint8_t>(Placement8::kSplit);
   hello.period_us = 1000;
-  for (int i = 0; i < 16; ++i) hello.nonce[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(16 + i);
+  for (int i = 0; i < 16; ++i)
+    hello.nonce[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(16 + i);
   n = encode_hello(hh, hello, {}, buf);
   EXPECT_EQ(hex({buf.data(), n}),
             "53504c540101000307000000000000000000000001000000000000004d0000000000000002e80300001011"
@@ -220,9 +222,9 @@ TEST(ReplayWindow, FreshLateReplayTooOld) {
   EXPECT_EQ(w.check_and_mark(98), V::kLate);
   EXPECT_EQ(w.check_and_mark(98), V::kReplay);
   EXPECT_EQ(w.check_and_mark(101), V::kFresh);
-  EXPECT_EQ(w.check_and_mark(38), V::kLate);    // 64 wide: 38 .. 101
+  EXPECT_EQ(w.check_and_mark(38), V::kLate);  // 64 wide: 38 .. 101
   EXPECT_EQ(w.check_and_mark(37), V::kTooOld);
-  EXPECT_EQ(w.check_and_mark(500), V::kFresh);   // a jump clears the window
+  EXPECT_EQ(w.check_and_mark(500), V::kFresh);  // a jump clears the window
   EXPECT_EQ(w.check_and_mark(101), V::kTooOld);
   EXPECT_EQ(w.check_and_mark(499), V::kLate);
   w.reset();

@@ -34,23 +34,23 @@ std::string csv_of(const experiment::Scenario& s, const std::string& name) {
 
 TEST(Cosim, SameSeedGivesByteIdenticalCsv) {
   for (const char* p : {"local", "central", "split"}) {
-    const experiment::Scenario s = table2({{"placement", p}, {"network.t_max_ms", "12"},
-                                           {"network.loss", "0.1"}, {"seed", "7"}});
+    const experiment::Scenario s = table2(
+        {{"placement", p}, {"network.t_max_ms", "12"}, {"network.loss", "0.1"}, {"seed", "7"}});
     const std::string a = csv_of(s, "splitloop_det_a.csv");
     const std::string b = csv_of(s, "splitloop_det_b.csv");
     EXPECT_GT(a.size(), 10000u);
     EXPECT_EQ(a, b) << p;
     if (std::string(p) != "local") {
-      const experiment::Scenario other = table2({{"placement", p}, {"network.t_max_ms", "12"},
-                                                 {"network.loss", "0.1"}, {"seed", "8"}});
+      const experiment::Scenario other = table2(
+          {{"placement", p}, {"network.t_max_ms", "12"}, {"network.loss", "0.1"}, {"seed", "8"}});
       EXPECT_NE(a, csv_of(other, "splitloop_det_c.csv")) << p;
     }
   }
 }
 
 TEST(Cosim, MessagesAddUp) {
-  const experiment::RunOutcome r =
-      experiment::run_scenario(table2({{"network.t_max_ms", "30"}, {"network.loss", "0.2"}}), false);
+  const experiment::RunOutcome r = experiment::run_scenario(
+      table2({{"network.t_max_ms", "30"}, {"network.loss", "0.2"}}), false);
   for (const node::LinkStats& l : {r.metrics.uplink, r.metrics.downlink}) {
     EXPECT_EQ(l.sent, l.delivered + l.stale + l.lost + l.in_flight);
     EXPECT_GT(l.stale, 0u);  // 30 ms of jitter at 1 kHz reorders
@@ -70,8 +70,8 @@ TEST(Cosim, CentralWithoutJitterAppliesTheAnswerToThePreviousSample) {
 }
 
 TEST(Cosim, AgesFollowTheJitter) {
-  const experiment::RunOutcome r = experiment::run_scenario(
-      table2({{"placement", "split"}, {"network.t_max_ms", "30"}}), false);
+  const experiment::RunOutcome r =
+      experiment::run_scenario(table2({{"placement", "split"}, {"network.t_max_ms", "30"}}), false);
   EXPECT_GE(r.metrics.command_age_ms.p50, 1.0);
   EXPECT_LE(r.metrics.command_age_ms.max, 1.0 + 2 * 30.2);
   EXPECT_GT(r.metrics.command_age_ms.p99, 10.0);

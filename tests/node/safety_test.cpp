@@ -9,8 +9,8 @@ namespace splitloop {
 namespace {
 
 experiment::Scenario scenario(const std::vector<experiment::Override>& extra) {
-  std::vector<experiment::Override> o = {{"duration_s", "4"}, {"settling_s", "0.5"},
-                                         {"network.t_max_ms", "5"}};
+  std::vector<experiment::Override> o = {
+      {"duration_s", "4"}, {"settling_s", "0.5"}, {"network.t_max_ms", "5"}};
   o.insert(o.end(), extra.begin(), extra.end());
   return experiment::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
 }
@@ -27,9 +27,12 @@ class Outage : public ::testing::TestWithParam<std::string> {};
 TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
   for (const char* placement : {"split", "central"}) {
     SCOPED_TRACE(placement);
-    const experiment::RunOutcome r = experiment::run_scenario(scenario(
-        {{"placement", placement}, {"safety.mode", GetParam()}, {"safety.stale_ms", "50"},
-         {"network.downlink.outage_start_ms", "1000"}, {"network.downlink.outage_end_ms", "2000"}}));
+    const experiment::RunOutcome r =
+        experiment::run_scenario(scenario({{"placement", placement},
+                                           {"safety.mode", GetParam()},
+                                           {"safety.stale_ms", "50"},
+                                           {"network.downlink.outage_start_ms", "1000"},
+                                           {"network.downlink.outage_end_ms", "2000"}}));
     const node::RunLog& log = r.result.log;
     const int n = log.n;
     // the command applied ages from 1 s on; the guard trips when it passes 50 ms
@@ -37,7 +40,8 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
     for (std::size_t k = 0; k < log.rows(); ++k) {
       const double age = log.age_ms[k];
       if (tripped_at < 0 && log.t[k] >= 1.0 && age > 50.0) tripped_at = log.t[k];
-      if (tripped_at > 0 && resumed_at < 0 && log.t[k] > 2.0 && age >= 0 && age < 10) resumed_at = log.t[k];
+      if (tripped_at > 0 && resumed_at < 0 && log.t[k] > 2.0 && age >= 0 && age < 10)
+        resumed_at = log.t[k];
     }
     ASSERT_GT(tripped_at, 0.0);
     EXPECT_LE(tripped_at, 1.0 + 0.050 + 0.005 + 0.002);  // the bound, its max delay, a period
@@ -64,7 +68,8 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
         for (int i = 0; i < n; ++i) w = std::max(w, std::abs(l.qd[k * n + i] - l.q[k * n + i]));
       return w * 180 / M_PI;
     };
-    const double after = worst_after(log, resumed_at + 1.05), usual = worst_after(base.result.log, resumed_at + 1.05);
+    const double after = worst_after(log, resumed_at + 1.05),
+                 usual = worst_after(base.result.log, resumed_at + 1.05);
     std::cout << "[ measured ] " << placement << " " << GetParam() << ": tripped at " << tripped_at
               << " s, resumed at " << resumed_at << " s; max |e| after the rejoin " << after
               << " deg (without the outage " << usual << " deg)\n";
@@ -76,9 +81,12 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
 INSTANTIATE_TEST_SUITE_P(Modes, Outage, ::testing::Values("hold", "brake"));
 
 TEST(Safety, BrakeBoundsTheTorqueRate) {
-  const experiment::RunOutcome r = experiment::run_scenario(scenario(
-      {{"placement", "central"}, {"safety.mode", "brake"}, {"safety.torque_rate", "500"},
-       {"network.downlink.outage_start_ms", "1000"}, {"network.downlink.outage_end_ms", "3000"}}));
+  const experiment::RunOutcome r =
+      experiment::run_scenario(scenario({{"placement", "central"},
+                                         {"safety.mode", "brake"},
+                                         {"safety.torque_rate", "500"},
+                                         {"network.downlink.outage_start_ms", "1000"},
+                                         {"network.downlink.outage_end_ms", "3000"}}));
   const node::RunLog& log = r.result.log;
   const int n = log.n;
   const std::size_t a = row_at(log, 1.06), b = row_at(log, 2.9);
@@ -103,7 +111,8 @@ TEST(Safety, VelocityLimitLatches) {
 }
 
 TEST(Safety, TorqueClampIsCounted) {
-  const experiment::RunOutcome r = experiment::run_scenario(scenario({{"safety.torque_limit", "20"}}));
+  const experiment::RunOutcome r =
+      experiment::run_scenario(scenario({{"safety.torque_limit", "20"}}));
   EXPECT_GT(r.result.safety.clamped_ticks, 0u);
   for (double u : r.result.log.u) EXPECT_LE(std::abs(u), 20.0 + 1e-12);
 }

@@ -22,6 +22,11 @@ struct OracleCase {
   double tolerance;
 };
 
+// Readable test logs: gtest otherwise dumps the parameter's raw bytes.
+void PrintTo(const OracleCase& c, std::ostream* os) {
+  *os << c.path << " (tolerance " << c.tolerance << ")";
+}
+
 class MujocoOracle : public ::testing::TestWithParam<OracleCase> {
  protected:
   std::string path = test::source_path(GetParam().path);
@@ -60,10 +65,10 @@ TEST_P(MujocoOracle, InverseDynamicsAgrees) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Robots, MujocoOracle,
-                         ::testing::Values(
-                             OracleCase{"config/robots/smart3s2_planar.urdf", 1e-9},
-                             OracleCase{"config/robots/panda.urdf", 1e-7},
-                             OracleCase{"tests/data/urdf/fixed_merge_split.urdf", 1e-7}),
+                         ::testing::Values(OracleCase{"config/robots/smart3s2_planar.urdf", 1e-9},
+                                           OracleCase{"config/robots/panda.urdf", 1e-7},
+                                           OracleCase{"tests/data/urdf/fixed_merge_split.urdf",
+                                                      1e-7}),
                          [](const ::testing::TestParamInfo<OracleCase>& param_info) {
                            return test::FileStemName{}(::testing::TestParamInfo<std::string>(
                                param_info.param.path, param_info.index));

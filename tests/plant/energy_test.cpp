@@ -73,12 +73,16 @@ struct EnergyCase {
   double euler_bound;
 };
 
+// Readable test logs: gtest otherwise dumps the parameter's raw bytes.
+void PrintTo(const EnergyCase& c, std::ostream* os) {
+  *os << c.robot << " (Euler bound " << c.euler_bound << ")";
+}
+
 class Energy : public ::testing::TestWithParam<EnergyCase> {};
 
 TEST_P(Energy, Rk4ConservesEnergyToFourthOrder) {
   const double fine = energy_error(GetParam().robot, Integrator::kRk4, 100'000).overall();
-  const double e1 =
-      energy_error(GetParam().robot, Integrator::kRk4, 1'600'000, kNsPerS).overall();
+  const double e1 = energy_error(GetParam().robot, Integrator::kRk4, 1'600'000, kNsPerS).overall();
   const double e2 = energy_error(GetParam().robot, Integrator::kRk4, 800'000, kNsPerS).overall();
   std::cout << "[ measured ] RK4 relative energy error over 10 s at h=0.1ms: " << fine
             << "; over 1 s at h=1.6ms " << e1 << ", h=0.8ms " << e2 << ", ratio " << e1 / e2
@@ -105,7 +109,8 @@ INSTANTIATE_TEST_SUITE_P(ShippedRobots, Energy,
                          ::testing::Values(EnergyCase{"smart3s2_planar.urdf", 1e-3},
                                            EnergyCase{"panda.urdf", 0.2}),
                          [](const ::testing::TestParamInfo<EnergyCase>& param_info) {
-                           return param_info.param.robot.substr(0, param_info.param.robot.find('.'));
+                           return param_info.param.robot.substr(0,
+                                                                param_info.param.robot.find('.'));
                          });
 
 TEST(Dissipation, FrictionOnlyRemovesEnergy) {

@@ -3,12 +3,13 @@
 // refusal of bad commands, actuator lag, quantisation, noise, determinism,
 // and the configuration errors.
 
+#include "splitloop/plant/simulated_robot.hpp"
+
 #include <cmath>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/plant/simulated_robot.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::plant {
@@ -158,9 +159,9 @@ TEST(SimulatedRobot, ConfigErrorsNameTheFieldAndTheExpectation) {
   const dynamics::Model m = smart3();
   PlantConfig wrong_size;
   wrong_size.quantisation = Vec::Constant(2, 1e-3);
-  EXPECT_THAT(config_error(wrong_size, m),
-              AllOf(HasSubstr("plant quantisation"), HasSubstr("expected 3 values"),
-                    HasSubstr("found 2")));
+  EXPECT_THAT(
+      config_error(wrong_size, m),
+      AllOf(HasSubstr("plant quantisation"), HasSubstr("expected 3 values"), HasSubstr("found 2")));
   PlantConfig bad_offset;
   bad_offset.quantisation_offset = Vec::Constant(3, 1.5);
   EXPECT_THAT(config_error(bad_offset, m), HasSubstr("quantisation_offset[0]"));
@@ -171,7 +172,8 @@ TEST(SimulatedRobot, ConfigErrorsNameTheFieldAndTheExpectation) {
   bad_step.substep = 0;
   EXPECT_THAT(config_error(bad_step, m), HasSubstr("plant substep"));
   // friction too stiff for the substep, and an exact sign
-  EXPECT_THAT(config_error({}, smart3(1e-5)), AllOf(HasSubstr("joint1"), HasSubstr("stable"), HasSubstr("raise sign_smoothing")));
+  EXPECT_THAT(config_error({}, smart3(1e-5)),
+              AllOf(HasSubstr("joint1"), HasSubstr("stable"), HasSubstr("raise sign_smoothing")));
   EXPECT_THAT(config_error({}, smart3(0.0)), HasSubstr("sign_smoothing > 0"));
 }
 

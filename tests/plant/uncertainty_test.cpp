@@ -1,8 +1,9 @@
 // The true plant differs from the identified model as the profile says.
 
+#include "splitloop/plant/uncertainty.hpp"
+
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/plant/uncertainty.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::plant {

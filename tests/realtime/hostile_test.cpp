@@ -31,8 +31,10 @@ struct Fuzzer {
     net::Endpoint from;
     for (long n; (n = tap.receive(buf, from)) > 0;) {
       net::Header h;
-      if (net::decode_header({buf.data(), static_cast<std::size_t>(n)}, h) != net::WireError::kNone) continue;
-      auto& pool = h.type == net::MsgType::kSample || h.type == net::MsgType::kHello ? to_mc_pool : to_rc_pool;
+      if (net::decode_header({buf.data(), static_cast<std::size_t>(n)}, h) != net::WireError::kNone)
+        continue;
+      auto& pool = h.type == net::MsgType::kSample || h.type == net::MsgType::kHello ? to_mc_pool
+                                                                                     : to_rc_pool;
       pool.emplace_back(buf.begin(), buf.begin() + n);
       if (pool.size() > 2000) pool.pop_front();
     }
@@ -96,7 +98,8 @@ struct Fuzzer {
       const bool at_mc = (i % 2) == 0;
       const std::vector<std::uint8_t> d = make(rng, at_mc ? to_mc_pool : to_rc_pool);
       // pace: count datagrams per target over `seconds`
-      const auto due = start + std::chrono::duration<double>(seconds * static_cast<double>(i) / (2.0 * count));
+      const auto due =
+          start + std::chrono::duration<double>(seconds * static_cast<double>(i) / (2.0 * count));
       std::this_thread::sleep_until(due);
       if (out.send_to(d, at_mc ? mc : rc)) (at_mc ? sent_to_mc : sent_to_rc)++;
     }
@@ -127,21 +130,28 @@ TEST(Hostile, TenToTheFiveDatagramsNoneAcceptedAllCounted) {
   const auto& mr = m["robots"][0];
   std::cout << "[ measured ] sent " << fuzz.sent_to_mc << " at the MC, " << fuzz.sent_to_rc
             << " at the RC; RC refused " << r["received"]["refused_total"] << " + unrouted "
-            << r["unrouted"]["refused_total"] << " (of which oversized " << r["unrouted"]["truncated"] << ")"
-            << "; RC send failures " << r["send_failures"] << "\n[ measured ] MC refused " << mr["received"]["refused_total"] << " + unrouted "
-            << m["unrouted"]["refused_total"] << ", handshakes " << mr["received"]["handshakes"] << "\n";
+            << r["unrouted"]["refused_total"] << " (of which oversized "
+            << r["unrouted"]["truncated"] << ")"
+            << "; RC send failures " << r["send_failures"] << "\n[ measured ] MC refused "
+            << mr["received"]["refused_total"] << " + unrouted " << m["unrouted"]["refused_total"]
+            << ", handshakes " << mr["received"]["handshakes"] << "\n";
   EXPECT_EQ(fuzz.sent_to_mc + fuzz.sent_to_rc, 100'000u);
-  std::cout << "[ measured ] MC received " << mr["received"]["total"].get<std::uint64_t>() + m["unrouted"]["total"].get<std::uint64_t>()
-            << " datagrams; the RC sent it " << r["samples_sent"].get<std::uint64_t>() + r["hellos_sent"].get<std::uint64_t>()
+  std::cout << "[ measured ] MC received "
+            << mr["received"]["total"].get<std::uint64_t>() +
+                   m["unrouted"]["total"].get<std::uint64_t>()
+            << " datagrams; the RC sent it "
+            << r["samples_sent"].get<std::uint64_t>() + r["hellos_sent"].get<std::uint64_t>()
             << ", the fuzzer " << fuzz.sent_to_mc << "\n";
   // none accepted: what each side accepted is exactly what the other sent
   EXPECT_EQ(mr["samples"], r["samples_sent"]);
   // (the command answering the last sample arrives after the RC's run ended: "late")
-  EXPECT_EQ(r["received"]["accepted"].get<std::uint64_t>() + r["received"]["late"].get<std::uint64_t>(),
-            mr["commands_sent"].get<std::uint64_t>());
+  EXPECT_EQ(
+      r["received"]["accepted"].get<std::uint64_t>() + r["received"]["late"].get<std::uint64_t>(),
+      mr["commands_sent"].get<std::uint64_t>());
   // all counted: every hostile datagram is refused at the RC (by its robot,
   // or before a robot is known)...
-  EXPECT_EQ(r["received"]["refused_total"].get<std::uint64_t>() + r["unrouted"]["refused_total"].get<std::uint64_t>(),
+  EXPECT_EQ(r["received"]["refused_total"].get<std::uint64_t>() +
+                r["unrouted"]["refused_total"].get<std::uint64_t>(),
             fuzz.sent_to_rc);
   // ...and at the MC, where replayed HELLOs are handshakes (answered, rate limited, never trusted)
   const std::uint64_t mc_counted = mr["received"]["refused_total"].get<std::uint64_t>() +
@@ -164,7 +174,8 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
   s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, 50, "log: true\n"));
   test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
   ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
-  const int rc_exit = test::Child({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log")).wait();
+  const int rc_exit =
+      test::Child({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log")).wait();
   mc.signal(SIGTERM);
   mc.wait();
   ASSERT_EQ(rc_exit, 0) << test::read_text(s.path("rc.log"));
@@ -174,14 +185,16 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
   for (const auto& robot : fleet) {
     EXPECT_EQ(robot["failure"], "") << robot["robot_id"];
     p99.push_back(robot["round_trip"]["p99_us"].get<double>());
-    for (int j = 0; j < 3; ++j) EXPECT_LT(robot["rms_deg"][j].get<double>(), 0.2) << robot["robot_id"];
+    for (int j = 0; j < 3; ++j)
+      EXPECT_LT(robot["rms_deg"][j].get<double>(), 0.2) << robot["robot_id"];
   }
   std::sort(p99.begin(), p99.end());
   const auto m = test::read_json(s.path("mc/mc.json"));
-  std::cout << "[ measured ] 50 robots: per-robot round-trip p99 [us] min " << p99.front() << ", median "
-            << p99[25] << ", max " << p99.back() << "; RC loop " << test::read_text(s.path("rc.log")).substr(
-                   test::read_text(s.path("rc.log")).find("RC loop"))
-            << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
+  std::cout
+      << "[ measured ] 50 robots: per-robot round-trip p99 [us] min " << p99.front() << ", median "
+      << p99[25] << ", max " << p99.back() << "; RC loop "
+      << test::read_text(s.path("rc.log")).substr(test::read_text(s.path("rc.log")).find("RC loop"))
+      << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
   // a bound with room for this VM's millisecond stalls; the figures are printed above
   EXPECT_LT(p99[25], 2000.0);
 }

@@ -24,11 +24,12 @@ TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   const auto sim = test::read_json(s.path("virtual/summary.json"));
   ASSERT_TRUE(real.contains("metrics")) << lb.out;
   // the same form as `splitloop run`
-  for (const char* key : {"reference", "placement", "t_max_ms", "seed"}) EXPECT_EQ(real[key], sim[key]) << key;
+  for (const char* key : {"reference", "placement", "t_max_ms", "seed"})
+    EXPECT_EQ(real[key], sim[key]) << key;
   for (int j = 0; j < 3; ++j) {
     const double r = real["metrics"]["rms_deg"][j], v = sim["metrics"]["rms_deg"][j];
-    std::cout << "[ measured ] joint " << j + 1 << ": loopback " << r << " deg, virtual " << v << " deg, ratio "
-              << r / v << "\n";
+    std::cout << "[ measured ] joint " << j + 1 << ": loopback " << r << " deg, virtual " << v
+              << " deg, ratio " << r / v << "\n";
     EXPECT_LE(r, 1.5 * v) << "joint " << j + 1;
   }
   EXPECT_EQ(real["metrics"]["safety"]["trips"], 0);
@@ -43,16 +44,16 @@ TEST(Loopback, McKilledThenRestarted) {
   const std::string o = "duration_s=9;network.t_max_ms=5;safety.stale_ms=50";
   s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o));
   s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, scenario, o));
-  auto mc = std::make_unique<test::Child>(std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")},
-                                          s.path("mc1.log"));
+  auto mc = std::make_unique<test::Child>(
+      std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc1.log"));
   ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
   test::Child rc({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log"));
   std::this_thread::sleep_for(std::chrono::seconds(3));
   mc->signal(SIGKILL);  // no goodbye
   mc->wait();
   std::this_thread::sleep_for(std::chrono::seconds(2));
-  mc = std::make_unique<test::Child>(std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")},
-                                     s.path("mc2.log"));
+  mc = std::make_unique<test::Child>(
+      std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc2.log"));
   ASSERT_EQ(rc.wait(), 0) << test::read_text(s.path("rc.log"));
   mc->signal(SIGTERM);
   mc->wait();
@@ -70,7 +71,8 @@ TEST(Loopback, McKilledThenRestarted) {
   std::string line;
   std::getline(csv, line);
   double last_fresh = -1, t_safe = events[0]["t_s"], t_resume = events[1]["t_s"];
-  double hold_lo[3] = {1e9, 1e9, 1e9}, hold_hi[3] = {-1e9, -1e9, -1e9}, worst_after = 0, worst_safe = 0;
+  double hold_lo[3] = {1e9, 1e9, 1e9}, hold_hi[3] = {-1e9, -1e9, -1e9}, worst_after = 0,
+         worst_safe = 0;
   while (std::getline(csv, line)) {
     std::vector<double> c;
     std::stringstream ss(line);
@@ -92,9 +94,10 @@ TEST(Loopback, McKilledThenRestarted) {
             << " deg, after the rejoin " << worst_after << " deg\n";
   // the watchdog bound, plus one period, plus the age of the last command (<= 5 ms + 1 ms)
   EXPECT_LE(t_safe - last_fresh, 0.050 + 0.001 + 0.0065);
-  for (int i = 0; i < 3; ++i) EXPECT_LT(hold_hi[i] - hold_lo[i], 0.02) << "joint " << i + 1 << " drifted";
-  EXPECT_LT(worst_safe, 90.0);   // bounded: the reference moves on, the arm does not
-  EXPECT_LT(worst_after, 1.0);   // tracking again
+  for (int i = 0; i < 3; ++i)
+    EXPECT_LT(hold_hi[i] - hold_lo[i], 0.02) << "joint " << i + 1 << " drifted";
+  EXPECT_LT(worst_safe, 90.0);  // bounded: the reference moves on, the arm does not
+  EXPECT_LT(worst_after, 1.0);  // tracking again
 }
 
 TEST(Handshake, VersionAndJointMismatchesAreRefusedNamingBothSides) {
@@ -124,9 +127,11 @@ TEST(Handshake, VersionAndJointMismatchesAreRefusedNamingBothSides) {
       const long got = sock.receive(buf, from);
       if (got > 0) {
         net::Header rh;
-        EXPECT_EQ(net::decode_header({buf.data(), static_cast<std::size_t>(got)}, rh), net::WireError::kNone);
+        EXPECT_EQ(net::decode_header({buf.data(), static_cast<std::size_t>(got)}, rh),
+                  net::WireError::kNone);
         EXPECT_EQ(rh.type, net::MsgType::kReject);
-        EXPECT_EQ(net::verify({buf.data(), static_cast<std::size_t>(got)}, rh, hk), net::WireError::kNone);
+        EXPECT_EQ(net::verify({buf.data(), static_cast<std::size_t>(got)}, rh, hk),
+                  net::WireError::kNone);
         net::Reject r;
         net::decode_reject({buf.data(), static_cast<std::size_t>(got)}, r);
         return r;
@@ -150,8 +155,10 @@ TEST(Handshake, RcExplainsARefusal) {
   test::Scratch s("refusal");
   const int mc_port = test::free_port(), rc_port = test::free_port();
   // the MC runs the central placement, the RC split: refused, both named
-  s.write("mc.yaml", test::mc_yaml(s, mc_port, test::scenario_file("split_sin_30ms.yaml"), "placement=central"));
-  s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, test::scenario_file("split_sin_30ms.yaml"), "duration_s=1;settling_s=0.5"));
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, test::scenario_file("split_sin_30ms.yaml"),
+                                   "placement=central"));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, test::scenario_file("split_sin_30ms.yaml"),
+                                   "duration_s=1;settling_s=0.5"));
   test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
   ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
   const auto r = test::run(kBin + " rc --config " + s.path("rc.yaml"));
@@ -161,8 +168,9 @@ TEST(Handshake, RcExplainsARefusal) {
 
 TEST(Handshake, WithoutKeyWarnsLoudly) {
   test::Scratch s("nokey");
-  const auto r = test::run(kBin + " loopback " + test::scenario_file("split_sin_30ms.yaml") +
-                           " --no-key --set duration_s=1 --set settling_s=0.5 --out " + s.path("lb"));
+  const auto r =
+      test::run(kBin + " loopback " + test::scenario_file("split_sin_30ms.yaml") +
+                " --no-key --set duration_s=1 --set settling_s=0.5 --out " + s.path("lb"));
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(test::read_text(s.path("lb/mc.log")), HasSubstr("WITHOUT authentication"));
   EXPECT_THAT(test::read_text(s.path("lb/rc.log")), HasSubstr("WITHOUT authentication"));

@@ -3,21 +3,20 @@
 // alive; the first test proves the counter itself sees allocations.
 
 #include <memory>
+#include <thread>
 #include <vector>
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
-#include "splitloop/experiment/scenario.hpp"
-#include "splitloop/net/channel.hpp"
+#include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/deploy.hpp"
+#include "splitloop/experiment/scenario.hpp"
 #include "splitloop/net/auth.hpp"
+#include "splitloop/net/channel.hpp"
 #include "splitloop/net/udp.hpp"
 #include "splitloop/net/wire.hpp"
 #include "splitloop/node/nodes.hpp"
-
-#include <thread>
-#include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/test_support.hpp"
@@ -123,7 +122,8 @@ TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
 
 TEST_P(NoAlloc, EstimatorsReferencesChannels) {
   control::VelocityEstimator fd({control::EstimatorType::kFilteredDifference, 100, {}, 1}, n, 1e-3);
-  control::VelocityEstimator lev({control::EstimatorType::kLevant, 0, Vec::Constant(n, 10), 10}, n, 1e-3);
+  control::VelocityEstimator lev({control::EstimatorType::kLevant, 0, Vec::Constant(n, 10), 10}, n,
+                                 1e-3);
   const control::Reference ref(experiment::paper_reference(control::ReferenceType::kSin, n));
   control::ReferenceSample rs{Vec::Zero(n), Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   net::ChannelSpec spec;
@@ -147,14 +147,16 @@ TEST_P(NoAlloc, EstimatorsReferencesChannels) {
 }
 
 TEST_P(NoAlloc, NodeTicksAndReceives) {
-  for (const node::Placement p : {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
+  for (const node::Placement p :
+       {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
     control::ControllerConfig cfg;
     cfg.identified = &model;
     cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, n);
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
     node::RcNode rc({p, cfg, {}, {}});
     std::unique_ptr<node::McNode> mc;
-    if (p != node::Placement::kLocal) mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg, 1.0});
+    if (p != node::Placement::kLocal)
+      mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg, 1.0});
     plant::JointMeasurement m{0, Vec::Zero(n)};
     node::RcTick rt;
     node::McTick mt;
@@ -218,13 +220,17 @@ TEST(NoAllocNet, CodecMacReplayWindowAndBatches) {
 // the safe state, the new session and the resume all happen while counted.
 TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   net::crypto_init();
-  experiment::Scenario sc = experiment::load_scenario(
-      test::source_path("config/experiments/split_sin_30ms.yaml"),
-      {{"duration_s", "2.5"}, {"settling_s", "1"}, {"network.t_max_ms", "5"},
-       {"network.downlink.outage_start_ms", "800"}, {"network.downlink.outage_end_ms", "1100"},
-       {"plant.integrator", "euler"}});
+  experiment::Scenario sc =
+      experiment::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"),
+                                {{"duration_s", "2.5"},
+                                 {"settling_s", "1"},
+                                 {"network.t_max_ms", "5"},
+                                 {"network.downlink.outage_start_ms", "800"},
+                                 {"network.downlink.outage_end_ms", "1100"},
+                                 {"plant.integrator", "euler"}});
   net::MacKey psk;
-  for (std::size_t i = 0; i < psk.bytes.size(); ++i) psk.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
+  for (std::size_t i = 0; i < psk.bytes.size(); ++i)
+    psk.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
   psk.present = true;
 
   node::McRuntimeConfig mcc;
@@ -259,9 +265,11 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   const node::RcRunResult r = rc.finish();
   const node::McRunResult m = mc.finish();
   ASSERT_EQ(r.robots.size(), 1u);
-  std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].sessions << " sessions, "
-            << r.robots[0].hellos_sent << " hellos, " << r.robots[0].run.safety.trips << " trips, " << r.robots[0].run.safety.resumes
-            << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].commands_sent << " commands\n";
+  std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].sessions
+            << " sessions, " << r.robots[0].hellos_sent << " hellos, "
+            << r.robots[0].run.safety.trips << " trips, " << r.robots[0].run.safety.resumes
+            << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].commands_sent
+            << " commands\n";
   // while safe the RC said HELLO again (the MC's WELCOMEs were lost in the
   // same outage, so it resumed in its first session once commands came back)
   EXPECT_GE(r.robots[0].hellos_sent, 2u);

@@ -20,16 +20,22 @@ namespace splitloop::test {
 struct Scratch {
   std::string dir;
   explicit Scratch(const std::string& name) {
-    dir = (std::filesystem::temp_directory_path() / ("splitloop_" + name + "_" + std::to_string(::getpid()))).string();
+    dir = (std::filesystem::temp_directory_path() /
+           ("splitloop_" + name + "_" + std::to_string(::getpid())))
+              .string();
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
   }
   ~Scratch() {
-    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(dir);
-    else std::cout << "[ kept     ] " << dir << "\n";
+    if (!::testing::Test::HasFailure())
+      std::filesystem::remove_all(dir);
+    else
+      std::cout << "[ kept     ] " << dir << "\n";
   }
   std::string path(const std::string& f) const { return dir + "/" + f; }
-  void write(const std::string& f, const std::string& text) const { std::ofstream(path(f)) << text; }
+  void write(const std::string& f, const std::string& text) const {
+    std::ofstream(path(f)) << text;
+  }
   std::string key() const {
     const std::string k = path("robot.key");
     if (!std::filesystem::exists(k)) net::write_key_file(k);
@@ -49,17 +55,21 @@ inline std::string scenario_file(const std::string& name) {
 }
 
 /// mc.yaml serving robots id..id+count-1 running `scenario` with `overrides` (k=v;k=v).
-inline std::string mc_yaml(const Scratch& s, int port, const std::string& scenario, const std::string& overrides,
-                           int count = 1, const std::string& extra = "") {
-  return "bind: 127.0.0.1:" + std::to_string(port) + "\naddress_file: mc.address\nout: mc\n" + extra +
-         "robots:\n  - id: 1\n    count: " + std::to_string(count) + "\n    key: " + s.key() +
-         "\n    scenario: " + scenario + "\n    scenario_set: \"" + overrides + "\"\n";
+inline std::string mc_yaml(const Scratch& s, int port, const std::string& scenario,
+                           const std::string& overrides, int count = 1,
+                           const std::string& extra = "") {
+  return "bind: 127.0.0.1:" + std::to_string(port) + "\naddress_file: mc.address\nout: mc\n" +
+         extra + "robots:\n  - id: 1\n    count: " + std::to_string(count) +
+         "\n    key: " + s.key() + "\n    scenario: " + scenario + "\n    scenario_set: \"" +
+         overrides + "\"\n";
 }
 
 inline std::string rc_yaml(const Scratch& s, int mc_port, int rc_port, const std::string& scenario,
-                           const std::string& overrides, int robots = 1, const std::string& extra = "") {
-  return "scenario: " + scenario + "\nrobot_id: 1\nrobots: " + std::to_string(robots) + "\nmc: 127.0.0.1:" +
-         std::to_string(mc_port) + "\nbind: 127.0.0.1:" + std::to_string(rc_port) + "\nkey: " + s.key() +
+                           const std::string& overrides, int robots = 1,
+                           const std::string& extra = "") {
+  return "scenario: " + scenario + "\nrobot_id: 1\nrobots: " + std::to_string(robots) +
+         "\nmc: 127.0.0.1:" + std::to_string(mc_port) +
+         "\nbind: 127.0.0.1:" + std::to_string(rc_port) + "\nkey: " + s.key() +
          "\nout: rc\nscenario_set: \"" + overrides + "\"\n" + extra;
 }
 

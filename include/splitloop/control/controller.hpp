@@ -37,10 +37,10 @@ struct ControllerConfig {
 };
 
 struct ControllerInput {
-  TimeNs t = 0;                      // time the sample was taken [ns]
-  const Vec* q = nullptr;            // measured positions [rad]
-  const Vec* v = nullptr;            // estimated velocities [rad/s]
-  const Vec* remote_n = nullptr;     // LwBlock: newest n^ from the MC [N m]; nullptr if none yet
+  TimeNs t = 0;                   // time the sample was taken [ns]
+  const Vec* q = nullptr;         // measured positions [rad]
+  const Vec* v = nullptr;         // estimated velocities [rad/s]
+  const Vec* remote_n = nullptr;  // LwBlock: newest n^ from the MC [N m]; nullptr if none yet
 };
 
 struct ControllerOutput {

@@ -74,8 +74,8 @@ class SosmLaw final : public AccelerationLaw {
 
   const SosmSpec& spec() const noexcept { return spec_; }
   const Vec& xi_max() const noexcept { return xi_max_; }  // last extremal value of s
-  const Vec& w() const noexcept { return w_; }             // auxiliary control
-  const Vec& alpha() const noexcept { return alpha_; }     // alpha* or 1
+  const Vec& w() const noexcept { return w_; }            // auxiliary control
+  const Vec& alpha() const noexcept { return alpha_; }    // alpha* or 1
   const Vec& y() const noexcept { return y_; }
 
  private:
@@ -107,8 +107,8 @@ class PdLaw final : public AccelerationLaw {
 };
 
 struct SmcSpec {
-  double beta = 10.0;  // [1/s]
-  Vec k;               // switching gain per joint [rad/s^2]
+  double beta = 10.0;           // [1/s]
+  Vec k;                        // switching gain per joint [rad/s^2]
   double boundary_layer = 0.0;  // phi [rad/s]; 0 = pure sign
 };
 

@@ -26,18 +26,18 @@ namespace splitloop::control {
 
 /// The reference at one instant; every vector has size n, in joint units.
 struct ReferenceSample {
-  Vec q;   // q_d [rad]
-  Vec v;   // q_d' [rad/s]
-  Vec a;   // q_d'' [rad/s^2]
-  Vec j;   // q_d''' [rad/s^3]
+  Vec q;  // q_d [rad]
+  Vec v;  // q_d' [rad/s]
+  Vec a;  // q_d'' [rad/s^2]
+  Vec j;  // q_d''' [rad/s^3]
 };
 
 enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline };
 
 struct ReferenceSpec {
   ReferenceType type = ReferenceType::kSin;
-  Vec base;            // offset [rad] (step: the level before the step; spline: q_d(0))
-  Vec amplitude;       // step height / sine amplitude [rad]; spline: velocity A [rad/s]
+  Vec base;                    // offset [rad] (step: the level before the step; spline: q_d(0))
+  Vec amplitude;               // step height / sine amplitude [rad]; spline: velocity A [rad/s]
   double frequency_hz = 0.25;  // sin
   double step_time_s = 0.5;    // step
   double period_s = 6.0;       // spline period P

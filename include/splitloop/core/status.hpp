@@ -9,25 +9,33 @@ namespace splitloop {
 
 enum class Status : std::uint8_t {
   kOk = 0,
-  kNotFinite,      // an input or result held NaN or Inf; nothing was applied
-  kBadSize,        // a vector did not have the model's joint count
-  kNotPositive,    // a matrix that must be positive definite was not
-  kSaturated,      // a limit clipped the value (the clipped value was applied)
-  kNoData,         // nothing valid has arrived yet
-  kStale,          // the newest valid input is older than allowed
-  kInvalid,        // malformed, unauthenticated or out-of-range input; dropped
+  kNotFinite,    // an input or result held NaN or Inf; nothing was applied
+  kBadSize,      // a vector did not have the model's joint count
+  kNotPositive,  // a matrix that must be positive definite was not
+  kSaturated,    // a limit clipped the value (the clipped value was applied)
+  kNoData,       // nothing valid has arrived yet
+  kStale,        // the newest valid input is older than allowed
+  kInvalid,      // malformed, unauthenticated or out-of-range input; dropped
 };
 
 constexpr std::string_view to_string(Status s) noexcept {
   switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kNotFinite: return "not-finite";
-    case Status::kBadSize: return "bad-size";
-    case Status::kNotPositive: return "not-positive-definite";
-    case Status::kSaturated: return "saturated";
-    case Status::kNoData: return "no-data";
-    case Status::kStale: return "stale";
-    case Status::kInvalid: return "invalid";
+    case Status::kOk:
+      return "ok";
+    case Status::kNotFinite:
+      return "not-finite";
+    case Status::kBadSize:
+      return "bad-size";
+    case Status::kNotPositive:
+      return "not-positive-definite";
+    case Status::kSaturated:
+      return "saturated";
+    case Status::kNoData:
+      return "no-data";
+    case Status::kStale:
+      return "stale";
+    case Status::kInvalid:
+      return "invalid";
   }
   return "unknown";
 }

@@ -18,8 +18,8 @@ inline constexpr int kMaxJoints = 12;
 /// Joint-space vector, size n <= kMaxJoints, stored inline (no allocation).
 using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoints, 1>;
 /// Joint-space matrix, n x n with n <= kMaxJoints, stored inline.
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxJoints,
-                          kMaxJoints>;
+using Mat =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxJoints, kMaxJoints>;
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;

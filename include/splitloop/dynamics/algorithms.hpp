@@ -15,8 +15,7 @@ namespace splitloop::dynamics {
 
 /// Inverse dynamics tau = B(q) a + C(q,v) v + g(q) (no friction) by the
 /// recursive Newton-Euler algorithm. Writes data.tau.
-const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v,
-                const Vec& a) noexcept;
+const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v, const Vec& a) noexcept;
 
 /// Bias forces n(q,v) = C(q,v) v + g(q) (RNEA with a = 0). Writes data.n.
 const Vec& bias(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept;

@@ -32,26 +32,26 @@ struct JointFriction {
 
 /// Mass properties of a body, expressed in its joint frame.
 struct Inertial {
-  double mass = 0.0;                  // [kg]
-  Vec3 com = Vec3::Zero();            // centre of mass [m]
-  Mat3 inertia = Mat3::Zero();        // rotational inertia about the centre of mass [kg m^2]
+  double mass = 0.0;            // [kg]
+  Vec3 com = Vec3::Zero();      // centre of mass [m]
+  Mat3 inertia = Mat3::Zero();  // rotational inertia about the centre of mass [kg m^2]
 };
 
 struct JointLimits {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  double lower = -kInf;     // [rad] or [m]
-  double upper = kInf;      // [rad] or [m]
-  double velocity = kInf;   // [rad/s] or [m/s]
-  double effort = kInf;     // [N m] or [N]
+  double lower = -kInf;    // [rad] or [m]
+  double upper = kInf;     // [rad] or [m]
+  double velocity = kInf;  // [rad/s] or [m/s]
+  double effort = kInf;    // [N m] or [N]
 };
 
 struct JointSpec {
-  std::string name;          // joint name (from URDF)
-  std::string link;          // name of the link it moves
+  std::string name;  // joint name (from URDF)
+  std::string link;  // name of the link it moves
   JointType type = JointType::kRevolute;
-  Mat3 origin_rotation = Mat3::Identity();   // joint frame at q = 0, in the parent frame
-  Vec3 origin_translation = Vec3::Zero();    // [m]
-  Vec3 axis = Vec3::UnitZ();                 // unit vector in the joint frame
+  Mat3 origin_rotation = Mat3::Identity();  // joint frame at q = 0, in the parent frame
+  Vec3 origin_translation = Vec3::Zero();   // [m]
+  Vec3 axis = Vec3::UnitZ();                // unit vector in the joint frame
   Inertial inertial;
   JointLimits limits;
   JointFriction friction;
@@ -95,7 +95,7 @@ struct FixedRotation {
 /// joint rotation R0 Rz(q) costs 6 flops to apply.
 struct CanonicalJoint {
   FixedRotation rotation;  // R0: joint frame at q = 0 in the parent's canonical frame
-  Vec3 translation;   // [m]
+  Vec3 translation;        // [m]
   bool prismatic = false;
   SpatialInertia body;  // of the moving body, about the joint origin, canonical axes
   Mat3 axis_frame;      // Q: canonical frame -> the spec's joint frame

@@ -22,7 +22,8 @@ nlohmann::json describe(const Scenario& s);
 nlohmann::json summary_json(const RunOutcome& run);
 
 /// Real-time results.
-nlohmann::json to_json(const rt::Histogram& h);  // ns -> {count, mean_us, p50_us, p99_us, p999_us, max_us}
+nlohmann::json to_json(
+    const rt::Histogram& h);  // ns -> {count, mean_us, p50_us, p99_us, p999_us, max_us}
 nlohmann::json to_json(const rt::CycleStats& c);
 nlohmann::json to_json(const rt::RtReport& r);
 nlohmann::json to_json(const node::ReceiveCounters& c);

@@ -16,8 +16,8 @@ struct RunOutcome {
   Scenario scenario;
   node::CosimResult result;  // the log is empty when not kept
   Metrics metrics;
-  double wall_s = 0.0;        // time this run took
-  std::string error;          // set if the run could not be built (bad combination)
+  double wall_s = 0.0;  // time this run took
+  std::string error;    // set if the run could not be built (bad combination)
 };
 
 /// Builds and runs one scenario. Throws splitloop::Error on a scenario that
@@ -25,7 +25,7 @@ struct RunOutcome {
 RunOutcome run_scenario(const Scenario& scenario, bool keep_log = true);
 
 struct BatchOptions {
-  int threads = 0;        // 0: one per core
+  int threads = 0;  // 0: one per core
   bool keep_logs = false;
   /// If set, decides per scenario index whether its log is kept (overrides keep_logs).
   std::function<bool(std::size_t index)> keep_log;

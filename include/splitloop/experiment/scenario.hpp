@@ -31,7 +31,7 @@ struct Scenario {
   std::string file;  // where it came from ("" if built in code)
   std::string urdf;  // identified model (resolved path)
   Start start = Start::kOnReference;
-  Vec q0;            // kExplicit [rad]
+  Vec q0;  // kExplicit [rad]
 
   plant::PlantConfig plant;
   bool random_quantisation_offset = true;  // grid offset drawn from the seed

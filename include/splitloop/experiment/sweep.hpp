@@ -26,7 +26,7 @@ struct SweepPoint {
   std::vector<std::string> values;  // one per axis
   std::vector<RunOutcome> runs;     // one per seed
   Vec mean_rms_deg, mean_rms_settled_deg, mean_max_abs_deg;
-  std::size_t failed = 0;           // runs that could not be built or were not finite
+  std::size_t failed = 0;  // runs that could not be built or were not finite
 };
 
 struct SweepResult {
@@ -52,6 +52,6 @@ SweepResult run_sweep(const YAML::Node& base, const std::string& file,
                       const std::vector<SweepAxis>& axes, const SweepOptions& options);
 
 /// Mean over runs that finished (finite); NaN-free.
-Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::* field);
+Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::*field);
 
 }  // namespace splitloop::experiment

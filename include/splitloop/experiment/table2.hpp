@@ -12,11 +12,10 @@
 // plant integrator checked (Euler vs RK4).
 
 #include <array>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "splitloop/experiment/sweep.hpp"
 
@@ -65,8 +64,8 @@ struct Table2Report {
   SweepResult t_max_sweep;          // split; reference x T_max (diagnosed: eq. 14's d)
   SweepResult t_max_central_sweep;  // central; sin; T_max (for contrast)
   SweepResult loss_sweep;           // split at 30 ms; reference x loss
-  SweepResult beta_sweep;        // sin; central at 0 ms; form x beta
-  SweepResult integrator_sweep;  // sin; split at 30 ms; integrator
+  SweepResult beta_sweep;           // sin; central at 0 ms; form x beta
+  SweepResult integrator_sweep;     // sin; split at 30 ms; integrator
   double studies_wall_s = 0.0;
 };
 
@@ -92,8 +91,8 @@ std::vector<Threshold> split_thresholds(const Table2Report& r, const SweepResult
                                         control::ReferenceType ref);
 
 /// Analysis helpers, exposed for tests.
-const CaseResult* find_case(const Table2Report& r, control::ReferenceType ref,
-                            node::Placement p, double t_max_ms);
+const CaseResult* find_case(const Table2Report& r, control::ReferenceType ref, node::Placement p,
+                            double t_max_ms);
 /// The beta values of a beta sweep point set where every seed stayed stable
 /// (finite, max |e| < 5 deg) for one form.
 std::vector<double> stable_betas(const SweepResult& beta_sweep, const std::string& form);

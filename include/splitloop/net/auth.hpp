@@ -44,10 +44,10 @@ MacKey session_key(const MacKey& psk, std::uint32_t robot_id,
 class ReplayWindow {
  public:
   enum class Verdict : std::uint8_t {
-    kFresh,    // newer than anything seen: accepted
-    kLate,     // inside the window, not seen before: accepted (newest-wins may still drop it)
-    kReplay,   // seen before: refused
-    kTooOld,   // older than the window: refused
+    kFresh,   // newer than anything seen: accepted
+    kLate,    // inside the window, not seen before: accepted (newest-wins may still drop it)
+    kReplay,  // seen before: refused
+    kTooOld,  // older than the window: refused
   };
   Verdict check_and_mark(std::uint64_t seq) noexcept;
   void reset() noexcept {

@@ -30,8 +30,8 @@ struct ChannelSpec {
   double base_latency_ms = 0.1;  // always added [ms]
   double t_max_ms = 0.0;         // bound of the random part [ms]
   DelayDistribution distribution = DelayDistribution::kUniform;
-  double loss = 0.0;             // independent loss probability, in [0, 1]
-  GilbertElliott burst;          // burst loss on top of `loss`
+  double loss = 0.0;                 // independent loss probability, in [0, 1]
+  GilbertElliott burst;              // burst loss on top of `loss`
   double reorder_probability = 0.0;  // chance of an extra delay...
   double reorder_extra_ms = 0.0;     // ...of this much [ms]
   /// Everything sent in [outage_start_ms, outage_end_ms) is lost: a cable

@@ -63,9 +63,9 @@ struct Welcome {
 
 enum class RejectReason : std::uint8_t {
   kVersionMismatch = 1,  // expected = MC's version, found = RC's
-  kJoints = 2,      // expected = MC's joint count for this robot, found = RC's
-  kPlacement = 3,   // expected = MC's placement, found = RC's
-  kBusy = 4,        // the MC has no room for another session
+  kJoints = 2,           // expected = MC's joint count for this robot, found = RC's
+  kPlacement = 3,        // expected = MC's placement, found = RC's
+  kBusy = 4,             // the MC has no room for another session
 };
 
 struct Reject {
@@ -77,13 +77,13 @@ struct Reject {
 /// Why a datagram was refused. Every refusal is counted by its reason.
 enum class WireError : std::uint8_t {
   kNone = 0,
-  kTooShort,      // shorter than a header (+ tag)
+  kTooShort,  // shorter than a header (+ tag)
   kBadMagic,
-  kBadVersion,    // header.version != kVersion (the caller may answer with a Reject)
+  kBadVersion,  // header.version != kVersion (the caller may answer with a Reject)
   kBadType,
-  kBadJoints,     // joint count 0, above capacity, or not the expected one
-  kBadSize,       // the payload size does not match the type and joint count
-  kNotFinite,     // a NaN or Inf in the values
+  kBadJoints,        // joint count 0, above capacity, or not the expected one
+  kBadSize,          // the payload size does not match the type and joint count
+  kNotFinite,        // a NaN or Inf in the values
   kUnauthenticated,  // tag missing where a key is required, or wrong
   kUnexpectedTag,    // a tag where no key is configured
 };

@@ -27,8 +27,8 @@ namespace splitloop::node {
 struct Timing {
   TimeNs rc_period = 1'000'000;
   TimeNs mc_period = 1'000'000;
-  TimeNs rc_exec = 100'000;  // sample -> torque applied
-  TimeNs rc_send = 20'000;   // sample -> sample sent
+  TimeNs rc_exec = 100'000;   // sample -> torque applied
+  TimeNs rc_send = 20'000;    // sample -> sample sent
   TimeNs mc_phase = 500'000;  // MC ticks at k * mc_period + mc_phase
   TimeNs mc_exec = 200'000;   // MC tick -> command sent
 };
@@ -74,7 +74,7 @@ struct CosimResult {
   std::uint64_t rc_ticks = 0, mc_ticks = 0;
   std::uint64_t rc_without_command = 0;  // RC ticks before any command arrived
   std::uint64_t controller_faults = 0;   // updates that returned an error status
-  SafetyCounters safety;  // the RC's guard
+  SafetyCounters safety;                 // the RC's guard
   /// diagnose_model_term: |d_i| per RC period, row-major (n per row) [N m].
   std::vector<double> model_term_error;
 };

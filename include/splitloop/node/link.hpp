@@ -18,16 +18,16 @@ namespace splitloop::node {
 
 /// Every datagram received ends in exactly one of these.
 struct ReceiveCounters {
-  std::uint64_t accepted = 0;         // verified and handed on
+  std::uint64_t accepted = 0;                                 // verified and handed on
   std::array<std::uint64_t, net::kWireErrorCount> refused{};  // by net::WireError
-  std::uint64_t truncated = 0;        // longer than any valid datagram
-  std::uint64_t unknown_robot = 0;    // no such robot id here
-  std::uint64_t wrong_session = 0;    // not the active (or pending) session
-  std::uint64_t wrong_type = 0;       // a valid type the receiver never expects
-  std::uint64_t replayed = 0;         // seen before (replay window)
-  std::uint64_t too_old = 0;          // older than the replay window
-  std::uint64_t handshakes = 0;       // HELLO / WELCOME / REJECT handled
-  std::uint64_t late = 0;             // valid traffic that arrived after the run ended
+  std::uint64_t truncated = 0;                                // longer than any valid datagram
+  std::uint64_t unknown_robot = 0;                            // no such robot id here
+  std::uint64_t wrong_session = 0;                            // not the active (or pending) session
+  std::uint64_t wrong_type = 0;  // a valid type the receiver never expects
+  std::uint64_t replayed = 0;    // seen before (replay window)
+  std::uint64_t too_old = 0;     // older than the replay window
+  std::uint64_t handshakes = 0;  // HELLO / WELCOME / REJECT handled
+  std::uint64_t late = 0;        // valid traffic that arrived after the run ended
   std::uint64_t total() const noexcept;
   std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes - late; }
 };

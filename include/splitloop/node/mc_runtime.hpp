@@ -37,17 +37,17 @@ struct McRuntimeConfig {
   TimeNs period = kNsPerMs;
   TimeNs duration = 0;  // 0: until stop()
   rt::RtSettings rt;
-  net::Endpoint mirror;  // tests: every datagram sent is mirrored here
+  net::Endpoint mirror;              // tests: every datagram sent is mirrored here
   int max_welcomes_per_second = 20;  // per robot
 };
 
 struct McRobotResult {
   std::uint32_t robot_id = 0;
   ReceiveCounters received;
-  std::uint64_t samples = 0;         // accepted samples
-  std::uint64_t stale_samples = 0;   // accepted but older than the newest held
+  std::uint64_t samples = 0;        // accepted samples
+  std::uint64_t stale_samples = 0;  // accepted but older than the newest held
   std::uint64_t commands_sent = 0;
-  std::uint64_t sessions = 0;        // sessions activated
+  std::uint64_t sessions = 0;  // sessions activated
   std::uint64_t welcomes = 0, rejects = 0, welcomes_limited = 0;
   std::uint64_t injected_losses = 0;
   rt::Histogram service;  // kernel arrival of a sample -> its command sent [ns] (split)
@@ -79,7 +79,8 @@ class McRuntime {
 
  private:
   struct Robot;
-  void handle(std::span<const std::uint8_t> d, const net::Endpoint& from, TimeNs arrival, TimeNs now);
+  void handle(std::span<const std::uint8_t> d, const net::Endpoint& from, TimeNs arrival,
+              TimeNs now);
   void serve(Robot& r, TimeNs now, TimeNs arrival);
   void send(Robot& r, std::span<const std::uint8_t> bytes, const net::Endpoint& to, TimeNs now);
 

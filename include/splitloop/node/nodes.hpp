@@ -54,11 +54,11 @@ struct SafetyConfig {
   bool enabled = true;
   TimeNs stale_after = 50 * kNsPerMs;  // watchdog: age of the newest valid command [ns]
   SafeMode mode = SafeMode::kHold;
-  Vec hold_kp;            // [N m/rad]; empty: B^_ii(q0) * 15^2
-  Vec hold_kd;            // [N m s/rad]; empty: B^_ii(q0) * 2 * 0.9 * 15
-  double torque_rate = 2000.0;  // brake: |du/dt| bound [N m/s]
-  Vec torque_limit;       // |u| clamp [N m]; empty: the model's effort limits
-  Vec velocity_limit;     // |q'| trip [rad/s]; empty: the model's velocity limits
+  Vec hold_kp;                    // [N m/rad]; empty: B^_ii(q0) * 15^2
+  Vec hold_kd;                    // [N m s/rad]; empty: B^_ii(q0) * 2 * 0.9 * 15
+  double torque_rate = 2000.0;    // brake: |du/dt| bound [N m/s]
+  Vec torque_limit;               // |u| clamp [N m]; empty: the model's effort limits
+  Vec velocity_limit;             // |q'| trip [rad/s]; empty: the model's velocity limits
   double position_margin = 0.05;  // trip this far beyond the model's joint limits [rad]
   /// Velocity / position limits trip the safe state (true), or are only
   /// counted (false: for experiments that measure a controller past them).
@@ -78,24 +78,24 @@ struct RcNodeConfig {
 
 /// Counters of the RC's guard.
 struct SafetyCounters {
-  std::uint64_t trips = 0;          // entries into the safe state
+  std::uint64_t trips = 0;  // entries into the safe state
   std::uint64_t resumes = 0;
-  std::uint64_t safe_ticks = 0;     // periods spent in the safe state
-  std::uint64_t clamped_ticks = 0;  // periods whose torque hit the clamp
-  std::uint64_t nonfinite = 0;      // controller outputs refused as NaN/Inf
+  std::uint64_t safe_ticks = 0;           // periods spent in the safe state
+  std::uint64_t clamped_ticks = 0;        // periods whose torque hit the clamp
+  std::uint64_t nonfinite = 0;            // controller outputs refused as NaN/Inf
   std::uint64_t velocity_violations = 0;  // periods with |q'| beyond the limit
   std::uint64_t position_violations = 0;  // periods with q beyond the limits
 };
 
 /// What one RC period produced.
 struct RcTick {
-  Vec u;                    // torque to apply [N m]
-  Vec y;                    // acceleration command, where the law runs on the RC [rad/s^2]
-  bool send = false;        // a sample to send to the MC
+  Vec u;              // torque to apply [N m]
+  Vec y;              // acceleration command, where the law runs on the RC [rad/s^2]
+  bool send = false;  // a sample to send to the MC
   net::Sample sample;
   Status status = Status::kOk;  // kNoData: no command yet; kStale: in the safe state
-  TimeNs command_age = -1;  // now - sample time of the command applied; -1 if none
-  bool safe = false;        // the torque came from the safe-state law
+  TimeNs command_age = -1;      // now - sample time of the command applied; -1 if none
+  bool safe = false;            // the torque came from the safe-state law
   SafeReason reason = SafeReason::kNone;
 };
 
@@ -136,7 +136,7 @@ class RcNode {
   control::ControllerOutput out_;
   std::uint64_t next_seq_ = 1;
   Vec u_;
-  Vec last_q_;  // the newest sample, for model_term_error
+  Vec last_q_;          // the newest sample, for model_term_error
   TimeNs last_t_ = -1;  // its time: the estimator divides by the actual interval
 
   // safety

@@ -72,7 +72,7 @@ struct RcRobotResult {
 
 struct RcRunResult {
   std::vector<RcRobotResult> robots;
-  ReceiveCounters unrouted;  // refused before a robot was known (malformed, unknown id)
+  ReceiveCounters unrouted;         // refused before a robot was known (malformed, unknown id)
   std::uint64_t send_failures = 0;  // datagrams the kernel did not take from the batch
   rt::CycleStats cycles;
   rt::RtReport rt;

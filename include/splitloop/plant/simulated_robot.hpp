@@ -25,12 +25,12 @@ struct PlantConfig {
   TimeNs substep = 100'000;
   Integrator integrator = Integrator::kRk4;
   /// Per joint, size n; an empty vector means "off" for every joint.
-  Vec quantisation;          // resolver step [rad]; 0 = continuous
-  Vec quantisation_offset;   // where the grid sits, in counts, within [0, 1)
-  Vec noise_std;             // Gaussian position noise [rad]; 0 = none
+  Vec quantisation;            // resolver step [rad]; 0 = continuous
+  Vec quantisation_offset;     // where the grid sits, in counts, within [0, 1)
+  Vec noise_std;               // Gaussian position noise [rad]; 0 = none
   Vec actuator_time_constant;  // first-order torque lag [s]; 0 = instantaneous
-  Vec torque_limit;          // |u| limit [N m]; empty = the model's effort limits
-  std::uint64_t seed = 0;    // sensor noise stream
+  Vec torque_limit;            // |u| limit [N m]; empty = the model's effort limits
+  std::uint64_t seed = 0;      // sensor noise stream
 };
 
 /// Counters a run reports; never reset by the plant itself.

@@ -26,7 +26,9 @@ class Histogram {
   void add(TimeNs d) noexcept;
   std::uint64_t count() const noexcept { return count_; }
   TimeNs max() const noexcept { return max_; }
-  double mean_ns() const noexcept { return count_ ? static_cast<double>(sum_) / static_cast<double>(count_) : 0.0; }
+  double mean_ns() const noexcept {
+    return count_ ? static_cast<double>(sum_) / static_cast<double>(count_) : 0.0;
+  }
   /// Upper edge of the bucket holding the p-quantile (p in [0, 1]) [ns].
   TimeNs percentile(double p) const noexcept;
 
@@ -68,8 +70,8 @@ class PeriodicTask {
 };
 
 struct RtSettings {
-  int priority = 0;     // SCHED_FIFO priority 1..99; 0 leaves the scheduler alone
-  int cpu = -1;         // pin to this CPU; -1 leaves the affinity alone
+  int priority = 0;  // SCHED_FIFO priority 1..99; 0 leaves the scheduler alone
+  int cpu = -1;      // pin to this CPU; -1 leaves the affinity alone
   bool lock_memory = true;
   bool strict = false;  // any setting that cannot be applied is an error
 };
