@@ -9,10 +9,13 @@ target_link_libraries(splitloop_test_support INTERFACE GTest::gmock GTest::gtest
 
 # splitloop_test(<name> SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
 function(splitloop_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE splitloop_test_support splitloop_warnings ${ARG_LIBS})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  if(ARG_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${serial})
 endfunction()
 
 splitloop_test(dynamics_tests
@@ -59,8 +62,10 @@ splitloop_test(cli_tests
 target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(cli_tests splitloop)
 
-# Real processes over real sockets on 127.0.0.1 (slow: seconds each, run in real time).
-splitloop_test(realtime_process_tests
+# Real processes over real sockets on 127.0.0.1 (slow: seconds each, run in
+# real time). SERIAL: alone, so that no other test competes for the two cores
+# while they measure timing.
+splitloop_test(realtime_process_tests SERIAL
   SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp
   LIBS splitloop::experiment nlohmann_json::nlohmann_json)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")

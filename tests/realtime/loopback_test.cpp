@@ -4,6 +4,9 @@
 // state within the bound and a restarted MC brings it back; version and
 // joint-count mismatches are refused with both sides named.
 
+#include <memory>
+#include <vector>
+
 #include "realtime/realtime_support.hpp"
 #include "splitloop/net/wire.hpp"
 
@@ -16,7 +19,8 @@ const std::string kBin = SPLITLOOP_BIN;
 TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   test::Scratch s("loopback");
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
-  const auto lb = test::run(kBin + " loopback " + scenario + " --out " + s.path("lb"));
+  const auto lb =
+      test::run(kBin + " loopback " + scenario + test::rt_flag() + " --out " + s.path("lb"));
   ASSERT_EQ(lb.exit_code, 0) << lb.out;
   const auto virt = test::run(kBin + " run " + scenario + " --no-csv --out " + s.path("virtual"));
   ASSERT_EQ(virt.exit_code, 0) << virt.out;
@@ -35,6 +39,49 @@ TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   EXPECT_EQ(real["metrics"]["safety"]["trips"], 0);
   EXPECT_GT(real["metrics"]["uplink"]["stale"].get<int>(), 0);  // the jitter was injected for real
   EXPECT_TRUE(real["received"]["refused_total"] == 0);
+}
+
+// SCHED_FIFO is what keeps the loops on time on a busy machine: with four
+// processes spinning on two cores, the RC still wakes within a millisecond at
+// p99 and the split sinusoid still tracks within 1.5x of virtual time. (On the
+// normal scheduler the same load costs ~500 missed periods in 10 s and 4x the
+// error: docs/realtime.md.)
+TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
+  if (test::rt_priority() == 0) GTEST_SKIP() << "SCHED_FIFO is not permitted on this machine";
+  test::Scratch s("busy");
+  const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  const std::string set = " --set duration_s=6 --set settling_s=1";
+  test::ProcessResult lb;
+  {
+    std::vector<std::unique_ptr<test::Child>> spinners;
+    for (int i = 0; i < 4; ++i)
+      spinners.push_back(std::make_unique<test::Child>(
+          std::vector<std::string>{"/bin/sh", "-c", "while :; do :; done"}, "/dev/null"));
+    lb = test::run(kBin + " loopback " + scenario + set + test::rt_flag() + " --out " +
+                   s.path("lb"));
+  }  // the spinners are killed here
+  ASSERT_EQ(lb.exit_code, 0) << lb.out;
+  const auto virt =
+      test::run(kBin + " run " + scenario + set + " --no-csv --out " + s.path("virtual"));
+  ASSERT_EQ(virt.exit_code, 0) << virt.out;
+  const auto real = test::read_json(s.path("lb/summary.json"));
+  const auto sim = test::read_json(s.path("virtual/summary.json"));
+  ASSERT_TRUE(real.contains("cycles")) << lb.out;
+  EXPECT_TRUE(real["realtime"]["sched_fifo"].get<bool>());
+  const auto& cycles = real["cycles"];
+  const double wake_p99 = cycles["wakeup_latency"]["p99_us"];
+  const int missed = cycles["missed_periods"], n = cycles["cycles"];
+  std::cout << "[ measured ] under load: RC wake-up p99 " << wake_p99 << " us, missed periods "
+            << missed << " of " << n << "\n";
+  EXPECT_LT(wake_p99, 1000.0);
+  EXPECT_LE(missed, n / 100);
+  for (int j = 0; j < 3; ++j) {
+    const double r = real["metrics"]["rms_deg"][j], v = sim["metrics"]["rms_deg"][j];
+    std::cout << "[ measured ] joint " << j + 1 << ": loaded loopback " << r << " deg, virtual "
+              << v << " deg\n";
+    EXPECT_LE(r, 1.5 * v) << "joint " << j + 1;
+  }
+  EXPECT_EQ(real["metrics"]["safety"]["trips"], 0);
 }
 
 TEST(Loopback, McKilledThenRestarted) {
@@ -169,7 +216,7 @@ TEST(Handshake, RcExplainsARefusal) {
 TEST(Handshake, WithoutKeyWarnsLoudly) {
   test::Scratch s("nokey");
   const auto r =
-      test::run(kBin + " loopback " + test::scenario_file("split_sin_30ms.yaml") +
+      test::run(kBin + " loopback " + test::scenario_file("split_sin_30ms.yaml") + test::rt_flag() +
                 " --no-key --set duration_s=1 --set settling_s=0.5 --out " + s.path("lb"));
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(test::read_text(s.path("lb/mc.log")), HasSubstr("WITHOUT authentication"));

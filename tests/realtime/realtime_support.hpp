@@ -2,6 +2,8 @@
 // Helpers for the real-process tests: a scratch folder, keys, MC and RC
 // configuration files, free ports, and reading the results back.
 
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -43,6 +45,34 @@ struct Scratch {
   }
 };
 
+/// The SCHED_FIFO priority the real-process tests give their loops: 80 where
+/// this machine permits real-time scheduling (root, CAP_SYS_NICE or
+/// RLIMIT_RTPRIO), 0 (the normal scheduler) where it does not. A deployment
+/// runs its loops this way; without it any other load on the machine starves
+/// them, and the timing assertions would measure the scheduler, not splitloop.
+inline int rt_priority() {
+  static const int priority = [] {
+    bool permitted = false;
+    std::thread([&] {
+      sched_param sp{};
+      sp.sched_priority = 1;
+      permitted = ::pthread_setschedparam(::pthread_self(), SCHED_FIFO, &sp) == 0;
+    }).join();
+    std::cout << "[ realtime ] MC and RC loops "
+              << (permitted ? "at SCHED_FIFO priority 80"
+                            : "on the normal scheduler (SCHED_FIFO not permitted here)")
+              << "\n";
+    return permitted ? 80 : 0;
+  }();
+  return priority;
+}
+
+inline std::string rt_yaml() {
+  return "realtime: {priority: " + std::to_string(rt_priority()) + "}\n";
+}
+
+inline std::string rt_flag() { return " --priority " + std::to_string(rt_priority()); }
+
 /// A UDP port free right now on 127.0.0.1.
 inline int free_port() {
   net::UdpSocket s = net::UdpSocket::bind("127.0.0.1:0");
@@ -59,7 +89,7 @@ inline std::string mc_yaml(const Scratch& s, int port, const std::string& scenar
                            const std::string& overrides, int count = 1,
                            const std::string& extra = "") {
   return "bind: 127.0.0.1:" + std::to_string(port) + "\naddress_file: mc.address\nout: mc\n" +
-         extra + "robots:\n  - id: 1\n    count: " + std::to_string(count) +
+         extra + rt_yaml() + "robots:\n  - id: 1\n    count: " + std::to_string(count) +
          "\n    key: " + s.key() + "\n    scenario: " + scenario + "\n    scenario_set: \"" +
          overrides + "\"\n";
 }
@@ -70,7 +100,7 @@ inline std::string rc_yaml(const Scratch& s, int mc_port, int rc_port, const std
   return "scenario: " + scenario + "\nrobot_id: 1\nrobots: " + std::to_string(robots) +
          "\nmc: 127.0.0.1:" + std::to_string(mc_port) +
          "\nbind: 127.0.0.1:" + std::to_string(rc_port) + "\nkey: " + s.key() +
-         "\nout: rc\nscenario_set: \"" + overrides + "\"\n" + extra;
+         "\nout: rc\nscenario_set: \"" + overrides + "\"\n" + extra + rt_yaml();
 }
 
 inline bool wait_for_file(const std::string& path, double seconds) {
