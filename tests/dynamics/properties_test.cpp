@@ -136,6 +136,24 @@ TEST(Friction, ViscousCoulombStribeckAndSmoothing) {
   EXPECT_NEAR(friction_torque(f, 2.0), 4.0 + 3.0 + 2.0 * std::exp(-100.0), 1e-12);
 }
 
+// The smoothed sign is computed from one exp, not std::tanh: it must agree with
+// tanh everywhere, including at the far tails (no inf/inf) and at 0.
+TEST(Friction, SmoothedSignIsTanhEverywhere) {
+  JointFriction f;
+  f.coulomb = 1.0;
+  f.sign_smoothing = 1.0;
+  for (double x : {0.0, 1e-300, -1e-12, 1e-6, 0.3, -0.7, 1.0, 5.0, -19.99, 20.0, 20.01, -25.0,
+                   400.0, -1e300}) {
+    EXPECT_NEAR(friction_torque(f, x), std::tanh(x), 3e-16) << "x = " << x;
+    EXPECT_EQ(std::signbit(friction_torque(f, x)), std::signbit(std::tanh(x))) << "x = " << x;
+  }
+  Rng rng{test::test_seed()};
+  for (int i = 0; i < 100000; ++i) {
+    const double x = rng.uniform(-30.0, 30.0);
+    ASSERT_NEAR(friction_torque(f, x), std::tanh(x), 3e-16) << "x = " << x;
+  }
+}
+
 }  // namespace
 }  // namespace splitloop::dynamics
 
