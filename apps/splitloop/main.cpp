@@ -32,7 +32,24 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One form and one exit code (2) for every bad input, flags as much as
+    // files: "splitloop <command>: error: ...".
+    std::string where = "splitloop";
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App* a) { return a->parsed(); }))
+      where += " " + sub->get_name();
+    std::string what = e.what();
+    if (where == "splitloop") {
+      std::string names;
+      for (const CLI::App* sub : app.get_subcommands({}))
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+      what = splitloop::expected_found(
+          "command", "one of " + names,
+          argc > 1 ? "'" + std::string(argv[1]) + "'" : std::string("none"));
+    }
+    std::cerr << where << ": error: " << what << "\nRun '" << where
+              << " --help' for more information.\n";
+    return 2;
   }
   try {
     for (auto& [sub, run] : commands)

@@ -63,7 +63,8 @@ TEST(ModelCommand, WrongNumberOfValues) {
 
 TEST(ModelCommand, NotANumber) {
   const auto r = test::run(kBin + " model " + kSmart3 + " --q 0.1 abc 0.3");
-  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.out, HasSubstr("splitloop model: error: "));
   EXPECT_THAT(r.out, HasSubstr("abc"));
 }
 
@@ -80,8 +81,13 @@ TEST(ModelCommand, MissingFileAndUnknownFlag) {
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_THAT(missing.out, HasSubstr("no such file"));
   const auto flag = test::run(kBin + " model " + kSmart3 + " --frobnicate");
-  EXPECT_NE(flag.exit_code, 0);
+  EXPECT_EQ(flag.exit_code, 2);
+  EXPECT_THAT(flag.out, HasSubstr("splitloop model: error: "));
   EXPECT_THAT(flag.out, HasSubstr("--frobnicate"));
+  const auto none = test::run(kBin + " frobnicate");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_THAT(none.out, HasSubstr("splitloop: error: command: expected one of model, run,"));
+  EXPECT_THAT(none.out, HasSubstr("found 'frobnicate'"));
 }
 
 TEST(ModelCommand, HelpDescribesTheCommand) {
