@@ -37,11 +37,11 @@ splitloop_test(net_tests
   LIBS splitloop::net)
 
 splitloop_test(node_tests
-  SOURCES node/cosim_test.cpp node/safety_test.cpp
+  SOURCES node/cosim_test.cpp node/safety_test.cpp node/sender_test.cpp
   LIBS splitloop::experiment)
 
 splitloop_test(experiment_tests
-  SOURCES experiment/scenario_test.cpp
+  SOURCES experiment/scenario_test.cpp experiment/deploy_test.cpp
   LIBS splitloop::experiment)
 
 # Its own binary: it replaces the global operator new to count allocations.

@@ -1,6 +1,7 @@
 #include "splitloop/experiment/deploy.hpp"
 
 #include <filesystem>
+#include <optional>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
@@ -25,6 +26,22 @@ net::MacKey read_key(YamlReader& r, const std::string& file, bool& authenticated
     return {};
   }
   return net::load_key_file(relative_to(file, key));
+}
+
+/// An address key, resolved now so that a bad one is reported at its line.
+net::Endpoint read_endpoint(YamlReader& r, const char* key, const std::string& fallback) {
+  const std::string text = r.string(key, fallback);
+  try {
+    return net::resolve(text);
+  } catch (const Error& e) {
+    throw Error(cat(r.where(key), ": ", e.what()));
+  }
+}
+
+/// The optional `mirror` key (a copy of every datagram, for tests and taps).
+std::optional<net::Endpoint> read_mirror(YamlReader& r) {
+  if (r.string("mirror", "").empty()) return std::nullopt;
+  return read_endpoint(r, "mirror", "");
 }
 
 rt::RtSettings read_rt(YamlReader r) {
@@ -120,15 +137,15 @@ RcDeployment load_rc_config(const std::string& path) {
   const std::vector<Override> overrides = read_overrides(top);
   const auto first_id = static_cast<std::uint32_t>(top.integer("robot_id", 1, between(1, 4e9)));
   const int count = static_cast<int>(top.integer("robots", 1, between(1, 1000)));
-  const net::Endpoint mc = net::resolve(top.string("mc", "127.0.0.1:47000"));
+  const net::Endpoint mc = read_endpoint(top, "mc", "127.0.0.1:47000");
+  read_endpoint(top, "bind", "127.0.0.1:0");
   const std::string bind = top.string("bind", "127.0.0.1:0");
   const net::MacKey psk = read_key(top, path, d.authenticated);
   d.runtime.bind = bind;
   d.runtime.rt = read_rt(top.child("realtime"));
   d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, positive()));
   d.runtime.log = top.boolean("log", true);
-  const std::string mirror = top.string("mirror", "");
-  if (!mirror.empty()) d.runtime.mirror = net::resolve(mirror);
+  if (auto m = read_mirror(top)) d.runtime.mirror = *m;
   d.out = relative_to(path, top.string("out", "results/rc"));
   top.finish();
   for (int k = 0; k < count; ++k) {
@@ -154,13 +171,13 @@ McDeployment load_mc_config(const std::string& path) {
   const YAML::Node root = load_yaml(path);
   YamlReader top(root, path);
   McDeployment d;
+  read_endpoint(top, "bind", "127.0.0.1:47000");
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
   d.runtime.duration = from_seconds(top.number("duration_s", 0.0, at_least(0)));
   d.runtime.rt = read_rt(top.child("realtime"));
   d.out = relative_to(path, top.string("out", "results/mc"));
   d.address_file = relative_to(path, top.string("address_file", ""));
-  const std::string mirror = top.string("mirror", "");
-  if (!mirror.empty()) d.runtime.mirror = net::resolve(mirror);
+  if (auto m = read_mirror(top)) d.runtime.mirror = *m;
   const YAML::Node robots = root["robots"];
   top.mark_read("robots");  // a list, read below
   if (!robots || !robots.IsSequence() || robots.size() == 0)
@@ -180,10 +197,21 @@ McDeployment load_mc_config(const std::string& path) {
     if (sc.placement == node::Placement::kLocal)
       throw Error(
           expected_found(cat(scenario, ": placement"), "central or split for an MC", "local"));
+    // one thread, one period: every robot's scenario must agree on it
+    if (!d.runtime.robots.empty() && sc.timing.mc_period != d.runtime.period)
+      throw Error(expected_found(cat(r.where("scenario"), " (", scenario, ")"),
+                                 cat("the MC period of the robots before it, ",
+                                     static_cast<double>(d.runtime.period) * 1e-6, " ms"),
+                                 cat(static_cast<double>(sc.timing.mc_period) * 1e-6, " ms")));
+    d.runtime.period = sc.timing.mc_period;
     for (int k = 0; k < count; ++k) {
-      node::McRobotSetup s = make_mc_robot(sc, id + static_cast<std::uint32_t>(k));
+      const std::uint32_t robot_id = id + static_cast<std::uint32_t>(k);
+      for (const node::McRobotSetup& earlier : d.runtime.robots)
+        if (earlier.robot_id == robot_id)
+          throw Error(expected_found(r.where("id"), "robot ids given once",
+                                     cat("robot ", robot_id, " again (count ", count, ")")));
+      node::McRobotSetup s = make_mc_robot(sc, robot_id);
       s.psk = psk;
-      d.runtime.period = sc.timing.mc_period;
       d.runtime.robots.push_back(std::move(s));
     }
   }

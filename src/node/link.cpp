@@ -1,5 +1,8 @@
 #include "splitloop/node/link.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <ctime>
 
 #include "splitloop/rt/periodic.hpp"
@@ -35,6 +38,22 @@ Sender::Sender(net::UdpSocket& socket, const net::ChannelSpec& spec, std::uint64
 Sender::~Sender() {
   stop_.store(true);
   if (thread_.joinable()) thread_.join();
+}
+
+bool Sender::set_fifo_priority(int priority) noexcept {
+  if (!thread_.joinable()) return false;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  return ::pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp) == 0;
+}
+
+int Sender::fifo_priority() const noexcept {
+  if (!thread_.joinable()) return 0;
+  int policy = 0;
+  sched_param sp{};
+  if (::pthread_getschedparam(const_cast<std::thread&>(thread_).native_handle(), &policy, &sp) != 0)
+    return 0;
+  return policy == SCHED_FIFO ? sp.sched_priority : 0;
 }
 
 void Sender::put(std::span<const std::uint8_t> bytes, const net::Endpoint& to) noexcept {

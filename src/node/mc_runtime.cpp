@@ -243,6 +243,13 @@ McRunResult McRuntime::run() {
 
 void McRuntime::begin() {
   result_.rt = rt::apply(config_.rt);
+  // the impairment threads release delayed datagrams: just below the loop
+  if (result_.rt.fifo)
+    for (auto& r : robots_)
+      if (r->sender->impaired() &&
+          !r->sender->set_fifo_priority(std::max(1, config_.rt.priority - 1)))
+        result_.rt.warnings.push_back(
+            cat("robot ", r->setup.robot_id, ": the impairment thread stays off SCHED_FIFO"));
   deadline_ = rt::now() + config_.period;
   end_ = config_.duration > 0 ? rt::now() + config_.duration : 0;
   for (const auto& r : robots_) any_central_ |= !mc_serves_on_arrival(r->setup.node.placement);

@@ -261,6 +261,13 @@ RcRunResult RcRuntime::run() {
 
 void RcRuntime::begin() {
   rt_report_ = rt::apply(config_.rt);
+  // the impairment threads release delayed datagrams: just below the loop
+  if (rt_report_.fifo)
+    for (auto& r : robots_)
+      if (r->sender->impaired() &&
+          !r->sender->set_fifo_priority(std::max(1, config_.rt.priority - 1)))
+        rt_report_.warnings.push_back(
+            cat("robot ", r->setup.robot_id, ": the impairment thread stays off SCHED_FIFO"));
   task_ = std::make_unique<rt::PeriodicTask>(config_.period);
   started_ = rt::now();
 }

@@ -68,6 +68,7 @@ TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
   const auto sim = test::read_json(s.path("virtual/summary.json"));
   ASSERT_TRUE(real.contains("cycles")) << lb.out;
   EXPECT_TRUE(real["realtime"]["sched_fifo"].get<bool>());
+  EXPECT_TRUE(real["realtime"]["warnings"].empty()) << real["realtime"].dump();  // senders too
   const auto& cycles = real["cycles"];
   const double wake_p99 = cycles["wakeup_latency"]["p99_us"];
   const int missed = cycles["missed_periods"], n = cycles["cycles"];

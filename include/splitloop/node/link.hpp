@@ -55,6 +55,15 @@ class Sender {
   std::uint64_t send_failures() const noexcept { return failed_.load(std::memory_order_relaxed); }
   bool impaired() const noexcept { return impaired_; }
 
+  /// Runs the sender thread at SCHED_FIFO `priority` (the loop calls this
+  /// once its own real-time settings are in place: a delayed datagram
+  /// released late is extra delay the scenario did not ask for). False where
+  /// not permitted or when there is no sender thread.
+  bool set_fifo_priority(int priority) noexcept;
+  /// The sender thread's SCHED_FIFO priority; 0 when it has another policy
+  /// or there is no thread.
+  int fifo_priority() const noexcept;
+
  private:
   struct Slot {
     TimeNs due;

@@ -1,0 +1,133 @@
+// The configuration files of `splitloop mc` and `splitloop rc`: the ones the
+// docs show load; every kind of mistake (unknown key, bad address, key file
+// readable by others, a local scenario on an RC, no robots, duplicate ids,
+// robots of one MC at different periods)
+// gives an error naming the file, the line or key, what was expected and
+// what was found.
+
+#include "splitloop/experiment/deploy.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/net/auth.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::experiment {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+/// A folder of its own per test process: ctest runs tests in parallel.
+class DeployConfig : public ::testing::Test {
+ protected:
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("splitloop_deploy_" + std::to_string(::getpid()));
+  std::string scenario = test::source_path("config/experiments/split_sin_30ms.yaml");
+  std::string key;
+
+  void SetUp() override {
+    std::filesystem::create_directories(dir);
+    key = (dir / "robot.key").string();
+    if (!std::filesystem::exists(key)) net::write_key_file(key);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir); }
+
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string rc(const std::string& extra) const {
+    return write("rc.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: " + key + "\n" + extra);
+  }
+  std::string mc(const std::string& robot_extra, const std::string& top = "") const {
+    return write("mc.yaml", top + "robots:\n  - id: 1\n    key: " + key +
+                                "\n    scenario: " + scenario + "\n" + robot_extra);
+  }
+  template <class Load>
+  static std::string error_of(Load load, const std::string& path) {
+    try {
+      (void)load(path);
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "";
+  }
+};
+
+TEST_F(DeployConfig, GoodFilesLoad) {
+  const RcDeployment r = load_rc_config(rc("mc: 127.0.0.1:47000\nrobots: 3\n"));
+  EXPECT_EQ(r.runtime.robots.size(), 3u);
+  EXPECT_TRUE(r.authenticated);
+  const McDeployment m = load_mc_config(mc("    count: 3\n", "bind: \"[::1]:0\"\n"));
+  EXPECT_EQ(m.runtime.robots.size(), 3u);
+  EXPECT_TRUE(m.authenticated);
+  const RcDeployment lab =
+      load_rc_config(write("lab.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: none\n"));
+  EXPECT_FALSE(lab.authenticated);
+}
+
+TEST_F(DeployConfig, UnknownKeysAreNamed) {
+  EXPECT_THAT(error_of(load_rc_config, rc("colour: red\n")),
+              AllOf(HasSubstr("rc.yaml:4"), HasSubstr("found unknown key 'colour'")));
+  EXPECT_THAT(error_of(load_mc_config, mc("    colour: red\n")),
+              AllOf(HasSubstr("mc.yaml:5"), HasSubstr("robots[0].colour"),
+                    HasSubstr("found unknown key 'colour'")));
+  EXPECT_THAT(error_of(load_rc_config, rc("realtime: {priority: 200}\n")),
+              AllOf(HasSubstr("realtime.priority"), HasSubstr("200")));
+}
+
+TEST_F(DeployConfig, BadAddressesNameTheirKeyAndLine) {
+  EXPECT_THAT(error_of(load_rc_config, rc("mc: localhost\n")),
+              AllOf(HasSubstr("rc.yaml:4: mc:"), HasSubstr("expected host:port or [ipv6]:port"),
+                    HasSubstr("found 'localhost'")));
+  EXPECT_THAT(error_of(load_rc_config, rc("bind: 127.0.0.1:70000\n")),
+              AllOf(HasSubstr("rc.yaml:4: bind:"), HasSubstr("expected a number 0..65535"),
+                    HasSubstr("found '70000'")));
+  EXPECT_THAT(error_of(load_mc_config, mc("", "mirror: \"[::1\"\n")),
+              AllOf(HasSubstr("mc.yaml:1: mirror:"), HasSubstr("[ipv6]:port")));
+}
+
+TEST_F(DeployConfig, KeysMustBePrivateAndPresent) {
+  ::chmod(key.c_str(), 0644);
+  EXPECT_THAT(error_of(load_rc_config, rc("")),
+              AllOf(HasSubstr(key), HasSubstr("expected 0600 or stricter"), HasSubstr("0644")));
+  ::chmod(key.c_str(), 0600);
+  EXPECT_THAT(
+      error_of(load_rc_config, write("nokey.yaml", "scenario: " + scenario + "\nrobot_id: 1\n")),
+      AllOf(HasSubstr("key"), HasSubstr("or `none`"), HasSubstr("found nothing")));
+}
+
+TEST_F(DeployConfig, WrongShapesAreRefused) {
+  const std::string local =
+      write("local.yaml",
+            "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\nplacement: local\n");
+  EXPECT_THAT(error_of(load_rc_config,
+                       write("rcl.yaml", "scenario: " + local + "\nrobot_id: 1\nkey: none\n")),
+              AllOf(HasSubstr("placement"), HasSubstr("central or split"), HasSubstr("local")));
+  EXPECT_THAT(error_of(load_mc_config, write("empty.yaml", "robots: []\n")),
+              AllOf(HasSubstr("robots"), HasSubstr("expected a list of robots")));
+  EXPECT_THAT(error_of(load_rc_config, write("noscen.yaml", "robot_id: 1\nkey: none\n")),
+              AllOf(HasSubstr("scenario"), HasSubstr("found nothing")));
+}
+
+TEST_F(DeployConfig, OneMcOneIdPerRobotOnePeriod) {
+  const std::string second = "  - id: 3\n    key: " + key + "\n    scenario: " + scenario + "\n";
+  EXPECT_THAT(error_of(load_mc_config, mc("    count: 3\n" + second)),
+              AllOf(HasSubstr("mc.yaml:6: robots[1].id"),
+                    HasSubstr("expected robot ids given once"), HasSubstr("found robot 3 again")));
+  EXPECT_THAT(
+      error_of(load_mc_config,
+               mc("    count: 2\n" + second + "    scenario_set: timing.control_hz=500\n")),
+      AllOf(HasSubstr("robots[1].scenario"),
+            HasSubstr("the MC period of the robots before it, 1 ms"), HasSubstr("found 2 ms")));
+}
+
+}  // namespace
+}  // namespace splitloop::experiment
