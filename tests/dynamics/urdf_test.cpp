@@ -21,12 +21,7 @@ std::string bad(const std::string& name) { return test::source_path("tests/data/
 
 /// The message load_urdf throws, or "" if it did not throw.
 std::string load_error(const std::string& path) {
-  try {
-    (void)load_urdf(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { (void)load_urdf(path); });
 }
 
 TEST(UrdfLoad, Smart3s2Structure) {

@@ -52,12 +52,7 @@ class DeployConfig : public ::testing::Test {
   }
   template <class Load>
   static std::string error_of(Load load, const std::string& path) {
-    try {
-      (void)load(path);
-    } catch (const Error& e) {
-      return e.what();
-    }
-    return "";
+    return test::error_of([&] { (void)load(path); });
   }
 };
 

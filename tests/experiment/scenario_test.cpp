@@ -31,12 +31,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 std::string error_of(const std::string& yaml, const std::vector<Override>& o = {}) {
   const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
   const std::string path = write_temp("splitloop_scenario.yaml", head + yaml);
-  try {
-    (void)load_scenario(path, o);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { (void)load_scenario(path, o); });
 }
 
 TEST(Scenario, ShippedScenariosLoad) {

@@ -23,12 +23,7 @@ std::string temp(const std::string& name) {
 }
 
 std::string error_of(const std::string& path) {
-  try {
-    (void)load_key_file(path);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
+  return test::error_of([&] { (void)load_key_file(path); });
 }
 
 TEST(KeyFile, WrittenPrivateAndReadBack) {

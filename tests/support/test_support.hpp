@@ -9,10 +9,23 @@
 #include <cstdlib>
 #include <string>
 
+#include "splitloop/core/error.hpp"
 #include "splitloop/core/random.hpp"
 #include "splitloop/core/types.hpp"
 
 namespace splitloop::test {
+
+/// The message of the splitloop::Error that `call()` throws; "" if it throws
+/// none (any other exception escapes and fails the test).
+template <class Call>
+std::string error_of(Call&& call) {
+  try {
+    call();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 inline std::string source_path(const std::string& relative) {
   return std::string(SPLITLOOP_SOURCE_DIR) + "/" + relative;
