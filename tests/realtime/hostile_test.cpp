@@ -3,7 +3,9 @@
 //   datagrams sent at the RC and the MC during a run: none accepted, every
 //   one counted, control unaffected;
 // - one MC serving 50 robots at 1 kHz on these 2 cores, per-robot p99 round
-//   trip reported.
+//   trip reported. Under sanitizers, 10: the RC process that simulates every
+//   robot's plant runs ~3x slower there and could not keep 50 at 1 kHz (the
+//   MC's capacity is measured by bench/realtime_bench, not here).
 
 #include <atomic>
 #include <deque>
@@ -16,6 +18,8 @@ namespace splitloop {
 namespace {
 
 const std::string kBin = SPLITLOOP_BIN;
+
+constexpr int kFleet = test::kSanitized ? 10 : 50;
 
 /// Sends `count` hostile datagrams to each target over `seconds`, replaying
 /// and mangling what it hears on the tap (where both processes mirror).
@@ -170,8 +174,8 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
   const int mc_port = test::free_port();
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
   const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;plant.integrator=euler";
-  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, 50));
-  s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, 50, "log: true\n"));
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, kFleet));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, kFleet, "log: true\n"));
   test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
   ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
   const int rc_exit =
@@ -180,7 +184,7 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
   mc.wait();
   ASSERT_EQ(rc_exit, 0) << test::read_text(s.path("rc.log"));
   const auto fleet = test::read_json(s.path("rc/fleet.json"));
-  ASSERT_EQ(fleet.size(), 50u);
+  ASSERT_EQ(fleet.size(), static_cast<std::size_t>(kFleet));
   std::vector<double> p99;
   for (const auto& robot : fleet) {
     EXPECT_EQ(robot["failure"], "") << robot["robot_id"];
@@ -191,12 +195,12 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
   std::sort(p99.begin(), p99.end());
   const auto m = test::read_json(s.path("mc/mc.json"));
   std::cout
-      << "[ measured ] 50 robots: per-robot round-trip p99 [us] min " << p99.front() << ", median "
-      << p99[25] << ", max " << p99.back() << "; RC loop "
+      << "[ measured ] " << kFleet << " robots: per-robot round-trip p99 [us] min " << p99.front()
+      << ", median " << p99[kFleet / 2] << ", max " << p99.back() << "; RC loop "
       << test::read_text(s.path("rc.log")).substr(test::read_text(s.path("rc.log")).find("RC loop"))
       << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
   // a bound with room for this VM's millisecond stalls; the figures are printed above
-  EXPECT_LT(p99[25], 2000.0);
+  EXPECT_LT(p99[kFleet / 2], 2000.0);
 }
 
 }  // namespace

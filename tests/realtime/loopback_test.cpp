@@ -48,6 +48,7 @@ TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
 // error: docs/realtime.md.)
 TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
   if (test::rt_priority() == 0) GTEST_SKIP() << "SCHED_FIFO is not permitted on this machine";
+  if (test::kSanitized) GTEST_SKIP() << "timing under load is a property of the release build";
   test::Scratch s("busy");
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
   const std::string set = " --set duration_s=6 --set settling_s=1";

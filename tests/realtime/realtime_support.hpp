@@ -19,6 +19,20 @@
 
 namespace splitloop::test {
 
+/// Built with address or thread sanitizer (the `asan` preset): everything runs
+/// ~3x slower, so the tests that measure timing scale down or skip.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+inline constexpr bool kSanitized = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+inline constexpr bool kSanitized = true;
+#else
+inline constexpr bool kSanitized = false;
+#endif
+#else
+inline constexpr bool kSanitized = false;
+#endif
+
 struct Scratch {
   std::string dir;
   explicit Scratch(const std::string& name) {
