@@ -9,8 +9,9 @@
 //                deadlines) at 1 kHz. Peer: cyclictest (rt-tests) with the
 //                same period, priority and count.
 //   capacity     robots one MC thread serves at 1 kHz with every robot's
-//                round-trip p99 under 1 ms. Peer: a raw batched UDP echo
-//                server (recvmmsg / sendmmsg) under the same load generator.
+//                round-trip p99 under 1 ms, in the majority of up to three
+//                2 s trials. Peer: a raw batched UDP echo server (recvmmsg /
+//                sendmmsg) under the same load generator and rule.
 //
 // Prints distributions (median, p99, max) and ratios; --json FILE writes them.
 
@@ -514,22 +515,30 @@ int main(int argc, char** argv) {
     int best = 0;
     nlohmann::json pts = nlohmann::json::array();
     for (int n : counts) {
-      const CapacityPoint p = capacity_point(n, raw, duration);
-      const bool ok =
-          p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
-      std::cout << "capacity, " << who << ": " << n
-                << " robots at 1 kHz: per-robot round-trip p99 median " << p.median_p99_us
-                << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/"
-                << p.expected << "; generator cycle p99 " << p.generator_p99_us << " us"
-                << (ok ? "" : "  <- over") << "\n";
-      pts.push_back({{"robots", n},
-                     {"median_p99_us", p.median_p99_us},
-                     {"worst_p99_us", p.worst_p99_us},
-                     {"replies", p.replies},
-                     {"expected", p.expected},
-                     {"generator_cycle_p99_us", p.generator_p99_us},
-                     {"under_1ms", ok}});
-      if (ok)
+      // This VM stalls for milliseconds now and then, and one stall in a 2 s
+      // trial is enough to push a p99 over 1 ms: a point holds when the
+      // majority of up to three trials does, for both servers alike.
+      int passed = 0, failed = 0;
+      while (passed < 2 && failed < 2) {
+        const CapacityPoint p = capacity_point(n, raw, duration);
+        const bool ok =
+            p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
+        (ok ? passed : failed) += 1;
+        std::cout << "capacity, " << who << ": " << n
+                  << " robots at 1 kHz: per-robot round-trip p99 median " << p.median_p99_us
+                  << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/"
+                  << p.expected << "; generator cycle p99 " << p.generator_p99_us << " us"
+                  << (ok ? "" : "  <- over") << "\n";
+        pts.push_back({{"robots", n},
+                       {"median_p99_us", p.median_p99_us},
+                       {"worst_p99_us", p.worst_p99_us},
+                       {"replies", p.replies},
+                       {"expected", p.expected},
+                       {"generator_cycle_p99_us", p.generator_p99_us},
+                       {"under_1ms", ok}});
+        if (quick) break;
+      }
+      if (passed > failed)
         best = n;
       else
         break;
