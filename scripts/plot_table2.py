@@ -110,15 +110,18 @@ def main(out):
     limits = studies["split_limits"]
     refs = [("step", "C2^-"), ("sin", "C0s-"), ("spline", "C1o-")]
 
-    def ratio_panels(sweep, scale, xlabel, title, png, central=None):
-        fig, axes = plt.subplots(1, n, figsize=(13, 4))
+    def ratio_panels(sweep, lifted, scale, xlabel, title, png, central=None):
+        # solid: with the scenario's watchdog; dashed: its bound lifted (the law alone)
+        fig, axes = plt.subplots(1, n, figsize=(13, 4.5))
         for ref, style in refs:
-            xs, ys = series(sweep, [ref])
             c0 = limits[ref]["central_0ms_rms_deg"]
-            for j in range(n):
-                axes[j].plot([x * scale for x in xs],
-                             [y[j] / c0[j] if y[j] is not None else float("nan") for y in ys],
-                             style, label=f"split, {ref}")
+            for sw, ls, what in ((sweep, "-", "watchdog"), (lifted, "--", "watchdog lifted")):
+                xs, ys = series(sw, [ref])
+                for j in range(n):
+                    axes[j].plot([x * scale for x in xs],
+                                 [y[j] / c0[j] if y[j] is not None else float("nan") for y in ys],
+                                 style.rstrip("-") + ls, label=f"split, {ref}, {what}",
+                                 alpha=1.0 if ls == "-" else 0.7)
         if central is not None:
             xs, ys = series(central, [])
             c0 = limits["sin"]["central_0ms_rms_deg"]
@@ -131,16 +134,17 @@ def main(out):
             axes[j].set_title(f"joint {j + 1}")
             axes[j].grid(alpha=0.3, which="both")
         axes[0].set_ylabel("RMS / RMS(central, 0 ms)")
-        axes[0].legend(fontsize=8)
+        axes[0].legend(fontsize=6)
         fig.suptitle(title)
         fig.tight_layout()
         fig.savefig(os.path.join(out, png), dpi=110)
         plt.close(fig)
 
-    ratio_panels(studies["t_max"], 1.0, "T_max [ms]", "Split (and central) against central at 0 ms, vs T_max",
-                 "sweep_t_max.png", central=studies["t_max_central"])
-    ratio_panels(studies["loss"], 100.0, "loss [%]", "Split at T_max 30 ms against central at 0 ms, vs loss",
-                 "sweep_loss.png")
+    ratio_panels(studies["t_max"], studies["t_max_unguarded"], 1.0, "T_max [ms]",
+                 "Split (and central) against central at 0 ms, vs T_max", "sweep_t_max.png",
+                 central=studies["t_max_central"])
+    ratio_panels(studies["loss"], studies["loss_unguarded"], 100.0, "loss [%]",
+                 "Split at T_max 30 ms against central at 0 ms, vs loss", "sweep_loss.png")
 
     # beta
     fig, axes = plt.subplots(1, n, figsize=(13, 4))

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 #include "splitloop/core/error.hpp"
@@ -34,6 +35,9 @@ const std::vector<double> kTmaxValues = {0,  5,  10, 15,  20,  25,  30,  40,
                                          50, 60, 80, 100, 125, 150, 175, 200};
 const std::vector<double> kLossValues = {0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.9, 0.99, 1.0};
 const std::vector<double> kBetaValues = {1, 2, 3, 5, 7, 10, 15, 20, 30, 40};
+// The watchdog bound of the unguarded sweeps [ms]: longer than any run, so
+// the RC never goes safe on a late n^ and the law alone is measured.
+const char* const kLiftedStaleMs = "100000";
 
 std::vector<std::string> texts(const std::vector<double>& xs) {
   std::vector<std::string> out;
@@ -56,6 +60,20 @@ bool stable(const RunOutcome& r) {
   return r.error.empty() && r.metrics.finite && r.metrics.max_abs_deg.maxCoeff() < 5.0;
 }
 
+/// Over a point's seeds: the mean number of periods the RC spent in its safe
+/// state, and the oldest n^ (or u) it applied [ms].
+double mean_safe_periods(const SweepPoint& p) {
+  double sum = 0;
+  for (const auto& r : p.runs) sum += static_cast<double>(r.metrics.safety.safe_ticks);
+  return p.runs.empty() ? 0.0 : sum / static_cast<double>(p.runs.size());
+}
+double oldest_command_ms(const SweepPoint& p) {
+  double m = 0;
+  for (const auto& r : p.runs)
+    if (r.error.empty()) m = std::max(m, r.metrics.command_age_ms.max);
+  return m;
+}
+
 nlohmann::json sweep_json(const SweepResult& s) {
   nlohmann::json j;
   j["axes"] = nlohmann::json::array();
@@ -76,6 +94,8 @@ nlohmann::json sweep_json(const SweepResult& s) {
     }
     pj["rms_deg_per_seed"] = per_seed;
     pj["stable_seeds"] = stable_seeds;
+    pj["safe_periods_mean"] = mean_safe_periods(p);
+    pj["oldest_command_ms"] = oldest_command_ms(p);
     // the first seed's link and diagnosis, for the explanation
     if (!p.runs.empty() && p.runs.front().error.empty()) {
       const Metrics& m = p.runs.front().metrics;
@@ -240,14 +260,18 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   so.first_seed = options.first_seed;
   so.batch = options.batch;
   const SweepAxis refs{"reference.type", {"step", "sin", "spline"}};
+  const SweepAxis t_max{"network.t_max_ms", texts(kTmaxValues)};
+  const SweepAxis loss{"network.loss", texts(kLossValues)};
   so.fixed = {{"placement", "split"}, {"diagnose_model_term", "true"}};
-  report.t_max_sweep =
-      run_sweep(base, base_file, {refs, {"network.t_max_ms", texts(kTmaxValues)}}, so);
+  report.t_max_sweep = run_sweep(base, base_file, {refs, t_max}, so);
+  so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
+  report.t_max_unguarded_sweep = run_sweep(base, base_file, {refs, t_max}, so);
   so.fixed = {{"placement", "central"}, {"reference.type", "sin"}};
-  report.t_max_central_sweep =
-      run_sweep(base, base_file, {{"network.t_max_ms", texts(kTmaxValues)}}, so);
+  report.t_max_central_sweep = run_sweep(base, base_file, {t_max}, so);
   so.fixed = {{"placement", "split"}, {"network.t_max_ms", "30"}, {"diagnose_model_term", "true"}};
-  report.loss_sweep = run_sweep(base, base_file, {refs, {"network.loss", texts(kLossValues)}}, so);
+  report.loss_sweep = run_sweep(base, base_file, {refs, loss}, so);
+  so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
+  report.loss_unguarded_sweep = run_sweep(base, base_file, {refs, loss}, so);
   so.fixed = {{"reference.type", "sin"}, {"placement", "split"}, {"network.t_max_ms", "30"}};
   report.integrator_sweep =
       run_sweep(base, base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
@@ -302,8 +326,10 @@ nlohmann::json results_json(const Table2Report& r) {
                  {"studies_wall_s", r.studies_wall_s}};
   if (r.options.studies) {
     j["studies"] = {{"t_max", sweep_json(r.t_max_sweep)},
+                    {"t_max_unguarded", sweep_json(r.t_max_unguarded_sweep)},
                     {"t_max_central", sweep_json(r.t_max_central_sweep)},
                     {"loss", sweep_json(r.loss_sweep)},
+                    {"loss_unguarded", sweep_json(r.loss_unguarded_sweep)},
                     {"beta", sweep_json(r.beta_sweep)},
                     {"integrator", sweep_json(r.integrator_sweep)}};
     nlohmann::json th = nlohmann::json::object();
@@ -318,8 +344,11 @@ nlohmann::json results_json(const Table2Report& r) {
                         t.fails_from ? nlohmann::json(*t.fails_from) : nlohmann::json(nullptr)}});
         return a;
       };
-      th[ref_name(ref)] = {{"t_max_ms", tj(split_thresholds(r, r.t_max_sweep, ref))},
-                           {"loss", tj(split_thresholds(r, r.loss_sweep, ref))}};
+      th[ref_name(ref)] = {
+          {"t_max_ms", tj(split_thresholds(r, r.t_max_sweep, ref))},
+          {"t_max_ms_unguarded", tj(split_thresholds(r, r.t_max_unguarded_sweep, ref))},
+          {"loss", tj(split_thresholds(r, r.loss_sweep, ref))},
+          {"loss_unguarded", tj(split_thresholds(r, r.loss_unguarded_sweep, ref))}};
       const CaseResult* c0 = find_case(r, ref, Placement::kCentral, 0);
       th[ref_name(ref)]["central_0ms_rms_deg"] = to_json(c0->mean_rms_deg);
     }
@@ -372,6 +401,24 @@ std::string vec_cells(const Vec& v, int precision = 4) {
   std::string s;
   for (int i = 0; i < v.size(); ++i) s += (i ? " / " : "") + fmt(v[i], precision);
   return s;
+}
+
+/// "joint 1 holds to 30 ms, fails from 40 ms; ..." for one sweep's thresholds.
+std::string threshold_text(const std::vector<Threshold>& ts, double scale, const char* unit,
+                           const char* top) {
+  std::string out;
+  for (const Threshold& t : ts) {
+    out += out.empty() ? "" : "; ";
+    out += cat("joint ", t.joint + 1, " ");
+    if (!t.fails_from)
+      out += cat("holds to ", top, unit);
+    else if (!t.holds_up_to)
+      out += cat("fails already at ", fmt(*t.fails_from * scale, 0), unit);
+    else
+      out += cat("holds to ", fmt(*t.holds_up_to * scale, 0), unit, ", fails from ",
+                 fmt(*t.fails_from * scale, 0), unit);
+  }
+  return out;
 }
 
 }  // namespace
@@ -459,96 +506,162 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
         "against central (12 ms, thin), sinusoidal reference.*\n\n";
 
   if (r.options.studies) {
+    const double stale_ms = static_cast<double>(base.safety.stale_after) * 1e-6;
+    const std::string guard = cat("watchdog ", fmt(stale_ms, 0), " ms");
     md << "## Beyond the paper: where split stops holding\n\n"
-       << "Split swept in T_max (0 to 200 ms) and, at 30 ms, in loss (0 to 50 %, and on to 100 %), "
-          "every reference, "
+       << "Split swept in T_max (0 to 200 ms) and, at 30 ms, in loss (0 to 50 %, and on to "
+          "100 %), every reference, "
        << r.options.seeds
-       << " seeds per point. Holding means: mean RMS within 1.5x of central at 0 ms "
-          "of the same reference (the table's case), on that joint. ![split vs "
-          "T_max](sweep_t_max.png) "
+       << " seeds per point, twice: with the scenario's watchdog (the RC enters its safe state, "
+          "holding its position, when the newest n^ is older than safety.stale_ms = "
+       << fmt(stale_ms, 0)
+       << " ms: docs/safety.md) and with that bound lifted to 100 s, which measures the control "
+          "law alone. Holding means: mean RMS within 1.5x of central at 0 ms of the same "
+          "reference (the table's case), on that joint. ![split vs T_max](sweep_t_max.png) "
           "![split vs loss](sweep_loss.png)\n\n";
     for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
       const CaseResult* c0 = find_case(r, ref, Placement::kCentral, 0);
-      md << "### " << ref_name(ref) << "\n\nT_max: ";
-      std::string sep;
-      for (const Threshold& t : split_thresholds(r, r.t_max_sweep, ref)) {
-        md << sep << "joint " << t.joint + 1 << " "
-           << (!t.fails_from    ? "holds to 200 ms"
-               : !t.holds_up_to ? cat("fails already at ", fmt(*t.fails_from, 0), " ms")
-                                : cat("holds to ", fmt(*t.holds_up_to, 0), " ms, fails from ",
-                                      fmt(*t.fails_from, 0), " ms"));
-        sep = "; ";
-      }
-      md << ". Loss at 30 ms: ";
-      sep.clear();
-      for (const Threshold& t : split_thresholds(r, r.loss_sweep, ref)) {
-        md << sep << "joint " << t.joint + 1 << " "
-           << (!t.fails_from    ? "holds to 100 %"
-               : !t.holds_up_to ? cat("fails already at ", fmt(*t.fails_from * 100, 0), " %")
-                                : cat("holds to ", fmt(*t.holds_up_to * 100, 0), " %, fails from ",
-                                      fmt(*t.fails_from * 100, 0), " %"));
-        sep = "; ";
-      }
-      md << ".\n\n";
-      md << md_row({"T_max [ms]", "split RMS [deg]", "ratio to central at 0 ms",
-                    "age of n^ p99 [ms]", "eq. 14 d: RMS [N m]", "d: p99 [N m]"});
-      md << md_row({"---", "---", "---", "---", "---", "---"});
+      md << "### " << ref_name(ref) << "\n\n"
+         << "With the " << guard
+         << ": T_max: " << threshold_text(split_thresholds(r, r.t_max_sweep, ref), 1, " ms", "200")
+         << ". Loss at 30 ms: "
+         << threshold_text(split_thresholds(r, r.loss_sweep, ref), 100, " %", "100") << ".\n\n"
+         << "Watchdog lifted: T_max: "
+         << threshold_text(split_thresholds(r, r.t_max_unguarded_sweep, ref), 1, " ms", "200")
+         << ". Loss at 30 ms: "
+         << threshold_text(split_thresholds(r, r.loss_unguarded_sweep, ref), 100, " %", "100")
+         << ".\n\n";
+      md << md_row({"T_max [ms]", "split RMS [deg], " + guard, "ratio to central at 0 ms",
+                    "periods safe", "oldest n^ [ms]", "split RMS [deg], watchdog lifted",
+                    "ratio to central at 0 ms", "age of n^ p99 [ms]", "eq. 14 d: RMS [N m]",
+                    "d: p99 [N m]"});
+      md << md_row({"---", "---", "---", "---", "---", "---", "---", "---", "---", "---"});
       for (double t : kTmaxValues) {
-        const SweepPoint* ps = point(r.t_max_sweep, {ref_name(ref), texts({t})[0]});
-        if (!ps) continue;
-        const Metrics& m = ps->runs.front().metrics;
+        const std::vector<std::string> at = {ref_name(ref), texts({t})[0]};
+        const SweepPoint* pg = point(r.t_max_sweep, at);
+        const SweepPoint* pu = point(r.t_max_unguarded_sweep, at);
+        if (!pg || !pu) continue;
+        const Metrics& m = pu->runs.front().metrics;
         md << md_row(
-            {texts({t})[0], vec_cells(ps->mean_rms_deg),
-             vec_cells(ps->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
+            {texts({t})[0], vec_cells(pg->mean_rms_deg),
+             vec_cells(pg->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
+             fmt(mean_safe_periods(*pg), 0), fmt(oldest_command_ms(*pg), 0),
+             vec_cells(pu->mean_rms_deg),
+             vec_cells(pu->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
              fmt(m.command_age_ms.p99, 1),
              m.model_term_error_rms_nm.size() ? vec_cells(m.model_term_error_rms_nm, 1) : "-",
              m.model_term_error_p99_nm.size() ? vec_cells(m.model_term_error_p99_nm, 1) : "-"});
       }
+      md << "\n"
+         << md_row({"loss at 30 ms [%]", "ratio to central at 0 ms, " + guard, "periods safe",
+                    "oldest n^ [ms]", "ratio, watchdog lifted"});
+      md << md_row({"---", "---", "---", "---", "---"});
+      for (double l : kLossValues) {
+        const std::vector<std::string> at = {ref_name(ref), texts({l})[0]};
+        const SweepPoint* pg = point(r.loss_sweep, at);
+        const SweepPoint* pu = point(r.loss_unguarded_sweep, at);
+        if (!pg || !pu) continue;
+        md << md_row({fmt(l * 100, 0),
+                      vec_cells(pg->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
+                      fmt(mean_safe_periods(*pg), 0), fmt(oldest_command_ms(*pg), 0),
+                      vec_cells(pu->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2)});
+      }
       md << "\n";
     }
-    md << "Central, for contrast (sinusoid): RMS ";
+    md << "Central, for contrast (sinusoid, " << guard << "): RMS ";
     for (double t : {0.0, 12.0, 30.0, 100.0, 200.0}) {
       const SweepPoint* pc = point(r.t_max_central_sweep, {texts({t})[0]});
       if (pc) md << "at " << t << " ms " << vec_cells(pc->mean_rms_deg) << "; ";
     }
     md << "it degrades from the first millisecond of jitter.\n\n";
+
+    // What the sweeps say, from the sweeps: where each form of the sweep first
+    // fails, and whether the RC was in its safe state there.
+    struct FirstFailure {
+      std::string where;
+      const SweepPoint* point = nullptr;
+    };
+    const auto first_failures = [&](const SweepResult& sw, const char* axis, double scale,
+                                    const char* unit) {
+      std::vector<FirstFailure> out;
+      for (ReferenceType ref :
+           {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
+        std::optional<double> first;
+        for (const Threshold& t : split_thresholds(r, sw, ref))
+          if (t.fails_from && (!first || *t.fails_from < *first)) first = t.fails_from;
+        if (first)
+          out.push_back({cat(ref_name(ref), " at ", axis, " ", fmt(*first * scale, 0), unit),
+                         point(sw, {ref_name(ref), texts({*first})[0]})});
+      }
+      return out;
+    };
+    std::vector<FirstFailure> guarded = first_failures(r.t_max_sweep, "T_max", 1, " ms");
+    for (auto& f : first_failures(r.loss_sweep, "loss", 100, " %")) guarded.push_back(f);
+    std::vector<FirstFailure> lifted = first_failures(r.t_max_unguarded_sweep, "T_max", 1, " ms");
+    for (auto& f : first_failures(r.loss_unguarded_sweep, "loss", 100, " %")) lifted.push_back(f);
+
+    md << "**What the sweeps say.** ";
+    if (lifted.empty())
+      md << "With the watchdog lifted, split never leaves the 1.5x band: not at T_max = 200 ms, "
+            "not at 50 % loss, and not even at 100 % downlink loss, where n^ never arrives and "
+            "the RC adds its own g^(q) in its place. ";
+    else {
+      md << "With the watchdog lifted, split first leaves the band at ";
+      for (std::size_t i = 0; i < lifted.size(); ++i) md << (i ? ", " : "") << lifted[i].where;
+      md << ". ";
+    }
+    if (guarded.empty()) {
+      md << "With the " << guard << " it never leaves the band either.\n\n";
+    } else {
+      std::vector<std::string> safe, not_safe;
+      for (const auto& f : guarded)
+        (f.point && mean_safe_periods(*f.point) > 0 ? safe : not_safe)
+            .push_back(cat(f.where, " (oldest n^ ",
+                           fmt(f.point ? oldest_command_ms(*f.point) : 0, 0), " ms, ",
+                           fmt(f.point ? mean_safe_periods(*f.point) : 0, 0), " periods safe)"));
+      md << "With the " << guard << ", split first leaves the band at ";
+      for (std::size_t i = 0; i < guarded.size(); ++i) md << (i ? ", " : "") << guarded[i].where;
+      md << ". ";
+      if (!safe.empty()) {
+        md << "There the newest n^ has grown older than the watchdog's bound and the RC went to "
+              "its safe state, holding its position while the reference moved on: ";
+        for (std::size_t i = 0; i < safe.size(); ++i) md << (i ? "; " : "") << safe[i];
+        md << ". Each trip costs the hold and then the rejoin (safety.rejoin_s = "
+           << fmt(base.safety.rejoin_s, 1)
+           << " s, over which the offset from the arm fades out), so even a few tens of safe "
+              "periods show as a large ratio. That is the guard doing its job, not the law "
+              "failing: the delay split tolerates in a deployment is the watchdog bound one "
+              "chooses (delays beyond it are treated as a dead MC). ";
+      }
+      if (!not_safe.empty()) {
+        md << "Without any safe period: ";
+        for (std::size_t i = 0; i < not_safe.size(); ++i) md << (i ? "; " : "") << not_safe[i];
+        md << ". ";
+      }
+      md << "\n\n";
+    }
     // The margin: the SOSM converges while W_max > 1.9 |F| (eq. 11, alpha* = 0.9), and the stale
     // n^ contributes F_d ~ beta B^-1 d (plus its rate). Estimate it from the measured d.
     const dynamics::Model model = dynamics::load_urdf(base.urdf);
     dynamics::Data data(model);
     const Mat B0 = dynamics::crba(model, data, Vec::Zero(model.nv()));
-    bool all_hold = true;
-    for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline})
-      for (const auto* sw : {&r.t_max_sweep, &r.loss_sweep})
-        for (const Threshold& t : split_thresholds(r, *sw, ref))
-          all_hold = all_hold && !t.fails_from;
-    md << "**What the sweeps say.** "
-       << (all_hold
-               ? "Split never left the 1.5x band: not at T_max = 200 ms, not at 50 % loss, and not "
-                 "even at 100 % downlink loss, where n^ never arrives and the RC adds its own "
-                 "g^(q) "
-                 "in its place."
-               : "Split leaves the 1.5x band where the lists above say.")
-       << "\n\n**Why.** In split, the SOSM and tau' = B^ y run on the RC's own fresh samples "
-          "whatever "
-          "the network does; only n^ arrives late, and its lateness is eq. 14's disturbance "
-          "d = n^(q(t-T), q'(t-T)) - n^(q(t), q'(t)), measured above on the RC every period. It "
-          "grows "
-          "with the age of the n^ applied, but the age grows much slower than T_max: at 1 kHz many "
-          "messages are in flight and newest-wins keeps the luckiest (p99 age "
-       << fmt(point(r.t_max_sweep, {"sin", "200"})
-                  ? point(r.t_max_sweep, {"sin", "200"})->runs.front().metrics.command_age_ms.p99
-                  : 0,
-              0)
+    const SweepPoint* sin200 = point(r.t_max_unguarded_sweep, {"sin", "200"});
+    md << "**Why the law holds.** In split, the SOSM and tau' = B^ y run on the RC's own fresh "
+          "samples whatever the network does; only n^ arrives late, and its lateness is eq. 14's "
+          "disturbance d = n^(q(t-T), q'(t-T)) - n^(q(t), q'(t)), measured above on the RC every "
+          "period. It grows with the age of the n^ applied, but the age grows much slower than "
+          "T_max: at 1 kHz many messages are in flight and newest-wins keeps the luckiest (p99 "
+          "age "
+       << fmt(sin200 ? sin200->runs.front().metrics.command_age_ms.p99 : 0, 0)
        << " ms at T_max = 200 ms). And d is bounded by the range n^ sweeps along the trajectory, "
-          "which the "
-          "SOSM rejects while W_max > 1.9 |F| (eq. 11, alpha* = 0.9), with d's share of F about "
-          "beta B^-1 d plus its rate. From the measured p99 |d| at T_max = 200 ms and B^(0):\n\n";
+          "which the SOSM rejects while W_max > 1.9 |F| (eq. 11, alpha* = 0.9), with d's share "
+          "of F about beta B^-1 d plus its rate. From the measured p99 |d| at T_max = 200 ms "
+          "(watchdog lifted) and B^(0):\n\n";
     md << md_row({"reference", "1.9 beta p99(abs d_i) / B^_ii [rad/s^3] (j1 / j2 / j3)", "W_max",
                   "margin W_max / that"});
     md << md_row({"---", "---", "---", "---"});
     for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
-      const SweepPoint* p = point(r.t_max_sweep, {ref_name(ref), "200"});
+      const SweepPoint* p = point(r.t_max_unguarded_sweep, {ref_name(ref), "200"});
       if (!p || p->runs.front().metrics.model_term_error_p99_nm.size() == 0) continue;
       const Vec& d = p->runs.front().metrics.model_term_error_p99_nm;
       Vec need(d.size()), margin(d.size());
@@ -560,19 +673,13 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
                     vec_cells(margin, 1)});
     }
     md << "\nThe Coulomb term's sign flips make d jump by 2 Fd (133 N m on joint 1) when n^ is "
-          "computed "
-          "from a velocity of the other sign: the rate part of F spikes there, and the SOSM rides "
-          "it "
-          "through. Table 1's W_max, tuned on the real robot for its whole model error, leaves "
-          "this much "
-          "room, so the delay only matters when it makes the disturbance comparable to W_max: "
-          "faster "
-          "references, heavier payloads, or a smaller W_max. Central, in contrast, applies the "
-          "whole "
-          "switching law late, and degrades from the first milliseconds of jitter. "
-          "`controller.friction_on_rc: true` removes the friction part of d by computing it on the "
-          "RC "
-          "from the fresh sample (DESIGN section 3).\n\n";
+          "computed from a velocity of the other sign: the rate part of F spikes there, and the "
+          "SOSM rides it through. Table 1's W_max, tuned on the real robot for its whole model "
+          "error, leaves this much room, so the delay only matters when it makes the disturbance "
+          "comparable to W_max: faster references, heavier payloads, or a smaller W_max. "
+          "Central, in contrast, applies the whole switching law late, and degrades from the "
+          "first milliseconds of jitter. `controller.friction_on_rc: true` removes the friction "
+          "part of d by computing it on the RC from the fresh sample (DESIGN section 3).\n\n";
     md << "## The beta each SOSM form tolerates\n\n"
        << "Central at 0 ms, sinusoid, " << std::min(r.options.seeds, 3)
        << " seeds; stable = finite and max |e| < 5 deg on every seed. ![beta](beta.png)\n\n";

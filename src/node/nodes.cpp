@@ -209,7 +209,6 @@ Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
       const bool fresh = m.t - c.t_sample <= sc.stale_after;
       const bool newer = c.seq != last_command_seq_;
       last_command_seq_ = c.seq;
-      had_command_ = true;
       if (!fresh) {
         trip(SafeReason::kStale, m.q);
       } else if (safe_reason_ == SafeReason::kStale) {
@@ -221,6 +220,12 @@ Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
           if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, v, sc.rejoin_s);
         }
       }
+    }
+    if (networked && !inbox_.has()) {
+      // nothing from the MC yet in this session: once the bound has passed,
+      // as stale as a command that stopped coming
+      if (no_command_since_ < 0) no_command_since_ = m.t;
+      if (m.t - no_command_since_ > sc.stale_after) trip(SafeReason::kStale, m.q);
     }
     bool fast = false, far = false;
     for (int i = 0; i < m.q.size(); ++i) {

@@ -83,5 +83,52 @@ TEST_F(Table2, ReproducesTheClaimsInResultsJson) {
   for (const auto& c : results_["checks"]) EXPECT_TRUE(c["passed"].get<bool>()) << c["name"];
 }
 
+// The studies beyond the paper, one seed per point (a few seconds), read back
+// from results.json: with its bound lifted, split holds to T_max = 200 ms and
+// 100 % downlink loss (the law); with the scenario's 50 ms watchdog it stops
+// earlier, and wherever it does the RC was in its safe state (the guard). And
+// the compensated form tolerates a wider beta than the paper's.
+TEST(Table2Studies, TellTheWatchdogFromTheLaw) {
+  const std::string out = (std::filesystem::temp_directory_path() /
+                           ("splitloop_table2_studies_" + std::to_string(::getpid())))
+                              .string();
+  const auto r =
+      test::run(std::string(SPLITLOOP_BIN) + " table2 --seeds 1 --no-plots --out " + out +
+                " --scenario " + test::source_path("config/experiments/table2.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream f(out + "/results.json");
+  ASSERT_TRUE(f);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  const auto& studies = j["studies"];
+  const auto& limits = studies["split_limits"];
+  const auto point_of = [&](const nlohmann::json& sweep, const std::string& ref, double x) {
+    for (const auto& p : sweep["points"])
+      if (p["values"][0] == ref && std::stod(p["values"][1].get<std::string>()) == x) return p;
+    throw std::runtime_error("no point " + ref);
+  };
+  for (const char* ref : {"step", "sin", "spline"}) {
+    SCOPED_TRACE(ref);
+    for (const char* lifted : {"t_max_ms_unguarded", "loss_unguarded"})
+      for (const auto& t : limits[ref][lifted])
+        EXPECT_TRUE(t["fails_from"].is_null()) << lifted << " joint " << t["joint"];
+    for (const auto& [key, sweep] : {std::pair{"t_max_ms", "t_max"}, std::pair{"loss", "loss"}}) {
+      bool failed = false;
+      for (const auto& t : limits[ref][key]) {
+        if (t["fails_from"].is_null()) continue;
+        failed = true;
+        const auto p = point_of(studies[sweep], ref, t["fails_from"].get<double>());
+        EXPECT_GT(p["safe_periods_mean"].get<double>(), 0.0) << key << " " << t["fails_from"];
+        EXPECT_GT(p["oldest_command_ms"].get<double>(), 50.0) << key << " " << t["fails_from"];
+      }
+      EXPECT_TRUE(failed) << key << ": with a 50 ms watchdog, T_max 200 ms or full loss must trip";
+    }
+  }
+  const auto& betas = studies["beta"]["stable_betas"];
+  ASSERT_FALSE(betas["paper"].empty());
+  ASSERT_FALSE(betas["compensated"].empty());
+  EXPECT_GT(betas["compensated"].back().get<double>(), betas["paper"].back().get<double>());
+  std::filesystem::remove_all(out);
+}
+
 }  // namespace
 }  // namespace splitloop

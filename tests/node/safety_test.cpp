@@ -1,6 +1,7 @@
 // The RC's guard in virtual time: an MC that goes silent (a downlink outage)
 // puts the RC in its safe state within the watchdog bound, the arm stays
-// near where it was, and a fresh stream brings it back; limits and NaN.
+// near where it was, and a fresh stream brings it back; an MC that never
+// answers is as stale; limits and NaN.
 
 #include "splitloop/experiment/runner.hpp"
 #include "support/test_support.hpp"
@@ -79,6 +80,22 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, Outage, ::testing::Values("hold", "brake"));
+
+// An MC that never answers is as dead as one that stopped: the RC goes safe
+// once the bound has passed since its first period, and stays there.
+TEST(Safety, NoCommandEverIsStaleAfterTheBound) {
+  for (const char* placement : {"split", "central"}) {
+    SCOPED_TRACE(placement);
+    const experiment::RunOutcome r = experiment::run_scenario(scenario(
+        {{"placement", placement}, {"safety.stale_ms", "50"}, {"network.downlink.loss", "1"}}));
+    EXPECT_EQ(r.result.safety.trips, 1u);
+    EXPECT_EQ(r.result.safety.resumes, 0u);
+    // 4 s at 1 kHz, safe from the 51st period on
+    EXPECT_GE(r.result.safety.safe_ticks, 4000u - 52u);
+    EXPECT_LE(r.result.safety.safe_ticks, 4000u - 49u);
+    EXPECT_TRUE(r.metrics.finite);
+  }
+}
 
 TEST(Safety, BrakeBoundsTheTorqueRate) {
   const experiment::RunOutcome r =

@@ -61,11 +61,16 @@ struct Table2Report {
   std::uint64_t cases_substeps = 0;
   double cases_simulated_s = 0.0;
   // studies (empty when options.studies is false)
-  SweepResult t_max_sweep;          // split; reference x T_max (diagnosed: eq. 14's d)
-  SweepResult t_max_central_sweep;  // central; sin; T_max (for contrast)
-  SweepResult loss_sweep;           // split at 30 ms; reference x loss
-  SweepResult beta_sweep;           // sin; central at 0 ms; form x beta
-  SweepResult integrator_sweep;     // sin; split at 30 ms; integrator
+  // Split is swept twice: with the scenario's watchdog (safety.stale_ms) and
+  // with its bound lifted above any run's length, to tell the guard's limit
+  // from the control law's.
+  SweepResult t_max_sweep;            // split; reference x T_max (diagnosed: eq. 14's d)
+  SweepResult t_max_unguarded_sweep;  // the same, watchdog bound lifted
+  SweepResult t_max_central_sweep;    // central; sin; T_max (for contrast)
+  SweepResult loss_sweep;             // split at 30 ms; reference x loss
+  SweepResult loss_unguarded_sweep;   // the same, watchdog bound lifted
+  SweepResult beta_sweep;             // sin; central at 0 ms; form x beta
+  SweepResult integrator_sweep;       // sin; split at 30 ms; integrator
   double studies_wall_s = 0.0;
 };
 

@@ -107,8 +107,12 @@ class RcNode {
   /// A command from the MC arrived (newest-wins by sequence number).
   void receive(const net::Command& c) noexcept;
   /// A new session (the MC may have restarted and counts from 1 again):
-  /// forget the newest command; the watchdog keeps running on its age.
-  void begin_session() noexcept { inbox_.clear(); }
+  /// forget the newest command. The watchdog keeps running: a session that
+  /// brings no command within the bound is as stale as a dead MC.
+  void begin_session() noexcept {
+    inbox_.clear();
+    no_command_since_ = -1;
+  }
 
   Placement placement() const noexcept { return config_.placement; }
   const net::Latest<net::Command>& inbox() const noexcept { return inbox_; }
@@ -148,7 +152,7 @@ class RcNode {
   Vec hold_q_, kp_, kd_, tau_limit_, vel_limit_, pos_lo_, pos_hi_, last_u_;
   std::uint64_t last_command_seq_ = 0;
   int fresh_in_row_ = 0;
-  bool had_command_ = false;
+  TimeNs no_command_since_ = -1;  // the first tick of this session without any command
 };
 
 struct McNodeConfig {
