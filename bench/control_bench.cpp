@@ -75,17 +75,24 @@ void h_block_splitloop(benchmark::State& st, const std::string& m) {
     benchmark::DoNotOptimize(h.update({0, &f.q[i], &f.v[i], nullptr}, out));
   }
 }
+/// MuJoCo's share of an H block or a central step from a new state: the
+/// kinematics it needs, mj_rne (with or without the acceleration term) and
+/// the passive (friction) forces.
+void mujoco_rne_terms(Fixture& f, int with_acceleration, mjtNum* out) {
+  mj_kinematics(f.mj.model(), f.mj.data());
+  mj_comPos(f.mj.model(), f.mj.data());
+  mj_comVel(f.mj.model(), f.mj.data());
+  mj_rne(f.mj.model(), f.mj.data(), with_acceleration, out);
+  mj_passive(f.mj.model(), f.mj.data());
+}
+
 void h_block_mujoco(benchmark::State& st, const std::string& m) {
   Fixture& f = fixture(m);
   std::array<mjtNum, kMaxJoints> out{};
   std::size_t k = 0;
   for (auto _ : st) {
     f.mj_state(k++ % kStates);
-    mj_kinematics(f.mj.model(), f.mj.data());
-    mj_comPos(f.mj.model(), f.mj.data());
-    mj_comVel(f.mj.model(), f.mj.data());
-    mj_rne(f.mj.model(), f.mj.data(), 0, out.data());
-    mj_passive(f.mj.model(), f.mj.data());
+    mujoco_rne_terms(f, 0, out.data());
     benchmark::DoNotOptimize(out.data());
   }
 }
@@ -136,32 +143,14 @@ void central_step_mujoco(benchmark::State& st, const std::string& m) {
   std::size_t k = 0;
   for (auto _ : st) {
     f.mj_state(k++ % kStates);
-    mj_kinematics(f.mj.model(), f.mj.data());
-    mj_comPos(f.mj.model(), f.mj.data());
-    mj_comVel(f.mj.model(), f.mj.data());
-    mj_rne(f.mj.model(), f.mj.data(), 1, out.data());
-    mj_passive(f.mj.model(), f.mj.data());
+    mujoco_rne_terms(f, 1, out.data());
     benchmark::DoNotOptimize(out.data());
   }
 }
 
-#define SPLITLOOP_CONTROL_PAIR(algo)                                     \
-  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2")) \
-      ->Name(#algo "/smart3s2/splitloop")                                \
-      ->Apply(add_statistics);                                           \
-  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))    \
-      ->Name(#algo "/smart3s2/mujoco")                                   \
-      ->Apply(add_statistics);                                           \
-  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))       \
-      ->Name(#algo "/panda/splitloop")                                   \
-      ->Apply(add_statistics);                                           \
-  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))          \
-      ->Name(#algo "/panda/mujoco")                                      \
-      ->Apply(add_statistics)
-
-SPLITLOOP_CONTROL_PAIR(h_block);
-SPLITLOOP_CONTROL_PAIR(lw_block);
-SPLITLOOP_CONTROL_PAIR(central_step);
+SPLITLOOP_MUJOCO_PAIR(h_block);
+SPLITLOOP_MUJOCO_PAIR(lw_block);
+SPLITLOOP_MUJOCO_PAIR(central_step);
 
 }  // namespace
 }  // namespace splitloop::bench

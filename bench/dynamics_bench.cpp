@@ -226,25 +226,11 @@ void plant_step_mujoco(benchmark::State& st, const std::string& m) {
   mm->opt.integrator = saved_integrator;
 }
 
-#define SPLITLOOP_BENCH_PAIR(algo)                                       \
-  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2")) \
-      ->Name(#algo "/smart3s2/splitloop")                                \
-      ->Apply(add_statistics);                                           \
-  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))    \
-      ->Name(#algo "/smart3s2/mujoco")                                   \
-      ->Apply(add_statistics);                                           \
-  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))       \
-      ->Name(#algo "/panda/splitloop")                                   \
-      ->Apply(add_statistics);                                           \
-  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))          \
-      ->Name(#algo "/panda/mujoco")                                      \
-      ->Apply(add_statistics)
-
-SPLITLOOP_BENCH_PAIR(rnea);
-SPLITLOOP_BENCH_PAIR(mass_matrix);
-SPLITLOOP_BENCH_PAIR(bias);
-SPLITLOOP_BENCH_PAIR(forward_dynamics);
-SPLITLOOP_BENCH_PAIR(plant_step);
+SPLITLOOP_MUJOCO_PAIR(rnea);
+SPLITLOOP_MUJOCO_PAIR(mass_matrix);
+SPLITLOOP_MUJOCO_PAIR(bias);
+SPLITLOOP_MUJOCO_PAIR(forward_dynamics);
+SPLITLOOP_MUJOCO_PAIR(plant_step);
 BENCHMARK_CAPTURE(rnea_mujoco_rne_only, smart3s2, std::string("smart3s2"))
     ->Name("rnea/smart3s2/mujoco_rne_only")
     ->Apply(add_statistics);

@@ -28,7 +28,7 @@ splitloop_module(net
 
 
 splitloop_module(rt
-  SOURCES rt/periodic.cpp
+  SOURCES rt/periodic.cpp rt/child_process.cpp
   DEPS splitloop::core Threads::Threads)
 
 splitloop_module(node

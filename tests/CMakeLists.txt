@@ -5,7 +5,8 @@ add_library(splitloop_test_support INTERFACE)
 target_include_directories(splitloop_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(splitloop_test_support INTERFACE
   SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(splitloop_test_support INTERFACE GTest::gmock GTest::gtest GTest::gtest_main)
+target_link_libraries(splitloop_test_support INTERFACE GTest::gmock GTest::gtest GTest::gtest_main
+                      splitloop::rt)
 
 # splitloop_test(<name> SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
 function(splitloop_test name)

@@ -3,14 +3,9 @@
 // prints RMS, link and cycle statistics, writes summary.json in the form of
 // `splitloop run`, and exits non-zero on any failure.
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -21,8 +16,7 @@
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/net/auth.hpp"
-
-extern char** environ;
+#include "splitloop/rt/child_process.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -35,27 +29,6 @@ struct LoopbackArgs {
   bool strict = false;
   bool no_key = false;
 };
-
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw Error(cat("cannot start ", args[1], ": ", std::strerror(rc)));
-  return pid;
-}
-
-int wait_for(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
 
 std::string quote_overrides(const std::vector<std::string>& set) {
   std::string joined;
@@ -95,34 +68,33 @@ int run(const LoopbackArgs& a) {
       "out: mc\n" +
           rt + "robots:\n  - id: 1\n    key: " + key + "\n    scenario: " + scenario + "\n" +
           overrides_line);
-  const pid_t mc = spawn({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log");
+  rt::ChildProcess mc({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log",
+                      "/proc/self/exe");
   // wait for the MC to listen
   std::string address;
   for (int i = 0; i < 500 && address.empty(); ++i) {
     std::ifstream f(out + "/mc.address");
     std::getline(f, address);
     if (address.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    int status;
-    if (::waitpid(mc, &status, WNOHANG) == mc) {
+    if (mc.exited()) {
       std::cerr << "the MC exited early; its log (" << out << "/mc.log):\n"
                 << std::ifstream(out + "/mc.log").rdbuf();
       return 1;
     }
   }
-  if (address.empty()) {
-    ::kill(mc, SIGKILL);
+  if (address.empty())
     throw Error("the MC did not start listening within 5 s (see " + out + "/mc.log)");
-  }
   experiment::write_file(
       out + "/rc.yaml",
       "# written by splitloop loopback\nscenario: " + scenario + "\nrobot_id: 1\nmc: " + address +
           "\nbind: 127.0.0.1:0\nkey: " + key + "\nout: rc\n" + rt +
           (a.set.empty() ? "" : "scenario_set: \"" + quote_overrides(a.set) + "\"\n"));
   const auto started = std::chrono::steady_clock::now();
-  const pid_t rc = spawn({"splitloop", "rc", "--config", out + "/rc.yaml"}, out + "/rc.log");
-  const int rc_status = wait_for(rc);
-  ::kill(mc, SIGTERM);
-  const int mc_status = wait_for(mc);
+  const int rc_status = rt::ChildProcess({"splitloop", "rc", "--config", out + "/rc.yaml"},
+                                         out + "/rc.log", "/proc/self/exe")
+                            .wait();
+  mc.signal(SIGTERM);
+  const int mc_status = mc.wait();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 

@@ -19,3 +19,19 @@ void add_statistics(benchmark::internal::Benchmark* b);
 int run_benchmarks(int argc, char** argv, const char* peer);
 
 }  // namespace splitloop::bench
+
+/// Registers `algo##_splitloop` and `algo##_mujoco` (functions taking the
+/// model name) on both shipped arms, as <algo>/<model>/<implementation>.
+#define SPLITLOOP_MUJOCO_PAIR(algo)                                      \
+  BENCHMARK_CAPTURE(algo##_splitloop, smart3s2, std::string("smart3s2")) \
+      ->Name(#algo "/smart3s2/splitloop")                                \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_mujoco, smart3s2, std::string("smart3s2"))    \
+      ->Name(#algo "/smart3s2/mujoco")                                   \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_splitloop, panda, std::string("panda"))       \
+      ->Name(#algo "/panda/splitloop")                                   \
+      ->Apply(add_statistics);                                           \
+  BENCHMARK_CAPTURE(algo##_mujoco, panda, std::string("panda"))          \
+      ->Name(#algo "/panda/mujoco")                                      \
+      ->Apply(add_statistics)

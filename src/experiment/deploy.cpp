@@ -5,6 +5,7 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/runner.hpp"
 #include "splitloop/experiment/yaml_reader.hpp"
 #include "splitloop/net/auth.hpp"
 
@@ -76,33 +77,10 @@ node::RcRobotSetup make_rc_robot(const Scenario& sc, std::uint32_t id) {
   s.robot_id = id;
   auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
   s.identified = identified;
-  const int n = identified->nv();
-  plant::UncertaintyProfile unc = sc.uncertainty;
-  unc.seed = Rng::derive(sc.seed, 10);
-  plant::PlantConfig pc = sc.plant;
-  pc.seed = Rng::derive(sc.seed, 11);
-  if (sc.random_quantisation_offset) {
-    Rng rng(Rng::derive(sc.seed, 12));
-    pc.quantisation_offset = Vec(n);
-    for (int i = 0; i < n; ++i) pc.quantisation_offset[i] = rng.uniform();
-  }
-  const control::Reference reference(sc.reference);
-  control::ReferenceSample r0;
-  reference.sample(0, r0);
-  Vec q0 = r0.q, v0 = Vec::Zero(n);
-  if (sc.start == Start::kOnReference) v0 = r0.v;
-  if (sc.start == Start::kExplicit) q0 = sc.q0;
-  auto robot = std::make_unique<plant::SimulatedRobot>(
-      dynamics::Model(plant::perturb(identified->spec(), unc)), pc, q0, v0);
+  auto robot = make_plant(sc, *identified);
   s.truth = robot.get();
   s.robot = std::move(robot);
-  control::ControllerConfig cc;
-  cc.identified = identified.get();
-  cc.reference = sc.reference;
-  cc.law = sc.law;
-  cc.dt = to_seconds(sc.timing.rc_period);
-  cc.sign_smoothing = sc.sign_smoothing;
-  cc.friction_on_rc = sc.friction_on_rc;
+  const control::ControllerConfig cc = controller_config(sc, *identified, sc.timing.rc_period);
   s.node = {sc.placement, cc, sc.estimator, sc.safety};
   s.reference = sc.reference;
   s.uplink = sc.uplink;
@@ -115,14 +93,8 @@ node::McRobotSetup make_mc_robot(const Scenario& sc, std::uint32_t id) {
   s.robot_id = id;
   auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
   s.identified = identified;
-  control::ControllerConfig cc;
-  cc.identified = identified.get();
-  cc.reference = sc.reference;
-  cc.law = sc.law;
-  cc.dt = to_seconds(sc.timing.mc_period);
-  cc.sign_smoothing = sc.sign_smoothing;
-  cc.friction_on_rc = sc.friction_on_rc;
-  s.node = {sc.placement, cc, sc.safety.rejoin_s};
+  s.node = {sc.placement, controller_config(sc, *identified, sc.timing.mc_period),
+            sc.safety.rejoin_s};
   s.downlink = sc.downlink;
   s.seed = Rng::derive(sc.seed, 100 + id);
   return s;

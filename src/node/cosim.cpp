@@ -106,6 +106,17 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
   Pool<net::Sample> samples;
   Pool<net::Command> commands;
   Pool<Vec> torques;
+  // One message into a channel at t: lost, or delivered after the sender's
+  // latency plus the channel's delay (`put` stores it only then).
+  const auto transmit = [&](net::ChannelModel& channel, LinkStats& link, TimeNs t, TimeNs latency,
+                            Kind deliver, auto&& put) {
+    ++link.sent;
+    const net::ChannelModel::Fate f = channel.next(t);
+    if (f.lost)
+      ++link.lost;
+    else
+      schedule(t + latency + f.delay, deliver, put());
+  };
 
   schedule(0, Kind::kRcTick);
   schedule(0, Kind::kLog);
@@ -142,14 +153,9 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         }
         if (cfg.diagnose_model_term && rc.model_term_error(d_err))
           for (int i = 0; i < n; ++i) result.model_term_error.push_back(std::abs(d_err[i]));
-        if (rc_out.send) {
-          ++result.uplink.sent;
-          const net::ChannelModel::Fate f = uplink.next(ev.t);
-          if (f.lost)
-            ++result.uplink.lost;
-          else
-            schedule(ev.t + tm.rc_send + f.delay, Kind::kDeliverToMc, samples.put(rc_out.sample));
-        }
+        if (rc_out.send)
+          transmit(uplink, result.uplink, ev.t, tm.rc_send, Kind::kDeliverToMc,
+                   [&] { return samples.put(rc_out.sample); });
         schedule(ev.t + tm.rc_period, Kind::kRcTick);
         break;
       }
@@ -162,14 +168,9 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         ++result.mc_ticks;
         if (!ok(st) && st != Status::kNoData) ++result.controller_faults;
         if (mc->tracker() && mc_out.send) last_y = mc_out.y;
-        if (mc_out.send) {
-          ++result.downlink.sent;
-          const net::ChannelModel::Fate f = downlink.next(ev.t);
-          if (f.lost)
-            ++result.downlink.lost;
-          else
-            schedule(ev.t + tm.mc_exec + f.delay, Kind::kDeliverToRc, commands.put(mc_out.command));
-        }
+        if (mc_out.send)
+          transmit(downlink, result.downlink, ev.t, tm.mc_exec, Kind::kDeliverToRc,
+                   [&] { return commands.put(mc_out.command); });
         if (!on_arrival) schedule(ev.t + tm.mc_period, Kind::kMcTick);
         break;
       }
