@@ -7,7 +7,7 @@ target_include_directories(splitloop_core INTERFACE ${PROJECT_SOURCE_DIR}/includ
 target_link_libraries(splitloop_core INTERFACE Eigen3::Eigen)
 
 splitloop_module(dynamics
-  SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp
+  SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
   DEPS splitloop::core
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml)
 

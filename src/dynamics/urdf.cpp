@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "splitloop/core/error.hpp"
+#include "urdf_check.hpp"
 
 namespace splitloop::dynamics {
 namespace {
@@ -33,19 +34,20 @@ Pose to_pose(const urdf::Pose& u) {
 }
 
 /// urdfdom reports problems through console_bridge; this collects them so the
-/// exception can carry them instead of printing to stderr.
+/// exception can carry them instead of printing to stderr. An error it logs
+/// means it dropped or defaulted something, even when it returns a model.
 class CaptureLog final : public console_bridge::OutputHandler {
  public:
   void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
-      if (!text_.empty()) text_ += "; ";
-      text_ += text;
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      if (!errors_.empty()) errors_ += "; ";
+      errors_ += text;
     }
   }
-  const std::string& text() const { return text_; }
+  const std::string& errors() const { return errors_; }
 
  private:
-  std::string text_;
+  std::string errors_;
 };
 
 std::mutex& console_mutex() {
@@ -155,8 +157,9 @@ JointSpec make_joint(const urdf::Joint& j, const Pose& pose, const std::string& 
     if (!(s.limits.velocity > 0.0))
       throw Error(
           expected_found(where + " <limit velocity>", "a value > 0", cat(s.limits.velocity)));
-    if (!(s.limits.lower <= s.limits.upper))
-      throw Error(expected_found(where + " <limit>", "lower <= upper",
+    // URDF's defaults are lower = upper = 0: a joint that cannot move
+    if (j.type != urdf::Joint::CONTINUOUS && !(s.limits.lower < s.limits.upper))
+      throw Error(expected_found(where + " <limit>", "lower < upper",
                                  cat("lower=", s.limits.lower, " upper=", s.limits.upper)));
   }
   if (j.dynamics) {
@@ -173,17 +176,17 @@ JointSpec make_joint(const urdf::Joint& j, const Pose& pose, const std::string& 
 }  // namespace
 
 ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin) {
-  // Well-formedness first, for a message with a line number.
+  // Size and nesting before any XML parser sees the text; then
+  // well-formedness, for a message with a line number; then every element
+  // and attribute urdfdom will read (urdf_check.hpp).
+  detail::check_urdf_text(xml, origin);
   {
     TiXmlDocument doc;
     doc.Parse(xml.c_str());
     if (doc.Error())
       throw Error(cat(origin, ":", doc.ErrorRow(), ":", doc.ErrorCol(),
                       ": malformed XML: ", doc.ErrorDesc()));
-    const TiXmlElement* root = doc.RootElement();
-    if (root == nullptr || std::string(root->Value()) != "robot")
-      throw Error(expected_found(origin, "a <robot> root element",
-                                 root ? cat("<", root->Value(), ">") : std::string("none")));
+    detail::check_urdf_document(doc, origin);
   }
 
   urdf::ModelInterfaceSharedPtr model;
@@ -199,9 +202,11 @@ ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin) {
       throw Error(cat(origin, ": not a valid URDF: ", e.what()));
     }
     console_bridge::restorePreviousOutputHandler();
-    log = capture.text();
+    log = capture.errors();
   }
-  if (!model)
+  // not trusted just because it is not null: an error urdfdom logged means
+  // something in the file was not read as written
+  if (!model || !log.empty())
     throw Error(cat(origin, ": not a valid URDF: ", log.empty() ? "urdfdom rejected it" : log));
 
   ModelSpec spec;

@@ -1,7 +1,10 @@
 #include "splitloop/experiment/yaml_reader.hpp"
 
+#include <yaml-cpp/depthguard.h>
+
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "splitloop/core/error.hpp"
@@ -164,26 +167,97 @@ void YamlReader::finish() const {
   }
 }
 
+namespace {
+
+std::string line_of(const std::string& file, const YAML::Node& n) {
+  return n.Mark().line >= 0 ? cat(file, ":", n.Mark().line + 1) : file;
+}
+
+/// Refuses what yaml-cpp accepts without a word: a key given twice in one
+/// map (it keeps the first), and keys that are not plain scalars. Walks
+/// every node once, up to a budget: aliases share nodes, and a handful of
+/// them can stand for billions.
+void check_tree(const YAML::Node& root, const std::string& file) {
+  constexpr std::size_t kMaxNodes = 100000;
+  std::size_t visited = 0;
+  std::vector<std::pair<YAML::Node, std::string>> stack{{root, ""}};
+  while (!stack.empty()) {
+    const auto [node, path] = stack.back();
+    stack.pop_back();
+    if (++visited > kMaxNodes)
+      throw Error(expected_found(file, cat("at most ", kMaxNodes, " YAML nodes"),
+                                 "more (aliases that repeat a large part of the file?)"));
+    if (node.IsSequence()) {
+      std::size_t i = 0;
+      for (auto it = node.begin(); it != node.end(); ++it, ++i)
+        stack.push_back({*it, cat(path, "[", i, "]")});
+    } else if (node.IsMap()) {
+      std::vector<std::pair<std::string, YAML::Node>> seen;
+      for (auto it = node.begin(); it != node.end(); ++it) {
+        const YAML::Node key = it->first;  // a copy: it-> yields a temporary
+        if (!key.IsScalar())
+          throw Error(expected_found(cat(line_of(file, key), ": ", path.empty() ? "<top>" : path),
+                                     "plain keys", "a key that is a list or a map"));
+        const std::string full = path.empty() ? key.Scalar() : path + "." + key.Scalar();
+        for (const auto& [name, first] : seen)
+          if (name == key.Scalar())
+            throw Error(expected_found(cat(line_of(file, key), ": ", full), "each key once",
+                                       cat("it again (first at line ", first.Mark().line + 1,
+                                           "; YAML keeps only one of the two)")));
+        seen.push_back({key.Scalar(), key});
+        stack.push_back({it->second, full});
+      }
+    }
+  }
+}
+
+YAML::Node parse_checked(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw Error(expected_found(cat(file, ":", e.mark.line + 1, ":", e.mark.column + 1),
+                               "YAML nested less than 2000 levels deep", "a deeper nesting"));
+  } catch (const YAML::Exception& e) {
+    throw Error(
+        cat(file, ":", e.mark.line + 1, ":", e.mark.column + 1, ": malformed YAML: ", e.msg));
+  }
+  check_tree(root, file);
+  return root;
+}
+
+}  // namespace
+
+YAML::Node parse_yaml(const std::string& text, const std::string& file) {
+  if (text.size() > kMaxYamlBytes)
+    throw Error(expected_found(file, cat("a YAML file of at most ", kMaxYamlBytes >> 10, " KiB"),
+                               cat(text.size(), " bytes")));
+  return parse_checked(text, file);
+}
+
 YAML::Node load_yaml(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error(cat("cannot read '", path, "': no such file"));
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw Error(
-        cat(path, ":", e.mark.line + 1, ":", e.mark.column + 1, ": malformed YAML: ", e.msg));
-  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxYamlBytes)
+    throw Error(expected_found(path, cat("a YAML file of at most ", kMaxYamlBytes >> 10, " KiB"),
+                               cat(size, " bytes")));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(cat("cannot read '", path, "'"));
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_yaml(text.str(), path);
 }
 
 void set_path(YAML::Node& root, const std::string& dotted_key, const std::string& yaml_value) {
   if (dotted_key.empty()) throw Error(expected_found("--set", "key=value", "an empty key"));
   YAML::Node value;
   try {
-    value = YAML::Load(yaml_value);
-  } catch (const YAML::Exception& e) {
+    value = parse_yaml(yaml_value, cat("--set ", dotted_key));
+  } catch (const Error& e) {
     throw Error(expected_found(cat("--set ", dotted_key), "a YAML value",
-                               cat("'", yaml_value, "' (", e.msg, ")")));
+                               cat("'", yaml_value, "' (", e.what(), ")")));
   }
   std::vector<std::string> parts;
   std::stringstream ss(dotted_key);

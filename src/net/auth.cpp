@@ -48,6 +48,9 @@ MacKey load_key_file(const std::string& path) {
                                "0600 or stricter (only its owner may read a key)",
                                cat(mode, "; run: chmod 600 ", path)));
   }
+  if (st.st_size > 1024)
+    throw Error(expected_found(cat("key file '", path, "'"), "64 hexadecimal characters (32 bytes)",
+                               cat(st.st_size, " bytes")));
   std::ifstream f(path);
   std::stringstream ss;
   ss << f.rdbuf();

@@ -124,5 +124,21 @@ TEST_F(DeployConfig, OneMcOneIdPerRobotOnePeriod) {
             HasSubstr("the MC period of the robots before it, 1 ms"), HasSubstr("found 2 ms")));
 }
 
+TEST_F(DeployConfig, KeysGivenTwiceAreRefusedNamingBothLines) {
+  // yaml-cpp keeps one of the two without a word: which address, which key?
+  EXPECT_THAT(error_of(load_rc_config, rc("mc: 127.0.0.1:47000\nmc: 10.0.0.1:47000\n")),
+              AllOf(HasSubstr("rc.yaml:5: mc"), HasSubstr("expected each key once"),
+                    HasSubstr("first at line 4")));
+  EXPECT_THAT(
+      error_of(load_rc_config, rc("realtime: {priority: 80, cpu: 1}\nrealtime:\n  priority: 10\n")),
+      AllOf(HasSubstr("rc.yaml:5: realtime"), HasSubstr("first at line 4")));
+  EXPECT_THAT(error_of(load_rc_config, rc("realtime: {priority: 80, priority: 1}\n")),
+              AllOf(HasSubstr("rc.yaml:4: realtime.priority"), HasSubstr("first at line 4")));
+  EXPECT_THAT(error_of(load_mc_config, mc("    key: none\n")),
+              AllOf(HasSubstr("mc.yaml:5: robots[0].key"), HasSubstr("first at line 3")));
+  EXPECT_THAT(error_of(load_mc_config, mc("", "bind: 0.0.0.0:1\nbind: 0.0.0.0:2\n")),
+              AllOf(HasSubstr("mc.yaml:2: bind"), HasSubstr("first at line 1")));
+}
+
 }  // namespace
 }  // namespace splitloop::experiment

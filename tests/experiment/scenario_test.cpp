@@ -119,6 +119,42 @@ TEST(Scenario, MissingRobotAndFiles) {
   }
 }
 
+TEST(Scenario, KeysGivenTwiceAreRefusedNamingBothLines) {
+  // the defect: yaml-cpp kept the first of two values without a word
+  EXPECT_THAT(error_of("placement: split\nduration_s: 5\nplacement: central\n"),
+              AllOf(HasSubstr(":5: placement"), HasSubstr("expected each key once"),
+                    HasSubstr("first at line 3")));
+  EXPECT_THAT(error_of("network:\n  t_max_ms: 30\n  loss: 0.1\n  t_max_ms: 12\n"),
+              AllOf(HasSubstr(":6: network.t_max_ms"), HasSubstr("first at line 4")));
+  EXPECT_THAT(error_of("controller: {beta: 10, w_max: [1, 2, 3], beta: 5}\n"),
+              HasSubstr("controller.beta"));
+  EXPECT_THAT(error_of("network: {downlink: {loss: 0.1}}\nnetwork: {uplink: {loss: 0.2}}\n"),
+              AllOf(HasSubstr(":4: network"), HasSubstr("first at line 3")));
+  // the same in a --set value
+  EXPECT_THAT(error_of("", {{"network", "{t_max_ms: 1, t_max_ms: 2}"}}),
+              AllOf(HasSubstr("--set network"), HasSubstr("each key once")));
+}
+
+TEST(Scenario, HostileYamlIsRefusedNotACrash) {
+  std::string deep = "reference: ";
+  for (int i = 0; i < 100000; ++i) deep += "[";
+  EXPECT_THAT(error_of(deep + "\n"), HasSubstr("nested less than 2000 levels"));
+  std::string dashes = "reference:\n  ";
+  for (int i = 0; i < 50000; ++i) dashes += "- ";
+  EXPECT_THAT(error_of(dashes + "1\n"), HasSubstr("nested less than 2000 levels"));
+  // an alias bomb: nine levels of ten aliases each stand for 10^9 nodes
+  std::string bomb = "extra:\n  l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int l = 1; l < 9; ++l) {
+    bomb += "  l" + std::to_string(l) + ": &l" + std::to_string(l) + " [";
+    for (int k = 0; k < 10; ++k) bomb += (k ? ", *l" : "*l") + std::to_string(l - 1);
+    bomb += "]\n";
+  }
+  EXPECT_THAT(error_of(bomb), HasSubstr("at most 100000 YAML nodes"));
+  EXPECT_THAT(error_of("? [a, b]\n: 1\n"), HasSubstr("plain keys"));
+  EXPECT_THAT(error_of("name: " + std::string(2u << 20, 'x') + "\n"),
+              HasSubstr("a YAML file of at most 1024 KiB"));
+}
+
 TEST(Scenario, OverrideSyntax) {
   EXPECT_THROW(parse_override("novalue"), Error);
   EXPECT_THROW(parse_override("=3"), Error);

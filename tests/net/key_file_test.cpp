@@ -62,5 +62,28 @@ TEST(KeyFile, RefusesMalformedAndMissing) {
   EXPECT_THAT(error_of(path), HasSubstr("No such file"));
 }
 
+TEST(KeyFile, RefusesEveryMalformedContent) {
+  const std::string path = temp("key_class");
+  const std::string hex64 = std::string(63, 'a') + "b";
+  for (const std::string& text :
+       {std::string(""), std::string("\n"), hex64.substr(0, 63), hex64 + "c", hex64 + " " + hex64,
+        std::string(" ") + hex64, hex64.substr(0, 62) + "g0", hex64.substr(0, 62) + "\x00a",
+        hex64.substr(0, 32) + ":" + hex64.substr(33), std::string(5000, 'a')}) {
+    std::filesystem::remove(path);
+    {
+      std::ofstream f(path, std::ios::binary);
+      f << text;
+    }
+    ::chmod(path.c_str(), 0600);
+    const std::string msg = error_of(path);
+    EXPECT_THAT(msg, HasSubstr(path)) << "accepted: '" << text << "'";
+    EXPECT_THAT(msg, HasSubstr("expected 64 hexadecimal characters")) << msg;
+  }
+  std::filesystem::remove(path);
+  std::filesystem::create_directories(path);
+  EXPECT_THAT(error_of(path), HasSubstr("not a regular file"));
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace splitloop::net

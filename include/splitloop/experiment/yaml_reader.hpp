@@ -82,9 +82,16 @@ class YamlReader {
   std::set<std::string> read_;
 };
 
+/// The largest configuration file read (a scenario is a few KiB).
+inline constexpr std::size_t kMaxYamlBytes = 1u << 20;
+
 /// Loads a YAML file; throws splitloop::Error with the file and line on a
-/// syntax error.
+/// syntax error, a key given twice in one map (naming both lines), a key
+/// that is not a plain scalar, nesting deeper than yaml-cpp allows, or a file
+/// larger than kMaxYamlBytes.
 YAML::Node load_yaml(const std::string& path);
+/// The same from text; `file` names it in messages.
+YAML::Node parse_yaml(const std::string& text, const std::string& file);
 
 /// Sets a dotted key to a value given as YAML text ("30", "[1, 2]", "split"),
 /// creating maps on the way: the mechanism behind --set.

@@ -1,0 +1,305 @@
+#include "urdf_check.hpp"
+
+#include <tinyxml.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <string_view>
+#include <vector>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::dynamics::detail {
+namespace {
+
+// ---------------------------------------------------------------- text scan
+
+/// Position of `what` at or after `from`, or npos.
+std::size_t find(const std::string& s, std::size_t from, std::string_view what) {
+  return s.find(what, from);
+}
+
+int line_at(const std::string& s, std::size_t pos) {
+  int line = 1;
+  for (std::size_t i = 0; i < pos && i < s.size(); ++i) line += s[i] == '\n';
+  return line;
+}
+
+// ---------------------------------------------------------------- schema
+
+enum class Kind : std::uint8_t { kText, kNumber, kVec3, kVec4 };
+
+struct Attr {
+  const char* name;
+  Kind kind;
+  bool required;
+};
+
+struct Child {
+  const char* name;
+  int max;  // -1: any number
+  bool required;
+};
+
+struct Rule {
+  const char* name;
+  std::vector<Attr> attrs;
+  std::vector<Child> children;
+  bool exactly_one_child = false;  // <geometry>: one shape
+};
+
+const std::vector<Rule>& rules() {
+  static const std::vector<Rule> r = {
+      {"link",
+       {{"name", Kind::kText, true}},
+       {{"inertial", 1, false}, {"visual", -1, false}, {"collision", -1, false}}},
+      {"inertial", {}, {{"origin", 1, false}, {"mass", 1, true}, {"inertia", 1, true}}},
+      {"origin", {{"xyz", Kind::kVec3, false}, {"rpy", Kind::kVec3, false}}, {}},
+      {"mass", {{"value", Kind::kNumber, true}}, {}},
+      {"inertia",
+       {{"ixx", Kind::kNumber, true},
+        {"ixy", Kind::kNumber, true},
+        {"ixz", Kind::kNumber, true},
+        {"iyy", Kind::kNumber, true},
+        {"iyz", Kind::kNumber, true},
+        {"izz", Kind::kNumber, true}},
+       {}},
+      {"visual",
+       {{"name", Kind::kText, false}},
+       {{"origin", 1, false}, {"geometry", 1, true}, {"material", 1, false}}},
+      {"collision", {{"name", Kind::kText, false}}, {{"origin", 1, false}, {"geometry", 1, true}}},
+      {"geometry",
+       {},
+       {{"box", 1, false}, {"cylinder", 1, false}, {"sphere", 1, false}, {"mesh", 1, false}},
+       true},
+      {"box", {{"size", Kind::kVec3, true}}, {}},
+      {"cylinder", {{"radius", Kind::kNumber, true}, {"length", Kind::kNumber, true}}, {}},
+      {"sphere", {{"radius", Kind::kNumber, true}}, {}},
+      {"mesh", {{"filename", Kind::kText, true}, {"scale", Kind::kVec3, false}}, {}},
+      {"material", {{"name", Kind::kText, true}}, {{"color", 1, false}, {"texture", 1, false}}},
+      {"color", {{"rgba", Kind::kVec4, true}}, {}},
+      {"texture", {{"filename", Kind::kText, true}}, {}},
+      {"joint",
+       {{"name", Kind::kText, true}, {"type", Kind::kText, true}},
+       {{"origin", 1, false},
+        {"parent", 1, true},
+        {"child", 1, true},
+        {"axis", 1, false},
+        {"calibration", 1, false},
+        {"dynamics", 1, false},
+        {"limit", 1, false},
+        {"mimic", 1, false},
+        {"safety_controller", 1, false}}},
+      {"parent", {{"link", Kind::kText, true}}, {}},
+      {"child", {{"link", Kind::kText, true}}, {}},
+      {"axis", {{"xyz", Kind::kVec3, true}}, {}},
+      {"calibration", {{"rising", Kind::kNumber, false}, {"falling", Kind::kNumber, false}}, {}},
+      {"dynamics", {{"damping", Kind::kNumber, false}, {"friction", Kind::kNumber, false}}, {}},
+      {"limit",
+       {{"lower", Kind::kNumber, false},
+        {"upper", Kind::kNumber, false},
+        {"effort", Kind::kNumber, false},
+        {"velocity", Kind::kNumber, false}},
+       {}},
+      {"mimic",
+       {{"joint", Kind::kText, true},
+        {"multiplier", Kind::kNumber, false},
+        {"offset", Kind::kNumber, false}},
+       {}},
+      {"safety_controller",
+       {{"soft_lower_limit", Kind::kNumber, false},
+        {"soft_upper_limit", Kind::kNumber, false},
+        {"k_position", Kind::kNumber, false},
+        {"k_velocity", Kind::kNumber, true}},
+       {}},
+  };
+  return r;
+}
+
+const Rule* rule_for(std::string_view name) {
+  for (const Rule& r : rules())
+    if (name == r.name) return &r;
+  return nullptr;
+}
+
+template <typename T, typename Name>
+std::string names(const std::vector<T>& xs, Name&& name) {
+  std::string out;
+  for (std::size_t i = 0; i < xs.size(); ++i) out += (i ? ", " : "") + std::string(name(xs[i]));
+  return out;
+}
+
+/// How one element is named in messages: its tag, with its name if it has one.
+std::string label(const TiXmlElement& e) {
+  const char* name = e.Attribute("name");
+  return name ? cat("<", e.Value(), " name=\"", name, "\">") : cat("<", e.Value(), ">");
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+
+/// Parses a whole token as a finite double (locale-independent); false otherwise.
+bool parse_number(std::string_view token, double& out) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  if (token.empty()) return false;
+  const char* end = token.data() + token.size();
+  const auto r = std::from_chars(token.data(), end, out);
+  return r.ec == std::errc() && r.ptr == end && std::isfinite(out);
+}
+
+int expected_count(Kind k) { return k == Kind::kVec3 ? 3 : k == Kind::kVec4 ? 4 : 1; }
+
+void check_numbers(const char* text, Kind kind, const std::string& where) {
+  const int want = expected_count(kind);
+  const std::string expected =
+      want == 1 ? "a finite number" : cat(want, " finite numbers separated by spaces");
+  std::vector<std::string_view> tokens;
+  const std::string_view s(text);
+  for (std::size_t i = 0; i < s.size();) {
+    while (i < s.size() && is_space(s[i])) ++i;
+    const std::size_t start = i;
+    while (i < s.size() && !is_space(s[i])) ++i;
+    if (i > start) tokens.push_back(s.substr(start, i - start));
+  }
+  const std::string found = s.empty() ? std::string("nothing") : cat("'", s, "'");
+  if (static_cast<int>(tokens.size()) != want) throw Error(expected_found(where, expected, found));
+  for (std::string_view t : tokens) {
+    double x = 0;
+    if (!parse_number(t, x)) throw Error(expected_found(where, expected, found));
+  }
+}
+
+class Checker {
+ public:
+  explicit Checker(const std::string& origin) : origin_(origin) {}
+
+  void robot(const TiXmlElement& root) {
+    for (const TiXmlAttribute* a = root.FirstAttribute(); a; a = a->Next()) {
+      const std::string_view n = a->Name();
+      if (n != "name" && n != "version" && n.substr(0, 5) != "xmlns")
+        throw Error(
+            expected_found(at(root, label(root)), "attributes name, version", cat("'", n, "'")));
+    }
+    if (!root.Attribute("name"))
+      throw Error(expected_found(at(root, "<robot>"), "a name attribute", "none"));
+    // links, joints and materials are URDF's own; anything else at this level
+    // (<gazebo>, <transmission>, ...) is an extension splitloop does not read
+    for (const TiXmlElement* e = root.FirstChildElement(); e; e = e->NextSiblingElement()) {
+      const std::string_view n = e->Value();
+      if (n == "link" || n == "joint" || n == "material") element(*e, *rule_for(n), label(*e));
+    }
+  }
+
+ private:
+  std::string at(const TiXmlElement& e, const std::string& path) const {
+    return cat(origin_, ":", e.Row(), ": ", path);
+  }
+
+  void element(const TiXmlElement& e, const Rule& rule, const std::string& path) {
+    // attributes: known ones only, numbers that parse completely
+    for (const TiXmlAttribute* a = e.FirstAttribute(); a; a = a->Next()) {
+      const Attr* known = nullptr;
+      for (const Attr& r : rule.attrs)
+        if (std::strcmp(r.name, a->Name()) == 0) known = &r;
+      if (!known) {
+        const std::string expected =
+            rule.attrs.empty()
+                ? std::string("no attributes")
+                : "attributes " + names(rule.attrs, [](const Attr& x) { return x.name; });
+        throw Error(expected_found(at(e, path), expected, cat("'", a->Name(), "'")));
+      }
+      if (known->kind != Kind::kText)
+        check_numbers(a->Value(), known->kind, at(e, cat(path, " ", known->name)));
+    }
+    for (const Attr& r : rule.attrs)
+      if (r.required && !e.Attribute(r.name))
+        throw Error(expected_found(at(e, path), cat("a ", r.name, " attribute"), "none"));
+
+    // children: known ones, at most `max` of each, required ones present
+    std::vector<int> count(rule.children.size(), 0), first_line(rule.children.size(), 0);
+    int shapes = 0;
+    for (const TiXmlElement* c = e.FirstChildElement(); c; c = c->NextSiblingElement()) {
+      std::size_t k = 0;
+      while (k < rule.children.size() && std::strcmp(rule.children[k].name, c->Value()) != 0) ++k;
+      if (k == rule.children.size()) {
+        const std::string expected =
+            rule.children.empty()
+                ? std::string("no child elements")
+                : "child elements " + names(rule.children, [](const Child& x) { return x.name; });
+        throw Error(expected_found(at(*c, path), expected, cat("<", c->Value(), ">")));
+      }
+      if (count[k]++ == 0) first_line[k] = c->Row();
+      if (rule.children[k].max >= 0 && count[k] > rule.children[k].max)
+        throw Error(expected_found(
+            at(*c, path), cat("at most one <", c->Value(), ">"),
+            cat("another at line ", c->Row(), " (the first is at line ", first_line[k], ")")));
+      ++shapes;
+      element(*c, *rule_for(c->Value()), cat(path, " ", label(*c)));
+    }
+    for (std::size_t k = 0; k < rule.children.size(); ++k)
+      if (rule.children[k].required && count[k] == 0)
+        throw Error(
+            expected_found(at(e, path), cat("a <", rule.children[k].name, "> element"), "none"));
+    if (rule.exactly_one_child && shapes != 1)
+      throw Error(expected_found(at(e, path), "exactly one shape (box, cylinder, sphere or mesh)",
+                                 cat(shapes)));
+  }
+
+  const std::string& origin_;
+};
+
+}  // namespace
+
+void check_urdf_text(const std::string& xml, const std::string& origin) {
+  if (xml.size() > kMaxUrdfBytes)
+    throw Error(expected_found(origin, cat("a URDF of at most ", kMaxUrdfBytes >> 20, " MiB"),
+                               cat(xml.size(), " bytes")));
+  // Element nesting, counted the way an XML parser would (comments, CDATA,
+  // processing instructions, declarations and quoted attribute values
+  // skipped), stopping at the first element too deep.
+  int depth = 0;
+  const std::size_t n = xml.size();
+  for (std::size_t i = xml.find('<'); i != std::string::npos && i < n; i = xml.find('<', i)) {
+    const auto skip_past = [&](std::string_view end) {
+      const std::size_t e = find(xml, i, end);
+      return e == std::string::npos ? n : e + end.size();
+    };
+    if (xml.compare(i, 4, "<!--") == 0) {
+      i = skip_past("-->");
+    } else if (xml.compare(i, 9, "<![CDATA[") == 0) {
+      i = skip_past("]]>");
+    } else if (xml.compare(i, 2, "<?") == 0) {
+      i = skip_past("?>");
+    } else if (xml.compare(i, 2, "<!") == 0) {  // <!DOCTYPE ...[ ... ]>
+      int brackets = 0;
+      for (++i; i < n && !(xml[i] == '>' && brackets <= 0); ++i)
+        brackets += xml[i] == '[' ? 1 : xml[i] == ']' ? -1 : 0;
+      ++i;
+    } else {
+      const bool closing = i + 1 < n && xml[i + 1] == '/';
+      const std::size_t start = i;
+      char quote = 0;
+      for (++i; i < n && (quote || xml[i] != '>'); ++i)
+        if (quote ? xml[i] == quote : (xml[i] == '"' || xml[i] == '\'')) quote = quote ? 0 : xml[i];
+      const bool self_closing = i < n && xml[i - 1] == '/';
+      ++i;
+      if (closing) {
+        depth = std::max(0, depth - 1);
+      } else if (!self_closing && ++depth > kMaxUrdfDepth) {
+        throw Error(expected_found(cat(origin, ":", line_at(xml, start)),
+                                   cat("elements nested at most ", kMaxUrdfDepth, " deep"),
+                                   "a deeper nesting"));
+      }
+    }
+  }
+}
+
+void check_urdf_document(const TiXmlDocument& doc, const std::string& origin) {
+  const TiXmlElement* root = doc.RootElement();
+  if (root == nullptr || std::string(root->Value()) != "robot")
+    throw Error(expected_found(origin, "a <robot> root element",
+                               root ? cat("<", root->Value(), ">") : std::string("none")));
+  Checker(origin).robot(*root);
+}
+
+}  // namespace splitloop::dynamics::detail
