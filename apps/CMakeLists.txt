@@ -6,7 +6,7 @@ add_executable(splitloop
   splitloop/cmd_sweep.cpp
   splitloop/cmd_realtime.cpp
   splitloop/cmd_loopback.cpp
-  splitloop/realtime_report.cpp)
+  splitloop/process.cpp)
 target_link_libraries(splitloop PRIVATE splitloop::experiment CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

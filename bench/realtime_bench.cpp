@@ -30,13 +30,14 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/system.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/udp.hpp"
 #include "splitloop/net/wire.hpp"
 #include "splitloop/node/link.hpp"
 #include "splitloop/node/mc_runtime.hpp"
+#include "splitloop/node/rc_link.hpp"
 #include "splitloop/rt/periodic.hpp"
 
 namespace sl = splitloop;
@@ -234,8 +235,9 @@ WakeUp wake_up(int loops) {
 
 // ---------------------------------------------------------------- capacity
 
-/// N robots' worth of samples at 1 kHz from one thread, with sessions,
-/// tags and a kernel-timestamped round trip per robot.
+/// N robots' worth of samples at 1 kHz from one thread, each robot with its
+/// own RcLink (the RC's handshake, session keys and checks, as a real RC
+/// has them), and a kernel-timestamped round trip per robot.
 struct Generator {
   int n;
   bool raw;
@@ -243,9 +245,8 @@ struct Generator {
   sl::net::UdpSocket sock = sl::net::UdpSocket::bind("127.0.0.1:0");
   sl::net::Endpoint server;
   struct Robot {
-    std::uint64_t session = 0, seq = 0;
-    sl::net::MacKey key;
-    std::array<std::uint8_t, sl::net::kNonceSize> nonce{};
+    std::unique_ptr<sl::node::RcLink> link;
+    std::uint64_t seq = 0;
     std::array<TimeNs, 1024> sent{};
     sl::rt::Histogram rtt;
   };
@@ -254,54 +255,48 @@ struct Generator {
   std::size_t sample_len = 0;
 
   Generator(int count, bool raw_mode, sl::net::Endpoint to)
-      : n(count), raw(raw_mode), server(to), robots(count) {
+      : n(count), raw(raw_mode), server(to), robots(static_cast<std::size_t>(count)) {
     sock.enable_timestamps();
+    for (int i = 0; i < n && !raw; ++i)
+      robots[static_cast<std::size_t>(i)].link = std::make_unique<sl::node::RcLink>(
+          sl::node::RcLinkConfig{static_cast<std::uint32_t>(i + 1), 3, sl::node::Placement::kSplit,
+                                 1000, psk, 100 * sl::kNsPerMs});
+  }
+
+  /// Hands one received datagram to its robot's link; the command, if it was one.
+  const sl::net::Command* deliver(std::span<const std::uint8_t> d, sl::net::Command& c,
+                                  std::uint32_t& id) {
+    sl::net::Header h;
+    const sl::net::WireError e = sl::net::decode_header(d, h);
+    if (e != sl::net::WireError::kNone || h.robot_id < 1 ||
+        h.robot_id > static_cast<std::uint32_t>(n))
+      return nullptr;
+    id = h.robot_id;
+    std::array<std::uint8_t, sl::net::kMaxDatagram> reply{};
+    std::size_t reply_len = 0;
+    const auto ev = robots[id - 1].link->on_datagram(d, h, e, sl::rt::now(), c, reply, reply_len);
+    if (reply_len > 0) sock.send_to({reply.data(), reply_len}, server);
+    return ev == sl::node::RcLink::Event::kCommand ? &c : nullptr;
   }
 
   bool handshake() {
     if (raw) return true;
     std::array<std::uint8_t, sl::net::kMaxDatagram> buf{};
-    for (int attempt = 0; attempt < 50; ++attempt) {
+    sl::net::Command c;
+    for (const TimeNs until = sl::rt::now() + 5 * sl::kNsPerS; sl::rt::now() < until;) {
       int pending = 0;
-      for (int i = 0; i < n; ++i) {
-        Robot& r = robots[static_cast<std::size_t>(i)];
-        if (r.session) continue;
+      for (Robot& r : robots) {
+        if (r.link->connected()) continue;
         ++pending;
-        sl::net::random_bytes(r.nonce);
-        sl::net::Header h;
-        h.type = sl::net::MsgType::kHello;
-        h.joints = 3;
-        h.robot_id = static_cast<std::uint32_t>(i + 1);
-        h.seq = static_cast<std::uint64_t>(attempt + 1);
-        sl::net::Hello hello;
-        hello.placement = static_cast<std::uint8_t>(sl::net::Placement8::kSplit);
-        hello.period_us = 1000;
-        hello.nonce = r.nonce;
-        const std::size_t len =
-            sl::net::encode_hello(h, hello, sl::net::hello_key(psk, h.robot_id), buf);
-        sock.send_to({buf.data(), len}, server);
+        if (const std::size_t len = r.link->hello(sl::rt::now(), true, buf); len > 0)
+          sock.send_to({buf.data(), len}, server);
       }
       if (pending == 0) return true;
-      const TimeNs until = sl::rt::now() + 100 * sl::kNsPerMs;
       sl::net::Endpoint from;
-      while (sl::rt::now() < until) {
+      for (const TimeNs wait = sl::rt::now() + 10 * sl::kNsPerMs; sl::rt::now() < wait;) {
         const long got = sock.receive(buf, from);
-        if (got <= 0) continue;
-        const std::span<const std::uint8_t> d{buf.data(), static_cast<std::size_t>(got)};
-        sl::net::Header h;
-        sl::net::Welcome w;
-        if (sl::net::decode_header(d, h) != sl::net::WireError::kNone ||
-            h.type != sl::net::MsgType::kWelcome || h.robot_id < 1 ||
-            h.robot_id > static_cast<std::uint32_t>(n))
-          continue;
-        Robot& r = robots[h.robot_id - 1];
-        sl::net::decode_welcome(d, w);
-        const sl::net::MacKey k =
-            sl::net::session_key(psk, h.robot_id, r.nonce, w.mc_nonce, h.session);
-        if (sl::net::verify(d, h, k) != sl::net::WireError::kNone || w.rc_nonce != r.nonce)
-          continue;
-        r.session = h.session;
-        r.key = k;
+        std::uint32_t id = 0;
+        if (got > 0) deliver({buf.data(), static_cast<std::size_t>(got)}, c, id);
       }
     }
     return false;
@@ -325,18 +320,15 @@ struct Generator {
           sock.send_batch(out);
           slot = out.next();
         }
-        sl::net::Header h;
-        h.joints = 3;
-        h.robot_id = static_cast<std::uint32_t>(i + 1);
-        h.session = r.session;
-        h.seq = s.seq = ++r.seq;
+        s.seq = ++r.seq;
         std::size_t len;
         if (raw) {
           len = sample_len;
-          std::memcpy(slot.data(), &h.robot_id, 4);
-          std::memcpy(slot.data() + 4, &h.seq, 8);
+          const auto id = static_cast<std::uint32_t>(i + 1);
+          std::memcpy(slot.data(), &id, 4);
+          std::memcpy(slot.data() + 4, &s.seq, 8);
         } else {
-          len = sl::net::encode_sample(h, s, r.key, slot);
+          len = r.link->encode_sample(s, t0, slot);
           sample_len = len;
         }
         r.sent[r.seq % 1024] = sl::node::realtime_now();
@@ -347,19 +339,15 @@ struct Generator {
       for (int got; (got = sock.receive_batch(in)) > 0;) {
         for (int k = 0; k < got; ++k) {
           const std::span<const std::uint8_t> d = in.datagram(k);
-          std::uint32_t id;
-          std::uint64_t seq;
+          std::uint32_t id = 0;
+          std::uint64_t seq = 0;
           if (raw) {
             std::memcpy(&id, d.data(), 4);
             std::memcpy(&seq, d.data() + 4, 8);
+          } else if (const sl::net::Command* cmd = deliver(d, c, id)) {
+            seq = cmd->sample_seq;
           } else {
-            sl::net::Header h;
-            if (sl::net::decode_header(d, h) != sl::net::WireError::kNone) continue;
-            id = h.robot_id;
-            if (id < 1 || id > static_cast<std::uint32_t>(n)) continue;
-            if (sl::net::verify(d, h, robots[id - 1].key) != sl::net::WireError::kNone) continue;
-            if (sl::net::decode_command(d, h, c) != sl::net::WireError::kNone) continue;
-            seq = c.sample_seq;
+            continue;
           }
           if (id < 1 || id > static_cast<std::uint32_t>(n)) continue;
           Robot& r = robots[id - 1];
@@ -421,9 +409,8 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
         {{"network.t_max_ms", "0"}});
     sl::node::McRuntimeConfig cfg;
     cfg.bind = "127.0.0.1:0";
-    cfg.max_welcomes_per_second = 1000000;
     for (int i = 0; i < n; ++i) {
-      cfg.robots.push_back(sl::experiment::make_mc_robot(sc, static_cast<std::uint32_t>(i + 1)));
+      cfg.robots.push_back(sl::experiment::mc_robot_setup(sc, static_cast<std::uint32_t>(i + 1)));
       cfg.robots.back().psk = fixed_key(3);
     }
     mc = std::make_unique<sl::node::McRuntime>(cfg);

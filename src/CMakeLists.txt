@@ -21,7 +21,7 @@ splitloop_module(control
   DEPS splitloop::dynamics)
 
 splitloop_module(net
-  SOURCES net/channel.cpp net/wire.cpp net/auth.cpp net/udp.cpp
+  SOURCES net/channel.cpp net/wire.cpp net/auth.cpp net/udp.cpp net/admission.cpp
   DEPS splitloop::core PkgConfig::SODIUM)
 
 
@@ -32,11 +32,12 @@ splitloop_module(rt
   DEPS splitloop::core Threads::Threads)
 
 splitloop_module(node
-  SOURCES node/nodes.cpp node/cosim.cpp node/link.cpp node/rc_runtime.cpp node/mc_runtime.cpp
+  SOURCES node/nodes.cpp node/run_record.cpp node/cosim.cpp node/link.cpp node/session.cpp node/mc_link.cpp
+          node/rc_link.cpp node/rc_runtime.cpp node/mc_runtime.cpp
   DEPS splitloop::control splitloop::net splitloop::plant splitloop::rt)
 
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
-          experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
-          experiment/table2.cpp experiment/deploy.cpp
+          experiment/system.cpp experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
+          experiment/table2.cpp experiment/deploy.cpp experiment/realtime_results.cpp
   DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

@@ -67,7 +67,7 @@ add_dependencies(cli_tests splitloop)
 # real time). SERIAL: alone, so that no other test competes for the two cores
 # while they measure timing.
 splitloop_test(realtime_process_tests SERIAL
-  SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp
+  SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp
   LIBS splitloop::experiment nlohmann_json::nlohmann_json)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)

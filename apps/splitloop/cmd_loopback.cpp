@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/realtime_results.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/rt/child_process.hpp"
@@ -66,8 +67,8 @@ int run(const LoopbackArgs& a) {
       out + "/mc.yaml",
       "# written by splitloop loopback\nbind: 127.0.0.1:0\naddress_file: mc.address\n"
       "out: mc\n" +
-          rt + "robots:\n  - id: 1\n    key: " + key + "\n    scenario: " + scenario + "\n" +
-          overrides_line);
+          rt + "robots:\n  - id: 1\n    key: " + key +
+          "\n    log: true\n    scenario: " + scenario + "\n" + overrides_line);
   rt::ChildProcess mc({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log",
                       "/proc/self/exe");
   // wait for the MC to listen
@@ -104,23 +105,17 @@ int run(const LoopbackArgs& a) {
     return 1;
   }
   nlohmann::json summary = read_json(out + "/rc/summary.json");
-  if (std::filesystem::exists(out + "/mc/mc.json")) {
-    // each side knows half of each link: the receiver's counts come from the other process
-    summary["mc"] = read_json(out + "/mc/mc.json");
-    const auto& robot = summary["mc"]["robots"][0];
-    auto& m = summary["metrics"];
-    m["uplink"]["delivered"] =
-        robot["samples"].get<std::uint64_t>() - robot["stale_samples"].get<std::uint64_t>();
-    m["uplink"]["stale"] = robot["stale_samples"];
-    m["uplink"]["refused"] = robot["received"]["refused_total"];
-    m["downlink"]["sent"] = robot["commands_sent"];
-    m["downlink"]["lost"] = robot["injected_losses"];
-  }
+  // each side knows half of each link: the receiver's counts come from the other process
+  if (std::filesystem::exists(out + "/mc/mc.json"))
+    summary = experiment::merge_loopback(std::move(summary), read_json(out + "/mc/mc.json"));
   summary["wall_s"] = wall;
   summary["mode"] = "loopback (real time, MC and RC processes on 127.0.0.1)";
   experiment::write_file(out + "/summary.json", summary.dump(2) + "\n");
-  std::filesystem::copy_file(out + "/rc/log.csv", out + "/log.csv",
-                             std::filesystem::copy_options::overwrite_existing);
+  // central: the law runs on the MC, which logged its s and y
+  node::RunLog log = experiment::read_csv(out + "/rc/log.csv");
+  if (sc.placement == node::Placement::kCentral)
+    experiment::merge_law_csv(log, out + "/mc/law.csv");
+  experiment::write_csv(out + "/log.csv", log);
 
   std::cout << std::ifstream(out + "/rc.log").rdbuf() << std::ifstream(out + "/mc.log").rdbuf();
   const auto& m = summary["metrics"];

@@ -4,8 +4,11 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "realtime_report.hpp"
+#include "process.hpp"
 #include "splitloop/core/error.hpp"
+#include "splitloop/experiment/deploy.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/realtime_results.hpp"
 #include "splitloop/net/auth.hpp"
 
 namespace splitloop::app {
@@ -34,15 +37,14 @@ int run_mc(const std::string& config, bool strict) {
   const node::McRunResult r = mc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
   experiment::make_dirs(d.out);
-  experiment::write_file(d.out + "/mc.json", mc_summary(r).dump(2) + "\n");
-  std::uint64_t samples = 0, sent = 0, refused = r.unrouted.refused_total();
-  for (const auto& x : r.robots) {
-    samples += x.samples;
-    sent += x.commands_sent;
-    refused += x.received.refused_total();
-  }
-  std::cout << "MC stopped: " << samples << " samples accepted, " << sent << " commands sent, "
-            << refused << " datagrams refused; wrote " << d.out << "/mc.json\n";
+  experiment::write_file(d.out + "/mc.json", experiment::mc_summary(r).dump(2) + "\n");
+  for (const auto& robot : r.robots)
+    if (!robot.law.t_sample.empty())
+      experiment::write_law_csv(
+          d.out + (r.robots.size() == 1 ? "" : "/robot_" + std::to_string(robot.robot_id)) +
+              "/law.csv",
+          robot.law);
+  std::cout << experiment::mc_text(r) << "wrote " << d.out << "/mc.json\n";
   return 0;
 }
 
@@ -59,7 +61,7 @@ int run_rc(const std::string& config, bool strict) {
   bool finite = true;
   for (std::size_t i = 0; i < r.robots.size(); ++i) {
     experiment::Metrics m;
-    const nlohmann::json j = rc_summary(d.scenarios[i], r.robots[i], r, m);
+    const nlohmann::json j = experiment::rc_summary(d.scenarios[i], r.robots[i], r, m);
     finite = finite && m.finite;
     const std::string dir =
         r.robots.size() == 1 ? d.out : d.out + "/robot_" + std::to_string(r.robots[i].robot_id);
@@ -67,7 +69,7 @@ int run_rc(const std::string& config, bool strict) {
     experiment::write_file(dir + "/summary.json", j.dump(2) + "\n");
     if (i == 0 && !r.robots[i].run.log.t.empty())
       experiment::write_csv(dir + "/log.csv", r.robots[i].run.log);
-    if (r.robots.size() <= 4) std::cout << rc_text(d.scenarios[i], r.robots[i], m);
+    if (r.robots.size() <= 4) std::cout << experiment::rc_text(d.scenarios[i], r.robots[i], m);
     fleet.push_back({{"robot_id", r.robots[i].robot_id},
                      {"rms_deg", j["metrics"]["rms_deg"]},
                      {"round_trip", j["round_trip"]},

@@ -4,8 +4,7 @@
 #include <optional>
 
 #include "splitloop/core/error.hpp"
-#include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/runner.hpp"
+#include "splitloop/experiment/system.hpp"
 #include "splitloop/experiment/yaml_reader.hpp"
 #include "splitloop/net/auth.hpp"
 
@@ -72,34 +71,6 @@ std::vector<Override> read_overrides(YamlReader& r) {
 
 }  // namespace
 
-node::RcRobotSetup make_rc_robot(const Scenario& sc, std::uint32_t id) {
-  node::RcRobotSetup s;
-  s.robot_id = id;
-  auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
-  s.identified = identified;
-  auto robot = make_plant(sc, *identified);
-  s.truth = robot.get();
-  s.robot = std::move(robot);
-  const control::ControllerConfig cc = controller_config(sc, *identified, sc.timing.rc_period);
-  s.node = {sc.placement, cc, sc.estimator, sc.safety};
-  s.reference = sc.reference;
-  s.uplink = sc.uplink;
-  s.seed = Rng::derive(sc.seed, 14 + id);
-  return s;
-}
-
-node::McRobotSetup make_mc_robot(const Scenario& sc, std::uint32_t id) {
-  node::McRobotSetup s;
-  s.robot_id = id;
-  auto identified = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
-  s.identified = identified;
-  s.node = {sc.placement, controller_config(sc, *identified, sc.timing.mc_period),
-            sc.safety.rejoin_s};
-  s.downlink = sc.downlink;
-  s.seed = Rng::derive(sc.seed, 100 + id);
-  return s;
-}
-
 RcDeployment load_rc_config(const std::string& path) {
   YamlReader top(load_yaml(path), path);
   RcDeployment d;
@@ -128,7 +99,7 @@ RcDeployment load_rc_config(const std::string& path) {
     if (sc.placement == node::Placement::kLocal)
       throw Error(
           expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
-    node::RcRobotSetup s = make_rc_robot(sc, first_id + static_cast<std::uint32_t>(k));
+    node::RcRobotSetup s = rc_robot_setup(sc, first_id + static_cast<std::uint32_t>(k));
     s.mc = mc;
     s.psk = psk;
     d.runtime.period = sc.timing.rc_period;
@@ -146,6 +117,7 @@ McDeployment load_mc_config(const std::string& path) {
   read_endpoint(top, "bind", "127.0.0.1:47000");
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
   d.runtime.duration = from_seconds(top.number("duration_s", 0.0, at_least(0)));
+  d.runtime.session_timeout = from_seconds(top.number("session_timeout_s", 5.0, positive()));
   d.runtime.rt = read_rt(top.child("realtime"));
   d.out = relative_to(path, top.string("out", "results/mc"));
   d.address_file = relative_to(path, top.string("address_file", ""));
@@ -164,6 +136,7 @@ McDeployment load_mc_config(const std::string& path) {
       throw Error(expected_found(r.where("scenario"), "a scenario file", "nothing"));
     const std::vector<Override> overrides = read_overrides(r);
     const net::MacKey psk = read_key(r, path, d.authenticated);
+    const bool log = r.boolean("log", false);
     r.finish();
     const Scenario sc = load_scenario(scenario, overrides);
     if (sc.placement == node::Placement::kLocal)
@@ -182,8 +155,11 @@ McDeployment load_mc_config(const std::string& path) {
         if (earlier.robot_id == robot_id)
           throw Error(expected_found(r.where("id"), "robot ids given once",
                                      cat("robot ", robot_id, " again (count ", count, ")")));
-      node::McRobotSetup s = make_mc_robot(sc, robot_id);
+      node::McRobotSetup s = mc_robot_setup(sc, robot_id);
       s.psk = psk;
+      // central: the law's s and y, one row per sample of the scenario's run
+      if (log && sc.placement == node::Placement::kCentral)
+        s.log_rows = static_cast<std::size_t>(sc.duration_s / to_seconds(sc.timing.rc_period)) + 16;
       d.runtime.robots.push_back(std::move(s));
     }
   }

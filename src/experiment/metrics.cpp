@@ -25,7 +25,7 @@ Distribution distribution(std::vector<double> v) {
   return d;
 }
 
-Metrics compute_metrics(const node::CosimResult& r, double settling_s) {
+Metrics compute_metrics(const node::RunRecord& r, double settling_s) {
   const node::RunLog& log = r.log;
   const int n = log.n;
   const std::size_t N = log.rows();
@@ -67,8 +67,10 @@ Metrics compute_metrics(const node::CosimResult& r, double settling_s) {
   m.downlink = r.downlink;
   m.saturated_writes = r.plant.saturated_writes;
   m.rejected_writes = r.plant.rejected_writes;
-  m.controller_faults = r.controller_faults;
-  m.rc_without_command = r.rc_without_command;
+  m.controller_faults = r.controller_faults();
+  m.rc_without_command = r.rc.without_command;
+  m.sensor_faults = r.rc.sensor_faults;
+  m.writes_refused = r.rc.writes_refused;
   m.safety = r.safety;
   if (!r.model_term_error.empty()) {
     const std::size_t rows = r.model_term_error.size() / static_cast<std::size_t>(n);

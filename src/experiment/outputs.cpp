@@ -1,8 +1,10 @@
 #include "splitloop/experiment/outputs.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -62,6 +64,55 @@ void write_csv(const std::string& path, const node::RunLog& log) {
   if (std::fclose(f) != 0) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
 }
 
+node::RunLog read_csv(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw Error(cat("cannot read '", path, "': ", std::strerror(errno)));
+  std::string line;
+  if (!std::getline(f, line) || line.rfind("t,qd_1", 0) != 0)
+    throw Error(expected_found(path + ":1", "a splitloop log header (t,qd_1,...)",
+                               cat("'", line.substr(0, 40), "'")));
+  const auto columns = static_cast<int>(std::count(line.begin(), line.end(), ',')) + 1;
+  if ((columns - 2) % 6 != 0 || columns < 8)
+    throw Error(
+        expected_found(path + ":1", "t, 6 columns per joint and age_ms", cat(columns, " columns")));
+  node::RunLog log;
+  log.n = (columns - 2) / 6;
+  const auto n = static_cast<std::size_t>(log.n);
+  std::vector<double> row;
+  for (int number = 2; std::getline(f, line); ++number) {
+    if (line.empty()) continue;
+    row.clear();
+    const char* p = line.c_str();
+    while (true) {
+      char* end = nullptr;
+      row.push_back(std::strtod(p, &end));
+      if (end == p)
+        throw Error(expected_found(cat(path, ":", number, ": column ", row.size()), "a number",
+                                   cat("'", std::string(p).substr(0, 20), "'")));
+      if (*end == '\0' || *end == '\r') break;
+      if (*end != ',')
+        throw Error(
+            expected_found(cat(path, ":", number), "comma-separated numbers", cat("'", *end, "'")));
+      p = end + 1;
+    }
+    if (row.size() != static_cast<std::size_t>(columns))
+      throw Error(
+          expected_found(cat(path, ":", number), cat(columns, " columns"), cat(row.size())));
+    log.t.push_back(row[0]);
+    const auto put = [&](std::vector<double>& v, std::size_t block) {
+      v.insert(v.end(), row.begin() + 1 + static_cast<long>(block * n),
+               row.begin() + 1 + static_cast<long>((block + 1) * n));
+    };
+    put(log.qd, 0);
+    put(log.q, 1);  // block 2 is e_deg, derived
+    put(log.u, 3);
+    put(log.s, 4);
+    put(log.y, 5);
+    log.age_ms.push_back(row.back());
+  }
+  return log;
+}
+
 nlohmann::json to_json(const Vec& v) {
   nlohmann::json j = nlohmann::json::array();
   for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
@@ -98,6 +149,8 @@ nlohmann::json to_json(const Metrics& m) {
                       {"rejected_writes", m.rejected_writes},
                       {"controller_faults", m.controller_faults},
                       {"rc_ticks_without_command", m.rc_without_command},
+                      {"sensor_faults", m.sensor_faults},
+                      {"writes_refused", m.writes_refused},
                       {"safety", to_json(m.safety)},
                       {"finite", m.finite}};
   if (m.model_term_error_rms_nm.size()) {
@@ -193,8 +246,8 @@ nlohmann::json summary_json(const RunOutcome& run) {
   }
   j["metrics"] = to_json(run.metrics);
   j["wall_s"] = run.wall_s;
-  j["rc_ticks"] = run.result.rc_ticks;
-  j["mc_ticks"] = run.result.mc_ticks;
+  j["rc_ticks"] = run.result.rc.ticks;
+  j["mc_ticks"] = run.result.mc.ticks;
   j["plant_substeps"] = run.result.plant.substeps;
   return j;
 }

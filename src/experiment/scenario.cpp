@@ -5,6 +5,7 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/system.hpp"
 #include "splitloop/experiment/yaml_reader.hpp"
 
 namespace splitloop::experiment {
@@ -123,8 +124,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
     throw Error(expected_found(robot.where("urdf"), "the path of the robot's URDF", "nothing"));
   sc.urdf =
       std::filesystem::path(urdf).is_absolute() ? urdf : (dir / urdf).lexically_normal().string();
-  const dynamics::Model identified = dynamics::load_urdf(sc.urdf);
-  const int n = identified.nv();
+  sc.model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
+  const int n = sc.model->nv();
   const std::string start = robot.choice("start", "on_reference", {"on_reference", "rest", "q0"});
   sc.start = start == "on_reference" ? Start::kOnReference
              : start == "rest"       ? Start::kRest
@@ -296,14 +297,8 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   top.finish();
 
   // cross-checks that need several sections
-  node::CosimConfig probe;
-  probe.timing = sc.active_timing();
-  probe.uplink = sc.uplink;
-  probe.downlink = sc.downlink;
-  probe.duration = from_seconds(sc.duration_s);
-  probe.log_period = from_seconds(1.0 / sc.log_rate_hz);
   try {
-    node::validate(probe);
+    node::validate(cosim_config(sc));
   } catch (const Error& e) {
     throw Error(cat(file, ": ", e.what()));
   }

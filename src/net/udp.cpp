@@ -46,6 +46,24 @@ bool Endpoint::operator==(const Endpoint& o) const noexcept {
   return false;
 }
 
+std::size_t Endpoint::bytes(std::span<std::uint8_t, kMaxBytes> out) const noexcept {
+  if (addr.ss_family == AF_INET) {
+    const auto* a = reinterpret_cast<const sockaddr_in*>(&addr);
+    out[0] = 4;
+    std::memcpy(&out[1], &a->sin_port, 2);
+    std::memcpy(&out[3], &a->sin_addr, 4);
+    return 7;
+  }
+  if (addr.ss_family == AF_INET6) {
+    const auto* a = reinterpret_cast<const sockaddr_in6*>(&addr);
+    out[0] = 6;
+    std::memcpy(&out[1], &a->sin6_port, 2);
+    std::memcpy(&out[3], &a->sin6_addr, 16);
+    return 19;
+  }
+  return 0;
+}
+
 Endpoint resolve(const std::string& text) {
   std::string host, port;
   if (!text.empty() && text.front() == '[') {

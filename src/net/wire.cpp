@@ -83,12 +83,15 @@ class Reader {
   std::size_t at_;
 };
 
-bool known(std::uint8_t t) noexcept { return t >= 1 && t <= 6; }
+bool known(std::uint8_t t) noexcept { return t >= 1 && t <= kMsgTypeCount; }
 
-void write_header(Writer& w, const Header& h, bool authenticated, std::size_t payload) noexcept {
-  (void)payload;
+// Version 1's HELLO payload: placement, period_us, nonce. Every later
+// version's HELLO starts with these, at these offsets.
+constexpr std::size_t kHelloV1Payload = 1 + 4 + kNonceSize;
+
+void write_header(Writer& w, const Header& h, bool authenticated) noexcept {
   w.u32(kMagic);
-  w.u8(h.version);
+  w.u8(kVersion);
   w.u8(static_cast<std::uint8_t>(h.type));
   w.u8(static_cast<std::uint8_t>((h.flags & ~kFlagAuthenticated) |
                                  (authenticated ? kFlagAuthenticated : 0)));
@@ -114,7 +117,7 @@ std::size_t encode(Header h, MsgType type, const MacKey& key, std::span<std::uin
                    Body&& body) noexcept {
   h.type = type;
   Writer w(out);
-  write_header(w, h, key.present, payload_size(type, h.joints));
+  write_header(w, h, key.present);
   body(w);
   return finish(w, key, out);
 }
@@ -133,10 +136,14 @@ const char* to_string(WireError e) noexcept {
       return "bad-version";
     case WireError::kBadType:
       return "bad-type";
+    case WireError::kBadFlags:
+      return "bad-flags";
     case WireError::kBadJoints:
       return "bad-joint-count";
     case WireError::kBadSize:
       return "bad-size";
+    case WireError::kBadField:
+      return "bad-field";
     case WireError::kNotFinite:
       return "not-finite";
     case WireError::kUnauthenticated:
@@ -151,11 +158,13 @@ std::size_t payload_size(MsgType type, int n) noexcept {
   const auto un = static_cast<std::size_t>(n);
   switch (type) {
     case MsgType::kHello:
-      return 1 + 4 + kNonceSize;
+      return 1 + 4 + kNonceSize + kCookieSize;  // placement, period_us, nonce, cookie
+    case MsgType::kCookie:
+      return kNonceSize + kCookieSize;  // rc_nonce, cookie
     case MsgType::kWelcome:
-      return 2 * kNonceSize;
+      return 2 * kNonceSize;  // rc_nonce, mc_nonce
     case MsgType::kReject:
-      return 1 + 4 + 4;
+      return 1 + 4 + 4 + kNonceSize;  // reason, expected, found, rc_nonce
     case MsgType::kSample:
       return 8 + 1 + 16 * un;  // t_sample, flags, q[n], v[n]
     case MsgType::kModelTerm:
@@ -177,6 +186,15 @@ std::size_t encode_hello(const Header& h, const Hello& p, const MacKey& key,
     w.u8(p.placement);
     w.u32(p.period_us);
     w.bytes(p.nonce.data(), p.nonce.size());
+    w.bytes(p.cookie.data(), p.cookie.size());
+  });
+}
+
+std::size_t encode_cookie(const Header& h, const Cookie& p, const MacKey& key,
+                          std::span<std::uint8_t> out) noexcept {
+  return encode(h, MsgType::kCookie, key, out, [&](Writer& w) {
+    w.bytes(p.rc_nonce.data(), p.rc_nonce.size());
+    w.bytes(p.cookie.data(), p.cookie.size());
   });
 }
 
@@ -190,6 +208,16 @@ std::size_t encode_welcome(const Header& h, const Welcome& p, const MacKey& key,
 
 std::size_t encode_reject(const Header& h, const Reject& p, const MacKey& key,
                           std::span<std::uint8_t> out) noexcept {
+  return encode(h, MsgType::kReject, key, out, [&](Writer& w) {
+    w.u8(static_cast<std::uint8_t>(p.reason));
+    w.u32(p.expected);
+    w.u32(p.found);
+    w.bytes(p.rc_nonce.data(), p.rc_nonce.size());
+  });
+}
+
+std::size_t encode_reject_v1(const Header& h, const Reject& p, const MacKey& key,
+                             std::span<std::uint8_t> out) noexcept {
   return encode(h, MsgType::kReject, key, out, [&](Writer& w) {
     w.u8(static_cast<std::uint8_t>(p.reason));
     w.u32(p.expected);
@@ -232,15 +260,12 @@ WireError decode_header(std::span<const std::uint8_t> in, Header& h) noexcept {
   h.seq = r.u64();
   h.send_time = r.i64();
   if (known(type)) h.type = static_cast<MsgType>(type);
-  // the header and the HELLO / REJECT layouts never change between versions,
-  // so a peer of another version can still be told why it is refused
+  // the header keeps this layout in every version: a peer of another
+  // version is read this far, so that it can be told which version we speak
   if (h.version != kVersion) return WireError::kBadVersion;
   if (!known(type)) return WireError::kBadType;
-  const bool handshake =
-      h.type == MsgType::kHello || h.type == MsgType::kWelcome || h.type == MsgType::kReject;
-  if (h.joints > kMaxJoints || (!handshake && h.joints == 0) ||
-      (h.type == MsgType::kHello && h.joints == 0))
-    return WireError::kBadJoints;
+  if (h.flags & kFlagsReserved) return WireError::kBadFlags;
+  if (h.joints > kMaxJoints || h.joints == 0) return WireError::kBadJoints;
   const std::size_t tag = (h.flags & kFlagAuthenticated) ? kTagSize : 0;
   if (in.size() != kHeaderSize + payload_size(h.type, h.joints) + tag) return WireError::kBadSize;
   return WireError::kNone;
@@ -258,14 +283,38 @@ WireError verify(std::span<const std::uint8_t> in, const Header& h, const MacKey
              : WireError::kUnauthenticated;
 }
 
+WireError decode_hello_prefix(std::span<const std::uint8_t> in, const Header& h,
+                              Hello& p) noexcept {
+  const std::size_t tag = (h.flags & kFlagAuthenticated) ? kTagSize : 0;
+  if (in.size() < kHeaderSize + kHelloV1Payload + tag) return WireError::kBadSize;
+  Reader r(in, kHeaderSize);
+  p.placement = r.u8();
+  p.period_us = r.u32();
+  r.bytes(p.nonce.data(), p.nonce.size());
+  p.cookie = {};
+  return WireError::kNone;
+}
+
+std::size_t reject_size(bool tagged) noexcept {
+  return kHeaderSize + payload_size(MsgType::kReject, 0) + (tagged ? kTagSize : 0);
+}
+
 WireError decode_hello(std::span<const std::uint8_t> in, Hello& p) noexcept {
   Reader r(in, kHeaderSize);
   p.placement = r.u8();
   p.period_us = r.u32();
   r.bytes(p.nonce.data(), p.nonce.size());
+  r.bytes(p.cookie.data(), p.cookie.size());
   if (p.placement != static_cast<std::uint8_t>(Placement8::kCentral) &&
       p.placement != static_cast<std::uint8_t>(Placement8::kSplit))
-    return WireError::kBadSize;
+    return WireError::kBadField;
+  return WireError::kNone;
+}
+
+WireError decode_cookie(std::span<const std::uint8_t> in, Cookie& p) noexcept {
+  Reader r(in, kHeaderSize);
+  r.bytes(p.rc_nonce.data(), p.rc_nonce.size());
+  r.bytes(p.cookie.data(), p.cookie.size());
   return WireError::kNone;
 }
 
@@ -279,10 +328,11 @@ WireError decode_welcome(std::span<const std::uint8_t> in, Welcome& p) noexcept 
 WireError decode_reject(std::span<const std::uint8_t> in, Reject& p) noexcept {
   Reader r(in, kHeaderSize);
   const std::uint8_t reason = r.u8();
-  if (reason < 1 || reason > 4) return WireError::kBadSize;
+  if (reason < 1 || reason > 6) return WireError::kBadField;
   p.reason = static_cast<RejectReason>(reason);
   p.expected = r.u32();
   p.found = r.u32();
+  r.bytes(p.rc_nonce.data(), p.rc_nonce.size());
   return WireError::kNone;
 }
 
@@ -291,7 +341,7 @@ WireError decode_sample(std::span<const std::uint8_t> in, const Header& h, Sampl
   p.seq = h.seq;
   p.t_sample = r.i64();
   const std::uint8_t flags = r.u8();
-  if (flags & ~1u) return WireError::kBadSize;
+  if (flags & ~1u) return WireError::kBadField;
   p.safe = (flags & 1u) != 0;
   p.q.resize(h.joints);
   p.v.resize(h.joints);

@@ -51,10 +51,6 @@ class Pool {
   std::vector<std::uint32_t> free_;
 };
 
-void append(std::vector<double>& dst, const Vec& v) {
-  for (int i = 0; i < v.size(); ++i) dst.push_back(v[i]);
-}
-
 }  // namespace
 
 void validate(const CosimConfig& c) {
@@ -75,28 +71,24 @@ void validate(const CosimConfig& c) {
   net::validate(c.downlink, "network.downlink");
 }
 
-CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode& rc,
-                      McNode* mc) {
+RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode& rc, McNode* mc,
+                    plant::Robot* io) {
   const bool networked = cfg.placement != Placement::kLocal;
   if (networked && mc == nullptr) throw Error("co-simulation: the placement needs an MC node");
   if (rc.placement() != cfg.placement)
     throw Error(expected_found("co-simulation RC node placement", to_string(cfg.placement),
                                to_string(rc.placement())));
   validate(cfg);
+  plant::Robot& device = io ? *io : robot;
   const Timing& tm = cfg.timing;
   const int n = robot.dof();
   const control::Reference reference(cfg.reference);
   net::ChannelModel uplink(cfg.uplink, Rng::derive(cfg.seed, 1));
   net::ChannelModel downlink(cfg.downlink, Rng::derive(cfg.seed, 2));
 
-  CosimResult result;
-  RunLog& log = result.log;
-  log.n = n;
-  const auto rows = static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1;
-  log.t.reserve(rows);
-  for (auto* v : {&log.qd, &log.q, &log.u, &log.s, &log.y}) v->reserve(rows * n);
-  log.age_ms.reserve(rows);
-  result.tick_age_ms.reserve(static_cast<std::size_t>(cfg.duration / tm.rc_period) + 1);
+  RunRecord result;
+  RunRecorder recorder(result, n, static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
+                       static_cast<std::size_t>(cfg.duration / tm.rc_period) + 1);
 
   std::priority_queue<Event, std::vector<Event>, Later> queue;
   std::uint64_t order = 0;
@@ -128,29 +120,20 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
   RcTick rc_out;
   McTick mc_out;
   control::ReferenceSample ref;
-  double last_age_ms = -1.0;
-  const Vec zeros = Vec::Zero(n);
-  Vec last_y = zeros;  // acceleration command of whichever node runs the law
-  Vec d_err = zeros;
+  Vec last_y = Vec::Zero(n);  // acceleration command of whichever node runs the law
+  Vec d_err = Vec::Zero(n);
+  const control::Tracker* law = rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr);
 
   while (!queue.empty()) {
     const Event ev = queue.top();
     queue.pop();
     switch (ev.kind) {
       case Kind::kRcTick: {
-        robot.read(ev.t, meas);
-        const Status st = rc.tick(meas, rc_out);
-        ++result.rc_ticks;
-        if (st == Status::kNoData)
-          ++result.rc_without_command;
-        else if (!ok(st))
-          ++result.controller_faults;
+        const Status read = device.read(ev.t, meas);
+        rc.tick(ev.t, meas, read, rc_out);
+        recorder.rc_period(ev.t, rc_out);
         schedule(ev.t + tm.rc_exec, Kind::kActuate, torques.put(rc_out.u));
         if (rc.tracker()) last_y = rc_out.y;
-        if (rc_out.command_age >= 0) {
-          last_age_ms = static_cast<double>(rc_out.command_age) * 1e-6;
-          result.tick_age_ms.push_back(last_age_ms);
-        }
         if (cfg.diagnose_model_term && rc.model_term_error(d_err))
           for (int i = 0; i < n; ++i) result.model_term_error.push_back(std::abs(d_err[i]));
         if (rc_out.send)
@@ -160,13 +143,11 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         break;
       }
       case Kind::kActuate:
-        robot.write(ev.t, torques.take(ev.slot));
+        rc.wrote(device.write(ev.t, torques.take(ev.slot)));
         break;
       case Kind::kMcTick: {
-        // periodic (central) or one per fresh sample (split, ev.slot = 1)
-        const Status st = mc->tick(ev.t, mc_out);
-        ++result.mc_ticks;
-        if (!ok(st) && st != Status::kNoData) ++result.controller_faults;
+        // periodic (central) or one per fresh sample (split)
+        mc->tick(ev.t, mc_out);
         if (mc->tracker() && mc_out.send) last_y = mc_out.y;
         if (mc_out.send)
           transmit(downlink, result.downlink, ev.t, tm.mc_exec, Kind::kDeliverToRc,
@@ -183,36 +164,23 @@ CosimResult run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNo
         }
         break;
       }
-      case Kind::kDeliverToRc: {
-        const std::uint64_t before = rc.inbox().stale();
-        rc.receive(commands.take(ev.slot));
-        (rc.inbox().stale() > before ? result.downlink.stale : result.downlink.delivered)++;
+      case Kind::kDeliverToRc:
+        (rc.receive(commands.take(ev.slot)) ? result.downlink.delivered : result.downlink.stale)++;
         break;
-      }
       case Kind::kLog: {
         robot.advance_to(ev.t);
         reference.sample(ev.t, ref);
-        log.t.push_back(to_seconds(ev.t));
-        append(log.qd, ref.q);
-        append(log.q, robot.q());
-        append(log.u, robot.commanded_torque());
-        const control::Tracker* tr = rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr);
-        append(log.s, tr ? tr->law().sliding() : zeros);
-        append(log.y, last_y);
-        log.age_ms.push_back(last_age_ms);
+        recorder.row(ev.t, ref.q, robot.q(), robot.commanded_torque(), law, &last_y);
         schedule(ev.t + cfg.log_period, Kind::kLog);
         break;
       }
     }
   }
   // Messages still queued never arrived.
-  result.uplink.in_flight =
-      result.uplink.sent - result.uplink.lost - result.uplink.delivered - result.uplink.stale;
-  result.downlink.in_flight = result.downlink.sent - result.downlink.lost -
-                              result.downlink.delivered - result.downlink.stale;
+  for (LinkStats* l : {&result.uplink, &result.downlink})
+    l->in_flight = l->sent - l->lost - l->delivered - l->stale;
   robot.advance_to(cfg.duration);
-  result.plant = robot.counters();
-  result.safety = rc.safety();
+  recorder.finish(rc, mc, &robot.counters());
   return result;
 }
 

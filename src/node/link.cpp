@@ -5,6 +5,7 @@
 
 #include <ctime>
 
+#include "splitloop/core/error.hpp"
 #include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::node {
@@ -109,6 +110,50 @@ void Sender::run() noexcept {
     if (stopping) break;
     rt::sleep_until(rt::now() + 50 * kNsPerUs);
   }
+}
+
+// ---------------------------------------------------------------- transport
+
+Transport::Transport(const std::string& bind, net::Endpoint mirror)
+    : socket_(net::UdpSocket::bind(bind)),
+      mirror_(mirror),
+      rbatch_(std::make_unique<net::RecvBatch>()) {
+  socket_.enable_timestamps();
+}
+
+Sender& Transport::add_sender(const net::ChannelSpec& spec, std::uint64_t seed) {
+  senders_.push_back(std::make_unique<Sender>(socket_, spec, seed, mirror_));
+  return *senders_.back();
+}
+
+void Transport::send(Sender& sender, std::span<const std::uint8_t> bytes, const net::Endpoint& to,
+                     TimeNs now) noexcept {
+  if (bytes.empty()) return;
+  if (sender.impaired()) {
+    sender.send(bytes, to, now);
+    return;
+  }
+  std::span<std::uint8_t> slot = sbatch_.next();
+  if (slot.empty()) {  // batch full: send what we have first
+    flush();
+    slot = sbatch_.next();
+  }
+  std::copy(bytes.begin(), bytes.end(), slot.begin());
+  sbatch_.commit(bytes.size(), to);
+  if (mirror_.valid()) socket_.send_to(bytes, mirror_);
+}
+
+void Transport::flush() noexcept {
+  const int queued = sbatch_.size();
+  if (queued == 0) return;
+  batch_failures_ += static_cast<std::uint64_t>(queued - socket_.send_batch(sbatch_));
+}
+
+void Transport::raise_senders(int loop_priority, rt::RtReport& report) {
+  if (!report.fifo) return;
+  for (std::size_t i = 0; i < senders_.size(); ++i)
+    if (senders_[i]->impaired() && !senders_[i]->set_fifo_priority(std::max(1, loop_priority - 1)))
+      report.warnings.push_back(cat("impairment thread ", i, " stays off SCHED_FIFO"));
 }
 
 }  // namespace splitloop::node

@@ -32,6 +32,8 @@ const char* to_string(SafeReason r) noexcept {
       return "position-limit";
     case SafeReason::kNotFinite:
       return "non-finite-torque";
+    case SafeReason::kSensor:
+      return "sensor-fault";
   }
   return "?";
 }
@@ -99,12 +101,16 @@ RcNode::RcNode(const RcNodeConfig& config)
   }
   if (sc.stale_after <= 0)
     throw Error(expected_found("safety stale_after", "> 0 ms", cat(sc.stale_after)));
+  if (sc.sensor_stale_after <= 0)
+    throw Error(expected_found("safety sensor_stale_after", "> 0 ms", cat(sc.sensor_stale_after)));
   if (sc.resume_after < 1)
     throw Error(expected_found("safety resume_after", ">= 1", cat(sc.resume_after)));
   if (!(sc.torque_rate > 0.0))
     throw Error(expected_found("safety torque_rate", "> 0 [N m/s]", cat(sc.torque_rate)));
   hold_q_ = Vec::Zero(n);
   last_u_ = Vec::Zero(n);
+  last_q_ = Vec::Zero(n);
+  zero_v_ = Vec::Zero(n);
 }
 
 void RcNode::trip(SafeReason r, const Vec& q) noexcept {
@@ -118,6 +124,10 @@ void RcNode::trip(SafeReason r, const Vec& q) noexcept {
 }
 
 void RcNode::safe_torque(const Vec& q, const Vec& v) noexcept {
+  if (!have_position_) {  // never a good reading: no position to hold, nothing to compensate
+    u_.setZero();
+    return;
+  }
   const Vec& g = guard_.gravity(q);
   const int n = q.size();
   if (config_.safety.mode == SafeMode::kHold) {
@@ -132,6 +142,28 @@ void RcNode::safe_torque(const Vec& q, const Vec& v) noexcept {
   if (!all_finite(u_)) u_.setZero();  // the model itself failed: the least harmful torque
 }
 
+bool RcNode::reading_ok(TimeNs t, const plant::JointMeasurement& m, Status read) noexcept {
+  if (first_tick_ < 0) first_tick_ = t;
+  const SafetyConfig& sc = config_.safety;
+  const bool good = ok(read) && m.q.size() == u_.size() && all_finite(m.q) &&
+                    (last_t_ < 0 || m.t > last_t_) && t - m.t <= sc.sensor_stale_after;
+  if (good) {
+    last_good_ = t;
+    return true;
+  }
+  ++counters_.sensor_faults;
+  const TimeNs since = last_good_ >= 0 ? last_good_ : first_tick_;
+  if (sc.enabled && t - since >= sc.sensor_stale_after) trip(SafeReason::kSensor, last_q_);
+  return false;
+}
+
+void RcNode::wrote(Status s) noexcept {
+  if (s == Status::kSaturated)
+    ++counters_.writes_saturated;
+  else if (!ok(s))
+    ++counters_.writes_refused;
+}
+
 const control::Tracker* RcNode::tracker() const noexcept {
   switch (config_.placement) {
     case Placement::kLocal:
@@ -144,11 +176,11 @@ const control::Tracker* RcNode::tracker() const noexcept {
   return nullptr;
 }
 
-void RcNode::receive(const net::Command& c) noexcept {
+bool RcNode::receive(const net::Command& c) noexcept {
   const auto expected = config_.placement == Placement::kCentral ? net::CommandKind::kTorque
                                                                  : net::CommandKind::kModelTerm;
-  if (config_.placement == Placement::kLocal || c.kind != expected) return;
-  inbox_.offer(c);
+  if (config_.placement == Placement::kLocal || c.kind != expected) return false;
+  return inbox_.offer(c);
 }
 
 bool RcNode::model_term_error(Vec& d) noexcept {
@@ -159,89 +191,106 @@ bool RcNode::model_term_error(Vec& d) noexcept {
   return true;
 }
 
-Status RcNode::tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
-  const double dt = last_t_ >= 0 && m.t > last_t_ ? to_seconds(m.t - last_t_) : config_.control.dt;
-  const Vec& v = estimator_.update(m.q, dt);
-  last_q_ = m.q;
-  last_t_ = m.t;
+Status RcNode::tick(TimeNs t, const plant::JointMeasurement& m, Status read, RcTick& out) noexcept {
+  ++counters_.ticks;
   const bool networked = config_.placement != Placement::kLocal;
-  out.send = networked;
-  if (networked) {
-    out.sample.seq = next_seq_++;
-    out.sample.t_sample = m.t;
-    out.sample.q = m.q;
-    out.sample.v = v;
-  }
-  control::ControllerInput in{m.t, &m.q, &v, nullptr};
-  Status status = Status::kOk;
+  const bool good = reading_ok(t, m, read);
+  out.send = false;
   out.command_age = -1;
-  switch (config_.placement) {
-    case Placement::kLocal:
-      status = full_.update(in, out_);
-      if (ok(status)) u_ = out_.u;
-      out.command_age = 0;
-      break;
-    case Placement::kSplit:
-      if (inbox_.has()) {
-        in.remote_n = &inbox_.get().values;
-        out.command_age = m.t - inbox_.get().t_sample;
-      }
-      status = lw_.update(in, out_);
-      if (ok(status) || status == Status::kNoData) u_ = out_.u;
-      break;
-    case Placement::kCentral:
-      if (inbox_.has()) {
-        u_ = inbox_.get().values;
-        out.command_age = m.t - inbox_.get().t_sample;
-      } else {
-        u_ = hold_.gravity(m.q);
-        status = Status::kNoData;
-      }
-      break;
+  Status status = Status::kInvalid;  // a refused reading: the previous torque is held
+  const Vec* v = &zero_v_;
+  TimeNs now = t;
+  if (good) {
+    now = m.t;
+    const double dt = last_t_ >= 0 ? to_seconds(m.t - last_t_) : config_.control.dt;
+    v = &estimator_.update(m.q, dt);
+    last_q_ = m.q;
+    last_t_ = m.t;
+    have_position_ = true;
+    out.send = networked;
+    if (networked) {
+      out.sample.seq = next_seq_++;
+      out.sample.t_sample = m.t;
+      out.sample.q = m.q;
+      out.sample.v = *v;
+    }
+    control::ControllerInput in{m.t, &m.q, v, nullptr};
+    status = Status::kOk;
+    switch (config_.placement) {
+      case Placement::kLocal:
+        status = full_.update(in, out_);
+        if (ok(status)) u_ = out_.u;
+        out.command_age = 0;
+        break;
+      case Placement::kSplit:
+        if (inbox_.has()) {
+          in.remote_n = &inbox_.get().values;
+          out.command_age = m.t - inbox_.get().t_sample;
+        }
+        status = lw_.update(in, out_);
+        if (ok(status) || status == Status::kNoData) u_ = out_.u;
+        break;
+      case Placement::kCentral:
+        if (inbox_.has()) {
+          u_ = inbox_.get().values;
+          out.command_age = m.t - inbox_.get().t_sample;
+        } else {
+          u_ = hold_.gravity(m.q);
+          status = Status::kNoData;
+        }
+        break;
+    }
+    if (!ok(status) && status != Status::kNoData) ++counters_.law_faults;
+    if (networked && !inbox_.has()) ++counters_.without_command;
   }
 
   // ---- the guard
   const SafetyConfig& sc = config_.safety;
   if (sc.enabled) {
+    bool progressing = good && !networked;  // local: a good reading is a healthy period
     if (networked && inbox_.has()) {
       // watchdog on the newest valid command's age; a fresh stream ends a stale trip
       const net::Command& c = inbox_.get();
-      const bool fresh = m.t - c.t_sample <= sc.stale_after;
+      const bool fresh = now - c.t_sample <= sc.stale_after;
       const bool newer = c.seq != last_command_seq_;
       last_command_seq_ = c.seq;
-      if (!fresh) {
-        trip(SafeReason::kStale, m.q);
-      } else if (safe_reason_ == SafeReason::kStale) {
-        fresh_in_row_ = newer ? fresh_in_row_ + 1 : fresh_in_row_;
-        if (fresh_in_row_ >= sc.resume_after) {
-          safe_reason_ = SafeReason::kNone;
-          ++safety_counters_.resumes;
-          // the law restarts from the arm, and rejoins the reference smoothly
-          if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, v, sc.rejoin_s);
-        }
-      }
+      if (!fresh) trip(SafeReason::kStale, last_q_);
+      progressing = good && fresh && newer;
     }
     if (networked && !inbox_.has()) {
       // nothing from the MC yet in this session: once the bound has passed,
       // as stale as a command that stopped coming
-      if (no_command_since_ < 0) no_command_since_ = m.t;
-      if (m.t - no_command_since_ > sc.stale_after) trip(SafeReason::kStale, m.q);
+      if (no_command_since_ < 0) no_command_since_ = now;
+      if (now - no_command_since_ > sc.stale_after) trip(SafeReason::kStale, last_q_);
     }
-    bool fast = false, far = false;
-    for (int i = 0; i < m.q.size(); ++i) {
-      fast |= std::abs(v[i]) > vel_limit_[i];
-      far |= m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i];
+    // a recoverable trip ends after resume_after healthy periods in a row
+    if (safe_reason_ == SafeReason::kStale || safe_reason_ == SafeReason::kSensor) {
+      fresh_in_row_ = progressing ? fresh_in_row_ + 1 : fresh_in_row_;
+      if (fresh_in_row_ >= sc.resume_after) {
+        safe_reason_ = SafeReason::kNone;
+        ++safety_counters_.resumes;
+        // the law restarts from the arm, and rejoins the reference smoothly
+        if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, *v, sc.rejoin_s);
+        if (config_.placement == Placement::kLocal) full_.rejoin(m.t, m.q, *v, sc.rejoin_s);
+      }
     }
-    safety_counters_.velocity_violations += fast;
-    safety_counters_.position_violations += far;
-    if (sc.trip_on_limits && fast) trip(SafeReason::kVelocity, m.q);
-    if (sc.trip_on_limits && far) trip(SafeReason::kPosition, m.q);
-    if (!all_finite(u_)) {
-      ++safety_counters_.nonfinite;
-      trip(SafeReason::kNotFinite, m.q);
+    if (good) {
+      bool fast = false, far = false;
+      for (int i = 0; i < m.q.size(); ++i) {
+        fast |= std::abs((*v)[i]) > vel_limit_[i];
+        far |= m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i];
+      }
+      safety_counters_.velocity_violations += fast;
+      safety_counters_.position_violations += far;
+      if (sc.trip_on_limits && fast) trip(SafeReason::kVelocity, m.q);
+      if (sc.trip_on_limits && far) trip(SafeReason::kPosition, m.q);
+      if (!all_finite(u_)) {
+        ++safety_counters_.nonfinite;
+        trip(SafeReason::kNotFinite, m.q);
+      }
     }
     if (safe_reason_ != SafeReason::kNone) {
-      safe_torque(m.q, v);
+      safe_torque(last_q_, *v);
       ++safety_counters_.safe_ticks;
       status = Status::kStale;
     }
@@ -292,6 +341,7 @@ bool McNode::receive(const net::Sample& s) noexcept { return inbox_.offer(s); }
 
 Status McNode::tick(TimeNs /*now*/, McTick& out) noexcept {
   out.send = false;
+  ++counters_.ticks;
   if (!inbox_.has()) {
     out.status = Status::kNoData;
     return out.status;
@@ -312,6 +362,7 @@ Status McNode::tick(TimeNs /*now*/, McTick& out) noexcept {
     out.command.kind = net::CommandKind::kModelTerm;
     if (ok(status)) out.command.values = out_.n_hat;
   }
+  if (!ok(status)) ++counters_.law_faults;
   if (ok(status)) {
     out.send = true;
     out.command.seq = next_seq_++;

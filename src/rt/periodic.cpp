@@ -72,9 +72,15 @@ PeriodicTask::PeriodicTask(TimeNs period, TimeNs start)
 
 TimeNs PeriodicTask::wait() noexcept {
   sleep_until(deadline_);
-  woke_ = now();
-  stats_.wakeup.add(woke_ - deadline_);
+  start_if_due(now());
   return deadline_;
+}
+
+bool PeriodicTask::start_if_due(TimeNs t) noexcept {
+  if (t < deadline_) return false;
+  woke_ = t;
+  stats_.wakeup.add(woke_ - deadline_);
+  return true;
 }
 
 void PeriodicTask::done() noexcept {

@@ -6,6 +6,7 @@
 #include "splitloop/net/wire.hpp"
 
 #include <string>
+#include <vector>
 
 #include "splitloop/net/auth.hpp"
 #include "support/test_support.hpp"
@@ -56,11 +57,13 @@ class Wire : public ::testing::Test {
   std::array<std::uint8_t, kMaxDatagram> buf{};
 };
 
+// Golden bytes: tools/wire_golden.py, an encoder written from
+// docs/wire-protocol.md alone (Python struct + hashlib.blake2b), prints them.
 TEST_F(Wire, GoldenSampleWithoutKey) {
   const std::size_t n = encode_sample(sample_header(), sample(), {}, buf);
   ASSERT_EQ(n, kHeaderSize + payload_size(MsgType::kSample, 3));
   EXPECT_EQ(hex({buf.data(), n}),
-            "53504c54010400030700000008070605040302012a00000000000000cb04fb711f01000040420f00000000"
+            "53504c54020400030700000008070605040302012a00000000000000cb04fb711f01000040420f00000000"
             "0000000000000000e03f000000000000f4bf00000000000000400000000000000000000000000000f83f00"
             "000000000008c0");
 }
@@ -68,12 +71,29 @@ TEST_F(Wire, GoldenSampleWithoutKey) {
 TEST_F(Wire, GoldenSampleWithKey) {
   const std::size_t n = encode_sample(sample_header(), sample(), test_key(), buf);
   EXPECT_EQ(hex({buf.data(), n}),
-            "53504c54010401030700000008070605040302012a00000000000000cb04fb711f01000040420f00000000"
+            "53504c54020401030700000008070605040302012a00000000000000cb04fb711f01000040420f00000000"
             "0000000000000000e03f000000000000f4bf00000000000000400000000000000000000000000000f83f00"
-            "000000000008c0beef9b3dd096f1ac2c2d943f205df69b");
+            "000000000008c07bea71a3353c42e717b8fa6b1386b507");
 }
 
-TEST_F(Wire, GoldenModelTermAndHello) {
+Nonce nonce_16_31() {
+  Nonce n;
+  for (int i = 0; i < 16; ++i) n[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(16 + i);
+  return n;
+}
+
+Header handshake_header(MsgType type, std::uint64_t session, TimeNs send_time) {
+  Header h;
+  h.type = type;
+  h.joints = 3;
+  h.robot_id = 7;
+  h.session = session;
+  h.seq = 1;
+  h.send_time = send_time;
+  return h;
+}
+
+TEST_F(Wire, GoldenModelTerm) {
   Header h = sample_header();
   h.seq = 43;
   h.send_time = -5;
@@ -82,26 +102,63 @@ TEST_F(Wire, GoldenModelTermAndHello) {
   c.sample_seq = 41;
   c.t_sample = 999000;
   c.values = Vec3(10.0, -20.5, 0.125);
-  std::size_t n = encode_command(h, c, test_key(), buf);
+  const std::size_t n = encode_command(h, c, test_key(), buf);
   EXPECT_EQ(hex({buf.data(), n}),
-            "53504c54010501030700000008070605040302012b00000000000000fbffffffffffffff29000000000000"
-            "00583e0f0000000000000000000000244000000000008034c0000000000000c03fbdeb019f4a33a3f8ac60"
-            "1b52efd84e8d");
-  Header hh;
-  hh.type = MsgType::kHello;
-  hh.joints = 3;
-  hh.robot_id = 7;
-  hh.seq = 1;
-  hh.send_time = 77;
-  Hello hello;
-  hello.placement = static_cast<std::uint8_t>(Placement8::kSplit);
-  hello.period_us = 1000;
+            "53504c54020501030700000008070605040302012b00000000000000fbffffffffffffff29000000000000"
+            "00583e0f0000000000000000000000244000000000008034c0000000000000c03fb510f389d6bf957d0ae8"
+            "2129d6cb0cc6");
+}
+
+TEST_F(Wire, GoldenHandshake) {
+  const MacKey hk = hello_key(test_key(), 7);
+  CookieBytes cookie;
   for (int i = 0; i < 16; ++i)
-    hello.nonce[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(16 + i);
-  n = encode_hello(hh, hello, {}, buf);
+    cookie[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0xA0 + i);
+  Nonce mc;
+  for (int i = 0; i < 16; ++i)
+    mc[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0x40 + i);
+  const Nonce rc = nonce_16_31();
+
+  std::size_t n =
+      encode_hello(handshake_header(MsgType::kHello, 0, 77),
+                   {static_cast<std::uint8_t>(Placement8::kSplit), 1000, rc, cookie}, hk, buf);
   EXPECT_EQ(hex({buf.data(), n}),
-            "53504c540101000307000000000000000000000001000000000000004d0000000000000002e80300001011"
-            "12131415161718191a1b1c1d1e1f");
+            "53504c540201010307000000000000000000000001000000000000004d0000000000000002e80300001011"
+            "12131415161718191a1b1c1d1e1fa0a1a2a3a4a5a6a7a8a9aaabacadaeaf56d6459b0d3d20e07e6e27a5db"
+            "73d72a");
+  n = encode_cookie(handshake_header(MsgType::kCookie, 0, 78), {rc, cookie}, hk, buf);
+  EXPECT_EQ(hex({buf.data(), n}),
+            "53504c540207010307000000000000000000000001000000000000004e0000000000000010111213141516"
+            "1718191a1b1c1d1e1fa0a1a2a3a4a5a6a7a8a9aaabacadaeaff2d96e389828a5e045317e84a8d2d60f");
+  const std::uint64_t session = 0x0102030405060708ULL;
+  n = encode_welcome(handshake_header(MsgType::kWelcome, session, 79), {rc, mc},
+                     session_key(test_key(), 7, rc, mc, session), buf);
+  EXPECT_EQ(hex({buf.data(), n}),
+            "53504c540202010307000000080706050403020101000000000000004f0000000000000010111213141516"
+            "1718191a1b1c1d1e1f404142434445464748494a4b4c4d4e4f441fccb96ca82720a21b06717ae3bc95");
+  n = encode_reject(handshake_header(MsgType::kReject, 0, 80), {RejectReason::kPlacement, 1, 2, rc},
+                    hk, buf);
+  EXPECT_EQ(hex({buf.data(), n}),
+            "53504c54020301030700000000000000000000000100000000000000500000000000000003010000000200"
+            "0000101112131415161718191a1b1c1d1e1f33e11b08246ae8f95b991ee75cb9a0fc");
+  // what a version-1 RC can read: version 1's REJECT layout, our version in the header
+  n = encode_reject_v1(handshake_header(MsgType::kReject, 0, 81),
+                       {RejectReason::kVersionMismatch, 2, 1, rc}, hk, buf);
+  EXPECT_EQ(
+      hex({buf.data(), n}),
+      "53504c5402030103070000000000000000000000010000000000000051000000000000000102000000010000"
+      "009e421945d77a3da1a371f481a08324c8");
+}
+
+TEST(Keys, GoldenDerivations) {
+  crypto_init();
+  const MacKey hk = hello_key(test_key(), 7);
+  EXPECT_EQ(hex(hk.bytes), "ac1ebb56ac1465a3e8966e6a7a279f2d3855fec56e674308c03659eb84127258");
+  Nonce mc;
+  for (int i = 0; i < 16; ++i)
+    mc[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0x40 + i);
+  EXPECT_EQ(hex(session_key(test_key(), 7, nonce_16_31(), mc, 0x0102030405060708ULL).bytes),
+            "c58df4c1c4783da839856a6b73e52804cbd21f2c3251ad919ec07e57f69f6c81");
 }
 
 TEST_F(Wire, RoundTripsEveryType) {
@@ -143,12 +200,29 @@ TEST_F(Wire, RoundTripsEveryType) {
   EXPECT_EQ(wd.rc_nonce, w.rc_nonce);
   EXPECT_EQ(wd.mc_nonce, w.mc_nonce);
 
-  Reject r{RejectReason::kJoints, 3, 7}, rd;
+  Reject r{RejectReason::kJoints, 3, 7, nonce_16_31()}, rd;
   n = encode_reject(h, r, key, buf);
   ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
   ASSERT_EQ(decode_reject({buf.data(), n}, rd), WireError::kNone);
   EXPECT_EQ(rd.reason, RejectReason::kJoints);
   EXPECT_EQ(rd.found, 7u);
+  EXPECT_EQ(rd.rc_nonce, nonce_16_31());
+
+  Cookie ck{nonce_16_31(), {}}, ckd;
+  ck.cookie[5] = 0x55;
+  n = encode_cookie(h, ck, key, buf);
+  ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
+  EXPECT_EQ(d.type, MsgType::kCookie);
+  ASSERT_EQ(decode_cookie({buf.data(), n}, ckd), WireError::kNone);
+  EXPECT_EQ(ckd.cookie, ck.cookie);
+  EXPECT_EQ(ckd.rc_nonce, ck.rc_nonce);
+
+  Hello hello{2, 1000, nonce_16_31(), ck.cookie}, hd;
+  n = encode_hello(h, hello, key, buf);
+  ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
+  ASSERT_EQ(decode_hello({buf.data(), n}, hd), WireError::kNone);
+  EXPECT_EQ(hd.cookie, hello.cookie);
+  EXPECT_EQ(hd.period_us, 1000u);
 }
 
 TEST_F(Wire, RefusesMalformedDatagrams) {
@@ -161,9 +235,9 @@ TEST_F(Wire, RefusesMalformedDatagrams) {
   copy[0] ^= 1;
   EXPECT_EQ(decode({copy.data(), n}), WireError::kBadMagic);
   copy = buf;
-  copy[4] = 2;
+  copy[4] = 3;
   EXPECT_EQ(decode({copy.data(), n}), WireError::kBadVersion);
-  EXPECT_EQ(d.version, 2);  // read, so the caller can name it
+  EXPECT_EQ(d.version, 3);  // read, so the caller can name it
   copy = buf;
   copy[5] = 99;
   EXPECT_EQ(decode({copy.data(), n}), WireError::kBadType);
@@ -173,6 +247,101 @@ TEST_F(Wire, RefusesMalformedDatagrams) {
   copy = buf;
   copy[7] = 0;
   EXPECT_EQ(decode({copy.data(), n}), WireError::kBadJoints);
+}
+
+// The defect: flags 0x03 and 0x81 were accepted although the document says
+// the other bits are reserved. Every reserved bit, alone and together, with
+// and without the tag bit, on every type: refused before anything else.
+TEST_F(Wire, RefusesEveryReservedFlagBitOnEveryType) {
+  const MacKey key = test_key();
+  std::vector<std::pair<MsgType, std::size_t>> datagrams;
+  Header h = sample_header();
+  const auto add = [&](MsgType t, std::size_t n) { datagrams.push_back({t, n}); };
+  std::array<std::array<std::uint8_t, kMaxDatagram>, 7> bufs{};
+  add(MsgType::kSample, encode_sample(h, sample(), key, bufs[0]));
+  add(MsgType::kModelTerm,
+      encode_command(h, {CommandKind::kModelTerm, 1, 1, 0, Vec3(1, 2, 3)}, key, bufs[1]));
+  add(MsgType::kTorque,
+      encode_command(h, {CommandKind::kTorque, 1, 1, 0, Vec3(1, 2, 3)}, key, bufs[2]));
+  add(MsgType::kHello, encode_hello(h, {2, 1000, {}, {}}, key, bufs[3]));
+  add(MsgType::kCookie, encode_cookie(h, {}, key, bufs[4]));
+  add(MsgType::kWelcome, encode_welcome(h, {}, key, bufs[5]));
+  add(MsgType::kReject, encode_reject(h, {RejectReason::kJoints, 1, 2, {}}, key, bufs[6]));
+  int refused = 0;
+  for (std::size_t k = 0; k < datagrams.size(); ++k) {
+    const auto [type, n] = datagrams[k];
+    ASSERT_GT(n, 0u);
+    for (int flags = 0; flags < 256; ++flags) {
+      auto copy = bufs[k];
+      copy[6] = static_cast<std::uint8_t>(flags);
+      Header d;
+      const WireError e = decode_header({copy.data(), n}, d);
+      if (flags == kFlagAuthenticated) {
+        EXPECT_EQ(e, WireError::kNone);
+      } else if (flags & kFlagsReserved) {
+        EXPECT_EQ(e, WireError::kBadFlags)
+            << "type " << static_cast<int>(type) << " flags " << flags;
+        ++refused;
+      }
+    }
+  }
+  EXPECT_EQ(refused, 7 * 254);
+}
+
+TEST_F(Wire, RefusesOutOfRangePayloadFields) {
+  Header d;
+  std::size_t n = encode_hello(sample_header(), {3, 1000, {}, {}}, {}, buf);  // placement 3
+  ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
+  Hello hello;
+  EXPECT_EQ(decode_hello({buf.data(), n}, hello), WireError::kBadField);
+  Sample s = sample();
+  n = encode_sample(sample_header(), s, {}, buf);
+  buf[kHeaderSize + 8] = 0x02;  // sample flags: a reserved bit
+  ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
+  EXPECT_EQ(decode_sample({buf.data(), n}, d, s), WireError::kBadField);
+  n = encode_reject(sample_header(), {RejectReason::kJoints, 1, 2, {}}, {}, buf);
+  for (const std::uint8_t reason : {0, 7, 255}) {
+    buf[kHeaderSize] = reason;
+    ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
+    Reject r;
+    EXPECT_EQ(decode_reject({buf.data(), n}, r), WireError::kBadField) << int(reason);
+  }
+}
+
+TEST_F(Wire, EveryTypeHasOneSizeAndJointCountsAreOneToTwelve) {
+  Header d;
+  const std::size_t n = encode_welcome(sample_header(), {}, {}, buf);
+  for (std::size_t len = kHeaderSize; len < n + 20; ++len)
+    if (len != n) {
+      EXPECT_NE(decode_header({buf.data(), len}, d), WireError::kNone) << len;
+    }
+  auto copy = buf;
+  for (const int joints : {0, 13, 255}) {
+    copy[7] = static_cast<std::uint8_t>(joints);
+    EXPECT_EQ(decode_header({copy.data(), n}, d), WireError::kBadJoints) << joints;
+  }
+}
+
+TEST_F(Wire, AnyVersionsHelloCanBeReadFarEnoughToBeAnswered) {
+  // version 1's HELLO: placement, period, nonce (no cookie); tagged the same way
+  Header h = handshake_header(MsgType::kHello, 0, 1);
+  std::size_t n = encode_hello(h, {2, 1000, nonce_16_31(), {}}, test_key(), buf);
+  std::vector<std::uint8_t> v1(buf.begin(), buf.begin() + kHeaderSize + 21);
+  v1[4] = 1;
+  v1[6] = 1;
+  std::array<std::uint8_t, kTagSize> t;
+  mac(test_key(), v1, t);
+  v1.insert(v1.end(), t.begin(), t.end());
+  Header d;
+  ASSERT_EQ(decode_header(v1, d), WireError::kBadVersion);
+  EXPECT_EQ(d.version, 1);
+  EXPECT_EQ(verify(v1, d, test_key()), WireError::kNone);
+  Hello p;
+  ASSERT_EQ(decode_hello_prefix(v1, d, p), WireError::kNone);
+  EXPECT_EQ(p.nonce, nonce_16_31());
+  EXPECT_EQ(p.period_us, 1000u);
+  EXPECT_EQ(decode_hello_prefix({v1.data(), kHeaderSize + 20}, d, p), WireError::kBadSize);
+  (void)n;
 }
 
 TEST_F(Wire, RefusesForgedAndUnexpectedTags) {

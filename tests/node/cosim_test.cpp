@@ -81,8 +81,8 @@ TEST(Cosim, LocalHasNoNetworkAndRunsAt500Hz) {
   const experiment::RunOutcome r =
       experiment::run_scenario(table2({{"placement", "local"}}), false);
   EXPECT_EQ(r.metrics.uplink.sent, 0u);
-  EXPECT_EQ(r.result.rc_ticks, 1001u);
-  EXPECT_EQ(r.result.mc_ticks, 0u);
+  EXPECT_EQ(r.result.rc.ticks, 1001u);
+  EXPECT_EQ(r.result.mc.ticks, 0u);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // The real system on loopback, as real processes over real sockets: the
 // paper's split sinusoid under 30 ms of jitter tracks within 1.5x of the same
 // scenario in virtual time; the MC killed mid-run puts the RC in its safe
-// state within the bound and a restarted MC brings it back; version and
-// joint-count mismatches are refused with both sides named.
+// state within the bound and a restarted MC brings it back; a run without a
+// key is loudly warned. (The handshake's rules: protocol_test.cpp.)
 
 #include <memory>
 #include <vector>
@@ -147,72 +147,6 @@ TEST(Loopback, McKilledThenRestarted) {
     EXPECT_LT(hold_hi[i] - hold_lo[i], 0.02) << "joint " << i + 1 << " drifted";
   EXPECT_LT(worst_safe, 90.0);  // bounded: the reference moves on, the arm does not
   EXPECT_LT(worst_after, 1.0);  // tracking again
-}
-
-TEST(Handshake, VersionAndJointMismatchesAreRefusedNamingBothSides) {
-  test::Scratch s("handshake");
-  const int mc_port = test::free_port();
-  s.write("mc.yaml", test::mc_yaml(s, mc_port, test::scenario_file("split_sin_30ms.yaml"), ""));
-  test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
-  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
-  net::crypto_init();
-  const net::MacKey hk = net::hello_key(net::load_key_file(s.key()), 1);
-  net::UdpSocket sock = net::UdpSocket::bind("127.0.0.1:0");
-  const net::Endpoint to = net::resolve("127.0.0.1:" + std::to_string(mc_port));
-  const auto exchange = [&](std::uint8_t version, std::uint8_t joints) {
-    net::Header h;
-    h.type = net::MsgType::kHello;
-    h.joints = joints;
-    h.robot_id = 1;
-    h.seq = 1;
-    net::Hello hello;
-    hello.placement = static_cast<std::uint8_t>(net::Placement8::kSplit);
-    std::array<std::uint8_t, net::kMaxDatagram> buf{};
-    h.version = version;  // an RC of another version, with the robot's key
-    const std::size_t n = net::encode_hello(h, hello, hk, buf);
-    sock.send_to({buf.data(), n}, to);
-    net::Endpoint from;
-    for (int i = 0; i < 200; ++i) {
-      const long got = sock.receive(buf, from);
-      if (got > 0) {
-        net::Header rh;
-        EXPECT_EQ(net::decode_header({buf.data(), static_cast<std::size_t>(got)}, rh),
-                  net::WireError::kNone);
-        EXPECT_EQ(rh.type, net::MsgType::kReject);
-        EXPECT_EQ(net::verify({buf.data(), static_cast<std::size_t>(got)}, rh, hk),
-                  net::WireError::kNone);
-        net::Reject r;
-        net::decode_reject({buf.data(), static_cast<std::size_t>(got)}, r);
-        return r;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    ADD_FAILURE() << "no answer from the MC";
-    return net::Reject{};
-  };
-  const net::Reject v = exchange(2, 3);
-  EXPECT_EQ(v.reason, net::RejectReason::kVersionMismatch);
-  EXPECT_EQ(v.expected, net::kVersion);
-  EXPECT_EQ(v.found, 2u);
-  const net::Reject j = exchange(net::kVersion, 5);
-  EXPECT_EQ(j.reason, net::RejectReason::kJoints);
-  EXPECT_EQ(j.expected, 3u);
-  EXPECT_EQ(j.found, 5u);
-}
-
-TEST(Handshake, RcExplainsARefusal) {
-  test::Scratch s("refusal");
-  const int mc_port = test::free_port(), rc_port = test::free_port();
-  // the MC runs the central placement, the RC split: refused, both named
-  s.write("mc.yaml", test::mc_yaml(s, mc_port, test::scenario_file("split_sin_30ms.yaml"),
-                                   "placement=central"));
-  s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, test::scenario_file("split_sin_30ms.yaml"),
-                                   "duration_s=1;settling_s=0.5"));
-  test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
-  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
-  const auto r = test::run(kBin + " rc --config " + s.path("rc.yaml"));
-  EXPECT_EQ(r.exit_code, 1);
-  EXPECT_THAT(r.out, HasSubstr("the MC refused robot 1: its placement is 1, this RC's is 2"));
 }
 
 TEST(Handshake, WithoutKeyWarnsLoudly) {

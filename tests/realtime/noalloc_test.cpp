@@ -10,8 +10,8 @@
 #include "splitloop/control/velocity_estimator.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/scenario.hpp"
+#include "splitloop/experiment/system.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/udp.hpp"
@@ -235,12 +235,12 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
 
   node::McRuntimeConfig mcc;
   mcc.bind = "127.0.0.1:0";
-  mcc.robots.push_back(experiment::make_mc_robot(sc, 1));
+  mcc.robots.push_back(experiment::mc_robot_setup(sc, 1));
   mcc.robots.back().psk = psk;
   node::McRuntime mc(mcc);
 
   node::RcRuntimeConfig rcc;
-  rcc.robots.push_back(experiment::make_rc_robot(sc, 1));
+  rcc.robots.push_back(experiment::rc_robot_setup(sc, 1));
   rcc.robots.back().psk = psk;
   rcc.robots.back().mc = mc.local();
   rcc.duration = from_seconds(sc.duration_s);
@@ -265,14 +265,14 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   const node::RcRunResult r = rc.finish();
   const node::McRunResult m = mc.finish();
   ASSERT_EQ(r.robots.size(), 1u);
-  std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].sessions
-            << " sessions, " << r.robots[0].hellos_sent << " hellos, "
+  std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].link.sessions
+            << " sessions, " << r.robots[0].link.hellos_sent << " hellos, "
             << r.robots[0].run.safety.trips << " trips, " << r.robots[0].run.safety.resumes
             << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].commands_sent
             << " commands\n";
   // while safe the RC said HELLO again (the MC's WELCOMEs were lost in the
   // same outage, so it resumed in its first session once commands came back)
-  EXPECT_GE(r.robots[0].hellos_sent, 2u);
+  EXPECT_GE(r.robots[0].link.hellos_sent, 2u);
   EXPECT_EQ(r.robots[0].run.safety.trips, 1u);
   EXPECT_EQ(r.robots[0].run.safety.resumes, 1u);
   EXPECT_GT(m.robots[0].commands_sent, 1000u);

@@ -29,11 +29,6 @@ struct McDeployment {
 
 RcDeployment load_rc_config(const std::string& path);
 
-/// One robot of an RC process running scenario `sc` (plant, node, reference,
-/// uplink impairment); the caller sets its MC address and key.
-node::RcRobotSetup make_rc_robot(const Scenario& sc, std::uint32_t robot_id);
-/// One robot of an MC (model, node, downlink impairment); the caller sets its key.
-node::McRobotSetup make_mc_robot(const Scenario& sc, std::uint32_t robot_id);
 McDeployment load_mc_config(const std::string& path);
 
 }  // namespace splitloop::experiment

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "splitloop/node/cosim.hpp"
+#include "splitloop/node/run_record.hpp"
 
 namespace splitloop::experiment {
 
@@ -34,12 +34,14 @@ struct Metrics {
   node::LinkStats uplink, downlink;
   std::uint64_t saturated_writes = 0, rejected_writes = 0, controller_faults = 0;
   std::uint64_t rc_without_command = 0;
+  std::uint64_t sensor_faults = 0;   // RC periods whose reading was refused
+  std::uint64_t writes_refused = 0;  // torques the robot refused
   node::SafetyCounters safety;
   bool finite = true;  // no NaN/Inf anywhere in the log
   /// With diagnose_model_term: eq. 14's |d| per joint, RMS and p99 [N m].
   Vec model_term_error_rms_nm, model_term_error_p99_nm;
 };
 
-Metrics compute_metrics(const node::CosimResult& result, double settling_s);
+Metrics compute_metrics(const node::RunRecord& result, double settling_s);
 
 }  // namespace splitloop::experiment

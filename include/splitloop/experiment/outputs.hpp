@@ -13,6 +13,9 @@ namespace splitloop::experiment {
 
 /// Columns: t, qd_i, q_i, e_deg_i, u_i, s_i, y_i (i = 1..n), age_ms.
 void write_csv(const std::string& path, const node::RunLog& log);
+/// Reads such a file back (the e_deg columns are derived, not read); throws
+/// splitloop::Error naming the file, the line and what was found.
+node::RunLog read_csv(const std::string& path);
 
 nlohmann::json to_json(const Vec& v);
 nlohmann::json to_json(const Metrics& m);

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "splitloop/control/laws.hpp"
 #include "splitloop/control/reference.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
+#include "splitloop/dynamics/model.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/node/cosim.hpp"
 #include "splitloop/node/nodes.hpp"
@@ -30,6 +32,8 @@ struct Scenario {
   std::string name;
   std::string file;  // where it came from ("" if built in code)
   std::string urdf;  // identified model (resolved path)
+  /// The identified model, loaded from `urdf` once, when the scenario was read.
+  std::shared_ptr<const dynamics::Model> model;
   Start start = Start::kOnReference;
   Vec q0;  // kExplicit [rad]
 

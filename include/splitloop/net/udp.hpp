@@ -25,6 +25,10 @@ struct Endpoint {
   bool valid() const noexcept { return len > 0; }
   std::string text() const;  // "127.0.0.1:47000", "[::1]:47000"
   bool operator==(const Endpoint& o) const noexcept;
+  /// The address as bytes (family, port, address: 7 for IPv4, 19 for IPv6;
+  /// 0 if neither): what identifies a peer for cookies and rate limits.
+  static constexpr std::size_t kMaxBytes = 19;
+  std::size_t bytes(std::span<std::uint8_t, kMaxBytes> out) const noexcept;
 };
 
 /// Resolves "host:port" ("127.0.0.1:47000", "[::1]:47000", "localhost:0").

@@ -19,23 +19,27 @@
 namespace splitloop::net {
 
 inline constexpr std::uint32_t kMagic = 0x544C5053;  // "SPLT" as little-endian bytes
-inline constexpr std::uint8_t kVersion = 1;
+inline constexpr std::uint8_t kVersion = 2;
 inline constexpr std::size_t kHeaderSize = 36;
 inline constexpr std::size_t kTagSize = 16;
 inline constexpr std::size_t kNonceSize = 16;
+inline constexpr std::size_t kCookieSize = 16;
 inline constexpr std::size_t kKeySize = 32;
 inline constexpr std::size_t kMaxDatagram = 512;
 
 enum class MsgType : std::uint8_t {
-  kHello = 1,      // RC -> MC: open a session
+  kHello = 1,      // RC -> MC: open a session (first without a cookie, then with it)
   kWelcome = 2,    // MC -> RC: session accepted
-  kReject = 3,     // MC -> RC: session refused (version, joint count, placement)
+  kReject = 3,     // MC -> RC: session refused (version, joints, placement, period, key)
   kSample = 4,     // RC -> MC: q, q'
   kModelTerm = 5,  // MC -> RC: n^ (split)
   kTorque = 6,     // MC -> RC: u (central)
+  kCookie = 7,     // MC -> RC: prove you receive at your address: HELLO again with this
 };
+inline constexpr int kMsgTypeCount = 7;
 
-inline constexpr std::uint8_t kFlagAuthenticated = 0x01;
+inline constexpr std::uint8_t kFlagAuthenticated = 0x01;  // bit 0, in every version
+inline constexpr std::uint8_t kFlagsReserved = 0xFE;      // must be 0 in version 2
 
 struct Header {
   std::uint8_t version = kVersion;
@@ -44,34 +48,49 @@ struct Header {
   std::uint8_t joints = 0;
   std::uint32_t robot_id = 0;
   std::uint64_t session = 0;  // 0 before the handshake completes
-  std::uint64_t seq = 0;      // per sender and session, +1 per datagram of its type
+  std::uint64_t seq = 0;      // see docs/wire-protocol.md, "Sequence numbers"
   TimeNs send_time = 0;       // sender's monotonic clock [ns]
 };
 
 enum class Placement8 : std::uint8_t { kCentral = 1, kSplit = 2 };
 
+using Nonce = std::array<std::uint8_t, kNonceSize>;
+using CookieBytes = std::array<std::uint8_t, kCookieSize>;
+
+/// HELLO's payload. Its first 21 bytes (placement, period, nonce) keep their
+/// offsets in every version, so an MC can answer any version's HELLO.
 struct Hello {
   std::uint8_t placement = 0;   // Placement8
-  std::uint32_t period_us = 0;  // the RC's control period
-  std::array<std::uint8_t, kNonceSize> nonce{};
+  std::uint32_t period_us = 0;  // the RC's control period [us]
+  Nonce nonce{};
+  CookieBytes cookie{};  // all zero in the first HELLO; then the MC's COOKIE, echoed
+};
+
+struct Cookie {
+  Nonce rc_nonce{};  // echo of the HELLO's
+  CookieBytes cookie{};
 };
 
 struct Welcome {
-  std::array<std::uint8_t, kNonceSize> rc_nonce{};  // echo of the HELLO's
-  std::array<std::uint8_t, kNonceSize> mc_nonce{};
+  Nonce rc_nonce{};  // echo of the HELLO's
+  Nonce mc_nonce{};
 };
 
 enum class RejectReason : std::uint8_t {
-  kVersionMismatch = 1,  // expected = MC's version, found = RC's
-  kJoints = 2,           // expected = MC's joint count for this robot, found = RC's
-  kPlacement = 3,        // expected = MC's placement, found = RC's
-  kBusy = 4,             // the MC has no room for another session
+  kVersionMismatch = 1,  // expected = MC's version, found = the HELLO's
+  kJoints = 2,           // expected = MC's joint count for this robot, found = the HELLO's
+  kPlacement = 3,        // expected = MC's placement, found = the HELLO's
+  kBusy = 4,             // the MC has no room for another session (not sent by this MC)
+  kPeriod = 5,           // expected = the RC period [us] the MC serves, found = the HELLO's
+  kUnauthenticated = 6,  // the MC cannot verify the HELLO: expected = 1 if it has a key for
+                         // the robot, found = 1 if the HELLO carried a tag. Never tagged.
 };
 
 struct Reject {
   RejectReason reason = RejectReason::kVersionMismatch;
   std::uint32_t expected = 0;
   std::uint32_t found = 0;
+  Nonce rc_nonce{};  // echo of the HELLO's (not in version 1's REJECT)
 };
 
 /// Why a datagram was refused. Every refusal is counted by its reason.
@@ -79,16 +98,18 @@ enum class WireError : std::uint8_t {
   kNone = 0,
   kTooShort,  // shorter than a header (+ tag)
   kBadMagic,
-  kBadVersion,  // header.version != kVersion (the caller may answer with a Reject)
+  kBadVersion,  // header.version != kVersion (the header is still filled in)
   kBadType,
-  kBadJoints,        // joint count 0, above capacity, or not the expected one
-  kBadSize,          // the payload size does not match the type and joint count
+  kBadFlags,         // a reserved header flag bit is set
+  kBadJoints,        // joint count 0, above capacity, or not the robot's
+  kBadSize,          // the datagram's size does not match its type, joint count and tag flag
+  kBadField,         // a payload field out of its range (placement, reason, sample flags)
   kNotFinite,        // a NaN or Inf in the values
   kUnauthenticated,  // tag missing where a key is required, or wrong
   kUnexpectedTag,    // a tag where no key is configured
 };
 const char* to_string(WireError e) noexcept;
-inline constexpr int kWireErrorCount = 10;
+inline constexpr int kWireErrorCount = 12;
 
 /// Payload size of a type with n joints (0 for an unknown type).
 std::size_t payload_size(MsgType type, int n) noexcept;
@@ -104,32 +125,48 @@ struct MacKey {
 /// authenticated flag set.
 std::size_t encode_hello(const Header& h, const Hello& p, const MacKey& key,
                          std::span<std::uint8_t> out) noexcept;
+std::size_t encode_cookie(const Header& h, const Cookie& p, const MacKey& key,
+                          std::span<std::uint8_t> out) noexcept;
 std::size_t encode_welcome(const Header& h, const Welcome& p, const MacKey& key,
                            std::span<std::uint8_t> out) noexcept;
 std::size_t encode_reject(const Header& h, const Reject& p, const MacKey& key,
                           std::span<std::uint8_t> out) noexcept;
+/// Version 1's REJECT (reason, expected, found: no nonce), the one answer a
+/// version-1 RC can read: it tells that RC which version this MC speaks.
+std::size_t encode_reject_v1(const Header& h, const Reject& p, const MacKey& key,
+                             std::span<std::uint8_t> out) noexcept;
 std::size_t encode_sample(const Header& h, const Sample& p, const MacKey& key,
                           std::span<std::uint8_t> out) noexcept;
 /// kModelTerm or kTorque, from c.kind.
 std::size_t encode_command(const Header& h, const Command& c, const MacKey& key,
                            std::span<std::uint8_t> out) noexcept;
 
-/// Step 1 of decoding: the header alone (magic, version, type, joint count
-/// within capacity, size consistent with type and flags). On kBadVersion the
-/// header fields are still filled in: the header and the HELLO and REJECT
-/// payloads keep their layout in every version, so the two sides can still
-/// say which versions they speak. The receiver then
-/// picks the key from the robot id and session, and verifies.
+/// Step 1 of decoding: the header alone, in this order: size >= a header,
+/// magic, version, type, reserved flags, joint count, total size (header +
+/// payload of the type + tag if flagged). On kBadVersion every header field
+/// is still filled in, so that the receiver can answer a HELLO of another
+/// version (hello_prefix_size) or read a REJECT of one (reject_size). The
+/// receiver then picks the key from the robot id and session, and verifies.
 WireError decode_header(std::span<const std::uint8_t> in, Header& h) noexcept;
-/// Step 2: the tag, against `key` (kUnauthenticated if it fails or is
-/// missing while a key is given; kUnexpectedTag if present without a key).
+/// Step 2: the tag, over every byte before it, against `key`
+/// (kUnauthenticated if it fails or is missing while a key is given;
+/// kUnexpectedTag if present without a key).
 WireError verify(std::span<const std::uint8_t> in, const Header& h, const MacKey& key) noexcept;
-/// Step 3: the payload (call only after verify). Values must be finite.
+/// Step 3: the payload (call only after decode_header and verify).
 WireError decode_hello(std::span<const std::uint8_t> in, Hello& p) noexcept;
+WireError decode_cookie(std::span<const std::uint8_t> in, Cookie& p) noexcept;
 WireError decode_welcome(std::span<const std::uint8_t> in, Welcome& p) noexcept;
 WireError decode_reject(std::span<const std::uint8_t> in, Reject& p) noexcept;
 WireError decode_sample(std::span<const std::uint8_t> in, const Header& h, Sample& p) noexcept;
 WireError decode_command(std::span<const std::uint8_t> in, const Header& h, Command& c) noexcept;
+
+/// The parts of a HELLO that keep their place in every version (placement,
+/// period, nonce), from a datagram of any version at least that long
+/// (kBadSize otherwise). For answering an RC of another version.
+WireError decode_hello_prefix(std::span<const std::uint8_t> in, const Header& h, Hello& p) noexcept;
+/// The size a version-2 REJECT has, with or without a tag (how a REJECT of
+/// another version, which keeps this layout, is recognised).
+std::size_t reject_size(bool tagged) noexcept;
 
 /// Keyed BLAKE2b: 16-byte tag of `data` under `key`.
 void mac(const MacKey& key, std::span<const std::uint8_t> data,

@@ -1,5 +1,5 @@
 #pragma once
-// Virtual-time co-simulation of robot, RC, MC and network (DESIGN section 5):
+// Virtual-time co-simulation of robot, RC, MC and network (docs/cosim.md):
 // an event scheduler advances the plant in substeps, runs the RC and MC
 // tasks at their periods with their execution times, and delivers messages
 // through one ChannelModel per direction. Deterministic for a seed: events
@@ -20,6 +20,7 @@
 #include "splitloop/control/reference.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/node/nodes.hpp"
+#include "splitloop/node/run_record.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 
 namespace splitloop::node {
@@ -47,43 +48,13 @@ struct CosimConfig {
   bool diagnose_model_term = false;
 };
 
-struct LinkStats {
-  std::uint64_t sent = 0;
-  std::uint64_t lost = 0;       // dropped by the channel
-  std::uint64_t delivered = 0;  // arrived and became the newest
-  std::uint64_t stale = 0;      // arrived after a newer one: discarded
-  std::uint64_t in_flight = 0;  // still travelling when the run ended
-};
-
-/// Time series at the log period; joint quantities row-major (n per row).
-struct RunLog {
-  int n = 0;
-  std::vector<double> t;       // [s]
-  std::vector<double> qd, q;   // reference and true position [rad]
-  std::vector<double> u;       // torque at the robot [N m]
-  std::vector<double> s, y;    // sliding variable and acceleration command of the law
-  std::vector<double> age_ms;  // age of the command applied (central: u, split: n^); -1 none
-  std::size_t rows() const noexcept { return t.size(); }
-};
-
-struct CosimResult {
-  RunLog log;
-  LinkStats uplink, downlink;
-  plant::PlantCounters plant;
-  std::vector<double> tick_age_ms;  // per RC tick, the applied command's age (>= 0 only)
-  std::uint64_t rc_ticks = 0, mc_ticks = 0;
-  std::uint64_t rc_without_command = 0;  // RC ticks before any command arrived
-  std::uint64_t controller_faults = 0;   // updates that returned an error status
-  SafetyCounters safety;                 // the RC's guard
-  /// diagnose_model_term: |d_i| per RC period, row-major (n per row) [N m].
-  std::vector<double> model_term_error;
-};
-
 /// Throws splitloop::Error naming the field if a timing or channel is out of range.
 void validate(const CosimConfig& config);
 
-/// Runs one experiment. `mc` is nullptr for the local placement.
-CosimResult run_cosim(const CosimConfig& config, plant::SimulatedRobot& robot, RcNode& rc,
-                      McNode* mc);
+/// Runs one experiment. `mc` is nullptr for the local placement. The RC
+/// reads and commands `io` (default: the simulated robot itself; a wrapper
+/// around it injects sensor faults); the log shows the simulated robot's truth.
+RunRecord run_cosim(const CosimConfig& config, plant::SimulatedRobot& robot, RcNode& rc, McNode* mc,
+                    plant::Robot* io = nullptr);
 
 }  // namespace splitloop::node

@@ -1,11 +1,14 @@
 #pragma once
 // What the real-time runtimes share about the link: counters of every
-// datagram by fate, and the sender-side impairment (the paper delayed each
-// message on sending; splitloop uses the co-simulation's channel model).
+// datagram by fate, the sender-side impairment (the paper delayed each
+// message on sending; splitloop uses the co-simulation's channel model), and
+// the transport both the RC and the MC send and receive through.
 
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -13,21 +16,24 @@
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/udp.hpp"
 #include "splitloop/net/wire.hpp"
+#include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::node {
 
-/// Every datagram received ends in exactly one of these.
+/// Every datagram received ends in exactly one of these (names as in the
+/// JSON results; docs/wire-protocol.md, "Counters").
 struct ReceiveCounters {
-  std::uint64_t accepted = 0;                                 // verified and handed on
+  std::uint64_t accepted = 0;                                 // in session, verified, fresh
   std::array<std::uint64_t, net::kWireErrorCount> refused{};  // by net::WireError
   std::uint64_t truncated = 0;                                // longer than any valid datagram
   std::uint64_t unknown_robot = 0;                            // no such robot id here
-  std::uint64_t wrong_session = 0;                            // not the active (or pending) session
-  std::uint64_t wrong_type = 0;  // a valid type the receiver never expects
-  std::uint64_t replayed = 0;    // seen before (replay window)
-  std::uint64_t too_old = 0;     // older than the replay window
-  std::uint64_t handshakes = 0;  // HELLO / WELCOME / REJECT handled
-  std::uint64_t late = 0;        // valid traffic that arrived after the run ended
+  std::uint64_t wrong_session = 0;  // not the active (or pending) session, or an answer to
+                                    // another HELLO than the current one
+  std::uint64_t wrong_type = 0;     // a valid type this receiver never takes in this placement
+  std::uint64_t replayed = 0;       // seen before (replay window)
+  std::uint64_t too_old = 0;        // older than the replay window
+  std::uint64_t handshakes = 0;  // HELLO (MC), COOKIE / WELCOME / REJECT (RC) verified and handled
+  std::uint64_t late = 0;        // valid traffic that arrived after the robot's run ended
   std::uint64_t total() const noexcept;
   std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes - late; }
 };
@@ -92,5 +98,75 @@ class Sender {
 
 /// CLOCK_REALTIME [ns], the clock of kernel receive timestamps.
 TimeNs realtime_now() noexcept;
+
+/// One UDP socket and what sends through it: batched direct sends, one
+/// Sender per robot for impaired links, a mirror for tests, and the batched
+/// receive with the header decoded and routed by robot id. The RC and the MC
+/// runtimes both run on it.
+class Transport {
+ public:
+  /// Binds (port 0: any free one). `mirror` (tests): every datagram sent is copied there.
+  Transport(const std::string& bind, net::Endpoint mirror = {});
+  Transport(const Transport&) = delete;
+  Transport& operator=(const Transport&) = delete;
+
+  net::Endpoint local() const { return socket_.local(); }
+  int fd() const noexcept { return socket_.fd(); }
+
+  /// A sender for one robot's datagrams, impaired as `spec` says (kept here).
+  Sender& add_sender(const net::ChannelSpec& spec, std::uint64_t seed);
+  /// Sends `bytes` to `to` now (batched; flush() sends) or through the
+  /// sender's impairment. Real time: never blocks, never allocates.
+  void send(Sender& sender, std::span<const std::uint8_t> bytes, const net::Endpoint& to,
+            TimeNs now) noexcept;
+  /// Sends what is batched.
+  void flush() noexcept;
+  /// Datagrams the kernel did not take from a batch.
+  std::uint64_t batch_failures() const noexcept { return batch_failures_; }
+
+  /// Once the loop runs SCHED_FIFO at `loop_priority`: every impairment
+  /// thread one priority below it (a starved sender adds delay the scenario
+  /// never asked for); a warning in `report` for each that cannot be raised.
+  void raise_senders(int loop_priority, rt::RtReport& report);
+
+  /// Receives every waiting datagram. Each is refused into `unrouted` when it
+  /// is truncated, its header does not decode (other than a version
+  /// mismatch) or `route(robot_id)` finds no robot (-1); otherwise
+  /// `handle(index, datagram, header, header_error, source, arrival)` gets it
+  /// (header_error is kNone or kBadVersion).
+  template <typename Route, typename Handle>
+  void drain(ReceiveCounters& unrouted, Route&& route, Handle&& handle) noexcept {
+    for (int got; (got = socket_.receive_batch(*rbatch_)) > 0;) {
+      for (int i = 0; i < got; ++i) {
+        if (rbatch_->truncated(i)) {
+          ++unrouted.truncated;
+          continue;
+        }
+        const std::span<const std::uint8_t> d = rbatch_->datagram(i);
+        net::Header h;
+        const net::WireError e = net::decode_header(d, h);
+        const bool routable = e == net::WireError::kNone || e == net::WireError::kBadVersion;
+        const int index = routable ? route(h.robot_id) : -1;
+        if (index < 0) {
+          if (e == net::WireError::kNone)
+            ++unrouted.unknown_robot;
+          else
+            ++unrouted.refused[static_cast<std::size_t>(e)];
+          continue;
+        }
+        handle(index, d, h, e, rbatch_->source(i), rbatch_->arrival(i));
+      }
+      if (got < net::RecvBatch::kCapacity) break;
+    }
+  }
+
+ private:
+  net::UdpSocket socket_;
+  net::Endpoint mirror_;
+  std::vector<std::unique_ptr<Sender>> senders_;
+  std::unique_ptr<net::RecvBatch> rbatch_;
+  net::SendBatch sbatch_;
+  std::uint64_t batch_failures_ = 0;
+};
 
 }  // namespace splitloop::node

@@ -2,13 +2,12 @@
 // The Main Controller for real: one thread serves many robots over one UDP
 // socket with batched I/O (recvmmsg / sendmmsg). Split robots are answered
 // as their samples arrive (the H block is stateless); central robots are
-// ticked on absolute 1 kHz deadlines from the newest sample they sent.
+// ticked on absolute 1 kHz deadlines from the newest sample they sent, and
+// only while that sample is younger than the robot's watchdog bound (an RC
+// that went quiet is not sent torques it would refuse as stale).
 //
-// Sessions: a valid HELLO (hello key) opens a pending session and is
-// answered by a WELCOME tagged with the new session's key; the pending
-// session replaces the active one only when a valid SAMPLE arrives under it,
-// so a replayed HELLO can never disturb a running robot. Mismatched version,
-// joint count or placement are answered with a REJECT that names both sides.
+// Each robot's handshake and session checks are its McLink (mc_link.hpp);
+// the cookies and per-source answer budgets are shared (net/admission.hpp).
 
 #include <atomic>
 #include <memory>
@@ -17,6 +16,7 @@
 #include <vector>
 
 #include "splitloop/node/link.hpp"
+#include "splitloop/node/mc_link.hpp"
 #include "splitloop/node/nodes.hpp"
 #include "splitloop/rt/periodic.hpp"
 
@@ -29,28 +29,38 @@ struct McRobotSetup {
   net::MacKey psk;
   net::ChannelSpec downlink;  // impairment injected on send
   std::uint64_t seed = 1;
+  TimeNs rc_period = kNsPerMs;         // the RC period its HELLO must name
+  TimeNs stale_after = 50 * kNsPerMs;  // central: no torques once the newest sample is older
+  std::size_t log_rows = 0;            // central: keep the law's s and y for this many samples
 };
 
 struct McRuntimeConfig {
   std::vector<McRobotSetup> robots;
   std::string bind = "127.0.0.1:47000";
   TimeNs period = kNsPerMs;
-  TimeNs duration = 0;  // 0: until stop()
+  TimeNs duration = 0;                   // 0: until stop()
+  TimeNs session_timeout = 5 * kNsPerS;  // a session without a valid sample for this long ends
   rt::RtSettings rt;
-  net::Endpoint mirror;              // tests: every datagram sent is mirrored here
-  int max_welcomes_per_second = 20;  // per robot
+  net::Endpoint mirror;  // tests: every datagram sent is mirrored here
+};
+
+/// The central law's own log on the MC: one row per sample it answered.
+struct McLawLog {
+  int n = 0;
+  std::vector<double> t_sample;  // the sample's time, RC experiment clock [s]
+  std::vector<double> s, y;      // sliding variable and acceleration command (n per row)
 };
 
 struct McRobotResult {
   std::uint32_t robot_id = 0;
-  ReceiveCounters received;
+  McLinkCounters link;              // received datagrams by fate, sessions, answers
+  McCounters node;                  // computations and law faults (non-finite commands)
   std::uint64_t samples = 0;        // accepted samples
   std::uint64_t stale_samples = 0;  // accepted but older than the newest held
   std::uint64_t commands_sent = 0;
-  std::uint64_t sessions = 0;  // sessions activated
-  std::uint64_t welcomes = 0, rejects = 0, welcomes_limited = 0;
   std::uint64_t injected_losses = 0;
   rt::Histogram service;  // kernel arrival of a sample -> its command sent [ns] (split)
+  McLawLog law;
 };
 
 struct McRunResult {
@@ -58,6 +68,7 @@ struct McRunResult {
   ReceiveCounters unrouted;  // datagrams refused before a robot was known
   rt::CycleStats cycles;     // the periodic part
   rt::RtReport rt;
+  std::uint64_t send_failures = 0;
   net::Endpoint bound;
 };
 
@@ -66,7 +77,7 @@ class McRuntime {
   explicit McRuntime(McRuntimeConfig config);
   ~McRuntime();
   /// The address actually bound (port 0 picks a free one).
-  net::Endpoint local() const { return socket_.local(); }
+  net::Endpoint local() const { return transport_.local(); }
   /// begin(), cycle() while it returns true, finish().
   McRunResult run();
   void begin();
@@ -79,20 +90,20 @@ class McRuntime {
 
  private:
   struct Robot;
-  void handle(std::span<const std::uint8_t> d, const net::Endpoint& from, TimeNs arrival,
-              TimeNs now);
-  void serve(Robot& r, TimeNs now, TimeNs arrival);
-  void send(Robot& r, std::span<const std::uint8_t> bytes, const net::Endpoint& to, TimeNs now);
+  void handle(Robot& r, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
+              const net::Endpoint& from, TimeNs arrival, TimeNs now) noexcept;
+  void serve(Robot& r, TimeNs now, TimeNs arrival) noexcept;
+  void drain(TimeNs now) noexcept;
 
   McRuntimeConfig config_;
-  net::UdpSocket socket_;
+  Transport transport_;
+  Admission admission_;
   std::vector<std::unique_ptr<Robot>> robots_;
-  std::unordered_map<std::uint32_t, std::size_t> index_;  // robot id -> robots_
+  std::unordered_map<std::uint32_t, int> index_;  // robot id -> robots_
   McRunResult result_;
   std::atomic<bool> stop_{false};
-  net::SendBatch batch_;
-  std::unique_ptr<net::RecvBatch> rbatch_;
-  TimeNs deadline_ = 0, end_ = 0;
+  std::unique_ptr<rt::PeriodicTask> task_;
+  TimeNs end_ = 0;
   bool any_central_ = false;
 };
 

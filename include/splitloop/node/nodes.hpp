@@ -3,10 +3,12 @@
 // (a sensor reading, an arrived message, the time of a tick) and return
 // outputs (a torque, a message to send). They never read a clock, sleep or
 // touch a socket, so the virtual-time co-simulation and the real-time UDP
-// runtime drive the very same code. tick() and receive() are real time:
-// noexcept and allocation-free.
+// runtime drive the very same code, and a driver that owns its loop can call
+// RcNode::tick from its own callback. tick() and receive() are real time:
+// noexcept and allocation-free. Each node keeps its own counters, so every
+// runtime reports the same figures (run_record.hpp).
 //
-// Placements (DESIGN section 3):
+// Placements (docs/design.md, "Placements"):
 //   local   - RC computes everything (paper's "standard structure", 500 Hz)
 //   central - MC computes u = B^ y + n^ from the newest sample; RC forwards it
 //   split   - MC computes n^ (H); RC computes the reference, the SOSM and
@@ -45,6 +47,7 @@ enum class SafeReason : std::uint8_t {
   kVelocity,   // |q'| beyond the limit (latched)
   kPosition,   // q beyond the limits (latched)
   kNotFinite,  // the controller produced NaN/Inf (latched)
+  kSensor,     // no good sensor reading for longer than sensor_stale_after (resumes on good ones)
 };
 const char* to_string(SafeReason r) noexcept;
 
@@ -53,6 +56,9 @@ const char* to_string(SafeReason r) noexcept;
 struct SafetyConfig {
   bool enabled = true;
   TimeNs stale_after = 50 * kNsPerMs;  // watchdog: age of the newest valid command [ns]
+  /// Sensor watchdog: time since the last good reading (read returned ok,
+  /// finite, newer than the one before, not older than this) [ns].
+  TimeNs sensor_stale_after = 10 * kNsPerMs;
   SafeMode mode = SafeMode::kHold;
   Vec hold_kp;                    // [N m/rad]; empty: B^_ii(q0) * 15^2
   Vec hold_kd;                    // [N m s/rad]; empty: B^_ii(q0) * 2 * 0.9 * 15
@@ -63,7 +69,7 @@ struct SafetyConfig {
   /// Velocity / position limits trip the safe state (true), or are only
   /// counted (false: for experiments that measure a controller past them).
   bool trip_on_limits = true;
-  int resume_after = 10;  // fresh commands in a row that end a stale trip
+  int resume_after = 10;  // fresh commands (and good readings) in a row that end a stale trip
   double rejoin_s = 1.0;  // after a resume, blend from the arm back onto the reference [s]
 };
 
@@ -87,31 +93,57 @@ struct SafetyCounters {
   std::uint64_t position_violations = 0;  // periods with q beyond the limits
 };
 
+/// Counters the RC node keeps itself: what any runtime around it reports.
+struct RcCounters {
+  std::uint64_t ticks = 0;             // periods run
+  std::uint64_t without_command = 0;   // periods before any command of the session arrived
+  std::uint64_t law_faults = 0;        // periods whose law refused its inputs or gave NaN/Inf
+  std::uint64_t sensor_faults = 0;     // periods whose reading failed, was stale or not finite
+  std::uint64_t writes_refused = 0;    // torques the robot refused (Robot::write not ok)
+  std::uint64_t writes_saturated = 0;  // torques the robot clipped (kSaturated)
+};
+
 /// What one RC period produced.
 struct RcTick {
   Vec u;              // torque to apply [N m]
   Vec y;              // acceleration command, where the law runs on the RC [rad/s^2]
   bool send = false;  // a sample to send to the MC
   net::Sample sample;
-  Status status = Status::kOk;  // kNoData: no command yet; kStale: in the safe state
-  TimeNs command_age = -1;      // now - sample time of the command applied; -1 if none
-  bool safe = false;            // the torque came from the safe-state law
+  /// kNoData: no command yet; kStale: in the safe state; kInvalid: this
+  /// period's reading was refused (the previous torque is held, no sample sent).
+  Status status = Status::kOk;
+  TimeNs command_age = -1;  // now - sample time of the command applied; -1 if none
+  bool safe = false;        // the torque came from the safe-state law
   SafeReason reason = SafeReason::kNone;
 };
 
 class RcNode {
  public:
   explicit RcNode(const RcNodeConfig& config);
-  /// One RC period: a new sensor reading in, the torque to apply out.
-  Status tick(const plant::JointMeasurement& m, RcTick& out) noexcept;
-  /// A command from the MC arrived (newest-wins by sequence number).
-  void receive(const net::Command& c) noexcept;
+  /// One RC period at time t: the sensor reading (and the Status the robot
+  /// returned with it) in, the torque to apply out. A reading that is not ok,
+  /// not finite, not newer than the last one, or older than
+  /// sensor_stale_after is refused and counted: the previous torque is held,
+  /// and once no good reading came for longer than that bound the RC enters
+  /// its safe state (SafeReason::kSensor) on the last good position.
+  Status tick(TimeNs t, const plant::JointMeasurement& m, Status read, RcTick& out) noexcept;
+  /// The same for a reading known to be good at its own time m.t.
+  Status tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
+    return tick(m.t, m, Status::kOk, out);
+  }
+  /// What Robot::write returned for this period's torque (counted).
+  void wrote(Status s) noexcept;
+  /// A command from the MC arrived (newest-wins by sequence number). False
+  /// if it is not this placement's kind or older than the newest held.
+  bool receive(const net::Command& c) noexcept;
   /// A new session (the MC may have restarted and counts from 1 again):
-  /// forget the newest command. The watchdog keeps running: a session that
-  /// brings no command within the bound is as stale as a dead MC.
+  /// forget the newest command, number samples from 1 again. The watchdog
+  /// keeps running: a session that brings no command within the bound is as
+  /// stale as a dead MC.
   void begin_session() noexcept {
     inbox_.clear();
     no_command_since_ = -1;
+    next_seq_ = 1;
   }
 
   Placement placement() const noexcept { return config_.placement; }
@@ -123,6 +155,7 @@ class RcNode {
   bool safe() const noexcept { return safe_reason_ != SafeReason::kNone; }
   SafeReason safe_reason() const noexcept { return safe_reason_; }
   const SafetyCounters& safety() const noexcept { return safety_counters_; }
+  const RcCounters& counters() const noexcept { return counters_; }
 
   /// Diagnostics (split only, not for the real-time path): the disturbance
   /// of paper eq. 14, d = n^ applied (computed by the MC from an older
@@ -140,8 +173,13 @@ class RcNode {
   control::ControllerOutput out_;
   std::uint64_t next_seq_ = 1;
   Vec u_;
-  Vec last_q_;          // the newest sample, for model_term_error
-  TimeNs last_t_ = -1;  // its time: the estimator divides by the actual interval
+  Vec last_q_;  // the newest good reading (model_term_error, the safe state on a sensor fault)
+  TimeNs last_t_ = -1;     // its time: the estimator divides by the actual interval
+  TimeNs last_good_ = -1;  // the period of the last good reading (sensor watchdog)
+  TimeNs first_tick_ = -1;
+  RcCounters counters_;
+  /// Is this period's reading usable? Counts and, past the bound, trips.
+  bool reading_ok(TimeNs t, const plant::JointMeasurement& m, Status read) noexcept;
 
   // safety
   void trip(SafeReason r, const Vec& q) noexcept;
@@ -149,7 +187,8 @@ class RcNode {
   control::ModelTerms guard_;  // the RC's own model for the safe state
   SafeReason safe_reason_ = SafeReason::kNone;
   SafetyCounters safety_counters_;
-  Vec hold_q_, kp_, kd_, tau_limit_, vel_limit_, pos_lo_, pos_hi_, last_u_;
+  Vec hold_q_, kp_, kd_, tau_limit_, vel_limit_, pos_lo_, pos_hi_, last_u_, zero_v_;
+  bool have_position_ = false;  // a good reading has come at least once
   std::uint64_t last_command_seq_ = 0;
   int fresh_in_row_ = 0;
   TimeNs no_command_since_ = -1;  // the first tick of this session without any command
@@ -159,6 +198,12 @@ struct McNodeConfig {
   Placement placement = Placement::kSplit;  // central or split
   control::ControllerConfig control;
   double rejoin_s = 1.0;  // central: while the RC is safe, its law restarts from the RC's q
+};
+
+/// Counters the MC node keeps itself.
+struct McCounters {
+  std::uint64_t ticks = 0;       // computations asked for
+  std::uint64_t law_faults = 0;  // samples whose command was not finite (nothing sent)
 };
 
 struct McTick {
@@ -174,15 +219,20 @@ class McNode {
   /// A sample from the RC arrived (newest-wins). True if it became the newest.
   bool receive(const net::Sample& s) noexcept;
   /// A new session: sequence numbers restart, so forget the newest sample.
-  void begin_session() noexcept { inbox_.clear(); }
+  void begin_session() noexcept {
+    inbox_.clear();
+    next_seq_ = 1;
+  }
   /// One MC period: computes from the newest sample (if any) the command to send.
   Status tick(TimeNs now, McTick& out) noexcept;
 
   const net::Latest<net::Sample>& inbox() const noexcept { return inbox_; }
   /// The law running on the MC (central), or nullptr (split).
   const control::Tracker* tracker() const noexcept;
+  const McCounters& counters() const noexcept { return counters_; }
 
  private:
+  McCounters counters_;
   McNodeConfig config_;
   control::InverseDynamicsController full_;  // central
   control::HBlock h_;                        // split

@@ -2,13 +2,14 @@
 // The Remote Controller for real: RcNode (the same code as in the
 // co-simulation) driven by a periodic real-time loop, a robot behind the
 // plant::Robot interface (the simulated plant stepped in real time, or a
-// driver), and an authenticated UDP session with the MC.
+// driver), and an authenticated UDP session with the MC (RcLink).
 //
-// Session: the RC sends HELLO (tagged with the hello key) until a WELCOME
-// for its nonce arrives; the experiment clock starts then. Every sample is
-// tagged with the session key. In the safe state the RC sends HELLO again
-// (the MC may have restarted), takes a WELCOME for its new nonce as a new
-// session, and resumes only after a fresh stream of commands (RcNode).
+// Session: the RC sends HELLO until a WELCOME for its nonce arrives (through
+// a COOKIE round trip); the experiment clock starts then. In the safe state
+// the RC sends HELLO again (the MC may have restarted), takes a WELCOME for
+// its new nonce as a new session, and resumes only after a fresh stream of
+// commands (RcNode). What it records goes through the same RunRecorder as
+// the co-simulation's.
 //
 // One process may drive several robots (a fleet, for load tests): each has
 // its own session, plant and node; they share one socket (batched receive,
@@ -20,9 +21,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include "splitloop/node/cosim.hpp"
 #include "splitloop/node/link.hpp"
 #include "splitloop/node/nodes.hpp"
+#include "splitloop/node/rc_link.hpp"
+#include "splitloop/node/run_record.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "splitloop/rt/periodic.hpp"
 
@@ -53,21 +55,15 @@ struct RcRuntimeConfig {
   bool log = true;       // keep the 1 kHz log (for metrics and CSV)
 };
 
-struct SafetyEvent {
-  TimeNs t = 0;  // experiment time [ns]
-  bool entered = true;
-  SafeReason reason = SafeReason::kNone;
-};
-
 struct RcRobotResult {
   std::uint32_t robot_id = 0;
-  CosimResult run;  // log, link, plant and safety counters: what compute_metrics reads
-  ReceiveCounters received;
-  std::uint64_t samples_sent = 0, hellos_sent = 0, sessions = 0;
+  RunRecord run;        // log, link, plant, node and safety counters: what compute_metrics reads
+  RcLinkCounters link;  // received datagrams by fate, HELLOs, sessions
+  std::uint64_t samples_sent = 0;
   std::uint64_t injected_losses = 0, send_failures = 0, overflows = 0;
   rt::Histogram round_trip;  // kernel arrival of a command - sending of its sample [ns]
-  std::vector<SafetyEvent> events;
-  std::string failure;  // set if the robot's run failed (rejected, no MC, ...)
+  std::string failure;       // set if the robot's run failed (rejected, no MC, ...)
+  std::string diagnosis;     // what the handshake heard that it could not trust ("" if nothing)
 };
 
 struct RcRunResult {
@@ -100,17 +96,13 @@ class RcRuntime {
  private:
   struct Robot;
   void receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
-               TimeNs arrival, TimeNs deadline);
-  void send(Robot& r, std::size_t len, TimeNs now);
-  void flush();
-  std::uint64_t batch_failures_ = 0;
+               TimeNs arrival, TimeNs deadline) noexcept;
+  void period(Robot& r, TimeNs deadline) noexcept;
 
   RcRuntimeConfig config_;
-  net::UdpSocket socket_;
+  Transport transport_;
   std::vector<std::unique_ptr<Robot>> robots_;
-  std::unordered_map<std::uint32_t, std::size_t> index_;
-  std::unique_ptr<net::RecvBatch> rbatch_;
-  net::SendBatch sbatch_;
+  std::unordered_map<std::uint32_t, int> index_;
   ReceiveCounters unrouted_;
   std::atomic<bool> stop_{false};
   std::unique_ptr<rt::PeriodicTask> task_;

@@ -56,6 +56,11 @@ class PeriodicTask {
   explicit PeriodicTask(TimeNs period, TimeNs start = 0);
   /// Sleeps until the next deadline and returns it (the cycle's nominal time).
   TimeNs wait() noexcept;
+  /// The next deadline, for a loop that waits by other means (ppoll).
+  TimeNs deadline() const noexcept { return deadline_; }
+  /// For such a loop: if `now` has reached the deadline, starts the cycle
+  /// (records the wake-up latency) and returns true; done() ends it.
+  bool start_if_due(TimeNs now) noexcept;
   /// Ends the cycle: records its compute time; counts an overrun, and skips
   /// the deadlines already past, if it ran beyond the next one.
   void done() noexcept;

@@ -1,0 +1,84 @@
+#pragma once
+// What one robot's run leaves: the log at the log rate, the link
+// statistics, and the counters the nodes and the plant keep. The
+// virtual-time co-simulation and the real RC fill it through the same
+// RunRecorder calls, so the two worlds report the same figures in the same
+// form (compute_metrics reads either).
+
+#include <cstdint>
+#include <vector>
+
+#include "splitloop/control/controller.hpp"
+#include "splitloop/node/nodes.hpp"
+#include "splitloop/plant/simulated_robot.hpp"
+
+namespace splitloop::node {
+
+struct LinkStats {
+  std::uint64_t sent = 0;
+  std::uint64_t lost = 0;       // dropped by the channel (or the injected impairment)
+  std::uint64_t delivered = 0;  // arrived and became the newest
+  std::uint64_t stale = 0;      // arrived after a newer one: discarded
+  std::uint64_t in_flight = 0;  // still travelling when the run ended
+};
+
+/// Time series at the log period; joint quantities row-major (n per row).
+struct RunLog {
+  int n = 0;
+  std::vector<double> t;      // [s]
+  std::vector<double> qd, q;  // reference and true position [rad]
+  std::vector<double> u;      // torque at the robot [N m]
+  /// Sliding variable and acceleration command of the law; NaN where the law
+  /// runs in another process (central, on a real RC: the MC logs them).
+  std::vector<double> s, y;
+  std::vector<double>
+      age_ms;  // age of the command of the last RC period (central: u, split: n^); -1 none
+  std::size_t rows() const noexcept { return t.size(); }
+};
+
+struct SafetyEvent {
+  TimeNs t = 0;  // experiment time [ns]
+  bool entered = true;
+  SafeReason reason = SafeReason::kNone;
+};
+
+struct RunRecord {
+  RunLog log;
+  LinkStats uplink, downlink;
+  plant::PlantCounters plant;       // the simulated robot's (all 0 for a hardware robot)
+  RcCounters rc;                    // the RC node's own
+  SafetyCounters safety;            // the RC's guard
+  McCounters mc;                    // the MC node's own (the co-simulation's; 0 on a real RC)
+  std::vector<double> tick_age_ms;  // per RC period, the applied command's age (>= 0 only)
+  std::vector<SafetyEvent> events;  // entries into and exits from the safe state
+  /// diagnose_model_term (co-simulation, split): |d_i| per RC period, n per row [N m].
+  std::vector<double> model_term_error;
+  /// Periods whose law refused its inputs or gave NaN/Inf, on either node.
+  std::uint64_t controller_faults() const noexcept { return rc.law_faults + mc.law_faults; }
+};
+
+class RunRecorder {
+ public:
+  /// Records into `record` (which must outlive the recorder), with room for
+  /// `rows` log rows of n joints and `periods` RC periods: nothing allocates
+  /// after this (rows beyond the room are dropped, and counted as dropped).
+  RunRecorder(RunRecord& record, int n, std::size_t rows, std::size_t periods);
+  /// After every RC period: the applied command's age, safe-state entries and exits.
+  void rc_period(TimeNs t, const RcTick& tick) noexcept;
+  /// One log row at time t: reference, true position, torque at the robot,
+  /// and the law's s and y where this process runs the law (nullptr: NaN).
+  void row(TimeNs t, const Vec& qd, const Vec& q, const Vec& u, const control::Tracker* law,
+           const Vec* y) noexcept;
+  /// The counters the nodes and the plant kept, copied in at the end.
+  void finish(const RcNode& rc, const McNode* mc, const plant::PlantCounters* plant) noexcept;
+  std::size_t dropped_rows() const noexcept { return dropped_; }
+
+ private:
+  RunRecord& rec_;
+  double last_age_ms_ = -1.0;
+  bool was_safe_ = false;
+  std::size_t dropped_ = 0;
+  Vec nan_;
+};
+
+}  // namespace splitloop::node

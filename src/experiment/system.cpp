@@ -1,0 +1,94 @@
+#include "splitloop/experiment/system.hpp"
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::experiment {
+
+std::uint64_t seed_of(const Scenario& sc, Stream stream, std::uint32_t robot_id) {
+  const std::uint64_t s = Rng::derive(sc.seed, static_cast<std::uint64_t>(stream));
+  return robot_id == 0 ? s : Rng::derive(s, robot_id);
+}
+
+std::unique_ptr<plant::SimulatedRobot> make_plant(const Scenario& sc) {
+  const dynamics::Model& identified = *sc.model;
+  const int n = identified.nv();
+  plant::UncertaintyProfile unc = sc.uncertainty;
+  unc.seed = seed_of(sc, Stream::kPlantParameters);
+  plant::PlantConfig pc = sc.plant;
+  pc.seed = seed_of(sc, Stream::kSensorNoise);
+  if (sc.random_quantisation_offset) {
+    Rng rng(seed_of(sc, Stream::kQuantisationOffset));
+    pc.quantisation_offset = Vec(n);
+    for (int i = 0; i < n; ++i) pc.quantisation_offset[i] = rng.uniform();
+  }
+  const control::Reference reference(sc.reference);
+  control::ReferenceSample r0;
+  reference.sample(0, r0);
+  Vec q0 = r0.q, v0 = Vec::Zero(n);
+  if (sc.start == Start::kOnReference) v0 = r0.v;
+  if (sc.start == Start::kExplicit) q0 = sc.q0;
+  return std::make_unique<plant::SimulatedRobot>(
+      dynamics::Model(plant::perturb(identified.spec(), unc)), pc, q0, v0);
+}
+
+control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
+  control::ControllerConfig cc;
+  cc.identified = sc.model.get();
+  cc.reference = sc.reference;
+  cc.law = sc.law;
+  cc.dt = to_seconds(period);
+  cc.sign_smoothing = sc.sign_smoothing;
+  cc.friction_on_rc = sc.friction_on_rc;
+  return cc;
+}
+
+node::RcNodeConfig rc_node_config(const Scenario& sc) {
+  return {sc.placement, controller_config(sc, sc.active_timing().rc_period), sc.estimator,
+          sc.safety};
+}
+
+node::McNodeConfig mc_node_config(const Scenario& sc) {
+  return {sc.placement, controller_config(sc, sc.timing.mc_period), sc.safety.rejoin_s};
+}
+
+node::CosimConfig cosim_config(const Scenario& sc) {
+  node::CosimConfig cfg;
+  cfg.placement = sc.placement;
+  cfg.timing = sc.active_timing();
+  cfg.uplink = sc.uplink;
+  cfg.downlink = sc.downlink;
+  cfg.seed = seed_of(sc, Stream::kNetwork);
+  cfg.duration = from_seconds(sc.duration_s);
+  cfg.log_period = from_seconds(1.0 / sc.log_rate_hz);
+  cfg.reference = sc.reference;
+  cfg.diagnose_model_term = sc.diagnose_model_term;
+  return cfg;
+}
+
+node::RcRobotSetup rc_robot_setup(const Scenario& sc, std::uint32_t id) {
+  node::RcRobotSetup s;
+  s.robot_id = id;
+  s.identified = sc.model;
+  auto robot = make_plant(sc);
+  s.truth = robot.get();
+  s.robot = std::move(robot);
+  s.node = rc_node_config(sc);
+  s.reference = sc.reference;
+  s.uplink = sc.uplink;
+  s.seed = seed_of(sc, Stream::kUplink, id);
+  return s;
+}
+
+node::McRobotSetup mc_robot_setup(const Scenario& sc, std::uint32_t id) {
+  node::McRobotSetup s;
+  s.robot_id = id;
+  s.identified = sc.model;
+  s.node = mc_node_config(sc);
+  s.rc_period = sc.timing.rc_period;
+  s.stale_after = sc.safety.stale_after;
+  s.downlink = sc.downlink;
+  s.seed = seed_of(sc, Stream::kDownlink, id);
+  return s;
+}
+
+}  // namespace splitloop::experiment

@@ -1,0 +1,59 @@
+#include "splitloop/node/run_record.hpp"
+
+#include <limits>
+
+namespace splitloop::node {
+namespace {
+
+void append(std::vector<double>& dst, const Vec& v) noexcept {
+  for (int i = 0; i < v.size(); ++i) dst.push_back(v[i]);
+}
+
+}  // namespace
+
+RunRecorder::RunRecorder(RunRecord& record, int n, std::size_t rows, std::size_t periods)
+    : rec_(record), nan_(Vec::Constant(n, std::numeric_limits<double>::quiet_NaN())) {
+  RunLog& log = rec_.log;
+  log.n = n;
+  const std::size_t cells = rows * static_cast<std::size_t>(n);
+  log.t.reserve(rows);
+  for (auto* v : {&log.qd, &log.q, &log.u, &log.s, &log.y}) v->reserve(cells);
+  log.age_ms.reserve(rows);
+  rec_.tick_age_ms.reserve(periods);
+  rec_.events.reserve(256);
+}
+
+void RunRecorder::rc_period(TimeNs t, const RcTick& tick) noexcept {
+  last_age_ms_ = tick.command_age >= 0 ? static_cast<double>(tick.command_age) * 1e-6 : -1.0;
+  if (tick.command_age >= 0 && rec_.tick_age_ms.size() < rec_.tick_age_ms.capacity())
+    rec_.tick_age_ms.push_back(last_age_ms_);
+  if (tick.safe != was_safe_ && rec_.events.size() < rec_.events.capacity())
+    rec_.events.push_back({t, tick.safe, tick.safe ? tick.reason : SafeReason::kNone});
+  was_safe_ = tick.safe;
+}
+
+void RunRecorder::row(TimeNs t, const Vec& qd, const Vec& q, const Vec& u,
+                      const control::Tracker* law, const Vec* y) noexcept {
+  RunLog& log = rec_.log;
+  if (log.t.size() >= log.t.capacity()) {
+    ++dropped_;
+    return;
+  }
+  log.t.push_back(to_seconds(t));
+  append(log.qd, qd);
+  append(log.q, q);
+  append(log.u, u);
+  append(log.s, law ? law->law().sliding() : nan_);
+  append(log.y, y && y->size() == nan_.size() ? *y : nan_);
+  log.age_ms.push_back(last_age_ms_);
+}
+
+void RunRecorder::finish(const RcNode& rc, const McNode* mc,
+                         const plant::PlantCounters* plant) noexcept {
+  rec_.rc = rc.counters();
+  rec_.safety = rc.safety();
+  if (mc) rec_.mc = mc->counters();
+  if (plant) rec_.plant = *plant;
+}
+
+}  // namespace splitloop::node

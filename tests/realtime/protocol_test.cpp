@@ -1,0 +1,514 @@
+// The wire protocol's rules (docs/wire-protocol.md), checked against the real
+// `splitloop mc` and `splitloop rc` processes by a peer written from the
+// codec alone (peer.hpp). Each rule is a class of defect found by an
+// independent peer: reserved flags, a placement's wrong message type,
+// replayed and forged handshakes, answers bound to the HELLO they answer,
+// version, joint, placement and period mismatches, non-finite outputs, a
+// central session whose robot went quiet, sequence numbers per session.
+
+#include <atomic>
+#include <cmath>
+
+#include "realtime/peer.hpp"
+#include "realtime/realtime_support.hpp"
+#include "splitloop/node/rc_link.hpp"
+
+namespace splitloop {
+namespace {
+
+using ::testing::HasSubstr;
+const std::string kBin = SPLITLOOP_BIN;
+
+/// A real MC serving robot 1 of the split sinusoid scenario (overrides `set`).
+struct RealMc {
+  test::Scratch& s;
+  int port = test::free_port();
+  std::unique_ptr<test::Child> child;
+  RealMc(test::Scratch& scratch, const std::string& set, const std::string& extra = "")
+      : s(scratch) {
+    s.write("mc.yaml",
+            test::mc_yaml(s, port, test::scenario_file("split_sin_30ms.yaml"), set, 1, extra));
+    child = std::make_unique<test::Child>(
+        std::vector<std::string>{kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
+    EXPECT_TRUE(test::wait_for_file(s.path("mc.address"), 5)) << test::read_text(s.path("mc.log"));
+  }
+  net::Endpoint endpoint() const { return net::resolve("127.0.0.1:" + std::to_string(port)); }
+  nlohmann::json all;  // mc.json, once stopped
+  /// Stops the MC and returns its robot 1's section of mc.json.
+  nlohmann::json stop() {
+    child->signal(SIGTERM);
+    child->wait();
+    all = test::read_json(s.path("mc/mc.json"));
+    return all.contains("robots") ? all["robots"][0] : nlohmann::json();
+  }
+};
+
+test::HandRc hand_rc(const test::Scratch& s) {
+  test::HandRc rc;
+  rc.psk = net::load_key_file(s.key());
+  return rc;
+}
+
+class Protocol : public ::testing::Test {
+ protected:
+  void SetUp() override { net::crypto_init(); }
+};
+
+TEST_F(Protocol, HandshakeAsDocumentedAndSequenceNumbersPerSession) {
+  test::Scratch s("proto_hs");
+  RealMc mc(s, "network.t_max_ms=0");
+  test::Peer peer(mc.endpoint());
+  test::HandRc rc = hand_rc(s);
+  // the first HELLO (cookie zero) gets a COOKIE bound to its nonce, nothing else
+  peer.send(rc.hello({}, 5));
+  const auto c = peer.receive();
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->header.type, net::MsgType::kCookie);
+  EXPECT_EQ(c->header.seq, 5u);  // answers carry the seq of the HELLO they answer
+  EXPECT_EQ(c->header.session, 0u);
+  EXPECT_EQ(net::verify(c->span(), c->header, rc.hello_key()), net::WireError::kNone);
+  net::Cookie ck;
+  net::decode_cookie(c->span(), ck);
+  EXPECT_EQ(ck.rc_nonce, rc.nonce);
+  // the HELLO with it gets the WELCOME; the session starts with SAMPLE 1
+  ASSERT_TRUE(rc.connect(peer));
+  peer.send(rc.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), 1000));
+  const auto m = peer.receive(net::MsgType::kModelTerm);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->header.seq, 1u);  // the MC's commands count from 1 in each session
+  EXPECT_EQ(m->header.session, rc.session);
+  EXPECT_EQ(net::verify(m->span(), m->header, rc.session_key), net::WireError::kNone);
+  net::Command cmd;
+  ASSERT_EQ(net::decode_command(m->span(), m->header, cmd), net::WireError::kNone);
+  EXPECT_EQ(cmd.sample_seq, 1u);
+  EXPECT_EQ(cmd.t_sample, 1000);
+  // a second session (new nonce) counts from 1 again, on both sides
+  test::HandRc again = hand_rc(s);
+  ASSERT_TRUE(again.connect(peer));
+  peer.send(again.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), 2000));
+  const auto m2 = peer.receive(net::MsgType::kModelTerm);
+  ASSERT_TRUE(m2);
+  EXPECT_EQ(m2->header.seq, 1u);
+  EXPECT_EQ(m2->header.session, again.session);
+  const auto j = mc.stop();
+  EXPECT_EQ(j["sessions"], 2);
+  EXPECT_EQ(j["samples"], 2);
+}
+
+// The defect: flags 0x03 and 0x81 were accepted by the MC (SAMPLE).
+TEST_F(Protocol, ReservedFlagBitsAreRefusedAndCounted) {
+  test::Scratch s("proto_flags");
+  RealMc mc(s, "network.t_max_ms=0");
+  test::Peer peer(mc.endpoint());
+  test::HandRc rc = hand_rc(s);
+  ASSERT_TRUE(rc.connect(peer));
+  int sent = 0;
+  for (const std::uint8_t flags : {0x03, 0x81, 0x02, 0x80, 0xFF, 0x41}) {
+    auto d = rc.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), 1000 * (sent + 1));
+    d[6] = flags;  // the tag covers the flags: re-tag so only the flags are wrong
+    std::array<std::uint8_t, net::kTagSize> t;
+    net::mac(rc.session_key, {d.data(), d.size() - net::kTagSize}, t);
+    std::copy(t.begin(), t.end(), d.end() - net::kTagSize);
+    peer.send(d);
+    ++sent;
+  }
+  EXPECT_FALSE(peer.receive(net::MsgType::kModelTerm, 300)) << "a reserved flag was accepted";
+  const auto j = mc.stop();
+  // refused by the header alone, before any robot's counters are trusted with it
+  EXPECT_EQ(mc.all["unrouted"]["refused"]["bad-flags"], sent);
+  EXPECT_EQ(j["samples"], 0);
+}
+
+TEST_F(Protocol, HelloMismatchesAreRefusedBoundToTheirHello) {
+  test::Scratch s("proto_mismatch");
+  RealMc mc(s, "");
+  test::Peer peer(mc.endpoint());
+  const auto refusal = [&](test::HandRc rc) {
+    peer.send(rc.hello());
+    const auto d = peer.receive(net::MsgType::kReject);
+    net::Reject r;
+    if (!d) {
+      ADD_FAILURE() << "no REJECT";
+      return r;
+    }
+    EXPECT_EQ(net::verify(d->span(), d->header, rc.hello_key()), net::WireError::kNone);
+    EXPECT_EQ(net::decode_reject(d->span(), r), net::WireError::kNone);
+    EXPECT_EQ(r.rc_nonce, rc.nonce) << "a REJECT names the HELLO it answers";
+    return r;
+  };
+  test::HandRc five = hand_rc(s);
+  five.joints = 5;
+  net::Reject r = refusal(five);
+  EXPECT_EQ(r.reason, net::RejectReason::kJoints);
+  EXPECT_EQ(r.expected, 3u);
+  EXPECT_EQ(r.found, 5u);
+  test::HandRc central = hand_rc(s);
+  central.placement = static_cast<std::uint8_t>(net::Placement8::kCentral);
+  r = refusal(central);
+  EXPECT_EQ(r.reason, net::RejectReason::kPlacement);
+  EXPECT_EQ(r.expected, 2u);
+  EXPECT_EQ(r.found, 1u);
+  test::HandRc slow = hand_rc(s);
+  slow.period_us = 2000;
+  r = refusal(slow);
+  EXPECT_EQ(r.reason, net::RejectReason::kPeriod);
+  EXPECT_EQ(r.expected, 1000u);
+  EXPECT_EQ(r.found, 2000u);
+  mc.stop();
+}
+
+TEST_F(Protocol, AnyVersionGetsARejectItCanRead) {
+  test::Scratch s("proto_version");
+  RealMc mc(s, "");
+  test::Peer peer(mc.endpoint());
+  const net::MacKey hk = net::hello_key(net::load_key_file(s.key()), 1);
+  net::Nonce nonce;
+  net::random_bytes(nonce);
+  const auto hello_of = [&](std::uint8_t version, std::size_t payload) {
+    std::vector<std::uint8_t> d(net::kHeaderSize + payload, 0);
+    std::array<std::uint8_t, net::kMaxDatagram> b{};
+    net::encode_hello(test::header(net::MsgType::kHello, 3, 1, 0, 9), {2, 1000, nonce, {}}, {}, b);
+    std::copy(b.begin(), b.begin() + static_cast<long>(net::kHeaderSize + 21), d.begin());
+    d[4] = version;
+    d[6] = net::kFlagAuthenticated;
+    std::array<std::uint8_t, net::kTagSize> t;
+    net::mac(hk, d, t);
+    d.insert(d.end(), t.begin(), t.end());
+    return d;
+  };
+  // version 1: its own REJECT layout (no nonce), our version in the header
+  peer.send(hello_of(1, 21));
+  auto d = peer.receive(net::MsgType::kReject);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->bytes.size(), net::kHeaderSize + 9 + net::kTagSize);
+  EXPECT_EQ(d->header.version, net::kVersion);
+  EXPECT_EQ(d->bytes[net::kHeaderSize], 1);  // reason: version
+  EXPECT_EQ(d->bytes[net::kHeaderSize + 1], net::kVersion);
+  EXPECT_EQ(d->bytes[net::kHeaderSize + 5], 1);
+  // version 3, longer HELLO: version 2's REJECT layout, bound to the nonce
+  peer.send(hello_of(3, 60));
+  d = peer.receive(net::MsgType::kReject);
+  ASSERT_TRUE(d);
+  net::Reject r;
+  ASSERT_EQ(d->bytes.size(), net::reject_size(true));
+  ASSERT_EQ(net::verify(d->span(), d->header, hk), net::WireError::kNone);
+  net::decode_reject(d->span(), r);
+  EXPECT_EQ(r.reason, net::RejectReason::kVersionMismatch);
+  EXPECT_EQ(r.expected, net::kVersion);
+  EXPECT_EQ(r.found, 3u);
+  EXPECT_EQ(r.rc_nonce, nonce);
+  const auto j = mc.stop();
+  EXPECT_EQ(j["received"]["refused"]["bad-version"], 2);
+}
+
+TEST_F(Protocol, AnHelloThatCannotBeVerifiedIsToldSoUntagged) {
+  test::Scratch s("proto_unauth");
+  RealMc mc(s, "");
+  test::Peer peer(mc.endpoint());
+  test::HandRc other;  // a key the MC does not have
+  other.psk.present = true;
+  net::random_bytes(other.psk.bytes);
+  peer.send(other.hello());
+  const auto d = peer.receive(net::MsgType::kReject);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->header.flags & net::kFlagAuthenticated, 0) << "it cannot be tagged";
+  net::Reject r;
+  ASSERT_EQ(net::decode_reject(d->span(), r), net::WireError::kNone);
+  EXPECT_EQ(r.reason, net::RejectReason::kUnauthenticated);
+  EXPECT_EQ(r.expected, 1u);  // the MC has a key for robot 1
+  EXPECT_EQ(r.found, 1u);     // and the HELLO carried a tag
+  EXPECT_EQ(r.rc_nonce, other.nonce);
+  const auto j = mc.stop();
+  EXPECT_EQ(j["received"]["refused"]["unauthenticated"], 1);
+  EXPECT_EQ(j["sessions"], 0);
+}
+
+// The defect: one captured HELLO replayed at ~12,000/s from another address
+// used up the MC's handshake budget and displaced the RC's pending session.
+TEST_F(Protocol, AHelloFloodNeitherBlocksNorDisplacesARealRc) {
+  test::Scratch s("proto_flood");
+  RealMc mc(s, "network.t_max_ms=0");
+  const net::Endpoint to = mc.endpoint();
+  // capture a real handshake's two HELLOs (the second carries a valid cookie)
+  test::Peer capture(to);
+  test::HandRc victim = hand_rc(s);
+  capture.send(victim.hello());
+  const auto c = capture.receive(net::MsgType::kCookie);
+  ASSERT_TRUE(c);
+  net::Cookie ck;
+  net::decode_cookie(c->span(), ck);
+  const std::vector<std::uint8_t> hello1 = victim.hello(), hello2 = victim.hello(ck.cookie, 2);
+  // replay both from another address, 12 every millisecond
+  std::atomic<bool> stop{false};
+  std::atomic<std::uint64_t> flooded{0};
+  std::thread flood([&] {
+    test::Peer attacker(to);
+    for (auto next = std::chrono::steady_clock::now(); !stop.load();) {
+      for (int k = 0; k < 12; ++k) attacker.send(k % 2 ? hello2 : hello1);
+      flooded += 12;
+      attacker.drain();
+      next += std::chrono::milliseconds(1);
+      std::this_thread::sleep_until(next);
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // ten legitimate RCs (the library's RC link, as `splitloop rc` runs it), one after another
+  const net::MacKey psk = net::load_key_file(s.key());
+  std::vector<double> connect_ms;
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    node::RcLink link({1, 3, node::Placement::kSplit, 1000, psk, 100 * kNsPerMs});
+    test::Peer rc(to);
+    std::array<std::uint8_t, net::kMaxDatagram> out{}, reply{};
+    net::Command cmd;
+    const TimeNs start = rt::now();
+    while (!link.connected() && rt::now() - start < 2 * kNsPerS) {
+      if (const std::size_t n = link.hello(rt::now(), true, out)) rc.send({out.data(), n});
+      if (const auto d = rc.receive(5)) {
+        std::size_t len = 0;
+        link.on_datagram(d->span(), d->header, d->error, rt::now(), cmd, reply, len);
+        if (len) rc.send({reply.data(), len});
+      }
+    }
+    ASSERT_TRUE(link.connected()) << "attempt " << attempt << " did not connect in 2 s";
+    connect_ms.push_back(static_cast<double>(rt::now() - start) * 1e-6);
+    // it speaks in its session: the pending session becomes the active one
+    net::Sample smp{1, 1000, Vec3(0.1, 0.2, 0.3), Vec3::Zero(), false};
+    rc.send({out.data(), link.encode_sample(smp, rt::now(), out)});
+    const auto m = rc.receive(net::MsgType::kModelTerm, 500);
+    ASSERT_TRUE(m) << "attempt " << attempt;
+    std::size_t len = 0;
+    EXPECT_EQ(link.on_datagram(m->span(), m->header, m->error, rt::now(), cmd, reply, len),
+              node::RcLink::Event::kCommand);
+  }
+  stop.store(true);
+  flood.join();
+  const auto j = mc.stop();
+  std::sort(connect_ms.begin(), connect_ms.end());
+  std::cout << "[ measured ] under a flood of " << flooded.load()
+            << " replayed HELLOs: 10 of 10 connected, connect time [ms] median " << connect_ms[5]
+            << ", max " << connect_ms.back() << "; MC: " << j["answers_limited"]
+            << " answers withheld, " << j["cookies"] << " cookies, " << j["hellos_repeated"]
+            << " repeated HELLOs\n";
+  for (double ms : connect_ms) EXPECT_LT(ms, 1000.0);
+  // the replays never opened a session: exactly the ten legitimate ones
+  EXPECT_EQ(j["sessions"], 10);
+  EXPECT_EQ(j["welcomes"], 10);
+  EXPECT_GT(j["answers_limited"].get<std::uint64_t>(), flooded.load() / 2);
+}
+
+TEST_F(Protocol, ANonFiniteOutputIsCountedAndNothingIsSent) {
+  test::Scratch s("proto_nonfinite");
+  RealMc mc(s, "network.t_max_ms=0");
+  test::Peer peer(mc.endpoint());
+  test::HandRc rc = hand_rc(s);
+  ASSERT_TRUE(rc.connect(peer));
+  peer.send(rc.sample(Vec3(0.1, 0.2, 0.3), Vec3(1e200, 0, 0), 1000));  // finite in, inf out
+  EXPECT_FALSE(peer.receive(net::MsgType::kModelTerm, 300));
+  peer.send(rc.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), 2000));
+  EXPECT_TRUE(peer.receive(net::MsgType::kModelTerm, 500));
+  const auto j = mc.stop();
+  EXPECT_EQ(j["samples"], 2);            // both verified and taken...
+  EXPECT_EQ(j["nonfinite_outputs"], 1);  // ...one gave no command
+  EXPECT_EQ(j["commands_sent"], 1);
+}
+
+TEST_F(Protocol, ACentralSessionWhoseRobotWentQuietIsNoLongerCommanded) {
+  test::Scratch s("proto_quiet");
+  RealMc mc(s, "placement=central;network.t_max_ms=0;safety.stale_ms=50",
+            "session_timeout_s: 0.5\n");
+  test::Peer peer(mc.endpoint());
+  test::HandRc rc = hand_rc(s);
+  rc.placement = static_cast<std::uint8_t>(net::Placement8::kCentral);
+  ASSERT_TRUE(rc.connect(peer));
+  for (int k = 0; k < 20; ++k) {
+    peer.send(rc.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), k * kNsPerMs));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  // the robot goes quiet: torques stop within the watchdog bound
+  const auto quiet = std::chrono::steady_clock::now();
+  auto last = quiet;
+  while (auto d = peer.receive(200))
+    if (d->header.type == net::MsgType::kTorque) last = std::chrono::steady_clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(last - quiet).count();
+  std::cout << "[ measured ] TORQUEs went on for " << ms << " ms after the last sample\n";
+  EXPECT_LT(ms, 50.0 + 20.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  // and the session is over: a sample in it is no longer taken
+  peer.send(rc.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), 100 * kNsPerMs));
+  EXPECT_FALSE(peer.receive(net::MsgType::kTorque, 200));
+  const auto j = mc.stop();
+  EXPECT_EQ(j["sessions_expired"], 1);
+  EXPECT_EQ(j["received"]["wrong_session"], 1);
+}
+
+/// A fake MC for a real `splitloop rc`: answers its handshake by hand.
+struct HandMc {
+  test::Peer peer;
+  net::MacKey psk;
+  net::Nonce rc_nonce{}, mc_nonce{};
+  std::uint64_t session = 0x1234;
+  net::MacKey session_key;
+  std::uint64_t seq = 0;
+  net::Endpoint rc;
+
+  /// Waits for the RC's HELLO; returns it.
+  std::optional<test::Datagram> hello(int ms = 3000) {
+    auto d = peer.receive(net::MsgType::kHello, ms);
+    if (d) {
+      net::Hello h;
+      net::decode_hello(d->span(), h);
+      rc_nonce = h.nonce;
+      rc = d->from;
+      peer.to = d->from;
+    }
+    return d;
+  }
+  void cookie(const test::Datagram& hello) {
+    std::array<std::uint8_t, net::kMaxDatagram> b{};
+    net::CookieBytes cookie{};
+    cookie[0] = 42;
+    peer.send({b.data(),
+               net::encode_cookie(test::header(net::MsgType::kCookie, 3, 1, 0, hello.header.seq),
+                                  {rc_nonce, cookie}, net::hello_key(psk, 1), b)});
+  }
+  void welcome(const test::Datagram& hello) {
+    std::array<std::uint8_t, net::kMaxDatagram> b{};
+    net::random_bytes(mc_nonce);
+    session_key = net::session_key(psk, 1, rc_nonce, mc_nonce, session);
+    peer.send({b.data(), net::encode_welcome(
+                             test::header(net::MsgType::kWelcome, 3, 1, session, hello.header.seq),
+                             {rc_nonce, mc_nonce}, session_key, b)});
+  }
+  bool handshake() {
+    const auto h1 = hello();
+    if (!h1) return false;
+    cookie(*h1);
+    const auto h2 = hello();
+    if (!h2) return false;
+    welcome(*h2);
+    return true;
+  }
+  void command(net::MsgType type, const net::Command& c) {
+    std::array<std::uint8_t, net::kMaxDatagram> b{};
+    net::Command cc = c;
+    cc.kind =
+        type == net::MsgType::kTorque ? net::CommandKind::kTorque : net::CommandKind::kModelTerm;
+    peer.send({b.data(),
+               net::encode_command(test::header(type, 3, 1, session, ++seq), cc, session_key, b)});
+  }
+  std::vector<std::uint8_t> reject(net::RejectReason why, std::uint32_t expected,
+                                   std::uint32_t found, const net::Nonce& nonce) {
+    std::array<std::uint8_t, net::kMaxDatagram> b{};
+    const std::size_t n =
+        net::encode_reject(test::header(net::MsgType::kReject, 3, 1, 0, 1),
+                           {why, expected, found, nonce}, net::hello_key(psk, 1), b);
+    return test::bytes_of({b.data(), n});
+  }
+};
+
+/// `splitloop rc` for robot 1 of the split sinusoid against `port`.
+std::unique_ptr<test::Child> real_rc(test::Scratch& s, int port, const std::string& set) {
+  s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file("split_sin_30ms.yaml"), set));
+  return std::make_unique<test::Child>(
+      std::vector<std::string>{kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log"));
+}
+
+// The defect: a split RC applied a TORQUE (central's message) as its command.
+TEST_F(Protocol, ARcRefusesTheOtherPlacementsCommand) {
+  test::Scratch s("proto_type");
+  HandMc mc;
+  mc.psk = net::load_key_file(s.key());
+  const std::string port = mc.peer.sock.local().text();
+  auto rc = real_rc(s, std::stoi(port.substr(port.rfind(':') + 1)),
+                    "duration_s=1;settling_s=0.5;network.t_max_ms=0");
+  ASSERT_TRUE(mc.handshake());
+  int torques = 0, terms = 0;
+  while (auto d = mc.peer.receive(net::MsgType::kSample, 1500)) {
+    net::Sample smp;
+    net::decode_sample(d->span(), d->header, smp);
+    net::Command c{net::CommandKind::kModelTerm, 0, smp.seq, smp.t_sample, Vec3(1e4, 1e4, 1e4)};
+    if (smp.seq % 2) {
+      mc.command(net::MsgType::kTorque, c);  // 10 kN m: applied, it would throw the arm
+      ++torques;
+    } else {
+      c.values = Vec3::Zero();
+      mc.command(net::MsgType::kModelTerm, c);
+      ++terms;
+    }
+  }
+  rc->wait();
+  const auto j = test::read_json(s.path("rc/summary.json"));
+  ASSERT_TRUE(j.contains("received")) << test::read_text(s.path("rc.log"));
+  // (the last one or two may arrive after the run ended: "late")
+  const int late = j["received"]["late"];
+  EXPECT_GT(torques, 300);
+  EXPECT_GE(j["received"]["wrong_type"].get<int>(), torques - late);
+  EXPECT_GE(j["received"]["accepted"].get<int>(), terms - late);
+  EXPECT_LE(j["received"]["accepted"].get<int>(), terms);
+  // 10 kN m added to any period would have hit the torque clamp
+  EXPECT_EQ(j["metrics"]["safety"]["clamped_ticks"], 0);
+}
+
+// The defect: any REJECT ever sent for a robot stopped every later RC, and
+// the RC did not check that what it was told was about itself.
+TEST_F(Protocol, ARcBelievesOnlyARejectOfItsOwnHelloAboutItself) {
+  test::Scratch s("proto_reject");
+  HandMc mc;
+  mc.psk = net::load_key_file(s.key());
+  const std::string port = mc.peer.sock.local().text();
+  auto rc = real_rc(s, std::stoi(port.substr(port.rfind(':') + 1)), "duration_s=1;settling_s=0.5");
+  const auto h = mc.hello();
+  ASSERT_TRUE(h);
+  net::Nonce old{};
+  old[0] = 1;  // a REJECT captured from another HELLO
+  mc.peer.send(mc.reject(net::RejectReason::kPlacement, 1, 2, old));
+  // one for this HELLO, but naming a placement this RC does not have (it is split: 2)
+  mc.peer.send(mc.reject(net::RejectReason::kPlacement, 2, 1, mc.rc_nonce));
+  // unauthenticated claims are reported, never obeyed
+  std::array<std::uint8_t, net::kMaxDatagram> b{};
+  mc.peer.send({b.data(), net::encode_reject(
+                              test::header(net::MsgType::kReject, 3, 1, 0, 1),
+                              {net::RejectReason::kUnauthenticated, 1, 1, mc.rc_nonce}, {}, b)});
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(mc.handshake()) << "the RC stopped on a REJECT it should not have believed";
+  EXPECT_EQ(rc->wait(), 0);  // nobody answers its samples: it goes safe, but it runs
+  const auto j = test::read_json(s.path("rc/summary.json"));
+  ASSERT_TRUE(j.contains("received")) << test::read_text(s.path("rc.log"));
+  EXPECT_FALSE(j.contains("failure") &&
+               std::string(j["failure"]).find("refused") != std::string::npos)
+      << j["failure"];
+  EXPECT_EQ(j["received"]["wrong_session"], 2);
+  EXPECT_EQ(j["received"]["refused"]["unauthenticated"], 1);
+  EXPECT_EQ(j["sessions"], 1);
+}
+
+TEST_F(Protocol, ARcNamesBothSidesOfARealRefusal) {
+  test::Scratch s("proto_refusal");
+  RealMc mc(s, "placement=central");
+  auto rc = real_rc(s, mc.port, "duration_s=1;settling_s=0.5");
+  EXPECT_EQ(rc->wait(), 1);
+  EXPECT_THAT(test::read_text(s.path("rc.log")),
+              HasSubstr("the MC refused robot 1: its placement is central (1), this RC's is "
+                        "split (2)"));
+  mc.stop();
+}
+
+TEST_F(Protocol, ARcWithAnotherKeyIsToldWhyItCannotConnect) {
+  test::Scratch s("proto_key");
+  RealMc mc(s, "");
+  const std::string other = s.path("other.key");
+  net::write_key_file(other);
+  s.write("rc.yaml", test::rc_yaml(s, mc.port, 0, test::scenario_file("split_sin_30ms.yaml"),
+                                   "duration_s=1;settling_s=0.5", 1, "handshake_timeout_s: 0.5\n"));
+  std::string yaml = test::read_text(s.path("rc.yaml"));
+  yaml.replace(yaml.find(s.key()), s.key().size(), other);
+  s.write("rc.yaml", yaml);
+  const auto r = test::run(kBin + " rc --config " + s.path("rc.yaml"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_THAT(r.out, HasSubstr("no WELCOME from the MC"));
+  EXPECT_THAT(r.out, HasSubstr("its key for this robot is not this RC's key"));
+  mc.stop();
+}
+
+}  // namespace
+}  // namespace splitloop

@@ -1,0 +1,57 @@
+#pragma once
+// A robot whose sensors fail on purpose: it wraps the simulated plant and,
+// inside the given windows of time, returns an error (kFail), an old reading
+// (kStale: the sample of the window's start, again and again), or blocks the
+// caller for the whole window before answering (kStall, real time only).
+
+#include <chrono>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "splitloop/plant/simulated_robot.hpp"
+
+namespace splitloop::test {
+
+struct SensorFault {
+  enum Kind { kFail, kStale, kStall } kind = kFail;
+  TimeNs from = 0, to = 0;  // [from, to) of the time the RC asks for
+};
+
+class FaultyRobot final : public plant::Robot {
+ public:
+  FaultyRobot(std::unique_ptr<plant::SimulatedRobot> inner, std::vector<SensorFault> faults)
+      : inner_(std::move(inner)), faults_(std::move(faults)), stalled_(faults_.size(), false) {}
+  int dof() const noexcept override { return inner_->dof(); }
+  Status read(TimeNs t, plant::JointMeasurement& out) noexcept override {
+    for (std::size_t i = 0; i < faults_.size(); ++i) {
+      const SensorFault& f = faults_[i];
+      if (t < f.from || t >= f.to) continue;
+      ++faulty_reads_;
+      switch (f.kind) {
+        case SensorFault::kFail:
+          return Status::kInvalid;
+        case SensorFault::kStale:
+          return inner_->read(f.from, out);  // the same old reading
+        case SensorFault::kStall:
+          if (!stalled_[i]) {
+            stalled_[i] = true;
+            std::this_thread::sleep_for(std::chrono::nanoseconds(f.to - f.from));
+          }
+          break;
+      }
+    }
+    return inner_->read(t, out);
+  }
+  Status write(TimeNs t, const Vec& u) noexcept override { return inner_->write(t, u); }
+  plant::SimulatedRobot& inner() { return *inner_; }
+  std::uint64_t faulty_reads() const { return faulty_reads_; }
+
+ private:
+  std::unique_ptr<plant::SimulatedRobot> inner_;
+  std::vector<SensorFault> faults_;
+  std::vector<bool> stalled_;
+  std::uint64_t faulty_reads_ = 0;
+};
+
+}  // namespace splitloop::test
