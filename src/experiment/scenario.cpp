@@ -249,6 +249,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   YamlReader saf = top.child("safety");
   sc.safety.enabled = saf.boolean("enabled", true);
   sc.safety.stale_after = ms(saf.number("stale_ms", 50.0, positive()));
+  sc.safety.sensor_stale_after = ms(saf.number("sensor_stale_ms", 10.0, positive()));
   sc.safety.mode = saf.choice("mode", "hold", {"hold", "brake"}) == "hold" ? node::SafeMode::kHold
                                                                            : node::SafeMode::kBrake;
   sc.safety.hold_kp = saf.per_joint("hold_kp", n, Vec(), positive());

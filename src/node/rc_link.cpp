@@ -163,13 +163,17 @@ RcLink::Event RcLink::on_reject(std::span<const std::uint8_t> d, const net::Head
   net::Reject r;
   if (const net::WireError p = net::decode_reject(d, r); p != net::WireError::kNone)
     return refuse(p);
+  const bool unverifiable = r.reason == net::RejectReason::kUnauthenticated;
+  if (!unverifiable)
+    if (const net::WireError v = net::verify(d, h, hello_key_); v != net::WireError::kNone)
+      return refuse(v);
   if (r.rc_nonce != nonce_ || nonce_used_ || !own_value(r)) {
     ++c.wrong_session;  // not an answer to our current HELLO, or not about us
     return Event::kNone;
   }
-  if (r.reason == net::RejectReason::kUnauthenticated) {
+  if (unverifiable) {
     // the MC cannot verify our HELLO, so it cannot tag its answer either:
-    // counted as the unauthenticated datagram it is, reported, and trusted
+    // counted as the unauthenticated datagram it is, reported, and believed
     // only where nothing is authenticated anyway
     ++counters_.unverified_rejects;
     unverified_ = r;
@@ -177,14 +181,7 @@ RcLink::Event RcLink::on_reject(std::span<const std::uint8_t> d, const net::Head
       ++c.refused[static_cast<std::size_t>(net::WireError::kUnauthenticated)];
       return Event::kNone;
     }
-    ++c.handshakes;
-    refusal_ = r;
-    refusal_version_ = h.version;
-    refused_ = true;
-    return Event::kRefused;
   }
-  if (const net::WireError v = net::verify(d, h, hello_key_); v != net::WireError::kNone)
-    return refuse(v);
   ++c.handshakes;
   refusal_ = r;
   refusal_version_ = h.version;
