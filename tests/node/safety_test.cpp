@@ -1,9 +1,12 @@
 // The RC's guard in virtual time: an MC that goes silent (a downlink outage)
 // puts the RC in its safe state within the watchdog bound, the arm stays
 // near where it was, and a fresh stream brings it back; an MC that never
-// answers is as stale; limits and NaN.
+// answers is as stale; sensors that fail or repeat an old reading; limits
+// and NaN.
 
 #include "splitloop/experiment/runner.hpp"
+#include "splitloop/experiment/system.hpp"
+#include "support/faulty_robot.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop {
@@ -132,6 +135,76 @@ TEST(Safety, TorqueClampIsCounted) {
       experiment::run_scenario(scenario({{"safety.torque_limit", "20"}}));
   EXPECT_GT(r.result.safety.clamped_ticks, 0u);
   for (double u : r.result.log.u) EXPECT_LE(std::abs(u), 20.0 + 1e-12);
+}
+
+/// The co-simulation of `sc` with the RC reading a robot with these sensor faults.
+node::RunRecord with_sensor_faults(const experiment::Scenario& sc,
+                                   std::vector<test::SensorFault> faults) {
+  test::FaultyRobot io(experiment::make_plant(sc), std::move(faults));
+  node::RcNode rc(experiment::rc_node_config(sc));
+  std::unique_ptr<node::McNode> mc;
+  if (sc.placement != node::Placement::kLocal)
+    mc = std::make_unique<node::McNode>(experiment::mc_node_config(sc));
+  return node::run_cosim(experiment::cosim_config(sc), io.inner(), rc, mc.get(), &io);
+}
+
+TEST(SensorWatchdog, FailedOrRepeatedReadingsTripAfterTheBoundAndResume) {
+  for (const char* placement : {"split", "central", "local"}) {
+    for (const auto kind : {test::SensorFault::kFail, test::SensorFault::kStale}) {
+      SCOPED_TRACE(std::string(placement) +
+                   (kind == test::SensorFault::kFail ? " fail" : " stale"));
+      const experiment::Scenario sc =
+          scenario({{"placement", placement}, {"network.t_max_ms", "0"}});
+      const TimeNs period = sc.active_timing().rc_period;
+      const node::RunRecord r = with_sensor_faults(sc, {{kind, from_ms(1000), from_ms(1100)}});
+      ASSERT_EQ(r.events.size(), 2u);
+      EXPECT_EQ(r.events[0].reason, node::SafeReason::kSensor);
+      // safe once no good reading came for the bound (10 ms)
+      const TimeNs last_good =
+          kind == test::SensorFault::kFail ? from_ms(1000) - period : from_ms(1000);
+      EXPECT_GE(r.events[0].t, last_good + from_ms(10));
+      EXPECT_LE(r.events[0].t, last_good + from_ms(10) + period);
+      // back after resume_after good periods
+      EXPECT_GE(r.events[1].t, from_ms(1100) + 9 * period);
+      EXPECT_LE(r.events[1].t, from_ms(1100) + 12 * period);
+      const std::uint64_t bad = static_cast<std::uint64_t>(from_ms(100) / period);
+      EXPECT_EQ(r.rc.sensor_faults, kind == test::SensorFault::kFail ? bad : bad - 1);
+      EXPECT_EQ(r.safety.trips, 1u);
+      EXPECT_EQ(r.safety.resumes, 1u);
+      EXPECT_EQ(r.controller_faults(), 0u);  // a bad reading is not a law fault
+      // tracking again once the rejoin is over, as well as without the fault
+      const auto worst_after = [](const node::RunLog& log, double t0) {
+        double w = 0;
+        for (std::size_t k = row_at(log, t0); k < log.rows(); ++k)
+          for (int i = 0; i < log.n; ++i)
+            w = std::max(w, std::abs(log.qd[k * log.n + i] - log.q[k * log.n + i]));
+        return w * 180 / M_PI;
+      };
+      const double usual = worst_after(with_sensor_faults(sc, {}).log, 1.1 + 1.2);
+      EXPECT_LE(worst_after(r.log, 1.1 + 1.2), 2.0 * usual + 0.05);
+    }
+  }
+}
+
+TEST(SensorWatchdog, AFaultShorterThanTheBoundIsCountedNotTripped) {
+  const experiment::Scenario sc = scenario({{"network.t_max_ms", "0"}});
+  const node::RunRecord r =
+      with_sensor_faults(sc, {{test::SensorFault::kFail, from_ms(1000), from_ms(1005)}});
+  EXPECT_EQ(r.rc.sensor_faults, 5u);
+  EXPECT_EQ(r.safety.trips, 0u);
+}
+
+TEST(SensorWatchdog, NoGoodReadingEverMeansZeroTorque) {
+  // no position was ever known: nothing to hold, nothing to compensate
+  const experiment::Scenario sc = scenario({{"network.t_max_ms", "0"}});
+  const node::RunRecord r =
+      with_sensor_faults(sc, {{test::SensorFault::kFail, 0, from_seconds(4.1)}});
+  EXPECT_EQ(r.safety.trips, 1u);
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_EQ(r.events[0].t, from_ms(10));
+  const std::size_t k = row_at(r.log, 0.5);
+  for (int i = 0; i < r.log.n; ++i) EXPECT_EQ(r.log.u[k * r.log.n + i], 0.0);
+  EXPECT_EQ(r.uplink.sent, 0u);  // and no sample was ever sent
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 #pragma once
 // A robot whose sensors fail on purpose: it wraps the simulated plant and,
 // inside the given windows of time, returns an error (kFail), an old reading
-// (kStale: the sample of the window's start, again and again), or blocks the
-// caller for the whole window before answering (kStall, real time only).
+// (kStale: stamped with the window's start, again and again), or blocks the
+// caller before answering (kStall, real time only: `block` per read, or the
+// whole window once when `block` is 0).
 
 #include <chrono>
 #include <memory>
@@ -16,6 +17,7 @@ namespace splitloop::test {
 struct SensorFault {
   enum Kind { kFail, kStale, kStall } kind = kFail;
   TimeNs from = 0, to = 0;  // [from, to) of the time the RC asks for
+  TimeNs block = 0;         // kStall: how long each read in the window blocks
 };
 
 class FaultyRobot final : public plant::Robot {
@@ -31,10 +33,18 @@ class FaultyRobot final : public plant::Robot {
       switch (f.kind) {
         case SensorFault::kFail:
           return Status::kInvalid;
-        case SensorFault::kStale:
-          return inner_->read(f.from, out);  // the same old reading
-        case SensorFault::kStall:
+        case SensorFault::kStale:  // the window's first reading, again and again
           if (!stalled_[i]) {
+            stalled_[i] = true;
+            inner_->read(t, old_);
+          }
+          inner_->advance_to(t);
+          out = old_;
+          return Status::kOk;
+        case SensorFault::kStall:
+          if (f.block > 0) {
+            std::this_thread::sleep_for(std::chrono::nanoseconds(f.block));
+          } else if (!stalled_[i]) {
             stalled_[i] = true;
             std::this_thread::sleep_for(std::chrono::nanoseconds(f.to - f.from));
           }
@@ -50,7 +60,8 @@ class FaultyRobot final : public plant::Robot {
  private:
   std::unique_ptr<plant::SimulatedRobot> inner_;
   std::vector<SensorFault> faults_;
-  std::vector<bool> stalled_;
+  std::vector<bool> stalled_;  // the window's one stall (or first reading) is done
+  plant::JointMeasurement old_;
   std::uint64_t faulty_reads_ = 0;
 };
 
