@@ -10,7 +10,6 @@
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/sweep.hpp"
-#include "splitloop/experiment/yaml_reader.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -46,37 +45,23 @@ int run(const SweepArgs& a) {
   opt.batch.threads = a.threads;
   ProgressBar bar("sweep");
   opt.batch.progress = [&](std::size_t d, std::size_t t) { bar.update(d, t); };
-  const YAML::Node base = experiment::load_yaml(a.scenario);
-  const experiment::SweepResult r = experiment::run_sweep(base, a.scenario, axes, opt);
+  const experiment::SweepResult r = experiment::run_sweep(a.scenario, axes, opt);
 
   std::cout << "mean over " << a.seeds << " seeds of eq. 20 RMS [deg]\n";
   for (const auto& ax : axes) std::cout << std::left << std::setw(22) << ax.key;
   const int n = r.points.empty() ? 0 : static_cast<int>(r.points.front().mean_rms_deg.size());
   for (int j = 1; j <= n; ++j) std::cout << std::setw(12) << ("joint " + std::to_string(j));
   std::cout << "failed\n";
-  nlohmann::json j;
-  j["scenario"] = a.scenario;
-  j["seeds"] = a.seeds;
-  j["axes"] = nlohmann::json::array();
-  for (const auto& ax : axes) j["axes"].push_back({{"key", ax.key}, {"values", ax.values}});
-  j["points"] = nlohmann::json::array();
   for (const auto& p : r.points) {
     for (const auto& v : p.values) std::cout << std::left << std::setw(22) << v;
     for (int i = 0; i < n; ++i)
       std::cout << std::setw(12) << std::fixed << std::setprecision(4) << p.mean_rms_deg[i];
     std::cout.unsetf(std::ios::floatfield);
     std::cout << p.failed << "\n";
-    nlohmann::json per_seed = nlohmann::json::array();
-    for (const auto& run : p.runs)
-      per_seed.push_back(run.error.empty() ? experiment::to_json(run.metrics.rms_deg)
-                                           : nlohmann::json(run.error));
-    j["points"].push_back({{"values", p.values},
-                           {"rms_deg", experiment::to_json(p.mean_rms_deg)},
-                           {"rms_settled_deg", experiment::to_json(p.mean_rms_settled_deg)},
-                           {"max_abs_deg", experiment::to_json(p.mean_max_abs_deg)},
-                           {"failed", p.failed},
-                           {"rms_deg_per_seed", per_seed}});
   }
+  nlohmann::json j = experiment::sweep_json(r);
+  j["scenario"] = a.scenario;
+  j["seeds"] = a.seeds;
   std::cout << r.runs << " runs in " << r.wall_s << " s\n";
   const std::string out = a.out.empty() ? "results/sweep" : a.out;
   experiment::make_dirs(out);

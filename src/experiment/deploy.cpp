@@ -5,7 +5,7 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/system.hpp"
-#include "splitloop/experiment/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 #include "splitloop/net/auth.hpp"
 
 namespace splitloop::experiment {
@@ -71,8 +71,26 @@ std::vector<Override> read_overrides(YamlReader& r) {
 
 }  // namespace
 
-RcDeployment load_rc_config(const std::string& path) {
-  YamlReader top(load_yaml(path), path);
+namespace {
+
+RcDeployment rc_config(const YAML::Node& root, const std::string& path);
+McDeployment mc_config(const YAML::Node& root, const std::string& path);
+
+}  // namespace
+
+RcDeployment load_rc_config(const std::string& path) { return rc_config(load_yaml(path), path); }
+McDeployment load_mc_config(const std::string& path) { return mc_config(load_yaml(path), path); }
+RcDeployment rc_config_from_text(const std::string& yaml, const std::string& path) {
+  return rc_config(parse_yaml(yaml, path), path);
+}
+McDeployment mc_config_from_text(const std::string& yaml, const std::string& path) {
+  return mc_config(parse_yaml(yaml, path), path);
+}
+
+namespace {
+
+RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
+  YamlReader top(root, path);
   RcDeployment d;
   const std::string scenario = relative_to(path, top.string("scenario", ""));
   if (scenario.empty())
@@ -110,8 +128,7 @@ RcDeployment load_rc_config(const std::string& path) {
   return d;
 }
 
-McDeployment load_mc_config(const std::string& path) {
-  const YAML::Node root = load_yaml(path);
+McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   YamlReader top(root, path);
   McDeployment d;
   read_endpoint(top, "bind", "127.0.0.1:47000");
@@ -166,5 +183,7 @@ McDeployment load_mc_config(const std::string& path) {
   top.finish();
   return d;
 }
+
+}  // namespace
 
 }  // namespace splitloop::experiment

@@ -1,12 +1,14 @@
 #include "splitloop/experiment/scenario.hpp"
 
+#include "scenario_yaml.hpp"
+
 #include <cmath>
 #include <filesystem>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/system.hpp"
-#include "splitloop/experiment/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
 namespace {
@@ -306,10 +308,23 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   return sc;
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
-  YAML::Node root = load_yaml(path);
+namespace {
+
+Scenario with_overrides(YAML::Node root, const std::string& file,
+                        const std::vector<Override>& overrides) {
   for (const auto& [key, value] : overrides) set_path(root, key, value);
-  return parse_scenario(root, path);
+  return parse_scenario(root, file);
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  return with_overrides(load_yaml(path), path, overrides);
+}
+
+Scenario scenario_from_text(const std::string& yaml, const std::string& file,
+                            const std::vector<Override>& overrides) {
+  return with_overrides(parse_yaml(yaml, file), file, overrides);
 }
 
 }  // namespace splitloop::experiment

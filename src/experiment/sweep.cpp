@@ -5,7 +5,9 @@
 #include <sstream>
 
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/yaml_reader.hpp"
+#include "scenario_yaml.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
 namespace {
@@ -18,6 +20,67 @@ std::string number_text(double x) {
 }
 
 }  // namespace
+
+bool stable(const RunOutcome& r) {
+  return r.error.empty() && r.metrics.finite && r.metrics.max_abs_deg.maxCoeff() < 5.0;
+}
+
+double mean_safe_periods(const SweepPoint& p) {
+  double sum = 0;
+  for (const auto& r : p.runs) sum += static_cast<double>(r.metrics.safety.safe_ticks);
+  return p.runs.empty() ? 0.0 : sum / static_cast<double>(p.runs.size());
+}
+double oldest_command_ms(const SweepPoint& p) {
+  double m = 0;
+  for (const auto& r : p.runs)
+    if (r.error.empty()) m = std::max(m, r.metrics.command_age_ms.max);
+  return m;
+}
+
+nlohmann::json sweep_json(const SweepResult& s) {
+  nlohmann::json j;
+  j["axes"] = nlohmann::json::array();
+  for (const auto& a : s.axes) j["axes"].push_back({{"key", a.key}, {"values", a.values}});
+  j["points"] = nlohmann::json::array();
+  for (const auto& p : s.points) {
+    nlohmann::json pj = {{"values", p.values},
+                         {"rms_deg", to_json(p.mean_rms_deg)},
+                         {"rms_settled_deg", to_json(p.mean_rms_settled_deg)},
+                         {"max_abs_deg", to_json(p.mean_max_abs_deg)},
+                         {"failed", p.failed},
+                         {"stable_seeds", 0}};
+    nlohmann::json per_seed = nlohmann::json::array();
+    int stable_seeds = 0;
+    for (const auto& r : p.runs) {
+      per_seed.push_back(r.error.empty() ? to_json(r.metrics.rms_deg) : nlohmann::json(r.error));
+      stable_seeds += stable(r);
+    }
+    pj["rms_deg_per_seed"] = per_seed;
+    pj["stable_seeds"] = stable_seeds;
+    pj["safe_periods_mean"] = mean_safe_periods(p);
+    pj["oldest_command_ms"] = oldest_command_ms(p);
+    // the first seed's link and diagnosis, for the explanation
+    if (!p.runs.empty() && p.runs.front().error.empty()) {
+      const Metrics& m = p.runs.front().metrics;
+      pj["command_age_ms"] = {{"mean", m.command_age_ms.mean},
+                              {"p99", m.command_age_ms.p99},
+                              {"max", m.command_age_ms.max}};
+      if (m.model_term_error_rms_nm.size()) {
+        pj["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
+        pj["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);
+      }
+      pj["downlink"] = {{"sent", m.downlink.sent},
+                        {"delivered", m.downlink.delivered},
+                        {"stale", m.downlink.stale},
+                        {"lost", m.downlink.lost}};
+    }
+    j["points"].push_back(pj);
+  }
+  j["wall_s"] = s.wall_s;
+  j["runs"] = s.runs;
+  return j;
+}
+
 
 SweepAxis parse_axis(const std::string& text) {
   const Override kv = parse_override(text);
@@ -56,10 +119,10 @@ SweepAxis parse_axis(const std::string& text) {
   return axis;
 }
 
-std::vector<Scenario> sweep_scenarios(const YAML::Node& base, const std::string& file,
-                                      const std::vector<SweepAxis>& axes,
+std::vector<Scenario> sweep_scenarios(const std::string& file, const std::vector<SweepAxis>& axes,
                                       const SweepOptions& options) {
   if (options.seeds < 1) throw Error(expected_found("--seeds", ">= 1", cat(options.seeds)));
+  const YAML::Node base = load_yaml(file);
   std::size_t points = 1;
   for (const auto& a : axes) points *= a.values.size();
   std::vector<Scenario> out;
@@ -99,10 +162,10 @@ Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::*field) {
   return sum / count;
 }
 
-SweepResult run_sweep(const YAML::Node& base, const std::string& file,
-                      const std::vector<SweepAxis>& axes, const SweepOptions& options) {
+SweepResult run_sweep(const std::string& file, const std::vector<SweepAxis>& axes,
+                      const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<Scenario> scenarios = sweep_scenarios(base, file, axes, options);
+  const std::vector<Scenario> scenarios = sweep_scenarios(file, axes, options);
   std::vector<RunOutcome> outcomes = run_batch(scenarios, options.batch);
   SweepResult result;
   result.axes = axes;

@@ -10,7 +10,7 @@
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
 namespace {
@@ -54,68 +54,6 @@ const SweepPoint* point(const SweepResult& s, const std::vector<std::string>& va
   for (const auto& p : s.points)
     if (p.values == values) return &p;
   return nullptr;
-}
-
-bool stable(const RunOutcome& r) {
-  return r.error.empty() && r.metrics.finite && r.metrics.max_abs_deg.maxCoeff() < 5.0;
-}
-
-/// Over a point's seeds: the mean number of periods the RC spent in its safe
-/// state, and the oldest n^ (or u) it applied [ms].
-double mean_safe_periods(const SweepPoint& p) {
-  double sum = 0;
-  for (const auto& r : p.runs) sum += static_cast<double>(r.metrics.safety.safe_ticks);
-  return p.runs.empty() ? 0.0 : sum / static_cast<double>(p.runs.size());
-}
-double oldest_command_ms(const SweepPoint& p) {
-  double m = 0;
-  for (const auto& r : p.runs)
-    if (r.error.empty()) m = std::max(m, r.metrics.command_age_ms.max);
-  return m;
-}
-
-nlohmann::json sweep_json(const SweepResult& s) {
-  nlohmann::json j;
-  j["axes"] = nlohmann::json::array();
-  for (const auto& a : s.axes) j["axes"].push_back({{"key", a.key}, {"values", a.values}});
-  j["points"] = nlohmann::json::array();
-  for (const auto& p : s.points) {
-    nlohmann::json pj = {{"values", p.values},
-                         {"rms_deg", to_json(p.mean_rms_deg)},
-                         {"rms_settled_deg", to_json(p.mean_rms_settled_deg)},
-                         {"max_abs_deg", to_json(p.mean_max_abs_deg)},
-                         {"failed", p.failed},
-                         {"stable_seeds", 0}};
-    nlohmann::json per_seed = nlohmann::json::array();
-    int stable_seeds = 0;
-    for (const auto& r : p.runs) {
-      per_seed.push_back(r.error.empty() ? to_json(r.metrics.rms_deg) : nlohmann::json(r.error));
-      stable_seeds += stable(r);
-    }
-    pj["rms_deg_per_seed"] = per_seed;
-    pj["stable_seeds"] = stable_seeds;
-    pj["safe_periods_mean"] = mean_safe_periods(p);
-    pj["oldest_command_ms"] = oldest_command_ms(p);
-    // the first seed's link and diagnosis, for the explanation
-    if (!p.runs.empty() && p.runs.front().error.empty()) {
-      const Metrics& m = p.runs.front().metrics;
-      pj["command_age_ms"] = {{"mean", m.command_age_ms.mean},
-                              {"p99", m.command_age_ms.p99},
-                              {"max", m.command_age_ms.max}};
-      if (m.model_term_error_rms_nm.size()) {
-        pj["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
-        pj["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);
-      }
-      pj["downlink"] = {{"sent", m.downlink.sent},
-                        {"delivered", m.downlink.delivered},
-                        {"stale", m.downlink.stale},
-                        {"lost", m.downlink.lost}};
-    }
-    j["points"].push_back(pj);
-  }
-  j["wall_s"] = s.wall_s;
-  j["runs"] = s.runs;
-  return j;
 }
 
 }  // namespace
@@ -194,7 +132,6 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   Table2Report report;
   report.base_file = base_file;
   report.options = options;
-  const YAML::Node base = load_yaml(base_file);
 
   // --- the cases: one batch for all, so both cores stay busy
   std::vector<Scenario> scenarios;
@@ -205,7 +142,7 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
     so.fixed = {{"reference.type", ref_name(c.reference)},
                 {"placement", node::to_string(c.placement)},
                 {"network.t_max_ms", texts({c.t_max_ms})[0]}};
-    for (Scenario& s : sweep_scenarios(base, base_file, {}, so)) scenarios.push_back(std::move(s));
+    for (Scenario& s : sweep_scenarios(base_file, {}, so)) scenarios.push_back(std::move(s));
   }
   BatchOptions batch = options.batch;
   const auto seeds = static_cast<std::size_t>(options.seeds);
@@ -263,22 +200,22 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   const SweepAxis t_max{"network.t_max_ms", texts(kTmaxValues)};
   const SweepAxis loss{"network.loss", texts(kLossValues)};
   so.fixed = {{"placement", "split"}, {"diagnose_model_term", "true"}};
-  report.t_max_sweep = run_sweep(base, base_file, {refs, t_max}, so);
+  report.t_max_sweep = run_sweep(base_file, {refs, t_max}, so);
   so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
-  report.t_max_unguarded_sweep = run_sweep(base, base_file, {refs, t_max}, so);
+  report.t_max_unguarded_sweep = run_sweep(base_file, {refs, t_max}, so);
   so.fixed = {{"placement", "central"}, {"reference.type", "sin"}};
-  report.t_max_central_sweep = run_sweep(base, base_file, {t_max}, so);
+  report.t_max_central_sweep = run_sweep(base_file, {t_max}, so);
   so.fixed = {{"placement", "split"}, {"network.t_max_ms", "30"}, {"diagnose_model_term", "true"}};
-  report.loss_sweep = run_sweep(base, base_file, {refs, loss}, so);
+  report.loss_sweep = run_sweep(base_file, {refs, loss}, so);
   so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
-  report.loss_unguarded_sweep = run_sweep(base, base_file, {refs, loss}, so);
+  report.loss_unguarded_sweep = run_sweep(base_file, {refs, loss}, so);
   so.fixed = {{"reference.type", "sin"}, {"placement", "split"}, {"network.t_max_ms", "30"}};
   report.integrator_sweep =
-      run_sweep(base, base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
+      run_sweep(base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
   so.seeds = std::min(options.seeds, 3);
   so.fixed = {{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}};
   report.beta_sweep = run_sweep(
-      base, base_file,
+      base_file,
       {{"controller.form", {"paper", "compensated"}}, {"controller.beta", texts(kBetaValues)}}, so);
   report.studies_wall_s = seconds_since(t1);
   return report;

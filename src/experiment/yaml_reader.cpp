@@ -1,4 +1,4 @@
-#include "splitloop/experiment/yaml_reader.hpp"
+#include "yaml_reader.hpp"
 
 #include <yaml-cpp/depthguard.h>
 

@@ -11,17 +11,17 @@ namespace splitloop {
 namespace {
 
 experiment::Scenario nominal(const std::string& law, node::Placement p) {
-  YAML::Node root;
-  root["robot"]["urdf"] = test::robot_path("smart3s2_planar.urdf");
-  root["plant"]["quantisation_rad"] = 0;
-  root["uncertainty"]["sign_smoothing"] = 0.01;
-  root["controller"]["law"] = law;
-  root["controller"]["sign_smoothing"] = 0.01;  // the plant's own friction shape
-  root["reference"]["type"] = "sin";
-  root["duration_s"] = 4;
-  root["settling_s"] = 1;
-  root["network"]["t_max_ms"] = 0;
-  experiment::Scenario s = experiment::parse_scenario(root, "nominal");
+  experiment::Scenario s = experiment::scenario_from_text(
+      "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+          "}\n"
+          "plant: {quantisation_rad: 0}\n"
+          "uncertainty: {sign_smoothing: 0.01}\n"
+          "controller: {law: " +
+          law +
+          ", sign_smoothing: 0.01}  # the plant's own friction shape\n"
+          "reference: {type: sin}\n"
+          "duration_s: 4\nsettling_s: 1\nnetwork: {t_max_ms: 0}\n",
+      "nominal");
   s.placement = p;
   return s;
 }

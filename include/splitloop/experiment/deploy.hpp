@@ -27,8 +27,13 @@ struct McDeployment {
   bool authenticated = true;
 };
 
+/// Reads an RC configuration file (and the scenario, model and key it names).
 RcDeployment load_rc_config(const std::string& path);
+/// The same from YAML text; `path` names it and is where relative paths start.
+RcDeployment rc_config_from_text(const std::string& yaml, const std::string& path);
 
+/// Reads an MC configuration file (and every scenario, model and key it names).
 McDeployment load_mc_config(const std::string& path);
+McDeployment mc_config_from_text(const std::string& yaml, const std::string& path);
 
 }  // namespace splitloop::experiment

@@ -3,8 +3,6 @@
 // every key): robot, true vs identified parameters, controller and gains,
 // placement, rates, network, reference, duration, seed.
 
-#include <yaml-cpp/yaml.h>
-
 #include <memory>
 #include <string>
 #include <utility>
@@ -75,8 +73,10 @@ Override parse_override(const std::string& text);
 /// Loads a scenario file, applies the overrides, validates everything.
 /// Relative paths inside are relative to the file's folder.
 Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides = {});
-/// The same from an already loaded YAML tree (`file` names it in messages).
-Scenario parse_scenario(const YAML::Node& root, const std::string& file);
+/// The same from YAML text; `file` names it in messages and is where
+/// relative paths start from (it need not exist).
+Scenario scenario_from_text(const std::string& yaml, const std::string& file,
+                            const std::vector<Override>& overrides = {});
 
 /// The paper's reference of this type for an n = 3 arm (DESIGN section 4):
 /// step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline

@@ -8,6 +8,7 @@
 //   placement=central,split       a list
 //   controller.beta=10            one value
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -43,13 +44,24 @@ struct SweepOptions {
   BatchOptions batch;
 };
 
-/// The scenarios of a sweep, in point-major, seed-minor order.
-std::vector<Scenario> sweep_scenarios(const YAML::Node& base, const std::string& file,
-                                      const std::vector<SweepAxis>& axes,
+/// The scenarios of a sweep of the scenario file `base`, in point-major,
+/// seed-minor order.
+std::vector<Scenario> sweep_scenarios(const std::string& base, const std::vector<SweepAxis>& axes,
                                       const SweepOptions& options);
 
-SweepResult run_sweep(const YAML::Node& base, const std::string& file,
-                      const std::vector<SweepAxis>& axes, const SweepOptions& options);
+SweepResult run_sweep(const std::string& base, const std::vector<SweepAxis>& axes,
+                      const SweepOptions& options);
+
+/// sweep.json: the axes, and per point its values, the mean RMS (whole run,
+/// settled, max |e|), the per-seed RMS, failures, stable seeds, safe
+/// periods, the oldest command, and the first seed's link and eq. 14 figures.
+nlohmann::json sweep_json(const SweepResult& sweep);
+/// A run that stayed stable: built, finite, max |e| below 5 deg.
+bool stable(const RunOutcome& run);
+/// Over a point's seeds: the mean number of periods the RC spent in its safe
+/// state, and the oldest n^ (or u) it applied [ms].
+double mean_safe_periods(const SweepPoint& p);
+double oldest_command_ms(const SweepPoint& p);
 
 /// Mean over runs that finished (finite); NaN-free.
 Vec mean_of(const std::vector<RunOutcome>& runs, Vec Metrics::*field);
