@@ -36,30 +36,35 @@ def session_key(psk, robot, rc_nonce, mc_nonce, session):
     return hashlib.blake2b(ctx, digest_size=32, key=psk).digest()
 
 
-psk = bytes(range(32))
-session, robot = 0x0102030405060708, 7
-sample = struct.pack("<qB", 1000000, 0) + struct.pack("<3d", 0.5, -1.25, 2.0) + \
-    struct.pack("<3d", 0.0, 1.5, -3.0)
-model_term = struct.pack("<Qq", 41, 999000) + struct.pack("<3d", 10.0, -20.5, 0.125)
-nonce = bytes(range(16, 32))
-cookie = bytes(range(0xA0, 0xB0))
-mc_nonce = bytes(range(0x40, 0x50))
-hello = struct.pack("<BI", 2, 1000) + nonce + cookie
+def main():
+    psk = bytes(range(32))
+    session, robot = 0x0102030405060708, 7
+    sample = struct.pack("<qB", 1000000, 0) + struct.pack("<3d", 0.5, -1.25, 2.0) + \
+        struct.pack("<3d", 0.0, 1.5, -3.0)
+    model_term = struct.pack("<Qq", 41, 999000) + struct.pack("<3d", 10.0, -20.5, 0.125)
+    nonce = bytes(range(16, 32))
+    cookie = bytes(range(0xA0, 0xB0))
+    mc_nonce = bytes(range(0x40, 0x50))
+    hello = struct.pack("<BI", 2, 1000) + nonce + cookie
 
-out = {
-    "sample_without_key": datagram(SAMPLE, 3, robot, session, 42, 1234567890123, sample),
-    "sample_with_key": datagram(SAMPLE, 3, robot, session, 42, 1234567890123, sample, psk),
-    "model_term_with_key": datagram(MODEL_TERM, 3, robot, session, 43, -5, model_term, psk),
-    "hello_with_cookie": datagram(HELLO, 3, robot, 0, 1, 77, hello, hello_key(psk, robot)),
-    "cookie": datagram(COOKIE, 3, robot, 0, 1, 78, nonce + cookie, hello_key(psk, robot)),
-    "welcome": datagram(WELCOME, 3, robot, session, 1, 79, nonce + mc_nonce,
-                        session_key(psk, robot, nonce, mc_nonce, session)),
-    "reject_placement": datagram(REJECT, 3, robot, 0, 1, 80,
-                                 struct.pack("<BII", 3, 1, 2) + nonce, hello_key(psk, robot)),
-    "reject_v1_version": datagram(REJECT, 3, robot, 0, 1, 81, struct.pack("<BII", 1, 2, 1),
-                                  hello_key(psk, robot)),
-    "hello_key": hello_key(psk, robot),
-    "session_key": session_key(psk, robot, nonce, mc_nonce, session),
-}
-for name, data in out.items():
-    print(f"{name} ({len(data)} bytes):\n  {data.hex()}")
+    out = {
+        "sample_without_key": datagram(SAMPLE, 3, robot, session, 42, 1234567890123, sample),
+        "sample_with_key": datagram(SAMPLE, 3, robot, session, 42, 1234567890123, sample, psk),
+        "model_term_with_key": datagram(MODEL_TERM, 3, robot, session, 43, -5, model_term, psk),
+        "hello_with_cookie": datagram(HELLO, 3, robot, 0, 1, 77, hello, hello_key(psk, robot)),
+        "cookie": datagram(COOKIE, 3, robot, 0, 1, 78, nonce + cookie, hello_key(psk, robot)),
+        "welcome": datagram(WELCOME, 3, robot, session, 1, 79, nonce + mc_nonce,
+                            session_key(psk, robot, nonce, mc_nonce, session)),
+        "reject_placement": datagram(REJECT, 3, robot, 0, 1, 80,
+                                     struct.pack("<BII", 3, 1, 2) + nonce, hello_key(psk, robot)),
+        "reject_v1_version": datagram(REJECT, 3, robot, 0, 1, 81, struct.pack("<BII", 1, 2, 1),
+                                      hello_key(psk, robot)),
+        "hello_key": hello_key(psk, robot),
+        "session_key": session_key(psk, robot, nonce, mc_nonce, session),
+    }
+    for name, data in out.items():
+        print(f"{name} ({len(data)} bytes):\n  {data.hex()}")
+
+
+if __name__ == "__main__":
+    main()

@@ -188,9 +188,89 @@ class Checker {
       const std::string_view n = e->Value();
       if (n == "link" || n == "joint" || n == "material") element(*e, *rule_for(n), label(*e));
     }
+    tree(root);
   }
 
  private:
+  /// Links and joints form one tree: names unique, every joint between two
+  /// links that exist, every link the child of at most one joint, one root,
+  /// every link reached from it (a cycle is never reached). urdfdom would
+  /// also refuse most of these, but its links point at each other, and a
+  /// cycle it gives up on is never freed.
+  void tree(const TiXmlElement& root) const {
+    struct Node {
+      const TiXmlElement* element;
+      const TiXmlElement* parent_joint = nullptr;
+      std::vector<std::size_t> children;
+      bool reached = false;
+    };
+    std::vector<std::string> names;
+    std::vector<Node> links;
+    const auto find_link = [&](std::string_view name) {
+      for (std::size_t i = 0; i < names.size(); ++i)
+        if (names[i] == name) return static_cast<int>(i);
+      return -1;
+    };
+    for (const TiXmlElement* e = root.FirstChildElement("link"); e;
+         e = e->NextSiblingElement("link")) {
+      const std::string name = e->Attribute("name");
+      if (const int k = find_link(name); k >= 0)
+        throw Error(expected_found(at(*e, label(*e)), "link names given once",
+                                   cat("another at line ", e->Row(), " (the first is at line ",
+                                       links[static_cast<std::size_t>(k)].element->Row(), ")")));
+      names.push_back(name);
+      links.push_back({e, nullptr, {}, false});
+    }
+    std::vector<std::string> joints;
+    for (const TiXmlElement* j = root.FirstChildElement("joint"); j;
+         j = j->NextSiblingElement("joint")) {
+      const std::string name = j->Attribute("name");
+      for (const std::string& other : joints)
+        if (other == name)
+          throw Error(expected_found(at(*j, label(*j)), "joint names given once",
+                                     cat("'", name, "' again")));
+      joints.push_back(name);
+      const std::string parent = j->FirstChildElement("parent")->Attribute("link");
+      const std::string child = j->FirstChildElement("child")->Attribute("link");
+      const int p = find_link(parent), c = find_link(child);
+      if (p < 0)
+        throw Error(expected_found(at(*j, label(*j) + " <parent link>"), "the name of a <link>",
+                                   cat("'", parent, "'")));
+      if (c < 0)
+        throw Error(expected_found(at(*j, label(*j) + " <child link>"), "the name of a <link>",
+                                   cat("'", child, "'")));
+      Node& cn = links[static_cast<std::size_t>(c)];
+      if (cn.parent_joint)
+        throw Error(expected_found(at(*j, label(*j) + " <child link>"),
+                                   "a link that no other joint moves",
+                                   cat("'", child, "', already the child of <joint name=\"",
+                                       cn.parent_joint->Attribute("name"), "\">")));
+      cn.parent_joint = j;
+      links[static_cast<std::size_t>(p)].children.push_back(static_cast<std::size_t>(c));
+    }
+    std::vector<std::size_t> roots;
+    for (std::size_t i = 0; i < links.size(); ++i)
+      if (!links[i].parent_joint) roots.push_back(i);
+    if (roots.size() != 1) {
+      std::string found =
+          roots.empty() ? std::string("none (every link is some joint's child)") : "";
+      for (std::size_t i : roots) found += cat(found.empty() ? "" : ", ", "'", names[i], "'");
+      throw Error(expected_found(at(root, "<robot>"), "one root link (moved by no joint)", found));
+    }
+    std::vector<std::size_t> todo = roots;
+    while (!todo.empty()) {
+      const std::size_t i = todo.back();
+      todo.pop_back();
+      links[i].reached = true;
+      for (std::size_t c : links[i].children) todo.push_back(c);
+    }
+    for (std::size_t i = 0; i < links.size(); ++i)
+      if (!links[i].reached)
+        throw Error(expected_found(at(*links[i].element, label(*links[i].element)),
+                                   cat("a link connected to the root '", names[roots[0]], "'"),
+                                   "one on a cycle of joints"));
+  }
+
   std::string at(const TiXmlElement& e, const std::string& path) const {
     return cat(origin_, ":", e.Row(), ": ", path);
   }
@@ -254,6 +334,25 @@ void check_urdf_text(const std::string& xml, const std::string& origin) {
   if (xml.size() > kMaxUrdfBytes)
     throw Error(expected_found(origin, cat("a URDF of at most ", kMaxUrdfBytes >> 20, " MiB"),
                                cat(xml.size(), " bytes")));
+  // Well-formed UTF-8 without NUL: TinyXML reads a NUL as the end of the
+  // file (the rest would be silently lost) and trusts UTF-8 lead bytes (a
+  // truncated sequence at the end makes it read past the text).
+  for (std::size_t i = 0; i < xml.size();) {
+    const auto c = static_cast<unsigned char>(xml[i]);
+    const std::size_t len = c < 0x80           ? 1
+                            : (c >> 5) == 0x6  ? 2
+                            : (c >> 4) == 0xE  ? 3
+                            : (c >> 3) == 0x1E ? 4
+                                               : 0;
+    bool ok = c != 0 && len > 0 && i + len <= xml.size() && !(c == 0xC0 || c == 0xC1 || c > 0xF4);
+    for (std::size_t k = 1; ok && k < len; ++k)
+      ok = (static_cast<unsigned char>(xml[i + k]) >> 6) == 0x2;
+    if (!ok)
+      throw Error(expected_found(cat(origin, ":", line_at(xml, i)), "UTF-8 text",
+                                 cat(c == 0 ? "a NUL byte" : "an invalid byte", " (0x", std::hex,
+                                     static_cast<int>(c), ")")));
+    i += len;
+  }
   // Element nesting, counted the way an XML parser would (comments, CDATA,
   // processing instructions, declarations and quoted attribute values
   // skipped), stopping at the first element too deep.

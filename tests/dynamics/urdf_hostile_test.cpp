@@ -16,6 +16,7 @@
 namespace splitloop::dynamics {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 std::string read_text(const std::string& path) {
@@ -202,6 +203,42 @@ TEST(UrdfStrict, PhysicallyImpossibleValuesAreNamed) {
   EXPECT_THAT(parse_error(with("effort=\"10\"", "effort=\"0\"")), HasSubstr("<limit effort>"));
 }
 
+TEST(UrdfTree, LinksAndJointsFormOneTree) {
+  const std::string second =
+      "<link name=\"l2\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" ixy=\"0\" "
+      "ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>";
+  const auto joint = [](const std::string& name, const std::string& parent,
+                        const std::string& child) {
+    return "<joint name=\"" + name + "\" type=\"revolute\"><parent link=\"" + parent +
+           "\"/><child link=\"" + child +
+           "\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" "
+           "velocity=\"1\"/></joint>";
+  };
+  const auto robot = [&](const std::string& extra) { return with("</robot>", extra + "</robot>"); };
+  EXPECT_EQ(parse_error(robot(second + joint("j2", "l1", "l2"))), "");
+  EXPECT_THAT(parse_error(robot("<link name=\"l1\"/>")),
+              AllOf(HasSubstr("link names given once"), HasSubstr("the first is at line 9")));
+  EXPECT_THAT(parse_error(robot(second + joint("j1", "l1", "l2"))),
+              AllOf(HasSubstr("joint names given once"), HasSubstr("'j1' again")));
+  EXPECT_THAT(parse_error(robot(second + joint("j2", "nowhere", "l2"))),
+              AllOf(HasSubstr("<joint name=\"j2\"> <parent link>"), HasSubstr("'nowhere'")));
+  EXPECT_THAT(parse_error(robot(second + joint("j2", "l1", "ghost"))),
+              AllOf(HasSubstr("<child link>"), HasSubstr("'ghost'")));
+  EXPECT_THAT(
+      parse_error(robot(second + joint("j2", "base", "l1"))),
+      AllOf(HasSubstr("a link that no other joint moves"), HasSubstr("<joint name=\"j1\">")));
+  EXPECT_THAT(parse_error(robot(second)),
+              AllOf(HasSubstr("one root link"), HasSubstr("'base', 'l2'")));
+  // a cycle (the fuzzer's find: urdfdom gives up on it and never frees its links)
+  EXPECT_THAT(parse_error(robot(second + joint("j2", "l1", "l2") + "<link name=\"l3\"/>" +
+                                joint("j3", "l3", "l3"))),
+              AllOf(HasSubstr("<link name=\"l3\">"), HasSubstr("on a cycle of joints")));
+  std::string cycle = kArm;
+  cycle.replace(cycle.find("<child link=\"l1\"/>"), 19, "<child link=\"base\"/>");
+  EXPECT_THAT(parse_error(cycle),
+              AllOf(HasSubstr("<link name=\"base\">"), HasSubstr("on a cycle of joints")));
+}
+
 // ---------------------------------------------------------------- nesting and size
 
 TEST(UrdfNesting, TenToTheFiveUnclosedElementsAreRefusedNotACrash) {
@@ -236,6 +273,25 @@ TEST(UrdfNesting, SelfClosedElementsDoNotNest) {
   std::string many;
   for (int i = 0; i < 5000; ++i) many += "<gazebo/>";
   EXPECT_EQ(parse_error(with("</robot>", many + "</robot>")), "");
+}
+
+// The fuzzer's find: a UTF-8 lead byte at the very end made TinyXML read past the text.
+TEST(UrdfText, OnlyWellFormedUtf8WithoutNulReachesTheParser) {
+  const std::string xml = kArm;
+  const std::size_t cut = xml.find("<joint name=\"j1\"") + 15;
+  EXPECT_THAT(parse_error(xml.substr(0, cut) + "\xf4" + "2\""),
+              AllOf(HasSubstr("robot.urdf:3"), HasSubstr("expected UTF-8 text"),
+                    HasSubstr("an invalid byte (0xf4)")));
+  for (const std::string& bad : {std::string("\xc0\x80"), std::string("\xed"), std::string("\x80"),
+                                 std::string("\xf8\x88\x80\x80\x80"), std::string(1, '\0')}) {
+    std::string x = xml;
+    x.insert(x.find("arm"), bad);
+    EXPECT_THAT(parse_error(x), HasSubstr("expected UTF-8 text")) << bad.size();
+  }
+  std::string fine = xml;
+  fine.insert(fine.find("<link name=\"base\"/>"),
+              "<!-- Gelenk \xc3\xa4 \xe2\x82\xac \xf0\x9f\xa4\x96 -->");
+  EXPECT_EQ(parse_error(fine), "");
 }
 
 TEST(UrdfSize, AFileBeyondTheLimitIsRefusedBeforeParsing) {

@@ -67,6 +67,8 @@ class McLink {
   void expire(TimeNs now) noexcept;
 
   bool active() const noexcept { return active_.open(); }
+  /// The active session (id, key, window): for diagnostics, tests and fuzzers.
+  const Session& session() const noexcept { return active_; }
   /// Where commands go: the source of the newest valid sample.
   const net::Endpoint& peer() const noexcept { return active_.peer; }
   /// When the newest valid sample of the active session arrived (monotonic).

@@ -62,6 +62,8 @@ class RcLink {
   void new_nonce() noexcept;
 
   bool connected() const noexcept { return session_.open(); }
+  /// The current session (id, key, window): for diagnostics, tests and fuzzers.
+  const Session& session() const noexcept { return session_; }
   const RcLinkCounters& counters() const noexcept { return counters_; }
   /// Why the MC refused (after kRefused), in words naming both sides.
   std::string failure() const;

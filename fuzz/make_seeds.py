@@ -1,0 +1,37 @@
+#!/usr/bin/env python3
+"""Writes the binary seed corpora of wire_fuzz and links_fuzz (run from the
+repository root after a change to the protocol; the text corpora are plain
+files). Datagrams are built by tools/wire_golden.py's encoder."""
+import os
+import struct
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tools"))
+import wire_golden as w  # noqa: E402
+
+psk = bytes(range(32))
+robot, session = 1, 0x1122334455667788
+nonce = bytes(range(16, 32))
+sample = struct.pack("<qB", 1000000, 0) + struct.pack("<3d", 0.1, 0.2, 0.3) + struct.pack("<3d", 0, 0, 0)
+term = struct.pack("<Qq", 1, 1000000) + struct.pack("<3d", 1.0, 2.0, 3.0)
+grams = {
+    "sample": w.datagram(w.SAMPLE, 3, robot, session, 1, 1, sample, psk),
+    "model_term": w.datagram(w.MODEL_TERM, 3, robot, session, 1, 2, term, psk),
+    "torque": w.datagram(w.TORQUE, 3, robot, session, 1, 3, term, psk),
+    "hello": w.datagram(w.HELLO, 3, robot, 0, 1, 4, struct.pack("<BI", 2, 1000) + nonce + bytes(16), psk),
+    "cookie": w.datagram(w.COOKIE, 3, robot, 0, 1, 5, nonce + bytes(16), psk),
+    "welcome": w.datagram(w.WELCOME, 3, robot, session, 1, 6, nonce + bytes(16), psk),
+    "reject": w.datagram(w.REJECT, 3, robot, 0, 1, 7, struct.pack("<BII", 3, 1, 2) + nonce, psk),
+    "hello_v1": w.datagram(w.HELLO, 3, robot, 0, 1, 8, struct.pack("<BI", 2, 1000) + nonce, psk, version=1),
+    "untagged_sample": w.datagram(w.SAMPLE, 3, robot, session, 1, 9, sample),
+}
+root = os.path.join(os.path.dirname(__file__), "corpus")
+for name, d in grams.items():
+    for mode in (0, 1, 3):
+        with open(os.path.join(root, "wire_fuzz", f"{name}_{mode}"), "wb") as f:
+            f.write(bytes([mode]) + d)
+# links: records [to][how][len][bytes], datagrams of at most 255 bytes
+for name, d in grams.items():
+    to = 1 if name in ("model_term", "torque", "cookie", "welcome", "reject") else 0
+    with open(os.path.join(root, "links_fuzz", name), "wb") as f:
+        f.write(bytes([to, 3, len(d)]) + d + bytes([to, 1, len(d)]) + d)
