@@ -10,12 +10,21 @@ target_link_libraries(net_bench PRIVATE splitloop::net splitloop_bench_support s
 
 add_executable(realtime_bench realtime_bench.cpp)
 target_link_libraries(realtime_bench PRIVATE splitloop::experiment splitloop_warnings)
+target_include_directories(realtime_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(realtime_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(hostile_bench hostile_bench.cpp)
+target_link_libraries(hostile_bench PRIVATE splitloop::experiment splitloop_warnings)
+target_include_directories(hostile_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(hostile_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(SPLITLOOP_BUILD_TESTS)
   add_test(NAME bench_smoke.net_bench COMMAND net_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
   set_tests_properties(bench_smoke.net_bench PROPERTIES
     PASS_REGULAR_EXPRESSION "codec_mac/sample +[0-9.]+ +[0-9.]+ +[0-9.]+x")
+  add_test(NAME bench_smoke.hostile_bench COMMAND hostile_bench --quick)
+  set_tests_properties(bench_smoke.hostile_bench PROPERTIES RUN_SERIAL TRUE
+    PASS_REGULAR_EXPRESSION "accepted beyond them: 0\\)")
   add_test(NAME bench_smoke.realtime_bench COMMAND realtime_bench --quick)
   set_tests_properties(bench_smoke.realtime_bench PROPERTIES
     PASS_REGULAR_EXPRESSION "round trip: splitloop .* raw UDP .* ratio")

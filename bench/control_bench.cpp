@@ -72,7 +72,7 @@ void h_block_splitloop(benchmark::State& st, const std::string& m) {
   std::size_t k = 0;
   for (auto _ : st) {
     const std::size_t i = k++ % kStates;
-    benchmark::DoNotOptimize(h.update({0, &f.q[i], &f.v[i], nullptr}, out));
+    benchmark::DoNotOptimize(h.update({0, f.q[i], f.v[i], nullptr}, out));
   }
 }
 /// MuJoCo's share of an H block or a central step from a new state: the
@@ -107,7 +107,7 @@ void lw_block_splitloop(benchmark::State& st, const std::string& m) {
   for (auto _ : st) {
     const std::size_t i = k % kStates;
     benchmark::DoNotOptimize(
-        lw.update({static_cast<TimeNs>(k++) * kNsPerMs, &f.q[i], &f.v[i], &n_hat}, out));
+        lw.update({static_cast<TimeNs>(k++) * kNsPerMs, f.q[i], f.v[i], &n_hat}, out));
   }
 }
 void lw_block_mujoco(benchmark::State& st, const std::string& m) {
@@ -134,7 +134,7 @@ void central_step_splitloop(benchmark::State& st, const std::string& m) {
   for (auto _ : st) {
     const std::size_t i = k % kStates;
     benchmark::DoNotOptimize(
-        c.update({static_cast<TimeNs>(k++) * kNsPerMs, &f.q[i], &f.v[i], nullptr}, out));
+        c.update({static_cast<TimeNs>(k++) * kNsPerMs, f.q[i], f.v[i], nullptr}, out));
   }
 }
 void central_step_mujoco(benchmark::State& st, const std::string& m) {

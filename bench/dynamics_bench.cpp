@@ -199,8 +199,8 @@ void plant_step_splitloop(benchmark::State& st, const std::string& m) {
   TimeNs t = 0;
   for (auto _ : st) {
     const State& s = f.states[k++ % kStates];
-    robot.reset_state(s.q, s.v);
-    robot.write(t, s.u);
+    benchmark::DoNotOptimize(robot.reset_state(s.q, s.v));
+    benchmark::DoNotOptimize(robot.write(t, s.u));
     t += cfg.substep;
     robot.advance_to(t);
     benchmark::DoNotOptimize(robot.q().data());

@@ -39,46 +39,14 @@
 #include "splitloop/node/mc_runtime.hpp"
 #include "splitloop/node/rc_link.hpp"
 #include "splitloop/rt/periodic.hpp"
+#include "support/load.hpp"
 
 namespace sl = splitloop;
 using sl::TimeNs;
 
 namespace {
 
-void pin(int cpu) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  CPU_SET(cpu % static_cast<int>(std::thread::hardware_concurrency()), &set);
-  pthread_setaffinity_np(pthread_self(), sizeof set, &set);
-}
-
-struct Dist {
-  double p50_us = 0, p99_us = 0, max_us = 0;
-  std::uint64_t count = 0;
-};
-Dist dist(const sl::rt::Histogram& h) {
-  return {static_cast<double>(h.percentile(0.5)) / 1e3,
-          static_cast<double>(h.percentile(0.99)) / 1e3, static_cast<double>(h.max()) / 1e3,
-          h.count()};
-}
-nlohmann::json to_json(const Dist& d) {
-  return {{"p50_us", d.p50_us}, {"p99_us", d.p99_us}, {"max_us", d.max_us}, {"count", d.count}};
-}
-std::string text(const Dist& d) {
-  std::ostringstream os;
-  os.precision(4);
-  os << "median " << d.p50_us << " us, p99 " << d.p99_us << " us, max " << d.max_us << " us ("
-     << d.count << ")";
-  return os.str();
-}
-
-sl::net::MacKey fixed_key(std::uint8_t seed) {
-  sl::net::MacKey k;
-  for (std::size_t i = 0; i < k.bytes.size(); ++i)
-    k.bytes[i] = static_cast<std::uint8_t>(seed + 7 * i);
-  k.present = true;
-  return k;
-}
+using namespace sl::bench;
 
 // ---------------------------------------------------------------- round trip
 
@@ -125,7 +93,7 @@ RoundTrip round_trip(int rounds) {
         if (sl::net::decode_header(d, hd) != sl::net::WireError::kNone) continue;
         if (sl::net::verify(d, hd, key) != sl::net::WireError::kNone) continue;
         if (sl::net::decode_sample(d, hd, s) != sl::net::WireError::kNone) continue;
-        h.update({s.t_sample, &s.q, &s.v, nullptr}, o);
+        if (h.update({s.t_sample, s.q, s.v, nullptr}, o) != sl::Status::kOk) continue;
         c.values = o.n_hat;
         c.sample_seq = s.seq;
         c.t_sample = s.t_sample;
@@ -234,133 +202,6 @@ WakeUp wake_up(int loops) {
 }
 
 // ---------------------------------------------------------------- capacity
-
-/// N robots' worth of samples at 1 kHz from one thread, each robot with its
-/// own RcLink (the RC's handshake, session keys and checks, as a real RC
-/// has them), and a kernel-timestamped round trip per robot.
-struct Generator {
-  int n;
-  bool raw;
-  sl::net::MacKey psk = fixed_key(3);
-  sl::net::UdpSocket sock = sl::net::UdpSocket::bind("127.0.0.1:0");
-  sl::net::Endpoint server;
-  struct Robot {
-    std::unique_ptr<sl::node::RcLink> link;
-    std::uint64_t seq = 0;
-    std::array<TimeNs, 1024> sent{};
-    sl::rt::Histogram rtt;
-  };
-  std::vector<Robot> robots;
-  sl::rt::Histogram cycle;
-  std::size_t sample_len = 0;
-
-  Generator(int count, bool raw_mode, sl::net::Endpoint to)
-      : n(count), raw(raw_mode), server(to), robots(static_cast<std::size_t>(count)) {
-    sock.enable_timestamps();
-    for (int i = 0; i < n && !raw; ++i)
-      robots[static_cast<std::size_t>(i)].link = std::make_unique<sl::node::RcLink>(
-          sl::node::RcLinkConfig{static_cast<std::uint32_t>(i + 1), 3, sl::node::Placement::kSplit,
-                                 1000, psk, 100 * sl::kNsPerMs});
-  }
-
-  /// Hands one received datagram to its robot's link; the command, if it was one.
-  const sl::net::Command* deliver(std::span<const std::uint8_t> d, sl::net::Command& c,
-                                  std::uint32_t& id) {
-    sl::net::Header h;
-    const sl::net::WireError e = sl::net::decode_header(d, h);
-    if (e != sl::net::WireError::kNone || h.robot_id < 1 ||
-        h.robot_id > static_cast<std::uint32_t>(n))
-      return nullptr;
-    id = h.robot_id;
-    std::array<std::uint8_t, sl::net::kMaxDatagram> reply{};
-    std::size_t reply_len = 0;
-    const auto ev = robots[id - 1].link->on_datagram(d, h, e, sl::rt::now(), c, reply, reply_len);
-    if (reply_len > 0) sock.send_to({reply.data(), reply_len}, server);
-    return ev == sl::node::RcLink::Event::kCommand ? &c : nullptr;
-  }
-
-  bool handshake() {
-    if (raw) return true;
-    std::array<std::uint8_t, sl::net::kMaxDatagram> buf{};
-    sl::net::Command c;
-    for (const TimeNs until = sl::rt::now() + 5 * sl::kNsPerS; sl::rt::now() < until;) {
-      int pending = 0;
-      for (Robot& r : robots) {
-        if (r.link->connected()) continue;
-        ++pending;
-        if (const std::size_t len = r.link->hello(sl::rt::now(), true, buf); len > 0)
-          sock.send_to({buf.data(), len}, server);
-      }
-      if (pending == 0) return true;
-      sl::net::Endpoint from;
-      for (const TimeNs wait = sl::rt::now() + 10 * sl::kNsPerMs; sl::rt::now() < wait;) {
-        const long got = sock.receive(buf, from);
-        std::uint32_t id = 0;
-        if (got > 0) deliver({buf.data(), static_cast<std::size_t>(got)}, c, id);
-      }
-    }
-    return false;
-  }
-
-  void run(TimeNs duration) {
-    pin(1);
-    sl::net::SendBatch out;
-    sl::net::RecvBatch in;
-    sl::rt::PeriodicTask task(sl::kNsPerMs);
-    const TimeNs end = sl::rt::now() + duration, warm = sl::rt::now() + 200 * sl::kNsPerMs;
-    sl::net::Sample s{0, 0, sl::Vec3(0.1, 0.2, 0.3), sl::Vec3(0.4, 0.5, 0.6)};
-    sl::net::Command c;
-    while (sl::rt::now() < end) {
-      task.wait();
-      const TimeNs t0 = sl::rt::now();
-      for (int i = 0; i < n; ++i) {
-        Robot& r = robots[static_cast<std::size_t>(i)];
-        std::span<std::uint8_t> slot = out.next();
-        if (slot.empty()) {
-          sock.send_batch(out);
-          slot = out.next();
-        }
-        s.seq = ++r.seq;
-        std::size_t len;
-        if (raw) {
-          len = sample_len;
-          const auto id = static_cast<std::uint32_t>(i + 1);
-          std::memcpy(slot.data(), &id, 4);
-          std::memcpy(slot.data() + 4, &s.seq, 8);
-        } else {
-          len = r.link->encode_sample(s, t0, slot);
-          sample_len = len;
-        }
-        r.sent[r.seq % 1024] = sl::node::realtime_now();
-        out.commit(len, server);
-      }
-      sock.send_batch(out);
-      // replies
-      for (int got; (got = sock.receive_batch(in)) > 0;) {
-        for (int k = 0; k < got; ++k) {
-          const std::span<const std::uint8_t> d = in.datagram(k);
-          std::uint32_t id = 0;
-          std::uint64_t seq = 0;
-          if (raw) {
-            std::memcpy(&id, d.data(), 4);
-            std::memcpy(&seq, d.data() + 4, 8);
-          } else if (const sl::net::Command* cmd = deliver(d, c, id)) {
-            seq = cmd->sample_seq;
-          } else {
-            continue;
-          }
-          if (id < 1 || id > static_cast<std::uint32_t>(n)) continue;
-          Robot& r = robots[id - 1];
-          if (in.arrival(k) > 0 && sl::rt::now() > warm && r.seq - seq < 1000)
-            r.rtt.add(in.arrival(k) - r.sent[seq % 1024]);
-        }
-        if (got < sl::net::RecvBatch::kCapacity) break;
-      }
-      cycle.add(sl::rt::now() - t0);
-      task.done();
-    }
-  }
-};
 
 /// Raw batched echo server (the peer): every datagram back to its sender,
 /// cut to the size of a model term.

@@ -4,7 +4,7 @@
 The COMAU SMART3-S2 used as a 3-link planar arm (joints 2, 3 and 5 of the
 robot; 1, 4 and 6 locked) was identified in base parameters gamma_1..gamma_6 by
 Calanca, Capisani, Ferrara, Magnani, "MIMO closed loop identification of an
-industrial robot", IEEE TCST 19(5), 2011 (see ../shared/DESIGN.md section 1).
+industrial robot", IEEE TCST 19(5), 2011 (docs/robots/smart3s2.md).
 
 Base parameters fix only six combinations of the nine planar mass properties
 (m_i, b_i, J_i). This script picks the three link masses (ASSUMED, see

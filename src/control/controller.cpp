@@ -90,8 +90,7 @@ void check_common(const ControllerConfig& c) {
 }
 
 bool inputs_ok(const ControllerInput& in, int n) noexcept {
-  return in.q && in.v && in.q->size() == n && in.v->size() == n && all_finite(*in.q) &&
-         all_finite(*in.v);
+  return in.q.size() == n && in.v.size() == n && all_finite(in.q) && all_finite(in.v);
 }
 
 }  // namespace
@@ -111,10 +110,10 @@ Status InverseDynamicsController::update(const ControllerInput& in,
                                          ControllerOutput& out) noexcept {
   const int n = terms_.nv();
   if (!inputs_ok(in, n)) return Status::kInvalid;
-  const Status s = tracker_.update(in.t, *in.q, *in.v, y_);
+  const Status s = tracker_.update(in.t, in.q, in.v, y_);
   if (s != Status::kOk) return s;
-  u_ = terms_.inertia_times(*in.q, y_);
-  u_ += terms_.n_hat(*in.q, *in.v, true);
+  u_ = terms_.inertia_times(in.q, y_);
+  u_ += terms_.n_hat(in.q, in.v, true);
   if (!all_finite(u_)) return Status::kNotFinite;
   out.u = u_;
   out.y = y_;
@@ -131,7 +130,7 @@ void HBlock::configure(const ControllerConfig& config) {
 
 Status HBlock::update(const ControllerInput& in, ControllerOutput& out) noexcept {
   if (!inputs_ok(in, terms_.nv())) return Status::kInvalid;
-  const Vec& n = terms_.n_hat(*in.q, *in.v, friction_);
+  const Vec& n = terms_.n_hat(in.q, in.v, friction_);
   if (!all_finite(n)) return Status::kNotFinite;
   out.n_hat = n;
   return Status::kOk;
@@ -152,15 +151,15 @@ void LwBlock::configure(const ControllerConfig& config) {
 Status LwBlock::update(const ControllerInput& in, ControllerOutput& out) noexcept {
   const int n = terms_.nv();
   if (!inputs_ok(in, n)) return Status::kInvalid;
-  const Status s = tracker_.update(in.t, *in.q, *in.v, y_);
+  const Status s = tracker_.update(in.t, in.q, in.v, y_);
   if (s != Status::kOk) return s;
-  u_ = terms_.inertia_times(*in.q, y_);  // tau' = B^(q) y
+  u_ = terms_.inertia_times(in.q, y_);  // tau' = B^(q) y
   const bool have_remote = in.remote_n != nullptr && in.remote_n->size() == n;
   if (have_remote) {
     u_ += *in.remote_n;
-    if (friction_on_rc_) u_ += terms_.friction(*in.v);
+    if (friction_on_rc_) u_ += terms_.friction(in.v);
   } else {
-    u_ += terms_.gravity(*in.q);  // nothing from the MC yet: hold against gravity
+    u_ += terms_.gravity(in.q);  // nothing from the MC yet: hold against gravity
   }
   if (!all_finite(u_)) return Status::kNotFinite;
   out.u = u_;

@@ -313,8 +313,8 @@ const Vec& rnea(const Model& model, Data& data, const Vec& q, const Vec& v, cons
 const Vec& inertia_product(const Model& model, Data& data, const Vec& q, const Vec& y) noexcept {
   assert(q.size() == model.nv() && y.size() == model.nv());
   joint_transforms(model, data, q);
-  rnea_any<false, true, false>(model, data, y, y, data.tau);
-  return data.tau;
+  rnea_any<false, true, false>(model, data, y, y, data.By);
+  return data.By;
 }
 
 const Vec& bias(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept {
@@ -339,9 +339,9 @@ const Mat& crba(const Model& model, Data& data, const Vec& q) noexcept {
 }
 
 /// tanh from one exp: cheaper than glibc's tanh (which goes through expm1)
-/// in the plant's inner loop, where it made table2's simulations 6 % faster. Within 3e-16 of std::tanh everywhere, measured
-/// over 1e7 random points; the relative error grows only as |x| -> 0, where
-/// the Coulomb torque it scales vanishes. |x| > 20 is +-1 to double precision.
+/// in the plant's inner loop, where it made table2's simulations 6 % faster. Within 3e-16 of
+/// std::tanh everywhere, measured over 1e7 random points; the relative error grows only as |x| ->
+/// 0, where the Coulomb torque it scales vanishes. |x| > 20 is +-1 to double precision.
 static double smooth_sign(double x) noexcept {
   if (x > 20.0) return 1.0;
   if (x < -20.0) return -1.0;
@@ -399,8 +399,7 @@ void forward_kinematics(const Model& model, Data& data, const Vec& q) noexcept {
 }
 
 double kinetic_energy(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept {
-  crba(model, data, q);
-  return 0.5 * v.dot(data.B * v);
+  return 0.5 * v.dot(inertia_product(model, data, q, v));  // B v without forming B
 }
 
 double potential_energy(const Model& model, Data& data, const Vec& q) noexcept {

@@ -180,6 +180,7 @@ int Model::joint_index(const std::string& name) const noexcept {
 Data::Data(const Model& model)
     : nv(model.nv()),
       tau(Vec::Zero(nv)),
+      By(Vec::Zero(nv)),
       g(Vec::Zero(nv)),
       n(Vec::Zero(nv)),
       friction(Vec::Zero(nv)),

@@ -210,8 +210,7 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
   report.loss_unguarded_sweep = run_sweep(base_file, {refs, loss}, so);
   so.fixed = {{"reference.type", "sin"}, {"placement", "split"}, {"network.t_max_ms", "30"}};
-  report.integrator_sweep =
-      run_sweep(base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
+  report.integrator_sweep = run_sweep(base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
   so.seeds = std::min(options.seeds, 3);
   so.fixed = {{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}};
   report.beta_sweep = run_sweep(
@@ -616,7 +615,8 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
           "comparable to W_max: faster references, heavier payloads, or a smaller W_max. "
           "Central, in contrast, applies the whole switching law late, and degrades from the "
           "first milliseconds of jitter. `controller.friction_on_rc: true` removes the friction "
-          "part of d by computing it on the RC from the fresh sample (DESIGN section 3).\n\n";
+          "part of d by computing it on the RC from the fresh sample (docs/design.md, "
+          "\"Placements\").\n\n";
     md << "## The beta each SOSM form tolerates\n\n"
        << "Central at 0 ms, sinusoid, " << std::min(r.options.seeds, 3)
        << " seeds; stable = finite and max |e| < 5 deg on every seed. ![beta](beta.png)\n\n";

@@ -130,7 +130,7 @@ RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode
     switch (ev.kind) {
       case Kind::kRcTick: {
         const Status read = device.read(ev.t, meas);
-        rc.tick(ev.t, meas, read, rc_out);
+        (void)rc.tick(ev.t, meas, read, rc_out);  // the node counts what its status says
         recorder.rc_period(ev.t, rc_out);
         schedule(ev.t + tm.rc_exec, Kind::kActuate, torques.put(rc_out.u));
         if (rc.tracker()) last_y = rc_out.y;
@@ -147,7 +147,7 @@ RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode
         break;
       case Kind::kMcTick: {
         // periodic (central) or one per fresh sample (split)
-        mc->tick(ev.t, mc_out);
+        (void)mc->tick(ev.t, mc_out);  // likewise; mc_out.send says whether to send
         if (mc->tracker() && mc_out.send) last_y = mc_out.y;
         if (mc_out.send)
           transmit(downlink, result.downlink, ev.t, tm.mc_exec, Kind::kDeliverToRc,

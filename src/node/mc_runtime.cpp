@@ -51,9 +51,14 @@ McRuntime::McRuntime(McRuntimeConfig config)
 
 McRuntime::~McRuntime() = default;
 
+int McRuntime::route(std::uint32_t robot_id) const noexcept {
+  const auto it = index_.find(robot_id);
+  return it == index_.end() ? -1 : it->second;
+}
+
 void McRuntime::serve(Robot& r, TimeNs now, TimeNs arrival) noexcept {
-  r.node.tick(now, r.tick);
-  if (!r.tick.send) return;  // no sample yet, or a command that is not finite (counted)
+  (void)r.node.tick(now, r.tick);  // the node counts its faults; tick.send says it all
+  if (!r.tick.send) return;        // no sample yet, or a command that is not finite (counted)
   const std::size_t len = r.link.encode_command(r.tick.command, now, r.out);
   if (len == 0) return;
   transport_.send(*r.sender, {r.out.data(), len}, r.link.peer(), now);
@@ -87,11 +92,7 @@ void McRuntime::handle(Robot& r, std::span<const std::uint8_t> d, const net::Hea
 
 void McRuntime::drain(TimeNs now) noexcept {
   transport_.drain(
-      result_.unrouted,
-      [&](std::uint32_t id) {
-        const auto it = index_.find(id);
-        return it == index_.end() ? -1 : it->second;
-      },
+      result_.unrouted, [&](std::uint32_t id) { return route(id); },
       [&](int i, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
           const net::Endpoint& from, TimeNs arrival) {
         handle(*robots_[static_cast<std::size_t>(i)], d, h, e, from, arrival, now);

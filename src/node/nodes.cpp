@@ -214,7 +214,7 @@ Status RcNode::tick(TimeNs t, const plant::JointMeasurement& m, Status read, RcT
       out.sample.q = m.q;
       out.sample.v = *v;
     }
-    control::ControllerInput in{m.t, &m.q, v, nullptr};
+    control::ControllerInput in{m.t, m.q, *v, nullptr};
     status = Status::kOk;
     switch (config_.placement) {
       case Placement::kLocal:
@@ -348,7 +348,7 @@ Status McNode::tick(TimeNs /*now*/, McTick& out) noexcept {
   }
   const net::Sample& s = inbox_.get();
   // The error is evaluated at the sample's own time: q_d(t_sample) - q(t_sample).
-  const control::ControllerInput in{s.t_sample, &s.q, &s.v, nullptr};
+  const control::ControllerInput in{s.t_sample, s.q, s.v, nullptr};
   Status status;
   if (config_.placement == Placement::kCentral) {
     // while the RC holds, the law restarts from where the arm is, so that the

@@ -67,6 +67,11 @@ RcRuntime::RcRuntime(RcRuntimeConfig config)
 
 RcRuntime::~RcRuntime() = default;
 
+int RcRuntime::route(std::uint32_t robot_id) const noexcept {
+  const auto it = index_.find(robot_id);
+  return it == index_.end() ? -1 : it->second;
+}
+
 void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h,
                         net::WireError e, TimeNs arrival, TimeNs deadline) noexcept {
   if (r.phase == Phase::kDone || r.phase == Phase::kFailed) {
@@ -127,7 +132,7 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   Status read = r.setup.robot->read(t, r.meas);
   // a read that blocked beyond the sensor bound returned an old reading
   if (ok(read) && rt::now() - asked > r.setup.node.safety.sensor_stale_after) read = Status::kStale;
-  r.node.tick(t, r.meas, read, r.tick);
+  (void)r.node.tick(t, r.meas, read, r.tick);  // the node counts what its status says
   r.node.wrote(r.setup.robot->write(std::max(t, rt::now() - r.t0), r.tick.u));
   r.recorder.rc_period(t, r.tick);
   if (r.tick.send) {
@@ -170,11 +175,7 @@ bool RcRuntime::cycle() {
   const TimeNs deadline = task_->wait();
   // everything that arrived since the last period, for every robot
   transport_.drain(
-      unrouted_,
-      [&](std::uint32_t id) {
-        const auto it = index_.find(id);
-        return it == index_.end() ? -1 : it->second;
-      },
+      unrouted_, [&](std::uint32_t id) { return route(id); },
       [&](int i, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
           const net::Endpoint&, TimeNs arrival) {
         receive(*robots_[static_cast<std::size_t>(i)], d, h, e, arrival, deadline);
@@ -191,6 +192,12 @@ bool RcRuntime::cycle() {
 }
 
 RcRunResult RcRuntime::finish() {
+  // the answers to the last samples are on their way: counted (as late) too
+  for (const TimeNs until = rt::now() + 5 * kNsPerMs; rt::now() < until;)
+    transport_.drain(
+        unrouted_, [&](std::uint32_t id) { return route(id); },
+        [&](int i, std::span<const std::uint8_t>, const net::Header&, net::WireError,
+            const net::Endpoint&, TimeNs) { ++robots_[static_cast<std::size_t>(i)]->late; });
   RcRunResult out;
   out.rt = rt_report_;
   out.cycles = task_ ? task_->stats() : rt::CycleStats{};

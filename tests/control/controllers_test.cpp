@@ -63,9 +63,9 @@ TEST(Blocks, SplitEqualsFullWhenTheModelTermIsFresh) {
     for (int k = 0; k < 50; ++k) {
       const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
       const TimeNs t = k * kNsPerMs;
-      ASSERT_EQ(full.update({t, &q, &v, nullptr}, of), Status::kOk);
-      ASSERT_EQ(h.update({t, &q, &v, nullptr}, oh), Status::kOk);
-      ASSERT_EQ(lw.update({t, &q, &v, &oh.n_hat}, ol), Status::kOk);
+      ASSERT_EQ(full.update({t, q, v, nullptr}, of), Status::kOk);
+      ASSERT_EQ(h.update({t, q, v, nullptr}, oh), Status::kOk);
+      ASSERT_EQ(lw.update({t, q, v, &oh.n_hat}, ol), Status::kOk);
       EXPECT_LE(test::rel_error(ol.u, of.u), 1e-12) << "friction_on_rc " << friction_on_rc;
     }
   }
@@ -81,7 +81,7 @@ TEST(Blocks, LwHoldsAgainstGravityBeforeTheFirstModelTerm) {
   lw.configure(cfg);
   control::ControllerOutput out;
   const Vec q = Vec3(0.3, -0.2, 0.1), v = Vec::Zero(3);
-  EXPECT_EQ(lw.update({0, &q, &v, nullptr}, out), Status::kNoData);
+  EXPECT_EQ(lw.update({0, q, v, nullptr}, out), Status::kNoData);
   EXPECT_TRUE(all_finite(out.u));
 }
 
@@ -95,11 +95,11 @@ TEST(Blocks, RefuseNonFiniteInputsAndKeepTheirOutput) {
   full.configure(cfg);
   control::ControllerOutput out;
   const Vec q = Vec3(0.1, 0.2, 0.3), v = Vec::Zero(3);
-  ASSERT_EQ(full.update({0, &q, &v, nullptr}, out), Status::kOk);
+  ASSERT_EQ(full.update({0, q, v, nullptr}, out), Status::kOk);
   const Vec before = out.u;
   Vec bad = q;
   bad[1] = std::nan("");
-  EXPECT_EQ(full.update({kNsPerMs, &bad, &v, nullptr}, out), Status::kInvalid);
+  EXPECT_EQ(full.update({kNsPerMs, bad, v, nullptr}, out), Status::kInvalid);
   EXPECT_EQ(out.u, before);
 }
 

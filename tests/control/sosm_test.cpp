@@ -104,7 +104,7 @@ TEST(SosmIntegration, DifferenceFormOfTheFeedForward) {
   // q_d' jumps by 0.5 and q_d'' by 1: y takes both (beta * dq_d' + dq_d'') plus dt w
   r.v[0] = 0.5;
   r.a[0] = 3.0;
-  law.update(e, r, y);
+  ASSERT_EQ(law.update(e, r, y), Status::kOk);
   EXPECT_NEAR(y[0], 2.0 + 1.0 + 10.0 * 0.5 + kDt * law.w()[0], 1e-12);
 }
 
@@ -118,8 +118,8 @@ TEST(SosmIntegration, CompensatedFormSubtractsBetaY) {
   paper.reset(e, r);
   comp.reset(e, r);
   Vec yp(1), yc(1);
-  paper.update(e, r, yp);
-  comp.update(e, r, yc);
+  ASSERT_EQ(paper.update(e, r, yp), Status::kOk);
+  ASSERT_EQ(comp.update(e, r, yc), Status::kOk);
   EXPECT_NEAR(yp[0] - yc[0], kDt * 10.0 * 4.0, 1e-12);  // dt beta y_(k-1)
 }
 
@@ -154,7 +154,7 @@ TEST(SosmConvergence, FiniteTimeOnADoubleIntegratorWithBoundedDisturbance) {
   double late_s = 0.0, late_ds = 0.0;
   for (int k = 0; k < 6000; ++k) {  // 6 s
     e.x2[0] = x.s;
-    law.update(e, r, y);
+    ASSERT_EQ(law.update(e, r, y), Status::kOk);
     w = law.w()[0];
     for (int sub = 0; sub < 100; ++sub) {
       const double F = Fbar * std::sin(3.0 * t) * std::cos(0.7 * t);  // |F| <= Fbar
@@ -191,7 +191,7 @@ TEST(SosmConvergence, FailsWhenWIsBelowTheBound) {
   double t = 0.0, worst_late = 0.0;
   for (int k = 0; k < 6000; ++k) {
     e.x2[0] = x.s;
-    law.update(e, r, y);
+    ASSERT_EQ(law.update(e, r, y), Status::kOk);
     for (int sub = 0; sub < 100; ++sub) {
       const double h = kDt / 100;
       x.ds += h * (20.0 * std::sin(3.0 * t) - law.w()[0]);

@@ -1,6 +1,7 @@
-// The SMART3-S2 URDF against the identified closed forms of DESIGN section 1
-// (Calanca et al. 2011): B(q), g(q) and n(q, q') = C q' + g with C from B by
-// the Christoffel symbols, at random states, relative error <= 1e-9.
+// The SMART3-S2 URDF against the identified closed forms of
+// docs/robots/smart3s2.md (Calanca et al. 2011): B(q), g(q) and n(q, q') =
+// C q' + g with C from B by the Christoffel symbols, at random states,
+// relative error <= 1e-9.
 
 #include <cmath>
 

@@ -126,7 +126,7 @@ TEST(SimulatedRobot, QuantisesOnAnOffsetGrid) {
   const dynamics::Model m = smart3();
   dynamics::Data d(m);
   SimulatedRobot r(m, cfg, q0, Vec::Zero(3));
-  r.write(0, dynamics::gravity(m, d, q0));
+  ASSERT_EQ(r.write(0, dynamics::gravity(m, d, q0)), Status::kOk);
   JointMeasurement meas;
   ASSERT_EQ(r.read(0, meas), Status::kOk);
   for (int i = 0; i < 3; ++i) {
@@ -147,8 +147,8 @@ TEST(SimulatedRobot, NoiseHasTheConfiguredSpreadAndIsSeeded) {
   const int samples = 20000;
   JointMeasurement ma, mb;
   for (int k = 0; k < samples; ++k) {
-    a.read(0, ma);
-    b.read(0, mb);
+    ASSERT_EQ(a.read(0, ma), Status::kOk);
+    ASSERT_EQ(b.read(0, mb), Status::kOk);
     ASSERT_EQ(ma.q, mb.q);
     sum2 += ma.q[0] * ma.q[0];
   }

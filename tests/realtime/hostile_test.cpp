@@ -3,9 +3,10 @@
 //   datagrams sent at the RC and the MC during a run: none accepted, every
 //   one counted, control unaffected;
 // - one MC serving 50 robots at 1 kHz on these 2 cores, per-robot p99 round
-//   trip reported. Under sanitizers, 10: the RC process that simulates every
-//   robot's plant runs ~3x slower there and could not keep 50 at 1 kHz (the
-//   MC's capacity is measured by bench/realtime_bench, not here).
+//   trip reported, every datagram accounted for. Under sanitizers, 10: the RC
+//   process that simulates every robot's plant runs ~3x slower there and
+//   could not keep 50 at 1 kHz (the MC's capacity is measured by
+//   bench/realtime_bench, not here).
 
 #include <atomic>
 #include <deque>
@@ -199,8 +200,27 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
       << ", median " << p99[kFleet / 2] << ", max " << p99.back() << "; RC loop "
       << test::read_text(s.path("rc.log")).substr(test::read_text(s.path("rc.log")).find("RC loop"))
       << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
-  // a bound with room for this VM's millisecond stalls; the figures are printed above
-  EXPECT_LT(p99[kFleet / 2], 2000.0);
+  // What must hold, however slow the machine (a sanitizer build on two
+  // cores): every robot connected, no sample refused, every command the MC
+  // sent accounted for at the RC. How fast is realtime_bench's business.
+  std::uint64_t sent = 0, samples = 0, refused = 0;
+  for (const auto& robot : m["robots"]) {
+    sent += robot["commands_sent"].get<std::uint64_t>();
+    samples += robot["samples"].get<std::uint64_t>();
+    refused += robot["received"]["refused_total"].get<std::uint64_t>();
+    EXPECT_EQ(robot["sessions"], 1) << robot["robot_id"];
+  }
+  std::uint64_t accepted = 0, samples_sent = 0;
+  for (int i = 1; i <= kFleet; ++i) {
+    const auto r = test::read_json(s.path("rc/robot_" + std::to_string(i) + "/summary.json"));
+    accepted +=
+        r["received"]["accepted"].get<std::uint64_t>() + r["received"]["late"].get<std::uint64_t>();
+    samples_sent += r["samples_sent"].get<std::uint64_t>();
+  }
+  EXPECT_EQ(refused, 0u);
+  EXPECT_EQ(samples, samples_sent);  // loopback loses nothing
+  EXPECT_LE(accepted, sent);
+  EXPECT_GE(accepted + kFleet, sent);  // a robot's very last answer may come after it exited
 }
 
 }  // namespace

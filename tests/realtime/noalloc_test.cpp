@@ -77,11 +77,13 @@ TEST_P(NoAlloc, SimulatedRobotReadWriteAdvance) {
     m.q = Vec::Zero(n);
     const Vec u = test::random_vec(rng, n, -1, 1);
     AllocCounter c;
+    int failed = 0;
     for (TimeNs t = 0; t < 20 * kNsPerMs; t += kNsPerMs) {
-      robot.read(t, m);
-      robot.write(t + 50'000, u);
+      failed += !ok(robot.read(t, m));
+      failed += !ok(robot.write(t + 50'000, u));
     }
     EXPECT_EQ(c.count(), 0u);
+    EXPECT_EQ(failed, 0);
   }
 }
 
@@ -111,10 +113,11 @@ TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
     for (int k = 0; k < 20; ++k) {
       const Vec q = test::random_vec(rng, n, -1, 1);
       const TimeNs t = k * kNsPerMs;
-      full.update({t, &q, &v, nullptr}, out);
-      h.update({t, &q, &v, nullptr}, out);
-      lw.update({t, &q, &v, &out.n_hat}, out);
-      lw.update({t, &q, &v, nullptr}, out);
+      // (any status: the point is what they allocate)
+      (void)full.update({t, q, v, nullptr}, out);
+      (void)h.update({t, q, v, nullptr}, out);
+      (void)lw.update({t, q, v, &out.n_hat}, out);
+      (void)lw.update({t, q, v, nullptr}, out);
     }
     EXPECT_EQ(c.count(), 0u) << control::to_string(type);
   }
@@ -165,10 +168,10 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
     for (int k = 0; k < 30; ++k) {
       m.t = k * kNsPerMs;
       m.q = Vec::Constant(n, 0.001 * k);
-      rc.tick(m, rt);
+      (void)rc.tick(m, rt);
       if (mc) {
         mc->receive(rt.sample);
-        mc->tick(m.t, mt);
+        (void)mc->tick(m.t, mt);
         if (mt.send) rc.receive(mt.command);
       }
     }

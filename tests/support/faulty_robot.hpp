@@ -36,7 +36,7 @@ class FaultyRobot final : public plant::Robot {
         case SensorFault::kStale:  // the window's first reading, again and again
           if (!stalled_[i]) {
             stalled_[i] = true;
-            inner_->read(t, old_);
+            if (!ok(inner_->read(t, old_))) return Status::kInvalid;
           }
           inner_->advance_to(t);
           out = old_;

@@ -30,7 +30,7 @@ controller:
   beta: 10                   # 1/s, not in the paper: our choice (docs/controller.md)
   alpha_star: 0.9            # Table 1
   w_max: [230, 1330, 10220]  # Table 1, rad/s^3
-  form: compensated          # DESIGN section 2; `paper` is the published form
+  form: compensated          # docs/design.md; `paper` is the published form
   sign_smoothing: 0          # the controller's Coulomb sign: exact, as in the paper
   friction_on_rc: false
 

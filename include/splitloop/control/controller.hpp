@@ -1,5 +1,5 @@
 #pragma once
-// The paper's controller (section 4) as blocks behind one interface.
+// The paper's controller (section 4) as three blocks of one shape.
 //
 //   u = tau' + tau'',  tau' = B^(q) y,  tau'' = n^(q, q')          (eq. 12)
 //   n^ = C^ q' + Fv^ q' + Fd^ sgn(q') + g^(q)   (identified model)
@@ -10,11 +10,13 @@
 // - LwBlock ("lightweight", RC in `split`): reference, law -> y,
 //   tau' = B^(q) y, u = tau' + the newest n^ received. With friction_on_rc
 //   the RC adds Fv^ q' + Fd^ sgn(q') from its fresh sample and the MC's n^
-//   leaves them out (DESIGN section 3).
+//   leaves them out (docs/design.md, placements).
 //
-// configure() is not real time: it validates and allocates. update() is real
-// time: noexcept, allocation-free, returns a Status; it never applies a
-// non-finite output (kNotFinite, output left unchanged).
+// Each block has configure() (not real time: it validates and allocates)
+// and update(in, out) (real time: noexcept, allocation-free, returns a
+// Status; it never applies a non-finite output: kNotFinite, output left
+// unchanged). The RC and the MC node pick the block their placement needs;
+// nothing dispatches on a base class.
 
 #include <memory>
 
@@ -37,23 +39,16 @@ struct ControllerConfig {
 };
 
 struct ControllerInput {
-  TimeNs t = 0;                   // time the sample was taken [ns]
-  const Vec* q = nullptr;         // measured positions [rad]
-  const Vec* v = nullptr;         // estimated velocities [rad/s]
-  const Vec* remote_n = nullptr;  // LwBlock: newest n^ from the MC [N m]; nullptr if none yet
+  TimeNs t;                       // time the sample was taken [ns]
+  const Vec& q;                   // measured positions [rad], size n
+  const Vec& v;                   // estimated velocities [rad/s], size n
+  const Vec* remote_n = nullptr;  // LwBlock only: newest n^ from the MC [N m]; none yet: nullptr
 };
 
 struct ControllerOutput {
   Vec u;      // torque command [N m] (InverseDynamicsController, LwBlock)
   Vec n_hat;  // model term [N m] (HBlock)
   Vec y;      // acceleration command [rad/s^2] (where a law runs)
-};
-
-class Controller {
- public:
-  virtual ~Controller() = default;
-  virtual void configure(const ControllerConfig& config) = 0;
-  virtual Status update(const ControllerInput& in, ControllerOutput& out) noexcept = 0;
 };
 
 /// The identified model's terms, with the controller's Coulomb sign.
@@ -105,10 +100,10 @@ class Tracker {
   Vec rejoin_e0_, rejoin_ev_;
 };
 
-class InverseDynamicsController final : public Controller {
+class InverseDynamicsController {
  public:
-  void configure(const ControllerConfig& config) override;
-  Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+  void configure(const ControllerConfig& config);
+  Status update(const ControllerInput& in, ControllerOutput& out) noexcept;
   void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
     tracker_.rejoin(t, q, v, duration_s);
   }
@@ -121,22 +116,22 @@ class InverseDynamicsController final : public Controller {
   Vec y_, u_;
 };
 
-class HBlock final : public Controller {
+class HBlock {
  public:
-  void configure(const ControllerConfig& config) override;
-  Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+  void configure(const ControllerConfig& config);
+  Status update(const ControllerInput& in, ControllerOutput& out) noexcept;
 
  private:
   ModelTerms terms_;
   bool friction_ = true;
 };
 
-class LwBlock final : public Controller {
+class LwBlock {
  public:
-  void configure(const ControllerConfig& config) override;
+  void configure(const ControllerConfig& config);
   /// Without a remote n^ yet (in.remote_n == nullptr) the RC uses its own
   /// g^(q) in its place, and says so with Status::kNoData.
-  Status update(const ControllerInput& in, ControllerOutput& out) noexcept override;
+  Status update(const ControllerInput& in, ControllerOutput& out) noexcept;
   const Tracker& tracker() const noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
   /// After a safe-state hold: the law restarts and rejoins the reference from (q, v).

@@ -8,9 +8,9 @@
 // - SosmLaw: the paper's sub-optimal second-order sliding mode (eq. 6-10,
 //   Bartolini-Ferrara-Usai), y integrated from w (eq. 7) in difference form:
 //     y_k = y_(k-1) + dt w_k + (q_d''_k - q_d''_(k-1)) + beta (q_d'_k - q_d'_(k-1))
-//   and, in the compensated form (default, DESIGN section 2), - dt beta y_(k-1),
-//   which cancels the known -beta y inside eq. 8's uncertainty:
-//   s'' = eta' + beta eta - w.
+//   and, in the compensated form (the default; docs/design.md, the SOSM's
+//   integration), - dt beta y_(k-1), which cancels the known -beta y inside
+//   eq. 8's uncertainty: s'' = eta' + beta eta - w.
 // - PdLaw: computed-torque PD, y = q_d'' + kd x2 + kp x1.
 // - SmcLaw: first-order sliding mode, y = q_d'' + beta x2 + k sgn(s), with
 //   sgn the sign or, with a boundary layer phi > 0, sat(s / phi).

@@ -1,5 +1,6 @@
 #pragma once
-// Reference trajectories q_d(t) with three derivatives (DESIGN section 4).
+// Reference trajectories q_d(t) with three derivatives (docs/design.md, the
+// references).
 //
 // step:   q_d = base + A H(t - t_step)
 // sin:    q_d = base + A sin(2 pi f t)
@@ -7,7 +8,7 @@
 //
 // Where a derivative does not exist (the step's jump, the spline's velocity
 // corners) it is a Dirac impulse, and we use 0: the SOSM's difference form of
-// the integrated feed-forward (DESIGN section 2) then still carries the jump
+// the integrated feed-forward (docs/design.md) then still carries the jump
 // of q_d' into y through beta (q_d'_k - q_d'_(k-1)), which is exactly the
 // integral of beta q_d'' across the corner.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// Joint velocity from sampled positions (DESIGN section 2: q' is needed, s'
+// Joint velocity from sampled positions (docs/design.md: q' is needed, s'
 // is not). Runs on the RC at its control period, from evenly spaced samples.
 //
 // - Filtered difference (default): v_raw = (q_k - q_(k-1)) / dt, then a

@@ -7,15 +7,16 @@
 
 namespace splitloop {
 
-enum class Status : std::uint8_t {
-  kOk = 0,
-  kNotFinite,    // an input or result held NaN or Inf; nothing was applied
-  kBadSize,      // a vector did not have the model's joint count
-  kNotPositive,  // a matrix that must be positive definite was not
-  kSaturated,    // a limit clipped the value (the clipped value was applied)
-  kNoData,       // nothing valid has arrived yet
-  kStale,        // the newest valid input is older than allowed
-  kInvalid,      // malformed, unauthenticated or out-of-range input; dropped
+/// [[nodiscard]]: a status that is dropped is a failure nobody saw.
+enum class [[nodiscard]] Status : std::uint8_t{
+    kOk = 0,
+    kNotFinite,    // an input or result held NaN or Inf; nothing was applied
+    kBadSize,      // a vector did not have the model's joint count
+    kNotPositive,  // a matrix that must be positive definite was not
+    kSaturated,    // a limit clipped the value (the clipped value was applied)
+    kNoData,       // nothing valid has arrived yet
+    kStale,        // the newest valid input is older than allowed
+    kInvalid,      // malformed, unauthenticated or out-of-range input; dropped
 };
 
 constexpr std::string_view to_string(Status s) noexcept {

@@ -28,7 +28,7 @@ const Vec& gravity(const Model& model, Data& data, const Vec& q) noexcept;
 const Mat& crba(const Model& model, Data& data, const Vec& q) noexcept;
 
 /// B(q) y without forming B: RNEA with no gravity and no velocity, O(n).
-/// Writes data.tau.
+/// Writes data.By.
 const Vec& inertia_product(const Model& model, Data& data, const Vec& q, const Vec& y) noexcept;
 
 /// Friction torques of the model's joints at velocity v. Writes data.friction.
@@ -47,7 +47,7 @@ Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec&
 /// World poses of all joint frames at q. Writes data.world_rot, data.world_pos.
 void forward_kinematics(const Model& model, Data& data, const Vec& q) noexcept;
 
-/// Kinetic energy 1/2 v' B(q) v [J]. Writes data.B.
+/// Kinetic energy 1/2 v' B(q) v [J]. Writes data.By (= B v).
 double kinetic_energy(const Model& model, Data& data, const Vec& q, const Vec& v) noexcept;
 
 /// Potential energy -sum_i m_i gravity . c_i [J], zero with every centre of

@@ -12,7 +12,7 @@ namespace splitloop::dynamics {
 struct Data {
   explicit Data(const Model& model);
 
-  int nv;
+  int nv = 0;  // the model's joint count
 
   // Per-joint kinematics (joint i relative to its parent), filled by every
   // algorithm: the joint rotation is R0 Rz(q), kept as (cos q, sin q).
@@ -30,6 +30,7 @@ struct Data {
 
   // Results (each documented by the algorithm that writes it).
   Vec tau;       // rnea: inverse dynamics [N m]
+  Vec By;        // inertia_product: B(q) y [N m]
   Vec g;         // gravity: g(q) [N m]
   Vec n;         // bias: C(q,v) v + g(q) [N m]
   Vec friction;  // friction_torque: [N m]

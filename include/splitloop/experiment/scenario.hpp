@@ -78,8 +78,8 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
 Scenario scenario_from_text(const std::string& yaml, const std::string& file,
                             const std::vector<Override>& overrides = {});
 
-/// The paper's reference of this type for an n = 3 arm (DESIGN section 4):
-/// step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline
+/// The paper's reference of this type for an n = 3 arm (docs/design.md, the
+/// references): step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline
 /// +-(70, 40, 60) deg/s, period 6 s, q_d(0) = (-20, 0, 0) deg.
 control::ReferenceSpec paper_reference(control::ReferenceType type, int n);
 

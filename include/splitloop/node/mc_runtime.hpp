@@ -90,6 +90,8 @@ class McRuntime {
 
  private:
   struct Robot;
+  /// The index in robots_ of a robot id, or -1.
+  int route(std::uint32_t robot_id) const noexcept;
   void handle(Robot& r, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
               const net::Endpoint& from, TimeNs arrival, TimeNs now) noexcept;
   void serve(Robot& r, TimeNs now, TimeNs arrival) noexcept;

@@ -8,7 +8,7 @@
 // noexcept and allocation-free. Each node keeps its own counters, so every
 // runtime reports the same figures (run_record.hpp).
 //
-// Placements (docs/design.md, "Placements"):
+// Placements (docs/design.md, placements):
 //   local   - RC computes everything (paper's "standard structure", 500 Hz)
 //   central - MC computes u = B^ y + n^ from the newest sample; RC forwards it
 //   split   - MC computes n^ (H); RC computes the reference, the SOSM and

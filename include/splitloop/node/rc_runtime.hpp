@@ -95,6 +95,8 @@ class RcRuntime {
 
  private:
   struct Robot;
+  /// The index in robots_ of a robot id, or -1.
+  int route(std::uint32_t robot_id) const noexcept;
   void receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
                TimeNs arrival, TimeNs deadline) noexcept;
   void period(Robot& r, TimeNs deadline) noexcept;
