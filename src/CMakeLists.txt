@@ -39,5 +39,6 @@ splitloop_module(node
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
           experiment/system.cpp experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
-          experiment/table2.cpp experiment/deploy.cpp experiment/realtime_results.cpp
+          experiment/table2.cpp experiment/table2_results.cpp
+          experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
   DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)

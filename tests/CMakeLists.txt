@@ -37,13 +37,20 @@ splitloop_test(net_tests
   SOURCES net/channel_test.cpp net/wire_test.cpp net/key_file_test.cpp
   LIBS splitloop::net)
 
+splitloop_test(rt_tests
+  SOURCES rt/periodic_test.cpp
+  LIBS splitloop::rt)
+
 splitloop_test(node_tests
-  SOURCES node/cosim_test.cpp node/safety_test.cpp node/sender_test.cpp
+  SOURCES node/nodes_test.cpp node/cosim_test.cpp node/safety_test.cpp node/sender_test.cpp
   LIBS splitloop::experiment)
 
 splitloop_test(experiment_tests
-  SOURCES experiment/scenario_test.cpp experiment/deploy_test.cpp
+  SOURCES experiment/scenario_test.cpp experiment/deploy_test.cpp experiment/yaml_reader_test.cpp
+          experiment/metrics_test.cpp experiment/sweep_test.cpp
   LIBS splitloop::experiment)
+# the YAML reader is private to the module: its test reads its header from src/
+target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 
 # Its own binary: it replaces the global operator new to count allocations.
 splitloop_test(realtime_noalloc_tests

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
+#include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/realtime_results.hpp"
 #include "splitloop/experiment/scenario.hpp"
@@ -30,12 +31,6 @@ struct LoopbackArgs {
   bool strict = false;
   bool no_key = false;
 };
-
-std::string quote_overrides(const std::vector<std::string>& set) {
-  std::string joined;
-  for (const auto& s : set) joined += (joined.empty() ? "" : ";") + s;
-  return joined;
-}
 
 nlohmann::json read_json(const std::string& path) {
   std::ifstream f(path);
@@ -58,17 +53,16 @@ int run(const LoopbackArgs& a) {
   const std::string scenario = std::filesystem::absolute(a.scenario).string();
   const std::string key = a.no_key ? "none" : out + "/robot.key";
   if (!a.no_key) net::write_key_file(key);
-  const std::string rt =
-      cat("realtime: {priority: ", a.priority, ", strict: ", a.strict ? "true" : "false", "}\n");
-  const std::string overrides_line =
-      a.set.empty() ? "" : "    scenario_set: \"" + quote_overrides(a.set) + "\"\n";
-
-  experiment::write_file(
-      out + "/mc.yaml",
-      "# written by splitloop loopback\nbind: 127.0.0.1:0\naddress_file: mc.address\n"
-      "out: mc\n" +
-          rt + "robots:\n  - id: 1\n    key: " + key +
-          "\n    log: true\n    scenario: " + scenario + "\n" + overrides_line);
+  rt::RtSettings realtime;
+  realtime.priority = a.priority;
+  realtime.strict = a.strict;
+  experiment::McFile mcf;
+  mcf.bind = "127.0.0.1:0";
+  mcf.address_file = "mc.address";
+  mcf.out = "mc";
+  mcf.realtime = realtime;
+  mcf.robots.push_back({1, 1, key, scenario, overrides, true});  // central: the law's log
+  experiment::write_file(out + "/mc.yaml", experiment::to_yaml(mcf));
   rt::ChildProcess mc({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log",
                       "/proc/self/exe");
   // wait for the MC to listen
@@ -85,11 +79,14 @@ int run(const LoopbackArgs& a) {
   }
   if (address.empty())
     throw Error("the MC did not start listening within 5 s (see " + out + "/mc.log)");
-  experiment::write_file(
-      out + "/rc.yaml",
-      "# written by splitloop loopback\nscenario: " + scenario + "\nrobot_id: 1\nmc: " + address +
-          "\nbind: 127.0.0.1:0\nkey: " + key + "\nout: rc\n" + rt +
-          (a.set.empty() ? "" : "scenario_set: \"" + quote_overrides(a.set) + "\"\n"));
+  experiment::RcFile rcf;
+  rcf.scenario = scenario;
+  rcf.scenario_set = overrides;
+  rcf.mc = address;
+  rcf.key = key;
+  rcf.out = "rc";
+  rcf.realtime = realtime;
+  experiment::write_file(out + "/rc.yaml", experiment::to_yaml(rcf));
   const auto started = std::chrono::steady_clock::now();
   const int rc_status = rt::ChildProcess({"splitloop", "rc", "--config", out + "/rc.yaml"},
                                          out + "/rc.log", "/proc/self/exe")

@@ -174,11 +174,16 @@ Command add_model_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("model", "Print a robot model (URDF) and B, g, n, tau at a joint state");
   cmd->add_option("file", args->file, "URDF file of a serial arm")->required();
+  // one value per joint, as "--q 0.3 -0.7 1.1" or "--q 0.3,-0.7,1.1"
   cmd->add_option("--q", args->q, "joint positions, one per joint [rad] (default 0)")
-      ->expected(1, kMaxJoints);
-  cmd->add_option("--v", args->v, "joint velocities [rad/s] (default 0)")->expected(1, kMaxJoints);
+      ->expected(1, kMaxJoints)
+      ->delimiter(',');
+  cmd->add_option("--v", args->v, "joint velocities [rad/s] (default 0)")
+      ->expected(1, kMaxJoints)
+      ->delimiter(',');
   cmd->add_option("--a", args->a, "joint accelerations [rad/s^2] (default 0)")
-      ->expected(1, kMaxJoints);
+      ->expected(1, kMaxJoints)
+      ->delimiter(',');
   cmd->add_flag("--deg", args->degrees, "read --q/--v/--a of revolute joints in degrees");
   cmd->add_flag("--json", args->json, "print JSON instead of text");
   return [args] { return run_model(*args); };

@@ -69,7 +69,67 @@ std::vector<Override> read_overrides(YamlReader& r) {
   return out;
 }
 
+YAML::Node realtime_node(const rt::RtSettings& s) {
+  YAML::Node n;
+  n["priority"] = s.priority;
+  n["cpu"] = s.cpu;
+  n["lock_memory"] = s.lock_memory;
+  n["strict"] = s.strict;
+  return n;
+}
+
+std::string joined(const std::vector<Override>& overrides) {
+  std::string out;
+  for (const auto& [k, v] : overrides) out += (out.empty() ? "" : ";") + k + "=" + v;
+  return out;
+}
+
+std::string emit(const YAML::Node& root, const char* who) {
+  YAML::Emitter e;
+  e << YAML::Comment(cat("an ", who, " configuration (docs/realtime.md)")) << root;
+  return std::string(e.c_str()) + "\n";
+}
+
 }  // namespace
+
+std::string to_yaml(const McFile& f) {
+  YAML::Node root;
+  root["bind"] = f.bind;
+  if (!f.address_file.empty()) root["address_file"] = f.address_file;
+  root["out"] = f.out;
+  root["duration_s"] = f.duration_s;
+  root["session_timeout_s"] = f.session_timeout_s;
+  root["realtime"] = realtime_node(f.realtime);
+  if (!f.mirror.empty()) root["mirror"] = f.mirror;
+  for (const McFile::Robot& r : f.robots) {
+    YAML::Node n;
+    n["id"] = r.id;
+    n["count"] = r.count;
+    n["key"] = r.key;
+    n["scenario"] = r.scenario;
+    if (!r.scenario_set.empty()) n["scenario_set"] = joined(r.scenario_set);
+    n["log"] = r.log;
+    root["robots"].push_back(n);
+  }
+  return emit(root, "MC");
+}
+
+std::string to_yaml(const RcFile& f) {
+  YAML::Node root;
+  root["scenario"] = f.scenario;
+  if (!f.scenario_set.empty()) root["scenario_set"] = joined(f.scenario_set);
+  root["robot_id"] = f.robot_id;
+  root["robots"] = f.robots;
+  root["mc"] = f.mc;
+  root["bind"] = f.bind;
+  root["key"] = f.key;
+  root["out"] = f.out;
+  root["realtime"] = realtime_node(f.realtime);
+  root["handshake_timeout_s"] = f.handshake_timeout_s;
+  root["log"] = f.log;
+  if (!f.mirror.empty()) root["mirror"] = f.mirror;
+  return emit(root, "RC");
+}
 
 namespace {
 

@@ -54,6 +54,22 @@ TEST(ModelCommand, DegreesFlagConverts) {
                    nlohmann::json::parse(rad.out)["g"][0].get<double>());
 }
 
+TEST(ModelCommand, ListsTakeCommasAsWellAsSpaces) {
+  // a new user tried the comma form first and got "Could not convert"
+  const auto spaces = test::run(kBin + " model " + kSmart3 + " --q 0.3 -0.7 1.1 --v 1 2 3 --json");
+  ASSERT_EQ(spaces.exit_code, 0) << spaces.out;
+  for (const std::string& form :
+       {std::string(" --q 0.3,-0.7,1.1 --v 1,2,3"), std::string(" --q=0.3,-0.7,1.1 --v 1,2 3")}) {
+    const auto commas = test::run(kBin + " model " + kSmart3 + form + " --json");
+    ASSERT_EQ(commas.exit_code, 0) << form << ": " << commas.out;
+    EXPECT_EQ(nlohmann::json::parse(commas.out)["n"], nlohmann::json::parse(spaces.out)["n"])
+        << form;
+  }
+  const auto empty = test::run(kBin + " model " + kSmart3 + " --q 0.3,,1.1");
+  EXPECT_EQ(empty.exit_code, 2);
+  EXPECT_THAT(empty.out, HasSubstr("error: --q: expected 3 values"));
+}
+
 TEST(ModelCommand, WrongNumberOfValues) {
   const auto r = test::run(kBin + " model " + kSmart3 + " --q 0.1 0.2");
   EXPECT_EQ(r.exit_code, 2);

@@ -140,5 +140,47 @@ TEST_F(DeployConfig, KeysGivenTwiceAreRefusedNamingBothLines) {
               AllOf(HasSubstr("mc.yaml:2: bind"), HasSubstr("first at line 1")));
 }
 
+TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
+  McFile mf;
+  mf.bind = "127.0.0.1:0";
+  mf.address_file = "mc.address";
+  mf.out = "out_mc";
+  mf.duration_s = 3;
+  mf.session_timeout_s = 2;
+  mf.realtime.priority = 0;
+  mf.realtime.lock_memory = false;
+  mf.robots.push_back(
+      {4, 2, key, scenario, {{"placement", "central"}, {"network.t_max_ms", "5"}}, true});
+  const McDeployment m = load_mc_config(write("written_mc.yaml", to_yaml(mf)));
+  ASSERT_EQ(m.runtime.robots.size(), 2u);
+  EXPECT_EQ(m.runtime.robots[1].robot_id, 5u);
+  EXPECT_EQ(m.runtime.robots[0].node.placement, node::Placement::kCentral);
+  EXPECT_EQ(m.runtime.robots[0].downlink.t_max_ms, 5.0);
+  EXPECT_GT(m.runtime.robots[0].log_rows, 0u);
+  EXPECT_EQ(m.runtime.session_timeout, 2 * kNsPerS);
+  EXPECT_EQ(m.runtime.duration, 3 * kNsPerS);
+  EXPECT_FALSE(m.runtime.rt.lock_memory);
+  EXPECT_THAT(m.address_file, HasSubstr("mc.address"));
+
+  RcFile rf;
+  rf.scenario = scenario;
+  rf.scenario_set = {
+      {"duration_s", "2"}, {"settling_s", "1"}, {"controller.w_max", "[100, 200, 300]"}};
+  rf.robot_id = 7;
+  rf.mc = "[::1]:47001";
+  rf.key = "none";
+  rf.handshake_timeout_s = 1.5;
+  rf.log = false;
+  const RcDeployment r = load_rc_config(write("written_rc.yaml", to_yaml(rf)));
+  ASSERT_EQ(r.runtime.robots.size(), 1u);
+  EXPECT_EQ(r.runtime.robots[0].robot_id, 7u);
+  EXPECT_EQ(r.runtime.robots[0].mc.text(), "[::1]:47001");
+  EXPECT_EQ(r.runtime.duration, 2 * kNsPerS);
+  EXPECT_EQ(r.scenarios[0].law.sosm.w_max, Vec(Vec3(100, 200, 300)));
+  EXPECT_EQ(r.runtime.handshake_timeout, from_seconds(1.5));
+  EXPECT_FALSE(r.runtime.log);
+  EXPECT_FALSE(r.authenticated);
+}
+
 }  // namespace
 }  // namespace splitloop::experiment

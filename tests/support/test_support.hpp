@@ -11,6 +11,7 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/core/random.hpp"
+#include "splitloop/core/status.hpp"
 #include "splitloop/core/types.hpp"
 
 namespace splitloop::test {
@@ -58,6 +59,11 @@ double rel_error(const A& a, const B& b, double floor = 1e-12) {
 }
 
 }  // namespace splitloop::test
+
+namespace splitloop {
+/// Statuses print by name in failure messages.
+inline void PrintTo(Status s, std::ostream* os) { *os << to_string(s); }
+}  // namespace splitloop
 
 namespace splitloop::test {
 

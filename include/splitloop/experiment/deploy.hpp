@@ -27,6 +27,46 @@ struct McDeployment {
   bool authenticated = true;
 };
 
+/// The contents of an MC configuration file, for writing one: to_yaml()
+/// writes exactly the keys load_mc_config reads (docs/realtime.md).
+struct McFile {
+  std::string bind = "127.0.0.1:47000";
+  std::string address_file;  // written with the bound address once listening ("" = none)
+  std::string out = "results/mc";
+  double duration_s = 0;  // 0: until SIGINT / SIGTERM
+  double session_timeout_s = 5;
+  rt::RtSettings realtime;
+  std::string mirror;  // "" = none
+  struct Robot {
+    std::uint32_t id = 1;
+    int count = 1;
+    std::string key;  // a key file, or "none"
+    std::string scenario;
+    std::vector<Override> scenario_set;
+    bool log = false;
+  };
+  std::vector<Robot> robots;
+};
+
+/// The contents of an RC configuration file, for writing one.
+struct RcFile {
+  std::string scenario;
+  std::vector<Override> scenario_set;
+  std::uint32_t robot_id = 1;
+  int robots = 1;
+  std::string mc = "127.0.0.1:47000";
+  std::string bind = "127.0.0.1:0";
+  std::string key;  // a key file, or "none"
+  std::string out = "results/rc";
+  rt::RtSettings realtime;
+  double handshake_timeout_s = 5;
+  bool log = true;
+  std::string mirror;
+};
+
+std::string to_yaml(const McFile& file);
+std::string to_yaml(const RcFile& file);
+
 /// Reads an RC configuration file (and the scenario, model and key it names).
 RcDeployment load_rc_config(const std::string& path);
 /// The same from YAML text; `path` names it and is where relative paths start.
