@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(splitloop VERSION 0.1.0 LANGUAGES CXX)
+project(splitloop VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -25,6 +25,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
 add_library(splitloop_warnings INTERFACE)
 target_compile_options(splitloop_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -45,21 +47,27 @@ if(SPLITLOOP_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# splitloop_module(<name> SOURCES ... DEPS ...): one library per folder of src/.
+# splitloop_module(<name> SOURCES ... DEPS ...): one library per folder of
+# src/, installed and exported as splitloop::<name>.
 function(splitloop_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(splitloop_${name} STATIC ${ARG_SOURCES})
   add_library(splitloop::${name} ALIAS splitloop_${name})
+  set_target_properties(splitloop_${name} PROPERTIES EXPORT_NAME ${name}
+                                                     POSITION_INDEPENDENT_CODE ON)
   target_include_directories(splitloop_${name}
-    PUBLIC ${PROJECT_SOURCE_DIR}/include
+    PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
     PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(splitloop_${name} PUBLIC ${ARG_DEPS}
-                        PRIVATE splitloop_warnings ${ARG_PRIVATE_DEPS})
+                        PRIVATE $<BUILD_INTERFACE:splitloop_warnings> ${ARG_PRIVATE_DEPS})
+  set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_${name})
 endfunction()
 
 add_subdirectory(src)
 add_subdirectory(peers)
 add_subdirectory(apps)
+include(cmake/install.cmake)
 
 if(SPLITLOOP_BUILD_TESTS)
   enable_testing()

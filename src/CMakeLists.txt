@@ -3,8 +3,11 @@
 
 add_library(splitloop_core INTERFACE)
 add_library(splitloop::core ALIAS splitloop_core)
-target_include_directories(splitloop_core INTERFACE ${PROJECT_SOURCE_DIR}/include)
+set_target_properties(splitloop_core PROPERTIES EXPORT_NAME core)
+target_include_directories(splitloop_core INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(splitloop_core INTERFACE Eigen3::Eigen)
+set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_core)
 
 splitloop_module(dynamics
   SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
@@ -42,3 +45,10 @@ splitloop_module(experiment
           experiment/table2.cpp experiment/table2_results.cpp
           experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
   DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+
+# splitloop::splitloop: all of it
+add_library(splitloop_all INTERFACE)
+add_library(splitloop::splitloop ALIAS splitloop_all)
+set_target_properties(splitloop_all PROPERTIES EXPORT_NAME splitloop)
+target_link_libraries(splitloop_all INTERFACE splitloop::experiment)
+set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_all)

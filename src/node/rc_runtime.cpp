@@ -172,7 +172,13 @@ void RcRuntime::begin() {
 
 bool RcRuntime::cycle() {
   if (stop_.load()) return false;
-  const TimeNs deadline = task_->wait();
+  const bool more = step(task_->wait());
+  task_->done();
+  return more;
+}
+
+bool RcRuntime::step(TimeNs deadline) {
+  if (stop_.load()) return false;
   // everything that arrived since the last period, for every robot
   transport_.drain(
       unrouted_, [&](std::uint32_t id) { return route(id); },
@@ -187,7 +193,6 @@ bool RcRuntime::cycle() {
     period(*rp, deadline);
   }
   transport_.flush();
-  task_->done();
   return any_active;
 }
 

@@ -179,3 +179,29 @@ TEST(SimulatedRobot, ConfigErrorsNameTheFieldAndTheExpectation) {
 
 }  // namespace
 }  // namespace splitloop::plant
+
+#include "splitloop/plant/handoff_robot.hpp"
+
+namespace splitloop::plant {
+namespace {
+
+TEST(HandoffRobot, PassesTheDriversReadingAndTheRcsTorque) {
+  HandoffRobot port(2);
+  JointMeasurement m;
+  EXPECT_EQ(port.read(5, m), Status::kNoData);  // nothing handed over yet
+  port.measured(Eigen::Vector2d(0.1, 0.2));
+  ASSERT_EQ(port.read(7, m), Status::kOk);
+  EXPECT_EQ(m.t, 7);  // stamped with the period the RC steps
+  EXPECT_EQ(m.q, Vec(Eigen::Vector2d(0.1, 0.2)));
+  port.measured(Eigen::Vector2d(0.1, 0.2), Status::kStale);
+  EXPECT_EQ(port.read(8, m), Status::kStale);
+  EXPECT_EQ(port.write(8, Eigen::Vector2d(3, 4)), Status::kOk);
+  EXPECT_EQ(port.torque(), Vec(Eigen::Vector2d(3, 4)));
+  EXPECT_EQ(port.write(9, Vec::Zero(3)), Status::kBadSize);
+  EXPECT_EQ(port.write(9, Eigen::Vector2d(NAN, 0)), Status::kNotFinite);
+  EXPECT_TRUE(port.refused());
+  EXPECT_EQ(port.torque(), Vec(Eigen::Vector2d(3, 4)));  // the last good one stays
+}
+
+}  // namespace
+}  // namespace splitloop::plant

@@ -88,6 +88,11 @@ class RcRuntime {
   /// One period (sleeps until its deadline first): allocation-free.
   /// False once every robot is done or failed, or stop() was called.
   bool cycle();
+  /// For a driver that owns the loop (plant::HandoffRobot): begin() as
+  /// usual, then each period step(now) instead of cycle(): the same period
+  /// without the sleep, at the driver's monotonic time `now` [ns]
+  /// (rt::now()'s clock). Allocation-free.
+  bool step(TimeNs now);
   /// Gathers the results (allocates).
   RcRunResult finish();
   /// From a signal handler or another thread.

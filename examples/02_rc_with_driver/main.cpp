@@ -1,0 +1,165 @@
+// 02: a Remote Controller driving your own robot driver.
+//
+//   rc_with_driver --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]
+//
+// The driver is yours: a class implementing splitloop::plant::Robot. Here it
+// stands in for hardware with a thread of its own that runs the arm (a
+// simulated one, so that the example runs anywhere) at 4 kHz and applies
+// each torque 0.3 ms after it is commanded, as a fieldbus would. The RC's
+// real-time loop calls read() and write() once per period; they must not
+// block, allocate or lock, so the two threads meet in lock-free mailboxes.
+// Run `splitloop mc` with the same scenario and key first.
+#include <atomic>
+#include <cstring>
+#include <iostream>
+#include <splitloop/core/error.hpp>
+#include <splitloop/experiment/scenario.hpp>
+#include <splitloop/experiment/system.hpp>
+#include <splitloop/net/auth.hpp>
+#include <splitloop/node/rc_runtime.hpp>
+#include <splitloop/rt/periodic.hpp>
+#include <thread>
+
+namespace sl = splitloop;
+
+/// The newest value from one thread to another, without a lock or a data
+/// race: a triple buffer. The writer fills its own slot and swaps it with
+/// the "ready" one; the reader swaps the ready one for its own when a newer
+/// value is there. Neither ever waits.
+template <typename T>
+class Latest {
+ public:
+  void put(const T& value) noexcept {  // the writer's thread only
+    slots_[write_] = value;
+    write_ = ready_.exchange(write_ | kFresh, std::memory_order_acq_rel) & kSlot;
+  }
+  const T& get() noexcept {  // the reader's thread only
+    if (ready_.load(std::memory_order_relaxed) & kFresh)
+      read_ = ready_.exchange(read_, std::memory_order_acq_rel) & kSlot;
+    return slots_[read_];
+  }
+
+ private:
+  static constexpr int kSlot = 3, kFresh = 4;
+  T slots_[3]{};
+  std::atomic<int> ready_{0};
+  int write_ = 1, read_ = 2;
+};
+
+/// The stand-in for your hardware and its driver.
+class StandInArm final : public sl::plant::Robot {
+ public:
+  explicit StandInArm(std::unique_ptr<sl::plant::SimulatedRobot> arm) : arm_(std::move(arm)) {
+    readings_.put({arm_->q(), true});
+    hardware_ = std::thread([this] { run(); });
+  }
+  ~StandInArm() override {
+    stop_.store(true);
+    hardware_.join();
+  }
+  int dof() const noexcept override { return arm_->dof(); }
+
+  // the RC's loop: the newest reading the hardware published (never blocks)
+  sl::Status read(sl::TimeNs t, sl::plant::JointMeasurement& out) noexcept override {
+    const Reading& r = readings_.get();
+    out.t = t;  // sampled on the RC's own period clock
+    out.q = r.q;
+    return r.ok ? sl::Status::kOk : sl::Status::kNoData;
+  }
+  // the RC's loop: hand the torque to the hardware thread (never blocks)
+  sl::Status write(sl::TimeNs, const sl::Vec& u) noexcept override {
+    if (u.size() != dof() || !sl::all_finite(u)) return sl::Status::kNotFinite;
+    commands_.put({u, sl::rt::now()});
+    return sl::Status::kOk;
+  }
+
+ private:
+  struct Reading {
+    sl::Vec q;
+    bool ok = false;  // nothing read yet
+  };
+  struct Command {
+    sl::Vec u;
+    sl::TimeNs at = 0;
+  };
+  void run() {
+    // the hardware: 4 kHz, each command applied 0.3 ms after it was sent
+    sl::rt::PeriodicTask task(250'000);
+    const sl::TimeNs start = sl::rt::now();
+    sl::plant::JointMeasurement m;
+    m.q = sl::Vec::Zero(arm_->dof());
+    while (!stop_.load()) {
+      const sl::TimeNs now = task.wait();
+      const Command& c = commands_.get();
+      if (c.u.size() == arm_->dof() && now - c.at >= 300'000) (void)arm_->write(now - start, c.u);
+      if (sl::ok(arm_->read(now - start, m))) readings_.put({m.q, true});
+      task.done();
+    }
+  }
+  std::unique_ptr<sl::plant::SimulatedRobot> arm_;
+  Latest<Reading> readings_;  // hardware -> RC
+  Latest<Command> commands_;  // RC -> hardware
+  std::atomic<bool> stop_{false};
+  std::thread hardware_;
+};
+
+int main(int argc, char** argv) {
+  std::string mc, key,
+      scenario = std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml";
+  double seconds = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--mc")
+      mc = argv[i + 1];
+    else if (a == "--key")
+      key = argv[i + 1];
+    else if (a == "--scenario")
+      scenario = argv[i + 1];
+    else if (a == "--seconds")
+      seconds = std::atof(argv[i + 1]);
+  }
+  if (mc.empty() || key.empty()) {
+    std::cerr
+        << "usage: rc_with_driver --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]\n";
+    return 2;
+  }
+  try {
+    sl::net::crypto_init();
+    const sl::experiment::Scenario sc = sl::experiment::load_scenario(
+        scenario, {{"duration_s", std::to_string(seconds)},
+                   {"settling_s", "0.5"},
+                   {"network.t_max_ms", "0"}});  // the real network's delays are enough here
+    // the RC's part for robot 1 from the scenario, with your driver as the robot
+    sl::node::RcRobotSetup setup = sl::experiment::rc_robot_setup(sc, 1);
+    setup.robot = std::make_unique<StandInArm>(sl::experiment::make_plant(sc));
+    setup.truth = nullptr;  // a real arm's truth is not known: the log shows the readings
+    setup.mc = sl::net::resolve(mc);
+    setup.psk = sl::net::load_key_file(key);
+    sl::node::RcRuntimeConfig cfg;
+    cfg.period = sc.timing.rc_period;
+    cfg.duration = sl::from_seconds(sc.duration_s);
+    cfg.robots.push_back(std::move(setup));
+    sl::node::RcRuntime rc(std::move(cfg));
+    const sl::node::RcRunResult r = rc.run();
+    const sl::node::RcRobotResult& robot = r.robots.at(0);
+    if (!robot.failure.empty()) {
+      std::cerr << "the RC failed: " << robot.failure << "\n";
+      return 1;
+    }
+    // the error against the reference, from the readings the RC logged
+    const sl::node::RunLog& log = robot.run.log;
+    double worst = 0;
+    for (std::size_t k = log.rows() / 2; k < log.rows(); ++k)
+      for (int i = 0; i < log.n; ++i)
+        worst = std::max(worst, std::abs(log.qd[k * log.n + i] - log.q[k * log.n + i]));
+    std::cout << "drove robot 1 for " << seconds << " s: " << robot.link.sessions << " session(s), "
+              << robot.link.received.accepted << " commands accepted, " << robot.run.safety.trips
+              << " safe-state trips, round trip p99 " << robot.round_trip.percentile(0.99) / 1000
+              << " us, worst error in the second "
+              << "half " << worst * 180 / 3.14159265358979 << " deg\n";
+    return r.ok && worst * 180 / 3.14159265358979 < 5 ? 0 : 1;
+  } catch (const sl::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+}

@@ -1,0 +1,105 @@
+// 03: a driver that owns its control loop.
+//
+//   driver_owns_loop --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]
+//
+// The shape of libfranka's Robot::control(callback) and ros2_control's
+// read -> update -> write: the hardware's driver runs the 1 kHz loop and
+// calls you once per period with the joint reading; you return the torque.
+// Here the "driver" is a loop of this program around a simulated arm; the
+// callback hands the reading to a plant::HandoffRobot, steps the RC
+// (RcRuntime::step: receive, control, send; no sleeping), and takes the
+// torque it produced. Run `splitloop mc` with the same scenario and key first.
+#include <iostream>
+#include <splitloop/core/error.hpp>
+#include <splitloop/experiment/scenario.hpp>
+#include <splitloop/experiment/system.hpp>
+#include <splitloop/net/auth.hpp>
+#include <splitloop/node/rc_runtime.hpp>
+#include <splitloop/plant/handoff_robot.hpp>
+#include <splitloop/rt/periodic.hpp>
+
+namespace sl = splitloop;
+
+int main(int argc, char** argv) {
+  std::string mc, key,
+      scenario = std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml";
+  double seconds = 3;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--mc")
+      mc = argv[i + 1];
+    else if (a == "--key")
+      key = argv[i + 1];
+    else if (a == "--scenario")
+      scenario = argv[i + 1];
+    else if (a == "--seconds")
+      seconds = std::atof(argv[i + 1]);
+  }
+  if (mc.empty() || key.empty()) {
+    std::cerr
+        << "usage: driver_owns_loop --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]\n";
+    return 2;
+  }
+  try {
+    sl::net::crypto_init();
+    const sl::experiment::Scenario sc = sl::experiment::load_scenario(
+        scenario, {{"duration_s", std::to_string(seconds)},
+                   {"settling_s", "0.5"},
+                   {"network.t_max_ms", "0"}});  // the real network's delays are enough here
+    const int n = sc.model->nv();
+    // the "hardware" the driver talks to: a simulated arm
+    std::unique_ptr<sl::plant::SimulatedRobot> arm = sl::experiment::make_plant(sc);
+
+    // the RC, with a handoff robot between it and the driver
+    sl::node::RcRobotSetup setup = sl::experiment::rc_robot_setup(sc, 1);
+    auto handoff = std::make_unique<sl::plant::HandoffRobot>(n);
+    sl::plant::HandoffRobot& port = *handoff;
+    setup.robot = std::move(handoff);
+    setup.truth = arm.get();  // simulated here, so the log can show the truth
+    setup.mc = sl::net::resolve(mc);
+    setup.psk = sl::net::load_key_file(key);
+    sl::node::RcRuntimeConfig cfg;
+    cfg.period = sc.timing.rc_period;
+    cfg.duration = sl::from_seconds(sc.duration_s);
+    cfg.robots.push_back(std::move(setup));
+    sl::node::RcRuntime rc(std::move(cfg));
+    rc.begin();
+
+    // the driver's loop and its per-period callback
+    sl::rt::PeriodicTask loop(sc.timing.rc_period);
+    const sl::TimeNs start = sl::rt::now();
+    sl::plant::JointMeasurement reading;
+    bool running = true;
+    while (running) {
+      const sl::TimeNs now = loop.wait();
+      // the driver read the joints...
+      const sl::Status read = arm->read(now - start, reading);
+      // ...and calls back: reading in, one RC period, torque out
+      port.measured(reading.q, read);
+      running = rc.step(now);
+      // ...and commands the torque
+      (void)arm->write(now - start, port.torque());
+      loop.done();
+    }
+    const sl::node::RcRunResult r = rc.finish();
+    const sl::node::RcRobotResult& robot = r.robots.at(0);
+    if (!robot.failure.empty()) {
+      std::cerr << "the RC failed: " << robot.failure << "\n";
+      return 1;
+    }
+    const sl::node::RunLog& log = robot.run.log;
+    double worst = 0;
+    for (std::size_t k = log.rows() / 2; k < log.rows(); ++k)
+      for (int i = 0; i < n; ++i)
+        worst = std::max(worst, std::abs(log.qd[k * n + i] - log.q[k * n + i]));
+    std::cout << "the driver's loop ran " << loop.stats().cycles << " periods ("
+              << loop.stats().missed_periods << " missed); the RC: " << robot.link.sessions
+              << " session(s), " << robot.link.received.accepted << " commands, "
+              << robot.run.safety.trips << " safe-state trips; worst error in the second half "
+              << worst * 180 / 3.14159265358979 << " deg\n";
+    return r.ok && worst * 180 / 3.14159265358979 < 5 ? 0 : 1;
+  } catch (const sl::Error& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 2;
+  }
+}

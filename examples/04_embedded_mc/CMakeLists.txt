@@ -1,0 +1,7 @@
+cmake_minimum_required(VERSION 3.16)
+project(embedded_mc LANGUAGES CXX)
+find_package(splitloop 0.2 CONFIG REQUIRED)
+add_executable(embedded_mc main.cpp)
+target_link_libraries(embedded_mc PRIVATE splitloop::splitloop)
+target_compile_features(embedded_mc PRIVATE cxx_std_20)
+target_compile_definitions(embedded_mc PRIVATE SPLITLOOP_DATA_DIR="${splitloop_DATA_DIR}")
