@@ -119,19 +119,10 @@ double refusal_ns(bool forge) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
-  std::string json_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick")
-      quick = true;
-    else if (a == "--json" && i + 1 < argc)
-      json_path = argv[++i];
-    else {
-      std::cerr << "usage: hostile_bench [--quick] [--json FILE]\n";
-      return 2;
-    }
-  }
+  const Args args = parse_args(argc, argv, "hostile_bench");
+  if (!args.ok) return 2;
+  const bool quick = args.quick;
+  const std::string& json_path = args.json_path;
   sl::net::crypto_init();
   const std::uint64_t per_kind = quick ? 20000 : 1000000;
   const TimeNs flood_time = quick ? sl::kNsPerS : 20 * sl::kNsPerS;

@@ -293,19 +293,10 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
-  std::string json_path;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--quick")
-      quick = true;
-    else if (a == "--json" && i + 1 < argc)
-      json_path = argv[++i];
-    else {
-      std::cerr << "usage: realtime_bench [--quick] [--json FILE]\n";
-      return 2;
-    }
-  }
+  const Args args = parse_args(argc, argv, "realtime_bench");
+  if (!args.ok) return 2;
+  const bool quick = args.quick;
+  const std::string& json_path = args.json_path;
   sl::net::crypto_init();
   nlohmann::json j;
 

@@ -7,6 +7,7 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -21,6 +22,30 @@
 #include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::bench {
+
+/// The two flags every real-time benchmark takes: --quick, --json FILE.
+struct Args {
+  bool quick = false;
+  std::string json_path;
+  bool ok = true;
+};
+inline Args parse_args(int argc, char** argv, const char* program) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--quick") {
+      a.quick = true;
+    } else if (s == "--json" && i + 1 < argc) {
+      a.json_path = argv[++i];
+    } else {
+      std::fprintf(stderr, "%s: expected --quick or --json FILE, found '%s'%s\n", program,
+                   s.c_str(), s == "--json" ? " without a file" : "");
+      a.ok = false;
+      return a;
+    }
+  }
+  return a;
+}
 
 inline void pin(int cpu) {
   cpu_set_t set;
