@@ -11,6 +11,7 @@ set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_core)
 
 splitloop_module(dynamics
   SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
+          dynamics/urdf_write.cpp dynamics/regressor.cpp
   DEPS splitloop::core
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml)
 

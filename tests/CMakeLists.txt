@@ -22,6 +22,7 @@ endfunction()
 splitloop_test(dynamics_tests
   SOURCES dynamics/smart3s2_closed_form_test.cpp dynamics/properties_test.cpp
           dynamics/urdf_test.cpp dynamics/urdf_hostile_test.cpp
+          dynamics/urdf_write_test.cpp dynamics/regressor_test.cpp
   LIBS splitloop::dynamics)
 
 splitloop_test(plant_tests

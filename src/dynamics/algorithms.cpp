@@ -3,6 +3,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "joint_transforms.hpp"
 #include "spatial.hpp"
 
 namespace splitloop::dynamics {
@@ -10,27 +11,6 @@ namespace {
 
 // All loops below work on the canonical joints (axis +z, see CanonicalJoint):
 // the motion subspace S is e_z (angular for revolute, linear for prismatic).
-
-/// Fills data.cos_q, sin_q and trans: the pose of each joint frame in its parent, at q.
-void joint_transforms(const Model& model, Data& data, const Vec& q) noexcept {
-  const int n = model.nv();
-  for (int i = 0; i < n; ++i) {
-    const CanonicalJoint& j = model.canonical(i);
-    if (!j.prismatic) {
-      ::sincos(q[i], &data.sin_q[i], &data.cos_q[i]);
-      data.trans[i] = j.translation;
-    } else {
-      data.cos_q[i] = 1.0;
-      data.sin_q[i] = 0.0;
-      data.trans[i].noalias() = j.translation + j.rotation.matrix.col(2) * q[i];
-    }
-  }
-}
-
-/// The rotation of joint i (child -> parent) at the q of the last joint_transforms.
-inline spatial::JointRotation rotation(const Model& model, const Data& d, int i) noexcept {
-  return {model.canonical(i).rotation, d.cos_q[i], d.sin_q[i]};
-}
 
 /// Recursive Newton-Euler over precomputed transforms. kVel / kAcc drop the
 /// velocity / acceleration terms at compile time (bias and gravity use them);
@@ -41,55 +21,13 @@ template <bool kVel, bool kAcc, bool kGravity = true>
 void rnea_pass(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& out) noexcept {
   using spatial::V3;
   const int n = model.nv();
-  V3 w{}, v{}, dw{};
-  V3 dv = kGravity ? -V3(model.gravity()) : V3{};  // gravity as a fictitious base acceleration
+  Motion m{};
+  if constexpr (kGravity) m.dv = -V3(model.gravity());  // gravity as a fictitious base acceleration
   for (int i = 0; i < n; ++i) {
-    const CanonicalJoint& j = model.canonical(i);
-    const spatial::JointRotation R = rotation(model, d, i);
-    // carry the parent's motion into frame i
-    if (i == 0) {
-      dv = R.transpose_times(dv);
-    } else {
-      const V3 p(d.trans[i]);
-      if constexpr (kVel) {
-        v = R.transpose_times(v + cross(w, p));
-        w = R.transpose_times(w);
-      }
-      dv = R.transpose_times(dv + cross(dw, p));
-      dw = R.transpose_times(dw);
-    }
-    // add the joint's own motion (S = e_z) and the velocity-product terms
-    if constexpr (kVel) {
-      const double s = qd[i];
-      if (!j.prismatic) {
-        w.z += s;
-        dw.x += s * w.y;
-        dw.y -= s * w.x;
-        dv.x += s * v.y;
-        dv.y -= s * v.x;
-      } else {
-        v.z += s;
-        dv.x += s * w.y;
-        dv.y -= s * w.x;
-      }
-    }
-    if constexpr (kAcc) {
-      if (j.prismatic)
-        dv.z += qdd[i];
-      else
-        dw.z += qdd[i];
-    }
-    // f = I a + v x* (I v)
-    const SpatialInertia& I = j.body;
-    const V3 h(I.h);
-    V3 fn = spatial::mul(I.I, dw) + cross(h, dv);
-    V3 ff = I.m * dv - cross(h, dw);
-    if constexpr (kVel) {
-      const V3 nv = spatial::mul(I.I, w) + cross(h, v);
-      const V3 fv = I.m * v - cross(h, w);
-      fn = fn + cross(w, nv) + cross(v, fv);
-      ff = ff + cross(w, fv);
-    }
+    motion_step<kVel, kAcc>(model, d, i, kVel ? qd[i] : 0.0, kAcc ? qdd[i] : 0.0, m);
+    const SpatialInertia& I = model.canonical(i).body;
+    V3 fn, ff;
+    body_force<kVel>(I.m, V3(I.h), I.I, m, fn, ff);
     fn.store(d.fn[i]);
     ff.store(d.ff[i]);
   }
@@ -98,13 +36,8 @@ void rnea_pass(const Model& model, Data& d, const Vec& qd, const Vec& qdd, Vec& 
   for (int i = n - 1; i >= 0; --i) {
     fn = fn + V3(d.fn[i]);
     ff = ff + V3(d.ff[i]);
-    out[i] = model.canonical(i).prismatic ? ff.z : fn.z;
-    if (i > 0) {
-      const spatial::JointRotation R = rotation(model, d, i);
-      const V3 f = R * ff;
-      fn = R * fn + cross(V3(d.trans[i]), f);
-      ff = f;
-    }
+    out[i] = joint_torque(model, i, fn, ff);
+    if (i > 0) force_to_parent(model, d, i, fn, ff);
   }
 }
 

@@ -5,8 +5,8 @@
 // message that names the file, the element, the attribute, what was expected
 // and what was found; none crashes, none loads a silently different model.
 
+#include <cctype>
 #include <fstream>
-#include <regex>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
@@ -36,18 +36,32 @@ struct Occurrence {
   std::string element, attribute, value;
 };
 
+bool name_char(char c) {
+  return std::isalpha(static_cast<unsigned char>(c)) || c == '_' || c == ':';
+}
+
+/// A plain scan, not std::regex: GCC 12 warns inside <regex> under the sanitizers.
 std::vector<Occurrence> attributes(const std::string& xml) {
   std::vector<Occurrence> out;
-  const std::regex tag(R"(<([A-Za-z_]+)([^<>]*)>)");
-  const std::regex attr(R"(([A-Za-z_:]+)=\"([^\"]*)\")");
-  for (auto t = std::sregex_iterator(xml.begin(), xml.end(), tag); t != std::sregex_iterator();
-       ++t) {
-    const std::string body = (*t)[2];
-    const std::size_t body_at = static_cast<std::size_t>(t->position(2));
-    for (auto a = std::sregex_iterator(body.begin(), body.end(), attr); a != std::sregex_iterator();
-         ++a) {
-      const std::size_t at = body_at + static_cast<std::size_t>(a->position(2));
-      out.push_back({at, at + (*a)[2].length(), (*t)[1], (*a)[1], (*a)[2]});
+  for (std::size_t lt = xml.find('<'); lt != std::string::npos; lt = xml.find('<', lt + 1)) {
+    std::size_t at = lt + 1;
+    while (at < xml.size() && name_char(xml[at]) && xml[at] != ':') ++at;
+    const std::string element = xml.substr(lt + 1, at - lt - 1);
+    const std::size_t gt = xml.find_first_of("<>", at);
+    if (element.empty() || gt == std::string::npos || xml[gt] != '>') continue;
+    while (at < gt) {
+      const std::size_t name_begin = at;
+      while (at < gt && name_char(xml[at])) ++at;
+      if (at > name_begin && at + 1 < gt && xml[at] == '=' && xml[at + 1] == '"') {
+        const std::size_t value_begin = at + 2;
+        const std::size_t value_end = xml.find('"', value_begin);
+        if (value_end == std::string::npos || value_end > gt) break;
+        out.push_back({value_begin, value_end, element, xml.substr(name_begin, at - name_begin),
+                       xml.substr(value_begin, value_end - value_begin)});
+        at = value_end + 1;
+      } else {
+        ++at;
+      }
     }
   }
   return out;

@@ -21,4 +21,22 @@ ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin);
 /// load_urdf_spec + Model construction.
 Model load_urdf(const std::string& path);
 
+/// A spec as URDF text: the base link and one link per moving joint, each
+/// with the body's mass properties (its fixed links already merged in), the
+/// joint's origin, axis, limits and <dynamics damping friction>. Loading the
+/// text gives the spec back to rounding (numbers are written shortest
+/// round-trip). URDF cannot carry the Stribeck and sign-smoothing friction
+/// terms: they are left out. Used for MuJoCo's copy of the true plant.
+std::string to_urdf(const ModelSpec& spec);
+
+/// The URDF text `prior_xml` (which parses to a spec with the same joints
+/// and links) with `spec`'s mass properties and friction written in:
+/// each moving link's <inertial> becomes its body's, the links fixed to it
+/// lose theirs (the body's already holds them), each moving joint's
+/// <dynamics> is set. Everything else (visuals, collisions, extensions,
+/// comments) is kept. Throws splitloop::Error naming the joint or link
+/// that does not match.
+std::string update_urdf(const std::string& prior_xml, const ModelSpec& spec,
+                        const std::string& origin);
+
 }  // namespace splitloop::dynamics
