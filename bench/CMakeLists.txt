@@ -24,7 +24,7 @@ if(SPLITLOOP_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "codec_mac/sample +[0-9.]+ +[0-9.]+ +[0-9.]+x")
   add_test(NAME bench_smoke.hostile_bench COMMAND hostile_bench --quick)
   set_tests_properties(bench_smoke.hostile_bench PROPERTIES RUN_SERIAL TRUE
-    PASS_REGULAR_EXPRESSION "accepted beyond them: 0\\)")
+    PASS_REGULAR_EXPRESSION "accepted beyond them: 0;")
   add_test(NAME bench_smoke.realtime_bench COMMAND realtime_bench --quick)
   set_tests_properties(bench_smoke.realtime_bench PROPERTIES
     PASS_REGULAR_EXPRESSION "round trip: splitloop .* raw UDP .* ratio")

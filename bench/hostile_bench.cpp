@@ -227,8 +227,9 @@ int main(int argc, char** argv) {
             << "/s) from another address, while " << kRobots << " robots ran at 1 kHz\n"
             << "  the MC accepted " << accepted << " samples; the robots sent " << samples_sent
             << " (accepted beyond them: "
-            << static_cast<std::int64_t>(accepted) - static_cast<std::int64_t>(samples_sent)
-            << ")\n  refused: " << unauth << " unauthenticated, " << replays
+            << (accepted > samples_sent ? accepted - samples_sent : 0)
+            << "; theirs not accepted, lost at a full socket or late: "
+            << (samples_sent > accepted ? samples_sent - accepted : 0) << ")\n  refused: " << unauth << " unauthenticated, " << replays
             << " replayed or too old, " << other << " other\n"
             << "  round-trip p99 per robot, median / worst [us]: without the flood "
             << quiet.median_p99.p99_us << " / " << quiet.worst_p99.p99_us << ", with it "

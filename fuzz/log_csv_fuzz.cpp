@@ -14,8 +14,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fuzz::refusals_only([&] {
     const node::RunLog log = experiment::read_csv(path);
     const auto cells = log.rows() * static_cast<std::size_t>(log.n);
-    if (log.q.size() != cells || log.u.size() != cells || log.age_ms.size() != log.rows())
+    if (log.q.size() != cells || log.qd.size() != cells || log.u.size() != cells ||
+        log.s.size() != cells || log.y.size() != cells || log.age_ms.size() != log.rows())
       std::abort();
+    for (const auto* optional : {&log.qm, &log.tau})
+      if (!optional->empty() && optional->size() != cells) std::abort();
   });
   return 0;
 }

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "splitloop/core/error.hpp"
 
@@ -30,9 +31,15 @@ void write_csv(const std::string& path, const node::RunLog& log) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
   const int n = log.n;
+  const std::size_t cells = log.rows() * static_cast<std::size_t>(n);
+  // the optional blocks only when the log holds them
+  const bool has_qm = log.qm.size() == cells, has_tau = log.tau.size() == cells;
   std::string header = "t";
-  for (const char* name : {"qd", "q", "e_deg", "u", "s", "y"})
+  for (const char* name : {"qd", "q", "qm", "e_deg", "u", "tau", "s", "y"}) {
+    if ((name == std::string("qm") && !has_qm) || (name == std::string("tau") && !has_tau))
+      continue;
     for (int i = 1; i <= n; ++i) header += cat(",", name, "_", i);
+  }
   header += ",age_ms\n";
   std::fputs(header.c_str(), f);
   char buf[64];
@@ -41,22 +48,24 @@ void write_csv(const std::string& path, const node::RunLog& log) {
     line.clear();
     std::snprintf(buf, sizeof buf, "%.4f", log.t[k]);
     line += buf;
-    const auto col = [&](const std::vector<double>& v, double scale) {
+    const auto col = [&](const std::vector<double>& v) {
       for (int i = 0; i < n; ++i) {
-        std::snprintf(buf, sizeof buf, ",%.9g", v[k * n + i] * scale);
+        std::snprintf(buf, sizeof buf, ",%.9g", v[k * n + i]);
         line += buf;
       }
     };
-    col(log.qd, 1.0);
-    col(log.q, 1.0);
+    col(log.qd);
+    col(log.q);
+    if (has_qm) col(log.qm);
     for (int i = 0; i < n; ++i) {
       std::snprintf(buf, sizeof buf, ",%.9g",
                     (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI);
       line += buf;
     }
-    col(log.u, 1.0);
-    col(log.s, 1.0);
-    col(log.y, 1.0);
+    col(log.u);
+    if (has_tau) col(log.tau);
+    col(log.s);
+    col(log.y);
     std::snprintf(buf, sizeof buf, ",%.4f\n", log.age_ms[k]);
     line += buf;
     std::fputs(line.c_str(), f);
@@ -64,22 +73,36 @@ void write_csv(const std::string& path, const node::RunLog& log) {
   if (std::fclose(f) != 0) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
 }
 
-node::RunLog read_csv(const std::string& path) {
-  std::ifstream f(path);
+Table read_table(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
   if (!f) throw Error(cat("cannot read '", path, "': ", std::strerror(errno)));
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxTableBytes)
+    throw Error(expected_found(path, cat("a CSV file of at most ", kMaxTableBytes >> 20, " MiB"),
+                               cat(bytes >> 20, " MiB")));
+  Table table;
+  table.file = path;
   std::string line;
-  if (!std::getline(f, line) || line.rfind("t,qd_1", 0) != 0)
-    throw Error(expected_found(path + ":1", "a splitloop log header (t,qd_1,...)",
-                               cat("'", line.substr(0, 40), "'")));
-  const auto columns = static_cast<int>(std::count(line.begin(), line.end(), ',')) + 1;
-  if ((columns - 2) % 6 != 0 || columns < 8)
-    throw Error(
-        expected_found(path + ":1", "t, 6 columns per joint and age_ms", cat(columns, " columns")));
-  node::RunLog log;
-  log.n = (columns - 2) / 6;
-  const auto n = static_cast<std::size_t>(log.n);
+  if (!std::getline(f, line) || line.empty())
+    throw Error(expected_found(path + ":1", "a header of column names (t,...)", "nothing"));
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  for (std::size_t at = 0;;) {
+    const std::size_t comma = line.find(',', at);
+    std::string name = line.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    if (name.empty()) throw Error(expected_found(path + ":1", "column names", "an empty name"));
+    for (const std::string& seen : table.names)
+      if (seen == name)
+        throw Error(expected_found(path + ":1", "unique column names", cat("'", name, "' twice")));
+    table.names.push_back(std::move(name));
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  const std::size_t columns = table.names.size();
+  table.columns.resize(columns);
   std::vector<double> row;
   for (int number = 2; std::getline(f, line); ++number) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) continue;
     row.clear();
     const char* p = line.c_str();
@@ -87,29 +110,82 @@ node::RunLog read_csv(const std::string& path) {
       char* end = nullptr;
       row.push_back(std::strtod(p, &end));
       if (end == p)
-        throw Error(expected_found(cat(path, ":", number, ": column ", row.size()), "a number",
-                                   cat("'", std::string(p).substr(0, 20), "'")));
-      if (*end == '\0' || *end == '\r') break;
+        throw Error(
+            expected_found(cat(path, ":", number, ": column ", row.size(), " (",
+                               row.size() <= columns ? table.names[row.size() - 1] : "extra", ")"),
+                           "a number", cat("'", std::string(p).substr(0, 20), "'")));
+      if (*end == '\0') break;
       if (*end != ',')
         throw Error(
             expected_found(cat(path, ":", number), "comma-separated numbers", cat("'", *end, "'")));
       p = end + 1;
     }
-    if (row.size() != static_cast<std::size_t>(columns))
+    if (row.size() != columns)
       throw Error(
           expected_found(cat(path, ":", number), cat(columns, " columns"), cat(row.size())));
-    log.t.push_back(row[0]);
-    const auto put = [&](std::vector<double>& v, std::size_t block) {
-      v.insert(v.end(), row.begin() + 1 + static_cast<long>(block * n),
-               row.begin() + 1 + static_cast<long>((block + 1) * n));
-    };
-    put(log.qd, 0);
-    put(log.q, 1);  // block 2 is e_deg, derived
-    put(log.u, 3);
-    put(log.s, 4);
-    put(log.y, 5);
-    log.age_ms.push_back(row.back());
+    for (std::size_t c = 0; c < columns; ++c) table.columns[c].push_back(row[c]);
   }
+  return table;
+}
+
+int Table::find(const std::string& name) const noexcept {
+  for (std::size_t c = 0; c < names.size(); ++c)
+    if (names[c] == name) return static_cast<int>(c);
+  return -1;
+}
+
+int Table::joints(const std::string& block) const noexcept {
+  int n = 0;
+  while (n < kMaxJoints && find(cat(block, "_", n + 1)) >= 0) ++n;
+  return n;
+}
+
+bool Table::block(const std::string& name, int n, std::vector<double>& out) const {
+  std::vector<int> cols;
+  for (int i = 1; i <= n; ++i) {
+    const int c = find(cat(name, "_", i));
+    if (c < 0) {
+      if (i == 1) return false;
+      throw Error(expected_found(file + ":1", cat("columns ", name, "_1 to ", name, "_", n),
+                                 cat("no ", name, "_", i)));
+    }
+    cols.push_back(c);
+  }
+  const std::size_t rows = this->rows();
+  out.resize(rows * static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < rows; ++k)
+    for (int i = 0; i < n; ++i)
+      out[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)] =
+          columns[static_cast<std::size_t>(cols[static_cast<std::size_t>(i)])][k];
+  return true;
+}
+
+node::RunLog read_csv(const std::string& path) {
+  const Table table = read_table(path);
+  node::RunLog log;
+  log.n = table.joints("q");
+  if (table.find("t") != 0 || log.n == 0)
+    throw Error(
+        expected_found(path + ":1", "a splitloop log header (t, qd_i, q_i, u_i, ...)",
+                       cat("'", table.names.front(), table.names.size() > 1 ? ",...'" : "'")));
+  const std::size_t rows = table.rows();
+  const std::size_t cells = rows * static_cast<std::size_t>(log.n);
+  log.t = table.columns[0];
+  for (auto [name, v] : {std::pair{"qd", &log.qd}, std::pair{"u", &log.u}})
+    if (!table.block(name, log.n, *v))
+      throw Error(
+          expected_found(path + ":1", cat("columns ", name, "_1 to ", name, "_", log.n), "none"));
+  table.block("q", log.n, log.q);
+  table.block("qm", log.n, log.qm);
+  table.block("tau", log.n, log.tau);
+  for (auto* v : {&log.s, &log.y})
+    if (!table.block(v == &log.s ? "s" : "y", log.n, *v))
+      v->assign(cells, std::numeric_limits<double>::quiet_NaN());
+  const int age = table.find("age_ms");
+  if (age >= 0)
+    log.age_ms = table.columns[static_cast<std::size_t>(age)];
+  else
+    log.age_ms.assign(rows, -1.0);
   return log;
 }
 

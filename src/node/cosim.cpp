@@ -122,6 +122,8 @@ RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode
   control::ReferenceSample ref;
   Vec last_y = Vec::Zero(n);  // acceleration command of whichever node runs the law
   Vec d_err = Vec::Zero(n);
+  Vec measured = Vec::Zero(n);
+  Rng log_noise(Rng::derive(cfg.seed, 3));  // the log's sensor reading draws from its own stream
   const control::Tracker* law = rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr);
 
   while (!queue.empty()) {
@@ -170,7 +172,9 @@ RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, RcNode
       case Kind::kLog: {
         robot.advance_to(ev.t);
         reference.sample(ev.t, ref);
-        recorder.row(ev.t, ref.q, robot.q(), robot.commanded_torque(), law, &last_y);
+        robot.measure(measured, log_noise);
+        recorder.row(ev.t, {ref.q, robot.q(), &measured, robot.commanded_torque(),
+                            &robot.applied_torque(), law, &last_y});
         schedule(ev.t + cfg.log_period, Kind::kLog);
         break;
       }

@@ -150,8 +150,9 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   if (config_.log) {
     r.reference.sample(t, r.ref);
     const control::Tracker* law = r.node.tracker();  // central: the law runs on the MC
-    r.recorder.row(t, r.ref.q, r.setup.truth ? r.setup.truth->q() : r.meas.q, r.tick.u, law,
-                   law ? &r.tick.y : nullptr);
+    const plant::SimulatedRobot* truth = r.setup.truth;
+    r.recorder.row(t, {r.ref.q, truth ? truth->q() : r.meas.q, &r.meas.q, r.tick.u,
+                       truth ? &truth->applied_torque() : nullptr, law, law ? &r.tick.y : nullptr});
   }
   if (t >= config_.duration) r.phase = Phase::kDone;
 }

@@ -17,7 +17,7 @@ RunRecorder::RunRecorder(RunRecord& record, int n, std::size_t rows, std::size_t
   log.n = n;
   const std::size_t cells = rows * static_cast<std::size_t>(n);
   log.t.reserve(rows);
-  for (auto* v : {&log.qd, &log.q, &log.u, &log.s, &log.y}) v->reserve(cells);
+  for (auto* v : {&log.qd, &log.q, &log.qm, &log.u, &log.tau, &log.s, &log.y}) v->reserve(cells);
   log.age_ms.reserve(rows);
   rec_.tick_age_ms.reserve(periods);
   rec_.events.reserve(256);
@@ -32,19 +32,23 @@ void RunRecorder::rc_period(TimeNs t, const RcTick& tick) noexcept {
   was_safe_ = tick.safe;
 }
 
-void RunRecorder::row(TimeNs t, const Vec& qd, const Vec& q, const Vec& u,
-                      const control::Tracker* law, const Vec* y) noexcept {
+void RunRecorder::row(TimeNs t, const Row& r) noexcept {
   RunLog& log = rec_.log;
   if (log.t.size() >= log.t.capacity()) {
     ++dropped_;
     return;
   }
+  const auto known = [&](const Vec* v) -> const Vec& {
+    return v && v->size() == nan_.size() ? *v : nan_;
+  };
   log.t.push_back(to_seconds(t));
-  append(log.qd, qd);
-  append(log.q, q);
-  append(log.u, u);
-  append(log.s, law ? law->law().sliding() : nan_);
-  append(log.y, y && y->size() == nan_.size() ? *y : nan_);
+  append(log.qd, r.qd);
+  append(log.q, r.q);
+  append(log.qm, known(r.qm));
+  append(log.u, r.u);
+  append(log.tau, known(r.tau));
+  append(log.s, r.law ? r.law->law().sliding() : nan_);
+  append(log.y, known(r.y));
   log.age_ms.push_back(last_age_ms_);
 }
 

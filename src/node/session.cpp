@@ -9,11 +9,11 @@ std::uint8_t wire_placement(Placement p, const char* who, std::uint32_t robot_id
     throw Error(expected_found(cat(who, " robot ", robot_id, " placement"), "central or split",
                                "local (nothing to talk to an MC about)"));
   return static_cast<std::uint8_t>(p == Placement::kCentral ? net::Placement8::kCentral
-                                                             : net::Placement8::kSplit);
+                                                            : net::Placement8::kSplit);
 }
 
-net::Header header_for(net::MsgType type, int joints, std::uint32_t robot_id,
-                       std::uint64_t session, std::uint64_t seq, TimeNs now) noexcept {
+net::Header header_for(net::MsgType type, int joints, std::uint32_t robot_id, std::uint64_t session,
+                       std::uint64_t seq, TimeNs now) noexcept {
   net::Header h;
   h.type = type;
   h.joints = static_cast<std::uint8_t>(joints);

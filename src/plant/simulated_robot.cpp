@@ -97,20 +97,24 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
 
 Status SimulatedRobot::read(TimeNs t, JointMeasurement& out) noexcept {
   advance_to(t);
-  const int n = model_.nv();
   out.t = time_;
-  out.q.resize(n);
+  measure(out.q, rng_);
+  return Status::kOk;
+}
+
+void SimulatedRobot::measure(Vec& out, Rng& noise) const noexcept {
+  const int n = model_.nv();
+  out.resize(n);
   for (int i = 0; i < n; ++i) {
     double x = q_[i];
-    if (config_.noise_std[i] > 0.0) x += config_.noise_std[i] * rng_.normal();
+    if (config_.noise_std[i] > 0.0) x += config_.noise_std[i] * noise.normal();
     const double step = config_.quantisation[i];
     if (step > 0.0) {
       const double phase = config_.quantisation_offset[i];
       x = step * (std::nearbyint(x / step - phase) + phase);
     }
-    out.q[i] = x;
+    out[i] = x;
   }
-  return Status::kOk;
 }
 
 Status SimulatedRobot::write(TimeNs t, const Vec& u) noexcept {

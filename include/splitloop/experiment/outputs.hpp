@@ -2,8 +2,10 @@
 // What runs leave on disk: a CSV log (a `t` column first, one column per
 // signal and joint: PlotJuggler and pandas read it as is) and summary.json.
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "splitloop/experiment/runner.hpp"
 #include "splitloop/node/link.hpp"
@@ -11,10 +13,32 @@
 
 namespace splitloop::experiment {
 
-/// Columns: t, qd_i, q_i, e_deg_i, u_i, s_i, y_i (i = 1..n), age_ms.
+/// Columns: t, qd_i, q_i, [qm_i,] e_deg_i, u_i, [tau_i,] s_i, y_i (i = 1..n),
+/// age_ms; qm and tau only when the log holds them (docs/scenarios.md).
 void write_csv(const std::string& path, const node::RunLog& log);
-/// Reads such a file back (the e_deg columns are derived, not read); throws
-/// splitloop::Error naming the file, the line and what was found.
+
+/// A CSV file of numbers under a header of unique column names.
+struct Table {
+  std::string file;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;  // one per name, all of rows() values
+  std::size_t rows() const noexcept { return columns.empty() ? 0 : columns.front().size(); }
+  /// Index of the column called `name`, or -1.
+  int find(const std::string& name) const noexcept;
+  /// How many columns block_1, block_2, ... there are in a row from 1.
+  int joints(const std::string& block) const noexcept;
+  /// Columns name_1 .. name_n, row-major into `out`; false if there is no
+  /// name_1; throws splitloop::Error if name_1 is there and another is not.
+  bool block(const std::string& name, int n, std::vector<double>& out) const;
+};
+inline constexpr std::uintmax_t kMaxTableBytes = std::uintmax_t{1} << 30;  // 1 GiB
+/// Reads any such file; throws splitloop::Error naming the file, the line,
+/// the column and what was found (a non-number, a short row, a repeated name).
+Table read_table(const std::string& path);
+
+/// A run's log back (by column name; e_deg is derived, not read): t, qd, q
+/// and u are required; qm and tau stay empty, s and y NaN and age_ms -1 where
+/// their columns are missing.
 node::RunLog read_csv(const std::string& path);
 
 nlohmann::json to_json(const Vec& v);

@@ -26,8 +26,14 @@ struct LinkStats {
 struct RunLog {
   int n = 0;
   std::vector<double> t;      // [s]
-  std::vector<double> qd, q;  // reference and true position [rad]
-  std::vector<double> u;      // torque at the robot [N m]
+  std::vector<double> qd, q;  // reference and true position [rad] (a hardware robot: measured)
+  /// The sensors' reading at the row's time [rad] (a simulated robot's
+  /// resolver grid and noise applied to its true position); may be empty.
+  std::vector<double> qm;
+  std::vector<double> u;  // torque commanded to the robot [N m]
+  /// Torque the actuators apply [N m] (a simulated robot's lagged command);
+  /// empty when the robot does not report it.
+  std::vector<double> tau;
   /// Sliding variable and acceleration command of the law; NaN where the law
   /// runs in another process (central, on a real RC: the MC logs them).
   std::vector<double> s, y;
@@ -65,10 +71,19 @@ class RunRecorder {
   RunRecorder(RunRecord& record, int n, std::size_t rows, std::size_t periods);
   /// After every RC period: the applied command's age, safe-state entries and exits.
   void rc_period(TimeNs t, const RcTick& tick) noexcept;
-  /// One log row at time t: reference, true position, torque at the robot,
-  /// and the law's s and y where this process runs the law (nullptr: NaN).
-  void row(TimeNs t, const Vec& qd, const Vec& q, const Vec& u, const control::Tracker* law,
-           const Vec* y) noexcept;
+  /// What one log row holds; the pointers may be null (the value is then
+  /// unknown: NaN in qm, tau, s and y).
+  struct Row {
+    const Vec& qd;                          // reference
+    const Vec& q;                           // true position (or measured, on hardware)
+    const Vec* qm;                          // sensor reading
+    const Vec& u;                           // commanded torque
+    const Vec* tau;                         // applied torque
+    const control::Tracker* law = nullptr;  // where this process runs the law: s
+    const Vec* y = nullptr;                 // and y
+  };
+  /// One log row at time t.
+  void row(TimeNs t, const Row& r) noexcept;
   /// The counters the nodes and the plant kept, copied in at the end.
   void finish(const RcNode& rc, const McNode* mc, const plant::PlantCounters* plant) noexcept;
   std::size_t dropped_rows() const noexcept { return dropped_; }

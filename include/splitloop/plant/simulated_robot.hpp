@@ -56,6 +56,12 @@ class SimulatedRobot final : public Robot {
   /// Integrates up to time t with the held command (no-op if t <= time()).
   void advance_to(TimeNs t) noexcept;
 
+  /// What the sensors read now, without advancing: the true position through
+  /// the resolver's grid, plus noise drawn from `noise` (read() uses the
+  /// robot's own stream; a logger passes its own, so logging draws nothing
+  /// from the robot's).
+  void measure(Vec& out, Rng& noise) const noexcept;
+
   /// Places the robot at (q, v) now, keeping time and command (tests,
   /// benchmarks, and scenarios that start the arm on its reference).
   Status reset_state(const Vec& q, const Vec& v) noexcept;
