@@ -9,6 +9,7 @@ option(SPLITLOOP_WERROR "Treat compiler warnings as errors" OFF)
 option(SPLITLOOP_NATIVE "Compile with -march=native (not portable)" OFF)
 option(SPLITLOOP_BUILD_TESTS "Build the test suite" ON)
 option(SPLITLOOP_BUILD_BENCH "Build the benchmarks" ON)
+option(SPLITLOOP_WITH_MUJOCO "Build splitloop::mujoco: the true plant stepped by MuJoCo (plant.engine: mujoco)" ON)
 option(SPLITLOOP_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 set(SPLITLOOP_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
@@ -25,6 +26,14 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 find_package(Threads REQUIRED)
+if(SPLITLOOP_WITH_MUJOCO)
+  find_package(mujoco QUIET)
+  if(NOT mujoco_FOUND)
+    message(FATAL_ERROR "SPLITLOOP_WITH_MUJOCO is ON but MuJoCo was not found: "
+                        "apt-get install libmujoco-dev libqhull-dev (scripts/setup does), "
+                        "or configure with -DSPLITLOOP_WITH_MUJOCO=OFF")
+  endif()
+endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 

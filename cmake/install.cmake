@@ -30,6 +30,10 @@ install(FILES ${PROJECT_BINARY_DIR}/splitloopConfig.cmake
 
 # pkg-config: static libraries, so every dependency is a Requires; the
 # prefix is found from the file's own place, so that the tree can move
+set(SPLITLOOP_PC_MUJOCO "")
+if(SPLITLOOP_WITH_MUJOCO)
+  set(SPLITLOOP_PC_MUJOCO " -lsplitloop_mujoco -lmujoco")  # Debian's MuJoCo has no .pc file
+endif()
 file(RELATIVE_PATH SPLITLOOP_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/splitloop.pc.in ${PROJECT_BINARY_DIR}/splitloop.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/splitloop.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

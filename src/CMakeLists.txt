@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules above it:
-# core -> dynamics -> plant -> control -> net -> rt -> node -> experiment.
+# core -> dynamics -> plant [-> mujoco] -> control -> net -> rt -> node -> experiment.
 
 add_library(splitloop_core INTERFACE)
 add_library(splitloop::core ALIAS splitloop_core)
@@ -18,6 +18,13 @@ splitloop_module(dynamics
 splitloop_module(plant
   SOURCES plant/simulated_robot.cpp plant/uncertainty.cpp
   DEPS splitloop::dynamics)
+
+if(SPLITLOOP_WITH_MUJOCO)
+  splitloop_module(mujoco
+    SOURCES mujoco/mujoco_physics.cpp
+    DEPS splitloop::plant
+    PRIVATE_DEPS mujoco::mujoco)
+endif()
 
 splitloop_module(control
   SOURCES control/reference.cpp control/velocity_estimator.cpp control/laws.cpp
@@ -46,6 +53,10 @@ splitloop_module(experiment
           experiment/table2.cpp experiment/table2_results.cpp
           experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
   DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+if(SPLITLOOP_WITH_MUJOCO)
+  target_link_libraries(splitloop_experiment PUBLIC splitloop::mujoco)
+  target_compile_definitions(splitloop_experiment PRIVATE SPLITLOOP_WITH_MUJOCO=1)
+endif()
 
 # splitloop::splitloop: all of it
 add_library(splitloop_all INTERFACE)

@@ -58,6 +58,12 @@ splitloop_test(realtime_noalloc_tests
   SOURCES realtime/noalloc_test.cpp
   LIBS splitloop::experiment)
 
+if(SPLITLOOP_WITH_MUJOCO)
+  splitloop_test(mujoco_plant_tests
+    SOURCES mujoco/mujoco_plant_test.cpp
+    LIBS splitloop::experiment)
+endif()
+
 if(SPLITLOOP_HAVE_MUJOCO)
   splitloop_test(mujoco_oracle_tests
     SOURCES oracle/mujoco_oracle_test.cpp

@@ -23,6 +23,7 @@ struct Table2Args {
   int threads = 0;
   bool no_studies = false;
   bool no_plots = false;
+  std::vector<std::string> set;
 };
 
 std::string trace_name(const experiment::Table2Case& c) {
@@ -56,6 +57,7 @@ int run(const Table2Args& a) {
   opt.first_seed = a.seed;
   opt.studies = !a.no_studies;
   opt.batch.threads = a.threads;
+  for (const std::string& kv : a.set) opt.overrides.push_back(experiment::parse_override(kv));
   if (a.seeds < 1) throw Error(expected_found("--seeds", ">= 1", std::to_string(a.seeds)));
   ProgressBar bar("table2");
   std::size_t studies_total = 0;
@@ -107,6 +109,9 @@ Command add_table2_command(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
       ->check(CLI::Range(0, 256));
+  cmd->add_option("--set", a->set,
+                  "override a scenario key on every run, e.g. --set plant.engine=mujoco "
+                  "(repeatable)");
   cmd->add_flag("--no-studies", a->no_studies, "skip the sweeps beyond the paper");
   cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
   return [a] { return run(*a); };

@@ -1,5 +1,6 @@
 #include "splitloop/control/reference.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "splitloop/core/error.hpp"
@@ -29,6 +30,8 @@ std::string to_string(ReferenceType t) {
       return "sin";
     case ReferenceType::kSpline:
       return "spline";
+    case ReferenceType::kFourier:
+      return "fourier";
   }
   return "?";
 }
@@ -36,6 +39,27 @@ std::string to_string(ReferenceType t) {
 Reference::Reference(ReferenceSpec spec) : spec_(std::move(spec)) {
   const auto n = spec_.base.size();
   if (n == 0) throw Error(expected_found("reference base", "one value per joint", "none"));
+  if (spec_.type == ReferenceType::kFourier) {
+    const auto L = static_cast<std::size_t>(std::max(spec_.harmonics, 0));
+    if (spec_.harmonics < 1)
+      throw Error(expected_found("reference harmonics", ">= 1", cat(spec_.harmonics)));
+    for (const auto* c : {&spec_.fourier_a, &spec_.fourier_b}) {
+      if (c->size() != static_cast<std::size_t>(n) * L)
+        throw Error(
+            expected_found(c == &spec_.fourier_a ? "reference fourier_a" : "reference fourier_b",
+                           cat(n, " x ", L, " coefficients"), cat(c->size())));
+      for (double x : *c)
+        if (!std::isfinite(x))
+          throw Error(expected_found("reference Fourier coefficients", "finite values", cat(x)));
+    }
+    if (!(spec_.frequency_hz > 0.0) || !std::isfinite(spec_.frequency_hz))
+      throw Error(expected_found("reference frequency_hz", "> 0", cat(spec_.frequency_hz)));
+    if (spec_.smooth_s != 0.0)
+      throw Error(expected_found("reference smooth_s",
+                                 "0 for a Fourier series (it starts at rest by its coefficients)",
+                                 cat(spec_.smooth_s)));
+    spec_.amplitude = Vec::Zero(n);  // not used
+  }
   if (spec_.amplitude.size() != n)
     throw Error(expected_found("reference amplitude", cat(n, " values (one per joint)"),
                                cat(spec_.amplitude.size())));
@@ -151,6 +175,30 @@ void Reference::sample(TimeNs t_ns, ReferenceSample& out) const noexcept {
         out.v[i] = A * vel;
         out.a[i] = A * acc;
         out.j[i] = A * jerk;
+      }
+      break;
+    }
+    case ReferenceType::kFourier: {
+      const double w = 2.0 * M_PI * spec_.frequency_hz;
+      const int L = spec_.harmonics;
+      for (int i = 0; i < n; ++i) {
+        double q = spec_.base[i], v = 0.0, a = 0.0, j = 0.0;
+        const double* ca = spec_.fourier_a.data() + static_cast<std::ptrdiff_t>(i) * L;
+        const double* cb = spec_.fourier_b.data() + static_cast<std::ptrdiff_t>(i) * L;
+        for (int l = 1; l <= L; ++l) {
+          const double wl = w * l;
+          double sn, cs;
+          ::sincos(wl * t, &sn, &cs);
+          const double A = ca[l - 1], B = cb[l - 1];
+          q += (A * sn - B * cs) / wl;
+          v += A * cs + B * sn;
+          a += wl * (B * cs - A * sn);
+          j += -wl * wl * (A * cs + B * sn);
+        }
+        out.q[i] = q;
+        out.v[i] = v;
+        out.a[i] = a;
+        out.j[i] = j;
       }
       break;
     }

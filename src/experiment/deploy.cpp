@@ -5,8 +5,8 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/system.hpp"
-#include "yaml_reader.hpp"
 #include "splitloop/net/auth.hpp"
+#include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
 namespace {

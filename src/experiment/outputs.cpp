@@ -298,6 +298,8 @@ nlohmann::json describe(const Scenario& s) {
   return {{"name", s.name},
           {"file", s.file},
           {"robot", s.urdf},
+          {"plant_robot", s.plant_urdf.empty() ? s.urdf : s.plant_urdf},
+          {"engine", to_string(s.engine)},
           {"reference", control::to_string(s.reference.type)},
           {"placement", node::to_string(s.placement)},
           {"t_max_ms", s.downlink.t_max_ms},

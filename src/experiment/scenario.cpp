@@ -1,10 +1,9 @@
 #include "splitloop/experiment/scenario.hpp"
 
-#include "scenario_yaml.hpp"
-
 #include <cmath>
 #include <filesystem>
 
+#include "scenario_yaml.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/system.hpp"
@@ -22,6 +21,7 @@ Vec constant(int n, double x) { return Vec::Constant(n, x); }
 control::ReferenceType parse_reference_type(const std::string& s) {
   if (s == "step") return control::ReferenceType::kStep;
   if (s == "sin") return control::ReferenceType::kSin;
+  if (s == "fourier") return control::ReferenceType::kFourier;
   return control::ReferenceType::kSpline;
 }
 
@@ -73,6 +73,18 @@ std::string to_string(Start s) {
   return "?";
 }
 
+std::string to_string(Scenario::Engine e) {
+  return e == Scenario::Engine::kMujoco ? "mujoco" : "splitloop";
+}
+
+bool mujoco_available() noexcept {
+#ifdef SPLITLOOP_WITH_MUJOCO
+  return true;
+#else
+  return false;
+#endif
+}
+
 Override parse_override(const std::string& text) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -105,6 +117,9 @@ control::ReferenceSpec paper_reference(control::ReferenceType type, int n) {
       fill(r.amplitude, {70, 40, 60}, 40);
       fill(r.base, {-20, 0, 0}, 0);
       r.period_s = 6.0;
+      break;
+    case control::ReferenceType::kFourier:  // no paper values: the coefficients are required
+      r.frequency_hz = 0.1;
       break;
   }
   return r;
@@ -139,6 +154,29 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
 
   // --- plant (the true robot)
   YamlReader plant = top.child("plant");
+  const std::string plant_urdf = plant.string("urdf", "");
+  if (plant_urdf.empty()) {
+    sc.plant_model = sc.model;
+  } else {
+    sc.plant_urdf = std::filesystem::path(plant_urdf).is_absolute()
+                        ? plant_urdf
+                        : (dir / plant_urdf).lexically_normal().string();
+    sc.plant_model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.plant_urdf));
+    std::string want, found;
+    for (int i = 0; i < n; ++i) want += cat(i ? ", " : "", sc.model->joint(i).name);
+    for (int i = 0; i < sc.plant_model->nv(); ++i)
+      found += cat(i ? ", " : "", sc.plant_model->joint(i).name);
+    if (want != found)
+      throw Error(expected_found(plant.where("urdf"),
+                                 cat("a robot with the model's joints (", want, ")"),
+                                 cat("'", sc.plant_urdf, "' with joints ", found)));
+  }
+  const std::string engine = plant.choice("engine", "splitloop", {"splitloop", "mujoco"});
+  sc.engine = engine == "mujoco" ? Scenario::Engine::kMujoco : Scenario::Engine::kSplitloop;
+  if (sc.engine == Scenario::Engine::kMujoco && !mujoco_available())
+    throw Error(expected_found(plant.where("engine"),
+                               "splitloop (this build has no MuJoCo: SPLITLOOP_WITH_MUJOCO=OFF)",
+                               "mujoco"));
   sc.plant.integrator = plant.choice("integrator", "rk4", {"rk4", "euler"}) == "rk4"
                             ? plant::Integrator::kRk4
                             : plant::Integrator::kSemiImplicitEuler;
@@ -172,6 +210,13 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.uncertainty.viscous_pct = list("viscous_pct");
   sc.uncertainty.coulomb_pct = list("coulomb_pct");
   sc.uncertainty.random_pct = unc.number("random_pct", 0.0, between(0, 99));
+  const auto absolute = [&](const char* key) {
+    const Vec v = unc.per_joint(key, n, Vec(), at_least(0));
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  sc.uncertainty.viscous_add = absolute("viscous_add");
+  sc.uncertainty.coulomb_add = absolute("coulomb_add");
+  sc.uncertainty.random_parameter_pct = unc.number("random_parameter_pct", 0.0, between(0, 99));
   sc.uncertainty.stribeck_ratio = unc.number("stribeck_ratio", 1.0, at_least(1));
   sc.uncertainty.stribeck_velocity = unc.number("stribeck_velocity", 0.0, at_least(0));
   sc.uncertainty.sign_smoothing = unc.number("sign_smoothing", 0.01, positive());
@@ -179,14 +224,35 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
 
   // --- reference
   YamlReader ref = top.child("reference");
-  const std::string type = ref.choice("type", "sin", {"step", "sin", "spline"});
+  const std::string type = ref.choice("type", "sin", {"step", "sin", "spline", "fourier"});
   sc.reference = paper_reference(parse_reference_type(type), n);
   const bool spline = sc.reference.type == control::ReferenceType::kSpline;
-  sc.reference.amplitude = ref.per_joint(spline ? "amplitude_deg_per_s" : "amplitude_deg", n,
-                                         sc.reference.amplitude, {}, kDeg);
+  const bool fourier = sc.reference.type == control::ReferenceType::kFourier;
+  if (!fourier)
+    sc.reference.amplitude = ref.per_joint(spline ? "amplitude_deg_per_s" : "amplitude_deg", n,
+                                           sc.reference.amplitude, {}, kDeg);
   sc.reference.base = ref.per_joint("base_deg", n, sc.reference.base, {}, kDeg);
-  if (sc.reference.type == control::ReferenceType::kSin)
+  if (sc.reference.type == control::ReferenceType::kSin || fourier)
     sc.reference.frequency_hz = ref.number("frequency_hz", sc.reference.frequency_hz, positive());
+  if (fourier) {
+    const auto a = ref.per_joint_lists("fourier_a", n, 50);
+    const auto b = ref.per_joint_lists("fourier_b", n, 50);
+    if (a.empty() || b.empty())
+      throw Error(expected_found(ref.where(a.empty() ? "fourier_a" : "fourier_b"),
+                                 "the Fourier coefficients [rad/s] of every joint (splitloop "
+                                 "excite writes them)",
+                                 "nothing"));
+    if (a.front().size() != b.front().size())
+      throw Error(expected_found(ref.where("fourier_b"),
+                                 cat(a.front().size(), " coefficients per joint, as fourier_a"),
+                                 cat(b.front().size())));
+    sc.reference.harmonics = static_cast<int>(a.front().size());
+    for (const auto* m : {&a, &b})
+      for (const auto& row : *m)
+        (m == &a ? sc.reference.fourier_a : sc.reference.fourier_b)
+            .insert((m == &a ? sc.reference.fourier_a : sc.reference.fourier_b).end(), row.begin(),
+                    row.end());
+  }
   if (sc.reference.type == control::ReferenceType::kStep)
     sc.reference.step_time_s = ref.number("step_time_s", sc.reference.step_time_s, at_least(0));
   if (spline) sc.reference.period_s = ref.number("period_s", sc.reference.period_s, positive());

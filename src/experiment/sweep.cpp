@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "splitloop/core/error.hpp"
 #include "scenario_yaml.hpp"
+#include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "yaml_reader.hpp"
 
@@ -80,7 +80,6 @@ nlohmann::json sweep_json(const SweepResult& s) {
   j["runs"] = s.runs;
   return j;
 }
-
 
 SweepAxis parse_axis(const std::string& text) {
   const Override kv = parse_override(text);

@@ -1,6 +1,9 @@
 #include "splitloop/experiment/system.hpp"
 
 #include "splitloop/core/error.hpp"
+#ifdef SPLITLOOP_WITH_MUJOCO
+#include "splitloop/mujoco/mujoco_physics.hpp"
+#endif
 
 namespace splitloop::experiment {
 
@@ -10,8 +13,8 @@ std::uint64_t seed_of(const Scenario& sc, Stream stream, std::uint32_t robot_id)
 }
 
 std::unique_ptr<plant::SimulatedRobot> make_plant(const Scenario& sc) {
-  const dynamics::Model& identified = *sc.model;
-  const int n = identified.nv();
+  const dynamics::Model& truth = *sc.plant_model;  // the true robot before the profile
+  const int n = truth.nv();
   plant::UncertaintyProfile unc = sc.uncertainty;
   unc.seed = seed_of(sc, Stream::kPlantParameters);
   plant::PlantConfig pc = sc.plant;
@@ -27,8 +30,13 @@ std::unique_ptr<plant::SimulatedRobot> make_plant(const Scenario& sc) {
   Vec q0 = r0.q, v0 = Vec::Zero(n);
   if (sc.start == Start::kOnReference) v0 = r0.v;
   if (sc.start == Start::kExplicit) q0 = sc.q0;
-  return std::make_unique<plant::SimulatedRobot>(
-      dynamics::Model(plant::perturb(identified.spec(), unc)), pc, q0, v0);
+  dynamics::ModelSpec spec = plant::perturb(truth.spec(), unc);
+  std::unique_ptr<plant::ExternalPhysics> physics;
+#ifdef SPLITLOOP_WITH_MUJOCO
+  if (sc.engine == Scenario::Engine::kMujoco) physics = mujoco::make_physics(spec, pc.integrator);
+#endif
+  return std::make_unique<plant::SimulatedRobot>(dynamics::Model(std::move(spec)), pc, q0, v0,
+                                                 std::move(physics));
 }
 
 control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {

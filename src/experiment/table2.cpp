@@ -128,29 +128,30 @@ std::vector<double> stable_betas(const SweepResult& s, const std::string& form) 
   return out;
 }
 
-Table2Report run_table2(const std::string& base_file, const Table2Options& options) {
-  Table2Report report;
-  report.base_file = base_file;
-  report.options = options;
-
-  // --- the cases: one batch for all, so both cores stay busy
+CaseSet run_cases(const std::string& base_file, const Table2Options& options,
+                  const std::vector<Override>& overrides) {
+  CaseSet set;
+  // one batch for all, so both cores stay busy
   std::vector<Scenario> scenarios;
   for (const Table2Case& c : table2_cases()) {
     SweepOptions so;
     so.seeds = options.seeds;
     so.first_seed = options.first_seed;
-    so.fixed = {{"reference.type", ref_name(c.reference)},
-                {"placement", node::to_string(c.placement)},
-                {"network.t_max_ms", texts({c.t_max_ms})[0]}};
+    so.fixed = overrides;
+    so.fixed.insert(so.fixed.end(), options.overrides.begin(), options.overrides.end());
+    so.fixed.insert(so.fixed.end(), {{"reference.type", ref_name(c.reference)},
+                                     {"placement", node::to_string(c.placement)},
+                                     {"network.t_max_ms", texts({c.t_max_ms})[0]}});
     for (Scenario& s : sweep_scenarios(base_file, {}, so)) scenarios.push_back(std::move(s));
   }
+  set.engine = to_string(scenarios.front().engine);
   BatchOptions batch = options.batch;
   const auto seeds = static_cast<std::size_t>(options.seeds);
   batch.keep_log = [seeds](std::size_t i) { return i % seeds == 0; };
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<RunOutcome> outcomes = run_batch(scenarios, batch);
-  report.cases_wall_s = seconds_since(t0);
-  report.cases_runs = outcomes.size();
+  set.wall_s = seconds_since(t0);
+  set.runs = outcomes.size();
 
   for (std::size_t c = 0; c < table2_cases().size(); ++c) {
     CaseResult cr;
@@ -158,37 +159,57 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
     for (std::size_t s = 0; s < seeds; ++s) {
       RunOutcome& r = outcomes[c * seeds + s];
       if (!r.error.empty()) throw Error(cat("table2 case ", cr.spec.label(), ": ", r.error));
-      report.cases_substeps += r.result.plant.substeps;
-      report.cases_simulated_s += r.scenario.duration_s;
+      set.substeps += r.result.plant.substeps;
+      set.simulated_s += r.scenario.duration_s;
       cr.runs.push_back(std::move(r));
     }
     cr.mean_rms_deg = mean_of(cr.runs, &Metrics::rms_deg);
     cr.mean_rms_settled_deg = mean_of(cr.runs, &Metrics::rms_settled_deg);
     cr.mean_max_abs_deg = mean_of(cr.runs, &Metrics::max_abs_deg);
     cr.mean_chattering_nm = mean_of(cr.runs, &Metrics::chattering_nm);
-    report.cases.push_back(std::move(cr));
+    set.cases.push_back(std::move(cr));
   }
 
-  // --- the claims
+  // the claims
+  const auto find = [&](ReferenceType ref, Placement p, double t_max) -> const CaseResult& {
+    for (const auto& c : set.cases)
+      if (c.spec.reference == ref && c.spec.placement == p && c.spec.t_max_ms == t_max) return c;
+    throw Error("table2: a case is missing");  // table2_cases() has them all
+  };
   for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
-    const CaseResult* c0 = find_case(report, ref, Placement::kCentral, 0);
-    const CaseResult* c12 = find_case(report, ref, Placement::kCentral, 12);
-    const CaseResult* s30 = find_case(report, ref, Placement::kSplit, 30);
+    const CaseResult& c0 = find(ref, Placement::kCentral, 0);
+    const CaseResult& c12 = find(ref, Placement::kCentral, 12);
+    const CaseResult& s30 = find(ref, Placement::kSplit, 30);
     Check split{cat("split at 30 ms <= 1.5 x central at 0 ms, every joint: ", ref_name(ref)), true,
                 ""};
     Check central{cat("central at 12 ms >= 3 x central at 0 ms, some joint: ", ref_name(ref)),
                   false, ""};
-    for (int j = 0; j < c0->mean_rms_deg.size(); ++j) {
-      const double rs = s30->mean_rms_deg[j] / c0->mean_rms_deg[j];
-      const double rc = c12->mean_rms_deg[j] / c0->mean_rms_deg[j];
+    for (int j = 0; j < c0.mean_rms_deg.size(); ++j) {
+      const double rs = s30.mean_rms_deg[j] / c0.mean_rms_deg[j];
+      const double rc = c12.mean_rms_deg[j] / c0.mean_rms_deg[j];
       split.passed = split.passed && std::isfinite(rs) && rs <= 1.5;
       central.passed = central.passed || (std::isfinite(rc) && rc >= 3.0);
       split.detail += cat(j ? ", " : "", "joint ", j + 1, " ", fmt(rs, 2), "x");
       central.detail += cat(j ? ", " : "", "joint ", j + 1, " ", fmt(rc, 1), "x");
     }
-    report.checks.push_back(split);
-    report.checks.push_back(central);
+    set.checks.push_back(split);
+    set.checks.push_back(central);
   }
+  return set;
+}
+
+Table2Report run_table2(const std::string& base_file, const Table2Options& options) {
+  Table2Report report;
+  report.base_file = base_file;
+  report.options = options;
+  CaseSet main = run_cases(base_file, options);
+  report.engine = main.engine;
+  report.cases = std::move(main.cases);
+  report.checks = std::move(main.checks);
+  report.cases_wall_s = main.wall_s;
+  report.cases_runs = main.runs;
+  report.cases_substeps = main.substeps;
+  report.cases_simulated_s = main.simulated_s;
 
   if (!options.studies) return report;
   const auto t1 = std::chrono::steady_clock::now();
@@ -199,23 +220,37 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   const SweepAxis refs{"reference.type", {"step", "sin", "spline"}};
   const SweepAxis t_max{"network.t_max_ms", texts(kTmaxValues)};
   const SweepAxis loss{"network.loss", texts(kLossValues)};
-  so.fixed = {{"placement", "split"}, {"diagnose_model_term", "true"}};
+  const auto fixed = [&](std::vector<Override> own) {
+    std::vector<Override> all = options.overrides;
+    all.insert(all.end(), own.begin(), own.end());
+    return all;
+  };
+  so.fixed = fixed({{"placement", "split"}, {"diagnose_model_term", "true"}});
   report.t_max_sweep = run_sweep(base_file, {refs, t_max}, so);
   so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
   report.t_max_unguarded_sweep = run_sweep(base_file, {refs, t_max}, so);
-  so.fixed = {{"placement", "central"}, {"reference.type", "sin"}};
+  so.fixed = fixed({{"placement", "central"}, {"reference.type", "sin"}});
   report.t_max_central_sweep = run_sweep(base_file, {t_max}, so);
-  so.fixed = {{"placement", "split"}, {"network.t_max_ms", "30"}, {"diagnose_model_term", "true"}};
+  so.fixed =
+      fixed({{"placement", "split"}, {"network.t_max_ms", "30"}, {"diagnose_model_term", "true"}});
   report.loss_sweep = run_sweep(base_file, {refs, loss}, so);
   so.fixed.push_back({"safety.stale_ms", kLiftedStaleMs});
   report.loss_unguarded_sweep = run_sweep(base_file, {refs, loss}, so);
-  so.fixed = {{"reference.type", "sin"}, {"placement", "split"}, {"network.t_max_ms", "30"}};
+  so.fixed = fixed({{"reference.type", "sin"}, {"placement", "split"}, {"network.t_max_ms", "30"}});
   report.integrator_sweep = run_sweep(base_file, {{"plant.integrator", {"euler", "rk4"}}}, so);
   so.seeds = std::min(options.seeds, 3);
-  so.fixed = {{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}};
+  so.fixed =
+      fixed({{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}});
   report.beta_sweep = run_sweep(
       base_file,
       {{"controller.form", {"paper", "compensated"}}, {"controller.beta", texts(kBetaValues)}}, so);
+  if (mujoco_available()) {
+    const char* other = report.engine == "mujoco" ? "splitloop" : "mujoco";
+    Table2Options eo = options;
+    // the other engine wins over an --set of the engine: it comes last
+    eo.overrides.push_back({"plant.engine", other});
+    report.engine_study = run_cases(base_file, eo);
+  }
   report.studies_wall_s = seconds_since(t1);
   return report;
 }

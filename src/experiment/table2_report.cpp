@@ -25,8 +25,8 @@ std::string vec_cells(const Vec& v, int precision = 4) {
 }
 
 /// "joint 1 holds to 30 ms, fails from 40 ms; ..." for one sweep's thresholds.
-std::string threshold_text(const std::vector<Threshold>& ts, const SweepResult& sweep,
-                           double scale, const char* unit) {
+std::string threshold_text(const std::vector<Threshold>& ts, const SweepResult& sweep, double scale,
+                           const char* unit) {
   const std::string top = fmt(std::stod(sweep.axes.back().values.back()) * scale, 0);
   std::string out;
   for (const Threshold& t : ts) {
@@ -94,9 +94,9 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
   dynamics::Data data(model);
   const Mat B0 = dynamics::crba(model, data, Vec::Zero(model.nv()));
   double least_error = 1e9, most_error = 0;
-  for (const auto* pct : {&base.uncertainty.mass_pct, &base.uncertainty.com_pct,
-                          &base.uncertainty.inertia_pct, &base.uncertainty.viscous_pct,
-                          &base.uncertainty.coulomb_pct})
+  for (const auto* pct :
+       {&base.uncertainty.mass_pct, &base.uncertainty.com_pct, &base.uncertainty.inertia_pct,
+        &base.uncertainty.viscous_pct, &base.uncertainty.coulomb_pct})
     for (double x : *pct) {
       least_error = std::min(least_error, std::abs(x));
       most_error = std::max(most_error, std::abs(x));
@@ -131,8 +131,7 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
      << " Hz, the MC's phase " << fmt(static_cast<double>(tm.mc_phase) * 1e-6, 2)
      << " ms after the RC's; local at " << fmt(1e9 / static_cast<double>(lt.rc_period), 0)
      << " Hz with " << fmt(static_cast<double>(lt.rc_exec) * 1e-6, 2)
-     << " ms of computation; base network latency " << base.downlink.base_latency_ms
-     << " ms.\n\n";
+     << " ms of computation; base network latency " << base.downlink.base_latency_ms << " ms.\n\n";
 
   md << "## Figures\n\n" << plot_note << "\n\n";
   md << "![Figure 7](fig7_step.png)\n\n*Like the paper's Figure 7: step reference, central with "
@@ -153,8 +152,7 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
        << r.t_max_sweep.axes.back().values.back() << " ms) and, at 30 ms, in loss ("
        << fmt(100 * std::stod(r.loss_sweep.axes.back().values.front()), 0) << " to "
        << fmt(100 * std::stod(r.loss_sweep.axes.back().values.back()), 0)
-       << " %), every reference, "
-       << r.options.seeds
+       << " %), every reference, " << r.options.seeds
        << " seeds per point, twice: with the scenario's watchdog (the RC enters its safe state, "
           "holding its position, when the newest n^ is older than safety.stale_ms = "
        << fmt(stale_ms, 0)
@@ -165,14 +163,17 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
     for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
       const CaseResult* c0 = find_case(r, ref, Placement::kCentral, 0);
       md << "### " << ref_name(ref) << "\n\n"
-         << "With the " << guard
-         << ": T_max: " << threshold_text(split_thresholds(r, r.t_max_sweep, ref), r.t_max_sweep, 1, " ms")
+         << "With the " << guard << ": T_max: "
+         << threshold_text(split_thresholds(r, r.t_max_sweep, ref), r.t_max_sweep, 1, " ms")
          << ". Loss at 30 ms: "
-         << threshold_text(split_thresholds(r, r.loss_sweep, ref), r.loss_sweep, 100, " %") << ".\n\n"
+         << threshold_text(split_thresholds(r, r.loss_sweep, ref), r.loss_sweep, 100, " %")
+         << ".\n\n"
          << "Watchdog lifted: T_max: "
-         << threshold_text(split_thresholds(r, r.t_max_unguarded_sweep, ref), r.t_max_unguarded_sweep, 1, " ms")
+         << threshold_text(split_thresholds(r, r.t_max_unguarded_sweep, ref),
+                           r.t_max_unguarded_sweep, 1, " ms")
          << ". Loss at 30 ms: "
-         << threshold_text(split_thresholds(r, r.loss_unguarded_sweep, ref), r.loss_unguarded_sweep, 100, " %")
+         << threshold_text(split_thresholds(r, r.loss_unguarded_sweep, ref), r.loss_unguarded_sweep,
+                           100, " %")
          << ".\n\n";
       md << md_row({"T_max [ms]", "split RMS [deg], " + guard, "ratio to central at 0 ms",
                     "periods safe", "oldest n^ [ms]", "split RMS [deg], watchdog lifted",
@@ -295,7 +296,8 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
           "T_max: at 1 kHz many messages are in flight and newest-wins keeps the luckiest (p99 "
           "age "
        << fmt(sin200 ? sin200->runs.front().metrics.command_age_ms.p99 : 0, 0)
-       << " ms at T_max = " << top << " ms). And d is bounded by the range n^ sweeps along the trajectory, "
+       << " ms at T_max = " << top
+       << " ms). And d is bounded by the range n^ sweeps along the trajectory, "
           "which the SOSM rejects while W_max > 1.9 |F| (eq. 11, alpha* = 0.9), with d's share "
           "of F about beta B^-1 d plus its rate. From the measured p99 |d| at T_max = "
        << top << " ms (watchdog lifted) and B^(0):\n\n";
@@ -315,7 +317,8 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
                     vec_cells(margin, 1)});
     }
     md << "\nThe Coulomb term's sign flips make d jump by 2 Fd ("
-       << fmt(2 * model.joint(0).friction.coulomb, 0) << " N m on joint 1) when n^ is "
+       << fmt(2 * model.joint(0).friction.coulomb, 0)
+       << " N m on joint 1) when n^ is "
           "computed from a velocity of the other sign: the rate part of F spikes there, and the "
           "SOSM rides it through. Table 1's W_max, tuned on the real robot for its whole model "
           "error, leaves this much room, so the delay only matters when it makes the disturbance "
@@ -358,6 +361,34 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
     }
   }
 
+  if (r.engine_study) {
+    const CaseSet& e = *r.engine_study;
+    md << "## The claims on " << e.engine << "'s plant\n\n"
+       << "The twelve cases again, with the true plant stepped by " << e.engine
+       << (e.engine == "mujoco"
+               ? " (MuJoCo 2.2.2, its own Euler integrator with implicit damping, Coulomb "
+                 "friction as its frictionloss constraint, joint limits as constraints; no "
+                 "Stribeck peak, which MuJoCo does not model)"
+               : "")
+       << " instead of " << r.engine
+       << "'s: the same controller, sensors and actuators, physics written by someone else. "
+          "Eq. 20 RMS [deg], mean over seeds, j1 / j2 / j3:\n\n";
+    md << md_row({"reference", "placement", cat(r.engine, " plant"), cat(e.engine, " plant")});
+    md << md_row({"---", "---", "---", "---"});
+    for (std::size_t c = 0; c < r.cases.size() && c < e.cases.size(); ++c)
+      md << md_row({ref_name(r.cases[c].spec.reference), r.cases[c].spec.label(),
+                    vec_cells(r.cases[c].mean_rms_deg), vec_cells(e.cases[c].mean_rms_deg)});
+    md << "\n";
+    for (std::size_t c = 0; c < e.checks.size(); ++c) {
+      const Check& a = r.checks[c];
+      const Check& b = e.checks[c];
+      md << "- " << b.name << ": " << r.engine << " **" << (a.passed ? "holds" : "does not hold")
+         << "** (" << a.detail << "); " << e.engine << " **"
+         << (b.passed ? "holds" : "does not hold") << "** (" << b.detail << ")\n";
+    }
+    md << "\n";
+  }
+
   md << "## Time\n\n"
      << "- simulations of the table's cases: " << r.cases_runs << " runs, "
      << fmt(r.cases_simulated_s, 0) << " s simulated, " << r.cases_substeps
@@ -366,6 +397,10 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
      << " cores (" << fmt(static_cast<double>(r.cases_substeps) / r.cases_wall_s / 1e6, 2)
      << " M substeps/s)\n";
   if (r.options.studies) md << "- studies: " << fmt(r.studies_wall_s, 2) << " s\n";
+  if (r.engine_study)
+    md << "- of which the cases on " << r.engine_study->engine
+       << "'s plant: " << fmt(r.engine_study->wall_s, 2) << " s for " << r.engine_study->runs
+       << " runs\n";
   return md.str();
 }
 

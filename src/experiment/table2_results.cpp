@@ -10,41 +10,55 @@ namespace splitloop::experiment {
 
 using namespace table2_detail;
 
+namespace {
+
+nlohmann::json case_json(const CaseResult& c) {
+  nlohmann::json cj = {{"reference", ref_name(c.spec.reference)},
+                       {"placement", node::to_string(c.spec.placement)},
+                       {"t_max_ms", c.spec.t_max_ms},
+                       {"label", c.spec.label()},
+                       {"rms_deg", to_json(c.mean_rms_deg)},
+                       {"rms_settled_deg", to_json(c.mean_rms_settled_deg)},
+                       {"max_abs_deg", to_json(c.mean_max_abs_deg)},
+                       {"chattering_nm", to_json(c.mean_chattering_nm)},
+                       {"settling_s", c.runs.front().scenario.settling_s},
+                       {"duration_s", c.runs.front().scenario.duration_s}};
+  nlohmann::json per_seed = nlohmann::json::array(), per_seed_settled = nlohmann::json::array();
+  nlohmann::json seeds = nlohmann::json::array();
+  for (const auto& run : c.runs) {
+    per_seed.push_back(to_json(run.metrics.rms_deg));
+    per_seed_settled.push_back(to_json(run.metrics.rms_settled_deg));
+    seeds.push_back(run.scenario.seed);
+  }
+  cj["seeds"] = seeds;
+  cj["rms_deg_per_seed"] = per_seed;
+  cj["rms_settled_deg_per_seed"] = per_seed_settled;
+  cj["paper_rms_deg"] = c.spec.paper ? nlohmann::json(*c.spec.paper) : nlohmann::json(nullptr);
+  cj["first_seed_metrics"] = to_json(c.runs.front().metrics);
+  return cj;
+}
+
+nlohmann::json checks_json(const std::vector<Check>& checks) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const Check& c : checks)
+    a.push_back({{"name", c.name}, {"passed", c.passed}, {"detail", c.detail}});
+  return a;
+}
+
+}  // namespace
+
 nlohmann::json results_json(const Table2Report& r) {
   nlohmann::json j;
   j["base_scenario"] = r.base_file;
+  j["overrides"] = nlohmann::json::array();
+  for (const auto& [k, v] : r.options.overrides) j["overrides"].push_back(k + "=" + v);
   j["seeds"] = r.options.seeds;
   j["first_seed"] = r.options.first_seed;
   j["metric"] = "eq. 20 RMS of q_d - q (true plant) in degrees, mean over seeds";
+  j["engine"] = r.engine;
   j["cases"] = nlohmann::json::array();
-  for (const CaseResult& c : r.cases) {
-    nlohmann::json cj = {{"reference", ref_name(c.spec.reference)},
-                         {"placement", node::to_string(c.spec.placement)},
-                         {"t_max_ms", c.spec.t_max_ms},
-                         {"label", c.spec.label()},
-                         {"rms_deg", to_json(c.mean_rms_deg)},
-                         {"rms_settled_deg", to_json(c.mean_rms_settled_deg)},
-                         {"max_abs_deg", to_json(c.mean_max_abs_deg)},
-                         {"chattering_nm", to_json(c.mean_chattering_nm)},
-                         {"settling_s", c.runs.front().scenario.settling_s},
-                         {"duration_s", c.runs.front().scenario.duration_s}};
-    nlohmann::json per_seed = nlohmann::json::array(), per_seed_settled = nlohmann::json::array();
-    nlohmann::json seeds = nlohmann::json::array();
-    for (const auto& run : c.runs) {
-      per_seed.push_back(to_json(run.metrics.rms_deg));
-      per_seed_settled.push_back(to_json(run.metrics.rms_settled_deg));
-      seeds.push_back(run.scenario.seed);
-    }
-    cj["seeds"] = seeds;
-    cj["rms_deg_per_seed"] = per_seed;
-    cj["rms_settled_deg_per_seed"] = per_seed_settled;
-    cj["paper_rms_deg"] = c.spec.paper ? nlohmann::json(*c.spec.paper) : nlohmann::json(nullptr);
-    cj["first_seed_metrics"] = to_json(c.runs.front().metrics);
-    j["cases"].push_back(cj);
-  }
-  j["checks"] = nlohmann::json::array();
-  for (const Check& c : r.checks)
-    j["checks"].push_back({{"name", c.name}, {"passed", c.passed}, {"detail", c.detail}});
+  for (const CaseResult& c : r.cases) j["cases"].push_back(case_json(c));
+  j["checks"] = checks_json(r.checks);
   j["timing"] = {{"cases_wall_s", r.cases_wall_s},
                  {"cases_runs", r.cases_runs},
                  {"cases_plant_substeps", r.cases_substeps},
@@ -82,6 +96,14 @@ nlohmann::json results_json(const Table2Report& r) {
     j["studies"]["beta"]["stable_betas"] = {
         {"paper", stable_betas(r.beta_sweep, "paper")},
         {"compensated", stable_betas(r.beta_sweep, "compensated")}};
+    if (r.engine_study) {
+      nlohmann::json cases = nlohmann::json::array();
+      for (const CaseResult& c : r.engine_study->cases) cases.push_back(case_json(c));
+      j["studies"]["engine"] = {{"engine", r.engine_study->engine},
+                                {"cases", cases},
+                                {"checks", checks_json(r.engine_study->checks)},
+                                {"wall_s", r.engine_study->wall_s}};
+    }
   }
   return j;
 }
@@ -106,6 +128,12 @@ std::string console_table(const Table2Report& r) {
   os << "\n";
   for (const Check& c : r.checks)
     os << (c.passed ? "PASS  " : "FAIL  ") << c.name << "  [" << c.detail << "]\n";
+  if (r.engine_study) {
+    os << "\nthe same claims on " << r.engine_study->engine
+       << "'s plant (the cases above: " << r.engine << "'s):\n";
+    for (const Check& c : r.engine_study->checks)
+      os << (c.passed ? "PASS  " : "FAIL  ") << c.name << "  [" << c.detail << "]\n";
+  }
   os << "\nsimulations: " << r.cases_runs << " runs, " << fmt(r.cases_simulated_s, 0)
      << " s simulated, " << r.cases_substeps << " plant substeps in " << fmt(r.cases_wall_s, 3)
      << " s wall (" << fmt(static_cast<double>(r.cases_substeps) / r.cases_wall_s / 1e6, 2)

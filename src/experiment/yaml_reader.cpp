@@ -149,6 +149,30 @@ Vec YamlReader::per_joint(const std::string& key, int n, const Vec& fallback, Ra
   return out;
 }
 
+std::vector<std::vector<double>> YamlReader::per_joint_lists(const std::string& key, int n,
+                                                             int max_length) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return {};
+  const std::string shape = cat("a list of ", n, " lists (one per joint) of the same length, 1 to ",
+                                max_length, " numbers");
+  if (!v.IsSequence() || static_cast<int>(v.size()) != n)
+    throw Error(expected_found(where(key), shape, describe(v)));
+  std::vector<std::vector<double>> out;
+  for (int i = 0; i < n; ++i) {
+    const YAML::Node row = v[static_cast<std::size_t>(i)];
+    const std::string at = cat(key, "[", i, "]");
+    if (!row.IsSequence() || row.size() < 1 || static_cast<int>(row.size()) > max_length ||
+        (i > 0 && row.size() != out.front().size()))
+      throw Error(expected_found(where(at), shape, describe(row)));
+    std::vector<double> xs;
+    for (std::size_t k = 0; k < row.size(); ++k)
+      xs.push_back(to_number(row[k], cat(at, "[", k, "]")));
+    out.push_back(std::move(xs));
+  }
+  return out;
+}
+
 YamlReader YamlReader::child(const std::string& key) {
   read_.insert(key);
   const YAML::Node v = find(key);

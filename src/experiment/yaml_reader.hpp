@@ -62,6 +62,9 @@ class YamlReader {
   /// (which may be empty, meaning "not given": returns size 0).
   Vec per_joint(const std::string& key, int n, const Vec& fallback, Range range = {},
                 double scale = 1.0);
+  /// n lists of numbers of one common length in [1, max_length] (e.g. a
+  /// Fourier series' coefficients per joint). Missing: empty.
+  std::vector<std::vector<double>> per_joint_lists(const std::string& key, int n, int max_length);
   /// A nested map, read with its own reader (keys checked by its finish()).
   YamlReader child(const std::string& key);
   /// Marks a key as known when the caller reads it by other means (a list).

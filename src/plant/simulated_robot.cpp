@@ -26,8 +26,12 @@ void require(bool ok, const char* name, int joint, const char* expected, double 
 }  // namespace
 
 SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const Vec& q0,
-                               const Vec& v0)
-    : model_(std::move(model)), config_(std::move(config)), data_(model_), rng_(config_.seed) {
+                               const Vec& v0, std::unique_ptr<ExternalPhysics> physics)
+    : model_(std::move(model)),
+      config_(std::move(config)),
+      data_(model_),
+      rng_(config_.seed),
+      physics_(std::move(physics)) {
   const int n = model_.nv();
   if (config_.substep <= 0)
     throw Error(expected_found("plant substep", "> 0 ns", cat(config_.substep)));
@@ -67,6 +71,15 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
     }
   }
 
+  q_ = q0;
+  v_ = v0;
+  command_ = Vec::Zero(n);
+  applied_ = Vec::Zero(n);
+  if (physics_) {
+    physics_->set_state(q_, v_);
+    return;  // its own friction model and integrator: the check below is about ours
+  }
+
   // Friction makes the ODE stiff: near v = 0 the Coulomb term has slope
   // F / v_eps. Explicit integrators are stable only while h * slope * (B^-1)_ii
   // stays small; refuse configurations beyond 1 (stability ends near 2-2.8).
@@ -88,11 +101,10 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
           "h * (Fv + Fd / sign_smoothing) * (B^-1)_ii <= 1 for a stable explicit integration",
           cat(stiffness, " (raise sign_smoothing or shorten the substep)")));
   }
+}
 
-  q_ = q0;
-  v_ = v0;
-  command_ = Vec::Zero(n);
-  applied_ = Vec::Zero(n);
+std::string_view SimulatedRobot::physics_name() const noexcept {
+  return physics_ ? physics_->name() : std::string_view("splitloop");
 }
 
 Status SimulatedRobot::read(TimeNs t, JointMeasurement& out) noexcept {
@@ -157,6 +169,7 @@ Status SimulatedRobot::reset_state(const Vec& q, const Vec& v) noexcept {
   if (!all_finite(q) || !all_finite(v)) return Status::kNotFinite;
   q_ = q;
   v_ = v;
+  if (physics_) physics_->set_state(q_, v_);
   return Status::kOk;
 }
 
@@ -173,7 +186,9 @@ bool SimulatedRobot::accel(const Vec& q, const Vec& v, const Vec& tau, Vec& out)
 
 void SimulatedRobot::step(double h) noexcept {
   ++counters_.substeps;
-  if (config_.integrator == Integrator::kRk4)
+  if (physics_)
+    step_external(h);
+  else if (config_.integrator == Integrator::kRk4)
     step_rk4(h);
   else
     step_euler(h);
@@ -189,11 +204,21 @@ void SimulatedRobot::step_euler(double h) noexcept {
     v_[i] += h * data_.qdd[i];
     q_[i] += h * v_[i];
   }
-  if (has_lag_) {
-    // exact first-order response over the step
-    for (int i = 0; i < model_.nv(); ++i)
-      applied_[i] += (1.0 - std::exp(-h * lag_rate_[i])) * (command_[i] - applied_[i]);
+  lag_step(h);
+}
+
+void SimulatedRobot::step_external(double h) noexcept {
+  if (!physics_->step(h, applied_, q_, v_)) {
+    ++counters_.dynamics_failures;
+    return;
   }
+  lag_step(h);
+}
+
+void SimulatedRobot::lag_step(double h) noexcept {
+  if (!has_lag_) return;
+  for (int i = 0; i < model_.nv(); ++i)
+    applied_[i] += (1.0 - std::exp(-h * lag_rate_[i])) * (command_[i] - applied_[i]);
 }
 
 void SimulatedRobot::step_rk4(double h) noexcept {

@@ -1,7 +1,10 @@
 #include "splitloop/plant/uncertainty.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include "splitloop/core/error.hpp"
 #include "splitloop/core/random.hpp"
+#include "splitloop/dynamics/regressor.hpp"
 
 namespace splitloop::plant {
 namespace {
@@ -22,6 +25,35 @@ double scaled(double value, double percent, const std::string& what) {
     throw Error(expected_found(what, "a non-negative value after the error",
                                cat(out, " (", percent, "% of ", value, ")")));
   return out;
+}
+
+bool physical(const dynamics::BodyParameters& b) {
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(dynamics::pseudo_inertia(b))
+             .eigenvalues()[0] > 0.0;
+}
+
+void perturb_parameters(dynamics::ModelSpec& spec, double pct, std::uint64_t seed) {
+  if (!(pct < 100.0))
+    throw Error(expected_found("uncertainty random_parameter_pct", "< 100", cat(pct)));
+  Rng rng(Rng::derive(seed, 1));  // its own stream: random_pct's draws stay as they were
+  const auto factor = [&] { return 1.0 + rng.uniform(-pct, pct) / 100.0; };
+  for (dynamics::JointSpec& j : spec.joints) {
+    const dynamics::BodyParameters b = dynamics::body_parameters(j.inertial);
+    dynamics::BodyParameters drawn = b;
+    int tries = 0;
+    do {
+      if (++tries > 1000)
+        throw Error(expected_found(cat("true plant joint '", j.name, "' random parameters"),
+                                   cat("a physical body within +-", pct, "% in 1000 draws"),
+                                   "none (lower random_parameter_pct)"));
+      for (std::size_t k = 0; k < b.size(); ++k) drawn[k] = b[k] * factor();
+    } while (!physical(drawn));
+    j.inertial = dynamics::inertial_of(drawn);
+    j.friction.viscous *= factor();
+    const double coulomb = factor();  // the breakaway torque keeps its ratio to it
+    j.friction.coulomb *= coulomb;
+    j.friction.stribeck_static *= coulomb;
+  }
 }
 
 }  // namespace
@@ -60,10 +92,16 @@ dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified, const Uncerta
                        where + "viscous friction");
     f.coulomb = scaled(f.coulomb, pct(p.coulomb_pct, i, n, "coulomb_pct") + draw(),
                        where + "Coulomb friction");
+    f.viscous += pct(p.viscous_add, i, n, "viscous_add");
+    f.coulomb += pct(p.coulomb_add, i, n, "coulomb_add");
+    if (!(f.viscous >= 0.0) || !(f.coulomb >= 0.0))
+      throw Error(expected_found(where + "friction added", "values >= 0",
+                                 cat("viscous ", f.viscous, ", Coulomb ", f.coulomb)));
     f.stribeck_velocity = p.stribeck_velocity;
     f.stribeck_static = p.stribeck_ratio * f.coulomb;
     f.sign_smoothing = p.sign_smoothing;
   }
+  if (p.random_parameter_pct > 0.0) perturb_parameters(spec, p.random_parameter_pct, p.seed);
   return spec;
 }
 

@@ -95,6 +95,49 @@ TEST(Reference, Smoothstep) {
   EXPECT_NEAR(smoothstep_integral(3.0), 2.5, 1e-15);
 }
 
+/// A 2-joint, 3-harmonic series at rest at t = 0: sum a = 0, sum l b = 0.
+ReferenceSpec fourier() {
+  ReferenceSpec s;
+  s.type = ReferenceType::kFourier;
+  s.base = Vec::Zero(2);
+  s.base << 0.2, -0.4;
+  s.frequency_hz = 0.2;
+  s.harmonics = 3;
+  s.fourier_a = {0.3, -0.1, -0.2, 0.05, 0.15, -0.2};
+  s.fourier_b = {0.2, 0.05, -0.1, -0.3, 0.3, -0.1};  // 0.2 + 0.1 - 0.3, -0.3 + 0.6 - 0.3
+  return s;
+}
+
+TEST(Reference, FourierSeriesIsConsistentPeriodicAndAtRestAtItsEnds) {
+  const Reference r(fourier());
+  for (double t = 0.013; t < 11.0; t += 0.0517) expect_consistent(r, t, 1e-6);
+  for (double t : {0.0, 5.0, 10.0}) {  // the period is 5 s
+    const ReferenceSample s = at(r, t);
+    EXPECT_LE(s.v.cwiseAbs().maxCoeff(), 1e-15) << t;
+    EXPECT_LE(s.a.cwiseAbs().maxCoeff(), 1e-14) << t;
+    EXPECT_LE((s.q - at(r, 0.0).q).cwiseAbs().maxCoeff(), 1e-14) << t;
+  }
+  // q(0) = base - sum b / (w l)
+  const double w = 2 * M_PI * 0.2;
+  EXPECT_NEAR(at(r, 0.0).q[0], 0.2 - (0.2 / w + 0.05 / (2 * w) - 0.1 / (3 * w)), 1e-15);
+}
+
+TEST(Reference, BadFourierSpecsAreRefused) {
+  ReferenceSpec s = fourier();
+  s.fourier_b.pop_back();
+  EXPECT_THAT(test::error_of([&] { Reference{s}; }),
+              testing::HasSubstr("reference fourier_b: expected 2 x 3 coefficients, found 5"));
+  s = fourier();
+  s.harmonics = 0;
+  EXPECT_THAT(test::error_of([&] { Reference{s}; }), testing::HasSubstr("harmonics"));
+  s = fourier();
+  s.fourier_a[2] = std::nan("");
+  EXPECT_THAT(test::error_of([&] { Reference{s}; }), testing::HasSubstr("finite"));
+  s = fourier();
+  s.smooth_s = 1;
+  EXPECT_THAT(test::error_of([&] { Reference{s}; }), testing::HasSubstr("smooth_s"));
+}
+
 TEST(Reference, BadSpecs) {
   ReferenceSpec s = experiment::paper_reference(ReferenceType::kSpline, 3);
   s.amplitude = Vec::Zero(2);

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/sweep.hpp"
 #include "support/test_support.hpp"
 
@@ -153,6 +154,63 @@ TEST(Scenario, HostileYamlIsRefusedNotACrash) {
   EXPECT_THAT(error_of("? [a, b]\n: 1\n"), HasSubstr("plain keys"));
   EXPECT_THAT(error_of("name: " + std::string(2u << 20, 'x') + "\n"),
               HasSubstr("a YAML file of at most 1024 KiB"));
+}
+
+TEST(Scenario, PlantUrdfIsTheTrueRobotAndMustHaveTheModelsJoints) {
+  dynamics::ModelSpec heavier = dynamics::load_urdf_spec(test::robot_path("smart3s2_planar.urdf"));
+  heavier.joints[2].inertial.mass *= 1.5;
+  const std::string urdf = write_temp("heavier.urdf", dynamics::to_urdf(heavier));
+  const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
+  const Scenario s =
+      scenario_from_text(head + "plant:\n  urdf: " + urdf + "\n", write_temp("s.yaml", ""));
+  EXPECT_EQ(s.plant_urdf, urdf);
+  EXPECT_DOUBLE_EQ(s.plant_model->joint(2).inertial.mass, heavier.joints[2].inertial.mass);
+  EXPECT_DOUBLE_EQ(s.model->joint(2).inertial.mass, heavier.joints[2].inertial.mass / 1.5);
+  const Scenario plain = scenario_from_text(head, write_temp("s.yaml", ""));
+  EXPECT_EQ(plain.plant_model, plain.model) << "default: the model is the true robot";
+  EXPECT_THAT(error_of("plant:\n  urdf: " + test::robot_path("panda.urdf") + "\n"),
+              AllOf(HasSubstr("plant.urdf: expected a robot with the model's joints (joint1, "
+                              "joint2, joint3)"),
+                    HasSubstr("with joints panda_joint1")));
+  EXPECT_THAT(error_of("plant:\n  urdf: nowhere.urdf\n"), HasSubstr("nowhere.urdf"));
+}
+
+TEST(Scenario, EngineAndFrictionKeys) {
+  EXPECT_THAT(error_of("plant:\n  engine: bullet\n"),
+              AllOf(HasSubstr("plant.engine"), HasSubstr("splitloop"), HasSubstr("mujoco")));
+  const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
+  const Scenario s = scenario_from_text(
+      head + "plant:\n  engine: " + (mujoco_available() ? "mujoco" : "splitloop") +
+          "\nuncertainty:\n  viscous_add: [1, 2, 3]\n  random_parameter_pct: 30\n",
+      write_temp("s.yaml", ""));
+  EXPECT_EQ(s.engine,
+            mujoco_available() ? Scenario::Engine::kMujoco : Scenario::Engine::kSplitloop);
+  EXPECT_EQ(s.uncertainty.viscous_add, (std::vector<double>{1, 2, 3}));
+  EXPECT_EQ(s.uncertainty.random_parameter_pct, 30.0);
+  EXPECT_THAT(error_of("uncertainty:\n  coulomb_add: -1\n"),
+              AllOf(HasSubstr("uncertainty.coulomb_add"), HasSubstr(">= 0")));
+}
+
+TEST(Scenario, FourierReference) {
+  const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
+  const Scenario s = scenario_from_text(head + R"(reference:
+  type: fourier
+  frequency_hz: 0.2
+  fourier_a: [[0.1, -0.1], [0.2, -0.2], [0, 0]]
+  fourier_b: [[0.2, -0.1], [0, 0], [0.4, -0.2]]
+)",
+                                        write_temp("s.yaml", ""));
+  EXPECT_EQ(s.reference.type, control::ReferenceType::kFourier);
+  EXPECT_EQ(s.reference.harmonics, 2);
+  EXPECT_EQ(s.reference.fourier_b[4], 0.4);
+  EXPECT_THAT(error_of("reference:\n  type: fourier\n"),
+              HasSubstr("reference.fourier_a: expected the Fourier coefficients"));
+  EXPECT_THAT(error_of("reference:\n  type: fourier\n  fourier_a: [[1, 2], [1], [1, 2]]\n  "
+                       "fourier_b: [[1, 2], [1, 2], [1, 2]]\n"),
+              AllOf(HasSubstr("reference.fourier_a[1]"), HasSubstr("of the same length")));
+  EXPECT_THAT(error_of("reference:\n  type: fourier\n  fourier_a: [[1], [1], [1]]\n  "
+                       "fourier_b: [[1, 2], [1, 2], [1, 2]]\n"),
+              HasSubstr("reference.fourier_b: expected 1 coefficients per joint"));
 }
 
 TEST(Scenario, OverrideSyntax) {

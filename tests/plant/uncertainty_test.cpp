@@ -3,7 +3,10 @@
 #include "splitloop/plant/uncertainty.hpp"
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+
+#include <Eigen/Eigenvalues>
 #include "support/test_support.hpp"
 
 namespace splitloop::plant {
@@ -60,6 +63,54 @@ TEST(Uncertainty, RandomErrorsAreSeededAndBounded) {
     differs |= a.joints[i].inertial.mass != c.joints[i].inertial.mass;
   }
   EXPECT_TRUE(differs);
+}
+
+TEST(Uncertainty, FrictionTheModelLacksIsAdded) {
+  UncertaintyProfile p;
+  p.viscous_pct = {10.0};
+  p.viscous_add = {1.0, 2.0, 3.0};
+  p.coulomb_add = {0.5};
+  const dynamics::ModelSpec t = perturb(identified(), p);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto& f0 = identified().joints[i].friction;
+    EXPECT_DOUBLE_EQ(t.joints[i].friction.viscous, f0.viscous * 1.1 + static_cast<double>(i + 1));
+    EXPECT_DOUBLE_EQ(t.joints[i].friction.coulomb, f0.coulomb + 0.5);
+  }
+}
+
+TEST(Uncertainty, EveryInertialParameterDrawnWithinItsBoundAndPhysical) {
+  const dynamics::ModelSpec panda = dynamics::load_urdf_spec(test::robot_path("panda.urdf"));
+  UncertaintyProfile p;
+  p.random_parameter_pct = 30.0;
+  p.coulomb_add = {1.0};
+  p.seed = 11;
+  const dynamics::ModelSpec a = perturb(panda, p), b = perturb(panda, p);
+  p.seed = 12;
+  const dynamics::ModelSpec c = perturb(panda, p);
+  std::size_t changed = 0, nonzero = 0;
+  for (std::size_t i = 0; i < panda.joints.size(); ++i) {
+    const auto p0 = dynamics::body_parameters(panda.joints[i].inertial);
+    const auto pa = dynamics::body_parameters(a.joints[i].inertial);
+    const auto pb = dynamics::body_parameters(b.joints[i].inertial);
+    const auto pc = dynamics::body_parameters(c.joints[i].inertial);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(dynamics::pseudo_inertia(pa))
+                  .eigenvalues()[0],
+              0.0)
+        << "body " << i << " is physical";
+    for (std::size_t k = 0; k < p0.size(); ++k) {
+      EXPECT_EQ(pa[k], pb[k]) << "seeded";
+      // each parameter within +-30 % of its own value (to rounding of the conversions)
+      EXPECT_LE(std::abs(pa[k] - p0[k]), 0.3 * std::abs(p0[k]) + 1e-12) << i << " " << k;
+      if (p0[k] != 0.0) {
+        ++nonzero;
+        changed += pa[k] != p0[k];
+      }
+      EXPECT_NE(pa[k] == pc[k] && p0[k] != 0.0, true) << "another seed draws other values";
+    }
+    const double coulomb = panda.joints[i].friction.coulomb + 1.0;  // added, then drawn
+    EXPECT_NEAR(a.joints[i].friction.coulomb, coulomb, 0.3 * coulomb + 1e-12);
+  }
+  EXPECT_EQ(changed, nonzero);
 }
 
 TEST(Uncertainty, StribeckBreakaway) {

@@ -5,6 +5,12 @@
 // step:   q_d = base + A H(t - t_step)
 // sin:    q_d = base + A sin(2 pi f t)
 // spline: paper eq. 19, q_d' piecewise constant +A, 0, -A, 0 over a period P
+// fourier: a finite Fourier series per joint (Swevers et al. 1997), the
+//         excitation trajectory of identification (`splitloop excite`):
+//           q_d = base + sum_l a_l / (w l) sin(w l t) - b_l / (w l) cos(w l t)
+//         w = 2 pi frequency_hz, l = 1..L; a, b [rad/s] are velocity
+//         amplitudes. Periodic; at rest at t = 0 (and every period) when
+//         sum_l a_l = 0 and sum_l l b_l = 0.
 //
 // Where a derivative does not exist (the step's jump, the spline's velocity
 // corners) it is a Dirac impulse, and we use 0: the SOSM's difference form of
@@ -19,6 +25,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "splitloop/core/time.hpp"
 #include "splitloop/core/types.hpp"
@@ -33,7 +40,7 @@ struct ReferenceSample {
   Vec j;  // q_d''' [rad/s^3]
 };
 
-enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline };
+enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline, kFourier };
 
 struct ReferenceSpec {
   ReferenceType type = ReferenceType::kSin;
@@ -43,6 +50,9 @@ struct ReferenceSpec {
   double step_time_s = 0.5;    // step
   double period_s = 6.0;       // spline period P
   double smooth_s = 0.0;       // 0 = sharp (paper); > 0 = smoothed variant
+  /// fourier: L harmonics of frequency_hz per joint; a and b row-major n x L [rad/s].
+  int harmonics = 0;
+  std::vector<double> fourier_a, fourier_b;
 };
 
 /// Evaluates a reference at any time: noexcept and allocation-free.

@@ -35,6 +35,13 @@ struct Scenario {
   Start start = Start::kOnReference;
   Vec q0;  // kExplicit [rad]
 
+  /// The true robot before the uncertainty profile: `plant.urdf` (resolved
+  /// path; "" = the model's URDF) loaded once, or the model itself.
+  std::string plant_urdf;
+  std::shared_ptr<const dynamics::Model> plant_model;
+  /// Who integrates the true plant: splitloop's own integrators or MuJoCo.
+  enum class Engine : std::uint8_t { kSplitloop, kMujoco };
+  Engine engine = Engine::kSplitloop;
   plant::PlantConfig plant;
   bool random_quantisation_offset = true;  // grid offset drawn from the seed
   plant::UncertaintyProfile uncertainty;
@@ -84,5 +91,8 @@ Scenario scenario_from_text(const std::string& yaml, const std::string& file,
 control::ReferenceSpec paper_reference(control::ReferenceType type, int n);
 
 std::string to_string(Start s);
+std::string to_string(Scenario::Engine e);
+/// True when this build has splitloop::mujoco (SPLITLOOP_WITH_MUJOCO).
+bool mujoco_available() noexcept;
 
 }  // namespace splitloop::experiment

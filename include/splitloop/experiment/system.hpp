@@ -30,8 +30,9 @@ enum class Stream : std::uint64_t {
 /// The seed of `stream` for this scenario (and robot, for the per-robot streams).
 std::uint64_t seed_of(const Scenario& sc, Stream stream, std::uint32_t robot_id = 0);
 
-/// The true plant: the identified model with the scenario's parameter
-/// errors, its sensor, its actuators, its start state.
+/// The true plant: the true robot (plant.urdf, or the identified model) with
+/// the scenario's parameter errors, its sensor, its actuators, its start
+/// state, stepped by the scenario's engine (splitloop's or MuJoCo's).
 std::unique_ptr<plant::SimulatedRobot> make_plant(const Scenario& sc);
 /// The controller of a node running at `period`.
 control::ControllerConfig controller_config(const Scenario& sc, TimeNs period);

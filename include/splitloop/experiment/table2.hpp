@@ -46,13 +46,26 @@ struct Check {
 struct Table2Options {
   int seeds = 5;
   std::uint64_t first_seed = 1;
-  bool studies = true;  // the sweeps beyond the paper
-  BatchOptions batch;   // threads and progress
+  bool studies = true;              // the sweeps beyond the paper
+  std::vector<Override> overrides;  // --set: applied to every run, before each case's own keys
+  BatchOptions batch;               // threads and progress
+};
+
+/// The twelve cases run once, and the claims checked on them.
+struct CaseSet {
+  std::string engine;  // the plant engine they ran on
+  std::vector<CaseResult> cases;
+  std::vector<Check> checks;
+  double wall_s = 0.0;
+  std::size_t runs = 0;
+  std::uint64_t substeps = 0;
+  double simulated_s = 0.0;
 };
 
 struct Table2Report {
   std::string base_file;
   Table2Options options;
+  std::string engine;  // the plant engine of the cases
   std::vector<CaseResult> cases;
   std::vector<Check> checks;
   // timing of the simulations of the cases alone
@@ -71,10 +84,18 @@ struct Table2Report {
   SweepResult loss_unguarded_sweep;   // the same, watchdog bound lifted
   SweepResult beta_sweep;             // sin; central at 0 ms; form x beta
   SweepResult integrator_sweep;       // sin; split at 30 ms; integrator
+  /// The cases and claims again on the other plant engine (MuJoCo's when the
+  /// cases ran on splitloop's, and the other way round); empty without
+  /// MuJoCo in the build.
+  std::optional<CaseSet> engine_study;
   double studies_wall_s = 0.0;
 };
 
 Table2Report run_table2(const std::string& base_file, const Table2Options& options);
+/// The cases and their claims alone, with `overrides` (then options.overrides
+/// and each case's keys) on every run.
+CaseSet run_cases(const std::string& base_file, const Table2Options& options,
+                  const std::vector<Override>& overrides = {});
 
 /// results.json: cases (reference, placement, t_max_ms, rms_deg = mean over
 /// seeds, and the per-seed values), checks, timing, studies.

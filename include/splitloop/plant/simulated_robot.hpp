@@ -5,6 +5,8 @@
 // resolver quantisation and sensor noise.
 
 #include <cstdint>
+#include <memory>
+#include <string_view>
 
 #include "splitloop/core/random.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
@@ -33,6 +35,21 @@ struct PlantConfig {
   std::uint64_t seed = 0;      // sensor noise stream
 };
 
+/// Rigid-body physics someone else wrote (MuJoCo: splitloop/mujoco/): the
+/// robot keeps its sensors, actuators and counters and hands each substep to
+/// it, so a controller can be judged against physics splitloop did not write.
+/// Both calls are real-time safe in an implementation (no allocation).
+class ExternalPhysics {
+ public:
+  virtual ~ExternalPhysics() = default;
+  virtual std::string_view name() const noexcept = 0;
+  /// Moves the state to (q, v).
+  virtual void set_state(const Vec& q, const Vec& v) noexcept = 0;
+  /// Advances h [s] with the joint torques tau held and writes the new state;
+  /// false if the step failed (the state is then unchanged).
+  virtual bool step(double h, const Vec& tau, Vec& q, Vec& v) noexcept = 0;
+};
+
 /// Counters a run reports; never reset by the plant itself.
 struct PlantCounters {
   std::uint64_t substeps = 0;
@@ -46,8 +63,13 @@ class SimulatedRobot final : public Robot {
  public:
   /// Starts at rest-or-moving state (q0, v0) at time 0 with zero torque.
   /// Throws splitloop::Error on a config that does not fit the model, or on
-  /// friction too stiff for the substep (see docs/plant.md).
-  SimulatedRobot(dynamics::Model model, PlantConfig config, const Vec& q0, const Vec& v0);
+  /// friction too stiff for the substep (see docs/plant.md). With `physics`,
+  /// the substeps are its own (config.integrator does not apply) and `model`
+  /// is what it simulates (for energy() and the logs).
+  SimulatedRobot(dynamics::Model model, PlantConfig config, const Vec& q0, const Vec& v0,
+                 std::unique_ptr<ExternalPhysics> physics = nullptr);
+  /// The physics that steps it: "splitloop" or the external one's name.
+  std::string_view physics_name() const noexcept;
 
   int dof() const noexcept override { return model_.nv(); }
   Status read(TimeNs t, JointMeasurement& out) noexcept override;
@@ -82,6 +104,8 @@ class SimulatedRobot final : public Robot {
   void step(double h) noexcept;
   void step_rk4(double h) noexcept;
   void step_euler(double h) noexcept;
+  void step_external(double h) noexcept;
+  void lag_step(double h) noexcept;  // the exact first-order actuator response over h
   /// Acceleration at (q, v) with actuator torque tau; false if dynamics failed.
   bool accel(const Vec& q, const Vec& v, const Vec& tau, Vec& out) noexcept;
 
@@ -96,6 +120,7 @@ class SimulatedRobot final : public Robot {
   Vec lag_rate_;  // 1/T per joint, 0 where there is no lag
   bool has_lag_ = false;
   PlantCounters counters_;
+  std::unique_ptr<ExternalPhysics> physics_;
 };
 
 }  // namespace splitloop::plant

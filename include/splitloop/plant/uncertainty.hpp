@@ -24,6 +24,15 @@ struct UncertaintyProfile {
   /// Extra uniform random error in [-random_pct, +random_pct] percent, drawn
   /// per joint and per parameter from `seed`, added to the errors above.
   double random_pct = 0.0;
+  /// Friction the model lacks, added to the true plant's (after the percent
+  /// errors), per joint: viscous [N m s/rad], Coulomb [N m].
+  std::vector<double> viscous_add, coulomb_add;
+  /// Then every one of the 10 standard inertial parameters of each body
+  /// (dynamics/regressor.hpp: XX..ZZ about the joint origin, MX, MY, MZ, M)
+  /// and both friction coefficients times its own uniform factor in
+  /// [1 - p/100, 1 + p/100], drawn from `seed`; a body whose draw is not
+  /// physical (pseudo-inertia not positive definite) is drawn again.
+  double random_parameter_pct = 0.0;
   std::uint64_t seed = 0;
 
   // Effects the identified model lacks.
@@ -36,8 +45,9 @@ struct UncertaintyProfile {
 };
 
 /// The true plant's spec: identified spec with the profile applied. Throws
-/// splitloop::Error if a per-joint list has neither 0, 1 nor n entries, or if
-/// an error drives a mass, inertia or friction negative.
+/// splitloop::Error if a per-joint list has neither 0, 1 nor n entries, if
+/// an error drives a mass, inertia or friction negative, or if 1000 draws
+/// of random_parameter_pct found no physical body.
 dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified,
                             const UncertaintyProfile& profile);
 

@@ -1,0 +1,112 @@
+#include "splitloop/mujoco/mujoco_physics.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+
+namespace splitloop::mujoco {
+namespace {
+
+/// MuJoCo's XML loader keeps global state (its error and warning handlers,
+/// the parser's): one model loads at a time. Stepping is per mjData, free.
+std::mutex& load_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+class MujocoPhysics final : public plant::ExternalPhysics {
+ public:
+  MujocoPhysics(mjModel* model, mjData* data) : m_(model), d_(data) {}
+  ~MujocoPhysics() override {
+    mj_deleteData(d_);
+    mj_deleteModel(m_);
+  }
+  MujocoPhysics(const MujocoPhysics&) = delete;
+  MujocoPhysics& operator=(const MujocoPhysics&) = delete;
+
+  std::string_view name() const noexcept override { return "mujoco"; }
+
+  void set_state(const Vec& q, const Vec& v) noexcept override {
+    mj_resetData(m_, d_);
+    for (int i = 0; i < m_->nv; ++i) {
+      d_->qpos[i] = q[i];
+      d_->qvel[i] = v[i];
+    }
+    mj_forward(m_, d_);
+  }
+
+  bool step(double h, const Vec& tau, Vec& q, Vec& v) noexcept override {
+    const int n = m_->nv;
+    for (int i = 0; i < n; ++i) d_->qfrc_applied[i] = tau[i];
+    m_->opt.timestep = h;  // the last step of a span may be shorter
+    mj_step(m_, d_);
+    bool finite = true;
+    for (int i = 0; i < n; ++i)
+      finite = finite && std::isfinite(d_->qpos[i]) && std::isfinite(d_->qvel[i]);
+    // MuJoCo resets a state whose acceleration is bad and counts a warning
+    const int bad = d_->warning[mjWARN_BADQACC].number;
+    if (!finite || bad != bad_qacc_) {
+      bad_qacc_ = bad;
+      set_state(q, v);  // back to the last good state
+      return false;
+    }
+    for (int i = 0; i < n; ++i) {
+      q[i] = d_->qpos[i];
+      v[i] = d_->qvel[i];
+    }
+    return true;
+  }
+
+ private:
+  mjModel* m_;
+  mjData* d_;
+  int bad_qacc_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& spec,
+                                                     plant::Integrator integrator) {
+  const std::string urdf = dynamics::to_urdf(spec);
+  const char* file = "plant.urdf";
+  mjModel* model = nullptr;
+  char error[1000] = {0};
+  {
+    const std::lock_guard<std::mutex> lock(load_mutex());
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    if (mj_makeEmptyFileVFS(&vfs, file, static_cast<int>(urdf.size())) != 0)
+      throw Error("MuJoCo: could not make its in-memory file for the plant");
+    const int at = mj_findFileVFS(&vfs, file);
+    std::memcpy(vfs.filedata[at], urdf.data(), urdf.size());
+    model = mj_loadXML(file, &vfs, error, sizeof error);
+    mj_deleteVFS(&vfs);
+  }
+  if (!model) throw Error(cat("MuJoCo refused the true plant '", spec.name, "': ", error));
+  const auto refuse = [&](const std::string& what) {
+    mj_deleteModel(model);
+    throw Error(cat("MuJoCo's copy of '", spec.name, "': ", what));
+  };
+  if (model->nv != static_cast<int>(spec.joints.size()) || model->nq != model->nv)
+    refuse(expected_found("degrees of freedom", cat(spec.joints.size()), cat(model->nv)));
+  for (int i = 0; i < model->nv; ++i) {
+    const char* name = mj_id2name(model, mjOBJ_JOINT, i);
+    const std::string& want = spec.joints[static_cast<std::size_t>(i)].name;
+    if (!name || want != name)
+      refuse(expected_found(cat("joint ", i + 1), cat("'", want, "'"),
+                            cat("'", name ? name : "", "'")));
+  }
+  model->opt.disableflags |= mjDSBL_CONTACT;
+  model->opt.integrator = integrator == plant::Integrator::kRk4 ? mjINT_RK4 : mjINT_EULER;
+  for (int k = 0; k < 3; ++k) model->opt.gravity[k] = spec.gravity[k];
+  mjData* data = mj_makeData(model);
+  if (!data) refuse("mj_makeData failed");
+  return std::make_unique<MujocoPhysics>(model, data);
+}
+
+}  // namespace splitloop::mujoco
