@@ -4,6 +4,8 @@ add_executable(splitloop
   splitloop/cmd_run.cpp
   splitloop/cmd_table2.cpp
   splitloop/cmd_sweep.cpp
+  splitloop/cmd_excite.cpp
+  splitloop/cmd_identify.cpp
   splitloop/cmd_realtime.cpp
   splitloop/cmd_loopback.cpp
   splitloop/process.cpp)

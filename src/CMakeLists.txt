@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules above it:
-# core -> dynamics -> plant [-> mujoco] -> control -> net -> rt -> node -> experiment.
+# core -> dynamics -> plant [-> mujoco] -> control -> identification -> net -> rt -> node -> experiment.
 
 add_library(splitloop_core INTERFACE)
 add_library(splitloop::core ALIAS splitloop_core)
@@ -31,6 +31,11 @@ splitloop_module(control
           control/controller.cpp
   DEPS splitloop::dynamics)
 
+splitloop_module(identification
+  SOURCES identification/filter.cpp identification/base_parameters.cpp identification/identify.cpp
+          identification/realise.cpp identification/excitation.cpp
+  DEPS splitloop::control)
+
 splitloop_module(net
   SOURCES net/channel.cpp net/wire.cpp net/auth.cpp net/udp.cpp net/admission.cpp
   DEPS splitloop::core PkgConfig::SODIUM)
@@ -52,7 +57,8 @@ splitloop_module(experiment
           experiment/system.cpp experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
           experiment/table2.cpp experiment/table2_results.cpp
           experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
-  DEPS splitloop::node yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+          experiment/identification_io.cpp
+  DEPS splitloop::node splitloop::identification yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 if(SPLITLOOP_WITH_MUJOCO)
   target_link_libraries(splitloop_experiment PUBLIC splitloop::mujoco)
   target_compile_definitions(splitloop_experiment PRIVATE SPLITLOOP_WITH_MUJOCO=1)

@@ -17,5 +17,7 @@ Command add_keygen_command(CLI::App& app);
 Command add_mc_command(CLI::App& app);
 Command add_rc_command(CLI::App& app);
 Command add_loopback_command(CLI::App& app);
+Command add_excite_command(CLI::App& app);
+Command add_identify_command(CLI::App& app);
 
 }  // namespace splitloop::app

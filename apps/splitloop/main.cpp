@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   add(&splitloop::app::add_run_command);
   add(&splitloop::app::add_table2_command);
   add(&splitloop::app::add_sweep_command);
+  add(&splitloop::app::add_excite_command);
+  add(&splitloop::app::add_identify_command);
   add(&splitloop::app::add_loopback_command);
   add(&splitloop::app::add_mc_command);
   add(&splitloop::app::add_rc_command);

@@ -1,0 +1,127 @@
+// `splitloop excite ROBOT.urdf --out DIR`: an excitation trajectory for
+// identification (a finite Fourier series per joint, optimised for the
+// condition number of the base regressor within the robot's limits) and
+// the scenario that runs it (docs/identification.md).
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+
+#include "commands.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/identification_io.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/identification/excitation.hpp"
+
+namespace splitloop::app {
+namespace {
+
+struct ExciteArgs {
+  std::string urdf, out, base;
+  double duration_s = 30.0;
+  identification::ExcitationOptions options;
+};
+
+int run(const ExciteArgs& a) {
+  if (!(a.duration_s > 0.0) || !std::isfinite(a.duration_s))
+    throw Error(expected_found("--duration-s", "> 0 [s]", cat(a.duration_s)));
+  const auto t0 = std::chrono::steady_clock::now();
+  const dynamics::Model model = dynamics::load_urdf(a.urdf);
+  identification::ExcitationOptions o = a.options;
+  // whole periods: the run repeats the period, so its log averages over them
+  const double periods = std::max(1.0, std::round(a.duration_s / o.period_s));
+  o.period_s = a.duration_s / periods;
+  const identification::Excitation e = identification::design_excitation(model, o);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  experiment::make_dirs(a.out);
+  const std::string file = a.out + "/excitation.yaml";
+  experiment::write_file(
+      file, experiment::excitation_scenario(e.reference, a.urdf, a.base, a.duration_s));
+  const experiment::Scenario check = experiment::load_scenario(file);  // it must run as written
+
+  std::cout << "excitation for '" << model.name() << "': " << o.harmonics << " harmonics of "
+            << 1.0 / o.period_s << " Hz (period " << o.period_s << " s, " << periods << " in "
+            << a.duration_s << " s), at rest at the start and at each period's end\n"
+            << "condition number of the base regressor (" << e.reference.harmonics << " harmonics, "
+            << o.samples << " samples per period): " << std::setprecision(4) << e.condition
+            << " (best random start " << e.start_condition << ") after " << e.evaluations
+            << " candidates in " << seconds << " s\n\n";
+  std::cout << std::left << std::setw(14) << "joint" << std::right << std::setw(22)
+            << "range reached [deg]" << std::setw(22) << "limits [deg]" << std::setw(14)
+            << "|q'| [deg/s]" << std::setw(16) << "|q''| [deg/s2]" << std::setw(14) << "|tau| [N m]"
+            << std::setw(10) << "effort\n";
+  const double deg = 180.0 / M_PI;
+  for (int i = 0; i < model.nv(); ++i) {
+    const auto& j = model.joint(i);
+    std::ostringstream range, limits;
+    range << std::fixed << std::setprecision(1) << e.position_min[i] * deg << " .. "
+          << e.position_max[i] * deg;
+    limits << std::fixed << std::setprecision(1) << j.limits.lower * deg << " .. "
+           << j.limits.upper * deg;
+    std::cout << std::left << std::setw(14) << j.name << std::right << std::setw(22) << range.str()
+              << std::setw(22) << limits.str() << std::setw(14) << std::setprecision(4)
+              << e.velocity_peak[i] * deg << std::setw(16) << e.acceleration_peak[i] * deg
+              << std::setw(14) << e.torque_peak[i] << std::setw(9) << j.limits.effort << "\n";
+  }
+  std::cout << "\nwrote " << file << " (" << check.duration_s << " s, "
+            << node::to_string(check.placement) << " placement, "
+            << (a.base.empty() ? std::string("the model as the true plant")
+                               : "the plant of " + a.base)
+            << ")\nnext: splitloop run " << file << " --out " << a.out
+            << "/run, then splitloop identify " << a.out << "/run/log.csv --robot " << a.urdf
+            << " --out identified.urdf\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_excite_command(CLI::App& app) {
+  auto a = std::make_shared<ExciteArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "excite", "Design an excitation trajectory for identification and the scenario that runs it");
+  cmd->add_option("robot", a->urdf, "the robot's URDF (the prior model)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out, "folder for excitation.yaml")->required();
+  cmd->add_option("--duration-s", a->duration_s,
+                  "length of the run (whole periods of about "
+                  "--period-s)")
+      ->capture_default_str();
+  cmd->add_option("--period-s", a->options.period_s, "period of the fundamental")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--harmonics", a->options.harmonics, "harmonics per joint")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 20));
+  cmd->add_option("--seed", a->options.seed, "seed of the search")->capture_default_str();
+  cmd->add_option("--evaluations", a->options.evaluations, "candidates the search evaluates")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--position-margin", a->options.position_margin,
+                  "fraction of each joint's range kept clear at both ends")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.49));
+  cmd->add_option("--velocity-fraction", a->options.velocity_fraction,
+                  "fraction of the URDF velocity limits")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--max-acceleration", a->options.acceleration_limit,
+                  "acceleration bound per joint [rad/s^2]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--torque-fraction", a->options.torque_fraction,
+                  "fraction of the URDF effort limits the prior model's torque may use")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--base", a->base,
+                  "a scenario whose plant, sensors, timing and safety the excitation run keeps")
+      ->check(CLI::ExistingFile);
+  return [a] { return run(*a); };
+}
+
+}  // namespace splitloop::app

@@ -1,0 +1,170 @@
+// `splitloop identify LOG.csv --robot PRIOR.urdf --out identified.urdf`:
+// the robot's base parameters from a logged run, with their standard
+// deviations, written back into the prior's URDF as a physically consistent
+// model (docs/identification.md).
+
+#include <chrono>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/identification_io.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/identification/identify.hpp"
+#include "splitloop/identification/realise.hpp"
+
+namespace splitloop::app {
+namespace {
+
+struct IdentifyArgs {
+  std::string log, robot, out, validate, json;
+  experiment::LogColumns columns;
+  identification::IdentifyOptions options;
+};
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(cat("cannot read '", path, "'"));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json vec_json(const Vec& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
+  return j;
+}
+
+void print_validation(const char* title, const identification::Validation& v) {
+  std::cout << title << "\n  joint   RMS error [N m]   torque RMS [N m]   relative\n";
+  for (int i = 0; i < v.rms_error.size(); ++i)
+    std::cout << "  " << std::setw(5) << i + 1 << std::setw(18) << v.rms_error[i] << std::setw(19)
+              << v.rms_torque[i] << std::setw(10) << std::setprecision(3) << 100.0 * v.relative()[i]
+              << " %" << std::setprecision(6) << "\n";
+}
+
+nlohmann::json validation_json(const identification::Validation& v) {
+  return {{"rms_error_nm", vec_json(v.rms_error)},
+          {"rms_torque_nm", vec_json(v.rms_torque)},
+          {"relative", vec_json(v.relative())}};
+}
+
+int run(const IdentifyArgs& a) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string prior_text = read_text(a.robot);
+  const dynamics::Model prior(dynamics::parse_urdf_spec(prior_text, a.robot));
+  std::string used;
+  const identification::MotionLog log = experiment::read_motion_log(a.log, a.columns, &used);
+  const identification::Prepared data = identification::prepare(log, a.options);
+  const identification::Estimate est = identification::estimate(prior, data, a.options);
+  const identification::Realisation real =
+      identification::realise(prior, est.base, est.value, est.std_dev);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+  std::cout << "identified '" << prior.name() << "' from " << a.log << " (" << used << ", "
+            << log.rows() << " rows; " << data.rows() << " samples at " << data.rate_hz
+            << " Hz after a " << a.options.cutoff_hz << " Hz zero-phase Butterworth, "
+            << est.equations << " torque equations) in " << seconds << " s\n";
+  std::cout << est.base.rank << " base parameters of " << est.base.layout.size()
+            << " standard ones; weighted least squares, condition number " << est.condition
+            << "\n\n";
+  std::cout << std::left << std::setw(6) << "#" << std::setw(14) << "estimate" << std::setw(12)
+            << "std dev" << std::setw(9) << "%sigma"
+            << "base parameter\n";
+  for (int i = 0; i < est.base.rank; ++i)
+    std::cout << std::left << std::setw(6) << i + 1 << std::setw(14) << est.value[i]
+              << std::setw(12) << est.std_dev[i] << std::setw(9) << std::setprecision(3)
+              << est.relative_std_pct(i) << std::setprecision(6) << est.base.describe(i) << "\n";
+  std::cout << "\nresidual sigma per joint [N m]:";
+  for (int i = 0; i < est.sigma.size(); ++i) std::cout << " " << est.sigma[i];
+  std::cout << "\n\nthe written model: ";
+  for (const std::string& note : real.notes) std::cout << note << "\n";
+  if (real.offsets.size() > 0)
+    std::cout << "torque offsets (not representable in URDF) [N m]: " << real.offsets.transpose()
+              << "\n";
+
+  const dynamics::Model identified(real.spec);
+  const identification::Validation self = identification::validate(identified, data, real.offsets);
+  print_validation("\nthe identified model on this log:", self);
+
+  nlohmann::json j;
+  j["log"] = a.log;
+  j["robot"] = a.robot;
+  j["columns"] = used;
+  j["seconds"] = seconds;
+  j["samples"] = data.rows();
+  j["equations"] = est.equations;
+  j["condition"] = est.condition;
+  j["base_parameters"] = nlohmann::json::array();
+  for (int i = 0; i < est.base.rank; ++i)
+    j["base_parameters"].push_back({{"combination", est.base.describe(i)},
+                                    {"standard", est.base.independent[static_cast<std::size_t>(i)]},
+                                    {"estimate", est.value[i]},
+                                    {"std_dev", est.std_dev[i]},
+                                    {"relative_std_pct", est.relative_std_pct(i)}});
+  j["sigma_nm"] = vec_json(Vec(est.sigma));
+  j["realisation"] = {{"exact", real.exact},
+                      {"base_residual", real.base_residual},
+                      {"iterations", real.iterations},
+                      {"notes", real.notes}};
+  j["self_validation"] = validation_json(self);
+
+  if (!a.validate.empty()) {
+    const identification::MotionLog log2 = experiment::read_motion_log(a.validate, a.columns);
+    const identification::Prepared data2 = identification::prepare(log2, a.options);
+    const identification::Validation v = identification::validate(identified, data2, real.offsets);
+    print_validation(cat("\nvalidation on ", a.validate, ":").c_str(), v);
+    const identification::Validation before = identification::validate(prior, data2);
+    print_validation("the prior model on the same log, for comparison:", before);
+    j["validation"] = validation_json(v);
+    j["validation"]["log"] = a.validate;
+    j["prior_validation"] = validation_json(before);
+  }
+
+  experiment::write_file(a.out, dynamics::update_urdf(prior_text, real.spec, a.robot));
+  std::cout << "\nwrote " << a.out << "\n";
+  if (!a.json.empty()) experiment::write_file(a.json, j.dump(1) + "\n");
+  return 0;
+}
+
+}  // namespace
+
+Command add_identify_command(CLI::App& app) {
+  auto a = std::make_shared<IdentifyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "identify",
+      "Identify a robot's dynamic parameters from a logged run and write them into its URDF");
+  cmd->add_option("log", a->log, "the run's log (CSV: t, q_i or qm_i, u_i or tau_i)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--robot", a->robot, "the prior model (the CAD URDF)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out, "the identified URDF to write")->required();
+  cmd->add_option("--validate", a->validate, "a second, different run to validate on")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--positions", a->columns.positions,
+                  "position columns: qm (sensor), q (true) or auto")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "qm", "q"}));
+  cmd->add_option("--torque", a->columns.torque, "torque columns: u (commanded) or tau (applied)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"u", "tau"}));
+  cmd->add_option("--cutoff-hz", a->options.cutoff_hz, "low-pass of positions and torques")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--reversal-window-s", a->options.reversal_window_s,
+                  "samples this close to a velocity reversal are left out (default 1.5 / cutoff)");
+  cmd->add_flag("--offset", a->options.offset, "identify a constant torque offset per joint");
+  cmd->add_option("--json", a->json, "also write the results as JSON here");
+  return [a] { return run(*a); };
+}
+
+}  // namespace splitloop::app

@@ -1,0 +1,104 @@
+#include "splitloop/experiment/identification_io.hpp"
+
+#include <charconv>
+#include <filesystem>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "yaml_reader.hpp"
+
+namespace splitloop::experiment {
+
+identification::MotionLog read_motion_log(const std::string& path, const LogColumns& c,
+                                          std::string* used) {
+  if (c.positions != "auto" && c.positions != "qm" && c.positions != "q")
+    throw Error(expected_found("positions column", "auto, qm or q", cat("'", c.positions, "'")));
+  if (c.torque != "u" && c.torque != "tau")
+    throw Error(expected_found("torque column", "u or tau", cat("'", c.torque, "'")));
+  const Table table = read_table(path);
+  const int t = table.find("t");
+  if (t < 0) throw Error(expected_found(path + ":1", "a column t (time [s])", "none"));
+  std::string pos = c.positions;
+  if (pos == "auto") pos = table.joints("qm") > 0 ? "qm" : "q";
+  identification::MotionLog log;
+  log.n = table.joints(pos);
+  if (log.n == 0)
+    throw Error(
+        expected_found(path + ":1", cat("position columns ", pos, "_1, ", pos, "_2, ..."), "none"));
+  log.t = table.columns[static_cast<std::size_t>(t)];
+  table.block(pos, log.n, log.q);
+  if (!table.block(c.torque, log.n, log.tau))
+    throw Error(expected_found(
+        path + ":1", cat("torque columns ", c.torque, "_1 to ", c.torque, "_", log.n), "none"));
+  if (used) *used = cat(pos, " positions, ", c.torque, " torques");
+  return log;
+}
+
+namespace {
+
+std::string num(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+/// n lists of L numbers, as YAML flow text.
+std::string lists(const std::vector<double>& v, int n, int L) {
+  std::string s = "[";
+  for (int i = 0; i < n; ++i) {
+    s += i ? ", [" : "[";
+    for (int l = 0; l < L; ++l) s += (l ? ", " : "") + num(v[static_cast<std::size_t>(i * L + l)]);
+    s += "]";
+  }
+  return s + "]";
+}
+
+std::string absolute(const std::string& path, const std::filesystem::path& dir) {
+  const std::filesystem::path p(path);
+  return (p.is_absolute() ? p : (dir / p)).lexically_normal().string();
+}
+
+}  // namespace
+
+std::string excitation_scenario(const control::ReferenceSpec& r, const std::string& urdf,
+                                const std::string& base, double duration_s) {
+  if (r.type != control::ReferenceType::kFourier)
+    throw Error(
+        expected_found("excitation reference", "a Fourier series", control::to_string(r.type)));
+  YAML::Node root = base.empty() ? YAML::Node(YAML::NodeType::Map) : load_yaml(base);
+  if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
+  const std::filesystem::path dir =
+      base.empty() ? std::filesystem::current_path() : std::filesystem::path(base).parent_path();
+  if (root["plant"] && root["plant"]["urdf"])
+    set_path(root, "plant.urdf", absolute(root["plant"]["urdf"].as<std::string>(), dir));
+  const int n = static_cast<int>(r.base.size());
+  std::string base_deg = "[";
+  for (int i = 0; i < n; ++i) base_deg += (i ? ", " : "") + num(r.base[i] * 180.0 / M_PI);
+  base_deg += "]";
+  const std::vector<std::pair<std::string, std::string>> keys = {
+      {"name", "excitation"},
+      {"robot.urdf", absolute(urdf, std::filesystem::current_path())},
+      {"robot.start", "rest"},
+      {"reference.type", "fourier"},
+      {"reference.frequency_hz", num(r.frequency_hz)},
+      {"reference.base_deg", base_deg},
+      {"reference.fourier_a", lists(r.fourier_a, n, r.harmonics)},
+      {"reference.fourier_b", lists(r.fourier_b, n, r.harmonics)},
+      {"controller.law", "pd"},
+      {"placement", "local"},
+      {"timing.local_hz", "1000"},
+      {"timing.local_exec_ms", "0.1"},
+      {"duration_s", num(duration_s)},
+      {"settling_s", num(std::min(1.0, duration_s / 2))}};
+  // a base scenario's reference keys of another type would not apply
+  if (root["reference"]) root.remove("reference");
+  for (const auto& [k, v] : keys) set_path(root, k, v);
+  YAML::Emitter out;
+  out << root;
+  return "# An excitation trajectory for identification, written by `splitloop excite`.\n"
+         "# Run it (`splitloop run`), then identify from its log (`splitloop identify`).\n"
+         "# Every key: docs/scenarios.md; the path: docs/identification.md.\n" +
+         std::string(out.c_str()) + "\n";
+}
+
+}  // namespace splitloop::experiment
