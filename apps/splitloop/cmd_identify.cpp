@@ -12,9 +12,11 @@
 
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/identification_io.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/system.hpp"
 #include "splitloop/identification/identify.hpp"
 #include "splitloop/identification/realise.hpp"
 
@@ -22,7 +24,7 @@ namespace splitloop::app {
 namespace {
 
 struct IdentifyArgs {
-  std::string log, robot, out, validate, json;
+  std::string log, robot, out, validate, json, truth, residuals;
   experiment::LogColumns columns;
   identification::IdentifyOptions options;
 };
@@ -35,7 +37,8 @@ std::string read_text(const std::string& path) {
   return s.str();
 }
 
-nlohmann::json vec_json(const Vec& v) {
+template <typename V>
+nlohmann::json vec_json(const V& v) {
   nlohmann::json j = nlohmann::json::array();
   for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
   return j;
@@ -53,6 +56,23 @@ nlohmann::json validation_json(const identification::Validation& v) {
   return {{"rms_error_nm", vec_json(v.rms_error)},
           {"rms_torque_nm", vec_json(v.rms_torque)},
           {"relative", vec_json(v.relative())}};
+}
+
+/// t, q_i, v_i, a_i, tau_i (logged, filtered), predicted_i per sample.
+void write_residuals(const std::string& path, const identification::Prepared& d,
+                     const identification::Validation& v) {
+  std::ostringstream out;
+  out << std::setprecision(9) << "t";
+  for (const char* c : {"q", "v", "a", "tau", "predicted"})
+    for (int i = 0; i < d.n; ++i) out << "," << c << i + 1;
+  out << "\n";
+  for (std::size_t k = 0; k < d.rows(); ++k) {
+    out << d.t[k];
+    for (const std::vector<double>* col : {&d.q, &d.v, &d.a, &d.tau, &v.predicted})
+      for (int i = 0; i < d.n; ++i) out << "," << (*col)[k * static_cast<std::size_t>(d.n) + i];
+    out << "\n";
+  }
+  experiment::write_file(path, out.str());
 }
 
 int run(const IdentifyArgs& a) {
@@ -75,13 +95,34 @@ int run(const IdentifyArgs& a) {
   std::cout << est.base.rank << " base parameters of " << est.base.layout.size()
             << " standard ones; weighted least squares, condition number " << est.condition
             << "\n\n";
+  // A simulated run's true plant, when given: its base parameters beside the estimates.
+  Eigen::VectorXd truth;
+  if (!a.truth.empty()) {
+    const experiment::Scenario sc = experiment::load_scenario(a.truth);
+    const auto plant = experiment::make_plant(sc);
+    if (plant->model().nv() != prior.nv())
+      throw Error(expected_found(cat("the true plant of ", a.truth, "'s joints"),
+                                 cat(prior.nv(), " (the prior's)"), cat(plant->model().nv())));
+    truth = est.base.of(dynamics::model_parameters(plant->model(), est.base.layout));
+  }
   std::cout << std::left << std::setw(6) << "#" << std::setw(14) << "estimate" << std::setw(12)
-            << "std dev" << std::setw(9) << "%sigma"
-            << "base parameter\n";
-  for (int i = 0; i < est.base.rank; ++i)
+            << "std dev" << std::setw(9) << "%sigma";
+  if (truth.size()) std::cout << std::setw(14) << "true" << std::setw(10) << "error %";
+  std::cout << "base parameter\n";
+  for (int i = 0; i < est.base.rank; ++i) {
     std::cout << std::left << std::setw(6) << i + 1 << std::setw(14) << est.value[i]
               << std::setw(12) << est.std_dev[i] << std::setw(9) << std::setprecision(3)
-              << est.relative_std_pct(i) << std::setprecision(6) << est.base.describe(i) << "\n";
+              << est.relative_std_pct(i);
+    if (truth.size()) {
+      std::cout << std::setprecision(6) << std::setw(14) << truth[i] << std::setprecision(3)
+                << std::setw(10);
+      if (truth[i] != 0.0)
+        std::cout << 100.0 * (est.value[i] - truth[i]) / std::abs(truth[i]);
+      else
+        std::cout << "(true 0)";
+    }
+    std::cout << std::setprecision(6) << est.base.describe(i) << "\n";
+  }
   std::cout << "\nresidual sigma per joint [N m]:";
   for (int i = 0; i < est.sigma.size(); ++i) std::cout << " " << est.sigma[i];
   std::cout << "\n\nthe written model: ";
@@ -109,7 +150,10 @@ int run(const IdentifyArgs& a) {
                                     {"estimate", est.value[i]},
                                     {"std_dev", est.std_dev[i]},
                                     {"relative_std_pct", est.relative_std_pct(i)}});
-  j["sigma_nm"] = vec_json(Vec(est.sigma));
+  if (truth.size()) {
+    j["truth"] = {{"scenario", a.truth}, {"base_parameters", vec_json(truth)}};
+  }
+  j["sigma_nm"] = vec_json(est.sigma);
   j["realisation"] = {{"exact", real.exact},
                       {"base_residual", real.base_residual},
                       {"iterations", real.iterations},
@@ -128,6 +172,7 @@ int run(const IdentifyArgs& a) {
     j["prior_validation"] = validation_json(before);
   }
 
+  if (!a.residuals.empty()) write_residuals(a.residuals, data, self);
   experiment::write_file(a.out, dynamics::update_urdf(prior_text, real.spec, a.robot));
   std::cout << "\nwrote " << a.out << "\n";
   if (!a.json.empty()) experiment::write_file(a.json, j.dump(1) + "\n");
@@ -162,6 +207,16 @@ Command add_identify_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--reversal-window-s", a->options.reversal_window_s,
                   "samples this close to a velocity reversal are left out (default 1.5 / cutoff)");
+  cmd->add_option("--truth", a->truth,
+                  "for a simulated run: its scenario, whose true plant's base parameters are "
+                  "printed beside the estimates")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--residuals", a->residuals,
+                  "write the samples used and the identified model's prediction (CSV) here");
+  cmd->add_option("--min-speed-fraction", a->options.min_speed_fraction,
+                  "samples slower than this fraction of the joint's peak speed are left out")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.9));
   cmd->add_flag("--offset", a->options.offset, "identify a constant torque offset per joint");
   cmd->add_option("--json", a->json, "also write the results as JSON here");
   return [a] { return run(*a); };

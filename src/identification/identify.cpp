@@ -74,6 +74,16 @@ Prepared prepare(const MotionLog& log, const IdentifyOptions& o) {
         reversals[static_cast<std::size_t>(i)].push_back(log.t[k]);
   }
 
+  // per joint, the speed below which samples are left out
+  std::vector<double> slow(static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n; ++i) {
+    const auto& vi = v[static_cast<std::size_t>(i)];
+    double peak = 0.0;
+    for (std::size_t k = 0; k < rows; ++k)
+      if (log.t[k] >= t0 && log.t[k] <= t1) peak = std::max(peak, std::abs(vi[k]));
+    slow[static_cast<std::size_t>(i)] = o.min_speed_fraction * peak;
+  }
+
   Prepared p;
   p.n = n;
   p.rate_hz = rate / static_cast<double>(step);
@@ -93,7 +103,7 @@ Prepared prepare(const MotionLog& log, const IdentifyOptions& o) {
       std::size_t& j = next[ii];
       while (j < r.size() && r[j] < t - window) ++j;
       const bool near = j < r.size() && std::abs(r[j] - t) <= window;
-      p.use.push_back(near ? 0 : 1);
+      p.use.push_back(near || std::abs(v[ii][k]) < slow[ii] ? 0 : 1);
     }
   }
   return p;
@@ -217,7 +227,8 @@ Validation validate(const dynamics::Model& model, const Prepared& d, const Vec& 
   const int n = d.n;
   dynamics::Data data(model);
   Vec q(n), v(n), a(n);
-  Validation out{Vec::Zero(n), Vec::Zero(n)};
+  Validation out{Vec::Zero(n), Vec::Zero(n), {}};
+  out.predicted.assign(d.tau.size(), std::numeric_limits<double>::quiet_NaN());
   Vec count = Vec::Zero(n);
   for (std::size_t k = 0; k < d.rows(); ++k) {
     const std::size_t o = k * static_cast<std::size_t>(n);
@@ -229,6 +240,7 @@ Validation validate(const dynamics::Model& model, const Prepared& d, const Vec& 
       const double predicted = tau[i] + f.viscous * v[i] + f.coulomb * ((v[i] > 0) - (v[i] < 0)) +
                                (offsets.size() == n ? offsets[i] : 0.0);
       const double logged = d.tau[o + static_cast<std::size_t>(i)];
+      out.predicted[o + static_cast<std::size_t>(i)] = predicted;
       out.rms_error[i] += (predicted - logged) * (predicted - logged);
       out.rms_torque[i] += logged * logged;
       count[i] += 1.0;

@@ -8,7 +8,9 @@
 //              accelerations by central differences, decimation, the log's
 //              ends dropped, and per joint the samples near a velocity
 //              reversal left out (there the filtered torque smears the
-//              Coulomb jump that the model's sgn(q') keeps sharp);
+//              Coulomb jump that the model's sgn(q') keeps sharp), and those
+//              slower than a fraction of the joint's peak speed (static and
+//              Stribeck friction, which the model does not have);
 //   estimate:  the base regressor (base_parameters.hpp) stacked over the
 //              samples, ordinary least squares for each joint's residual
 //              sigma, then weighted least squares with weights 1/sigma_j
@@ -39,8 +41,12 @@ struct IdentifyOptions {
   double rate_hz = 0.0;           // after decimation; 0: 20 x cutoff, at most the log's rate
   double trim_s = -1.0;           // dropped at each end; < 0: 3 / cutoff
   double reversal_window_s = -1;  // left out around a velocity reversal; < 0: 1.5 / cutoff
-  bool offset = false;            // a constant torque per joint among the parameters
-  std::uint64_t seed = 1;         // random states of the base-parameter search
+  /// Left out while a joint is slower than this fraction of its peak speed in
+  /// the log: at rest and near it the friction is static and Stribeck's, not
+  /// the Coulomb + viscous the model has (and the arm rests at each period's end).
+  double min_speed_fraction = 0.05;
+  bool offset = false;     // a constant torque per joint among the parameters
+  std::uint64_t seed = 1;  // random states of the base-parameter search
 };
 
 /// The samples the estimate uses.
@@ -77,6 +83,9 @@ Estimate estimate(const dynamics::Model& prior, const Prepared& data,
 struct Validation {
   Vec rms_error;   // per joint [N m], over the samples in use
   Vec rms_torque;  // per joint [N m], the logged torque's RMS over the same
+  /// Per sample and joint (row-major, as Prepared::tau): the prediction, NaN
+  /// where the sample is not in use.
+  std::vector<double> predicted;
   Vec relative() const { return rms_error.cwiseQuotient(rms_torque); }
 };
 Validation validate(const dynamics::Model& model, const Prepared& data, const Vec& offsets = Vec());
