@@ -34,6 +34,10 @@ splitloop_test(control_tests
           control/controllers_test.cpp
   LIBS splitloop::experiment)
 
+splitloop_test(identification_tests
+  SOURCES identification/identification_test.cpp
+  LIBS splitloop::identification)
+
 splitloop_test(net_tests
   SOURCES net/channel_test.cpp net/wire_test.cpp net/key_file_test.cpp
   LIBS splitloop::net)

@@ -206,7 +206,8 @@ Command add_identify_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_option("--reversal-window-s", a->options.reversal_window_s,
-                  "samples this close to a velocity reversal are left out (default 1.5 / cutoff)");
+                  "samples this close to a velocity reversal are left out (default 3 / cutoff: the "
+                  "filtered Coulomb step has settled to 1e-4)");
   cmd->add_option("--truth", a->truth,
                   "for a simulated run: its scenario, whose true plant's base parameters are "
                   "printed beside the estimates")

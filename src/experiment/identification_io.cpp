@@ -8,13 +8,20 @@
 #include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
+namespace {
 
-identification::MotionLog read_motion_log(const std::string& path, const LogColumns& c,
-                                          std::string* used) {
+void check(const LogColumns& c) {
   if (c.positions != "auto" && c.positions != "qm" && c.positions != "q")
     throw Error(expected_found("positions column", "auto, qm or q", cat("'", c.positions, "'")));
   if (c.torque != "u" && c.torque != "tau")
     throw Error(expected_found("torque column", "u or tau", cat("'", c.torque, "'")));
+}
+
+}  // namespace
+
+identification::MotionLog read_motion_log(const std::string& path, const LogColumns& c,
+                                          std::string* used) {
+  check(c);
   const Table table = read_table(path);
   const int t = table.find("t");
   if (t < 0) throw Error(expected_found(path + ":1", "a column t (time [s])", "none"));
@@ -32,6 +39,17 @@ identification::MotionLog read_motion_log(const std::string& path, const LogColu
         path + ":1", cat("torque columns ", c.torque, "_1 to ", c.torque, "_", log.n), "none"));
   if (used) *used = cat(pos, " positions, ", c.torque, " torques");
   return log;
+}
+
+identification::MotionLog motion_log(const node::RunLog& run, const LogColumns& c) {
+  const bool sensor = c.positions == "qm" || (c.positions == "auto" && !run.qm.empty());
+  const std::vector<double>& q = sensor ? run.qm : run.q;
+  const std::vector<double>& tau = c.torque == "tau" ? run.tau : run.u;
+  check(c);
+  if (q.empty() || tau.empty())
+    throw Error(expected_found("run log", cat(sensor ? "qm" : "q", " and ", c.torque, " signals"),
+                               cat(q.empty() ? "no positions" : "no torques")));
+  return identification::MotionLog{run.n, run.t, q, tau};
 }
 
 namespace {

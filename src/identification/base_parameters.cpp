@@ -64,10 +64,15 @@ BaseParameters find_base_parameters(const dynamics::Model& model,
     dynamics::regressor(model, data, layout, q, v, a, W, static_cast<Eigen::Index>(s) * n);
   }
   // columns of very different sizes (kg, kg m, kg m^2, N m s): scale them
-  // to unit norm before deciding rank, so that a small column is not taken for zero
+  // to unit norm before deciding rank, so that a small column is not taken
+  // for zero; but a column that is zero in exact arithmetic comes out as
+  // rounding noise (e.g. a first moment along a joint axis that gravity
+  // cannot turn), which scaling would blow up to a unit column: below 1e-10
+  // of the largest column, a column is zero
   Eigen::VectorXd norms = W.colwise().norm();
+  const double largest = norms.maxCoeff();
   Eigen::VectorXd scale(p);
-  for (int k = 0; k < p; ++k) scale[k] = norms[k] > 0.0 ? 1.0 / norms[k] : 0.0;
+  for (int k = 0; k < p; ++k) scale[k] = norms[k] > 1e-10 * largest ? 1.0 / norms[k] : 0.0;
   const Eigen::MatrixXd Ws = W * scale.asDiagonal();
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(Ws);
   const Eigen::MatrixXd R = qr.matrixR().topRows(p).triangularView<Eigen::Upper>();

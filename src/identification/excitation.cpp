@@ -28,8 +28,14 @@ double regressor_condition(const dynamics::Model& model, const BaseParameters& b
       Yb.col(c) = Y.col(base.independent[static_cast<std::size_t>(c)]);
     gram.noalias() += Yb.transpose() * Yb;
   }
+  // columns scaled to unit norm: parameters in kg, kg m, kg m^2 and N m s
+  // differ by orders of magnitude, which is units, not excitation
+  const Eigen::VectorXd d = gram.diagonal();
+  if (!(d.minCoeff() > 0.0)) return std::numeric_limits<double>::infinity();
+  const Eigen::VectorXd is = d.cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd scaled = is.asDiagonal() * gram * is.asDiagonal();
   const Eigen::VectorXd l =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(gram, Eigen::EigenvaluesOnly).eigenvalues();
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(scaled, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(l[0] > 0.0)) return std::numeric_limits<double>::infinity();
   return std::sqrt(l[l.size() - 1] / l[0]);
 }
@@ -157,6 +163,17 @@ class Designer {
         vpeak_[i] = std::max(vpeak_[i], std::abs(s.v[i]));
         apeak_[i] = std::max(apeak_[i], std::abs(s.a[i]));
       }
+    }
+    // Between grid points a trigonometric polynomial of degree L exceeds its
+    // largest sampled value by at most sec(pi L / N) (Ehlich & Zeller 1964):
+    // bound the peaks, not just sample them, so the limits hold everywhere.
+    const double sec = 1.0 / std::cos(M_PI * L_ / grid());
+    for (int i = 0; i < n_; ++i) {
+      const double mid = 0.5 * (pmin_[i] + pmax_[i]), half = 0.5 * (pmax_[i] - pmin_[i]) * sec;
+      pmin_[i] = mid - half;
+      pmax_[i] = mid + half;
+      vpeak_[i] *= sec;
+      apeak_[i] *= sec;
     }
   }
 

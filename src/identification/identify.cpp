@@ -58,7 +58,7 @@ Prepared prepare(const MotionLog& log, const IdentifyOptions& o) {
       o.rate_hz > 0.0 ? std::min(o.rate_hz, rate) : std::min(20.0 * o.cutoff_hz, rate);
   const auto step = static_cast<std::size_t>(std::max(1.0, std::round(rate / out_rate)));
   const double trim = o.trim_s >= 0.0 ? o.trim_s : 3.0 / o.cutoff_hz;
-  const double window = o.reversal_window_s >= 0.0 ? o.reversal_window_s : 1.5 / o.cutoff_hz;
+  const double window = o.reversal_window_s >= 0.0 ? o.reversal_window_s : 3.0 / o.cutoff_hz;
   const double t0 = log.t.front() + trim, t1 = log.t.back() - trim;
   if (!(t1 > t0))
     throw Error(expected_found(
@@ -173,8 +173,15 @@ Estimate estimate(const dynamics::Model& prior, const Prepared& d, const Identif
                        cat("at least ", 2 * r, " torque equations for ", r, " base parameters"),
                        cat(W.rows(), " (a longer log, or a smaller reversal window)")));
 
+  // Columns scaled to unit norm (units, not excitation, make them differ by
+  // orders of magnitude); the rank is judged on the scaled columns, x = S z.
+  Eigen::VectorXd S = W.colwise().norm();
+  for (int c = 0; c < r; ++c) S[c] = S[c] > 0.0 ? 1.0 / S[c] : 1.0;
+  W = W * S.asDiagonal();
+
   // ordinary least squares: each joint's residual sigma
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> ols(W);
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> ols(W);
+  ols.setThreshold(1e-8);
   if (ols.rank() < r) {
     std::string missing;
     const Eigen::VectorXi perm = ols.colsPermutation().indices();
@@ -206,8 +213,9 @@ Estimate estimate(const dynamics::Model& prior, const Prepared& d, const Identif
     y[k] *= w;
   }
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> wls(W);
-  e.value = wls.solve(y);
-  const double s2 = (y - W * e.value).squaredNorm() / static_cast<double>(W.rows() - r);
+  const Eigen::VectorXd z = wls.solve(y);
+  e.value = S.asDiagonal() * z;
+  const double s2 = (y - W * z).squaredNorm() / static_cast<double>(W.rows() - r);
   // covariance s2 (W^T W)^-1 from R: W P = Q R, (W^T W)^-1 = P R^-1 R^-T P^T
   const Eigen::MatrixXd R = wls.matrixR().topLeftCorner(r, r).triangularView<Eigen::Upper>();
   const Eigen::MatrixXd Rinv =
@@ -215,7 +223,7 @@ Estimate estimate(const dynamics::Model& prior, const Prepared& d, const Identif
   const Eigen::MatrixXd cov_perm = s2 * Rinv * Rinv.transpose();
   const Eigen::VectorXi perm = wls.colsPermutation().indices();
   e.std_dev.resize(r);
-  for (int k = 0; k < r; ++k) e.std_dev[perm[k]] = std::sqrt(cov_perm(k, k));
+  for (int k = 0; k < r; ++k) e.std_dev[perm[k]] = S[perm[k]] * std::sqrt(cov_perm(k, k));
   const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues();
   e.condition = sv[0] / sv[sv.size() - 1];
   return e;

@@ -7,6 +7,7 @@
 
 #include "splitloop/control/reference.hpp"
 #include "splitloop/identification/identify.hpp"
+#include "splitloop/node/run_record.hpp"
 
 namespace splitloop::experiment {
 
@@ -24,6 +25,11 @@ struct LogColumns {
 /// splitloop::Error naming the file and the column that is missing.
 identification::MotionLog read_motion_log(const std::string& path, const LogColumns& columns,
                                           std::string* used = nullptr);
+
+/// The same signals from a run in this process (qm is the sensors' reading,
+/// q the truth, tau the applied torque); throws splitloop::Error when the
+/// log lacks the columns asked for.
+identification::MotionLog motion_log(const node::RunLog& run, const LogColumns& columns);
 
 /// The scenario that runs an excitation: the `base` scenario file's plant,
 /// uncertainty, sensors, timing, network and safety when one is given

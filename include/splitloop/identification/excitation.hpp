@@ -39,7 +39,7 @@ struct ExcitationOptions {
 
 struct Excitation {
   control::ReferenceSpec reference;  // type fourier, one period of period_s
-  double condition = 0.0;            // of the base regressor over one period
+  double condition = 0.0;            // of the base regressor over one period, unit-norm columns
   double start_condition = 0.0;      // of the best random start
   int evaluations = 0;
   Vec position_min, position_max;                     // reached over a period [rad]
@@ -52,7 +52,8 @@ struct Excitation {
 Excitation design_excitation(const dynamics::Model& prior, const ExcitationOptions& options);
 
 /// The condition number of the base regressor along `reference` at `samples`
-/// instants of one period (exposed for tests and reports).
+/// instants of one period, its columns scaled to unit norm (so that units do
+/// not count as poor excitation). Exposed for tests and reports.
 double regressor_condition(const dynamics::Model& model, const BaseParameters& base,
                            const control::ReferenceSpec& reference, int samples);
 

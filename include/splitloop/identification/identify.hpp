@@ -40,7 +40,7 @@ struct IdentifyOptions {
   int filter_order = 4;           // Butterworth, per pass (zero phase: twice)
   double rate_hz = 0.0;           // after decimation; 0: 20 x cutoff, at most the log's rate
   double trim_s = -1.0;           // dropped at each end; < 0: 3 / cutoff
-  double reversal_window_s = -1;  // left out around a velocity reversal; < 0: 1.5 / cutoff
+  double reversal_window_s = -1;  // left out around a velocity reversal; < 0: 3 / cutoff
   /// Left out while a joint is slower than this fraction of its peak speed in
   /// the log: at rest and near it the friction is static and Stribeck's, not
   /// the Coulomb + viscous the model has (and the arm rests at each period's end).
@@ -67,7 +67,7 @@ struct Estimate {
   Eigen::VectorXd value;      // pi_b
   Eigen::VectorXd std_dev;    // standard deviation of each
   Eigen::VectorXd sigma;      // residual sigma per joint (ordinary least squares) [N m]
-  double condition = 0.0;     // of the weighted base regressor (columns as they are)
+  double condition = 0.0;     // of the weighted base regressor, columns scaled to unit norm
   std::size_t equations = 0;  // joint-torque equations used
   /// Relative standard deviation of base parameter i [%].
   double relative_std_pct(int i) const;
