@@ -223,7 +223,13 @@ Estimate estimate(const dynamics::Model& prior, const Prepared& d, const Identif
   const Eigen::MatrixXd cov_perm = s2 * Rinv * Rinv.transpose();
   const Eigen::VectorXi perm = wls.colsPermutation().indices();
   e.std_dev.resize(r);
-  for (int k = 0; k < r; ++k) e.std_dev[perm[k]] = S[perm[k]] * std::sqrt(cov_perm(k, k));
+  // The residuals are low-passed at the cutoff, so neighbouring samples are
+  // not independent: band-limited noise carries about 2 cutoff independent
+  // samples per second, not rate_hz. Scale the deviations accordingly, or
+  // they would claim a precision the data does not have.
+  const double correlated = std::sqrt(std::max(1.0, d.rate_hz / (2.0 * o.cutoff_hz)));
+  for (int k = 0; k < r; ++k)
+    e.std_dev[perm[k]] = correlated * S[perm[k]] * std::sqrt(cov_perm(k, k));
   const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(W).singularValues();
   e.condition = sv[0] / sv[sv.size() - 1];
   return e;

@@ -41,7 +41,7 @@ TEST(Scenario, ShippedScenariosLoad) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
     const Scenario s = load_scenario(entry.path().string());
-    EXPECT_EQ(s.reference.base.size(), 3);
+    EXPECT_EQ(s.reference.base.size(), s.model->nv());  // a reference for every joint
   }
 }
 

@@ -1,0 +1,114 @@
+// The identification path end to end, as a user runs it (docs/identification.md):
+// an excitation designed on the prior, run in closed loop on a true plant
+// that differs from the prior, identified from the run's log, checked
+// against the true plant's own base parameters (which the simulation knows)
+// and validated on a second, different run.
+//
+//   SMART3-S2: the true plant is Table 2's (mass, centre of mass, inertia and
+//     friction off by 5-20 %, Stribeck breakaway, resolver, actuator lag);
+//   Panda: every standard inertial parameter off by up to 30 %, friction the
+//     CAD model lacks (config/experiments/panda_true_plant.yaml).
+
+#include <filesystem>
+
+#include "splitloop/dynamics/regressor.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/experiment/identification_io.hpp"
+#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/runner.hpp"
+#include "splitloop/experiment/system.hpp"
+#include "splitloop/identification/excitation.hpp"
+#include "splitloop/identification/realise.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::experiment {
+namespace {
+
+struct PathResult {
+  identification::Estimate estimate;
+  Eigen::VectorXd truth;                  // the true plant's base parameters
+  identification::Validation validation;  // the realised model on the second run
+  identification::Validation prior_validation;
+};
+
+/// The log of the excitation designed with `seed`, run on `base`'s plant.
+node::RunLog excitation_run(const dynamics::Model& prior, const std::string& urdf,
+                            const std::string& base, std::uint64_t seed, Scenario* scenario) {
+  identification::ExcitationOptions xo;
+  xo.evaluations = 400;
+  xo.seed = seed;
+  const identification::Excitation x = identification::design_excitation(prior, xo);
+  const std::string dir = testing::TempDir() + "identification_path_" + prior.name();
+  std::filesystem::create_directories(dir);
+  const std::string file = dir + "/excitation_" + std::to_string(seed) + ".yaml";
+  write_file(file, excitation_scenario(x.reference, urdf, base, 30.0));
+  const Scenario sc = load_scenario(file);
+  if (scenario) *scenario = sc;
+  RunOutcome out = run_scenario(sc);
+  return out.result.log;
+}
+
+PathResult identify_path(const std::string& urdf, const std::string& base) {
+  const dynamics::Model prior(dynamics::load_urdf(urdf));
+  Scenario sc;
+  const node::RunLog run = excitation_run(prior, urdf, base, 1, &sc);
+  const identification::IdentifyOptions o;
+  const identification::Prepared data = identification::prepare(motion_log(run, {}), o);
+  PathResult r;
+  r.estimate = identification::estimate(prior, data, o);
+  const auto plant = make_plant(sc);
+  r.truth = r.estimate.base.of(dynamics::model_parameters(plant->model(), r.estimate.base.layout));
+  const identification::Realisation real =
+      identification::realise(prior, r.estimate.base, r.estimate.value, r.estimate.std_dev);
+  // validated on another excitation (another seed: another trajectory)
+  const node::RunLog second = excitation_run(prior, urdf, base, 2, nullptr);
+  const identification::Prepared data2 = identification::prepare(motion_log(second, {}), o);
+  r.validation = identification::validate(dynamics::Model(real.spec), data2);
+  r.prior_validation = identification::validate(prior, data2);
+  return r;
+}
+
+/// Well excited: relative standard deviation below 1 %.
+void expect_close_to_truth(const PathResult& r, double inertial_pct, double friction_pct) {
+  const identification::Estimate& e = r.estimate;
+  int checked = 0;
+  for (int i = 0; i < e.base.rank; ++i) {
+    const int k = e.base.independent[static_cast<std::size_t>(i)];
+    const bool friction = k >= e.base.layout.viscous(0);
+    if (!friction && !(e.relative_std_pct(i) < 1.0)) continue;
+    ++checked;
+    const double err = 100.0 * std::abs(e.value[i] - r.truth[i]) / std::abs(r.truth[i]);
+    EXPECT_LT(err, friction ? friction_pct : inertial_pct)
+        << e.base.describe(i) << ": estimate " << e.value[i] << ", true " << r.truth[i]
+        << ", relative std dev " << e.relative_std_pct(i) << " %";
+  }
+  EXPECT_GE(checked, e.base.rank * 2 / 3) << "too few base parameters well excited";
+}
+
+TEST(IdentificationPath, Smart3s2FromTable2sTruePlant) {
+  const PathResult r = identify_path(test::robot_path("smart3s2_planar.urdf"),
+                                     test::source_path("config/experiments/table2.yaml"));
+  EXPECT_EQ(r.estimate.base.rank, 15);
+  expect_close_to_truth(r, 1.0, 5.0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(r.validation.relative()[i], 0.03) << "joint " << i + 1;
+    // the prior was measurably worse: the check can tell a model from another
+    EXPECT_GT(r.prior_validation.relative()[i], 3 * r.validation.relative()[i]);
+  }
+}
+
+TEST(IdentificationPath, PandaWithEveryParameterOffByUpTo30Percent) {
+  const PathResult r = identify_path(test::robot_path("panda.urdf"),
+                                     test::source_path("config/experiments/panda_true_plant.yaml"));
+  EXPECT_EQ(r.estimate.base.rank, 57);
+  // smaller links, smaller torques, the same sensors: the unmodelled effects
+  // weigh more (one of 43 inertial ones, a wrist combination, is 1.3 % off)
+  expect_close_to_truth(r, 2.0, 5.0);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_LT(r.validation.relative()[i], 0.03) << "joint " << i + 1;
+    EXPECT_GT(r.prior_validation.relative()[i], 3 * r.validation.relative()[i]);
+  }
+}
+
+}  // namespace
+}  // namespace splitloop::experiment
