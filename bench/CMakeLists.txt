@@ -13,6 +13,10 @@ target_link_libraries(realtime_bench PRIVATE splitloop::experiment splitloop_war
 target_include_directories(realtime_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(realtime_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+add_executable(identification_bench identification_bench.cpp)
+target_link_libraries(identification_bench PRIVATE splitloop::experiment splitloop_bench_support
+                                                   splitloop_warnings)
+
 add_executable(hostile_bench hostile_bench.cpp)
 target_link_libraries(hostile_bench PRIVATE splitloop::experiment splitloop_warnings)
 target_include_directories(hostile_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

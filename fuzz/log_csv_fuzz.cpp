@@ -1,9 +1,11 @@
 // A run's log.csv (what `splitloop identify` and `loopback` read back):
 // refused with splitloop::Error, or read with consistent columns.
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 
 #include "fuzz_support.hpp"
+#include "splitloop/experiment/identification_io.hpp"
 #include "splitloop/experiment/outputs.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -19,6 +21,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::abort();
     for (const auto* optional : {&log.qm, &log.tau})
       if (!optional->empty() && optional->size() != cells) std::abort();
+  });
+  // what `splitloop identify` makes of the same file: a motion log whose
+  // sizes fit, and samples that are finite and uniformly spaced, or a refusal
+  fuzz::refusals_only([&] {
+    const identification::MotionLog m = experiment::read_motion_log(path, {});
+    if (m.q.size() != m.rows() * static_cast<std::size_t>(m.n) || m.tau.size() != m.q.size())
+      std::abort();
+    const identification::Prepared p = identification::prepare(m, {});
+    for (double x : p.v)
+      if (!std::isfinite(x)) std::abort();
   });
   return 0;
 }

@@ -77,9 +77,11 @@ endif()
 
 splitloop_test(cli_tests
   SOURCES apps/model_command_test.cpp apps/experiment_commands_test.cpp
+          apps/identification_commands_test.cpp
           experiment/table2_claims_test.cpp
   LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
-target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
+target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>"
+                                              SPLITLOOP_PROJECT_VERSION="${PROJECT_VERSION}")
 add_dependencies(cli_tests splitloop)
 
 # Real processes over real sockets on 127.0.0.1 (slow: seconds each, run in

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
       "splitloop: inverse dynamics + second-order sliding-mode control of robot arms, split "
       "between a Main Controller and a Remote Controller over a delaying, lossy network."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "splitloop 0.1.0");
+  app.set_version_flag("--version", "splitloop " SPLITLOOP_VERSION);
 
   std::map<CLI::App*, splitloop::app::Command> commands;
   const auto add = [&](splitloop::app::Command (*make)(CLI::App&)) {
