@@ -4,7 +4,6 @@
 // model (docs/identification.md).
 
 #include <chrono>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -28,14 +27,6 @@ struct IdentifyArgs {
   experiment::LogColumns columns;
   identification::IdentifyOptions options;
 };
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(cat("cannot read '", path, "'"));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 template <typename V>
 nlohmann::json vec_json(const V& v) {
@@ -77,8 +68,8 @@ void write_residuals(const std::string& path, const identification::Prepared& d,
 
 int run(const IdentifyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string prior_text = read_text(a.robot);
-  const dynamics::Model prior(dynamics::parse_urdf_spec(prior_text, a.robot));
+  const std::string prior_text = dynamics::read_urdf_text(a.robot);  // kept for update_urdf
+  const dynamics::Model prior = dynamics::load_urdf(a.robot);
   std::string used;
   const identification::MotionLog log = experiment::read_motion_log(a.log, a.columns, &used);
   const identification::Prepared data = identification::prepare(log, a.options);

@@ -251,7 +251,7 @@ ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin) {
   return spec;
 }
 
-ModelSpec load_urdf_spec(const std::string& path) {
+std::string read_urdf_text(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
     throw Error(cat("cannot read URDF '", path, "': no such file"));
@@ -261,7 +261,11 @@ ModelSpec load_urdf_spec(const std::string& path) {
   if (!in) throw Error(cat("cannot read URDF '", path, "': ", std::strerror(errno)));
   std::ostringstream text;
   text << in.rdbuf();
-  return parse_urdf_spec(text.str(), path);
+  return text.str();
+}
+
+ModelSpec load_urdf_spec(const std::string& path) {
+  return parse_urdf_spec(read_urdf_text(path), path);
 }
 
 Model load_urdf(const std::string& path) {

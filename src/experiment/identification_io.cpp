@@ -42,10 +42,10 @@ identification::MotionLog read_motion_log(const std::string& path, const LogColu
 }
 
 identification::MotionLog motion_log(const node::RunLog& run, const LogColumns& c) {
+  check(c);
   const bool sensor = c.positions == "qm" || (c.positions == "auto" && !run.qm.empty());
   const std::vector<double>& q = sensor ? run.qm : run.q;
   const std::vector<double>& tau = c.torque == "tau" ? run.tau : run.u;
-  check(c);
   if (q.empty() || tau.empty())
     throw Error(expected_found("run log", cat(sensor ? "qm" : "q", " and ", c.torque, " signals"),
                                cat(q.empty() ? "no positions" : "no torques")));

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "support/process.hpp"
 #include "support/test_support.hpp"
@@ -45,44 +46,39 @@ TEST(IdentifyCommands, ExciteRunIdentifyWritesAModelThatLoadsAndValidates) {
   ASSERT_EQ(j["base_parameters"].size(), 15u);
   ASSERT_EQ(j["truth"]["base_parameters"].size(), 15u);
   for (int i = 0; i < 3; ++i) EXPECT_LT(j["validation"]["relative"][i].get<double>(), 0.03);
-  // the written URDF loads and is a different model from the prior
-  r = test::run(kBin + " model " + dir + "/identified.urdf");
+  // the written URDF loads, and is another model than the prior
+  r = test::run(kBin + " model " + dir + "/identified.urdf --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto prior = test::run(kBin + " model " + kRobot + " --json");
+  ASSERT_EQ(prior.exit_code, 0) << prior.out;
+  EXPECT_NE(r.out, prior.out);
 }
 
 TEST(IdentifyCommands, BadInputIsNamed) {
   const std::string dir = temp_dir("splitloop_identify_bad");
-  // a log without torque columns
-  {
-    std::ofstream(dir + "/no_torque.csv") << "t,q_1,q_2,q_3\n0,0,0,0\n0.001,0,0,0\n";
-  }
-  auto r = test::run(kBin + " identify " + dir + "/no_torque.csv --robot " + kRobot + " --out " +
-                     dir + "/x.urdf");
-  EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("torque columns u_1 to u_3"));
+  // identify on a log with this text refuses it, exit code 2, naming `what`
+  const auto refused = [&](const std::string& name, const std::string& text, const char* what) {
+    std::ofstream(dir + "/" + name) << text;
+    const auto r = test::run(kBin + " identify " + dir + "/" + name + " --robot " + kRobot +
+                             " --out " + dir + "/x.urdf");
+    EXPECT_EQ(r.exit_code, 2) << name << ": " << r.out;
+    EXPECT_THAT(r.out, HasSubstr(what)) << name;
+  };
+  const auto rows = [](const char* header, int count, const char* row) {
+    std::ostringstream s;
+    s << header << "\n";
+    for (int k = 0; k < count; ++k) s << k * 1e-3 << row << "\n";
+    return s.str();
+  };
+  refused("no_torque.csv", rows("t,q_1,q_2,q_3", 2, ",0,0,0"), "torque columns u_1 to u_3");
   // a log of another robot (2 joints against 3)
-  {
-    std::ofstream log(dir + "/two.csv");
-    log << "t,q_1,q_2,u_1,u_2\n";
-    for (int k = 0; k < 2000; ++k) log << k * 1e-3 << ",0,0,0,0\n";
-  }
-  r = test::run(kBin + " identify " + dir + "/two.csv --robot " + kRobot + " --out " + dir +
-                "/x.urdf");
-  EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("log joints"));
+  refused("two.csv", rows("t,q_1,q_2,u_1,u_2", 2000, ",0,0,0,0"), "log joints");
   // a log where nothing moves
-  {
-    std::ofstream log(dir + "/still.csv");
-    log << "t,q_1,q_2,q_3,u_1,u_2,u_3\n";
-    for (int k = 0; k < 5000; ++k) log << k * 1e-3 << ",0.1,0.2,0.3,1,2,3\n";
-  }
-  r = test::run(kBin + " identify " + dir + "/still.csv --robot " + kRobot + " --out " + dir +
-                "/x.urdf");
-  EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("identification data"));
+  refused("still.csv", rows("t,q_1,q_2,q_3,u_1,u_2,u_3", 5000, ",0.1,0.2,0.3,1,2,3"),
+          "identification data");
   // flags out of range
-  r = test::run(kBin + " identify " + dir + "/still.csv --robot " + kRobot + " --out " + dir +
-                "/x.urdf --cutoff-hz -3");
+  auto r = test::run(kBin + " identify " + dir + "/still.csv --robot " + kRobot + " --out " + dir +
+                     "/x.urdf --cutoff-hz -3");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_THAT(r.out, HasSubstr("cutoff-hz"));
   r = test::run(kBin + " excite " + kRobot + " --out " + dir + " --position-margin 0.6");

@@ -85,16 +85,22 @@ void expect_close_to_truth(const PathResult& r, double inertial_pct, double fric
   EXPECT_GE(checked, e.base.rank * 2 / 3) << "too few base parameters well excited";
 }
 
+/// Validation within 3 % of the torque RMS on every joint, and the prior
+/// measurably worse on the same log (so that the check tells models apart).
+void expect_validated(const PathResult& r) {
+  for (int i = 0; i < r.validation.rms_error.size(); ++i) {
+    EXPECT_LT(r.validation.relative()[i], 0.03) << "joint " << i + 1;
+    EXPECT_GT(r.prior_validation.relative()[i], 3 * r.validation.relative()[i])
+        << "joint " << i + 1;
+  }
+}
+
 TEST(IdentificationPath, Smart3s2FromTable2sTruePlant) {
   const PathResult r = identify_path(test::robot_path("smart3s2_planar.urdf"),
                                      test::source_path("config/experiments/table2.yaml"));
   EXPECT_EQ(r.estimate.base.rank, 15);
   expect_close_to_truth(r, 1.0, 5.0);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_LT(r.validation.relative()[i], 0.03) << "joint " << i + 1;
-    // the prior was measurably worse: the check can tell a model from another
-    EXPECT_GT(r.prior_validation.relative()[i], 3 * r.validation.relative()[i]);
-  }
+  expect_validated(r);
 }
 
 TEST(IdentificationPath, PandaWithEveryParameterOffByUpTo30Percent) {
@@ -102,12 +108,9 @@ TEST(IdentificationPath, PandaWithEveryParameterOffByUpTo30Percent) {
                                      test::source_path("config/experiments/panda_true_plant.yaml"));
   EXPECT_EQ(r.estimate.base.rank, 57);
   // smaller links, smaller torques, the same sensors: the unmodelled effects
-  // weigh more (one of 43 inertial ones, a wrist combination, is 1.3 % off)
+  // weigh more (a wrist combination is about 1.3 % off on this seed)
   expect_close_to_truth(r, 2.0, 5.0);
-  for (int i = 0; i < 7; ++i) {
-    EXPECT_LT(r.validation.relative()[i], 0.03) << "joint " << i + 1;
-    EXPECT_GT(r.prior_validation.relative()[i], 3 * r.validation.relative()[i]);
-  }
+  expect_validated(r);
 }
 
 }  // namespace

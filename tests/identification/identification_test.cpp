@@ -268,19 +268,18 @@ TEST(Prepare, RefusesLogsItCannotUse) {
   MotionLog jump = good;
   for (std::size_t k = 2000; k < jump.t.size(); ++k) jump.t[k] += 0.01;
   expect_error(jump, "uniform");
-  MotionLog shortlog = good;
-  shortlog.t.resize(50);
-  shortlog.q.resize(100);
-  shortlog.tau.resize(100);
-  expect_error(shortlog, "at least 100 rows");
+  const auto first = [&](std::size_t rows) {  // the log's first rows
+    MotionLog log = good;
+    log.t.resize(rows);
+    log.q.resize(2 * rows);
+    log.tau.resize(2 * rows);
+    return log;
+  };
+  expect_error(first(50), "at least 100 rows");
   MotionLog rows = good;
   rows.tau.pop_back();
   expect_error(rows, "rows of 2");
-  MotionLog tooshort = good;
-  tooshort.t.resize(300);
-  tooshort.q.resize(600);
-  tooshort.tau.resize(600);
-  expect_error(tooshort, "log duration");
+  expect_error(first(300), "log duration");
   MotionLog backwards = good;
   std::reverse(backwards.t.begin(), backwards.t.end());
   expect_error(backwards, "increasing");

@@ -14,6 +14,9 @@
 
 namespace splitloop::dynamics {
 
+/// A URDF file's text; throws splitloop::Error naming the file when it is
+/// missing, not a regular file or unreadable.
+std::string read_urdf_text(const std::string& path);
 /// Parses a URDF file into a model spec.
 ModelSpec load_urdf_spec(const std::string& path);
 /// Parses URDF text; `origin` names it in error messages.
