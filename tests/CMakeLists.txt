@@ -93,7 +93,7 @@ add_dependencies(cli_tests splitloop)
 # while they measure timing.
 splitloop_test(realtime_process_tests SERIAL
   SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp
-          realtime/fault_test.cpp
+          realtime/fault_test.cpp realtime/standby_test.cpp
   LIBS splitloop::experiment nlohmann_json::nlohmann_json)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)

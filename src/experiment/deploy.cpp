@@ -121,6 +121,10 @@ std::string to_yaml(const RcFile& f) {
   root["robot_id"] = f.robot_id;
   root["robots"] = f.robots;
   root["mc"] = f.mc;
+  if (!f.standby.empty()) {
+    root["standby"] = f.standby;
+    root["handover_after_ms"] = f.handover_after_ms;
+  }
   root["bind"] = f.bind;
   root["key"] = f.key;
   root["out"] = f.out;
@@ -159,6 +163,11 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
   const auto first_id = static_cast<std::uint32_t>(top.integer("robot_id", 1, between(1, 4e9)));
   const int count = static_cast<int>(top.integer("robots", 1, between(1, 1000)));
   const net::Endpoint mc = read_endpoint(top, "mc", "127.0.0.1:47000");
+  const net::Endpoint standby =
+      top.string("standby", "").empty() ? net::Endpoint{} : read_endpoint(top, "standby", "");
+  if (standby.valid() && standby == mc)
+    throw Error(expected_found(top.where("standby"), "another MC than `mc`", standby.text()));
+  d.runtime.handover_after = from_seconds(top.number("handover_after_ms", 20.0, positive()) * 1e-3);
   read_endpoint(top, "bind", "127.0.0.1:0");
   const std::string bind = top.string("bind", "127.0.0.1:0");
   const net::MacKey psk = read_key(top, path, d.authenticated);
@@ -178,7 +187,14 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
       throw Error(
           expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
     node::RcRobotSetup s = rc_robot_setup(sc, first_id + static_cast<std::uint32_t>(k));
+    if (standby.valid() && d.runtime.handover_after >= sc.safety.stale_after)
+      throw Error(expected_found(
+          top.where("handover_after_ms"),
+          cat("less than the watchdog bound safety.stale_ms = ",
+              static_cast<double>(sc.safety.stale_after) * 1e-6, " ms of ", scenario),
+          cat(static_cast<double>(d.runtime.handover_after) * 1e-6, " ms")));
     s.mc = mc;
+    s.standby = standby;
     s.psk = psk;
     d.runtime.period = sc.timing.rc_period;
     d.runtime.duration = from_seconds(sc.duration_s);

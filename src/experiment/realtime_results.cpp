@@ -11,6 +11,12 @@
 namespace splitloop::experiment {
 namespace {
 
+std::string fixed_text(double x, int precision) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(precision) << x;
+  return os.str();
+}
+
 std::string vec_text(const Vec& v, int precision = 4) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(precision);
@@ -46,6 +52,18 @@ nlohmann::json rc_summary(const Scenario& sc, const node::RcRobotResult& r,
                       {"event", e.entered ? "safe" : "resumed"},
                       {"reason", node::to_string(e.reason)}});
   j["safety_events"] = events;
+  nlohmann::json handovers = nlohmann::json::array();
+  const auto ms_or_null = [](TimeNs t) -> nlohmann::json {
+    return t < 0 ? nlohmann::json() : nlohmann::json(static_cast<double>(t) * 1e-6);
+  };
+  for (const node::Handover& h : r.handovers)
+    handovers.push_back({{"t_s", to_seconds(h.t)},
+                         {"to", h.to_standby ? "standby" : "primary"},
+                         {"quiet_ms", static_cast<double>(h.quiet) * 1e-6},
+                         {"session_ms", ms_or_null(h.session)},
+                         {"first_command_ms", ms_or_null(h.first_command)},
+                         {"cancelled", h.cancelled}});
+  j["handovers"] = handovers;
   j["cycles"] = to_json(run.cycles);
   j["realtime"] = to_json(run.rt);
   if (!r.failure.empty()) j["failure"] = r.failure;
@@ -73,6 +91,18 @@ std::string rc_text(const Scenario& sc, const node::RcRobotResult& r, const Metr
   for (const auto& e : r.run.events)
     os << "    t = " << to_seconds(e.t) << " s: " << (e.entered ? "SAFE STATE (" : "resumed (")
        << node::to_string(e.reason) << ")\n";
+  const auto ms = [](TimeNs t) { return fixed_text(static_cast<double>(t) * 1e-6, 1) + " ms"; };
+  for (const node::Handover& h : r.handovers) {
+    os << "  t = " << fixed_text(to_seconds(h.t), 3) << " s: no command for " << ms(h.quiet)
+       << ", handing over to the " << (h.to_standby ? "standby" : "primary") << " MC: ";
+    if (h.cancelled && h.session < 0)
+      os << "cancelled, the MC answered again\n";
+    else if (h.session < 0)
+      os << "no WELCOME\n";
+    else
+      os << "its session after " << ms(h.session) << ", its first command after "
+         << (h.first_command < 0 ? std::string("(none)") : ms(h.first_command)) << "\n";
+  }
   if (!r.diagnosis.empty() && r.failure.find(r.diagnosis) == std::string::npos)
     os << "  note: " << r.diagnosis << "\n";
   return os.str();

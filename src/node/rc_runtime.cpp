@@ -9,6 +9,7 @@ namespace {
 enum class Phase : std::uint8_t { kConnecting, kRunning, kDone, kFailed };
 
 constexpr std::size_t kRttRing = 4096;
+constexpr std::size_t kHandovers = 64;  // kept per robot (allocated before the run)
 
 }  // namespace
 
@@ -24,6 +25,16 @@ struct RcRuntime::Robot {
   bool timed_out = false;
   std::uint64_t late = 0;  // valid traffic after the robot's run ended
   TimeNs t0 = 0;           // experiment clock: starts at the period after the WELCOME
+
+  // the MCs: [0] the primary, [1] the standby (invalid: none)
+  std::array<net::Endpoint, 2> mcs;
+  int session_mc = 0;  // where samples go: the MC of the open session
+  int hello_mc = 0;    // where HELLOs go: the MC of this handshake attempt
+  int attempt_hellos = 0;
+  bool handing_over = false;
+  TimeNs handover_started = 0;  // monotonic
+  TimeNs last_command = -1;     // monotonic: the last command accepted (or the session's start)
+  bool standby() const noexcept { return mcs[1].valid(); }
 
   // buffers
   std::array<std::uint8_t, net::kMaxDatagram> out{}, reply{};
@@ -45,7 +56,9 @@ struct RcRuntime::Robot {
                  c.log ? static_cast<std::size_t>(c.duration / c.period) + 2 : 0,
                  static_cast<std::size_t>(c.duration / c.period) + 2) {
     result.robot_id = setup.robot_id;
+    result.handovers.reserve(kHandovers);
     meas.q = Vec::Zero(setup.identified->nv());
+    mcs = {setup.mc, setup.standby};
   }
 };
 
@@ -73,7 +86,8 @@ int RcRuntime::route(std::uint32_t robot_id) const noexcept {
 }
 
 void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h,
-                        net::WireError e, TimeNs arrival, TimeNs deadline) noexcept {
+                        net::WireError e, const net::Endpoint& from, TimeNs arrival,
+                        TimeNs deadline) noexcept {
   if (r.phase == Phase::kDone || r.phase == Phase::kFailed) {
     ++r.late;  // arrived after the robot's run ended
     return;
@@ -84,6 +98,14 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
     case RcLink::Event::kCommand: {
       (r.node.receive(r.command_in) ? r.result.run.downlink.delivered
                                     : r.result.run.downlink.stale)++;
+      r.last_command = now;
+      if (!r.result.handovers.empty()) {
+        Handover& last = r.result.handovers.back();
+        if (r.handing_over) last.cancelled = true;  // the session's MC answers again
+        if (last.session >= 0 && last.first_command < 0)
+          last.first_command = now - r.handover_started;
+      }
+      r.handing_over = false;
       // round trip of the sample this answers (kernel arrival - our send)
       const std::size_t slot = r.command_in.sample_seq % kRttRing;
       if (arrival > 0 && r.rtt_seq[slot] == r.command_in.sample_seq)
@@ -91,7 +113,20 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
       break;
     }
     case RcLink::Event::kSession:
-      r.node.begin_session();
+      // while running (a hand-over), the last command stays applied until the
+      // new MC's first; after a stale trip the node starts afresh
+      if (r.phase == Phase::kRunning && !r.node.safe())
+        r.node.continue_session();
+      else
+        r.node.begin_session();
+      // samples go to the MC that opened it (one of the two configured; a
+      // WELCOME is bound to our nonce, so it came from an MC holding the key)
+      r.session_mc = from == r.mcs[1] && r.standby() ? 1 : from == r.mcs[0] ? 0 : r.hello_mc;
+      r.attempt_hellos = 0;
+      r.last_command = now;
+      if (!r.result.handovers.empty() && r.result.handovers.back().session < 0)
+        r.result.handovers.back().session = now - r.handover_started;
+      r.handing_over = false;
       r.rtt_seq.fill(0);  // sample numbers start again
       if (r.phase == Phase::kConnecting) {
         r.phase = Phase::kRunning;
@@ -104,17 +139,37 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
     case RcLink::Event::kNone:
       break;
   }
-  if (reply > 0) transport_.send(*r.sender, {r.reply.data(), reply}, r.setup.mc, now);
+  if (reply > 0) transport_.send(*r.sender, {r.reply.data(), reply}, r.mcs[r.hello_mc], now);
+}
+
+void RcRuntime::handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept {
+  if (r.standby() && r.phase == Phase::kRunning && !r.handing_over && !r.node.safe() &&
+      r.last_command >= 0 && mono - r.last_command > config_.handover_after) {
+    // the session's MC went quiet: open one with the other MC now
+    r.handing_over = true;
+    r.handover_started = mono;
+    r.hello_mc = 1 - r.session_mc;
+    r.attempt_hellos = 0;
+    r.link.restart_handshake();
+    if (r.result.handovers.size() < r.result.handovers.capacity())
+      r.result.handovers.push_back(
+          {deadline - r.t0, mono - r.last_command, -1, -1, r.hello_mc == 1, false});
+  }
+  // HELLO while connecting, handing over, and again while safe because
+  // commands went stale (the MC may have restarted; a limit trip is not the
+  // network's doing)
+  const bool want_hello =
+      r.phase == Phase::kConnecting || r.handing_over || r.node.safe_reason() == SafeReason::kStale;
+  if (const std::size_t len = r.link.hello(mono, want_hello, r.out); len > 0) {
+    // an attempt that went unanswered tries the other MC next
+    if (r.standby() && r.attempt_hellos++ > 0) r.hello_mc = 1 - r.hello_mc;
+    transport_.send(*r.sender, {r.out.data(), len}, r.mcs[r.hello_mc], mono);
+  }
 }
 
 void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   const TimeNs mono = rt::now();
-  // HELLO while connecting, and again while safe because commands went stale
-  // (the MC may have restarted; a limit trip is not the network's doing)
-  const bool want_hello =
-      r.phase == Phase::kConnecting || r.node.safe_reason() == SafeReason::kStale;
-  if (const std::size_t len = r.link.hello(mono, want_hello, r.out); len > 0)
-    transport_.send(*r.sender, {r.out.data(), len}, r.setup.mc, mono);
+  handshake(r, mono, deadline);
   if (r.phase == Phase::kConnecting) {
     if (mono - started_ > config_.handshake_timeout) {
       r.timed_out = true;
@@ -142,7 +197,7 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
       const std::size_t slot = r.tick.sample.seq % kRttRing;
       r.rtt_seq[slot] = r.tick.sample.seq;
       r.rtt_sent[slot] = realtime_now();
-      transport_.send(*r.sender, {r.out.data(), len}, r.setup.mc, now);
+      transport_.send(*r.sender, {r.out.data(), len}, r.mcs[r.session_mc], now);
       ++r.result.samples_sent;
       ++r.result.run.uplink.sent;
     }
@@ -184,8 +239,8 @@ bool RcRuntime::step(TimeNs deadline) {
   transport_.drain(
       unrouted_, [&](std::uint32_t id) { return route(id); },
       [&](int i, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
-          const net::Endpoint&, TimeNs arrival) {
-        receive(*robots_[static_cast<std::size_t>(i)], d, h, e, arrival, deadline);
+          const net::Endpoint& from, TimeNs arrival) {
+        receive(*robots_[static_cast<std::size_t>(i)], d, h, e, from, arrival, deadline);
       });
   bool any_active = false;
   for (auto& rp : robots_) {
@@ -224,10 +279,11 @@ RcRunResult RcRuntime::finish() {
       r.result.diagnosis = r.link.diagnosis();
     const std::uint32_t id = r.setup.robot_id;
     if (r.timed_out)
-      r.result.failure =
-          cat("robot ", id, ": no WELCOME from the MC at ", r.setup.mc.text(), " within ",
-              config_.handshake_timeout / kNsPerMs, " ms (", r.link.counters().hellos_sent,
-              " HELLOs sent)", r.result.diagnosis.empty() ? "" : "; " + r.result.diagnosis);
+      r.result.failure = cat(
+          "robot ", id, ": no WELCOME from the MC at ", r.setup.mc.text(),
+          r.setup.standby.valid() ? " or its standby at " + r.setup.standby.text() : "", " within ",
+          config_.handshake_timeout / kNsPerMs, " ms (", r.link.counters().hellos_sent,
+          " HELLOs sent)", r.result.diagnosis.empty() ? "" : "; " + r.result.diagnosis);
     else if (r.phase == Phase::kFailed)
       r.result.failure = r.link.failure();
     else if (r.phase == Phase::kConnecting)

@@ -140,6 +140,24 @@ TEST_F(DeployConfig, KeysGivenTwiceAreRefusedNamingBothLines) {
               AllOf(HasSubstr("mc.yaml:2: bind"), HasSubstr("first at line 1")));
 }
 
+// A standby must be another MC, and the RC must leave its MC before the
+// watchdog would have to.
+TEST_F(DeployConfig, AStandbyIsAnotherMcReachedInsideTheWatchdog) {
+  const RcDeployment r = load_rc_config(rc("standby: 127.0.0.1:47001\n"));
+  EXPECT_EQ(r.runtime.robots[0].standby.text(), "127.0.0.1:47001");
+  EXPECT_EQ(r.runtime.handover_after, 20 * kNsPerMs);
+  EXPECT_FALSE(load_rc_config(rc("")).runtime.robots[0].standby.valid());
+  EXPECT_THAT(
+      error_of(load_rc_config, rc("mc: 127.0.0.1:47000\nstandby: 127.0.0.1:47000\n")),
+      AllOf(HasSubstr("standby"), HasSubstr("another MC than `mc`"), HasSubstr("127.0.0.1:47000")));
+  EXPECT_THAT(error_of(load_rc_config, rc("standby: 127.0.0.1:47001\nhandover_after_ms: 50\n")),
+              AllOf(HasSubstr("handover_after_ms"), HasSubstr("less than the watchdog bound"),
+                    HasSubstr("50 ms")));
+  EXPECT_THAT(error_of(load_rc_config, rc("standby: 127.0.0.1\n")), HasSubstr("standby"));
+  EXPECT_THAT(error_of(load_rc_config, rc("handover_after_ms: -1\n")),
+              HasSubstr("handover_after_ms"));
+}
+
 TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   McFile mf;
   mf.bind = "127.0.0.1:0";
@@ -168,6 +186,8 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
       {"duration_s", "2"}, {"settling_s", "1"}, {"controller.w_max", "[100, 200, 300]"}};
   rf.robot_id = 7;
   rf.mc = "[::1]:47001";
+  rf.standby = "[::1]:47002";
+  rf.handover_after_ms = 15;
   rf.key = "none";
   rf.handshake_timeout_s = 1.5;
   rf.log = false;
@@ -175,6 +195,8 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   ASSERT_EQ(r.runtime.robots.size(), 1u);
   EXPECT_EQ(r.runtime.robots[0].robot_id, 7u);
   EXPECT_EQ(r.runtime.robots[0].mc.text(), "[::1]:47001");
+  EXPECT_EQ(r.runtime.robots[0].standby.text(), "[::1]:47002");
+  EXPECT_EQ(r.runtime.handover_after, 15 * kNsPerMs);
   EXPECT_EQ(r.runtime.duration, 2 * kNsPerS);
   EXPECT_EQ(r.scenarios[0].law.sosm.w_max, Vec(Vec3(100, 200, 300)));
   EXPECT_EQ(r.runtime.handshake_timeout, from_seconds(1.5));

@@ -12,8 +12,8 @@
 
 #include <memory>
 
+#include "realtime/fault_support.hpp"
 #include "realtime/proxy.hpp"
-#include "realtime/realtime_support.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/experiment/system.hpp"
@@ -22,74 +22,16 @@
 namespace splitloop {
 namespace {
 
+using test::Events;
+using test::first_trip;
+using test::kBin;
+using test::last_fresh_before;
+using test::position_range;
+using test::start_mc;
+using test::start_rc;
+using test::worst_error_deg;
 using ::testing::HasSubstr;
-const std::string kBin = SPLITLOOP_BIN;
 const std::string kScenario = "split_sin_30ms.yaml";
-
-std::unique_ptr<test::Child> start_mc(const test::Scratch& s, const std::string& yaml,
-                                      const std::string& log) {
-  std::filesystem::remove(s.path("mc.address"));
-  auto mc = std::make_unique<test::Child>(
-      std::vector<std::string>{kBin, "mc", "--config", s.path(yaml)}, s.path(log));
-  EXPECT_TRUE(test::wait_for_file(s.path("mc.address"), 5)) << test::read_text(s.path(log));
-  return mc;
-}
-
-std::unique_ptr<test::Child> start_rc(const test::Scratch& s, const std::string& log) {
-  return std::make_unique<test::Child>(
-      std::vector<std::string>{kBin, "rc", "--config", s.path("rc.yaml")}, s.path(log));
-}
-
-struct Events {
-  double safe = -1, resumed = -1;
-  std::string reason;
-};
-Events first_trip(const nlohmann::json& summary) {
-  Events e;
-  for (const auto& ev : summary["safety_events"]) {
-    if (e.safe < 0 && ev["event"] == "safe") {
-      e.safe = ev["t_s"];
-      e.reason = ev["reason"];
-    } else if (e.safe >= 0 && e.resumed < 0 && ev["event"] == "resumed") {
-      e.resumed = ev["t_s"];
-    }
-  }
-  return e;
-}
-
-/// The time of the last log row before `t` whose command was fresh (age < ms).
-double last_fresh_before(const node::RunLog& log, double t, double ms) {
-  double last = -1;
-  for (std::size_t k = 0; k < log.rows() && log.t[k] < t; ++k)
-    if (log.age_ms[k] >= 0 && log.age_ms[k] < ms) last = log.t[k];
-  return last;
-}
-
-double worst_error_deg(const node::RunLog& log, double from, double to) {
-  double worst = 0;
-  for (std::size_t k = 0; k < log.rows(); ++k) {
-    if (log.t[k] < from || log.t[k] > to) continue;
-    for (int i = 0; i < log.n; ++i) {
-      const std::size_t at = k * static_cast<std::size_t>(log.n) + static_cast<std::size_t>(i);
-      worst = std::max(worst, std::abs(log.qd[at] - log.q[at]) * 180.0 / M_PI);
-    }
-  }
-  return worst;
-}
-
-double position_range(const node::RunLog& log, double from, double to) {
-  double worst = 0;
-  for (int i = 0; i < log.n; ++i) {
-    double lo = 1e9, hi = -1e9;
-    for (std::size_t k = 0; k < log.rows(); ++k) {
-      if (log.t[k] < from || log.t[k] > to) continue;
-      lo = std::min(lo, log.q[k * static_cast<std::size_t>(log.n) + static_cast<std::size_t>(i)]);
-      hi = std::max(hi, log.q[k * static_cast<std::size_t>(log.n) + static_cast<std::size_t>(i)]);
-    }
-    worst = std::max(worst, hi - lo);
-  }
-  return worst;
-}
 
 // The MC stops answering for 600 ms and then answers again, from where it
 // stopped: first the samples queued in its socket, then fresh ones. The

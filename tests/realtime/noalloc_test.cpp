@@ -283,6 +283,65 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   EXPECT_EQ(mc_allocs, 0u);
 }
 
+// A hand-over to a standby MC: the primary stops answering mid-run and the
+// RC opens a session with the standby, in its real-time loop.
+TEST(NoAllocRuntime, AHandOverToTheStandbyAllocatesNothing) {
+  net::crypto_init();
+  const experiment::Scenario sc = experiment::load_scenario(
+      test::source_path("config/experiments/split_sin_30ms.yaml"), {{"duration_s", "2"},
+                                                                    {"settling_s", "1"},
+                                                                    {"network.t_max_ms", "0"},
+                                                                    {"plant.integrator", "euler"}});
+  net::MacKey psk;
+  for (std::size_t i = 0; i < psk.bytes.size(); ++i)
+    psk.bytes[i] = static_cast<std::uint8_t>(5 * i + 2);
+  psk.present = true;
+  std::array<std::unique_ptr<node::McRuntime>, 2> mcs;
+  for (auto& m : mcs) {
+    node::McRuntimeConfig c;
+    c.bind = "127.0.0.1:0";
+    c.robots.push_back(experiment::mc_robot_setup(sc, 1));
+    c.robots.back().psk = psk;
+    m = std::make_unique<node::McRuntime>(c);
+  }
+  node::RcRuntimeConfig rcc;
+  rcc.robots.push_back(experiment::rc_robot_setup(sc, 1));
+  rcc.robots.back().psk = psk;
+  rcc.robots.back().mc = mcs[0]->local();
+  rcc.robots.back().standby = mcs[1]->local();
+  rcc.duration = from_seconds(sc.duration_s);
+  node::RcRuntime rc(std::move(rcc));
+
+  std::array<std::size_t, 2> mc_allocs{};
+  std::vector<std::thread> threads;
+  for (int k = 0; k < 2; ++k)
+    threads.emplace_back([&, k] {
+      node::McRuntime& m = *mcs[static_cast<std::size_t>(k)];
+      m.begin();
+      test::AllocCounter c;
+      while (m.cycle()) {
+      }
+      mc_allocs[static_cast<std::size_t>(k)] = c.count();
+    });
+  rc.begin();
+  std::size_t rc_allocs = 0;
+  {
+    test::AllocCounter c;
+    for (int k = 0; rc.cycle(); ++k)
+      if (k == 1000) mcs[0]->stop();  // the primary goes quiet
+    rc_allocs = c.count();
+  }
+  mcs[1]->stop();
+  for (auto& t : threads) t.join();
+  const node::RcRunResult r = rc.finish();
+  ASSERT_EQ(r.robots[0].handovers.size(), 1u);
+  EXPECT_TRUE(r.robots[0].handovers[0].to_standby);
+  EXPECT_GE(r.robots[0].handovers[0].first_command, 0);
+  EXPECT_EQ(r.robots[0].link.sessions, 2u);
+  EXPECT_EQ(rc_allocs, 0u);
+  EXPECT_EQ(mc_allocs[1], 0u);
+}
+
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, NoAlloc,
                          ::testing::Values("smart3s2_planar.urdf", "panda.urdf"),
                          test::FileStemName{});

@@ -55,6 +55,8 @@ struct RcFile {
   std::uint32_t robot_id = 1;
   int robots = 1;
   std::string mc = "127.0.0.1:47000";
+  std::string standby;  // a second MC serving the same robots ("": none)
+  double handover_after_ms = 20;
   std::string bind = "127.0.0.1:0";
   std::string key;  // a key file, or "none"
   std::string out = "results/rc";

@@ -71,12 +71,13 @@ class Latest {
  public:
   /// Offers an arrived message; true if it became the newest.
   bool offer(const Message& m) noexcept {
-    if (have_ && m.seq <= value_.seq) {
+    if (have_ && numbered_ && m.seq <= value_.seq) {
       ++stale_;
       return false;
     }
     value_ = m;
     have_ = true;
+    numbered_ = true;
     ++fresh_;
     return true;
   }
@@ -85,10 +86,14 @@ class Latest {
   std::uint64_t fresh() const noexcept { return fresh_; }
   std::uint64_t stale() const noexcept { return stale_; }
   void clear() noexcept { have_ = false; }
+  /// Keeps the held message, but the next offer wins whatever its number: a
+  /// new sender (a standby MC's session) numbers from 1 again.
+  void renumber() noexcept { numbered_ = false; }
 
  private:
   Message value_{};
   bool have_ = false;
+  bool numbered_ = true;  // offers compare with the held message's number
   std::uint64_t fresh_ = 0, stale_ = 0;
 };
 

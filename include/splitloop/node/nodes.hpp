@@ -145,6 +145,13 @@ class RcNode {
     no_command_since_ = -1;
     next_seq_ = 1;
   }
+  /// A new session with another MC while the run goes on (a hand-over to a
+  /// standby): the held command stays applied, aging under the watchdog, until
+  /// the new MC's first command replaces it; samples are numbered from 1.
+  void continue_session() noexcept {
+    inbox_.renumber();
+    next_seq_ = 1;
+  }
 
   Placement placement() const noexcept { return config_.placement; }
   const net::Latest<net::Command>& inbox() const noexcept { return inbox_; }

@@ -60,6 +60,13 @@ class RcLink {
   /// The next HELLOs carry a new nonce (after entering the safe state, so
   /// that the MC can tell them from the ones that opened this session).
   void new_nonce() noexcept;
+  /// A new handshake at once (a hand-over to another MC): a fresh nonce, and
+  /// the next hello() is due now whatever the interval. The open session
+  /// stays usable until a WELCOME for the new nonce replaces it.
+  void restart_handshake() noexcept {
+    new_nonce();
+    hello_sent_ = false;
+  }
 
   bool connected() const noexcept { return session_.open(); }
   /// The current session (id, key, window): for diagnostics, tests and fuzzers.

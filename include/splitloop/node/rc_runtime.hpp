@@ -11,6 +11,13 @@
 // commands (RcNode). What it records goes through the same RunRecorder as
 // the co-simulation's.
 //
+// Standby: a robot may name a second MC that serves it too. When no command
+// has come for `handover_after`, the RC opens a session with the other MC
+// (HELLO, COOKIE, WELCOME: two round trips) while the last command stays
+// applied under the watchdog, and carries on there; the old MC's late answers
+// belong to a session that no longer exists and are refused. HELLOs that go
+// unanswered alternate between the two MCs.
+//
 // One process may drive several robots (a fleet, for load tests): each has
 // its own session, plant and node; they share one socket (batched receive,
 // demultiplexed by robot id; batched send) and one thread ticks them all.
@@ -40,7 +47,8 @@ struct RcRobotSetup {
   net::ChannelSpec uplink;                            // impairment injected on send
   std::uint64_t seed = 1;
   net::Endpoint mc;
-  net::MacKey psk;  // absent: no authentication (lab only, loudly warned)
+  net::Endpoint standby;  // a second MC serving this robot (invalid: none)
+  net::MacKey psk;        // absent: no authentication (lab only, loudly warned)
 };
 
 struct RcRuntimeConfig {
@@ -50,9 +58,22 @@ struct RcRuntimeConfig {
   TimeNs duration = 10 * kNsPerS;
   TimeNs handshake_timeout = 5 * kNsPerS;
   TimeNs hello_interval = 100 * kNsPerMs;
+  /// With a standby: no command for this long and the RC opens a session with
+  /// the other MC (keep it well inside the watchdog bound, safety.stale_ms).
+  TimeNs handover_after = 20 * kNsPerMs;
   rt::RtSettings rt;
   net::Endpoint mirror;  // tests: every datagram sent is mirrored here
   bool log = true;       // keep the 1 kHz log (for metrics and CSV)
+};
+
+/// One hand-over from the MC of the session to the other one.
+struct Handover {
+  TimeNs t = 0;               // experiment clock: when the RC gave up on its MC
+  TimeNs quiet = 0;           // how long no command had come then
+  TimeNs session = -1;        // after t: the other MC's WELCOME (-1: none came)
+  TimeNs first_command = -1;  // after t: its first command accepted (-1: none)
+  bool to_standby = true;     // false: back to the primary
+  bool cancelled = false;     // the session's MC answered again before the other's WELCOME
 };
 
 struct RcRobotResult {
@@ -61,9 +82,10 @@ struct RcRobotResult {
   RcLinkCounters link;  // received datagrams by fate, HELLOs, sessions
   std::uint64_t samples_sent = 0;
   std::uint64_t injected_losses = 0, send_failures = 0, overflows = 0;
-  rt::Histogram round_trip;  // kernel arrival of a command - sending of its sample [ns]
-  std::string failure;       // set if the robot's run failed (rejected, no MC, ...)
-  std::string diagnosis;     // what the handshake heard that it could not trust ("" if nothing)
+  rt::Histogram round_trip;         // kernel arrival of a command - sending of its sample [ns]
+  std::vector<Handover> handovers;  // in order (the first 64)
+  std::string failure;              // set if the robot's run failed (rejected, no MC, ...)
+  std::string diagnosis;  // what the handshake heard that it could not trust ("" if nothing)
 };
 
 struct RcRunResult {
@@ -103,7 +125,10 @@ class RcRuntime {
   /// The index in robots_ of a robot id, or -1.
   int route(std::uint32_t robot_id) const noexcept;
   void receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
-               TimeNs arrival, TimeNs deadline) noexcept;
+               const net::Endpoint& from, TimeNs arrival, TimeNs deadline) noexcept;
+  /// With a standby: the HELLO due now goes to the MC of the attempt, and a
+  /// session whose MC went quiet hands over to the other one.
+  void handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept;
   void period(Robot& r, TimeNs deadline) noexcept;
 
   RcRuntimeConfig config_;
