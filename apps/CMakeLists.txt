@@ -10,7 +10,7 @@ add_executable(splitloop
   splitloop/cmd_realtime.cpp
   splitloop/cmd_loopback.cpp
   splitloop/process.cpp)
-target_link_libraries(splitloop PRIVATE splitloop::experiment CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(splitloop PRIVATE splitloop::experiment splitloop::monitor CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(splitloop PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

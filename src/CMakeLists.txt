@@ -1,6 +1,6 @@
 # One library per module; each depends only on the modules above it:
 # core -> dynamics -> plant [-> mujoco] -> control -> identification -> tuning -> net -> rt -> node
-# -> experiment.
+# -> monitor -> experiment (monitor: what watches a running node; experiment does not need it).
 
 add_library(splitloop_core INTERFACE)
 add_library(splitloop::core ALIAS splitloop_core)
@@ -54,8 +54,13 @@ splitloop_module(rt
 
 splitloop_module(node
   SOURCES node/nodes.cpp node/run_record.cpp node/cosim.cpp node/link.cpp node/session.cpp node/mc_link.cpp
-          node/rc_link.cpp node/rc_runtime.cpp node/mc_runtime.cpp
+          node/rc_link.cpp node/rc_runtime.cpp node/mc_runtime.cpp node/telemetry.cpp
   DEPS splitloop::control splitloop::net splitloop::plant splitloop::rt)
+
+splitloop_module(monitor
+  SOURCES monitor/prometheus.cpp monitor/metrics_server.cpp monitor/state_stream.cpp
+  DEPS splitloop::node nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE_DEPS PkgConfig::HTTPLIB)
 
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
@@ -73,5 +78,5 @@ endif()
 add_library(splitloop_all INTERFACE)
 add_library(splitloop::splitloop ALIAS splitloop_all)
 set_target_properties(splitloop_all PROPERTIES EXPORT_NAME splitloop)
-target_link_libraries(splitloop_all INTERFACE splitloop::experiment)
+target_link_libraries(splitloop_all INTERFACE splitloop::experiment splitloop::monitor)
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_all)

@@ -62,6 +62,10 @@ splitloop_test(experiment_tests
 # the YAML reader is private to the module: its test reads its header from src/
 target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 
+splitloop_test(monitor_tests
+  SOURCES monitor/monitor_test.cpp
+  LIBS splitloop::monitor PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+
 # Its own binary: it replaces the global operator new to count allocations.
 splitloop_test(realtime_noalloc_tests
   SOURCES realtime/noalloc_test.cpp
@@ -93,7 +97,7 @@ add_dependencies(cli_tests splitloop)
 # while they measure timing.
 splitloop_test(realtime_process_tests SERIAL
   SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp
-          realtime/fault_test.cpp realtime/standby_test.cpp
-  LIBS splitloop::experiment nlohmann_json::nlohmann_json)
+          realtime/fault_test.cpp realtime/standby_test.cpp realtime/monitor_process_test.cpp
+  LIBS splitloop::experiment nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)

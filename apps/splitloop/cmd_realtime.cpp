@@ -9,6 +9,9 @@
 #include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/realtime_results.hpp"
+#include "splitloop/monitor/metrics_server.hpp"
+#include "splitloop/monitor/prometheus.hpp"
+#include "splitloop/monitor/state_stream.hpp"
 #include "splitloop/net/auth.hpp"
 
 namespace splitloop::app {
@@ -22,11 +25,30 @@ int run_keygen(const std::string& path) {
   return 0;
 }
 
-int run_mc(const std::string& config, bool strict) {
-  experiment::McDeployment d = experiment::load_mc_config(config);
-  if (strict) d.runtime.rt.strict = true;
+/// What `mc` and `rc` take beside their configuration.
+struct RealtimeFlags {
+  std::string config;
+  bool strict = false;
+  std::string metrics;      // serve Prometheus metrics here ("": not at all)
+  std::string plotjuggler;  // rc: stream each robot's state here ("": not at all)
+  double plotjuggler_hz = 100;
+};
+
+std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
+                                                       std::function<std::string()> render) {
+  if (bind.empty()) return nullptr;
+  auto server = std::make_unique<monitor::MetricsServer>(bind, std::move(render));
+  std::cout << "metrics at http://" << server->local().text() << "/metrics" << std::endl;
+  return server;
+}
+
+int run_mc(const RealtimeFlags& f) {
+  experiment::McDeployment d = experiment::load_mc_config(f.config);
+  if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
   node::McRuntime mc(d.runtime);
+  const auto server =
+      metrics_server(f.metrics, [&mc] { return monitor::prometheus_text(mc.live()); });
   on_stop_signal([&mc] { mc.stop(); });
   if (!d.address_file.empty()) {
     std::ofstream(d.address_file + ".tmp") << mc.local().text() << "\n";
@@ -48,11 +70,19 @@ int run_mc(const std::string& config, bool strict) {
   return 0;
 }
 
-int run_rc(const std::string& config, bool strict) {
-  experiment::RcDeployment d = experiment::load_rc_config(config);
-  if (strict) d.runtime.rt.strict = true;
+int run_rc(const RealtimeFlags& f) {
+  experiment::RcDeployment d = experiment::load_rc_config(f.config);
+  if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("RC");
   node::RcRuntime rc(std::move(d.runtime));
+  const auto server =
+      metrics_server(f.metrics, [&rc] { return monitor::prometheus_text(rc.live()); });
+  std::unique_ptr<monitor::StateStream> stream;
+  if (!f.plotjuggler.empty()) {
+    stream = std::make_unique<monitor::StateStream>(rc.live(), f.plotjuggler, f.plotjuggler_hz);
+    std::cout << "streaming each robot's state to " << f.plotjuggler
+              << " (PlotJuggler UDP, JSON) at " << f.plotjuggler_hz << " Hz" << std::endl;
+  }
   on_stop_signal([&rc] { rc.stop(); });
   const node::RcRunResult r = rc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
@@ -94,26 +124,32 @@ Command add_keygen_command(CLI::App& app) {
   return [path] { return run_keygen(*path); };
 }
 
+void add_realtime_flags(CLI::App* cmd, RealtimeFlags& f) {
+  cmd->add_option("--config", f.config, "configuration (YAML; see docs/realtime.md)")->required();
+  cmd->add_flag("--strict", f.strict,
+                "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
+  cmd->add_option("--metrics", f.metrics,
+                  "serve Prometheus metrics on HOST:PORT at /metrics (docs/monitoring.md)");
+}
+
 Command add_mc_command(CLI::App& app) {
-  auto config = std::make_shared<std::string>();
-  auto strict = std::make_shared<bool>(false);
+  auto f = std::make_shared<RealtimeFlags>();
   CLI::App* cmd =
       app.add_subcommand("mc", "Run the Main Controller: serve robots over UDP until stopped");
-  cmd->add_option("--config", *config, "MC configuration (YAML; see docs/realtime.md)")->required();
-  cmd->add_flag("--strict", *strict,
-                "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
-  return [config, strict] { return run_mc(*config, *strict); };
+  add_realtime_flags(cmd, *f);
+  return [f] { return run_mc(*f); };
 }
 
 Command add_rc_command(CLI::App& app) {
-  auto config = std::make_shared<std::string>();
-  auto strict = std::make_shared<bool>(false);
+  auto f = std::make_shared<RealtimeFlags>();
   CLI::App* cmd =
       app.add_subcommand("rc", "Run a Remote Controller: drive a robot with the MC's help");
-  cmd->add_option("--config", *config, "RC configuration (YAML; see docs/realtime.md)")->required();
-  cmd->add_flag("--strict", *strict,
-                "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
-  return [config, strict] { return run_rc(*config, *strict); };
+  add_realtime_flags(cmd, *f);
+  cmd->add_option("--plotjuggler", f->plotjuggler,
+                  "stream each robot's state to HOST:PORT (PlotJuggler's UDP server, JSON)");
+  cmd->add_option("--plotjuggler-hz", f->plotjuggler_hz, "the stream's rate (default 100 Hz)")
+      ->check(CLI::Range(1.0, 1000.0));
+  return [f] { return run_rc(*f); };
 }
 
 }  // namespace splitloop::app

@@ -47,6 +47,9 @@ McRuntime::McRuntime(McRuntimeConfig config)
     robots_.push_back(std::make_unique<Robot>(std::move(s), config_, sender));
   }
   result_.bound = transport_.local();
+  live_ = std::make_unique<McLive>(robots_.size());
+  for (std::size_t i = 0; i < robots_.size(); ++i)
+    live_->robots[i].robot_id = robots_[i]->setup.robot_id;
 }
 
 McRuntime::~McRuntime() = default;
@@ -88,6 +91,25 @@ void McRuntime::handle(Robot& r, std::span<const std::uint8_t> d, const net::Hea
     return;
   }
   if (mc_serves_on_arrival(r.setup.node.placement)) serve(r, now, arrival);
+}
+
+void McRuntime::publish(std::size_t i, bool loop) noexcept {
+  const Robot& r = *robots_[i];
+  McRobotLive& l = live_->robots[i];
+  const McLinkCounters& c = r.link.counters();
+  l.received.publish(c.received);
+  l.samples.set(r.result.samples);
+  l.stale_samples.set(r.result.stale_samples);
+  l.commands_sent.set(r.result.commands_sent);
+  l.law_faults.set(r.node.counters().law_faults);
+  l.sessions.set(c.sessions);
+  l.sessions_expired.set(c.sessions_expired);
+  l.session_active.set(r.link.active() ? 1 : 0);
+  l.answers_limited.set(c.answers_limited);
+  l.service.publish(r.result.service);
+  if (!loop) return;
+  live_->unrouted.publish(result_.unrouted);
+  if (task_) live_->loop.publish(task_->stats());
 }
 
 void McRuntime::drain(TimeNs now) noexcept {
@@ -136,6 +158,9 @@ bool McRuntime::cycle() {
         serve(r, now, 0);
     }
     transport_.flush();
+    // one robot per period; the loop's own figures every tenth
+    publish(publish_next_, task.stats().cycles % 10 == 0);
+    publish_next_ = (publish_next_ + 1) % robots_.size();
     task.done();
   }
   return true;
@@ -144,6 +169,7 @@ bool McRuntime::cycle() {
 McRunResult McRuntime::finish() {
   // what arrived before the stop is still counted (and answered)
   drain(rt::now());
+  for (std::size_t i = 0; i < robots_.size(); ++i) publish(i, i == 0);
   McRunResult out = std::move(result_);
   out.cycles = task_ ? task_->stats() : rt::CycleStats{};
   out.send_failures = transport_.batch_failures();

@@ -41,6 +41,8 @@ struct RcRuntime::Robot {
   plant::JointMeasurement meas;
   RcTick tick;
   control::ReferenceSample ref;
+  StateSnapshot state;
+  std::size_t index = 0;  // in robots_ (and live_->robots)
   net::Command command_in;
   std::array<std::uint64_t, kRttRing> rtt_seq{};
   std::array<TimeNs, kRttRing> rtt_sent{};
@@ -75,7 +77,30 @@ RcRuntime::RcRuntime(RcRuntimeConfig config)
     Sender& sender = transport_.add_sender(s.uplink, s.seed);
     index_[s.robot_id] = static_cast<int>(robots_.size());
     robots_.push_back(std::make_unique<Robot>(std::move(s), config_, sender));
+    robots_.back()->index = robots_.size() - 1;
   }
+  live_ = std::make_unique<RcLive>(robots_.size());
+  for (std::size_t i = 0; i < robots_.size(); ++i)
+    live_->robots[i].robot_id = robots_[i]->setup.robot_id;
+}
+
+void RcRuntime::publish(std::size_t i, bool loop) noexcept {
+  const Robot& r = *robots_[i];
+  RcRobotLive& l = live_->robots[i];
+  const RcLinkCounters& c = r.link.counters();
+  l.received.publish(c.received);
+  l.samples_sent.set(r.result.samples_sent);
+  l.hellos_sent.set(c.hellos_sent);
+  l.sessions.set(c.sessions);
+  l.handovers.set(r.result.handovers.size());
+  l.safe_entries.set(r.node.safety().trips);
+  l.resumes.set(r.node.safety().resumes);
+  l.safe.set(r.node.safe() ? 1 : 0);
+  l.sensor_faults.set(r.node.counters().sensor_faults);
+  l.round_trip.publish(r.result.round_trip);
+  if (!loop) return;
+  live_->unrouted.publish(unrouted_);
+  if (task_) live_->loop.publish(task_->stats());
 }
 
 RcRuntime::~RcRuntime() = default;
@@ -202,10 +227,27 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
       ++r.result.run.uplink.sent;
     }
   }
+  r.reference.sample(t, r.ref);
+  const plant::SimulatedRobot* truth = r.setup.truth;
+  {
+    // what a watcher plots: the robot's state this period
+    StateSnapshot& st = r.state;
+    st.t = to_seconds(t);
+    st.n = static_cast<int>(r.meas.q.size());
+    const Vec& q = truth ? truth->q() : r.meas.q;
+    for (int i = 0; i < st.n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      st.q[k] = q[i];
+      st.q_ref[k] = r.ref.q[i];
+      st.u[k] = r.tick.u[i];
+    }
+    st.command_age_ms =
+        r.tick.command_age < 0 ? -1 : static_cast<double>(r.tick.command_age) * 1e-6;
+    st.safe = r.tick.safe;
+    live_->robots[r.index].state.publish(st);
+  }
   if (config_.log) {
-    r.reference.sample(t, r.ref);
     const control::Tracker* law = r.node.tracker();  // central: the law runs on the MC
-    const plant::SimulatedRobot* truth = r.setup.truth;
     r.recorder.row(t, {r.ref.q, truth ? truth->q() : r.meas.q, &r.meas.q, r.tick.u,
                        truth ? &truth->applied_torque() : nullptr, law, law ? &r.tick.y : nullptr});
   }
@@ -249,6 +291,9 @@ bool RcRuntime::step(TimeNs deadline) {
     period(*rp, deadline);
   }
   transport_.flush();
+  // one robot's counters per period; the loop's own every tenth
+  publish(publish_next_, ++steps_ % 10 == 0);
+  publish_next_ = (publish_next_ + 1) % robots_.size();
   return any_active;
 }
 
@@ -259,6 +304,7 @@ RcRunResult RcRuntime::finish() {
         unrouted_, [&](std::uint32_t id) { return route(id); },
         [&](int i, std::span<const std::uint8_t>, const net::Header&, net::WireError,
             const net::Endpoint&, TimeNs) { ++robots_[static_cast<std::size_t>(i)]->late; });
+  for (std::size_t i = 0; i < robots_.size(); ++i) publish(i, i == 0);
   RcRunResult out;
   out.rt = rt_report_;
   out.cycles = task_ ? task_->stats() : rt::CycleStats{};

@@ -51,6 +51,17 @@ void Histogram::add(TimeNs d) noexcept {
   if (d > max_) max_ = d;
 }
 
+void Histogram::cumulative(std::span<const TimeNs> bounds,
+                           std::span<std::uint64_t> out) const noexcept {
+  std::uint64_t seen = 0;
+  std::size_t i = 0;
+  for (int b = 0; b < kBuckets - 1 && i < bounds.size(); ++b) {
+    while (i < bounds.size() && upper_edge(b) > bounds[i]) out[i++] = seen;
+    seen += counts_[static_cast<std::size_t>(b)];
+  }
+  for (; i < bounds.size(); ++i) out[i] = max_ < bounds[i] ? count_ : seen;
+}
+
 TimeNs Histogram::percentile(double p) const noexcept {
   if (count_ == 0) return 0;
   const auto target = static_cast<std::uint64_t>(p * static_cast<double>(count_ - 1)) + 1;

@@ -18,6 +18,7 @@
 #include "splitloop/node/link.hpp"
 #include "splitloop/node/mc_link.hpp"
 #include "splitloop/node/nodes.hpp"
+#include "splitloop/node/telemetry.hpp"
 #include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::node {
@@ -87,6 +88,8 @@ class McRuntime {
   bool cycle();
   McRunResult finish();
   void stop() noexcept { stop_.store(true); }
+  /// Live figures, for another thread to read while the loop runs.
+  const McLive& live() const noexcept { return *live_; }
 
  private:
   struct Robot;
@@ -96,6 +99,8 @@ class McRuntime {
               const net::Endpoint& from, TimeNs arrival, TimeNs now) noexcept;
   void serve(Robot& r, TimeNs now, TimeNs arrival) noexcept;
   void drain(TimeNs now) noexcept;
+  /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
+  void publish(std::size_t i, bool loop) noexcept;
 
   McRuntimeConfig config_;
   Transport transport_;
@@ -107,6 +112,8 @@ class McRuntime {
   std::unique_ptr<rt::PeriodicTask> task_;
   TimeNs end_ = 0;
   bool any_central_ = false;
+  std::unique_ptr<McLive> live_;
+  std::size_t publish_next_ = 0;  // the robot the next period publishes
 };
 
 }  // namespace splitloop::node

@@ -32,6 +32,7 @@
 #include "splitloop/node/nodes.hpp"
 #include "splitloop/node/rc_link.hpp"
 #include "splitloop/node/run_record.hpp"
+#include "splitloop/node/telemetry.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "splitloop/rt/periodic.hpp"
 
@@ -119,6 +120,9 @@ class RcRuntime {
   RcRunResult finish();
   /// From a signal handler or another thread.
   void stop() noexcept { stop_.store(true); }
+  /// Live figures and each robot's state, for another thread to read while
+  /// the loop runs.
+  const RcLive& live() const noexcept { return *live_; }
 
  private:
   struct Robot;
@@ -130,6 +134,8 @@ class RcRuntime {
   /// session whose MC went quiet hands over to the other one.
   void handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept;
   void period(Robot& r, TimeNs deadline) noexcept;
+  /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
+  void publish(std::size_t i, bool loop) noexcept;
 
   RcRuntimeConfig config_;
   Transport transport_;
@@ -140,6 +146,9 @@ class RcRuntime {
   std::unique_ptr<rt::PeriodicTask> task_;
   rt::RtReport rt_report_;
   TimeNs started_ = 0;
+  std::unique_ptr<RcLive> live_;
+  std::size_t publish_next_ = 0;  // the robot the next period publishes
+  std::uint64_t steps_ = 0;
 };
 
 }  // namespace splitloop::node

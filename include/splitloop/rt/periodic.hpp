@@ -5,6 +5,7 @@
 // affinity), applied where permitted.
 
 #include <array>
+#include <span>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -31,6 +32,12 @@ class Histogram {
   }
   /// Upper edge of the bucket holding the p-quantile (p in [0, 1]) [ns].
   TimeNs percentile(double p) const noexcept;
+  std::int64_t sum_ns() const noexcept { return sum_; }
+  /// For ascending `bounds` (each a bucket edge: a whole us below 1 ms, 10 us
+  /// below 10 ms, 100 us below 100 ms), out[i] = how many values were below
+  /// bounds[i]; beyond 100 ms only the values below 100 ms are resolved. One
+  /// pass over the buckets; allocation-free.
+  void cumulative(std::span<const TimeNs> bounds, std::span<std::uint64_t> out) const noexcept;
 
  private:
   static constexpr int kBuckets = 1000 + 900 + 900 + 1;

@@ -1,0 +1,63 @@
+#include "splitloop/monitor/state_stream.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::monitor {
+
+StateStream::StateStream(const node::RcLive& live, const std::string& to, double rate_hz)
+    : live_(live), to_(net::resolve(to)) {
+  if (!(rate_hz > 0 && rate_hz <= 1000))
+    throw Error(expected_found("PlotJuggler stream rate", "between 0 and 1000 Hz (excluded 0)",
+                               cat(rate_hz, " Hz")));
+  period_ = static_cast<TimeNs>(1e9 / rate_hz);
+  socket_ = net::UdpSocket::bind(to_.addr.ss_family == AF_INET6 ? "[::]:0" : "0.0.0.0:0");
+  thread_ = std::thread([this] { run(); });
+}
+
+StateStream::~StateStream() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+std::string StateStream::json(std::uint32_t robot_id, const node::StateSnapshot& s) {
+  nlohmann::json q = nlohmann::json::array(), ref = nlohmann::json::array(),
+                 err = nlohmann::json::array(), u = nlohmann::json::array();
+  for (int i = 0; i < s.n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    q.push_back(s.q[k]);
+    ref.push_back(s.q_ref[k]);
+    err.push_back((s.q_ref[k] - s.q[k]) * 180.0 / M_PI);
+    u.push_back(s.u[k]);
+  }
+  nlohmann::json j;
+  j["timestamp"] = s.t;
+  j["robot_" + std::to_string(robot_id)] = {{"q", q},
+                                            {"q_ref", ref},
+                                            {"error_deg", err},
+                                            {"u", u},
+                                            {"command_age_ms", s.command_age_ms},
+                                            {"safe", s.safe ? 1 : 0}};
+  return j.dump();
+}
+
+void StateStream::run() {
+  std::vector<double> last(live_.robots.size(), -1.0);
+  node::StateSnapshot s;
+  while (!stop_.load()) {
+    for (std::size_t i = 0; i < live_.robots.size(); ++i) {
+      const node::RcRobotLive& r = live_.robots[i];
+      if (!r.state.read(s) || s.t == last[i]) continue;
+      last[i] = s.t;
+      const std::string text = json(r.robot_id, s);
+      if (socket_.send_to({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, to_))
+        sent_.fetch_add(1, std::memory_order_relaxed);
+    }
+    std::this_thread::sleep_for(std::chrono::nanoseconds(period_));
+  }
+}
+
+}  // namespace splitloop::monitor

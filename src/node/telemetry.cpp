@@ -1,0 +1,77 @@
+#include "splitloop/node/telemetry.hpp"
+
+#include "splitloop/node/link.hpp"
+
+namespace splitloop::node {
+
+void LiveHistogram::publish(const rt::Histogram& h) noexcept {
+  std::array<std::uint64_t, kBounds.size()> below{};
+  h.cumulative(kBounds, below);
+  for (std::size_t i = 0; i < kBounds.size(); ++i)
+    below_[i].store(below[i], std::memory_order_relaxed);
+  count_.set(h.count());
+  sum_ns_.store(h.sum_ns(), std::memory_order_relaxed);
+}
+
+void LiveReceive::publish(const ReceiveCounters& c) noexcept {
+  accepted.set(c.accepted);
+  handshakes.set(c.handshakes);
+  late.set(c.late);
+  for (std::size_t i = 0; i < refused.size(); ++i) refused[i].set(c.refused[i]);
+  truncated.set(c.truncated);
+  unknown_robot.set(c.unknown_robot);
+  wrong_session.set(c.wrong_session);
+  wrong_type.set(c.wrong_type);
+  replayed.set(c.replayed);
+  too_old.set(c.too_old);
+}
+
+void LiveLoop::publish(const rt::CycleStats& s) noexcept {
+  cycles.set(s.cycles);
+  overruns.set(s.overruns);
+  missed_periods.set(s.missed_periods);
+  wakeup.publish(s.wakeup);
+  compute.publish(s.compute);
+}
+
+void LiveState::publish(const StateSnapshot& s) noexcept {
+  constexpr auto relaxed = std::memory_order_relaxed;
+  const std::uint32_t seq = seq_.load(relaxed);
+  seq_.store(seq + 1, relaxed);
+  std::atomic_thread_fence(std::memory_order_release);
+  t_.store(s.t, relaxed);
+  age_.store(s.command_age_ms, relaxed);
+  n_.store(s.n, relaxed);
+  safe_.store(s.safe, relaxed);
+  for (int i = 0; i < s.n && i < kMaxJoints; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    q_[k].store(s.q[k], relaxed);
+    q_ref_[k].store(s.q_ref[k], relaxed);
+    u_[k].store(s.u[k], relaxed);
+  }
+  seq_.store(seq + 2, std::memory_order_release);
+}
+
+bool LiveState::read(StateSnapshot& out) const noexcept {
+  constexpr auto relaxed = std::memory_order_relaxed;
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    const std::uint32_t before = seq_.load(std::memory_order_acquire);
+    if (before == 0) return false;  // nothing published yet
+    if (before & 1u) continue;      // a write is under way
+    out.t = t_.load(relaxed);
+    out.command_age_ms = age_.load(relaxed);
+    out.n = n_.load(relaxed);
+    out.safe = safe_.load(relaxed);
+    for (int i = 0; i < out.n && i < kMaxJoints; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      out.q[k] = q_[k].load(relaxed);
+      out.q_ref[k] = q_ref_[k].load(relaxed);
+      out.u[k] = u_[k].load(relaxed);
+    }
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (seq_.load(relaxed) == before) return true;
+  }
+  return false;
+}
+
+}  // namespace splitloop::node
