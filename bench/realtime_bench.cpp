@@ -243,7 +243,10 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
   if (raw) {
     echo = sl::net::UdpSocket::bind("127.0.0.1:0");
     to = echo.local();
-    server = std::thread([&] { echo_server(echo, stop, 36 + 8 + 8 + 24 + 16); });
+    server = std::thread([&] {
+      pthread_setname_np(pthread_self(), "echo");
+      echo_server(echo, stop, 36 + 8 + 8 + 24 + 16);
+    });
   } else {
     const sl::experiment::Scenario sc = sl::experiment::load_scenario(
         std::string(SPLITLOOP_SOURCE_DIR) + "/config/experiments/split_sin_30ms.yaml",
@@ -257,6 +260,7 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
     mc = std::make_unique<sl::node::McRuntime>(cfg);
     to = mc->local();
     server = std::thread([&] {
+      pthread_setname_np(pthread_self(), "mc");
       pin(0);
       mc->begin();
       while (!stop.load() && mc->cycle()) {
@@ -299,6 +303,17 @@ int main(int argc, char** argv) {
   const std::string& json_path = args.json_path;
   sl::net::crypto_init();
   nlohmann::json j;
+  if (args.robots > 0) {
+    // one capacity point per server, for a profiler (perf record -g -p PID)
+    for (bool raw : {false, true}) {
+      const CapacityPoint p = capacity_point(args.robots, raw, 5 * sl::kNsPerS);
+      std::cout << (raw ? "raw echo" : "splitloop MC") << ", " << p.robots
+                << " robots: per-robot round-trip p99 median " << p.median_p99_us << " us, worst "
+                << p.worst_p99_us << " us; replies " << p.replies << "/" << p.expected
+                << "; generator cycle p99 " << p.generator_p99_us << " us\n";
+    }
+    return 0;
+  }
 
   const RoundTrip rtt = round_trip(quick ? 2000 : 20000);
   std::cout << "round trip: splitloop " << text(rtt.splitloop) << "\n            raw UDP   "

@@ -54,7 +54,7 @@ splitloop_module(rt
 
 splitloop_module(node
   SOURCES node/nodes.cpp node/run_record.cpp node/cosim.cpp node/link.cpp node/session.cpp node/mc_link.cpp
-          node/rc_link.cpp node/rc_runtime.cpp node/mc_runtime.cpp node/telemetry.cpp
+          node/rc_link.cpp node/rc_runtime.cpp node/mc_runtime.cpp node/mc_server.cpp node/telemetry.cpp
   DEPS splitloop::control splitloop::net splitloop::plant splitloop::rt)
 
 splitloop_module(monitor

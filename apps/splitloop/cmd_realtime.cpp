@@ -13,6 +13,7 @@
 #include "splitloop/monitor/prometheus.hpp"
 #include "splitloop/monitor/state_stream.hpp"
 #include "splitloop/net/auth.hpp"
+#include "splitloop/node/mc_server.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -46,16 +47,20 @@ int run_mc(const RealtimeFlags& f) {
   experiment::McDeployment d = experiment::load_mc_config(f.config);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
-  node::McRuntime mc(d.runtime);
-  const auto server =
-      metrics_server(f.metrics, [&mc] { return monitor::prometheus_text(mc.live()); });
+  node::McServer mc(d.runtime, d.shards);
+  const auto server = metrics_server(f.metrics, [&mc] {
+    std::vector<const node::McLive*> shards;
+    for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
+    return monitor::prometheus_text(shards);
+  });
   on_stop_signal([&mc] { mc.stop(); });
   if (!d.address_file.empty()) {
     std::ofstream(d.address_file + ".tmp") << mc.local().text() << "\n";
     std::rename((d.address_file + ".tmp").c_str(), d.address_file.c_str());
   }
   std::cout << "MC listening on " << mc.local().text() << " for " << d.runtime.robots.size()
-            << " robot(s)" << std::endl;
+            << " robot(s)" << (mc.shards() > 1 ? cat(" in ", mc.shards(), " shards") : "")
+            << std::endl;
   const node::McRunResult r = mc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
   experiment::make_dirs(d.out);

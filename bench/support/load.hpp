@@ -8,6 +8,7 @@
 #include <sched.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -23,10 +24,13 @@
 
 namespace splitloop::bench {
 
-/// The two flags every real-time benchmark takes: --quick, --json FILE.
+/// The flags of the real-time benchmarks: --quick, --json FILE, and
+/// --robots N (realtime_bench: only the capacity point at N robots, once per
+/// server, for profiling).
 struct Args {
   bool quick = false;
   std::string json_path;
+  int robots = 0;
   bool ok = true;
 };
 inline Args parse_args(int argc, char** argv, const char* program) {
@@ -37,9 +41,20 @@ inline Args parse_args(int argc, char** argv, const char* program) {
       a.quick = true;
     } else if (s == "--json" && i + 1 < argc) {
       a.json_path = argv[++i];
+    } else if (s == "--robots" && i + 1 < argc) {
+      char* end = nullptr;
+      const long n = std::strtol(argv[++i], &end, 10);
+      if (*end != '\0' || n < 1 || n > 100000) {
+        std::fprintf(stderr, "%s: --robots: expected a count from 1 to 100000, found '%s'\n",
+                     program, argv[i]);
+        a.ok = false;
+        return a;
+      }
+      a.robots = static_cast<int>(n);
     } else {
-      std::fprintf(stderr, "%s: expected --quick or --json FILE, found '%s'%s\n", program,
-                   s.c_str(), s == "--json" ? " without a file" : "");
+      std::fprintf(stderr, "%s: expected --quick, --json FILE or --robots N, found '%s'%s\n",
+                   program, s.c_str(),
+                   s == "--json" ? " without a file" : s == "--robots" ? " without a count" : "");
       a.ok = false;
       return a;
     }

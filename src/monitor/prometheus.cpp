@@ -80,14 +80,24 @@ class Exposition {
 
 std::string robot_label(std::uint32_t id) { return quoted("robot=", std::to_string(id)); }
 
+/// The label of shard k among n: "" when there is one.
+std::string shard_label(std::size_t k, std::size_t n) {
+  return n == 1 ? std::string() : quoted("shard=", std::to_string(k));
+}
+std::string joined(const std::string& a, const std::string& b) {
+  return a.empty() ? b : b.empty() ? a : a + "," + b;
+}
+
 /// Every datagram's fate (one family) and the refusals by reason (another),
-/// for each robot and for the process's unrouted ones (robot="none").
-template <typename Robots>
-void receive_families(Exposition& e, const Robots& robots, const node::LiveReceive& unrouted) {
+/// for each robot and each shard's unrouted ones (robot="none").
+template <typename Live>
+void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
   const auto each_receive =
       [&](const std::function<void(const std::string&, const node::LiveReceive&)>& f) {
-        for (const auto& r : robots) f(robot_label(r.robot_id), r.received);
-        f("robot=\"none\"", unrouted);
+        for (const Live* s : shards)
+          for (const auto& r : s->robots) f(robot_label(r.robot_id), r.received);
+        for (std::size_t k = 0; k < shards.size(); ++k)
+          f(joined("robot=\"none\"", shard_label(k, shards.size())), shards[k]->unrouted);
       };
   e.family("datagrams_received_total", "counter",
            "Datagrams received, by fate (refused: see datagrams_refused_total).",
@@ -120,19 +130,31 @@ void receive_families(Exposition& e, const Robots& robots, const node::LiveRecei
            });
 }
 
-void loop_families(Exposition& e, const node::LiveLoop& loop) {
-  const auto one = [](const node::LiveValue& v) {
-    return [&v](const Exposition::Emit& emit) { emit("", static_cast<double>(v.get())); };
+/// Each shard's loop (shard="k" when there are several).
+template <typename Live>
+void loop_families(Exposition& e, const std::vector<const Live*>& shards) {
+  const auto each = [&](node::LiveValue node::LiveLoop::*member) {
+    return [&shards, member](const Exposition::Emit& emit) {
+      for (std::size_t k = 0; k < shards.size(); ++k)
+        emit(shard_label(k, shards.size()), static_cast<double>((shards[k]->loop.*member).get()));
+    };
   };
-  e.family("loop_cycles_total", "counter", "Periods the real-time loop ran.", one(loop.cycles));
+  const auto each_histogram = [&](node::LiveHistogram node::LiveLoop::*member) {
+    return [&shards, member](const Exposition::EmitHistogram& emit) {
+      for (std::size_t k = 0; k < shards.size(); ++k)
+        emit(shard_label(k, shards.size()), shards[k]->loop.*member);
+    };
+  };
+  using L = node::LiveLoop;
+  e.family("loop_cycles_total", "counter", "Periods the real-time loop ran.", each(&L::cycles));
   e.family("loop_deadline_misses_total", "counter", "Periods that ended after the next deadline.",
-           one(loop.overruns));
+           each(&L::overruns));
   e.family("loop_missed_periods_total", "counter", "Deadlines skipped to keep the phase.",
-           one(loop.missed_periods));
+           each(&L::missed_periods));
   e.histogram("loop_wakeup_seconds", "Wake-up latency of the loop: woken - deadline.",
-              [&](const Exposition::EmitHistogram& emit) { emit("", loop.wakeup); });
+              each_histogram(&L::wakeup));
   e.histogram("loop_compute_seconds", "Time the loop's period took: done - woken.",
-              [&](const Exposition::EmitHistogram& emit) { emit("", loop.compute); });
+              each_histogram(&L::compute));
 }
 
 /// A per-robot counter or gauge family: one LiveValue member of each robot.
@@ -144,21 +166,26 @@ struct Family {
   node::LiveValue Robot::*member;
 };
 
-/// Everything per robot: the datagrams, `families`, the histogram `latency`.
-template <typename Robot, std::size_t N>
-void robot_families(Exposition& e, const std::vector<Robot>& robots,
-                    const node::LiveReceive& unrouted, const Family<Robot> (&families)[N],
-                    const char* latency, const char* latency_help,
-                    node::LiveHistogram Robot::*histogram) {
-  receive_families(e, robots, unrouted);
+/// Everything: the datagrams, `families` and the histogram `latency` per
+/// robot, then each shard's loop.
+template <typename Live, typename Robot, std::size_t N>
+std::string exposition(const char* prefix, const std::vector<const Live*>& shards,
+                       const Family<Robot> (&families)[N], const char* latency,
+                       const char* latency_help, node::LiveHistogram Robot::*histogram) {
+  Exposition e(prefix);
+  receive_families(e, shards);
   for (const Family<Robot>& f : families)
     e.family(f.name, f.type, f.help, [&](const Exposition::Emit& emit) {
-      for (const Robot& r : robots)
-        emit(robot_label(r.robot_id), static_cast<double>((r.*f.member).get()));
+      for (const Live* s : shards)
+        for (const Robot& r : s->robots)
+          emit(robot_label(r.robot_id), static_cast<double>((r.*f.member).get()));
     });
   e.histogram(latency, latency_help, [&](const Exposition::EmitHistogram& emit) {
-    for (const Robot& r : robots) emit(robot_label(r.robot_id), r.*histogram);
+    for (const Live* s : shards)
+      for (const Robot& r : s->robots) emit(robot_label(r.robot_id), r.*histogram);
   });
+  loop_families(e, shards);
+  return e.take();
 }
 
 using Mc = node::McRobotLive;
@@ -191,20 +218,19 @@ const Family<Rc> kRcFamilies[] = {
 
 }  // namespace
 
+std::string prometheus_text(const std::vector<const node::McLive*>& shards) {
+  return exposition("splitloop_mc_", shards, kMcFamilies, "service_seconds",
+                    "A split sample's kernel arrival to its command sent.", &Mc::service);
+}
+
 std::string prometheus_text(const node::McLive& mc) {
-  Exposition e("splitloop_mc_");
-  robot_families(e, mc.robots, mc.unrouted, kMcFamilies, "service_seconds",
-                 "A split sample's kernel arrival to its command sent.", &Mc::service);
-  loop_families(e, mc.loop);
-  return e.take();
+  return prometheus_text(std::vector<const node::McLive*>{&mc});
 }
 
 std::string prometheus_text(const node::RcLive& rc) {
-  Exposition e("splitloop_rc_");
-  robot_families(e, rc.robots, rc.unrouted, kRcFamilies, "round_trip_seconds",
-                 "A sample sent to its command's kernel arrival.", &Rc::round_trip);
-  loop_families(e, rc.loop);
-  return e.take();
+  return exposition("splitloop_rc_", std::vector<const node::RcLive*>{&rc}, kRcFamilies,
+                    "round_trip_seconds", "A sample sent to its command's kernel arrival.",
+                    &Rc::round_trip);
 }
 
 }  // namespace splitloop::monitor

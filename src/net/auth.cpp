@@ -20,6 +20,7 @@ MacKey derive(const MacKey& psk, std::span<const std::uint8_t> context) noexcept
   crypto_generichash(k.bytes.data(), k.bytes.size(), context.data(), context.size(),
                      psk.bytes.data(), psk.bytes.size());
   k.present = true;
+  prepare_mac(k);
   return k;
 }
 

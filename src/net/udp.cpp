@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <linux/filter.h>
 #include <netdb.h>
 #include <sys/uio.h>
 #include <unistd.h>
@@ -158,7 +159,7 @@ void SendBatch::commit(std::size_t size, const Endpoint& to) noexcept {
 
 // ---------------------------------------------------------------- socket
 
-UdpSocket UdpSocket::bind(const std::string& host_port) {
+UdpSocket UdpSocket::bind(const std::string& host_port, bool reuse_port) {
   const Endpoint e = resolve(host_port);
   UdpSocket s;
   s.fd_ = ::socket(e.addr.ss_family, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
@@ -167,9 +168,38 @@ UdpSocket UdpSocket::bind(const std::string& host_port) {
   const int buf = 4 << 20;
   ::setsockopt(s.fd_, SOL_SOCKET, SO_RCVBUF, &buf, sizeof buf);
   ::setsockopt(s.fd_, SOL_SOCKET, SO_SNDBUF, &buf, sizeof buf);
+  const int yes = 1;
+  if (reuse_port && ::setsockopt(s.fd_, SOL_SOCKET, SO_REUSEPORT, &yes, sizeof yes) != 0)
+    throw Error(cat("cannot share UDP '", host_port, "' (SO_REUSEPORT): ", std::strerror(errno)));
   if (::bind(s.fd_, reinterpret_cast<const sockaddr*>(&e.addr), e.len) != 0)
     throw Error(cat("cannot bind UDP '", host_port, "': ", std::strerror(errno)));
   return s;
+}
+
+void UdpSocket::steer_by_robot_id(std::uint32_t shards) {
+  if (shards == 0) throw Error("steer_by_robot_id: expected at least 1 shard, found 0");
+  // the program sees the UDP payload from offset 0: A = robot id (LE) % shards
+  sock_filter code[] = {
+      BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 11),
+      BPF_STMT(BPF_ALU | BPF_LSH | BPF_K, 24),
+      BPF_STMT(BPF_MISC | BPF_TAX, 0),
+      BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 10),
+      BPF_STMT(BPF_ALU | BPF_LSH | BPF_K, 16),
+      BPF_STMT(BPF_ALU | BPF_OR | BPF_X, 0),
+      BPF_STMT(BPF_MISC | BPF_TAX, 0),
+      BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 9),
+      BPF_STMT(BPF_ALU | BPF_LSH | BPF_K, 8),
+      BPF_STMT(BPF_ALU | BPF_OR | BPF_X, 0),
+      BPF_STMT(BPF_MISC | BPF_TAX, 0),
+      BPF_STMT(BPF_LD | BPF_B | BPF_ABS, 8),
+      BPF_STMT(BPF_ALU | BPF_OR | BPF_X, 0),
+      BPF_STMT(BPF_ALU | BPF_MOD | BPF_K, shards),
+      BPF_STMT(BPF_RET | BPF_A, 0),
+  };
+  sock_fprog prog{static_cast<unsigned short>(sizeof code / sizeof code[0]), code};
+  if (::setsockopt(fd_, SOL_SOCKET, SO_ATTACH_REUSEPORT_CBPF, &prog, sizeof prog) != 0)
+    throw Error(cat("cannot steer datagrams by robot id (SO_ATTACH_REUSEPORT_CBPF): ",
+                    std::strerror(errno)));
 }
 
 UdpSocket::~UdpSocket() {

@@ -174,10 +174,28 @@ std::size_t payload_size(MsgType type, int n) noexcept {
   return 0;
 }
 
+static_assert(sizeof(crypto_generichash_blake2b_state) == sizeof(MacKey::keyed_state));
+static_assert(alignof(crypto_generichash_blake2b_state) <= alignof(MacKey));
+
+void prepare_mac(MacKey& key) noexcept {
+  crypto_generichash_blake2b_state st;
+  crypto_generichash_blake2b_init(&st, key.bytes.data(), key.bytes.size(), kTagSize);
+  std::memcpy(key.keyed_state.data(), &st, sizeof st);
+  key.prepared = true;
+}
+
 void mac(const MacKey& key, std::span<const std::uint8_t> data,
          std::array<std::uint8_t, kTagSize>& tag) noexcept {
-  crypto_generichash(tag.data(), tag.size(), data.data(), data.size(), key.bytes.data(),
-                     key.bytes.size());
+  if (!key.prepared) {
+    crypto_generichash(tag.data(), tag.size(), data.data(), data.size(), key.bytes.data(),
+                       key.bytes.size());
+    return;
+  }
+  // the state after the key block, copied: BLAKE2b's keyed mode as if from the start
+  crypto_generichash_blake2b_state st;
+  std::memcpy(&st, key.keyed_state.data(), sizeof st);
+  crypto_generichash_blake2b_update(&st, data.data(), data.size());
+  crypto_generichash_blake2b_final(&st, tag.data(), tag.size());
 }
 
 std::size_t encode_hello(const Header& h, const Hello& p, const MacKey& key,

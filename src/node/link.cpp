@@ -114,8 +114,8 @@ void Sender::run() noexcept {
 
 // ---------------------------------------------------------------- transport
 
-Transport::Transport(const std::string& bind, net::Endpoint mirror)
-    : socket_(net::UdpSocket::bind(bind)),
+Transport::Transport(const std::string& bind, net::Endpoint mirror, bool share_port)
+    : socket_(net::UdpSocket::bind(bind, share_port)),
       mirror_(mirror),
       rbatch_(std::make_unique<net::RecvBatch>()) {
   socket_.enable_timestamps();

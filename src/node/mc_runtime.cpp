@@ -35,7 +35,7 @@ struct McRuntime::Robot {
 };
 
 McRuntime::McRuntime(McRuntimeConfig config)
-    : config_(std::move(config)), transport_(config_.bind, config_.mirror) {
+    : config_(std::move(config)), transport_(config_.bind, config_.mirror, config_.share_port) {
   net::crypto_init();
   if (config_.robots.empty()) throw Error("MC: no robot to serve");
   if (config_.period <= 0) throw Error(expected_found("MC period", "> 0", cat(config_.period)));

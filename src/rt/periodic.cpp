@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -60,6 +61,13 @@ void Histogram::cumulative(std::span<const TimeNs> bounds,
     seen += counts_[static_cast<std::size_t>(b)];
   }
   for (; i < bounds.size(); ++i) out[i] = max_ < bounds[i] ? count_ : seen;
+}
+
+void Histogram::merge(const Histogram& o) noexcept {
+  for (std::size_t b = 0; b < counts_.size(); ++b) counts_[b] += o.counts_[b];
+  count_ += o.count_;
+  sum_ += o.sum_;
+  max_ = std::max(max_, o.max_);
 }
 
 TimeNs Histogram::percentile(double p) const noexcept {

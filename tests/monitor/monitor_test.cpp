@@ -76,6 +76,31 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
   EXPECT_EQ(e.types.at("splitloop_mc_loop_deadline_misses_total"), "counter");
 }
 
+// A sharded MC: one exposition with every shard's robots, each shard's loop
+// and unrouted datagrams labelled by shard (families still appear once).
+TEST(Prometheus, ShardsOfOneMcInOneExposition) {
+  node::McLive a(1), b(1);
+  a.robots[0].robot_id = 2;
+  b.robots[0].robot_id = 3;
+  a.robots[0].samples.set(10);
+  b.robots[0].samples.set(20);
+  rt::CycleStats loop;
+  loop.cycles = 5;
+  b.loop.publish(loop);
+  node::ReceiveCounters unrouted;
+  unrouted.unknown_robot = 4;
+  b.unrouted.publish(unrouted);
+  const test::Exposition e(prometheus_text(std::vector<const node::McLive*>{&a, &b}));
+  for (const auto& err : e.errors) ADD_FAILURE() << err;
+  EXPECT_EQ(e.at(R"(splitloop_mc_samples_total{robot="2"})"), 10);
+  EXPECT_EQ(e.at(R"(splitloop_mc_samples_total{robot="3"})"), 20);
+  EXPECT_EQ(e.at(R"(splitloop_mc_loop_cycles_total{shard="0"})"), 0);
+  EXPECT_EQ(e.at(R"(splitloop_mc_loop_cycles_total{shard="1"})"), 5);
+  EXPECT_EQ(
+      e.at(R"(splitloop_mc_datagrams_refused_total{robot="none",shard="1",reason="unknown_robot"})"),
+      4);
+}
+
 TEST(Prometheus, RcFiguresAsPublishedInTheTextFormat) {
   node::RcLive live(1);
   live.robots[0].robot_id = 3;

@@ -414,5 +414,40 @@ TEST(Keys, SessionKeysDifferPerSessionAndRobot) {
   EXPECT_NE(hello_key(psk, 7).bytes, psk.bytes);
 }
 
+// A prepared key (the state after BLAKE2b's key block, kept) tags exactly
+// as the plain keyed hash does, for every length across block boundaries;
+// a key whose bytes changed and were prepared again tags as the new key.
+TEST(Keys, PreparedKeysTagExactlyAsThePlainKeyedHash) {
+  crypto_init();
+  std::vector<std::uint8_t> data(400);
+  random_bytes(data);
+  for (int trial = 0; trial < 20; ++trial) {
+    MacKey plain;
+    random_bytes(plain.bytes);
+    plain.present = true;
+    MacKey prepared = plain;
+    prepare_mac(prepared);
+    ASSERT_TRUE(prepared.prepared);
+    for (std::size_t len : {0ul, 1ul, 63ul, 64ul, 93ul, 127ul, 128ul, 129ul, 256ul, 400ul}) {
+      std::array<std::uint8_t, kTagSize> a{}, b{};
+      mac(plain, {data.data(), len}, a);
+      mac(prepared, {data.data(), len}, b);
+      ASSERT_EQ(a, b) << "length " << len;
+    }
+    prepared.bytes[trial % kKeySize] ^= 1;
+    prepare_mac(prepared);
+    plain.bytes[trial % kKeySize] ^= 1;
+    std::array<std::uint8_t, kTagSize> a{}, b{};
+    mac(plain, {data.data(), 93}, a);
+    mac(prepared, {data.data(), 93}, b);
+    EXPECT_EQ(a, b);
+  }
+  // derived keys come prepared
+  MacKey psk;
+  psk.present = true;
+  EXPECT_TRUE(hello_key(psk, 1).prepared);
+  EXPECT_TRUE(session_key(psk, 1, {}, {}, 2).prepared);
+}
+
 }  // namespace
 }  // namespace splitloop::net

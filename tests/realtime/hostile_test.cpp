@@ -170,34 +170,37 @@ TEST(Hostile, TenToTheFiveDatagramsNoneAcceptedAllCounted) {
   for (int j = 0; j < 3; ++j) EXPECT_LT(r["metrics"]["rms_deg"][j].get<double>(), 0.1);
 }
 
-TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
-  test::Scratch s("fifty");
+/// A fleet of `fleet` robots in one RC process against one MC (mc.yaml with
+/// `mc_extra` at its top level); returns the MC's results.
+nlohmann::json run_fleet(const std::string& name, int fleet, const std::string& mc_extra) {
+  test::Scratch s(name);
   const int mc_port = test::free_port();
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
   const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;plant.integrator=euler";
-  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, kFleet));
-  s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, kFleet, "log: true\n"));
+  s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, fleet, mc_extra));
+  s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, fleet, "log: true\n"));
   test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
-  ASSERT_TRUE(test::wait_for_file(s.path("mc.address"), 5));
+  EXPECT_TRUE(test::wait_for_file(s.path("mc.address"), 5)) << test::read_text(s.path("mc.log"));
   const int rc_exit =
       test::Child({kBin, "rc", "--config", s.path("rc.yaml")}, s.path("rc.log")).wait();
   mc.signal(SIGTERM);
   mc.wait();
-  ASSERT_EQ(rc_exit, 0) << test::read_text(s.path("rc.log"));
-  const auto fleet = test::read_json(s.path("rc/fleet.json"));
-  ASSERT_EQ(fleet.size(), static_cast<std::size_t>(kFleet));
+  EXPECT_EQ(rc_exit, 0) << test::read_text(s.path("rc.log"));
+  const auto robots = test::read_json(s.path("rc/fleet.json"));
+  EXPECT_EQ(robots.size(), static_cast<std::size_t>(fleet));
+  if (robots.size() != static_cast<std::size_t>(fleet)) return {};
   std::vector<double> p99;
-  for (const auto& robot : fleet) {
+  for (const auto& robot : robots) {
     EXPECT_EQ(robot["failure"], "") << robot["robot_id"];
     p99.push_back(robot["round_trip"]["p99_us"].get<double>());
     for (int j = 0; j < 3; ++j)
       EXPECT_LT(robot["rms_deg"][j].get<double>(), 0.2) << robot["robot_id"];
   }
   std::sort(p99.begin(), p99.end());
-  const auto m = test::read_json(s.path("mc/mc.json"));
+  auto m = test::read_json(s.path("mc/mc.json"));
   std::cout
-      << "[ measured ] " << kFleet << " robots: per-robot round-trip p99 [us] min " << p99.front()
-      << ", median " << p99[kFleet / 2] << ", max " << p99.back() << "; RC loop "
+      << "[ measured ] " << fleet << " robots: per-robot round-trip p99 [us] min " << p99.front()
+      << ", median " << p99[fleet / 2] << ", max " << p99.back() << "; RC loop "
       << test::read_text(s.path("rc.log")).substr(test::read_text(s.path("rc.log")).find("RC loop"))
       << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
   // What must hold, however slow the machine (a sanitizer build on two
@@ -211,7 +214,7 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
     EXPECT_EQ(robot["sessions"], 1) << robot["robot_id"];
   }
   std::uint64_t accepted = 0, samples_sent = 0;
-  for (int i = 1; i <= kFleet; ++i) {
+  for (int i = 1; i <= fleet; ++i) {
     const auto r = test::read_json(s.path("rc/robot_" + std::to_string(i) + "/summary.json"));
     accepted +=
         r["received"]["accepted"].get<std::uint64_t>() + r["received"]["late"].get<std::uint64_t>();
@@ -220,7 +223,24 @@ TEST(Load, OneMcServesFiftyRobotsAt1kHz) {
   EXPECT_EQ(refused, 0u);
   EXPECT_EQ(samples, samples_sent);  // loopback loses nothing
   EXPECT_LE(accepted, sent);
-  EXPECT_GE(accepted + kFleet, sent);  // a robot's very last answer may come after it exited
+  EXPECT_GE(accepted + fleet, sent);  // a robot's very last answer may come after it exited
+  m["log"] = test::read_text(s.path("mc.log"));
+  return m;
+}
+
+TEST(Load, OneMcServesFiftyRobotsAt1kHz) { run_fleet("fifty", kFleet, ""); }
+
+// Two loops on one port, each robot's datagrams steered to its shard by the
+// kernel (robot id % 2): had any reached the other shard it would be counted
+// there as an unknown robot.
+TEST(Load, TwoShardsShareOnePortEachRobotServedByItsOwn) {
+  const nlohmann::json m = run_fleet("shards", kFleet, "shards: 2\n");
+  ASSERT_FALSE(m.empty());
+  EXPECT_THAT(m["log"].get<std::string>(), ::testing::HasSubstr("in 2 shards"));
+  EXPECT_EQ(m["unrouted"]["unknown_robot"], 0) << m["unrouted"].dump();
+  EXPECT_EQ(m["robots"].size(), static_cast<std::size_t>(kFleet));
+  for (std::size_t i = 1; i < m["robots"].size(); ++i)
+    EXPECT_LT(m["robots"][i - 1]["robot_id"], m["robots"][i]["robot_id"]);  // merged, by id
 }
 
 }  // namespace

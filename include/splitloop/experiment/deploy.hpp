@@ -25,6 +25,7 @@ struct McDeployment {
   std::string out;
   std::string address_file;  // written with the bound address once listening ("" = none)
   bool authenticated = true;
+  int shards = 1;  // loops (and cores) sharing the port: node::McServer
 };
 
 /// The contents of an MC configuration file, for writing one: to_yaml()
@@ -35,6 +36,7 @@ struct McFile {
   std::string out = "results/mc";
   double duration_s = 0;  // 0: until SIGINT / SIGTERM
   double session_timeout_s = 5;
+  int shards = 1;
   rt::RtSettings realtime;
   std::string mirror;  // "" = none
   struct Robot {

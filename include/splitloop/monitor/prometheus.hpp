@@ -5,6 +5,7 @@
 // what each counts: docs/monitoring.md.
 
 #include <string>
+#include <vector>
 
 #include "splitloop/node/telemetry.hpp"
 
@@ -14,6 +15,9 @@ namespace splitloop::monitor {
 inline constexpr const char* kPrometheusContentType = "text/plain; version=0.0.4; charset=utf-8";
 
 std::string prometheus_text(const node::McLive& mc);
+/// A sharded MC (node::McServer): every shard's robots, and each shard's
+/// loop and unrouted datagrams labelled shard="k".
+std::string prometheus_text(const std::vector<const node::McLive*>& shards);
 std::string prometheus_text(const node::RcLive& rc);
 
 }  // namespace splitloop::monitor

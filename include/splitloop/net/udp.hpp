@@ -92,7 +92,15 @@ class UdpSocket {
  public:
   UdpSocket() = default;
   /// Binds a non-blocking socket to "host:port" (port 0: any free port).
-  static UdpSocket bind(const std::string& host_port);
+  /// With `reuse_port`, several sockets of this process share the address
+  /// (SO_REUSEPORT): the shards of one MC.
+  static UdpSocket bind(const std::string& host_port, bool reuse_port = false);
+  /// For sockets sharing a port: the kernel hands each datagram to socket
+  /// number (robot id % shards) of the group, in the order they were bound,
+  /// by a classic BPF program reading the robot id at its header offset (8,
+  /// u32 little-endian); a datagram too short to hold one goes to socket 0.
+  /// Throws splitloop::Error if the kernel refuses the program.
+  void steer_by_robot_id(std::uint32_t shards);
   ~UdpSocket();
   UdpSocket(UdpSocket&& o) noexcept;
   UdpSocket& operator=(UdpSocket&& o) noexcept;

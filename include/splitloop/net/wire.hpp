@@ -114,11 +114,19 @@ inline constexpr int kWireErrorCount = 12;
 /// Payload size of a type with n joints (0 for an unknown type).
 std::size_t payload_size(MsgType type, int n) noexcept;
 
-/// A MAC key (keyed BLAKE2b, 16-byte tags), or none.
+/// A MAC key (keyed BLAKE2b, 16-byte tags), or none. A prepared key
+/// (prepare_mac) also holds the hash state after its key block, so that a tag
+/// costs one BLAKE2b compression of the datagram instead of two: the same
+/// tags, ~40 % cheaper. Keys derived by net::hello_key and net::session_key
+/// come prepared; change `bytes` of a prepared key and prepare it again.
 struct MacKey {
   std::array<std::uint8_t, kKeySize> bytes{};
   bool present = false;
+  bool prepared = false;
+  alignas(64) std::array<std::uint8_t, 384> keyed_state{};  // crypto_generichash_blake2b_state
 };
+/// Computes `key.keyed_state` from `key.bytes` (real time: no allocation).
+void prepare_mac(MacKey& key) noexcept;
 
 /// Encoders: write the datagram into `out` and return its size, or 0 if it
 /// does not fit. With `key.present` the tag is appended and the

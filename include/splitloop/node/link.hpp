@@ -105,8 +105,11 @@ TimeNs realtime_now() noexcept;
 /// runtimes both run on it.
 class Transport {
  public:
-  /// Binds (port 0: any free one). `mirror` (tests): every datagram sent is copied there.
-  Transport(const std::string& bind, net::Endpoint mirror = {});
+  /// Binds (port 0: any free one). `mirror` (tests): every datagram sent is
+  /// copied there. `share_port`: SO_REUSEPORT, for the shards of one MC.
+  Transport(const std::string& bind, net::Endpoint mirror = {}, bool share_port = false);
+  /// The socket (to steer a shared port's datagrams: UdpSocket::steer_by_robot_id).
+  net::UdpSocket& socket() noexcept { return socket_; }
   Transport(const Transport&) = delete;
   Transport& operator=(const Transport&) = delete;
 

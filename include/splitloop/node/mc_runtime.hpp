@@ -43,6 +43,7 @@ struct McRuntimeConfig {
   TimeNs session_timeout = 5 * kNsPerS;  // a session without a valid sample for this long ends
   rt::RtSettings rt;
   net::Endpoint mirror;  // tests: every datagram sent is mirrored here
+  bool share_port = false;  // one shard of an McServer (SO_REUSEPORT on `bind`)
 };
 
 /// The central law's own log on the MC: one row per sample it answered.
@@ -90,6 +91,8 @@ class McRuntime {
   void stop() noexcept { stop_.store(true); }
   /// Live figures, for another thread to read while the loop runs.
   const McLive& live() const noexcept { return *live_; }
+  /// The socket (an McServer steers its shards' datagrams through it).
+  net::UdpSocket& socket() noexcept { return transport_.socket(); }
 
  private:
   struct Robot;

@@ -5,8 +5,8 @@
 // affinity), applied where permitted.
 
 #include <array>
-#include <span>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,6 +38,8 @@ class Histogram {
   /// bounds[i]; beyond 100 ms only the values below 100 ms are resolved. One
   /// pass over the buckets; allocation-free.
   void cumulative(std::span<const TimeNs> bounds, std::span<std::uint64_t> out) const noexcept;
+  /// Adds another histogram's values (shards of one server).
+  void merge(const Histogram& o) noexcept;
 
  private:
   static constexpr int kBuckets = 1000 + 900 + 900 + 1;
@@ -55,6 +57,14 @@ struct CycleStats {
   std::uint64_t cycles = 0;
   std::uint64_t overruns = 0;        // cycles that ended after the next deadline
   std::uint64_t missed_periods = 0;  // deadlines skipped to keep the phase
+  /// Adds another loop's figures (shards of one server).
+  void merge(const CycleStats& o) noexcept {
+    wakeup.merge(o.wakeup);
+    compute.merge(o.compute);
+    cycles += o.cycles;
+    overruns += o.overruns;
+    missed_periods += o.missed_periods;
+  }
 };
 
 class PeriodicTask {
