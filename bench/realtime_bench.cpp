@@ -19,11 +19,13 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -47,6 +49,8 @@ using sl::TimeNs;
 namespace {
 
 using namespace sl::bench;
+
+void benchmark_sink(int v) { asm volatile("" : : "r"(v) : "memory"); }
 
 // ---------------------------------------------------------------- round trip
 
@@ -145,6 +149,118 @@ RoundTrip round_trip(int rounds) {
   return out;
 }
 
+// ---------------------------------------------------------------- an MC cycle's cost per robot
+
+/// Where one split robot's datagram pair costs the MC its time, step by step,
+/// each timed over batches of 64 as the MC runs them: the kernel's receive
+/// (recvmmsg), the tag's verification, the decoding, the H block, encoding
+/// and tagging the model term, the kernel's send (sendmmsg, which on loopback
+/// includes the delivery into the receiver's socket).
+struct Breakdown {
+  double receive_ns = 0, verify_ns = 0, decode_ns = 0, h_ns = 0, encode_ns = 0, send_ns = 0;
+  double total() const { return receive_ns + verify_ns + decode_ns + h_ns + encode_ns + send_ns; }
+};
+
+Breakdown breakdown(int rounds) {
+  constexpr int kBatch = sl::net::RecvBatch::kCapacity;
+  const std::shared_ptr<const sl::dynamics::Model> model =
+      std::make_shared<const sl::dynamics::Model>(sl::dynamics::load_urdf(
+          std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/smart3s2_planar.urdf"));
+  sl::control::ControllerConfig cc;
+  cc.identified = model.get();
+  cc.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
+  cc.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
+  sl::control::HBlock h;
+  h.configure(cc);
+  sl::net::MacKey key = fixed_key(4);
+  sl::net::prepare_mac(key);  // as a session key is
+  sl::net::UdpSocket rc = sl::net::UdpSocket::bind("127.0.0.1:0");
+  sl::net::UdpSocket mc = sl::net::UdpSocket::bind("127.0.0.1:0");
+  mc.enable_timestamps();  // as the MC's socket has them
+  sl::net::RecvBatch in;
+  sl::net::SendBatch out, samples;
+  std::vector<std::array<std::uint8_t, sl::net::kMaxDatagram>> cmds(kBatch);
+  std::vector<std::size_t> cmd_len(kBatch);
+  std::array<std::uint8_t, sl::net::kMaxDatagram> buf{};
+  sl::net::Header hd;
+  hd.joints = 3;
+  hd.robot_id = 1;
+  hd.session = 9;
+  const sl::net::Endpoint to_mc = mc.local(), to_rc = rc.local();
+  std::vector<double> receive, verify, decode, hb, encode, send;
+  for (int r = 0; r < rounds; ++r) {
+    for (int k = 0; k < kBatch; ++k) {  // a burst of samples on its way (not timed)
+      hd.seq = static_cast<std::uint64_t>(r * kBatch + k + 1);
+      const sl::net::Sample smp{hd.seq, sl::rt::now(), sl::Vec3(0.1, 0.2, 0.3),
+                                sl::Vec3(0.4, 0.5, 0.6)};
+      const std::size_t len = sl::net::encode_sample(hd, smp, key, buf);
+      std::memcpy(samples.next().data(), buf.data(), len);
+      samples.commit(len, to_mc);
+    }
+    rc.send_batch(samples);
+    sl::rt::sleep_until(sl::rt::now() + 200 * sl::kNsPerUs);
+    TimeNs t = sl::rt::now();
+    int got = 0;
+    while (got < kBatch) {  // they are all there already
+      const int n = mc.receive_batch(in);
+      if (n <= 0) break;
+      got = n;
+    }
+    receive.push_back(static_cast<double>(sl::rt::now() - t) / got);
+    std::vector<sl::net::Header> headers(static_cast<std::size_t>(got));
+    std::vector<sl::net::Sample> decoded(static_cast<std::size_t>(got));
+    t = sl::rt::now();
+    int ok = 0;
+    for (int k = 0; k < got; ++k) {
+      sl::net::decode_header(in.datagram(k), headers[static_cast<std::size_t>(k)]);
+      ok += sl::net::verify(in.datagram(k), headers[static_cast<std::size_t>(k)], key) ==
+            sl::net::WireError::kNone;
+    }
+    verify.push_back(static_cast<double>(sl::rt::now() - t) / got);
+    t = sl::rt::now();
+    for (int k = 0; k < got; ++k)
+      sl::net::decode_sample(in.datagram(k), headers[static_cast<std::size_t>(k)],
+                             decoded[static_cast<std::size_t>(k)]);
+    decode.push_back(static_cast<double>(sl::rt::now() - t) / got);
+    std::vector<sl::Vec> n_hat(static_cast<std::size_t>(got));
+    sl::control::ControllerOutput o;
+    t = sl::rt::now();
+    for (int k = 0; k < got; ++k) {
+      const sl::net::Sample& smp = decoded[static_cast<std::size_t>(k)];
+      if (h.update({smp.t_sample, smp.q, smp.v, nullptr}, o) == sl::Status::kOk)
+        n_hat[static_cast<std::size_t>(k)] = o.n_hat;
+    }
+    hb.push_back(static_cast<double>(sl::rt::now() - t) / got);
+    t = sl::rt::now();
+    for (int k = 0; k < got; ++k) {
+      sl::net::Header ch = headers[static_cast<std::size_t>(k)];
+      const sl::net::Command c{sl::net::CommandKind::kModelTerm, ch.seq, ch.seq,
+                               decoded[static_cast<std::size_t>(k)].t_sample,
+                               n_hat[static_cast<std::size_t>(k)]};
+      cmd_len[static_cast<std::size_t>(k)] =
+          sl::net::encode_command(ch, c, key, cmds[static_cast<std::size_t>(k)]);
+    }
+    encode.push_back(static_cast<double>(sl::rt::now() - t) / got);
+    for (int k = 0; k < got; ++k) {
+      std::memcpy(out.next().data(), cmds[static_cast<std::size_t>(k)].data(),
+                  cmd_len[static_cast<std::size_t>(k)]);
+      out.commit(cmd_len[static_cast<std::size_t>(k)], to_rc);
+    }
+    t = sl::rt::now();
+    mc.send_batch(out);
+    send.push_back(static_cast<double>(sl::rt::now() - t) / got);
+    for (sl::net::Endpoint from; rc.receive(buf, from) > 0;) {  // drain (not timed)
+    }
+    benchmark_sink(ok);
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  return {median(receive), median(verify), median(decode),
+          median(hb),      median(encode), median(send)};
+}
+
 // ---------------------------------------------------------------- wake-up latency
 
 struct WakeUp {
@@ -204,15 +320,19 @@ WakeUp wake_up(int loops) {
 // ---------------------------------------------------------------- capacity
 
 /// Raw batched echo server (the peer): every datagram back to its sender,
-/// cut to the size of a model term.
-void echo_server(sl::net::UdpSocket& sock, std::atomic<bool>& stop, std::size_t reply_len) {
+/// cut to the size of a model term. `busy`: spin instead of ppoll, as the
+/// MC's busy_poll does.
+void echo_server(sl::net::UdpSocket& sock, std::atomic<bool>& stop, std::size_t reply_len,
+                 bool busy) {
   pin(0);
   sl::net::RecvBatch in;
   sl::net::SendBatch out;
   pollfd pfd{sock.fd(), POLLIN, 0};
-  while (!stop.load()) {
-    timespec ts{0, 1'000'000};
-    ::ppoll(&pfd, 1, &ts, nullptr);
+  while (!stop.load(std::memory_order_relaxed)) {
+    if (!busy) {
+      timespec ts{0, 1'000'000};
+      ::ppoll(&pfd, 1, &ts, nullptr);
+    }
     for (int got; (got = sock.receive_batch(in)) > 0;) {
       for (int k = 0; k < got; ++k) {
         std::span<std::uint8_t> slot = out.next();
@@ -232,7 +352,18 @@ struct CapacityPoint {
   std::uint64_t replies = 0, expected = 0;
 };
 
-CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
+/// How a capacity point is served and loaded.
+struct CapacitySetup {
+  bool raw = false;    // the raw echo peer instead of the MC
+  bool busy = false;   // the server spins instead of sleeping in ppoll
+  int generators = 1;  // load-generator threads (robots split between them)
+  std::string name() const {
+    return std::string(raw ? "raw echo" : "splitloop MC") + (busy ? ", busy-polling" : "") + ", " +
+           std::to_string(generators) + " generator thread" + (generators > 1 ? "s" : "");
+  }
+};
+
+CapacityPoint capacity_point(int n, const CapacitySetup& setup, TimeNs duration) {
   CapacityPoint pt;
   pt.robots = n;
   std::atomic<bool> stop{false};
@@ -240,12 +371,12 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
   sl::net::UdpSocket echo;
   std::thread server;
   sl::net::Endpoint to;
-  if (raw) {
+  if (setup.raw) {
     echo = sl::net::UdpSocket::bind("127.0.0.1:0");
     to = echo.local();
     server = std::thread([&] {
       pthread_setname_np(pthread_self(), "echo");
-      echo_server(echo, stop, 36 + 8 + 8 + 24 + 16);
+      echo_server(echo, stop, 36 + 8 + 8 + 24 + 16, setup.busy);
     });
   } else {
     const sl::experiment::Scenario sc = sl::experiment::load_scenario(
@@ -253,6 +384,7 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
         {{"network.t_max_ms", "0"}});
     sl::node::McRuntimeConfig cfg;
     cfg.bind = "127.0.0.1:0";
+    cfg.busy_poll = setup.busy;
     for (int i = 0; i < n; ++i) {
       cfg.robots.push_back(sl::experiment::mc_robot_setup(sc, static_cast<std::uint32_t>(i + 1)));
       cfg.robots.back().psk = fixed_key(3);
@@ -267,31 +399,62 @@ CapacityPoint capacity_point(int n, bool raw, TimeNs duration) {
       }
     });
   }
-  Generator g(n, raw, to);
-  if (raw) g.sample_len = 36 + 9 + 48 + 16;
-  if (!g.handshake()) {
-    stop.store(true);
-    if (mc) mc->stop();
-    server.join();
-    pt.worst_p99_us = -1;
-    return pt;
+  // robots split between the generator threads, each with its own socket
+  std::vector<std::unique_ptr<Generator>> gens;
+  const int k_gen = std::max(1, std::min(setup.generators, n));
+  for (int k = 0, first = 1; k < k_gen; ++k) {
+    const int count = n / k_gen + (k < n % k_gen ? 1 : 0);
+    gens.push_back(
+        std::make_unique<Generator>(count, setup.raw, to, static_cast<std::uint32_t>(first)));
+    first += count;
   }
-  g.run(duration);
+  bool connected = true;
+  for (auto& g : gens) connected = connected && g->handshake();
+  if (connected) {
+    std::vector<std::thread> threads;
+    for (auto& g : gens)
+      threads.emplace_back([&g, &setup, duration] {
+        pthread_setname_np(pthread_self(), "generator");
+        // one generator: the other core; several: wherever the scheduler finds room
+        g->run(duration, setup.generators == 1 ? 1 : -1);
+      });
+    for (auto& t : threads) t.join();
+  }
   stop.store(true);
   if (mc) mc->stop();
   server.join();
+  if (!connected) {
+    pt.worst_p99_us = -1;
+    return pt;
+  }
   std::vector<double> p99;
-  for (auto& r : g.robots) {
-    p99.push_back(static_cast<double>(r.rtt.percentile(0.99)) / 1e3);
-    pt.replies += r.rtt.count();
+  sl::rt::Histogram cycles;
+  for (auto& g : gens) {
+    for (auto& r : g->robots) {
+      p99.push_back(static_cast<double>(r.rtt.percentile(0.99)) / 1e3);
+      pt.replies += r.rtt.count();
+    }
+    cycles.merge(g->cycle);
   }
   std::sort(p99.begin(), p99.end());
   pt.worst_p99_us = p99.back();
   pt.median_p99_us = p99[p99.size() / 2];
-  pt.generator_p99_us = static_cast<double>(g.cycle.percentile(0.99)) / 1e3;
+  pt.generator_p99_us = static_cast<double>(cycles.percentile(0.99)) / 1e3;
   pt.expected = static_cast<std::uint64_t>(n) *
                 static_cast<std::uint64_t>((duration - 200 * sl::kNsPerMs) / sl::kNsPerMs);
   return pt;
+}
+
+void print_point(const CapacitySetup& setup, const CapacityPoint& p, bool ok) {
+  std::cout << "capacity, " << setup.name() << ": " << p.robots
+            << " robots at 1 kHz: per-robot round-trip p99 median " << p.median_p99_us
+            << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/" << p.expected
+            << "; generator cycle p99 " << p.generator_p99_us << " us" << (ok ? "" : "  <- over")
+            << "\n";
+}
+
+bool holds(const CapacityPoint& p) {
+  return p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
 }
 
 }  // namespace
@@ -304,13 +467,13 @@ int main(int argc, char** argv) {
   sl::net::crypto_init();
   nlohmann::json j;
   if (args.robots > 0) {
-    // one capacity point per server, for a profiler (perf record -g -p PID)
-    for (bool raw : {false, true}) {
-      const CapacityPoint p = capacity_point(args.robots, raw, 5 * sl::kNsPerS);
-      std::cout << (raw ? "raw echo" : "splitloop MC") << ", " << p.robots
-                << " robots: per-robot round-trip p99 median " << p.median_p99_us << " us, worst "
-                << p.worst_p99_us << " us; replies " << p.replies << "/" << p.expected
-                << "; generator cycle p99 " << p.generator_p99_us << " us\n";
+    // one capacity point per setup, for a profiler (perf record -g -p PID)
+    for (const CapacitySetup& setup :
+         {CapacitySetup{false, false, 1}, CapacitySetup{true, false, 1},
+          CapacitySetup{false, true, 1}, CapacitySetup{true, true, 1},
+          CapacitySetup{false, true, 2}, CapacitySetup{true, true, 2}}) {
+      const CapacityPoint p = capacity_point(args.robots, setup, 3 * sl::kNsPerS);
+      print_point(setup, p, holds(p));
     }
     return 0;
   }
@@ -341,28 +504,34 @@ int main(int argc, char** argv) {
     j["wake_up"] = {{"splitloop", to_json(w.splitloop)}, {"note", w.note}};
   }
 
+  const Breakdown b = breakdown(quick ? 20 : 400);
+  std::cout << "MC cost per split robot per period (median over batches of 64, ns): receive "
+            << b.receive_ns << ", verify " << b.verify_ns << ", decode " << b.decode_ns << ", H "
+            << b.h_ns << ", encode + tag " << b.encode_ns << ", send " << b.send_ns << "; total "
+            << b.total() << " (kernel " << 100 * (b.receive_ns + b.send_ns) / b.total() << " %)\n";
+  j["mc_cost_per_robot_ns"] = {{"receive", b.receive_ns},   {"verify", b.verify_ns},
+                               {"decode", b.decode_ns},     {"h_block", b.h_ns},
+                               {"encode_tag", b.encode_ns}, {"send", b.send_ns},
+                               {"total", b.total()}};
+
   const std::vector<int> counts =
-      quick ? std::vector<int>{20} : std::vector<int>{50, 100, 200, 300, 400, 600, 800};
+      quick ? std::vector<int>{20} : std::vector<int>{25, 50, 75, 100, 150, 200, 300, 400, 600};
   const TimeNs duration = quick ? 400 * sl::kNsPerMs : 2 * sl::kNsPerS;
-  for (bool raw : {false, true}) {
-    const char* who = raw ? "raw echo" : "splitloop MC";
+  std::map<std::string, int> best_of;
+  for (const CapacitySetup& setup : {CapacitySetup{false, false, 1}, CapacitySetup{true, false, 1},
+                                     CapacitySetup{false, true, 1}, CapacitySetup{true, true, 1}}) {
     int best = 0;
     nlohmann::json pts = nlohmann::json::array();
     for (int n : counts) {
       // This VM stalls for milliseconds now and then, and one stall in a 2 s
       // trial is enough to push a p99 over 1 ms: a point holds when the
-      // majority of up to three trials does, for both servers alike.
+      // majority of up to three trials does, for every server alike.
       int passed = 0, failed = 0;
       while (passed < 2 && failed < 2) {
-        const CapacityPoint p = capacity_point(n, raw, duration);
-        const bool ok =
-            p.worst_p99_us > 0 && p.worst_p99_us < 1000.0 && p.replies >= p.expected * 99 / 100;
+        const CapacityPoint p = capacity_point(n, setup, duration);
+        const bool ok = holds(p);
         (ok ? passed : failed) += 1;
-        std::cout << "capacity, " << who << ": " << n
-                  << " robots at 1 kHz: per-robot round-trip p99 median " << p.median_p99_us
-                  << " us, worst " << p.worst_p99_us << " us; replies " << p.replies << "/"
-                  << p.expected << "; generator cycle p99 " << p.generator_p99_us << " us"
-                  << (ok ? "" : "  <- over") << "\n";
+        print_point(setup, p, ok);
         pts.push_back({{"robots", n},
                        {"median_p99_us", p.median_p99_us},
                        {"worst_p99_us", p.worst_p99_us},
@@ -377,8 +546,19 @@ int main(int argc, char** argv) {
       else
         break;
     }
-    std::cout << "capacity, " << who << ": " << best << " robots with every p99 < 1 ms\n";
-    j[raw ? "capacity_raw_echo" : "capacity_mc"] = {{"points", pts}, {"robots_under_1ms", best}};
+    std::cout << "capacity, " << setup.name() << ": " << best << " robots with every p99 < 1 ms\n";
+    const std::string key = std::string(setup.raw ? "capacity_raw_echo" : "capacity_mc") +
+                            (setup.busy ? "_busy_poll" : "");
+    j[key] = {{"points", pts}, {"robots_under_1ms", best}};
+    best_of[key] = best;
+  }
+  for (const char* mode : {"", "_busy_poll"}) {
+    const int mc = best_of[std::string("capacity_mc") + mode];
+    const int echo = best_of[std::string("capacity_raw_echo") + mode];
+    std::cout << "capacity ratio" << (*mode ? " (busy-polling)" : "") << ": MC " << mc
+              << " / raw echo " << echo << " = " << (echo > 0 ? static_cast<double>(mc) / echo : 0)
+              << "\n";
+    j[std::string("capacity_ratio") + mode] = echo > 0 ? static_cast<double>(mc) / echo : 0.0;
   }
   if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
   return 0;

@@ -54,7 +54,9 @@ inline Args parse_args(int argc, char** argv, const char* program) {
     } else {
       std::fprintf(stderr, "%s: expected --quick, --json FILE or --robots N, found '%s'%s\n",
                    program, s.c_str(),
-                   s == "--json" ? " without a file" : s == "--robots" ? " without a count" : "");
+                   s == "--json"     ? " without a file"
+                   : s == "--robots" ? " without a count"
+                                     : "");
       a.ok = false;
       return a;
     }
@@ -97,13 +99,22 @@ inline net::MacKey fixed_key(std::uint8_t seed) {
   return k;
 }
 
-/// N robots' worth of samples at 1 kHz from one thread, each robot with its
-/// own RcLink (the RC's handshake, session keys and checks, as a real RC
-/// has them), and a kernel-timestamped round trip per robot.
+/// Robots first..first+n-1, their samples at 1 kHz from one thread, each
+/// robot with its own RcLink (the RC's handshake, session keys and checks,
+/// as a real RC has them), and a kernel-timestamped round trip per robot.
+///
+/// `raw`: the same datagrams to a raw echo peer, so that both servers meet
+/// the same load: each sample encoded and tagged under a key the generator
+/// holds, each reply's MAC computed as a verification would (against
+/// nothing: the echo's bytes carry no valid tag) and its header decoded. The
+/// generator's own work is then the same in both modes, and a capacity
+/// figure compares the servers, not two different load generators.
 struct Generator {
   int n;
   bool raw;
+  std::uint32_t first = 1;
   net::MacKey psk = fixed_key(3);
+  net::MacKey raw_key;
   net::UdpSocket sock = net::UdpSocket::bind("127.0.0.1:0");
   net::Endpoint server;
   struct Robot {
@@ -119,25 +130,36 @@ struct Generator {
   std::vector<std::vector<std::uint8_t>>* capture = nullptr;
   std::size_t capture_max = 0;
 
-  Generator(int count, bool raw_mode, net::Endpoint to)
-      : n(count), raw(raw_mode), server(to), robots(static_cast<std::size_t>(count)) {
+  Generator(int count, bool raw_mode, net::Endpoint to, std::uint32_t first_id = 1)
+      : n(count),
+        raw(raw_mode),
+        first(first_id),
+        server(to),
+        robots(static_cast<std::size_t>(count)) {
     sock.enable_timestamps();
+    raw_key = fixed_key(5);
+    net::prepare_mac(raw_key);  // as a session key is
     for (int i = 0; i < n && !raw; ++i)
       robots[static_cast<std::size_t>(i)].link = std::make_unique<node::RcLink>(
-          node::RcLinkConfig{static_cast<std::uint32_t>(i + 1), 3, node::Placement::kSplit, 1000,
-                             psk, 100 * kNsPerMs});
+          node::RcLinkConfig{first + static_cast<std::uint32_t>(i), 3, node::Placement::kSplit,
+                             1000, psk, 100 * kNsPerMs});
+  }
+
+  Robot* robot(std::uint32_t id) {
+    return id >= first && id < first + static_cast<std::uint32_t>(n) ? &robots[id - first]
+                                                                     : nullptr;
   }
 
   /// Hands one received datagram to its robot's link; the command, if it was one.
   const net::Command* deliver(std::span<const std::uint8_t> d, net::Command& c, std::uint32_t& id) {
     net::Header h;
     const net::WireError e = net::decode_header(d, h);
-    if (e != net::WireError::kNone || h.robot_id < 1 || h.robot_id > static_cast<std::uint32_t>(n))
-      return nullptr;
+    Robot* r = e == net::WireError::kNone ? robot(h.robot_id) : nullptr;
+    if (!r) return nullptr;
     id = h.robot_id;
     std::array<std::uint8_t, net::kMaxDatagram> reply{};
     std::size_t reply_len = 0;
-    const auto ev = robots[id - 1].link->on_datagram(d, h, e, rt::now(), c, reply, reply_len);
+    const auto ev = r->link->on_datagram(d, h, e, rt::now(), c, reply, reply_len);
     if (reply_len > 0) sock.send_to({reply.data(), reply_len}, server);
     return ev == node::RcLink::Event::kCommand ? &c : nullptr;
   }
@@ -165,8 +187,43 @@ struct Generator {
     return false;
   }
 
-  void run(TimeNs duration) {
-    pin(1);
+  /// The sample of robot `index` now, into `slot`: its size.
+  std::size_t encode(int index, const net::Sample& s, TimeNs now, std::span<std::uint8_t> slot) {
+    Robot& r = robots[static_cast<std::size_t>(index)];
+    if (!raw) return r.link->encode_sample(s, now, slot);
+    net::Header h;
+    h.joints = 3;
+    h.robot_id = first + static_cast<std::uint32_t>(index);
+    h.session = 1;
+    h.seq = s.seq;
+    h.send_time = now;
+    return net::encode_sample(h, s, raw_key, slot);
+  }
+
+  /// The sample a reply answers (0: none): the MC's command through the
+  /// robot's link; the echo's header read and its tag computed (not trusted).
+  std::uint64_t answered(std::span<const std::uint8_t> d, net::Command& c, std::uint32_t& id) {
+    if (!raw) {
+      const net::Command* cmd = deliver(d, c, id);
+      return cmd ? cmd->sample_seq : 0;
+    }
+    // the echo cut the sample to a model term's size: its header is intact,
+    // its size and tag are not what a decoder accepts, so read the fields
+    if (d.size() < 36 + net::kTagSize) return 0;
+    std::array<std::uint8_t, net::kTagSize> tag;
+    net::mac(raw_key, d.first(d.size() - net::kTagSize), tag);
+    benchmark_keep(tag);
+    std::uint64_t seq = 0;
+    std::memcpy(&id, d.data() + 8, sizeof id);  // little-endian, as this machine
+    std::memcpy(&seq, d.data() + 20, sizeof seq);
+    return seq;
+  }
+  static void benchmark_keep(const std::array<std::uint8_t, net::kTagSize>& t) {
+    asm volatile("" : : "r"(t.data()) : "memory");
+  }
+
+  void run(TimeNs duration, int cpu = 1) {
+    if (cpu >= 0) pin(cpu);
     net::SendBatch out;
     net::RecvBatch in;
     rt::PeriodicTask task(kNsPerMs);
@@ -184,18 +241,11 @@ struct Generator {
           slot = out.next();
         }
         s.seq = ++r.seq;
-        std::size_t len;
-        if (raw) {
-          len = sample_len;
-          const auto id = static_cast<std::uint32_t>(i + 1);
-          std::memcpy(slot.data(), &id, 4);
-          std::memcpy(slot.data() + 4, &s.seq, 8);
-        } else {
-          len = r.link->encode_sample(s, t0, slot);
-          sample_len = len;
-          if (capture && capture->size() < capture_max)
-            capture->emplace_back(slot.begin(), slot.begin() + static_cast<long>(len));
-        }
+        s.t_sample = t0;
+        const std::size_t len = encode(i, s, t0, slot);
+        sample_len = len;
+        if (capture && capture->size() < capture_max)
+          capture->emplace_back(slot.begin(), slot.begin() + static_cast<long>(len));
         r.sent[r.seq % 1024] = node::realtime_now();
         out.commit(len, server);
       }
@@ -203,21 +253,12 @@ struct Generator {
       // replies
       for (int got; (got = sock.receive_batch(in)) > 0;) {
         for (int k = 0; k < got; ++k) {
-          const std::span<const std::uint8_t> d = in.datagram(k);
           std::uint32_t id = 0;
-          std::uint64_t seq = 0;
-          if (raw) {
-            std::memcpy(&id, d.data(), 4);
-            std::memcpy(&seq, d.data() + 4, 8);
-          } else if (const net::Command* cmd = deliver(d, c, id)) {
-            seq = cmd->sample_seq;
-          } else {
-            continue;
-          }
-          if (id < 1 || id > static_cast<std::uint32_t>(n)) continue;
-          Robot& r = robots[id - 1];
-          if (in.arrival(k) > 0 && rt::now() > warm && r.seq - seq < 1000)
-            r.rtt.add(in.arrival(k) - r.sent[seq % 1024]);
+          const std::uint64_t seq = answered(in.datagram(k), c, id);
+          Robot* r = seq > 0 ? robot(id) : nullptr;
+          if (!r) continue;
+          if (in.arrival(k) > 0 && rt::now() > warm && r->seq - seq < 1000)
+            r->rtt.add(in.arrival(k) - r->sent[seq % 1024]);
         }
         if (got < net::RecvBatch::kCapacity) break;
       }

@@ -100,6 +100,7 @@ std::string to_yaml(const McFile& f) {
   root["duration_s"] = f.duration_s;
   root["session_timeout_s"] = f.session_timeout_s;
   if (f.shards != 1) root["shards"] = f.shards;
+  if (f.busy_poll) root["busy_poll"] = true;
   root["realtime"] = realtime_node(f.realtime);
   if (!f.mirror.empty()) root["mirror"] = f.mirror;
   for (const McFile::Robot& r : f.robots) {
@@ -213,6 +214,7 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   d.runtime.duration = from_seconds(top.number("duration_s", 0.0, at_least(0)));
   d.runtime.session_timeout = from_seconds(top.number("session_timeout_s", 5.0, positive()));
   d.shards = static_cast<int>(top.integer("shards", 1, between(1, 64)));
+  d.runtime.busy_poll = top.boolean("busy_poll", false);
   d.runtime.rt = read_rt(top.child("realtime"));
   d.out = relative_to(path, top.string("out", "results/mc"));
   d.address_file = relative_to(path, top.string("address_file", ""));

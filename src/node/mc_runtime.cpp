@@ -140,11 +140,14 @@ void McRuntime::begin() {
 bool McRuntime::cycle() {
   if (stop_.load() || (end_ != 0 && rt::now() >= end_)) return false;
   rt::PeriodicTask& task = *task_;
-  // wait for datagrams or the next deadline, whichever comes first
-  pollfd pfd{transport_.fd(), POLLIN, 0};
-  const TimeNs wait = std::max<TimeNs>(0, task.deadline() - rt::now());
-  timespec ts{static_cast<time_t>(wait / kNsPerS), static_cast<long>(wait % kNsPerS)};
-  ::ppoll(&pfd, 1, &ts, nullptr);
+  // wait for datagrams or the next deadline, whichever comes first (busy
+  // polling: look again at once)
+  if (!config_.busy_poll) {
+    pollfd pfd{transport_.fd(), POLLIN, 0};
+    const TimeNs wait = std::max<TimeNs>(0, task.deadline() - rt::now());
+    timespec ts{static_cast<time_t>(wait / kNsPerS), static_cast<long>(wait % kNsPerS)};
+    ::ppoll(&pfd, 1, &ts, nullptr);
+  }
   drain(rt::now());
   const TimeNs now = rt::now();
   if (task.start_if_due(now)) {

@@ -54,13 +54,19 @@ void Histogram::add(TimeNs d) noexcept {
 
 void Histogram::cumulative(std::span<const TimeNs> bounds,
                            std::span<std::uint64_t> out) const noexcept {
+  // bucket b holds values below upper_edge(b); a bound on a bucket edge
+  // counts the buckets before the one it starts
   std::uint64_t seen = 0;
-  std::size_t i = 0;
-  for (int b = 0; b < kBuckets - 1 && i < bounds.size(); ++b) {
-    while (i < bounds.size() && upper_edge(b) > bounds[i]) out[i++] = seen;
-    seen += counts_[static_cast<std::size_t>(b)];
+  int b = 0;
+  for (std::size_t i = 0; i < bounds.size(); ++i) {
+    if (bounds[i] > 100 * kNsPerMs) {  // beyond the resolved range
+      out[i] = max_ < bounds[i] ? count_ : seen;
+      continue;
+    }
+    const int end = bounds[i] <= 0 ? 0 : bucket(bounds[i] - 1) + 1;
+    for (; b < end && b < kBuckets - 1; ++b) seen += counts_[static_cast<std::size_t>(b)];
+    out[i] = seen;
   }
-  for (; i < bounds.size(); ++i) out[i] = max_ < bounds[i] ? count_ : seen;
 }
 
 void Histogram::merge(const Histogram& o) noexcept {

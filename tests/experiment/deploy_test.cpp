@@ -165,6 +165,8 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   mf.out = "out_mc";
   mf.duration_s = 3;
   mf.session_timeout_s = 2;
+  mf.shards = 2;
+  mf.busy_poll = true;
   mf.realtime.priority = 0;
   mf.realtime.lock_memory = false;
   mf.robots.push_back(
@@ -176,6 +178,8 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   EXPECT_EQ(m.runtime.robots[0].downlink.t_max_ms, 5.0);
   EXPECT_GT(m.runtime.robots[0].log_rows, 0u);
   EXPECT_EQ(m.runtime.session_timeout, 2 * kNsPerS);
+  EXPECT_EQ(m.shards, 2);
+  EXPECT_TRUE(m.runtime.busy_poll);
   EXPECT_EQ(m.runtime.duration, 3 * kNsPerS);
   EXPECT_FALSE(m.runtime.rt.lock_memory);
   EXPECT_THAT(m.address_file, HasSubstr("mc.address"));

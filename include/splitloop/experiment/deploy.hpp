@@ -37,6 +37,7 @@ struct McFile {
   double duration_s = 0;  // 0: until SIGINT / SIGTERM
   double session_timeout_s = 5;
   int shards = 1;
+  bool busy_poll = false;
   rt::RtSettings realtime;
   std::string mirror;  // "" = none
   struct Robot {

@@ -42,8 +42,12 @@ struct McRuntimeConfig {
   TimeNs duration = 0;                   // 0: until stop()
   TimeNs session_timeout = 5 * kNsPerS;  // a session without a valid sample for this long ends
   rt::RtSettings rt;
-  net::Endpoint mirror;  // tests: every datagram sent is mirrored here
+  net::Endpoint mirror;     // tests: every datagram sent is mirrored here
   bool share_port = false;  // one shard of an McServer (SO_REUSEPORT on `bind`)
+  /// Spin on the socket instead of sleeping in ppoll between datagrams: no
+  /// wake-up per burst (on a VM each costs an inter-processor interrupt), at
+  /// the price of the whole core. For a machine whose cores are the MC's.
+  bool busy_poll = false;
 };
 
 /// The central law's own log on the MC: one row per sample it answered.
