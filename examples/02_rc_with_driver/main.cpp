@@ -9,6 +9,7 @@
 // real-time loop calls read() and write() once per period; they must not
 // block, allocate or lock, so the two threads meet in lock-free mailboxes.
 // Run `splitloop mc` with the same scenario and key first.
+#include <algorithm>
 #include <atomic>
 #include <cstring>
 #include <iostream>
@@ -18,6 +19,7 @@
 #include <splitloop/net/auth.hpp>
 #include <splitloop/node/rc_runtime.hpp>
 #include <splitloop/rt/periodic.hpp>
+#include <limits>
 #include <thread>
 
 namespace sl = splitloop;
@@ -64,8 +66,13 @@ class StandInArm final : public sl::plant::Robot {
     const Reading& r = readings_.get();
     // stamped when the hardware sampled it, on the RC's clock: a reading the
     // hardware has not refreshed (its thread stalled) is not new, and the
-    // velocity is estimated over the time that really passed
-    out.t = t - (sl::rt::now() - r.at);
+    // velocity is estimated over the time that really passed. The RC's t is
+    // its period's deadline; this call comes a wake-up latency after it, so
+    // the offset between the two clocks is the smallest (now - t) seen, not
+    // this call's (a late wake-up would make the reading look older than it
+    // is, and the next one a fraction of a period newer: a velocity spike)
+    offset_ = std::min(offset_, sl::rt::now() - t);
+    out.t = r.at - offset_;
     out.q = r.q;
     return r.ok ? sl::Status::kOk : sl::Status::kNoData;
   }
@@ -80,7 +87,7 @@ class StandInArm final : public sl::plant::Robot {
   struct Reading {
     sl::Vec q;
     bool ok = false;    // nothing read yet
-    sl::TimeNs at = 0;  // when the hardware sampled it (sl::rt::now())
+    sl::TimeNs at = 0;  // when the hardware sampled it (sl::rt::now()'s clock)
   };
   struct Command {
     sl::Vec u;
@@ -96,11 +103,16 @@ class StandInArm final : public sl::plant::Robot {
       const sl::TimeNs now = task.wait();
       const Command& c = commands_.get();
       if (c.u.size() == arm_->dof() && now - c.at >= 300'000) (void)arm_->write(now - start, c.u);
-      if (sl::ok(arm_->read(now - start, m))) readings_.put({m.q, true, sl::rt::now()});
+      // stamped with the time the arm was sampled at (this period's
+      // deadline), not when the thread got to it: after a stall the late
+      // periods run back to back, and wake-up stamps would be a fraction of
+      // the time their states are apart (a velocity spike at the RC)
+      if (sl::ok(arm_->read(now - start, m))) readings_.put({m.q, true, now});
       task.done();
     }
   }
   std::unique_ptr<sl::plant::SimulatedRobot> arm_;
+  sl::TimeNs offset_ = std::numeric_limits<sl::TimeNs>::max();  // rt::now() - the RC's t
   Latest<Reading> readings_;  // hardware -> RC
   Latest<Command> commands_;  // RC -> hardware
   std::atomic<bool> stop_{false};
