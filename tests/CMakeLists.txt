@@ -96,7 +96,7 @@ add_dependencies(cli_tests splitloop)
 # real time). SERIAL: alone, so that no other test competes for the two cores
 # while they measure timing.
 splitloop_test(realtime_process_tests SERIAL
-  SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp
+  SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp realtime/rc_protocol_test.cpp
           realtime/fault_test.cpp realtime/standby_test.cpp realtime/monitor_process_test.cpp
   LIBS splitloop::experiment nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")

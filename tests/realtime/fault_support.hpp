@@ -12,8 +12,6 @@
 
 namespace splitloop::test {
 
-inline const std::string kBin = SPLITLOOP_BIN;
-
 /// Starts `splitloop mc --config yaml` and waits until it has written its
 /// address file.
 inline std::unique_ptr<Child> start_mc(const Scratch& s, const std::string& yaml,

@@ -18,7 +18,7 @@
 namespace splitloop {
 namespace {
 
-const std::string kBin = SPLITLOOP_BIN;
+using test::kBin;
 
 constexpr int kFleet = test::kSanitized ? 10 : 50;
 

@@ -13,8 +13,8 @@
 namespace splitloop {
 namespace {
 
+using test::kBin;
 using ::testing::HasSubstr;
-const std::string kBin = SPLITLOOP_BIN;
 
 TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   test::Scratch s("loopback");

@@ -33,6 +33,11 @@ inline constexpr bool kSanitized = false;
 inline constexpr bool kSanitized = false;
 #endif
 
+#ifdef SPLITLOOP_BIN
+/// The `splitloop` program under test.
+inline const std::string kBin = SPLITLOOP_BIN;
+#endif
+
 struct Scratch {
   std::string dir;
   explicit Scratch(const std::string& name) {
