@@ -34,42 +34,46 @@ void LiveLoop::publish(const rt::CycleStats& s) noexcept {
   compute.publish(s.compute);
 }
 
+// A sequence lock without fences (which the thread sanitizer cannot follow):
+// every data store is a release, so the odd sequence number stored before
+// it is visible to whoever sees the data; every data load is an acquire, so
+// the second read of the sequence number cannot move before them. A reader
+// that saw any value of a write under way sees the number move, and retries.
+// On x86 these are plain moves.
 void LiveState::publish(const StateSnapshot& s) noexcept {
-  constexpr auto relaxed = std::memory_order_relaxed;
-  const std::uint32_t seq = seq_.load(relaxed);
-  seq_.store(seq + 1, relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
-  t_.store(s.t, relaxed);
-  age_.store(s.command_age_ms, relaxed);
-  n_.store(s.n, relaxed);
-  safe_.store(s.safe, relaxed);
+  constexpr auto rel = std::memory_order_release;
+  const std::uint32_t seq = seq_.load(std::memory_order_relaxed);
+  seq_.store(seq + 1, std::memory_order_relaxed);
+  t_.store(s.t, rel);
+  age_.store(s.command_age_ms, rel);
+  n_.store(s.n, rel);
+  safe_.store(s.safe, rel);
   for (int i = 0; i < s.n && i < kMaxJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    q_[k].store(s.q[k], relaxed);
-    q_ref_[k].store(s.q_ref[k], relaxed);
-    u_[k].store(s.u[k], relaxed);
+    q_[k].store(s.q[k], rel);
+    q_ref_[k].store(s.q_ref[k], rel);
+    u_[k].store(s.u[k], rel);
   }
-  seq_.store(seq + 2, std::memory_order_release);
+  seq_.store(seq + 2, rel);
 }
 
 bool LiveState::read(StateSnapshot& out) const noexcept {
-  constexpr auto relaxed = std::memory_order_relaxed;
+  constexpr auto acq = std::memory_order_acquire;
   for (int attempt = 0; attempt < 1000; ++attempt) {
-    const std::uint32_t before = seq_.load(std::memory_order_acquire);
+    const std::uint32_t before = seq_.load(acq);
     if (before == 0) return false;  // nothing published yet
     if (before & 1u) continue;      // a write is under way
-    out.t = t_.load(relaxed);
-    out.command_age_ms = age_.load(relaxed);
-    out.n = n_.load(relaxed);
-    out.safe = safe_.load(relaxed);
+    out.t = t_.load(acq);
+    out.command_age_ms = age_.load(acq);
+    out.n = n_.load(acq);
+    out.safe = safe_.load(acq);
     for (int i = 0; i < out.n && i < kMaxJoints; ++i) {
       const auto k = static_cast<std::size_t>(i);
-      out.q[k] = q_[k].load(relaxed);
-      out.q_ref[k] = q_ref_[k].load(relaxed);
-      out.u[k] = u_[k].load(relaxed);
+      out.q[k] = q_[k].load(acq);
+      out.q_ref[k] = q_ref_[k].load(acq);
+      out.u[k] = u_[k].load(acq);
     }
-    std::atomic_thread_fence(std::memory_order_acquire);
-    if (seq_.load(relaxed) == before) return true;
+    if (seq_.load(std::memory_order_relaxed) == before) return true;
   }
   return false;
 }
