@@ -1,5 +1,6 @@
 #include "splitloop/monitor/prometheus.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <string_view>
@@ -52,7 +53,11 @@ class Exposition {
 
   static std::string number(double v) {
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
+    // counts exactly (a 1 kHz counter passes 1e9 in 12 days), the rest to 9 digits
+    if (v == std::floor(v) && std::abs(v) < 9e15)
+      std::snprintf(buf, sizeof buf, "%.0f", v);
+    else
+      std::snprintf(buf, sizeof buf, "%.9g", v);
     return buf;
   }
 

@@ -36,7 +36,7 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
   c.refused[static_cast<std::size_t>(net::WireError::kBadFlags)] = 3;
   c.wrong_type = 5;
   live.robots[0].received.publish(c);
-  live.robots[0].commands_sent.set(40);
+  live.robots[0].commands_sent.set(1234567890123);  // counts print exactly
   live.robots[1].session_active.set(1);
   rt::Histogram h;
   for (TimeNs d : {5'000, 30'000, 2'000'000, 300'000'000}) h.add(d);
@@ -55,7 +55,7 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
   EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_refused_total{robot="8",reason="wrong_type"})"), 0);
   EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_refused_total{robot="none",reason="unknown_robot"})"),
             9);
-  EXPECT_EQ(e.at(R"(splitloop_mc_commands_sent_total{robot="7"})"), 40);
+  EXPECT_EQ(e.at(R"(splitloop_mc_commands_sent_total{robot="7"})"), 1234567890123.0);
   EXPECT_EQ(e.at(R"(splitloop_mc_session_active{robot="8"})"), 1);
   EXPECT_EQ(e.types.at("splitloop_mc_session_active"), "gauge");
   EXPECT_EQ(e.types.at("splitloop_mc_service_seconds"), "histogram");
