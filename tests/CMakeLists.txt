@@ -8,6 +8,14 @@ target_compile_definitions(splitloop_test_support INTERFACE
 target_link_libraries(splitloop_test_support INTERFACE GTest::gmock GTest::gtest GTest::gtest_main
                       splitloop::rt)
 
+# A test's time limit: the sanitizers run everything 3-10x slower (the
+# simulation-heavy tuning claims take ~6 min under the thread sanitizer).
+if(SPLITLOOP_SANITIZE)
+  set(splitloop_test_timeout 1500)
+else()
+  set(splitloop_test_timeout 300)
+endif()
+
 # splitloop_test(<name> SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
 function(splitloop_test name)
   cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
@@ -16,7 +24,8 @@ function(splitloop_test name)
   if(ARG_SERIAL)
     set(serial RUN_SERIAL TRUE)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${serial})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${splitloop_test_timeout}
+                       ${serial})
 endfunction()
 
 splitloop_test(dynamics_tests

@@ -193,8 +193,12 @@ nlohmann::json run_fleet(const std::string& name, int fleet, const std::string& 
   for (const auto& robot : robots) {
     EXPECT_EQ(robot["failure"], "") << robot["robot_id"];
     p99.push_back(robot["round_trip"]["p99_us"].get<double>());
-    for (int j = 0; j < 3; ++j)
-      EXPECT_LT(robot["rms_deg"][j].get<double>(), 0.2) << robot["robot_id"];
+    // tracking is the release build's property: under a sanitizer the RC
+    // that simulates every plant overruns its periods
+    if (!test::kSanitized) {
+      for (int j = 0; j < 3; ++j)
+        EXPECT_LT(robot["rms_deg"][j].get<double>(), 0.2) << robot["robot_id"];
+    }
   }
   std::sort(p99.begin(), p99.end());
   auto m = test::read_json(s.path("mc/mc.json"));
