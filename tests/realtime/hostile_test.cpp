@@ -208,23 +208,34 @@ nlohmann::json run_fleet(const std::string& name, int fleet, const std::string& 
       << test::read_text(s.path("rc.log")).substr(test::read_text(s.path("rc.log")).find("RC loop"))
       << "[ measured ] MC service time " << m["robots"][0]["service_time"].dump() << "\n";
   // What must hold, however slow the machine (a sanitizer build on two
-  // cores): every robot connected, no sample refused, every command the MC
-  // sent accounted for at the RC. How fast is realtime_bench's business.
+  // cores): every robot connected, every command the MC sent accounted for
+  // at the RC (accepted, late, or refused as an ended session's). How fast
+  // is realtime_bench's business. In the release build one session each and
+  // no refusal; under the thread sanitizer the RC simulating every plant
+  // overruns most periods, its commands go stale, and robots take new
+  // sessions (whose first samples may meet the old session's answers).
   std::uint64_t sent = 0, samples = 0, refused = 0;
   for (const auto& robot : m["robots"]) {
     sent += robot["commands_sent"].get<std::uint64_t>();
     samples += robot["samples"].get<std::uint64_t>();
     refused += robot["received"]["refused_total"].get<std::uint64_t>();
-    EXPECT_EQ(robot["sessions"], 1) << robot["robot_id"];
+    if (test::kSanitized) {
+      EXPECT_GE(robot["sessions"], 1) << robot["robot_id"];
+    } else {
+      EXPECT_EQ(robot["sessions"], 1) << robot["robot_id"];
+    }
   }
   std::uint64_t accepted = 0, samples_sent = 0;
   for (int i = 1; i <= fleet; ++i) {
     const auto r = test::read_json(s.path("rc/robot_" + std::to_string(i) + "/summary.json"));
-    accepted +=
-        r["received"]["accepted"].get<std::uint64_t>() + r["received"]["late"].get<std::uint64_t>();
+    accepted += r["received"]["accepted"].get<std::uint64_t>() +
+                r["received"]["late"].get<std::uint64_t>() +
+                r["received"]["wrong_session"].get<std::uint64_t>();
     samples_sent += r["samples_sent"].get<std::uint64_t>();
   }
-  EXPECT_EQ(refused, 0u);
+  if (!test::kSanitized) {
+    EXPECT_EQ(refused, 0u);
+  }
   EXPECT_EQ(samples, samples_sent);  // loopback loses nothing
   EXPECT_LE(accepted, sent);
   EXPECT_GE(accepted + fleet, sent);  // a robot's very last answer may come after it exited
