@@ -53,6 +53,21 @@ using namespace sl::bench;
 
 void benchmark_sink(int v) { asm volatile("" : : "r"(v) : "memory"); }
 
+/// The paper's arm and controller (Table 1's gains, the sinusoid): what the
+/// MC's H block computes in both the round trip and the cost breakdown.
+struct PaperController {
+  sl::dynamics::Model model = sl::dynamics::load_urdf(std::string(SPLITLOOP_SOURCE_DIR) +
+                                                      "/config/robots/smart3s2_planar.urdf");
+  sl::control::ControllerConfig config;
+  PaperController() {
+    config.identified = &model;
+    config.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
+    config.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
+  }
+  PaperController(const PaperController&) = delete;
+  PaperController& operator=(const PaperController&) = delete;
+};
+
 // ---------------------------------------------------------------- round trip
 
 struct RoundTrip {
@@ -60,13 +75,8 @@ struct RoundTrip {
 };
 
 RoundTrip round_trip(int rounds) {
-  const std::shared_ptr<const sl::dynamics::Model> model =
-      std::make_shared<const sl::dynamics::Model>(sl::dynamics::load_urdf(
-          std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/smart3s2_planar.urdf"));
-  sl::control::ControllerConfig cc;
-  cc.identified = model.get();
-  cc.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
-  cc.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
+  const PaperController paper;
+  const sl::control::ControllerConfig& cc = paper.config;
   const sl::net::MacKey key = fixed_key(9);
   std::size_t sample_len = 0, command_len = 0;
   RoundTrip out;
@@ -164,15 +174,9 @@ struct Breakdown {
 
 Breakdown breakdown(int rounds) {
   constexpr int kBatch = sl::net::RecvBatch::kCapacity;
-  const std::shared_ptr<const sl::dynamics::Model> model =
-      std::make_shared<const sl::dynamics::Model>(sl::dynamics::load_urdf(
-          std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/smart3s2_planar.urdf"));
-  sl::control::ControllerConfig cc;
-  cc.identified = model.get();
-  cc.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
-  cc.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
+  const PaperController paper;
   sl::control::HBlock h;
-  h.configure(cc);
+  h.configure(paper.config);
   sl::net::MacKey key = fixed_key(4);
   sl::net::prepare_mac(key);  // as a session key is
   sl::net::UdpSocket rc = sl::net::UdpSocket::bind("127.0.0.1:0");

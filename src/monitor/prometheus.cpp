@@ -108,14 +108,10 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
            "Datagrams received, by fate (refused: see datagrams_refused_total).",
            [&](const Exposition::Emit& emit) {
              each_receive([&](const std::string& l, const node::LiveReceive& c) {
-               std::uint64_t refused = c.truncated.get() + c.unknown_robot.get() +
-                                       c.wrong_session.get() + c.wrong_type.get() +
-                                       c.replayed.get() + c.too_old.get();
-               for (const auto& v : c.refused) refused += v.get();
                emit(l + ",fate=\"accepted\"", static_cast<double>(c.accepted.get()));
                emit(l + ",fate=\"handshake\"", static_cast<double>(c.handshakes.get()));
                emit(l + ",fate=\"late\"", static_cast<double>(c.late.get()));
-               emit(l + ",fate=\"refused\"", static_cast<double>(refused));
+               emit(l + ",fate=\"refused\"", static_cast<double>(c.refused_total()));
              });
            });
   e.family("datagrams_refused_total", "counter",

@@ -61,6 +61,13 @@ struct LiveReceive {
   std::array<LiveValue, net::kWireErrorCount> refused;  // by net::WireError
   LiveValue truncated, unknown_robot, wrong_session, wrong_type, replayed, too_old;
   void publish(const ReceiveCounters& c) noexcept;
+  /// Every refusal, whatever its reason (ReceiveCounters::refused_total).
+  std::uint64_t refused_total() const noexcept {
+    std::uint64_t n = truncated.get() + unknown_robot.get() + wrong_session.get() +
+                      wrong_type.get() + replayed.get() + too_old.get();
+    for (const LiveValue& v : refused) n += v.get();
+    return n;
+  }
 };
 
 /// A periodic loop's figures (rt::CycleStats).
