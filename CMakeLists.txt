@@ -10,6 +10,7 @@ option(SPLITLOOP_NATIVE "Compile with -march=native (not portable)" OFF)
 option(SPLITLOOP_BUILD_TESTS "Build the test suite" ON)
 option(SPLITLOOP_BUILD_BENCH "Build the benchmarks" ON)
 option(SPLITLOOP_WITH_MUJOCO "Build splitloop::mujoco: the true plant stepped by MuJoCo (plant.engine: mujoco)" ON)
+option(SPLITLOOP_WITH_DDS "Build splitloop::dds: the bridge to DDS / ROS 2 topics (Cyclone DDS)" ON)
 option(SPLITLOOP_BUILD_FUZZ "Build the libFuzzer targets (clang; the fuzz preset)" OFF)
 set(SPLITLOOP_SANITIZE "" CACHE STRING "Comma-separated sanitizers, e.g. address,undefined")
 
@@ -34,6 +35,16 @@ if(SPLITLOOP_WITH_MUJOCO)
                         "apt-get install libmujoco-dev libqhull-dev (scripts/setup does), "
                         "or configure with -DSPLITLOOP_WITH_MUJOCO=OFF")
   endif()
+endif()
+if(SPLITLOOP_WITH_DDS)
+  find_package(CycloneDDS QUIET)
+  find_program(SPLITLOOP_IDLC idlc)
+  if(NOT CycloneDDS_FOUND OR NOT SPLITLOOP_IDLC)
+    message(FATAL_ERROR "SPLITLOOP_WITH_DDS is ON but Cyclone DDS (or its IDL compiler idlc) "
+                        "was not found: apt-get install cyclonedds-dev cyclonedds-tools "
+                        "(scripts/setup does), or configure with -DSPLITLOOP_WITH_DDS=OFF")
+  endif()
+  enable_language(C)  # idlc writes the message types in C
 endif()
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)

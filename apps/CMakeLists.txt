@@ -12,6 +12,10 @@ add_executable(splitloop
   splitloop/process.cpp)
 target_link_libraries(splitloop PRIVATE splitloop::experiment splitloop::monitor CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
+if(SPLITLOOP_WITH_DDS)
+  target_link_libraries(splitloop PRIVATE splitloop::dds)
+  target_compile_definitions(splitloop PRIVATE SPLITLOOP_WITH_DDS=1)
+endif()
 target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(splitloop PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              SPLITLOOP_VERSION="${PROJECT_VERSION}")

@@ -9,7 +9,12 @@ get_property(modules GLOBAL PROPERTY SPLITLOOP_MODULES)
 install(TARGETS ${modules} EXPORT splitloopTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/splitloop DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(SPLITLOOP_WITH_DDS)
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/splitloop DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else()  # no bridge library: no header promising one
+  install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/splitloop DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          PATTERN dds EXCLUDE)
+endif()
 install(EXPORT splitloopTargets NAMESPACE splitloop:: DESTINATION ${SPLITLOOP_CMAKE_DIR})
 install(TARGETS splitloop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/robots ${PROJECT_SOURCE_DIR}/config/experiments
@@ -33,6 +38,12 @@ install(FILES ${PROJECT_BINARY_DIR}/splitloopConfig.cmake
 set(SPLITLOOP_PC_MUJOCO "")
 if(SPLITLOOP_WITH_MUJOCO)
   set(SPLITLOOP_PC_MUJOCO " -lsplitloop_mujoco -lmujoco")  # Debian's MuJoCo has no .pc file
+endif()
+set(SPLITLOOP_PC_DDS "")
+set(SPLITLOOP_PC_DDS_REQUIRES "")
+if(SPLITLOOP_WITH_DDS)
+  set(SPLITLOOP_PC_DDS " -lsplitloop_dds")
+  set(SPLITLOOP_PC_DDS_REQUIRES " CycloneDDS")
 endif()
 file(RELATIVE_PATH SPLITLOOP_PC_TO_PREFIX "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 configure_file(${PROJECT_SOURCE_DIR}/cmake/splitloop.pc.in ${PROJECT_BINARY_DIR}/splitloop.pc @ONLY)

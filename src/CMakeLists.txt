@@ -1,6 +1,7 @@
 # One library per module; each depends only on the modules above it:
 # core -> dynamics -> plant [-> mujoco] -> control -> identification -> tuning -> net -> rt -> node
-# -> monitor -> experiment (monitor: what watches a running node; experiment does not need it).
+# -> monitor [-> dds] -> experiment (monitor: what watches a running node; experiment does not
+# need it; dds: the optional bridge that carries what monitor sees to DDS / ROS 2 topics).
 
 add_library(splitloop_core INTERFACE)
 add_library(splitloop::core ALIAS splitloop_core)
@@ -59,8 +60,28 @@ splitloop_module(node
 
 splitloop_module(monitor
   SOURCES monitor/prometheus.cpp monitor/metrics_server.cpp monitor/state_stream.cpp
+          monitor/health.cpp
   DEPS splitloop::node nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS PkgConfig::HTTPLIB)
+
+if(SPLITLOOP_WITH_DDS)
+  # the ROS 2 message types (dds/ros2_msgs.idl), compiled to C by Cyclone DDS's idlc
+  set(SPLITLOOP_DDS_GENERATED ${CMAKE_CURRENT_BINARY_DIR}/dds CACHE INTERNAL "")
+  add_custom_command(
+    OUTPUT ${SPLITLOOP_DDS_GENERATED}/ros2_msgs.c ${SPLITLOOP_DDS_GENERATED}/ros2_msgs.h
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${SPLITLOOP_DDS_GENERATED}
+    COMMAND ${SPLITLOOP_IDLC} -o ${SPLITLOOP_DDS_GENERATED} ${CMAKE_CURRENT_SOURCE_DIR}/dds/ros2_msgs.idl
+    DEPENDS dds/ros2_msgs.idl
+    COMMENT "idlc: the ROS 2 message types")
+  add_library(splitloop_dds_types OBJECT ${SPLITLOOP_DDS_GENERATED}/ros2_msgs.c)
+  set_target_properties(splitloop_dds_types PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(splitloop_dds_types PRIVATE CycloneDDS::ddsc)
+  splitloop_module(dds
+    SOURCES dds/bridge.cpp $<TARGET_OBJECTS:splitloop_dds_types>
+    DEPS splitloop::monitor
+    PRIVATE_DEPS CycloneDDS::ddsc)
+  target_include_directories(splitloop_dds PRIVATE ${SPLITLOOP_DDS_GENERATED})
+endif()
 
 splitloop_module(experiment
   SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
@@ -79,4 +100,7 @@ add_library(splitloop_all INTERFACE)
 add_library(splitloop::splitloop ALIAS splitloop_all)
 set_target_properties(splitloop_all PROPERTIES EXPORT_NAME splitloop)
 target_link_libraries(splitloop_all INTERFACE splitloop::experiment splitloop::monitor)
+if(SPLITLOOP_WITH_DDS)
+  target_link_libraries(splitloop_all INTERFACE splitloop::dds)
+endif()
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_all)

@@ -72,8 +72,15 @@ splitloop_test(experiment_tests
 target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
 
 splitloop_test(monitor_tests
-  SOURCES monitor/monitor_test.cpp
+  SOURCES monitor/monitor_test.cpp monitor/health_test.cpp
   LIBS splitloop::monitor PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+
+if(SPLITLOOP_WITH_DDS)
+  splitloop_test(dds_tests
+    SOURCES dds/dds_bridge_test.cpp
+    LIBS splitloop::dds CycloneDDS::ddsc)
+  target_include_directories(dds_tests PRIVATE ${SPLITLOOP_DDS_GENERATED})
+endif()
 
 # Its own binary: it replaces the global operator new to count allocations.
 splitloop_test(realtime_noalloc_tests
@@ -110,3 +117,11 @@ splitloop_test(realtime_process_tests SERIAL
   LIBS splitloop::experiment nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)
+if(SPLITLOOP_WITH_DDS)
+  splitloop_test(dds_process_tests SERIAL
+    SOURCES realtime/dds_process_test.cpp
+    LIBS splitloop::experiment splitloop::dds CycloneDDS::ddsc nlohmann_json::nlohmann_json)
+  target_include_directories(dds_process_tests PRIVATE ${SPLITLOOP_DDS_GENERATED})
+  target_compile_definitions(dds_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
+  add_dependencies(dds_process_tests splitloop)
+endif()

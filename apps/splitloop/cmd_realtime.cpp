@@ -1,5 +1,7 @@
 // `splitloop keygen`, `splitloop mc`, `splitloop rc`: the real-time system.
 
+#include <unistd.h>  // gethostname, getpid
+
 #include <fstream>
 #include <iostream>
 
@@ -14,6 +16,9 @@
 #include "splitloop/monitor/state_stream.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/node/mc_server.hpp"
+#ifdef SPLITLOOP_WITH_DDS
+#include "splitloop/dds/bridge.hpp"
+#endif
 
 namespace splitloop::app {
 namespace {
@@ -33,7 +38,57 @@ struct RealtimeFlags {
   std::string metrics;      // serve Prometheus metrics here ("": not at all)
   std::string plotjuggler;  // rc: stream each robot's state here ("": not at all)
   double plotjuggler_hz = 100;
+  int dds_domain = -1;  // publish on DDS / ROS 2 topics in this domain (-1: not at all)
+  std::string dds_namespace = "splitloop";
+  double dds_hz = 50;
 };
+
+#ifdef SPLITLOOP_WITH_DDS
+/// This machine's name and the process's address: the bridge's hardware_id.
+std::string hardware_id(const std::string& address) {
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  return cat(host, " ", address);
+}
+
+template <typename Robots>
+std::vector<dds::RobotJoints> joint_names(const Robots& robots) {
+  std::vector<dds::RobotJoints> out;
+  for (const auto& r : robots) {
+    dds::RobotJoints& j = out.emplace_back();
+    j.robot_id = r.robot_id;
+    for (int i = 0; i < r.identified->nv(); ++i) j.names.push_back(r.identified->joint(i).name);
+  }
+  return out;
+}
+
+dds::BridgeConfig bridge_config(const RealtimeFlags& f) {
+  dds::BridgeConfig c;
+  c.domain = f.dds_domain;
+  c.ns = f.dds_namespace;
+  c.state_hz = f.dds_hz;
+  dds::validate(c);  // before the node binds its port: a bad flag fails at once
+  return c;
+}
+
+template <typename... Args>
+std::unique_ptr<dds::Bridge> dds_bridge(const RealtimeFlags& f, Args&&... args) {
+  if (f.dds_domain < 0) return nullptr;
+  auto bridge = std::make_unique<dds::Bridge>(std::forward<Args>(args)..., bridge_config(f));
+  std::cout << "publishing on DDS domain " << f.dds_domain << " (ROS 2 topics under /"
+            << f.dds_namespace << " and /diagnostics)" << std::endl;
+  return bridge;
+}
+#else
+struct NoBridge {};
+std::unique_ptr<NoBridge> dds_bridge(const RealtimeFlags& f, ...) {
+  if (f.dds_domain >= 0)
+    throw Error(
+        "--dds: this splitloop was built without the DDS bridge "
+        "(configure with -DSPLITLOOP_WITH_DDS=ON, Cyclone DDS installed)");
+  return nullptr;
+}
+#endif
 
 std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
                                                        std::function<std::string()> render) {
@@ -47,12 +102,23 @@ int run_mc(const RealtimeFlags& f) {
   experiment::McDeployment d = experiment::load_mc_config(f.config);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
+#ifdef SPLITLOOP_WITH_DDS
+  const auto joints = joint_names(d.runtime.robots);
+  if (f.dds_domain >= 0) bridge_config(f);
+#endif
   node::McServer mc(d.runtime, d.shards);
   const auto server = metrics_server(f.metrics, [&mc] {
     std::vector<const node::McLive*> shards;
     for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
     return monitor::prometheus_text(shards);
   });
+#ifdef SPLITLOOP_WITH_DDS
+  std::vector<const node::McLive*> shards;
+  for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
+  const auto bridge = dds_bridge(f, shards, joints, hardware_id(mc.local().text()));
+#else
+  const auto bridge = dds_bridge(f);
+#endif
   on_stop_signal([&mc] { mc.stop(); });
   if (!d.address_file.empty()) {
     std::ofstream(d.address_file + ".tmp") << mc.local().text() << "\n";
@@ -79,9 +145,18 @@ int run_rc(const RealtimeFlags& f) {
   experiment::RcDeployment d = experiment::load_rc_config(f.config);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("RC");
+#ifdef SPLITLOOP_WITH_DDS
+  const auto joints = joint_names(d.runtime.robots);
+  if (f.dds_domain >= 0) bridge_config(f);
+#endif
   node::RcRuntime rc(std::move(d.runtime));
   const auto server =
       metrics_server(f.metrics, [&rc] { return monitor::prometheus_text(rc.live()); });
+#ifdef SPLITLOOP_WITH_DDS
+  const auto bridge = dds_bridge(f, rc.live(), joints, hardware_id(cat("rc pid ", getpid())));
+#else
+  const auto bridge = dds_bridge(f);
+#endif
   std::unique_ptr<monitor::StateStream> stream;
   if (!f.plotjuggler.empty()) {
     stream = std::make_unique<monitor::StateStream>(rc.live(), f.plotjuggler, f.plotjuggler_hz);
@@ -135,6 +210,14 @@ void add_realtime_flags(CLI::App* cmd, RealtimeFlags& f) {
                 "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
   cmd->add_option("--metrics", f.metrics,
                   "serve Prometheus metrics on HOST:PORT at /metrics (docs/monitoring.md)");
+  cmd->add_option("--dds", f.dds_domain,
+                  "publish joint states and health on ROS 2 topics in this DDS domain "
+                  "(ROS_DOMAIN_ID; docs/monitoring.md)")
+      ->check(CLI::Range(0, 232));
+  cmd->add_option("--dds-namespace", f.dds_namespace,
+                  "the ROS namespace of the DDS topics (default splitloop)");
+  cmd->add_option("--dds-hz", f.dds_hz, "joint states per robot per second (default 50)")
+      ->check(CLI::Range(1.0, 1000.0));
 }
 
 Command add_mc_command(CLI::App& app) {

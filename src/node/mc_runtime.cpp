@@ -15,6 +15,8 @@ struct McRuntime::Robot {
   std::array<std::uint8_t, net::kMaxDatagram> out{};
   net::Sample sample;
   McTick tick;
+  std::size_t index = 0;  // in robots_ (and live_->robots)
+  StateSnapshot state;    // what a watcher sees of it
 
   Robot(McRobotSetup s, const McRuntimeConfig& c, Sender& snd)
       : setup(std::move(s)),
@@ -48,8 +50,10 @@ McRuntime::McRuntime(McRuntimeConfig config)
   }
   result_.bound = transport_.local();
   live_ = std::make_unique<McLive>(robots_.size());
-  for (std::size_t i = 0; i < robots_.size(); ++i)
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    robots_[i]->index = i;
     live_->robots[i].robot_id = robots_[i]->setup.robot_id;
+  }
 }
 
 McRuntime::~McRuntime() = default;
@@ -67,6 +71,7 @@ void McRuntime::serve(Robot& r, TimeNs now, TimeNs arrival) noexcept {
   transport_.send(*r.sender, {r.out.data(), len}, r.link.peer(), now);
   ++r.result.commands_sent;
   if (arrival > 0) r.result.service.add(realtime_now() - arrival);
+  publish_state(r);
   McLawLog& law = r.result.law;
   if (law.t_sample.size() < law.t_sample.capacity() && r.node.tracker()) {
     law.t_sample.push_back(to_seconds(r.node.inbox().get().t_sample));
@@ -76,6 +81,23 @@ void McRuntime::serve(Robot& r, TimeNs now, TimeNs arrival) noexcept {
       law.y.push_back(r.tick.y[i]);
     }
   }
+}
+
+void McRuntime::publish_state(Robot& r) noexcept {
+  const net::Sample& sample = r.node.inbox().get();
+  StateSnapshot& st = r.state;
+  st.t = to_seconds(sample.t_sample);
+  st.n = static_cast<int>(sample.q.size());
+  st.has_ref = false;
+  st.has_u = r.tick.command.kind == net::CommandKind::kTorque;
+  st.safe = sample.safe;
+  for (int i = 0; i < st.n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    st.q[k] = sample.q[i];
+    st.v[k] = sample.v[i];
+    st.u[k] = st.has_u ? r.tick.command.values[i] : 0.0;
+  }
+  live_->robots[r.index].state.publish(st);
 }
 
 void McRuntime::handle(Robot& r, std::span<const std::uint8_t> d, const net::Header& h,

@@ -235,9 +235,12 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
     st.t = to_seconds(t);
     st.n = static_cast<int>(r.meas.q.size());
     const Vec& q = truth ? truth->q() : r.meas.q;
+    // simulated: the plant's velocity; a real arm: the estimate last sent (kept when none was)
+    const Vec* v = truth ? &truth->v() : (r.tick.send ? &r.tick.sample.v : nullptr);
     for (int i = 0; i < st.n; ++i) {
       const auto k = static_cast<std::size_t>(i);
       st.q[k] = q[i];
+      if (v) st.v[k] = (*v)[i];
       st.q_ref[k] = r.ref.q[i];
       st.u[k] = r.tick.u[i];
     }

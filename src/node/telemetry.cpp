@@ -48,9 +48,12 @@ void LiveState::publish(const StateSnapshot& s) noexcept {
   age_.store(s.command_age_ms, rel);
   n_.store(s.n, rel);
   safe_.store(s.safe, rel);
+  has_ref_.store(s.has_ref, rel);
+  has_u_.store(s.has_u, rel);
   for (int i = 0; i < s.n && i < kMaxJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
     q_[k].store(s.q[k], rel);
+    v_[k].store(s.v[k], rel);
     q_ref_[k].store(s.q_ref[k], rel);
     u_[k].store(s.u[k], rel);
   }
@@ -67,9 +70,12 @@ bool LiveState::read(StateSnapshot& out) const noexcept {
     out.command_age_ms = age_.load(acq);
     out.n = n_.load(acq);
     out.safe = safe_.load(acq);
+    out.has_ref = has_ref_.load(acq);
+    out.has_u = has_u_.load(acq);
     for (int i = 0; i < out.n && i < kMaxJoints; ++i) {
       const auto k = static_cast<std::size_t>(i);
       out.q[k] = q_[k].load(acq);
+      out.v[k] = v_[k].load(acq);
       out.q_ref[k] = q_ref_[k].load(acq);
       out.u[k] = u_[k].load(acq);
     }

@@ -106,6 +106,8 @@ class McRuntime {
               const net::Endpoint& from, TimeNs arrival, TimeNs now) noexcept;
   void serve(Robot& r, TimeNs now, TimeNs arrival) noexcept;
   void drain(TimeNs now) noexcept;
+  /// What a watcher sees of a robot once it is answered: its sample (and central's torque).
+  void publish_state(Robot& r) noexcept;
   /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
   void publish(std::size_t i, bool loop) noexcept;
 

@@ -1,13 +1,14 @@
 #pragma once
 // Live figures of a running MC or RC, for whoever watches from another
-// thread (the metrics endpoint, the PlotJuggler stream: splitloop::monitor).
-// The real-time loop publishes copies of its counters and histograms here
-// (one robot per period, the loop's own every tenth period) and each
-// robot's state every period; readers never slow it down. Everything is a
+// thread (the metrics endpoint, the PlotJuggler stream: splitloop::monitor;
+// the DDS bridge: splitloop::dds). The real-time loop publishes copies of
+// its counters and histograms here (one robot per period, the loop's own
+// every tenth period) and each robot's state every period (the MC: with
+// every command it sends); readers never slow it down. Everything is a
 // relaxed atomic with one writer: a reader sees each value whole, and the
 // values of one robot may be up to a round of publishing apart. A robot's
 // state goes through a sequence lock, so that a reader gets one period's
-// q, q_d and u together. Allocated once, before the loop.
+// q, v, q_d and u together. Allocated once, before the loop.
 
 #include <array>
 #include <atomic>
@@ -77,13 +78,16 @@ struct LiveLoop {
   void publish(const rt::CycleStats& s) noexcept;
 };
 
-/// One period of one robot as the RC saw it.
+/// One period of one robot: as the RC saw it, or as the MC saw its sample.
 struct StateSnapshot {
-  double t = 0;  // experiment clock [s]
+  double t = 0;  // RC: experiment clock; MC: the sample's time, RC clock [s]
   int n = 0;
-  std::array<double, kMaxJoints> q{}, q_ref{}, u{};  // measured, reference, torque
-  double command_age_ms = -1;                        // -1: no command applied
-  bool safe = false;
+  std::array<double, kMaxJoints> q{}, v{};      // measured position, estimated velocity
+  std::array<double, kMaxJoints> q_ref{}, u{};  // reference, torque
+  bool has_ref = true;                          // the MC knows no reference
+  bool has_u = true;           // the MC knows the torque only when it computes it (central)
+  double command_age_ms = -1;  // -1: no command applied (or unknown: MC)
+  bool safe = false;           // in the safe state (MC: as the sample says)
 };
 
 /// The newest StateSnapshot behind a sequence lock: the writer never waits,
@@ -98,8 +102,8 @@ class LiveState {
   std::atomic<std::uint32_t> seq_{0};  // odd while a write is under way
   std::atomic<double> t_{0}, age_{0};
   std::atomic<int> n_{0};
-  std::atomic<bool> safe_{false};
-  std::array<std::atomic<double>, kMaxJoints> q_{}, q_ref_{}, u_{};
+  std::atomic<bool> safe_{false}, has_ref_{false}, has_u_{false};
+  std::array<std::atomic<double>, kMaxJoints> q_{}, v_{}, q_ref_{}, u_{};
 };
 
 struct McRobotLive {
@@ -108,6 +112,7 @@ struct McRobotLive {
   LiveValue samples, stale_samples, commands_sent, law_faults;
   LiveValue sessions, sessions_expired, session_active, answers_limited;
   LiveHistogram service;  // a sample's kernel arrival to its command sent
+  LiveState state;        // the newest sample answered (and central's torque)
 };
 
 struct McLive {

@@ -1,0 +1,157 @@
+#include "splitloop/monitor/health.hpp"
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::monitor {
+namespace {
+
+constexpr std::size_t kOneMs = 6;  // LiveHistogram::kBounds[6] = 1 ms
+static_assert(node::LiveHistogram::kBounds[kOneMs] == kNsPerMs);
+
+std::uint64_t over_1ms(const node::LiveHistogram& h) { return h.count() - h.below(kOneMs); }
+
+void put(Health& h, const char* key, std::uint64_t v) { h.values.emplace_back(key, cat(v)); }
+
+Health loop_health(const node::LiveLoop& loop, std::uint64_t& seen_overruns, std::string name,
+                   const std::string& hardware_id) {
+  Health h;
+  h.name = std::move(name);
+  h.hardware_id = hardware_id;
+  const std::uint64_t overruns = loop.overruns.get();
+  const std::uint64_t missed = overruns - seen_overruns;
+  seen_overruns = overruns;
+  h.level = missed > 0 ? Health::kWarn : Health::kOk;
+  h.message = missed > 0 ? cat(missed, " overrun(s) since the last report") : "on time";
+  put(h, "cycles", loop.cycles.get());
+  put(h, "overruns", overruns);
+  put(h, "missed_periods", loop.missed_periods.get());
+  put(h, "wakeups_over_1ms", over_1ms(loop.wakeup));
+  put(h, "computes_over_1ms", over_1ms(loop.compute));
+  return h;
+}
+
+void put_received(Health& h, const node::LiveReceive& r) {
+  put(h, "datagrams_accepted", r.accepted.get());
+  put(h, "datagrams_late", r.late.get());
+  put(h, "datagrams_refused", r.refused_total());
+}
+
+}  // namespace
+
+McHealth::McHealth(std::vector<const node::McLive*> shards, std::string ns, std::string hardware_id)
+    : shards_(std::move(shards)), ns_(std::move(ns)), hardware_id_(std::move(hardware_id)) {
+  std::size_t robots = 0;
+  for (const node::McLive* s : shards_) robots += s->robots.size();
+  loops_.resize(shards_.size());
+  robots_.resize(robots);
+}
+
+std::vector<Health> McHealth::report() {
+  std::vector<Health> out;
+  const bool sharded = shards_.size() > 1;
+  std::size_t k = 0;
+  for (std::size_t s = 0; s < shards_.size(); ++s) {
+    const node::McLive& mc = *shards_[s];
+    std::uint64_t in_session = 0;
+    for (const node::McRobotLive& r : mc.robots) in_session += r.session_active.get();
+    Health h =
+        loop_health(mc.loop, loops_[s].overruns,
+                    ns_ + "/mc" + (sharded ? "/shard_" + std::to_string(s) : ""), hardware_id_);
+    h.message = cat(in_session, " of ", mc.robots.size(), " robot(s) in session; ", h.message);
+    put(h, "robots", mc.robots.size());
+    put(h, "robots_in_session", in_session);
+    put(h, "datagrams_refused_unrouted", mc.unrouted.refused_total());
+    out.push_back(std::move(h));
+    for (const node::McRobotLive& r : mc.robots) {
+      Seen& seen = robots_[k++];
+      Health rh;
+      rh.name = ns_ + "/mc/robot_" + std::to_string(r.robot_id);
+      rh.hardware_id = hardware_id_;
+      const std::uint64_t samples = r.samples.get(), faults = r.law_faults.get();
+      if (r.session_active.get() == 0) {
+        rh.level = Health::kStale;
+        rh.message = "no session";
+      } else if (faults > seen.law_faults) {
+        rh.level = Health::kError;
+        rh.message = cat(faults - seen.law_faults, " law fault(s) since the last report");
+      } else if (samples == seen.samples) {
+        rh.level = Health::kWarn;
+        rh.message = "in session, no sample since the last report";
+      } else {
+        rh.level = Health::kOk;
+        rh.message =
+            cat("in session, ", samples - seen.samples, " sample(s) since the last report");
+      }
+      seen.samples = samples;
+      seen.law_faults = faults;
+      put(rh, "samples", samples);
+      put(rh, "stale_samples", r.stale_samples.get());
+      put(rh, "commands_sent", r.commands_sent.get());
+      put(rh, "law_faults", faults);
+      put(rh, "sessions", r.sessions.get());
+      put(rh, "sessions_expired", r.sessions_expired.get());
+      put_received(rh, r.received);
+      put(rh, "service_over_1ms", over_1ms(r.service));
+      out.push_back(std::move(rh));
+    }
+  }
+  return out;
+}
+
+RcHealth::RcHealth(const node::RcLive& rc, std::string ns, std::string hardware_id)
+    : rc_(rc),
+      ns_(std::move(ns)),
+      hardware_id_(std::move(hardware_id)),
+      robots_(rc.robots.size()) {}
+
+std::vector<Health> RcHealth::report() {
+  std::vector<Health> out;
+  out.push_back(loop_health(rc_.loop, loop_.overruns, ns_ + "/rc", hardware_id_));
+  put(out.back(), "robots", rc_.robots.size());
+  put(out.back(), "datagrams_refused_unrouted", rc_.unrouted.refused_total());
+  for (std::size_t i = 0; i < rc_.robots.size(); ++i) {
+    const node::RcRobotLive& r = rc_.robots[i];
+    Seen& seen = robots_[i];
+    Health h;
+    h.name = ns_ + "/rc/robot_" + std::to_string(r.robot_id);
+    h.hardware_id = hardware_id_;
+    const std::uint64_t samples = r.samples_sent.get(), entries = r.safe_entries.get(),
+                        handovers = r.handovers.get();
+    if (r.safe.get() != 0) {
+      h.level = Health::kError;
+      h.message = "in the safe state";
+    } else if (entries > seen.safe_entries) {
+      h.level = Health::kWarn;
+      h.message =
+          cat(entries - seen.safe_entries, " safe-state entr",
+              entries - seen.safe_entries == 1 ? "y" : "ies", " since the last report, resumed");
+    } else if (handovers > seen.handovers) {
+      h.level = Health::kWarn;
+      h.message =
+          cat(handovers - seen.handovers, " hand-over(s) to another MC since the last report");
+    } else if (r.sessions.get() == 0) {
+      h.level = Health::kStale;
+      h.message = "no session with an MC yet";
+    } else {
+      h.level = Health::kOk;
+      h.message =
+          cat("tracking, ", samples - seen.samples, " sample(s) sent since the last report");
+    }
+    seen.samples = samples;
+    seen.safe_entries = entries;
+    seen.handovers = handovers;
+    put(h, "samples_sent", samples);
+    put(h, "hellos_sent", r.hellos_sent.get());
+    put(h, "sessions", r.sessions.get());
+    put(h, "handovers", handovers);
+    put(h, "safe_state_entries", entries);
+    put(h, "safe_state_resumes", r.resumes.get());
+    put(h, "sensor_faults", r.sensor_faults.get());
+    put_received(h, r.received);
+    put(h, "round_trips_over_1ms", over_1ms(r.round_trip));
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
+}  // namespace splitloop::monitor
