@@ -102,6 +102,7 @@ void InverseDynamicsController::configure(const ControllerConfig& config) {
   terms_.configure(*config.identified, config.sign_smoothing);
   const int n = terms_.nv();
   tracker_.configure(config.reference, config.law, n, config.dt);
+  friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);
   u_ = Vec::Zero(n);
 }
@@ -113,7 +114,8 @@ Status InverseDynamicsController::update(const ControllerInput& in,
   const Status s = tracker_.update(in.t, in.q, in.v, y_);
   if (s != Status::kOk) return s;
   u_ = terms_.inertia_times(in.q, y_);
-  u_ += terms_.n_hat(in.q, in.v, true);
+  u_ += terms_.n_hat(in.q, in.v, !friction_on_reference_);
+  if (friction_on_reference_) u_ += terms_.friction(tracker_.reference().v);
   if (!all_finite(u_)) return Status::kNotFinite;
   out.u = u_;
   out.y = y_;
@@ -126,6 +128,10 @@ void HBlock::configure(const ControllerConfig& config) {
   check_common(config);
   terms_.configure(*config.identified, config.sign_smoothing);
   friction_ = !config.friction_on_rc;
+  if (friction_ && config.friction_velocity == FrictionVelocity::kReference)
+    throw Error(
+        "controller: friction on the reference velocity needs the friction computed on the RC "
+        "in split (friction_on_rc): the MC's H block has no reference");
 }
 
 Status HBlock::update(const ControllerInput& in, ControllerOutput& out) noexcept {
@@ -144,6 +150,7 @@ void LwBlock::configure(const ControllerConfig& config) {
   const int n = terms_.nv();
   tracker_.configure(config.reference, config.law, n, config.dt);
   friction_on_rc_ = config.friction_on_rc;
+  friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);
   u_ = Vec::Zero(n);
 }
@@ -157,7 +164,8 @@ Status LwBlock::update(const ControllerInput& in, ControllerOutput& out) noexcep
   const bool have_remote = in.remote_n != nullptr && in.remote_n->size() == n;
   if (have_remote) {
     u_ += *in.remote_n;
-    if (friction_on_rc_) u_ += terms_.friction(in.v);
+    if (friction_on_rc_)
+      u_ += terms_.friction(friction_on_reference_ ? tracker_.reference().v : in.v);
   } else {
     u_ += terms_.gravity(in.q);  // nothing from the MC yet: hold against gravity
   }

@@ -295,25 +295,28 @@ nlohmann::json describe(const Scenario& s) {
                     : s.law.type == control::LawSpec::Type::kPd  ? "pd"
                     : s.law.type == control::LawSpec::Type::kSmc ? "smc"
                                                                  : "super_twisting";
-  return {{"name", s.name},
-          {"file", s.file},
-          {"robot", s.urdf},
-          {"plant_robot", s.plant_urdf.empty() ? s.urdf : s.plant_urdf},
-          {"engine", to_string(s.engine)},
-          {"reference", control::to_string(s.reference.type)},
-          {"placement", node::to_string(s.placement)},
-          {"t_max_ms", s.downlink.t_max_ms},
-          {"uplink_t_max_ms", s.uplink.t_max_ms},
-          {"loss", s.downlink.loss},
-          {"law", law},
-          {"beta", s.law.sosm.beta},
-          {"form", s.law.sosm.form == control::SosmForm::kPaper ? "paper" : "compensated"},
-          {"friction_on_rc", s.friction_on_rc},
-          {"integrator", s.plant.integrator == plant::Integrator::kRk4 ? "rk4" : "euler"},
-          {"start", to_string(s.start)},
-          {"duration_s", s.duration_s},
-          {"settling_s", s.settling_s},
-          {"seed", s.seed}};
+  return {
+      {"name", s.name},
+      {"file", s.file},
+      {"robot", s.urdf},
+      {"plant_robot", s.plant_urdf.empty() ? s.urdf : s.plant_urdf},
+      {"engine", to_string(s.engine)},
+      {"reference", control::to_string(s.reference.type)},
+      {"placement", node::to_string(s.placement)},
+      {"t_max_ms", s.downlink.t_max_ms},
+      {"uplink_t_max_ms", s.uplink.t_max_ms},
+      {"loss", s.downlink.loss},
+      {"law", law},
+      {"beta", s.law.sosm.beta},
+      {"form", s.law.sosm.form == control::SosmForm::kPaper ? "paper" : "compensated"},
+      {"friction_on_rc", s.friction_on_rc},
+      {"friction_velocity",
+       s.friction_velocity == control::FrictionVelocity::kReference ? "reference" : "estimated"},
+      {"integrator", s.plant.integrator == plant::Integrator::kRk4 ? "rk4" : "euler"},
+      {"start", to_string(s.start)},
+      {"duration_s", s.duration_s},
+      {"settling_s", s.settling_s},
+      {"seed", s.seed}};
 }
 
 nlohmann::json summary_json(const RunOutcome& run) {

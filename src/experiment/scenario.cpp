@@ -280,6 +280,11 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.law.sosm.hysteresis = ctl.number("hysteresis", 0.0, at_least(0));
   sc.sign_smoothing = ctl.number("sign_smoothing", 0.0, at_least(0));
   sc.friction_on_rc = ctl.boolean("friction_on_rc", false);
+  const std::string friction_velocity_at = ctl.where("friction_velocity");
+  sc.friction_velocity =
+      ctl.choice("friction_velocity", "estimated", {"estimated", "reference"}) == "reference"
+          ? control::FrictionVelocity::kReference
+          : control::FrictionVelocity::kEstimated;
   {
     YamlReader pd = ctl.child("pd");
     sc.law.pd.kp = pd.per_joint("kp", n, constant(n, 900.0), at_least(0));
@@ -336,6 +341,12 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   // --- placement and timing
   sc.placement =
       node::parse_placement(top.choice("placement", "split", {"local", "central", "split"}));
+  if (sc.placement == node::Placement::kSplit && !sc.friction_on_rc &&
+      sc.friction_velocity == control::FrictionVelocity::kReference)
+    throw Error(expected_found(friction_velocity_at,
+                               "`estimated` in split unless controller.friction_on_rc is true "
+                               "(the MC's H block has no reference)",
+                               "`reference`"));
   YamlReader tm = top.child("timing");
   read_timing(tm, sc.timing, "control_hz", 1000.0, "rc_exec_ms", 0.1);
   sc.timing.rc_send = ms(tm.number("rc_send_ms", 0.02, at_least(0)));

@@ -51,6 +51,7 @@ control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
   cc.dt = to_seconds(period);
   cc.sign_smoothing = sc.sign_smoothing;
   cc.friction_on_rc = sc.friction_on_rc;
+  cc.friction_velocity = sc.friction_velocity;
   return cc;
 }
 

@@ -26,6 +26,15 @@ experiment::Scenario nominal(const std::string& law, node::Placement p) {
   return s;
 }
 
+/// The paper's sinusoid and Table 1's gains on `model`.
+control::ControllerConfig paper_sin(const dynamics::Model& model) {
+  control::ControllerConfig cfg;
+  cfg.identified = &model;
+  cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, 3);
+  cfg.law.sosm.w_max = Vec3(230, 1330, 10220);
+  return cfg;
+}
+
 class EveryLaw : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryLaw, TracksOnTheNominalPlant) {
@@ -46,10 +55,7 @@ INSTANTIATE_TEST_SUITE_P(Laws, EveryLaw, ::testing::Values("sosm", "pd", "smc", 
 
 TEST(Blocks, SplitEqualsFullWhenTheModelTermIsFresh) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
-  control::ControllerConfig cfg;
-  cfg.identified = &model;
-  cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, 3);
-  cfg.law.sosm.w_max = Vec3(230, 1330, 10220);
+  control::ControllerConfig cfg = paper_sin(model);
   for (bool friction_on_rc : {false, true}) {
     cfg.friction_on_rc = friction_on_rc;
     control::InverseDynamicsController full;
@@ -73,10 +79,7 @@ TEST(Blocks, SplitEqualsFullWhenTheModelTermIsFresh) {
 
 TEST(Blocks, LwHoldsAgainstGravityBeforeTheFirstModelTerm) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
-  control::ControllerConfig cfg;
-  cfg.identified = &model;
-  cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, 3);
-  cfg.law.sosm.w_max = Vec3(230, 1330, 10220);
+  control::ControllerConfig cfg = paper_sin(model);
   control::LwBlock lw;
   lw.configure(cfg);
   control::ControllerOutput out;
@@ -87,10 +90,7 @@ TEST(Blocks, LwHoldsAgainstGravityBeforeTheFirstModelTerm) {
 
 TEST(Blocks, RefuseNonFiniteInputsAndKeepTheirOutput) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
-  control::ControllerConfig cfg;
-  cfg.identified = &model;
-  cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, 3);
-  cfg.law.sosm.w_max = Vec3(230, 1330, 10220);
+  control::ControllerConfig cfg = paper_sin(model);
   control::InverseDynamicsController full;
   full.configure(cfg);
   control::ControllerOutput out;
@@ -101,6 +101,94 @@ TEST(Blocks, RefuseNonFiniteInputsAndKeepTheirOutput) {
   bad[1] = std::nan("");
   EXPECT_EQ(full.update({kNsPerMs, bad, v, nullptr}, out), Status::kInvalid);
   EXPECT_EQ(out.u, before);
+}
+
+// controller.friction_velocity: reference. The friction term is the model's
+// friction at the reference's velocity, whatever the estimate says; every
+// other term is the same as with the estimate.
+TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
+  const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
+  control::ControllerConfig cfg = paper_sin(model);
+  cfg.friction_on_rc = true;  // the LW block computes the friction (split)
+  for (bool lw_block : {false, true}) {
+    control::ControllerConfig ref_cfg = cfg;
+    ref_cfg.friction_velocity = control::FrictionVelocity::kReference;
+    control::InverseDynamicsController full_est, full_ref;
+    control::LwBlock lw_est, lw_ref;
+    control::HBlock h;
+    full_est.configure(cfg);
+    full_ref.configure(ref_cfg);
+    lw_est.configure(cfg);
+    lw_ref.configure(ref_cfg);
+    h.configure(ref_cfg);  // friction on the RC: the H block leaves it out, allowed
+    control::ModelTerms terms;
+    terms.configure(model, 0.0);
+    Rng rng(test::test_seed());
+    control::ControllerOutput oe, orf, oh;
+    for (int k = 0; k < 50; ++k) {
+      const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
+      const TimeNs t = k * kNsPerMs;
+      if (lw_block) {
+        ASSERT_EQ(h.update({t, q, v, nullptr}, oh), Status::kOk);
+        ASSERT_EQ(lw_est.update({t, q, v, &oh.n_hat}, oe), Status::kOk);
+        ASSERT_EQ(lw_ref.update({t, q, v, &oh.n_hat}, orf), Status::kOk);
+      } else {
+        ASSERT_EQ(full_est.update({t, q, v, nullptr}, oe), Status::kOk);
+        ASSERT_EQ(full_ref.update({t, q, v, nullptr}, orf), Status::kOk);
+      }
+      const Vec& v_ref =
+          lw_block ? lw_ref.tracker().reference().v : full_ref.tracker().reference().v;
+      ASSERT_GT((v_ref - v).norm(), 0.1);        // the two velocities differ: the test can fail
+      const Vec at_ref = terms.friction(v_ref);  // a copy: friction() returns its workspace
+      const Vec want = at_ref - terms.friction(v);
+      const Vec got = orf.u - oe.u;
+      EXPECT_LE((got - want).norm(), 1e-9 * (1 + want.norm())) << (lw_block ? "LW" : "full");
+      EXPECT_EQ(orf.y, oe.y);  // the law is not touched
+    }
+  }
+}
+
+TEST(FrictionVelocity, SplitWithoutTheFrictionOnTheRcIsRefused) {
+  const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
+  control::ControllerConfig cfg = paper_sin(model);
+  cfg.friction_velocity = control::FrictionVelocity::kReference;
+  control::HBlock h;
+  EXPECT_THROW(h.configure(cfg), Error);
+  const std::string yaml = "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+                           "}\ncontroller: {friction_velocity: reference}\nplacement: ";
+  try {
+    (void)experiment::scenario_from_text(yaml + "split\n", "split");
+    ADD_FAILURE() << "split with the friction on the MC's reference accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("friction_velocity"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("friction_on_rc"));
+  }
+  EXPECT_NO_THROW((void)experiment::scenario_from_text(yaml + "local\n", "local"));
+  EXPECT_NO_THROW((void)experiment::scenario_from_text(
+      "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+          "}\ncontroller: {friction_velocity: reference, friction_on_rc: true}\nplacement: split\n",
+      "split_on_rc"));
+}
+
+// What it is for: the Coulomb term switches with the reference's velocity,
+// which has no estimator lag, so it stops pushing the wrong way for a few
+// milliseconds at every reversal. Table 2's sinusoid, central at 0 ms, seed 1:
+// joint 3's error halves (docs/controller.md has the figures over 10 seeds).
+TEST(FrictionVelocity, ReferenceCutsJoint3sErrorOnTable2sSinusoid) {
+  const auto run = [](const std::string& mode) {
+    experiment::Scenario s =
+        experiment::load_scenario(test::source_path("config/experiments/table2.yaml"),
+                                  {{"placement", "central"},
+                                   {"network.t_max_ms", "0"},
+                                   {"controller.friction_velocity", mode},
+                                   {"controller.sign_smoothing", "0.01"}});
+    return experiment::run_scenario(s, false).metrics.rms_deg;
+  };
+  const Vec est = run("estimated"), ref = run("reference");
+  std::cout << "[ measured ] joint RMS [deg], friction on the estimate " << est.transpose()
+            << ", on the reference " << ref.transpose() << "\n";
+  EXPECT_LT(ref[2], 0.7 * est[2]);
+  for (int j = 0; j < 2; ++j) EXPECT_LT(ref[j], 1.1 * est[j]) << "joint " << j + 1;
 }
 
 }  // namespace

@@ -29,6 +29,12 @@
 
 namespace splitloop::control {
 
+/// Which velocity the friction compensation is computed from.
+enum class FrictionVelocity : std::uint8_t {
+  kEstimated,  // the estimated joint velocity: the paper's n^(q, q')
+  kReference,  // the reference's (friction feedforward): no lag, no noise at the reversals
+};
+
 struct ControllerConfig {
   const dynamics::Model* identified = nullptr;  // the controller's model (kept by value inside)
   ReferenceSpec reference;
@@ -36,6 +42,9 @@ struct ControllerConfig {
   double dt = 1e-3;             // control period [s]
   double sign_smoothing = 0.0;  // v_eps of the identified Coulomb sign; 0 = exact sign (paper)
   bool friction_on_rc = false;  // split: friction terms computed on the RC
+  /// kReference needs the reference where the friction is computed: local,
+  /// central, or split with friction_on_rc (the MC's H block has no reference).
+  FrictionVelocity friction_velocity = FrictionVelocity::kEstimated;
 };
 
 struct ControllerInput {
@@ -114,6 +123,7 @@ class InverseDynamicsController {
   ModelTerms terms_;
   Tracker tracker_;
   Vec y_, u_;
+  bool friction_on_reference_ = false;
 };
 
 class HBlock {
@@ -143,6 +153,7 @@ class LwBlock {
   ModelTerms terms_;
   Tracker tracker_;
   bool friction_on_rc_ = false;
+  bool friction_on_reference_ = false;
   Vec y_, u_;
 };
 

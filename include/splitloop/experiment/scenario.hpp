@@ -54,6 +54,7 @@ struct Scenario {
   control::LawSpec law;
   double sign_smoothing = 0.0;  // controller's Coulomb sign (0 = exact, as the paper)
   bool friction_on_rc = false;
+  control::FrictionVelocity friction_velocity = control::FrictionVelocity::kEstimated;
   control::EstimatorSpec estimator;
   node::SafetyConfig safety;
 
