@@ -117,6 +117,13 @@ splitloop_test(realtime_process_tests SERIAL
   LIBS splitloop::experiment nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)
+# GCC 12 under the sanitizers at -O2 reports libstdc++'s own std::regex
+# internals as maybe-uninitialized (a false positive in <bits/std_function.h>);
+# the Prometheus text checker (support/prometheus_text.hpp) uses std::regex.
+if(SPLITLOOP_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(monitor_tests PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(realtime_process_tests PRIVATE -Wno-maybe-uninitialized)
+endif()
 if(SPLITLOOP_WITH_DDS)
   splitloop_test(dds_process_tests SERIAL
     SOURCES realtime/dds_process_test.cpp

@@ -24,11 +24,13 @@ StateStream::~StateStream() {
 }
 
 std::string StateStream::json(std::uint32_t robot_id, const node::StateSnapshot& s) {
-  nlohmann::json q = nlohmann::json::array(), ref = nlohmann::json::array(),
-                 err = nlohmann::json::array(), u = nlohmann::json::array();
+  nlohmann::json q = nlohmann::json::array(), v = nlohmann::json::array(),
+                 ref = nlohmann::json::array(), err = nlohmann::json::array(),
+                 u = nlohmann::json::array();
   for (int i = 0; i < s.n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     q.push_back(s.q[k]);
+    v.push_back(s.v[k]);
     ref.push_back(s.q_ref[k]);
     err.push_back((s.q_ref[k] - s.q[k]) * 180.0 / M_PI);
     u.push_back(s.u[k]);
@@ -36,6 +38,7 @@ std::string StateStream::json(std::uint32_t robot_id, const node::StateSnapshot&
   nlohmann::json j;
   j["timestamp"] = s.t;
   j["robot_" + std::to_string(robot_id)] = {{"q", q},
+                                            {"v", v},
                                             {"q_ref", ref},
                                             {"error_deg", err},
                                             {"u", u},

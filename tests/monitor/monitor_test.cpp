@@ -97,7 +97,8 @@ TEST(Prometheus, ShardsOfOneMcInOneExposition) {
   EXPECT_EQ(e.at(R"(splitloop_mc_loop_cycles_total{shard="0"})"), 0);
   EXPECT_EQ(e.at(R"(splitloop_mc_loop_cycles_total{shard="1"})"), 5);
   EXPECT_EQ(
-      e.at(R"(splitloop_mc_datagrams_refused_total{robot="none",shard="1",reason="unknown_robot"})"),
+      e.at(
+          R"(splitloop_mc_datagrams_refused_total{robot="none",shard="1",reason="unknown_robot"})"),
       4);
 }
 
@@ -136,8 +137,14 @@ TEST(LiveState, AReaderNeverSeesHalfAPeriod) {
     for (int k = 1; !stop.load(); ++k) {
       s.t = k;
       s.command_age_ms = k;
-      for (std::size_t i = 0; i < kMaxJoints; ++i) s.q[i] = s.q_ref[i] = s.u[i] = k;
+      for (std::size_t i = 0; i < kMaxJoints; ++i) s.q[i] = s.v[i] = s.q_ref[i] = s.u[i] = k;
+      s.has_u = k % 2 == 0;  // the flags travel with their period too
+      s.has_ref = !s.has_u;
       state.publish(s);
+      // a breath between writes (the loop writes once a period): a writer
+      // that never pauses starves every reader under a sanitizer's slowdown
+      for (const TimeNs t = rt::now() + 2 * kNsPerUs; rt::now() < t;) {
+      }
     }
   });
   std::uint64_t reads = 0, torn = 0;
@@ -148,7 +155,9 @@ TEST(LiveState, AReaderNeverSeesHalfAPeriod) {
     if (!state.read(s)) continue;
     ++reads;
     for (std::size_t i = 0; i < kMaxJoints; ++i)
-      torn += s.q[i] != s.t || s.q_ref[i] != s.t || s.u[i] != s.t || s.command_age_ms != s.t;
+      torn += s.q[i] != s.t || s.v[i] != s.t || s.q_ref[i] != s.t || s.u[i] != s.t ||
+              s.command_age_ms != s.t || s.has_u != (static_cast<long>(s.t) % 2 == 0) ||
+              s.has_ref == s.has_u;
     monotonic = monotonic && s.t >= last;
     last = s.t;
   }
@@ -203,6 +212,7 @@ TEST(StateStream, EachRobotsStateAsPlotJugglerJson) {
     for (std::size_t r = 0; r < 2; ++r) {
       s.t = 0.01 * k;
       s.q = {0.1 * k, 0.2, 0.3};
+      s.v = {-1, -2, -3.0 * static_cast<double>(r)};
       s.q_ref = {0.1 * k + 0.001, 0.2, 0.3};
       s.u = {1, 2, static_cast<double>(r)};
       s.command_age_ms = 0.5;
@@ -220,6 +230,8 @@ TEST(StateStream, EachRobotsStateAsPlotJugglerJson) {
         ASSERT_EQ(r["q"].size(), 3u);
         EXPECT_NEAR(r["error_deg"][0].get<double>(), 0.001 * 180 / M_PI, 1e-9);
         EXPECT_EQ(r["u"][2], id - 1);
+        EXPECT_EQ(r["v"][1], -2);
+        EXPECT_EQ(r["v"][2], -3.0 * (id - 1));
         EXPECT_EQ(r["safe"], id == 2 ? 1 : 0);
         stamps[id].push_back(j["timestamp"]);
       }
