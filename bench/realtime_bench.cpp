@@ -423,9 +423,14 @@ int main(int argc, char** argv) {
     const int mc = best_of[std::string("capacity_mc") + mode];
     const int echo = best_of[std::string("capacity_raw_echo") + mode];
     std::cout << "capacity ratio" << (*mode ? " (busy-polling)" : "") << ": MC " << mc
-              << " / raw echo " << echo << " = " << (echo > 0 ? static_cast<double>(mc) / echo : 0)
-              << "\n";
-    j[std::string("capacity_ratio") + mode] = echo > 0 ? static_cast<double>(mc) / echo : 0.0;
+              << " / raw echo " << echo << " = ";
+    // an echo that held no point has no ratio: say so rather than print 0
+    if (echo > 0)
+      std::cout << static_cast<double>(mc) / echo << "\n";
+    else
+      std::cout << "none (the echo held no point" << (mc > 0 ? "; the MC did" : "") << ")\n";
+    j[std::string("capacity_ratio") + mode] =
+        echo > 0 ? nlohmann::json(static_cast<double>(mc) / echo) : nlohmann::json(nullptr);
   }
   if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
   return 0;
