@@ -7,11 +7,19 @@ namespace splitloop::control {
 
 // ---------------------------------------------------------------- ModelTerms
 
-void ModelTerms::configure(const dynamics::Model& identified, double sign_smoothing) {
+void ModelTerms::configure(const dynamics::Model& identified, double sign_smoothing,
+                           double coulomb_fraction) {
   if (!(sign_smoothing >= 0.0))
     throw Error(expected_found("controller sign_smoothing", ">= 0 [rad/s]", cat(sign_smoothing)));
+  if (!(coulomb_fraction >= 0.0 && coulomb_fraction <= 1.0))
+    throw Error(
+        expected_found("controller coulomb_fraction", "between 0 and 1", cat(coulomb_fraction)));
   dynamics::ModelSpec spec = identified.spec();
-  for (auto& j : spec.joints) j.friction.sign_smoothing = sign_smoothing;
+  for (auto& j : spec.joints) {
+    j.friction.sign_smoothing = sign_smoothing;
+    j.friction.coulomb *= coulomb_fraction;
+    j.friction.stribeck_static *= coulomb_fraction;
+  }
   model_ = std::make_unique<dynamics::Model>(std::move(spec));
   data_ = std::make_unique<dynamics::Data>(*model_);
   n_ = Vec::Zero(model_->nv());
@@ -99,7 +107,7 @@ bool inputs_ok(const ControllerInput& in, int n) noexcept {
 
 void InverseDynamicsController::configure(const ControllerConfig& config) {
   check_common(config);
-  terms_.configure(*config.identified, config.sign_smoothing);
+  terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
   tracker_.configure(config.reference, config.law, n, config.dt);
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
@@ -126,7 +134,7 @@ Status InverseDynamicsController::update(const ControllerInput& in,
 
 void HBlock::configure(const ControllerConfig& config) {
   check_common(config);
-  terms_.configure(*config.identified, config.sign_smoothing);
+  terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   friction_ = !config.friction_on_rc;
   if (friction_ && config.friction_velocity == FrictionVelocity::kReference)
     throw Error(
@@ -146,7 +154,7 @@ Status HBlock::update(const ControllerInput& in, ControllerOutput& out) noexcept
 
 void LwBlock::configure(const ControllerConfig& config) {
   check_common(config);
-  terms_.configure(*config.identified, config.sign_smoothing);
+  terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
   tracker_.configure(config.reference, config.law, n, config.dt);
   friction_on_rc_ = config.friction_on_rc;

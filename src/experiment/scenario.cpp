@@ -280,6 +280,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file) {
   sc.law.sosm.hysteresis = ctl.number("hysteresis", 0.0, at_least(0));
   sc.sign_smoothing = ctl.number("sign_smoothing", 0.0, at_least(0));
   sc.friction_on_rc = ctl.boolean("friction_on_rc", false);
+  sc.coulomb_fraction = ctl.number("coulomb_fraction", 1.0, between(0.0, 1.0));
   const std::string friction_velocity_at = ctl.where("friction_velocity");
   sc.friction_velocity =
       ctl.choice("friction_velocity", "estimated", {"estimated", "reference"}) == "reference"

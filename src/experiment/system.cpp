@@ -52,6 +52,7 @@ control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
   cc.sign_smoothing = sc.sign_smoothing;
   cc.friction_on_rc = sc.friction_on_rc;
   cc.friction_velocity = sc.friction_velocity;
+  cc.coulomb_fraction = sc.coulomb_fraction;
   return cc;
 }
 

@@ -100,7 +100,13 @@ tuning::TuningProblem tuning_problem(const Scenario& sc, double model_error_pct)
   p.friction_on_rc = sc.friction_on_rc;
   // the controller's own sign smoothing is not modelled: its Coulomb sign is
   // taken exact, as the true robot's (docs/controller.md)
-  for (auto& j : p.model.joints) j.friction.sign_smoothing = 0.0;
+  // and the share of its Coulomb friction it compensates is the scenario's:
+  // the rest is uncertainty the gains must dominate (the plant keeps it all)
+  for (auto& j : p.model.joints) {
+    j.friction.sign_smoothing = 0.0;
+    j.friction.coulomb *= sc.coulomb_fraction;
+    j.friction.stribeck_static *= sc.coulomb_fraction;
+  }
   return p;
 }
 

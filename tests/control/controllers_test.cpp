@@ -170,6 +170,44 @@ TEST(FrictionVelocity, SplitWithoutTheFrictionOnTheRcIsRefused) {
       "split_on_rc"));
 }
 
+// controller.coulomb_fraction: the controller compensates that share of the
+// model's Coulomb friction, the rest of the model unchanged.
+TEST(CoulombFraction, CompensatesThatShareOfTheModelsCoulombFriction) {
+  const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
+  control::ControllerConfig cfg = paper_sin(model);
+  control::ControllerConfig part = cfg;
+  part.coulomb_fraction = 0.6;
+  control::InverseDynamicsController full, partial;
+  full.configure(cfg);
+  partial.configure(part);
+  Rng rng(test::test_seed());
+  control::ControllerOutput of, op;
+  for (int k = 0; k < 50; ++k) {
+    const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
+    ASSERT_EQ(full.update({k * kNsPerMs, q, v, nullptr}, of), Status::kOk);
+    ASSERT_EQ(partial.update({k * kNsPerMs, q, v, nullptr}, op), Status::kOk);
+    for (int i = 0; i < 3; ++i) {
+      const double fc = model.joint(i).friction.coulomb;
+      ASSERT_GT(std::abs(v[i]), 0.0);
+      EXPECT_NEAR(op.u[i] - of.u[i], -0.4 * fc * (v[i] > 0 ? 1 : -1), 1e-9 * (1 + fc))
+          << "joint " << i + 1;
+    }
+  }
+  for (double bad : {-0.1, 1.5, std::nan("")}) {
+    part.coulomb_fraction = bad;
+    EXPECT_THROW(partial.configure(part), Error) << bad;
+  }
+  try {
+    (void)experiment::scenario_from_text(
+        "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+            "}\ncontroller: {coulomb_fraction: 1.5}\n",
+        "fraction");
+    ADD_FAILURE() << "coulomb_fraction 1.5 accepted";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("coulomb_fraction"));
+  }
+}
+
 // What it is for: the Coulomb term switches with the reference's velocity,
 // which has no estimator lag, so it stops pushing the wrong way for a few
 // milliseconds at every reversal. Table 2's sinusoid, central at 0 ms, seed 1:

@@ -12,12 +12,14 @@
 
 #include <filesystem>
 
+#include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/identification_io.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/runner.hpp"
 #include "splitloop/experiment/system.hpp"
+#include "splitloop/experiment/table2.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/realise.hpp"
 #include "support/test_support.hpp"
@@ -30,6 +32,7 @@ struct PathResult {
   Eigen::VectorXd truth;                  // the true plant's base parameters
   identification::Validation validation;  // the realised model on the second run
   identification::Validation prior_validation;
+  dynamics::ModelSpec identified;  // the realised model
 };
 
 /// The log of the excitation designed with `seed`, run on `base`'s plant.
@@ -65,6 +68,7 @@ PathResult identify_path(const std::string& urdf, const std::string& base) {
   const node::RunLog second = excitation_run(prior, urdf, base, 2, nullptr);
   const identification::Prepared data2 = identification::prepare(motion_log(second, {}), o);
   r.validation = identification::validate(dynamics::Model(real.spec), data2);
+  r.identified = real.spec;
   r.prior_validation = identification::validate(prior, data2);
   return r;
 }
@@ -100,11 +104,52 @@ void expect_validated(const PathResult& r) {
 }
 
 TEST(IdentificationPath, Smart3s2FromTable2sTruePlant) {
-  const PathResult r = identify_path(test::robot_path("smart3s2_planar.urdf"),
-                                     test::source_path("config/experiments/table2.yaml"));
+  const std::string nominal = test::robot_path("smart3s2_planar.urdf");
+  const std::string table2 = test::source_path("config/experiments/table2.yaml");
+  const PathResult r = identify_path(nominal, table2);
   EXPECT_EQ(r.estimate.base.rank, 15);
   expect_close_to_truth(r, 1.0, 5.0);
   expect_validated(r);
+
+  // Table 2 again, the identified model in place of the nominal one, used as
+  // docs/identification.md says: Table 1's gains carried over at equal torque
+  // authority (W_max times the nominal B^_ii over the identified one's, at
+  // q = 0) and 60 % of the identified Coulomb friction compensated.
+  const std::string file = testing::TempDir() + "smart3s2_identified.urdf";
+  write_file(file, dynamics::to_urdf(r.identified));
+  const dynamics::Model nom(dynamics::load_urdf(nominal)), id(r.identified);
+  dynamics::Data dn(nom), di(id);
+  const Mat bn = dynamics::crba(nom, dn, Vec::Zero(3)), bi = dynamics::crba(id, di, Vec::Zero(3));
+  const Vec3 table1(230, 1330, 10220);
+  std::string w = "[";
+  for (int i = 0; i < 3; ++i) w += cat(i ? "," : "", table1[i] * bn(i, i) / bi(i, i));
+  w += "]";
+  Table2Options o;
+  o.studies = false;
+  const CaseSet before = run_cases(table2, o);
+  const CaseSet after = run_cases(table2, o,
+                                  {{"robot.urdf", file},
+                                   {"plant.urdf", nominal},
+                                   {"controller.coulomb_fraction", "0.6"},
+                                   {"controller.w_max", w}});
+  ASSERT_EQ(before.cases.size(), after.cases.size());
+  double worst = 0;
+  for (std::size_t c = 0; c < before.cases.size(); ++c) {
+    const Vec& a = before.cases[c].mean_rms_deg;
+    const Vec& b = after.cases[c].mean_rms_deg;
+    std::cout << "[ measured ] " << control::to_string(before.cases[c].spec.reference) << " "
+              << before.cases[c].spec.label() << ": identified / nominal RMS "
+              << b.cwiseQuotient(a).transpose() << "\n";
+    for (int j = 0; j < 3; ++j) worst = std::max(worst, b[j] / a[j]);
+    // no cell worse beyond the 5-seed mean's noise (2-3 % on these cells)
+    EXPECT_LT(b.maxCoeff() / a.maxCoeff(), 1.10) << before.cases[c].spec.label();
+    for (int j = 0; j < 3; ++j) EXPECT_LT(b[j], 1.10 * a[j]) << before.cases[c].spec.label();
+    // and the sinusoid's joint 3, where the nominal model's did best, now better
+    if (before.cases[c].spec.reference == control::ReferenceType::kSin) {
+      EXPECT_LT(b[2], 0.95 * a[2]) << before.cases[c].spec.label();
+    }
+  }
+  std::cout << "[ measured ] worst identified / nominal cell: " << worst << "\n";
 }
 
 TEST(IdentificationPath, PandaWithEveryParameterOffByUpTo30Percent) {

@@ -45,6 +45,10 @@ struct ControllerConfig {
   /// kReference needs the reference where the friction is computed: local,
   /// central, or split with friction_on_rc (the MC's H block has no reference).
   FrictionVelocity friction_velocity = FrictionVelocity::kEstimated;
+  /// The share of the model's Coulomb friction the controller compensates
+  /// (0..1): an identified model's Coulomb term is the arm's, and at the
+  /// reversals a full compensation overshoots (docs/controller.md).
+  double coulomb_fraction = 1.0;
 };
 
 struct ControllerInput {
@@ -64,7 +68,9 @@ struct ControllerOutput {
 class ModelTerms {
  public:
   ModelTerms() = default;
-  void configure(const dynamics::Model& identified, double sign_smoothing);
+  /// `coulomb_fraction` of the model's Coulomb (and Stribeck) friction is compensated.
+  void configure(const dynamics::Model& identified, double sign_smoothing,
+                 double coulomb_fraction = 1.0);
   int nv() const noexcept { return model_ ? model_->nv() : 0; }
   /// n^ = C^ v + g^ (+ Fv^ v + Fd^ sgn v if with_friction).
   const Vec& n_hat(const Vec& q, const Vec& v, bool with_friction) noexcept;

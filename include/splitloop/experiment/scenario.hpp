@@ -55,6 +55,7 @@ struct Scenario {
   double sign_smoothing = 0.0;  // controller's Coulomb sign (0 = exact, as the paper)
   bool friction_on_rc = false;
   control::FrictionVelocity friction_velocity = control::FrictionVelocity::kEstimated;
+  double coulomb_fraction = 1.0;
   control::EstimatorSpec estimator;
   node::SafetyConfig safety;
 
