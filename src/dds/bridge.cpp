@@ -2,6 +2,7 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <ctime>
@@ -209,7 +210,7 @@ void Bridge::run() {
         Dds::Robot& r = d.robots[i];
         if (!source_->robots[i].state->read(s) || s.t == r.last_t) continue;  // nothing new
         r.last_t = s.t;
-        const auto n = static_cast<std::size_t>(s.n);
+        const auto n = static_cast<std::size_t>(std::clamp(s.n, 0, kMaxJoints));
         while (r.names.size() < n) r.names.push_back("joint_" + std::to_string(r.names.size() + 1));
         r.name_ptrs.clear();
         for (std::size_t k = 0; k < n; ++k) r.name_ptrs.push_back(r.names[k].data());
