@@ -97,6 +97,16 @@ void check_common(const ControllerConfig& c) {
   if (!(c.dt > 0.0)) throw Error(expected_found("controller dt", "> 0 [s]", cat(c.dt)));
 }
 
+// friction_velocity: reference. The reference's velocity while it moves; the
+// estimate where it rests (q_d' = 0 exactly: a step's hold), so that the arm
+// at rest keeps the paper's compensation of its breakaway friction.
+Vec friction_velocity(const Vec& v_ref, const Vec& v) noexcept {
+  Vec out = v_ref;
+  for (int i = 0; i < out.size(); ++i)
+    if (v_ref[i] == 0.0) out[i] = v[i];
+  return out;
+}
+
 bool inputs_ok(const ControllerInput& in, int n) noexcept {
   return in.q.size() == n && in.v.size() == n && all_finite(in.q) && all_finite(in.v);
 }
@@ -123,7 +133,8 @@ Status InverseDynamicsController::update(const ControllerInput& in,
   if (s != Status::kOk) return s;
   u_ = terms_.inertia_times(in.q, y_);
   u_ += terms_.n_hat(in.q, in.v, !friction_on_reference_);
-  if (friction_on_reference_) u_ += terms_.friction(tracker_.reference().v);
+  if (friction_on_reference_)
+    u_ += terms_.friction(friction_velocity(tracker_.reference().v, in.v));
   if (!all_finite(u_)) return Status::kNotFinite;
   out.u = u_;
   out.y = y_;
@@ -173,7 +184,8 @@ Status LwBlock::update(const ControllerInput& in, ControllerOutput& out) noexcep
   if (have_remote) {
     u_ += *in.remote_n;
     if (friction_on_rc_)
-      u_ += terms_.friction(friction_on_reference_ ? tracker_.reference().v : in.v);
+      u_ += terms_.friction(friction_on_reference_ ? friction_velocity(tracker_.reference().v, in.v)
+                                                   : in.v);
   } else {
     u_ += terms_.gravity(in.q);  // nothing from the MC yet: hold against gravity
   }

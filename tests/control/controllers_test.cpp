@@ -103,9 +103,9 @@ TEST(Blocks, RefuseNonFiniteInputsAndKeepTheirOutput) {
   EXPECT_EQ(out.u, before);
 }
 
-// controller.friction_velocity: reference. The friction term is the model's
-// friction at the reference's velocity, whatever the estimate says; every
-// other term is the same as with the estimate.
+// controller.friction_velocity: reference. While the reference moves, the
+// friction term is the model's friction at the reference's velocity,
+// whatever the estimate says; every other term is the same as with the estimate.
 TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
   control::ControllerConfig cfg = paper_sin(model);
@@ -145,6 +145,28 @@ TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
       EXPECT_LE((got - want).norm(), 1e-9 * (1 + want.norm())) << (lw_block ? "LW" : "full");
       EXPECT_EQ(orf.y, oe.y);  // the law is not touched
     }
+  }
+}
+
+// Where the reference rests (q_d' = 0 exactly, a step's hold) the estimate
+// decides which way the friction acts: the same torque as the paper's.
+TEST(FrictionVelocity, WhereTheReferenceRestsTheEstimateIsUsed) {
+  const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
+  control::ControllerConfig cfg = paper_sin(model);
+  cfg.reference = experiment::paper_reference(control::ReferenceType::kStep, 3);
+  control::ControllerConfig ref_cfg = cfg;
+  ref_cfg.friction_velocity = control::FrictionVelocity::kReference;
+  control::InverseDynamicsController est, ref;
+  est.configure(cfg);
+  ref.configure(ref_cfg);
+  Rng rng(test::test_seed());
+  control::ControllerOutput oe, orf;
+  for (int k = 0; k < 50; ++k) {
+    const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
+    ASSERT_EQ(est.update({k * kNsPerMs, q, v, nullptr}, oe), Status::kOk);
+    ASSERT_EQ(ref.update({k * kNsPerMs, q, v, nullptr}, orf), Status::kOk);
+    ASSERT_EQ(ref.tracker().reference().v, Vec::Zero(3));
+    EXPECT_LE(test::rel_error(orf.u, oe.u), 1e-12);  // the same terms, summed in another order
   }
 }
 

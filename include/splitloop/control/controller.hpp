@@ -32,7 +32,8 @@ namespace splitloop::control {
 /// Which velocity the friction compensation is computed from.
 enum class FrictionVelocity : std::uint8_t {
   kEstimated,  // the estimated joint velocity: the paper's n^(q, q')
-  kReference,  // the reference's (friction feedforward): no lag, no noise at the reversals
+  kReference,  // the reference's while it moves (friction feedforward: no lag, no noise at
+               // the reversals); the estimate where it rests (q_d' = 0 exactly)
 };
 
 struct ControllerConfig {
