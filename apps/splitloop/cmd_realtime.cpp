@@ -43,52 +43,59 @@ struct RealtimeFlags {
   double dds_hz = 50;
 };
 
+/// `--dds`: the DDS bridge, asked for before the node binds its port (a bad
+/// flag, or a build without the bridge, fails at once) and started once the
+/// node's live figures exist. The bridge is held type-erased, so that the
+/// commands read the same with or without it.
+class DdsOption {
+ public:
+  template <typename Robots>
+  DdsOption(const RealtimeFlags& f, const Robots& robots) : f_(f) {
+    if (f.dds_domain < 0) return;
 #ifdef SPLITLOOP_WITH_DDS
-/// This machine's name and the process's address: the bridge's hardware_id.
-std::string hardware_id(const std::string& address) {
-  char host[256] = {};
-  gethostname(host, sizeof host - 1);
-  return cat(host, " ", address);
-}
-
-template <typename Robots>
-std::vector<dds::RobotJoints> joint_names(const Robots& robots) {
-  std::vector<dds::RobotJoints> out;
-  for (const auto& r : robots) {
-    dds::RobotJoints& j = out.emplace_back();
-    j.robot_id = r.robot_id;
-    for (int i = 0; i < r.identified->nv(); ++i) j.names.push_back(r.identified->joint(i).name);
-  }
-  return out;
-}
-
-dds::BridgeConfig bridge_config(const RealtimeFlags& f) {
-  dds::BridgeConfig c;
-  c.domain = f.dds_domain;
-  c.ns = f.dds_namespace;
-  c.state_hz = f.dds_hz;
-  dds::validate(c);  // before the node binds its port: a bad flag fails at once
-  return c;
-}
-
-template <typename... Args>
-std::unique_ptr<dds::Bridge> dds_bridge(const RealtimeFlags& f, Args&&... args) {
-  if (f.dds_domain < 0) return nullptr;
-  auto bridge = std::make_unique<dds::Bridge>(std::forward<Args>(args)..., bridge_config(f));
-  std::cout << "publishing on DDS domain " << f.dds_domain << " (ROS 2 topics under /"
-            << f.dds_namespace << " and /diagnostics)" << std::endl;
-  return bridge;
-}
+    config_.domain = f.dds_domain;
+    config_.ns = f.dds_namespace;
+    config_.state_hz = f.dds_hz;
+    dds::validate(config_);
+    for (const auto& r : robots) {
+      dds::RobotJoints& j = joints_.emplace_back();
+      j.robot_id = r.robot_id;
+      for (int i = 0; i < r.identified->nv(); ++i) j.names.push_back(r.identified->joint(i).name);
+    }
 #else
-struct NoBridge {};
-std::unique_ptr<NoBridge> dds_bridge(const RealtimeFlags& f, ...) {
-  if (f.dds_domain >= 0)
+    (void)robots;
     throw Error(
         "--dds: this splitloop was built without the DDS bridge "
         "(configure with -DSPLITLOOP_WITH_DDS=ON, Cyclone DDS installed)");
-  return nullptr;
-}
 #endif
+  }
+
+  /// The running bridge (null without --dds). `live`: the MC's shards or the
+  /// RC's figures; `address` names the process in its statuses.
+  template <typename Live>
+  std::shared_ptr<void> start(const Live& live, const std::string& address) const {
+    if (f_.dds_domain < 0) return nullptr;
+#ifdef SPLITLOOP_WITH_DDS
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    auto bridge = std::make_shared<dds::Bridge>(live, joints_, cat(host, " ", address), config_);
+    std::cout << "publishing on DDS domain " << config_.domain << " (ROS 2 topics under /"
+              << config_.ns << " and /diagnostics)" << std::endl;
+    return bridge;
+#else
+    (void)live;
+    (void)address;
+    return nullptr;
+#endif
+  }
+
+ private:
+  const RealtimeFlags& f_;
+#ifdef SPLITLOOP_WITH_DDS
+  dds::BridgeConfig config_;
+  std::vector<dds::RobotJoints> joints_;
+#endif
+};
 
 std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
                                                        std::function<std::string()> render) {
@@ -102,23 +109,13 @@ int run_mc(const RealtimeFlags& f) {
   experiment::McDeployment d = experiment::load_mc_config(f.config);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
-#ifdef SPLITLOOP_WITH_DDS
-  const auto joints = joint_names(d.runtime.robots);
-  if (f.dds_domain >= 0) bridge_config(f);
-#endif
+  const DdsOption dds(f, d.runtime.robots);
   node::McServer mc(d.runtime, d.shards);
-  const auto server = metrics_server(f.metrics, [&mc] {
-    std::vector<const node::McLive*> shards;
-    for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
-    return monitor::prometheus_text(shards);
-  });
-#ifdef SPLITLOOP_WITH_DDS
   std::vector<const node::McLive*> shards;
   for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
-  const auto bridge = dds_bridge(f, shards, joints, hardware_id(mc.local().text()));
-#else
-  const auto bridge = dds_bridge(f);
-#endif
+  const auto server =
+      metrics_server(f.metrics, [shards] { return monitor::prometheus_text(shards); });
+  const auto bridge = dds.start(shards, mc.local().text());
   on_stop_signal([&mc] { mc.stop(); });
   if (!d.address_file.empty()) {
     std::ofstream(d.address_file + ".tmp") << mc.local().text() << "\n";
@@ -145,18 +142,11 @@ int run_rc(const RealtimeFlags& f) {
   experiment::RcDeployment d = experiment::load_rc_config(f.config);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("RC");
-#ifdef SPLITLOOP_WITH_DDS
-  const auto joints = joint_names(d.runtime.robots);
-  if (f.dds_domain >= 0) bridge_config(f);
-#endif
+  const DdsOption dds(f, d.runtime.robots);
   node::RcRuntime rc(std::move(d.runtime));
   const auto server =
       metrics_server(f.metrics, [&rc] { return monitor::prometheus_text(rc.live()); });
-#ifdef SPLITLOOP_WITH_DDS
-  const auto bridge = dds_bridge(f, rc.live(), joints, hardware_id(cat("rc pid ", getpid())));
-#else
-  const auto bridge = dds_bridge(f);
-#endif
+  const auto bridge = dds.start(rc.live(), cat("rc pid ", getpid()));
   std::unique_ptr<monitor::StateStream> stream;
   if (!f.plotjuggler.empty()) {
     stream = std::make_unique<monitor::StateStream>(rc.live(), f.plotjuggler, f.plotjuggler_hz);

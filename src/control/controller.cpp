@@ -7,19 +7,24 @@ namespace splitloop::control {
 
 // ---------------------------------------------------------------- ModelTerms
 
-void ModelTerms::configure(const dynamics::Model& identified, double sign_smoothing,
-                           double coulomb_fraction) {
+dynamics::ModelSpec compensated_model(dynamics::ModelSpec spec, double sign_smoothing,
+                                      double coulomb_fraction) {
   if (!(sign_smoothing >= 0.0))
     throw Error(expected_found("controller sign_smoothing", ">= 0 [rad/s]", cat(sign_smoothing)));
   if (!(coulomb_fraction >= 0.0 && coulomb_fraction <= 1.0))
     throw Error(
         expected_found("controller coulomb_fraction", "between 0 and 1", cat(coulomb_fraction)));
-  dynamics::ModelSpec spec = identified.spec();
   for (auto& j : spec.joints) {
     j.friction.sign_smoothing = sign_smoothing;
     j.friction.coulomb *= coulomb_fraction;
     j.friction.stribeck_static *= coulomb_fraction;
   }
+  return spec;
+}
+
+void ModelTerms::configure(const dynamics::Model& identified, double sign_smoothing,
+                           double coulomb_fraction) {
+  dynamics::ModelSpec spec = compensated_model(identified.spec(), sign_smoothing, coulomb_fraction);
   model_ = std::make_unique<dynamics::Model>(std::move(spec));
   data_ = std::make_unique<dynamics::Data>(*model_);
   n_ = Vec::Zero(model_->nv());

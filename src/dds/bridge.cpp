@@ -197,63 +197,69 @@ void Bridge::run() {
       std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.state_hz));
   const auto health_period =
       std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / config_.health_hz));
-  Dds& d = *dds_;
-  node::StateSnapshot s;
-  auto next_health = Clock::now();
-  auto next_state = next_health;
+  // the next time of each, no catching up after a stall
+  const auto due = [](Clock::time_point& next, Clock::time_point now, Clock::duration period) {
+    if (now < next) return false;
+    next += period;
+    if (next < now) next = now + period;
+    return true;
+  };
+  auto next_state = Clock::now(), next_health = next_state;
   while (!stop_.load()) {
     const auto now = Clock::now();
-    if (now >= next_state) {
-      next_state += state_period;
-      if (next_state < now) next_state = now + state_period;  // fell behind: do not catch up
-      for (std::size_t i = 0; i < d.robots.size(); ++i) {
-        Dds::Robot& r = d.robots[i];
-        if (!source_->robots[i].state->read(s) || s.t == r.last_t) continue;  // nothing new
-        r.last_t = s.t;
-        const auto n = static_cast<std::size_t>(std::clamp(s.n, 0, kMaxJoints));
-        while (r.names.size() < n) r.names.push_back("joint_" + std::to_string(r.names.size() + 1));
-        r.name_ptrs.clear();
-        for (std::size_t k = 0; k < n; ++k) r.name_ptrs.push_back(r.names[k].data());
-        sensor_msgs_msg_dds__JointState_ m{};
-        m.header.stamp = wall_clock_now();
-        m.header.frame_id = kEmpty;
-        for (std::size_t k = 0; k < n; ++k) {
-          r.position[k] = s.q[k];
-          r.velocity[k] = s.v[k];
-          r.effort[k] = s.u[k];
-        }
-        point(m.name, r.name_ptrs.data(), n);
-        point(m.position, r.position.data(), n);
-        point(m.velocity, r.velocity.data(), n);
-        point(m.effort, r.effort.data(), s.has_u ? n : 0);
-        if (dds_write(r.writer, &m) == DDS_RETCODE_OK) states_.fetch_add(1);
-      }
-    }
-    if (now >= next_health) {
-      next_health += health_period;
-      if (next_health < now) next_health = now + health_period;
-      const std::vector<monitor::Health> report = source_->health();
-      std::vector<diagnostic_msgs_msg_dds__DiagnosticStatus_> status(report.size());
-      std::vector<std::vector<diagnostic_msgs_msg_dds__KeyValue_>> values(report.size());
-      for (std::size_t k = 0; k < report.size(); ++k) {
-        const monitor::Health& h = report[k];
-        for (const auto& [key, value] : h.values)
-          values[k].push_back({const_cast<char*>(key.c_str()), const_cast<char*>(value.c_str())});
-        status[k].level = h.level;
-        status[k].name = const_cast<char*>(h.name.c_str());
-        status[k].message = const_cast<char*>(h.message.c_str());
-        status[k].hardware_id = const_cast<char*>(h.hardware_id.c_str());
-        point(status[k].values, values[k].data(), values[k].size());
-      }
-      diagnostic_msgs_msg_dds__DiagnosticArray_ m{};
-      m.header.stamp = wall_clock_now();
-      m.header.frame_id = kEmpty;
-      point(m.status, status.data(), status.size());
-      if (dds_write(d.diagnostics, &m) == DDS_RETCODE_OK) health_.fetch_add(1);
-    }
-    std::unique_lock<std::mutex> lock(d.mutex);
-    d.wake.wait_until(lock, std::min(next_state, next_health), [this] { return stop_.load(); });
+    if (due(next_state, now, state_period)) publish_states();
+    if (due(next_health, now, health_period)) publish_health();
+    std::unique_lock<std::mutex> lock(dds_->mutex);
+    dds_->wake.wait_until(lock, std::min(next_state, next_health), [this] { return stop_.load(); });
   }
+}
+
+void Bridge::publish_states() {
+  node::StateSnapshot s;
+  for (std::size_t i = 0; i < dds_->robots.size(); ++i) {
+    Dds::Robot& r = dds_->robots[i];
+    if (!source_->robots[i].state->read(s) || s.t == r.last_t) continue;  // nothing new
+    r.last_t = s.t;
+    const auto n = static_cast<std::size_t>(std::clamp(s.n, 0, kMaxJoints));
+    while (r.names.size() < n) r.names.push_back("joint_" + std::to_string(r.names.size() + 1));
+    r.name_ptrs.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      r.name_ptrs.push_back(r.names[k].data());
+      r.position[k] = s.q[k];
+      r.velocity[k] = s.v[k];
+      r.effort[k] = s.u[k];
+    }
+    sensor_msgs_msg_dds__JointState_ m{};
+    m.header.stamp = wall_clock_now();
+    m.header.frame_id = kEmpty;
+    point(m.name, r.name_ptrs.data(), n);
+    point(m.position, r.position.data(), n);
+    point(m.velocity, r.velocity.data(), n);
+    point(m.effort, r.effort.data(), s.has_u ? n : 0);
+    if (dds_write(r.writer, &m) == DDS_RETCODE_OK) states_.fetch_add(1);
+  }
+}
+
+void Bridge::publish_health() {
+  // the message points into the report's strings: both live until the write returns
+  const std::vector<monitor::Health> report = source_->health();
+  std::vector<diagnostic_msgs_msg_dds__DiagnosticStatus_> status(report.size());
+  std::vector<std::vector<diagnostic_msgs_msg_dds__KeyValue_>> values(report.size());
+  for (std::size_t k = 0; k < report.size(); ++k) {
+    const monitor::Health& h = report[k];
+    for (const auto& [key, value] : h.values)
+      values[k].push_back({const_cast<char*>(key.c_str()), const_cast<char*>(value.c_str())});
+    status[k].level = h.level;
+    status[k].name = const_cast<char*>(h.name.c_str());
+    status[k].message = const_cast<char*>(h.message.c_str());
+    status[k].hardware_id = const_cast<char*>(h.hardware_id.c_str());
+    point(status[k].values, values[k].data(), values[k].size());
+  }
+  diagnostic_msgs_msg_dds__DiagnosticArray_ m{};
+  m.header.stamp = wall_clock_now();
+  m.header.frame_id = kEmpty;
+  point(m.status, status.data(), status.size());
+  if (dds_write(dds_->diagnostics, &m) == DDS_RETCODE_OK) health_.fetch_add(1);
 }
 
 }  // namespace splitloop::dds

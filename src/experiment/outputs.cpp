@@ -312,6 +312,7 @@ nlohmann::json describe(const Scenario& s) {
       {"friction_on_rc", s.friction_on_rc},
       {"friction_velocity",
        s.friction_velocity == control::FrictionVelocity::kReference ? "reference" : "estimated"},
+      {"coulomb_fraction", s.coulomb_fraction},
       {"integrator", s.plant.integrator == plant::Integrator::kRk4 ? "rk4" : "euler"},
       {"start", to_string(s.start)},
       {"duration_s", s.duration_s},

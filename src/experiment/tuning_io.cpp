@@ -98,15 +98,11 @@ tuning::TuningProblem tuning_problem(const Scenario& sc, double model_error_pct)
   p.form = sc.law.sosm.form;
   p.model_term_age_s = model_term_age_bound_s(sc);
   p.friction_on_rc = sc.friction_on_rc;
-  // the controller's own sign smoothing is not modelled: its Coulomb sign is
-  // taken exact, as the true robot's (docs/controller.md)
-  // and the share of its Coulomb friction it compensates is the scenario's:
-  // the rest is uncertainty the gains must dominate (the plant keeps it all)
-  for (auto& j : p.model.joints) {
-    j.friction.sign_smoothing = 0.0;
-    j.friction.coulomb *= sc.coulomb_fraction;
-    j.friction.stribeck_static *= sc.coulomb_fraction;
-  }
+  // the model as the controller compensates with it, but its Coulomb sign
+  // taken exact, as the true robot's (the controller's own sign smoothing is
+  // not modelled: docs/controller.md); the share of the Coulomb friction it
+  // leaves is uncertainty the gains must dominate (the plant keeps it all)
+  p.model = control::compensated_model(std::move(p.model), 0.0, sc.coulomb_fraction);
   return p;
 }
 

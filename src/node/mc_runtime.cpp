@@ -88,7 +88,6 @@ void McRuntime::publish_state(Robot& r) noexcept {
   StateSnapshot& st = r.state;
   st.t = to_seconds(sample.t_sample);
   st.n = static_cast<int>(sample.q.size());
-  st.has_ref = false;
   st.has_u = r.tick.command.kind == net::CommandKind::kTorque;
   st.safe = sample.safe;
   for (int i = 0; i < st.n; ++i) {

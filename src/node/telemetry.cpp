@@ -48,7 +48,6 @@ void LiveState::publish(const StateSnapshot& s) noexcept {
   age_.store(s.command_age_ms, rel);
   n_.store(s.n, rel);
   safe_.store(s.safe, rel);
-  has_ref_.store(s.has_ref, rel);
   has_u_.store(s.has_u, rel);
   for (int i = 0; i < s.n && i < kMaxJoints; ++i) {
     const auto k = static_cast<std::size_t>(i);
@@ -70,7 +69,6 @@ bool LiveState::read(StateSnapshot& out) const noexcept {
     out.command_age_ms = age_.load(acq);
     out.n = n_.load(acq);
     out.safe = safe_.load(acq);
-    out.has_ref = has_ref_.load(acq);
     out.has_u = has_u_.load(acq);
     for (int i = 0; i < out.n && i < kMaxJoints; ++i) {
       const auto k = static_cast<std::size_t>(i);

@@ -35,6 +35,24 @@ control::ControllerConfig paper_sin(const dynamics::Model& model) {
   return cfg;
 }
 
+/// Two full controllers, configured `a` and `b`, fed the same 50 random
+/// states; `check(v, out_a, out_b, b's controller)` after each.
+template <typename Check>
+void side_by_side(const control::ControllerConfig& a, const control::ControllerConfig& b,
+                  Check check) {
+  control::InverseDynamicsController ca, cb;
+  ca.configure(a);
+  cb.configure(b);
+  Rng rng(test::test_seed());
+  control::ControllerOutput oa, ob;
+  for (int k = 0; k < 50; ++k) {
+    const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
+    ASSERT_EQ(ca.update({k * kNsPerMs, q, v, nullptr}, oa), Status::kOk);
+    ASSERT_EQ(cb.update({k * kNsPerMs, q, v, nullptr}, ob), Status::kOk);
+    check(v, oa, ob, cb);
+  }
+}
+
 class EveryLaw : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EveryLaw, TracksOnTheNominalPlant) {
@@ -156,18 +174,10 @@ TEST(FrictionVelocity, WhereTheReferenceRestsTheEstimateIsUsed) {
   cfg.reference = experiment::paper_reference(control::ReferenceType::kStep, 3);
   control::ControllerConfig ref_cfg = cfg;
   ref_cfg.friction_velocity = control::FrictionVelocity::kReference;
-  control::InverseDynamicsController est, ref;
-  est.configure(cfg);
-  ref.configure(ref_cfg);
-  Rng rng(test::test_seed());
-  control::ControllerOutput oe, orf;
-  for (int k = 0; k < 50; ++k) {
-    const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
-    ASSERT_EQ(est.update({k * kNsPerMs, q, v, nullptr}, oe), Status::kOk);
-    ASSERT_EQ(ref.update({k * kNsPerMs, q, v, nullptr}, orf), Status::kOk);
+  side_by_side(cfg, ref_cfg, [](const Vec&, const auto& oe, const auto& orf, const auto& ref) {
     ASSERT_EQ(ref.tracker().reference().v, Vec::Zero(3));
     EXPECT_LE(test::rel_error(orf.u, oe.u), 1e-12);  // the same terms, summed in another order
-  }
+  });
 }
 
 TEST(FrictionVelocity, SplitWithoutTheFrictionOnTheRcIsRefused) {
@@ -199,22 +209,15 @@ TEST(CoulombFraction, CompensatesThatShareOfTheModelsCoulombFriction) {
   control::ControllerConfig cfg = paper_sin(model);
   control::ControllerConfig part = cfg;
   part.coulomb_fraction = 0.6;
-  control::InverseDynamicsController full, partial;
-  full.configure(cfg);
-  partial.configure(part);
-  Rng rng(test::test_seed());
-  control::ControllerOutput of, op;
-  for (int k = 0; k < 50; ++k) {
-    const Vec q = test::random_vec(rng, 3, -1, 1), v = test::random_vec(rng, 3, -1, 1);
-    ASSERT_EQ(full.update({k * kNsPerMs, q, v, nullptr}, of), Status::kOk);
-    ASSERT_EQ(partial.update({k * kNsPerMs, q, v, nullptr}, op), Status::kOk);
+  side_by_side(cfg, part, [&](const Vec& v, const auto& of, const auto& op, const auto&) {
     for (int i = 0; i < 3; ++i) {
       const double fc = model.joint(i).friction.coulomb;
       ASSERT_GT(std::abs(v[i]), 0.0);
       EXPECT_NEAR(op.u[i] - of.u[i], -0.4 * fc * (v[i] > 0 ? 1 : -1), 1e-9 * (1 + fc))
           << "joint " << i + 1;
     }
-  }
+  });
+  control::InverseDynamicsController partial;
   for (double bad : {-0.1, 1.5, std::nan("")}) {
     part.coulomb_fraction = bad;
     EXPECT_THROW(partial.configure(part), Error) << bad;

@@ -47,7 +47,6 @@ node::StateSnapshot state(double t, int n, double base, bool has_u) {
     s.v[k] = -base - static_cast<double>(k);
     s.u[k] = 10 * base + static_cast<double>(k);
   }
-  s.has_ref = false;
   s.has_u = has_u;
   return s;
 }

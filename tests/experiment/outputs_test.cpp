@@ -104,5 +104,18 @@ TEST_F(Csv, LogsNeedTimeReferencePositionAndTorque) {
   EXPECT_EQ(log.age_ms[0], -1.0);
 }
 
+// A run's summary names every controller choice that changes its result.
+TEST(Describe, NamesTheFrictionCompensationChosen) {
+  const std::string yaml = "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+                           "}\nplacement: local\ncontroller: ";
+  const nlohmann::json plain = describe(scenario_from_text(yaml + "{}\n", "plain"));
+  EXPECT_EQ(plain["friction_velocity"], "estimated");
+  EXPECT_EQ(plain["coulomb_fraction"], 1.0);
+  const nlohmann::json chosen = describe(scenario_from_text(
+      yaml + "{friction_velocity: reference, coulomb_fraction: 0.6}\n", "chosen"));
+  EXPECT_EQ(chosen["friction_velocity"], "reference");
+  EXPECT_EQ(chosen["coulomb_fraction"], 0.6);
+}
+
 }  // namespace
 }  // namespace splitloop::experiment

@@ -138,8 +138,7 @@ TEST(LiveState, AReaderNeverSeesHalfAPeriod) {
       s.t = k;
       s.command_age_ms = k;
       for (std::size_t i = 0; i < kMaxJoints; ++i) s.q[i] = s.v[i] = s.q_ref[i] = s.u[i] = k;
-      s.has_u = k % 2 == 0;  // the flags travel with their period too
-      s.has_ref = !s.has_u;
+      s.has_u = k % 2 == 0;  // the flag travels with its period too
       state.publish(s);
       // a breath between writes (the loop writes once a period): a writer
       // that never pauses starves every reader under a sanitizer's slowdown
@@ -156,8 +155,7 @@ TEST(LiveState, AReaderNeverSeesHalfAPeriod) {
     ++reads;
     for (std::size_t i = 0; i < kMaxJoints; ++i)
       torn += s.q[i] != s.t || s.v[i] != s.t || s.q_ref[i] != s.t || s.u[i] != s.t ||
-              s.command_age_ms != s.t || s.has_u != (static_cast<long>(s.t) % 2 == 0) ||
-              s.has_ref == s.has_u;
+              s.command_age_ms != s.t || s.has_u != (static_cast<long>(s.t) % 2 == 0);
     monotonic = monotonic && s.t >= last;
     last = s.t;
   }

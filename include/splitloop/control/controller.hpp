@@ -65,6 +65,13 @@ struct ControllerOutput {
   Vec y;      // acceleration command [rad/s^2] (where a law runs)
 };
 
+/// The model as the controller compensates with it: its Coulomb sign
+/// smoothed over `sign_smoothing` [rad/s] (0: exact) and `coulomb_fraction`
+/// of its Coulomb and Stribeck friction. Throws splitloop::Error on values
+/// out of range.
+dynamics::ModelSpec compensated_model(dynamics::ModelSpec spec, double sign_smoothing,
+                                      double coulomb_fraction);
+
 /// The identified model's terms, with the controller's Coulomb sign.
 class ModelTerms {
  public:

@@ -76,6 +76,8 @@ class Bridge {
   struct Source;
   void start(std::vector<RobotJoints> joints);
   void run();
+  void publish_states();  // each robot's newest state, if new since the last
+  void publish_health();  // one DiagnosticArray
 
   BridgeConfig config_;
   std::unique_ptr<Source> source_;

@@ -83,8 +83,7 @@ struct StateSnapshot {
   double t = 0;  // RC: experiment clock; MC: the sample's time, RC clock [s]
   int n = 0;
   std::array<double, kMaxJoints> q{}, v{};      // measured position, estimated velocity
-  std::array<double, kMaxJoints> q_ref{}, u{};  // reference, torque
-  bool has_ref = true;                          // the MC knows no reference
+  std::array<double, kMaxJoints> q_ref{}, u{};  // reference (RC only), torque
   bool has_u = true;           // the MC knows the torque only when it computes it (central)
   double command_age_ms = -1;  // -1: no command applied (or unknown: MC)
   bool safe = false;           // in the safe state (MC: as the sample says)
@@ -102,7 +101,7 @@ class LiveState {
   std::atomic<std::uint32_t> seq_{0};  // odd while a write is under way
   std::atomic<double> t_{0}, age_{0};
   std::atomic<int> n_{0};
-  std::atomic<bool> safe_{false}, has_ref_{false}, has_u_{false};
+  std::atomic<bool> safe_{false}, has_u_{false};
   std::array<std::atomic<double>, kMaxJoints> q_{}, v_{}, q_ref_{}, u_{};
 };
 
