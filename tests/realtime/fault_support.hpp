@@ -3,9 +3,11 @@
 // the first safe-state trip and resume, and the tracking log around them.
 
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "realtime/realtime_support.hpp"
 #include "splitloop/node/run_record.hpp"
@@ -29,21 +31,86 @@ inline std::unique_ptr<Child> start_rc(const Scratch& s, const std::string& log)
       std::vector<std::string>{kBin, "rc", "--config", s.path("rc.yaml")}, s.path(log));
 }
 
-struct Events {
+/// A safe-state trip and its resume (-1: none), as the RC's summary lists them.
+struct Trip {
   double safe = -1, resumed = -1;
   std::string reason;
+  double spoiled_from = -1;  // stall_trips: where the stall behind it may have begun
 };
-inline Events first_trip(const nlohmann::json& summary) {
-  Events e;
+inline std::vector<Trip> trips(const nlohmann::json& summary) {
+  std::vector<Trip> all;
   for (const auto& ev : summary["safety_events"]) {
-    if (e.safe < 0 && ev["event"] == "safe") {
-      e.safe = ev["t_s"];
-      e.reason = ev["reason"];
-    } else if (e.safe >= 0 && e.resumed < 0 && ev["event"] == "resumed") {
-      e.resumed = ev["t_s"];
+    if (ev["event"] == "safe") {
+      const double t = ev["t_s"];
+      all.push_back({t, -1, ev["reason"].get<std::string>(), t});
+    } else if (!all.empty() && all.back().resumed < 0 && ev["event"] == "resumed") {
+      all.back().resumed = ev["t_s"];
     }
   }
-  return e;
+  return all;
+}
+/// The longest a loop waited past its period's deadline, from its summary
+/// (the RC's summary.json, the MC's mc.json), in ms.
+inline double longest_stall_ms(const nlohmann::json& summary) {
+  return summary["cycles"]["wakeup_latency"]["max_us"].get<double>() * 1e-3;
+}
+
+/// The longest interval between consecutive rows of the RC's log that ends
+/// within [from, to]: a loop that did not run skipped those periods.
+struct Gap {
+  double from = 0;  // the last row before it [s]
+  double ms = 0;
+};
+inline Gap longest_gap(const node::RunLog& log, double from, double to) {
+  Gap g;
+  for (std::size_t k = 1; k < log.rows(); ++k) {
+    const double ms = (log.t[k] - log.t[k - 1]) * 1e3;
+    if (log.t[k] >= from && log.t[k] <= to && ms > g.ms) g = {log.t[k - 1], ms};
+  }
+  return g;
+}
+
+/// This VM gives no real-time guarantee: now and then it does not run a loop
+/// for tens of milliseconds (37 ms seen in CI), and the watchdog then trips,
+/// as it must. A test that injects one fault accepts the trips after it
+/// (from index `first`) only as that, each checked here: stale commands,
+/// resumed within 0.5 s, and a stall of at least 10 ms that explains it:
+/// the RC's log skipping periods within the watchdog's window before the
+/// trip, or the MC's loop waking that late. Returns them, to be left out of
+/// what the test judges after its fault.
+inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t first,
+                                     const node::RunLog& rc_log, const nlohmann::json& mc,
+                                     double stale_ms) {
+  constexpr double kStallMs = 10.0;
+  std::vector<Trip> later;
+  for (std::size_t k = first; k < all.size(); ++k) {
+    Trip t = all[k];
+    // commands age from the watchdog's window before the trip; a stall of the
+    // RC's own loop began at the row before its gap (a row logged as it
+    // stalled pairs that period's reference with the state after it)
+    const Gap gap = longest_gap(rc_log, t.safe - stale_ms * 1e-3 - 0.01, t.safe);
+    const double rc_gap = gap.ms;
+    t.spoiled_from = std::min(t.safe - stale_ms * 1e-3 - 0.002, gap.ms > 0 ? gap.from : t.safe);
+    const double mc_stall = longest_stall_ms(mc);
+    std::cout << "[ noticed  ] a later trip at " << t.safe << " s (" << t.reason << "), resumed at "
+              << t.resumed << " s; the RC's log skipped " << rc_gap
+              << " ms before it, the MC's loop woke up to " << mc_stall << " ms late\n";
+    EXPECT_EQ(t.reason, "stale-commands") << "at " << t.safe << " s";
+    EXPECT_GT(t.resumed, t.safe) << "at " << t.safe << " s";
+    EXPECT_LT(t.resumed - t.safe, 0.5) << "at " << t.safe << " s";
+    EXPECT_TRUE(rc_gap >= kStallMs || mc_stall >= kStallMs)
+        << "a trip at " << t.safe << " s that no stall explains";
+    later.push_back(t);
+  }
+  return later;
+}
+
+/// Whether t falls in a later trip's window: from where its stall may have
+/// begun until `settle` seconds after its resume.
+inline bool in_trip(const std::vector<Trip>& later, double t, double settle) {
+  for (const Trip& e : later)
+    if (t >= e.spoiled_from && t <= e.resumed + settle) return true;
+  return false;
 }
 
 /// The time of the last log row before `t` whose command was fresh (age < ms).
@@ -54,10 +121,13 @@ inline double last_fresh_before(const node::RunLog& log, double t, double ms) {
   return last;
 }
 
-inline double worst_error_deg(const node::RunLog& log, double from, double to) {
+/// The largest tracking error in [from, to], in degrees, outside the windows
+/// of `later` trips (each until 1.2 s after its resume).
+inline double worst_error_deg(const node::RunLog& log, double from, double to,
+                              const std::vector<Trip>& later = {}) {
   double worst = 0;
   for (std::size_t k = 0; k < log.rows(); ++k) {
-    if (log.t[k] < from || log.t[k] > to) continue;
+    if (log.t[k] < from || log.t[k] > to || in_trip(later, log.t[k], 1.2)) continue;
     for (int i = 0; i < log.n; ++i) {
       const std::size_t at = k * static_cast<std::size_t>(log.n) + static_cast<std::size_t>(i);
       worst = std::max(worst, std::abs(log.qd[at] - log.q[at]) * 180.0 / M_PI);

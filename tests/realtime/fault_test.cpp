@@ -22,13 +22,15 @@
 namespace splitloop {
 namespace {
 
-using test::Events;
-using test::first_trip;
+using test::in_trip;
 using test::kBin;
 using test::last_fresh_before;
 using test::position_range;
+using test::stall_trips;
 using test::start_mc;
 using test::start_rc;
+using test::Trip;
+using test::trips;
 using test::worst_error_deg;
 using ::testing::HasSubstr;
 const std::string kScenario = "split_sin_30ms.yaml";
@@ -53,16 +55,20 @@ TEST(Faults, McFrozenBeyondTheWatchdogItsStaleCommandsAreNeverApplied) {
   mc->wait();
   const auto j = test::read_json(s.path("rc/summary.json"));
   const node::RunLog log = experiment::read_csv(s.path("rc/log.csv"));
-  const Events e = first_trip(j);
-  ASSERT_GT(e.safe, 0) << j.dump(2);
+  const std::vector<Trip> all = trips(j);
+  ASSERT_FALSE(all.empty()) << j.dump(2);
+  const Trip& e = all.front();
   ASSERT_GT(e.resumed, e.safe);
   EXPECT_EQ(e.reason, "stale-commands");
+  const std::vector<Trip> later =
+      stall_trips(all, 1, log, test::read_json(s.path("mc/mc.json")), 50.0);
   const double fresh = last_fresh_before(log, e.safe, 10.0);
   // once resumed, every command applied is fresh: none of the thawed MC's
   // answers to samples queued during the freeze (hundreds of ms old) counts
   double oldest_after = 0;
   for (std::size_t k = 0; k < log.rows(); ++k)
-    if (log.t[k] >= e.resumed) oldest_after = std::max(oldest_after, log.age_ms[k]);
+    if (log.t[k] >= e.resumed && !in_trip(later, log.t[k], 0.0))
+      oldest_after = std::max(oldest_after, log.age_ms[k]);
   std::cout << "[ measured ] frozen MC: last fresh command at " << fresh << " s, safe at " << e.safe
             << " s, resumed at " << e.resumed << " s; oldest command applied after "
             << "the resume " << oldest_after << " ms; arm moved "
@@ -71,8 +77,8 @@ TEST(Faults, McFrozenBeyondTheWatchdogItsStaleCommandsAreNeverApplied) {
   EXPECT_LE(oldest_after, 50.0);
   // held where the hold's PD (15 rad/s, damping 0.9) brought it to rest
   EXPECT_LT(position_range(log, e.safe + 0.3, e.resumed), 0.02);
-  EXPECT_LT(worst_error_deg(log, e.resumed + 1.2, 6.0), 1.0);
-  EXPECT_EQ(j["metrics"]["safety"]["trips"], 1);
+  EXPECT_LT(worst_error_deg(log, e.resumed + 1.2, 6.0, later), 1.0);
+  EXPECT_EQ(j["metrics"]["safety"]["trips"], 1 + later.size());
 }
 
 TEST(Faults, RcKilledMidSessionTheMcServesItsSuccessor) {
@@ -123,26 +129,31 @@ TEST(Faults, TenSecondPartitionSafeWithinTheBoundThenANewSession) {
   const auto j = test::read_json(s.path("rc/summary.json"));
   const auto m = test::read_json(s.path("mc/mc.json"))["robots"][0];
   const node::RunLog log = experiment::read_csv(s.path("rc/log.csv"));
-  const Events e = first_trip(j);
+  const std::vector<Trip> all = trips(j);
+  ASSERT_FALSE(all.empty()) << j.dump(2);
+  const Trip& e = all.front();
   ASSERT_GT(e.resumed, e.safe) << j.dump(2);
+  const std::vector<Trip> later =
+      stall_trips(all, 1, log, test::read_json(s.path("mc/mc.json")), 50.0);
   const double fresh = last_fresh_before(log, e.safe, 10.0);
   std::cout << "[ measured ] partition: safe " << (e.safe - fresh) * 1e3
             << " ms after the last fresh command, resumed " << e.resumed - e.safe
             << " s after the safe state; " << proxy.counts().cut[0] << " + "
             << proxy.counts().cut[1] << " datagrams cut; MC sessions " << m["sessions"]
             << ", expired " << m["sessions_expired"] << "; max |e| after the rejoin "
-            << worst_error_deg(log, e.resumed + 1.2, 16) << " deg\n";
+            << worst_error_deg(log, e.resumed + 1.2, 16, later) << " deg\n";
   EXPECT_EQ(e.reason, "stale-commands");
   EXPECT_LE(e.safe - fresh, 0.050 + 0.002 + 0.001);
   // 10 s without the MC, the arm held where it was
   EXPECT_LT(position_range(log, e.safe + 0.3, e.resumed - 0.01), 0.02);
-  // the MC ended the silent session; the healed link brought a new one
+  // the MC ended the silent session; the healed link brought a new one (and
+  // each trip a stall made after it, one more)
   EXPECT_EQ(m["sessions_expired"], 1);
-  EXPECT_EQ(m["sessions"], 2);
-  EXPECT_EQ(j["sessions"], 2);
+  EXPECT_EQ(m["sessions"], 2 + later.size());
+  EXPECT_EQ(j["sessions"], 2 + later.size());
   EXPECT_GT(e.resumed - e.safe, 9.5);
   EXPECT_LT(e.resumed - e.safe, 11.0);
-  EXPECT_LT(worst_error_deg(log, e.resumed + 1.2, 16), 1.0);
+  EXPECT_LT(worst_error_deg(log, e.resumed + 1.2, 16, later), 1.0);
 }
 
 TEST(Faults, DuplicatedReorderedCorruptedDatagramsAllCountedNoneTrusted) {
@@ -277,37 +288,38 @@ TEST(Faults, SensorReadsThatFailRepeatOrBlockTakeTheRcSafeAndBack) {
   ASSERT_EQ(r.robots.size(), 1u);
   ASSERT_TRUE(r.ok) << r.robots[0].failure;
   const node::RunRecord& run = r.robots[0].run;
-  std::vector<std::pair<double, double>> trips;  // (safe, resumed) [s]
+  std::vector<std::pair<double, double>> sensor_trips;  // (safe, resumed) [s]
   for (const auto& e : run.events) {
     if (e.entered) {
       EXPECT_EQ(e.reason, node::SafeReason::kSensor);
-      trips.push_back({to_seconds(e.t), -1});
-    } else if (!trips.empty()) {
-      trips.back().second = to_seconds(e.t);
+      sensor_trips.push_back({to_seconds(e.t), -1});
+    } else if (!sensor_trips.empty()) {
+      sensor_trips.back().second = to_seconds(e.t);
     }
   }
   std::cout << "[ measured ] sensor faults " << run.rc.sensor_faults << ", overruns "
             << r.cycles.overruns << ", trips:";
-  for (const auto& [a, b] : trips) std::cout << " " << a << " -> " << b << " s";
+  for (const auto& [a, b] : sensor_trips) std::cout << " " << a << " -> " << b << " s";
   std::cout << "; max |e| [deg] before " << worst_error_deg(run.log, 0, 0.99) << ", around each "
             << worst_error_deg(run.log, 0.99, 1.99) << ", " << worst_error_deg(run.log, 1.99, 2.99)
             << ", " << worst_error_deg(run.log, 2.99, 5) << "\n";
-  ASSERT_EQ(trips.size(), 3u);
+  ASSERT_EQ(sensor_trips.size(), 3u);
   const double starts[3] = {1.0, 2.0, 3.0};
   for (int k = 0; k < 3; ++k) {
     // safe within the sensor bound (10 ms) of the first bad reading, plus a period
-    EXPECT_GE(trips[static_cast<std::size_t>(k)].first, starts[k]);
-    EXPECT_LE(trips[static_cast<std::size_t>(k)].first, starts[k] + 0.011 + 0.016 * (k == 2));
+    EXPECT_GE(sensor_trips[static_cast<std::size_t>(k)].first, starts[k]);
+    EXPECT_LE(sensor_trips[static_cast<std::size_t>(k)].first,
+              starts[k] + 0.011 + 0.016 * (k == 2));
     // back once good readings came again (resume_after = 10 of them)
-    EXPECT_GE(trips[static_cast<std::size_t>(k)].second, starts[k] + 0.050);
-    EXPECT_LE(trips[static_cast<std::size_t>(k)].second, starts[k] + 0.050 + 0.030);
+    EXPECT_GE(sensor_trips[static_cast<std::size_t>(k)].second, starts[k] + 0.050);
+    EXPECT_LE(sensor_trips[static_cast<std::size_t>(k)].second, starts[k] + 0.050 + 0.030);
   }
   EXPECT_GE(run.rc.sensor_faults, 50u + 49u + 2u);
   EXPECT_GE(r.cycles.overruns, 2u);
   // each trip costs the hold and the 1 s rejoin (the reference moves on
   // meanwhile, up to 63 deg/s on joint 3); after it, tracking is back
   for (int k = 0; k < 3; ++k)
-    EXPECT_LT(worst_error_deg(run.log, trips[static_cast<std::size_t>(k)].second + 1.1,
+    EXPECT_LT(worst_error_deg(run.log, sensor_trips[static_cast<std::size_t>(k)].second + 1.1,
                               k < 2 ? starts[k + 1] : 5.0),
               0.5)
         << "after trip " << k;
