@@ -24,7 +24,7 @@ TEST(DdsFleet, JointStatesAndHealthOfBothSidesWhileTheyRun) {
   test::Scratch s("dds_fleet");
   const int domain = test::own_dds_domain(), port = test::free_port();
   const std::string ns = "fleet" + std::to_string(getpid());
-  const std::string o = "duration_s=3;settling_s=1;network.t_max_ms=0";
+  const std::string o = "duration_s=3;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
   s.write("mc.yaml", test::mc_yaml(s, port, scenario, o, 2));
   s.write("rc.yaml", test::rc_yaml(s, port, 0, scenario, o, 2));

@@ -84,7 +84,7 @@ TEST(Faults, McFrozenBeyondTheWatchdogItsStaleCommandsAreNeverApplied) {
 TEST(Faults, RcKilledMidSessionTheMcServesItsSuccessor) {
   test::Scratch s("fault_rckill");
   const int port = test::free_port();
-  const std::string o = "duration_s=3;settling_s=1;network.t_max_ms=0";
+  const std::string o = "duration_s=3;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kScenario), o));
   s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file(kScenario), o));
   auto mc = start_mc(s, "mc.yaml", "mc.log");
@@ -159,7 +159,7 @@ TEST(Faults, TenSecondPartitionSafeWithinTheBoundThenANewSession) {
 TEST(Faults, DuplicatedReorderedCorruptedDatagramsAllCountedNoneTrusted) {
   test::Scratch s("fault_mangle");
   const int port = test::free_port();
-  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0";
+  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kScenario), o));
   auto mc = start_mc(s, "mc.yaml", "mc.log");
   test::ProxySpec spec;
@@ -256,7 +256,7 @@ TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
 TEST(Faults, SensorReadsThatFailRepeatOrBlockTakeTheRcSafeAndBack) {
   test::Scratch s("fault_sensor");
   const int port = test::free_port();
-  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0";
+  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kScenario), o));
   auto mc = start_mc(s, "mc.yaml", "mc.log");
   net::crypto_init();

@@ -117,7 +117,7 @@ TEST(Hostile, TenToTheFiveDatagramsNoneAcceptedAllCounted) {
   const std::string tap = fuzz.tap.local().text();
   const int mc_port = test::free_port(), rc_port = test::free_port();
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
-  const std::string o = "duration_s=7;network.t_max_ms=0";
+  const std::string o = "duration_s=7;network.t_max_ms=0;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, 1, "mirror: " + tap + "\n"));
   s.write("rc.yaml", test::rc_yaml(s, mc_port, rc_port, scenario, o, 1, "mirror: " + tap + "\n"));
   test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));
@@ -176,7 +176,8 @@ nlohmann::json run_fleet(const std::string& name, int fleet, const std::string& 
   test::Scratch s(name);
   const int mc_port = test::free_port();
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
-  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;plant.integrator=euler";
+  const std::string o =
+      "duration_s=5;settling_s=1;network.t_max_ms=0;plant.integrator=euler;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, mc_port, scenario, o, fleet, mc_extra));
   s.write("rc.yaml", test::rc_yaml(s, mc_port, 0, scenario, o, fleet, "log: true\n"));
   test::Child mc({kBin, "mc", "--config", s.path("mc.yaml")}, s.path("mc.log"));

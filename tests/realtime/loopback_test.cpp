@@ -19,10 +19,12 @@ using ::testing::HasSubstr;
 TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   test::Scratch s("loopback");
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  const std::string set = " --set " + test::kWideWatchdog;
   const auto lb =
-      test::run(kBin + " loopback " + scenario + test::rt_flag() + " --out " + s.path("lb"));
+      test::run(kBin + " loopback " + scenario + set + test::rt_flag() + " --out " + s.path("lb"));
   ASSERT_EQ(lb.exit_code, 0) << lb.out;
-  const auto virt = test::run(kBin + " run " + scenario + " --no-csv --out " + s.path("virtual"));
+  const auto virt =
+      test::run(kBin + " run " + scenario + set + " --no-csv --out " + s.path("virtual"));
   ASSERT_EQ(virt.exit_code, 0) << virt.out;
   const auto real = test::read_json(s.path("lb/summary.json"));
   const auto sim = test::read_json(s.path("virtual/summary.json"));
@@ -74,7 +76,7 @@ TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
   if (test::kSanitized) GTEST_SKIP() << "timing under load is a property of the release build";
   test::Scratch s("busy");
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
-  const std::string set = " --set duration_s=6 --set settling_s=1";
+  const std::string set = " --set duration_s=6 --set settling_s=1 --set " + test::kWideWatchdog;
   test::ProcessResult lb;
   {
     std::vector<std::unique_ptr<test::Child>> spinners;

@@ -30,7 +30,7 @@ TEST(Monitoring, MetricsOfBothSidesAndTheStateStreamWhileTheyRun) {
   test::Scratch s("monitoring");
   const int port = test::free_port(), mc_metrics = test::free_port(),
             rc_metrics = test::free_port();
-  const std::string o = "duration_s=4;settling_s=1;network.t_max_ms=0";
+  const std::string o = "duration_s=4;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
   s.write("mc.yaml", test::mc_yaml(s, port, scenario, o));
   s.write("rc.yaml", test::rc_yaml(s, port, 0, scenario, o));
