@@ -274,10 +274,12 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
             << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].commands_sent
             << " commands\n";
   // while safe the RC said HELLO again (the MC's WELCOMEs were lost in the
-  // same outage, so it resumed in its first session once commands came back)
+  // same outage, so it resumed in its first session once commands came back).
+  // The outage's trip at least: a stall of this VM beyond the watchdog adds
+  // one, and its resume is counted too.
   EXPECT_GE(r.robots[0].link.hellos_sent, 2u);
-  EXPECT_EQ(r.robots[0].run.safety.trips, 1u);
-  EXPECT_EQ(r.robots[0].run.safety.resumes, 1u);
+  EXPECT_GE(r.robots[0].run.safety.trips, 1u);
+  EXPECT_EQ(r.robots[0].run.safety.resumes, r.robots[0].run.safety.trips);
   EXPECT_GT(m.robots[0].commands_sent, 1000u);
   EXPECT_EQ(rc_allocs, 0u);
   EXPECT_EQ(mc_allocs, 0u);
