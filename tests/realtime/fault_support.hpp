@@ -1,6 +1,6 @@
 #pragma once
 // What the fault tests read from a run: the MC and RC processes they start,
-// the first safe-state trip and resume, and the tracking log around them.
+// the safe-state trips and resumes, and the tracking log around them.
 
 #include <cmath>
 #include <iostream>
@@ -49,6 +49,7 @@ inline std::vector<Trip> trips(const nlohmann::json& summary) {
   }
   return all;
 }
+
 /// The longest a loop waited past its period's deadline, from its summary
 /// (the RC's summary.json, the MC's mc.json), in ms.
 inline double longest_stall_ms(const nlohmann::json& summary) {
@@ -76,10 +77,11 @@ inline Gap longest_gap(const node::RunLog& log, double from, double to) {
 /// (from index `first`) only as that, each checked here: stale commands,
 /// resumed within 0.5 s, and a stall of at least 10 ms that explains it:
 /// the RC's log skipping periods within the watchdog's window before the
-/// trip, or the MC's loop waking that late. Returns them, to be left out of
-/// what the test judges after its fault.
+/// trip, or the MC's loop waking that late (`mc`: its mc.json; null where the
+/// test froze the MC itself, whose latency then says nothing). Returns them,
+/// to be left out of what the test judges after its fault.
 inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t first,
-                                     const node::RunLog& rc_log, const nlohmann::json& mc,
+                                     const node::RunLog& rc_log, const nlohmann::json* mc,
                                      double stale_ms) {
   constexpr double kStallMs = 10.0;
   std::vector<Trip> later;
@@ -91,10 +93,11 @@ inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t f
     const Gap gap = longest_gap(rc_log, t.safe - stale_ms * 1e-3 - 0.01, t.safe);
     const double rc_gap = gap.ms;
     t.spoiled_from = std::min(t.safe - stale_ms * 1e-3 - 0.002, gap.ms > 0 ? gap.from : t.safe);
-    const double mc_stall = longest_stall_ms(mc);
+    const double mc_stall = mc ? longest_stall_ms(*mc) : 0.0;
     std::cout << "[ noticed  ] a later trip at " << t.safe << " s (" << t.reason << "), resumed at "
-              << t.resumed << " s; the RC's log skipped " << rc_gap
-              << " ms before it, the MC's loop woke up to " << mc_stall << " ms late\n";
+              << t.resumed << " s; the RC's log skipped " << rc_gap << " ms before it";
+    if (mc) std::cout << ", the MC's loop woke up to " << mc_stall << " ms late";
+    std::cout << "\n";
     EXPECT_EQ(t.reason, "stale-commands") << "at " << t.safe << " s";
     EXPECT_GT(t.resumed, t.safe) << "at " << t.safe << " s";
     EXPECT_LT(t.resumed - t.safe, 0.5) << "at " << t.safe << " s";

@@ -60,8 +60,9 @@ TEST(Faults, McFrozenBeyondTheWatchdogItsStaleCommandsAreNeverApplied) {
   const Trip& e = all.front();
   ASSERT_GT(e.resumed, e.safe);
   EXPECT_EQ(e.reason, "stale-commands");
-  const std::vector<Trip> later =
-      stall_trips(all, 1, log, test::read_json(s.path("mc/mc.json")), 50.0);
+  // the MC's own wake-up latency holds the freeze: only the RC's log can
+  // show a stall behind a later trip
+  const std::vector<Trip> later = stall_trips(all, 1, log, nullptr, 50.0);
   const double fresh = last_fresh_before(log, e.safe, 10.0);
   // once resumed, every command applied is fresh: none of the thawed MC's
   // answers to samples queued during the freeze (hundreds of ms old) counts
@@ -133,8 +134,8 @@ TEST(Faults, TenSecondPartitionSafeWithinTheBoundThenANewSession) {
   ASSERT_FALSE(all.empty()) << j.dump(2);
   const Trip& e = all.front();
   ASSERT_GT(e.resumed, e.safe) << j.dump(2);
-  const std::vector<Trip> later =
-      stall_trips(all, 1, log, test::read_json(s.path("mc/mc.json")), 50.0);
+  const nlohmann::json mc_run = test::read_json(s.path("mc/mc.json"));
+  const std::vector<Trip> later = stall_trips(all, 1, log, &mc_run, 50.0);
   const double fresh = last_fresh_before(log, e.safe, 10.0);
   std::cout << "[ measured ] partition: safe " << (e.safe - fresh) * 1e3
             << " ms after the last fresh command, resumed " << e.resumed - e.safe
