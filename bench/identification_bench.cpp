@@ -48,7 +48,7 @@ const identification::MotionLog& log_of(const std::string& name) {
   const std::string file =
       (std::filesystem::temp_directory_path() / ("identification_bench_" + name + ".yaml"))
           .string();
-  experiment::write_file(file, experiment::excitation_scenario(x.reference, a.urdf, a.base, 30.0));
+  experiment::write_file(file, experiment::excitation_scenario(x.reference, a.urdf, a.base, 30.0, file));
   const auto run = experiment::run_scenario(experiment::load_scenario(file));
   return logs[name] = experiment::motion_log(run.result.log, {});
 }

@@ -84,7 +84,7 @@ if(SPLITLOOP_WITH_DDS)
 endif()
 
 splitloop_module(experiment
-  SOURCES experiment/yaml_reader.cpp experiment/scenario.cpp experiment/metrics.cpp
+  SOURCES experiment/yaml_reader.cpp experiment/paths.cpp experiment/scenario.cpp experiment/metrics.cpp
           experiment/system.cpp experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
           experiment/table2.cpp experiment/table2_results.cpp
           experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp

@@ -64,7 +64,7 @@ splitloop_test(node_tests
   LIBS splitloop::experiment)
 
 splitloop_test(experiment_tests
-  SOURCES experiment/scenario_test.cpp experiment/deploy_test.cpp experiment/yaml_reader_test.cpp
+  SOURCES experiment/scenario_test.cpp experiment/scenario_input_test.cpp experiment/deploy_test.cpp experiment/yaml_reader_test.cpp
           experiment/metrics_test.cpp experiment/sweep_test.cpp experiment/outputs_test.cpp
           experiment/identification_path_test.cpp experiment/tuning_claims_test.cpp
   LIBS splitloop::experiment)

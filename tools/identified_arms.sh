@@ -16,7 +16,7 @@ for arm in panda ur5e; do
   # tuned for that model off by up to 5 %, split at T_max 30 ms, the friction
   # added on the RC (its Coulomb sign, 60 ms late, would be most of the aged
   # model term: see tune's "age jump" column without it)
-  $B tune $plant --set name=${arm}_sosm --set robot.urdf=../robots/${arm}_identified.urdf \
-    --set plant.urdf=../robots/$arm.urdf --set placement=split --set network.t_max_ms=30 \
+  $B tune $plant --set name=${arm}_sosm --set robot.urdf=config/robots/${arm}_identified.urdf \
+    --set plant.urdf=config/robots/$arm.urdf --set placement=split --set network.t_max_ms=30 \
     --set controller.friction_on_rc=true --model-error-pct 5 --out config/experiments/${arm}_sosm.yaml
 done

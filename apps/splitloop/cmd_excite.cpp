@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
@@ -13,6 +14,7 @@
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/identification_io.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/identification/excitation.hpp"
 
@@ -38,10 +40,10 @@ int run(const ExciteArgs& a) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  experiment::make_dirs(a.out);
-  const std::string file = a.out + "/excitation.yaml";
+  experiment::prepare_output_folder(a.out);
+  const std::string file = (std::filesystem::path(a.out) / "excitation.yaml").string();
   experiment::write_file(
-      file, experiment::excitation_scenario(e.reference, a.urdf, a.base, a.duration_s));
+      file, experiment::excitation_scenario(e.reference, a.urdf, a.base, a.duration_s, file));
   const experiment::Scenario check = experiment::load_scenario(file);  // it must run as written
 
   std::cout << "excitation for '" << model.name() << "': " << o.harmonics << " harmonics of "

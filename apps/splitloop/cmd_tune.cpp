@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/tuning_io.hpp"
 
 namespace splitloop::app {
@@ -139,8 +140,7 @@ int run(TuneArgs a) {
         cat("W_max written by `", cmd.str(), "` (docs/controller.md, \"Choosing W_max\")."),
         cat("Margin per joint over the sufficient bound:")};
     for (int i = 0; i < n; ++i) comment.back() += cat(i ? ", " : " ", fixed(chosen[i], 2));
-    const std::string dir = std::filesystem::path(a.out).parent_path().string();
-    if (!dir.empty()) experiment::make_dirs(dir);
+    experiment::prepare_output_file(a.out);
     experiment::write_file(
         a.out, experiment::tuned_scenario(sc, a.scenario, overrides, w_max, a.out, comment));
     const experiment::Scenario check = experiment::load_scenario(a.out);  // it must load as written

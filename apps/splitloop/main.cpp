@@ -1,6 +1,7 @@
 // splitloop: networked robot control with a split sliding-mode controller.
 // One program, one subcommand per job; `splitloop --help` lists them.
 
+#include <filesystem>
 #include <iostream>
 #include <map>
 
@@ -59,6 +60,11 @@ int main(int argc, char** argv) {
       if (sub->parsed()) return run();
   } catch (const splitloop::Error& e) {
     std::cerr << "splitloop: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // a path the user gave that the file system refused: theirs to fix, not a bug
+    std::cerr << "splitloop: error: " << e.code().message() << ": '" << e.path1().string() << "'"
+              << (e.path2().empty() ? "" : " and '" + e.path2().string() + "'") << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "splitloop: internal error: " << e.what() << "\n";

@@ -1,4 +1,4 @@
-# W_max written by `splitloop tune config/experiments/ur5e_true_plant.yaml --set name=ur5e_sosm --set robot.urdf=../robots/ur5e_identified.urdf --set plant.urdf=../robots/ur5e.urdf --set placement=split --set network.t_max_ms=30 --set controller.friction_on_rc=true --model-error-pct 5` (docs/controller.md, "Choosing W_max").
+# W_max written by `splitloop tune config/experiments/ur5e_true_plant.yaml --set name=ur5e_sosm --set robot.urdf=config/robots/ur5e_identified.urdf --set plant.urdf=config/robots/ur5e.urdf --set placement=split --set network.t_max_ms=30 --set controller.friction_on_rc=true --model-error-pct 5` (docs/controller.md, "Choosing W_max").
 # Margin per joint over the sufficient bound: 2.00, 2.00, 2.00, 2.00, 2.00, 2.00
 name: ur5e_sosm
 robot:

@@ -200,18 +200,24 @@ std::unique_ptr<AccelerationLaw> make_law(const LawSpec& spec) {
   throw Error("unknown law type");
 }
 
-std::string to_string(LawSpec::Type t) {
-  switch (t) {
-    case LawSpec::Type::kSosm:
-      return "sosm";
-    case LawSpec::Type::kPd:
-      return "pd";
-    case LawSpec::Type::kSmc:
-      return "smc";
-    case LawSpec::Type::kSuperTwisting:
-      return "super_twisting";
+SuperTwistingSpec SuperTwistingSpec::from_w_max(double beta, const Vec& w_max) {
+  SuperTwistingSpec s;
+  s.beta = beta;
+  if (w_max.size() > 0) {
+    s.k1 = 1.5 * w_max.cwiseSqrt();
+    s.k2 = 1.1 * w_max;
   }
-  return "?";
+  return s;
 }
+
+std::string_view SosmLaw::name() const noexcept { return name_of(kLawNames, LawSpec::Type::kSosm); }
+std::string_view PdLaw::name() const noexcept { return name_of(kLawNames, LawSpec::Type::kPd); }
+std::string_view SmcLaw::name() const noexcept { return name_of(kLawNames, LawSpec::Type::kSmc); }
+std::string_view SuperTwistingLaw::name() const noexcept {
+  return name_of(kLawNames, LawSpec::Type::kSuperTwisting);
+}
+
+std::string to_string(LawSpec::Type t) { return std::string(name_of(kLawNames, t)); }
+std::string to_string(SosmForm f) { return std::string(name_of(kSosmFormNames, f)); }
 
 }  // namespace splitloop::control

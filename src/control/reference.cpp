@@ -22,19 +22,7 @@ double smoothstep_integral(double x) noexcept {
   return x4 * (2.5 - 3.0 * x + x * x);  // x^6 - 3 x^5 + 2.5 x^4
 }
 
-std::string to_string(ReferenceType t) {
-  switch (t) {
-    case ReferenceType::kStep:
-      return "step";
-    case ReferenceType::kSin:
-      return "sin";
-    case ReferenceType::kSpline:
-      return "spline";
-    case ReferenceType::kFourier:
-      return "fourier";
-  }
-  return "?";
-}
+std::string to_string(ReferenceType t) { return std::string(name_of(kReferenceTypeNames, t)); }
 
 Reference::Reference(ReferenceSpec spec) : spec_(std::move(spec)) {
   const auto n = spec_.base.size();

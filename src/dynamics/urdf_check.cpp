@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <string_view>
+#include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "splitloop/core/error.hpp"
@@ -187,6 +189,7 @@ class Checker {
     for (const TiXmlElement* e = root.FirstChildElement(); e; e = e->NextSiblingElement()) {
       const std::string_view n = e->Value();
       if (n == "link" || n == "joint" || n == "material") element(*e, *rule_for(n), label(*e));
+      if (n == "joint") joint_type(*e);
     }
     tree(root);
   }
@@ -206,11 +209,20 @@ class Checker {
     };
     std::vector<std::string> names;
     std::vector<Node> links;
-    const auto find_link = [&](std::string_view name) {
-      for (std::size_t i = 0; i < names.size(); ++i)
-        if (names[i] == name) return static_cast<int>(i);
-      return -1;
+    std::unordered_map<std::string, std::size_t> index;  // link name -> links[]
+    const auto find_link = [&](const std::string& name) {
+      const auto it = index.find(name);
+      return it == index.end() ? -1 : static_cast<int>(it->second);
     };
+    // counted first: the checks below cost a hash lookup per element
+    for (const char* what : {"link", "joint"}) {
+      std::size_t count = 0;
+      for (const TiXmlElement* e = root.FirstChildElement(what); e;
+           e = e->NextSiblingElement(what))
+        if (++count > kMaxUrdfElements)
+          throw Error(expected_found(at(*e, label(*e)),
+                                     cat("at most ", kMaxUrdfElements, " ", what, "s"), "more"));
+    }
     for (const TiXmlElement* e = root.FirstChildElement("link"); e;
          e = e->NextSiblingElement("link")) {
       const std::string name = e->Attribute("name");
@@ -218,18 +230,17 @@ class Checker {
         throw Error(expected_found(at(*e, label(*e)), "link names given once",
                                    cat("another at line ", e->Row(), " (the first is at line ",
                                        links[static_cast<std::size_t>(k)].element->Row(), ")")));
+      index.emplace(name, names.size());
       names.push_back(name);
       links.push_back({e, nullptr, {}, false});
     }
-    std::vector<std::string> joints;
+    std::unordered_set<std::string> joints;
     for (const TiXmlElement* j = root.FirstChildElement("joint"); j;
          j = j->NextSiblingElement("joint")) {
       const std::string name = j->Attribute("name");
-      for (const std::string& other : joints)
-        if (other == name)
-          throw Error(expected_found(at(*j, label(*j)), "joint names given once",
-                                     cat("'", name, "' again")));
-      joints.push_back(name);
+      if (!joints.insert(name).second)
+        throw Error(expected_found(at(*j, label(*j)), "joint names given once",
+                                   cat("'", name, "' again")));
       const std::string parent = j->FirstChildElement("parent")->Attribute("link");
       const std::string child = j->FirstChildElement("child")->Attribute("link");
       const int p = find_link(parent), c = find_link(child);
@@ -269,6 +280,18 @@ class Checker {
         throw Error(expected_found(at(*links[i].element, label(*links[i].element)),
                                    cat("a link connected to the root '", names[roots[0]], "'"),
                                    "one on a cycle of joints"));
+  }
+
+  /// URDF's joint types (urdfdom's own message has no line and no list).
+  void joint_type(const TiXmlElement& j) const {
+    static constexpr std::string_view kTypes[] = {"revolute", "continuous", "prismatic",
+                                                  "fixed",    "floating",   "planar"};
+    const std::string_view type = j.Attribute("type");
+    for (std::string_view t : kTypes)
+      if (type == t) return;
+    throw Error(expected_found(at(j, label(j) + " type"),
+                               "revolute, continuous, prismatic, fixed, floating or planar",
+                               cat("'", type, "'")));
   }
 
   std::string at(const TiXmlElement& e, const std::string& path) const {

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/system.hpp"
 #include "splitloop/net/auth.hpp"
 #include "yaml_reader.hpp"
@@ -11,9 +12,9 @@
 namespace splitloop::experiment {
 namespace {
 
+/// A path in the file `file`: read from its folder; "" stays "".
 std::string relative_to(const std::string& file, const std::string& path) {
-  if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
-  return (std::filesystem::path(file).parent_path() / path).lexically_normal().string();
+  return path.empty() ? path : resolve_path(path, folder_of(file));
 }
 
 net::MacKey read_key(YamlReader& r, const std::string& file, bool& authenticated) {
@@ -45,6 +46,7 @@ std::optional<net::Endpoint> read_mirror(YamlReader& r) {
 }
 
 rt::RtSettings read_rt(YamlReader r) {
+  r.known({"priority", "cpu", "lock_memory", "strict"});
   rt::RtSettings s;
   s.priority = static_cast<int>(r.integer("priority", 0, between(0, 99)));
   s.cpu = static_cast<int>(r.integer("cpu", -1, between(-1, 1023)));
@@ -157,6 +159,9 @@ namespace {
 
 RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
   YamlReader top(root, path);
+  top.known({"scenario", "scenario_set", "robot_id", "robots", "mc", "standby",
+             "handover_after_ms", "bind", "key", "realtime", "handshake_timeout_s", "log",
+             "mirror", "out"});
   RcDeployment d;
   const std::string scenario = relative_to(path, top.string("scenario", ""));
   if (scenario.empty())
@@ -208,6 +213,8 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
 
 McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   YamlReader top(root, path);
+  top.known({"bind", "duration_s", "session_timeout_s", "shards", "busy_poll", "realtime", "out",
+             "address_file", "mirror", "robots"});
   McDeployment d;
   read_endpoint(top, "bind", "127.0.0.1:47000");
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
@@ -226,6 +233,7 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
         expected_found(top.where("robots"), "a list of robots (id, key, scenario)", "nothing"));
   for (std::size_t i = 0; i < robots.size(); ++i) {
     YamlReader r(robots[i], path, cat("robots[", i, "]"));
+    r.known({"id", "count", "scenario", "scenario_set", "key", "log"});
     const auto id = static_cast<std::uint32_t>(r.integer("id", 0, between(1, 4e9)));
     const int count = static_cast<int>(r.integer("count", 1, between(1, 1000)));
     const std::string scenario = relative_to(path, r.string("scenario", ""));

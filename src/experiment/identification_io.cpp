@@ -4,6 +4,8 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "scenario_yaml.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
@@ -65,31 +67,26 @@ std::string lists(const std::vector<double>& v, int n, int L) {
   return s + "]";
 }
 
-std::string absolute(const std::string& path, const std::filesystem::path& dir) {
-  const std::filesystem::path p(path);
-  return (p.is_absolute() ? p : (dir / p)).lexically_normal().string();
-}
-
 }  // namespace
 
 std::string excitation_scenario(const control::ReferenceSpec& r, const std::string& urdf,
-                                const std::string& base, double duration_s) {
+                                const std::string& base, double duration_s,
+                                const std::string& out) {
   if (r.type != control::ReferenceType::kFourier)
     throw Error(
         expected_found("excitation reference", "a Fourier series", control::to_string(r.type)));
   YAML::Node root = base.empty() ? YAML::Node(YAML::NodeType::Map) : load_yaml(base);
   if (!root.IsMap()) root = YAML::Node(YAML::NodeType::Map);
-  const std::filesystem::path dir =
-      base.empty() ? std::filesystem::current_path() : std::filesystem::path(base).parent_path();
-  if (root["plant"] && root["plant"]["urdf"])
-    set_path(root, "plant.urdf", absolute(root["plant"]["urdf"].as<std::string>(), dir));
+  // the base's paths, read from its folder, as seen from where this is written
+  const std::filesystem::path to = folder_of(out);
+  if (!base.empty()) rebase_scenario_paths(root, folder_of(base), to);
   const int n = static_cast<int>(r.base.size());
   std::string base_deg = "[";
   for (int i = 0; i < n; ++i) base_deg += (i ? ", " : "") + yaml_number(r.base[i] * 180.0 / M_PI);
   base_deg += "]";
   const std::vector<std::pair<std::string, std::string>> keys = {
       {"name", "excitation"},
-      {"robot.urdf", absolute(urdf, std::filesystem::current_path())},
+      {"robot.urdf", relative_path(resolve_path(urdf, {}), to)},
       {"robot.start", "rest"},
       {"reference.type", "fourier"},
       {"reference.frequency_hz", yaml_number(r.frequency_hz)},
@@ -105,12 +102,12 @@ std::string excitation_scenario(const control::ReferenceSpec& r, const std::stri
   // a base scenario's reference keys of another type would not apply
   if (root["reference"]) root.remove("reference");
   for (const auto& [k, v] : keys) set_path(root, k, v);
-  YAML::Emitter out;
-  out << root;
+  YAML::Emitter text;
+  text << root;
   return "# An excitation trajectory for identification, written by `splitloop excite`.\n"
          "# Run it (`splitloop run`), then identify from its log (`splitloop identify`).\n"
          "# Every key: docs/scenarios.md; the path: docs/identification.md.\n" +
-         std::string(out.c_str()) + "\n";
+         std::string(text.c_str()) + "\n";
 }
 
 }  // namespace splitloop::experiment

@@ -9,25 +9,25 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <unordered_set>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/experiment/paths.hpp"
 
 namespace splitloop::experiment {
 
 void write_file(const std::string& path, const std::string& text) {
+  prepare_output_file(path);
   std::ofstream f(path, std::ios::binary);
   if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
   f << text;
   if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
 }
 
-void make_dirs(const std::string& path) {
-  std::error_code ec;
-  std::filesystem::create_directories(path, ec);
-  if (ec) throw Error(cat("cannot create folder '", path, "': ", ec.message()));
-}
+void make_dirs(const std::string& path) { prepare_output_folder(path); }
 
 void write_csv(const std::string& path, const node::RunLog& log) {
+  prepare_output_file(path);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
   const int n = log.n;
@@ -87,13 +87,15 @@ Table read_table(const std::string& path) {
   if (!std::getline(f, line) || line.empty())
     throw Error(expected_found(path + ":1", "a header of column names (t,...)", "nothing"));
   if (!line.empty() && line.back() == '\r') line.pop_back();
+  std::unordered_set<std::string> seen;
   for (std::size_t at = 0;;) {
     const std::size_t comma = line.find(',', at);
     std::string name = line.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
     if (name.empty()) throw Error(expected_found(path + ":1", "column names", "an empty name"));
-    for (const std::string& seen : table.names)
-      if (seen == name)
-        throw Error(expected_found(path + ":1", "unique column names", cat("'", name, "' twice")));
+    if (table.names.size() == kMaxTableColumns)
+      throw Error(expected_found(path + ":1", cat("at most ", kMaxTableColumns, " columns"), "more"));
+    if (!seen.insert(name).second)
+      throw Error(expected_found(path + ":1", "unique column names", cat("'", name, "' twice")));
     table.names.push_back(std::move(name));
     if (comma == std::string::npos) break;
     at = comma + 1;

@@ -127,19 +127,18 @@ std::vector<Scenario> sweep_scenarios(const std::string& file, const std::vector
   std::vector<Scenario> out;
   out.reserve(points * static_cast<std::size_t>(options.seeds));
   for (std::size_t p = 0; p < points; ++p) {
-    YAML::Node root = YAML::Clone(base);
-    for (const auto& [k, v] : options.fixed) set_path(root, k, v);
+    std::vector<Override> sets = options.fixed;
     std::size_t rest = p;
     for (std::size_t a = axes.size(); a-- > 0;) {
       const auto& axis = axes[a];
-      set_path(root, axis.key, axis.values[rest % axis.values.size()]);
+      sets.emplace_back(axis.key, axis.values[rest % axis.values.size()]);
       rest /= axis.values.size();
     }
+    sets.emplace_back("seed", "");
     for (int s = 0; s < options.seeds; ++s) {
-      set_path(
-          root, "seed",
-          number_text(static_cast<double>(options.first_seed + static_cast<std::uint64_t>(s))));
-      out.push_back(parse_scenario(root, file));
+      sets.back().second =
+          number_text(static_cast<double>(options.first_seed + static_cast<std::uint64_t>(s)));
+      out.push_back(parse_scenario(YAML::Clone(base), file, sets));
     }
   }
   return out;

@@ -5,6 +5,8 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/system.hpp"
+#include "scenario_yaml.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "yaml_reader.hpp"
 
 namespace splitloop::experiment {
@@ -12,7 +14,7 @@ namespace {
 
 YAML::Node with_overrides(const std::string& path, const std::vector<Override>& overrides) {
   YAML::Node root = load_yaml(path);
-  for (const auto& [key, value] : overrides) set_path(root, key, value);
+  apply_overrides(root, overrides);
   return root;
 }
 
@@ -20,19 +22,6 @@ bool has_w_max(const YAML::Node& root) {
   if (!root.IsMap()) return false;
   const YAML::Node c = root["controller"];
   return c && c.IsMap() && c["w_max"];
-}
-
-/// `path` as seen from the folder `dir`, so that the two can move together;
-/// absolute when they share nothing but the root.
-std::string relative_to(const std::string& path, const std::filesystem::path& dir) {
-  namespace fs = std::filesystem;
-  const fs::path target = fs::absolute(path).lexically_normal();
-  const fs::path from = fs::absolute(dir).lexically_normal();
-  auto t = target.begin(), f = from.begin();
-  int shared = 0;
-  for (; t != target.end() && f != from.end() && *t == *f; ++t, ++f) ++shared;
-  if (shared <= 1) return target.string();
-  return target.lexically_relative(from).string();
 }
 
 double channel_delay_ms(const net::ChannelSpec& c) {
@@ -112,9 +101,8 @@ std::string tuned_scenario(const Scenario& sc, const std::string& path,
   if (w_max.size() != sc.model->nv())
     throw Error(expected_found("tuned W_max", cat(sc.model->nv(), " values"), cat(w_max.size())));
   YAML::Node root = with_overrides(path, overrides);
-  const std::filesystem::path dir = std::filesystem::path(out).parent_path();
-  set_path(root, "robot.urdf", relative_to(sc.urdf, dir));
-  if (!sc.plant_urdf.empty()) set_path(root, "plant.urdf", relative_to(sc.plant_urdf, dir));
+  // every path of the file (and of --set), read from its folder, rebased to where it goes
+  rebase_scenario_paths(root, folder_of(path), folder_of(out));
   std::string list = "[";
   for (int i = 0; i < w_max.size(); ++i) list += (i ? ", " : "") + yaml_number(w_max[i]);
   set_path(root, "controller.law", "sosm");

@@ -3,10 +3,12 @@
 #include <yaml-cpp/depthguard.h>
 
 #include <charconv>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 #include "splitloop/core/error.hpp"
 
@@ -32,20 +34,82 @@ std::string join(const std::vector<std::string>& xs) {
 
 }  // namespace
 
-YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string path)
-    : node_(node), file_(std::move(file)), path_(std::move(path)) {
+YamlReader::YamlReader(const YAML::Node& node, std::string file, std::string path,
+                       std::shared_ptr<const FlagOrigins> flags)
+    : node_(node), file_(std::move(file)), path_(std::move(path)), flags_(std::move(flags)) {
   if (node_ && !node_.IsNull() && !node_.IsMap())
     throw Error(expected_found(where(""), "a map of keys", describe(node_)));
 }
 
+std::string YamlReader::full_key(const std::string& key) const {
+  return path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
+}
+
 std::string YamlReader::where(const std::string& key) const {
+  const std::string full = full_key(key);
+  // a value a --set gave (itself or a map around it) is named by its flag
+  if (flags_ && !full.empty()) {
+    for (std::string k = full; !k.empty();) {
+      if (const auto it = flags_->find(k); it != flags_->end())
+        return it->second + (k == full ? "" : ": " + full);
+      const auto dot = k.rfind('.');
+      k = dot == std::string::npos ? std::string() : k.substr(0, dot);
+    }
+    // a map a --set created on its way to a deeper key
+    const auto below = flags_->lower_bound(full + ".");
+    if (below != flags_->end() && below->first.compare(0, full.size() + 1, full + ".") == 0)
+      return below->second + ": " + full;
+  }
   const YAML::Node v = key.empty() ? YAML::Node(YAML::NodeType::Undefined) : find(key);
   const YAML::Mark mark = v ? v.Mark() : node_.Mark();
   std::string s = file_;
   if (mark.line >= 0) s += cat(":", mark.line + 1);
-  const std::string full = path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
   if (!full.empty()) s += ": " + full;
   return s;
+}
+
+std::string nearest_key(const std::string& key, const std::vector<std::string>& known) {
+  // Levenshtein distance, small strings only
+  const auto distance = [](const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      std::size_t diag = row[0];
+      row[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1])});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  };
+  std::string best;
+  std::size_t best_d = 3;  // at most two edits
+  for (const std::string& k : known) {
+    if (key.size() > 64 || k.size() > 64) continue;
+    const std::size_t d = distance(key, k);
+    const bool prefix = key.size() >= 3 && k.compare(0, key.size(), key) == 0;
+    if (d < best_d || (prefix && best.empty())) {
+      best = k;
+      best_d = prefix ? std::min<std::size_t>(d, 2) : d;
+    }
+  }
+  return best;
+}
+
+void YamlReader::known(std::initializer_list<const char*> keys) {
+  for (const char* k : keys) known_.insert(k);
+  if (!node_ || !node_.IsMap()) return;
+  const std::vector<std::string> list(known_.begin(), known_.end());
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (known_.count(key)) continue;
+    const std::string near = nearest_key(key, list);
+    throw Error(expected_found(where(key), cat("one of the keys ", join(list)),
+                               cat("unknown key '", key, "'",
+                                   near.empty() ? "" : cat(" (did you mean '", near, "'?)"))));
+  }
 }
 
 YAML::Node YamlReader::find(const std::string& key) const {
@@ -177,17 +241,23 @@ std::vector<std::vector<double>> YamlReader::per_joint_lists(const std::string& 
 YamlReader YamlReader::child(const std::string& key) {
   read_.insert(key);
   const YAML::Node v = find(key);
-  return YamlReader(v ? v : YAML::Node(), file_, path_.empty() ? key : path_ + "." + key);
+  return YamlReader(v ? v : YAML::Node(), file_, full_key(key), flags_);
 }
 
 void YamlReader::finish() const {
+  if (!known_.empty())
+    for (const std::string& k : read_)
+      if (!known_.count(k))
+        throw std::logic_error(cat("YamlReader: ", full_key(k), " is read but not in known()"));
   if (!node_ || !node_.IsMap()) return;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
     if (!read_.count(key)) {
-      std::vector<std::string> known(read_.begin(), read_.end());
+      const std::vector<std::string> known(read_.begin(), read_.end());
+      const std::string near = nearest_key(key, known);
       throw Error(expected_found(where(key), cat("one of the keys ", join(known)),
-                                 cat("unknown key '", key, "'")));
+                                 cat("unknown key '", key, "'",
+                                     near.empty() ? "" : cat(" (did you mean '", near, "'?)"))));
     }
   }
 }
@@ -199,38 +269,72 @@ std::string line_of(const std::string& file, const YAML::Node& n) {
 }
 
 /// Refuses what yaml-cpp accepts without a word: a key given twice in one
-/// map (it keeps the first), and keys that are not plain scalars. Walks
-/// every node once, up to a budget: aliases share nodes, and a handful of
-/// them can stand for billions.
+/// map (it keeps the first), keys that are not plain scalars, an alias that
+/// contains itself (`a: &a [*a]`: a tree without end), nesting deeper than
+/// any configuration needs, and more nodes than any configuration has
+/// (aliases share nodes, and a handful of them can stand for billions).
+/// Each node costs O(depth): the walk keeps a parent link per node and
+/// builds a node's dotted path only for the message that names it.
 void check_tree(const YAML::Node& root, const std::string& file) {
   constexpr std::size_t kMaxNodes = 100000;
-  std::size_t visited = 0;
-  std::vector<std::pair<YAML::Node, std::string>> stack{{root, ""}};
-  while (!stack.empty()) {
-    const auto [node, path] = stack.back();
-    stack.pop_back();
-    if (++visited > kMaxNodes)
-      throw Error(expected_found(file, cat("at most ", kMaxNodes, " YAML nodes"),
-                                 "more (aliases that repeat a large part of the file?)"));
+  constexpr std::size_t kMaxDepth = 64;
+  struct Frame {
+    YAML::Node node;
+    std::ptrdiff_t parent;  // index in `frames`, -1 for the root
+    std::string label;      // its key, or [i] in a list
+    std::size_t depth;
+  };
+  std::vector<Frame> frames{{root, -1, "", 0}};
+  const auto path_of = [&](std::ptrdiff_t i) {
+    std::vector<const std::string*> parts;
+    for (; i > 0; i = frames[static_cast<std::size_t>(i)].parent)
+      parts.push_back(&frames[static_cast<std::size_t>(i)].label);
+    std::string out;
+    for (auto it = parts.rbegin(); it != parts.rend(); ++it)
+      out += ((*it)->front() == '[' || out.empty() ? "" : ".") + **it;
+    return out.empty() ? std::string("<top>") : out;
+  };
+  std::vector<std::size_t> todo{0};
+  while (!todo.empty()) {
+    const std::size_t at = todo.back();
+    todo.pop_back();
+    const YAML::Node node = frames[at].node;  // a handle: frames may grow below
+    const std::size_t depth = frames[at].depth;
+    const auto visit = [&](const YAML::Node& child, std::string label) {
+      for (std::ptrdiff_t a = static_cast<std::ptrdiff_t>(at); a >= 0;
+           a = frames[static_cast<std::size_t>(a)].parent)
+        if (child.is(frames[static_cast<std::size_t>(a)].node))
+          throw Error(expected_found(cat(line_of(file, child), ": ", path_of(static_cast<std::ptrdiff_t>(at)), label.front() == '[' ? "" : ".", label),
+                                     "a value that does not contain itself",
+                                     "an alias of a node around it (an endless tree)"));
+      if (frames.size() >= kMaxNodes)
+        throw Error(expected_found(file, cat("at most ", kMaxNodes, " YAML nodes"),
+                                   "more (aliases that repeat a large part of the file?)"));
+      if (depth + 1 > kMaxDepth)
+        throw Error(expected_found(cat(line_of(file, child), ": ", path_of(static_cast<std::ptrdiff_t>(at))),
+                                   cat("YAML nested at most ", kMaxDepth, " levels deep"),
+                                   "a deeper nesting"));
+      frames.push_back({child, static_cast<std::ptrdiff_t>(at), std::move(label), depth + 1});
+      todo.push_back(frames.size() - 1);
+    };
     if (node.IsSequence()) {
       std::size_t i = 0;
-      for (auto it = node.begin(); it != node.end(); ++it, ++i)
-        stack.push_back({*it, cat(path, "[", i, "]")});
+      for (auto it = node.begin(); it != node.end(); ++it, ++i) visit(*it, cat("[", i, "]"));
     } else if (node.IsMap()) {
-      std::vector<std::pair<std::string, YAML::Node>> seen;
+      std::unordered_map<std::string, int> seen;  // key -> its line
       for (auto it = node.begin(); it != node.end(); ++it) {
         const YAML::Node key = it->first;  // a copy: it-> yields a temporary
+        const auto here = [&] { return path_of(static_cast<std::ptrdiff_t>(at)); };
         if (!key.IsScalar())
-          throw Error(expected_found(cat(line_of(file, key), ": ", path.empty() ? "<top>" : path),
-                                     "plain keys", "a key that is a list or a map"));
-        const std::string full = path.empty() ? key.Scalar() : path + "." + key.Scalar();
-        for (const auto& [name, first] : seen)
-          if (name == key.Scalar())
-            throw Error(expected_found(cat(line_of(file, key), ": ", full), "each key once",
-                                       cat("it again (first at line ", first.Mark().line + 1,
-                                           "; YAML keeps only one of the two)")));
-        seen.push_back({key.Scalar(), key});
-        stack.push_back({it->second, full});
+          throw Error(expected_found(cat(line_of(file, key), ": ", here()), "plain keys",
+                                     "a key that is a list or a map"));
+        const auto [first, fresh] = seen.emplace(key.Scalar(), key.Mark().line + 1);
+        if (!fresh)
+          throw Error(expected_found(
+              cat(line_of(file, key), ": ", at == 0 ? key.Scalar() : here() + "." + key.Scalar()),
+              "each key once",
+              cat("it again (first at line ", first->second, "; YAML keeps only one of the two)")));
+        visit(it->second, key.Scalar());
       }
     }
   }
@@ -304,10 +408,15 @@ void set_path(YAML::Node& root, const std::string& dotted_key, const std::string
   chain.back()[parts.back()] = value;
 }
 
-std::string yaml_number(double x) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
+std::string yaml_number(double x) { return shortest(x); }
+
+std::string yaml_quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
 }
 
 }  // namespace splitloop::experiment

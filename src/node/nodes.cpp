@@ -8,41 +8,14 @@
 
 namespace splitloop::node {
 
-std::string to_string(Placement p) {
-  switch (p) {
-    case Placement::kLocal:
-      return "local";
-    case Placement::kCentral:
-      return "central";
-    case Placement::kSplit:
-      return "split";
-  }
-  return "?";
-}
+std::string to_string(Placement p) { return std::string(name_of(kPlacementNames, p)); }
 
-const char* to_string(SafeReason r) noexcept {
-  switch (r) {
-    case SafeReason::kNone:
-      return "none";
-    case SafeReason::kStale:
-      return "stale-commands";
-    case SafeReason::kVelocity:
-      return "velocity-limit";
-    case SafeReason::kPosition:
-      return "position-limit";
-    case SafeReason::kNotFinite:
-      return "non-finite-torque";
-    case SafeReason::kSensor:
-      return "sensor-fault";
-  }
-  return "?";
-}
+// the table's words are literals: their data() is a C string
+const char* to_string(SafeReason r) noexcept { return name_of(kSafeReasonNames, r).data(); }
 
 Placement parse_placement(const std::string& s) {
-  if (s == "local") return Placement::kLocal;
-  if (s == "central") return Placement::kCentral;
-  if (s == "split") return Placement::kSplit;
-  throw Error(expected_found("placement", "local, central or split", cat("'", s, "'")));
+  if (const auto p = value_of(kPlacementNames, s)) return *p;
+  throw Error(expected_found("placement", choices(kPlacementNames), cat("'", s, "'")));
 }
 
 // ---------------------------------------------------------------- RC

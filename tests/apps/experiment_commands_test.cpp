@@ -46,7 +46,9 @@ TEST(RunCommand, BadOverrideAndBadFile) {
   auto r =
       test::run(kBin + " run " + kTable2 + " --set network.t_max_ms=fast --no-csv --out /tmp/x");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.out, HasSubstr("network.t_max_ms: expected a finite number, found 'fast'"));
+  // the message points at the flag that gave the value, not at the file
+  EXPECT_THAT(r.out,
+              HasSubstr("--set network.t_max_ms=fast: expected a finite number, found 'fast'"));
   r = test::run(kBin + " run /nonexistent.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.out, HasSubstr("no such file"));

@@ -308,6 +308,27 @@ TEST(UrdfText, OnlyWellFormedUtf8WithoutNulReachesTheParser) {
   EXPECT_EQ(parse_error(fine), "");
 }
 
+TEST(UrdfStrict, AJointTypeTypoNamesTheLineAndTheValidTypes) {
+  EXPECT_THAT(parse_error(with("type=\"revolute\"", "type=\"revolut\"")),
+              AllOf(HasSubstr("robot.urdf:3: <joint name=\"j1\"> type"),
+                    HasSubstr("expected revolute, continuous, prismatic, fixed, floating or planar"),
+                    HasSubstr("found 'revolut'")));
+}
+
+// Wide documents: names are checked in a hash (a list made 10^5 links cost
+// 10^10 comparisons), and no arm needs more than a few thousand elements.
+TEST(UrdfSize, ManyLinksAreRefusedNamingTheBound) {
+  std::string many;
+  for (int i = 0; i < 20000; ++i) many += "<link name=\"x" + std::to_string(i) + "\"/>";
+  EXPECT_THAT(parse_error(with("</robot>", many + "</robot>")),
+              AllOf(HasSubstr("at most 4096 links"), HasSubstr("more")));
+  std::string joints;
+  for (int i = 0; i < 5000; ++i)
+    joints += "<joint name=\"f" + std::to_string(i) +
+              "\" type=\"fixed\"><parent link=\"base\"/><child link=\"l1\"/></joint>";
+  EXPECT_THAT(parse_error(with("</robot>", joints + "</robot>")), HasSubstr("at most 4096 joints"));
+}
+
 TEST(UrdfSize, AFileBeyondTheLimitIsRefusedBeforeParsing) {
   std::string xml = kArm;
   xml.insert(xml.find("</robot>"), std::string(17u << 20, ' '));

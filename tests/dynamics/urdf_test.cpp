@@ -119,7 +119,7 @@ INSTANTIATE_TEST_SUITE_P(
                 {"<joint name=\"free\">", "expected revolute, continuous, prismatic or fixed",
                  "found 'floating'"}},
         BadCase{"planar_joint.urdf", {"<joint name=\"slider2d\">", "found 'planar'"}},
-        BadCase{"unknown_joint_type.urdf", {"not a valid URDF", "spherical"}},
+        BadCase{"unknown_joint_type.urdf", {":4: <joint name=\"ball\"> type", "planar, found 'spherical'"}},
         BadCase{"branching.urdf",
                 {"<link name=\"torso\">", "expected a serial chain", "'left_shoulder'",
                  "'right_shoulder'"}},

@@ -45,7 +45,7 @@ node::RunLog excitation_run(const dynamics::Model& prior, const std::string& urd
   const std::string dir = testing::TempDir() + "identification_path_" + prior.name();
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/excitation_" + std::to_string(seed) + ".yaml";
-  write_file(file, excitation_scenario(x.reference, urdf, base, 30.0));
+  write_file(file, excitation_scenario(x.reference, urdf, base, 30.0, file));
   const Scenario sc = load_scenario(file);
   if (scenario) *scenario = sc;
   RunOutcome out = run_scenario(sc);

@@ -84,6 +84,10 @@ TEST_F(Csv, MalformedTablesAreRefusedNamingWhere) {
   EXPECT_THAT(table_error("t,q_1\n0,1,2\n"), HasSubstr("t.csv:2: expected 2 columns, found 3"));
   EXPECT_THAT(table_error("t,q_1\n0;1\n"), HasSubstr("comma-separated numbers"));
   EXPECT_THAT(table_error("t,q_1,q_3\n0,1,2\n"), testing::IsEmpty());  // a table may have gaps
+  // wide headers: a bound, and unique names checked in a hash (not pairwise)
+  std::string wide = "t";
+  for (int i = 0; i < 200000; ++i) wide += ",c" + std::to_string(i);
+  EXPECT_THAT(table_error(wide + "\n"), HasSubstr("t.csv:1: expected at most 4096 columns"));
   const std::string gap = file("g.csv", "t,q_1,q_3,u_1\n0,1,2,3\n");
   std::vector<double> v;
   EXPECT_TRUE(read_table(gap).block("q", 1, v));

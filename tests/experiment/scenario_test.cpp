@@ -169,7 +169,7 @@ TEST(Scenario, HostileYamlIsRefusedNotACrash) {
   EXPECT_THAT(error_of(bomb), HasSubstr("at most 100000 YAML nodes"));
   EXPECT_THAT(error_of("? [a, b]\n: 1\n"), HasSubstr("plain keys"));
   EXPECT_THAT(error_of("name: " + std::string(2u << 20, 'x') + "\n"),
-              HasSubstr("a YAML file of at most 1024 KiB"));
+              HasSubstr("a YAML file of at most 256 KiB"));
 }
 
 TEST(Scenario, PlantUrdfIsTheTrueRobotAndMustHaveTheModelsJoints) {

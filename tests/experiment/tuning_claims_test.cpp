@@ -66,8 +66,8 @@ void expect_tuned_claims(const std::string& arm) {
   // the shipped gains are tune's, as tools/identified_arms.sh writes them
   const TuningInput in =
       load_for_tuning(test::source_path("config/experiments/" + arm + "_true_plant.yaml"),
-                      {{"robot.urdf", "../robots/" + arm + "_identified.urdf"},
-                       {"plant.urdf", "../robots/" + arm + ".urdf"},
+                      {{"robot.urdf", test::source_path("config/robots/" + arm + "_identified.urdf")},
+                       {"plant.urdf", test::source_path("config/robots/" + arm + ".urdf")},
                        {"placement", "split"},
                        {"network.t_max_ms", "30"},
                        {"controller.friction_on_rc", "true"}});

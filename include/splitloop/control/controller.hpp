@@ -35,6 +35,8 @@ enum class FrictionVelocity : std::uint8_t {
   kReference,  // the reference's while it moves (friction feedforward: no lag, no noise at
                // the reversals); the estimate where it rests (q_d' = 0 exactly)
 };
+inline constexpr Names<FrictionVelocity, 2> kFrictionVelocityNames{
+    {{FrictionVelocity::kEstimated, "estimated"}, {FrictionVelocity::kReference, "reference"}}};
 
 struct ControllerConfig {
   const dynamics::Model* identified = nullptr;  // the controller's model (kept by value inside)

@@ -26,6 +26,7 @@
 #include <string_view>
 
 #include "splitloop/control/reference.hpp"
+#include "splitloop/core/names.hpp"
 #include "splitloop/core/status.hpp"
 #include "splitloop/core/types.hpp"
 
@@ -54,6 +55,8 @@ class AccelerationLaw {
 };
 
 enum class SosmForm : std::uint8_t { kPaper, kCompensated };
+inline constexpr Names<SosmForm, 2> kSosmFormNames{
+    {{SosmForm::kCompensated, "compensated"}, {SosmForm::kPaper, "paper"}}};
 
 struct SosmSpec {
   double beta = 10.0;       // sliding-surface slope [1/s]
@@ -67,7 +70,7 @@ struct SosmSpec {
 class SosmLaw final : public AccelerationLaw {
  public:
   explicit SosmLaw(SosmSpec spec) : spec_(std::move(spec)) {}
-  std::string_view name() const noexcept override { return "sosm"; }
+  std::string_view name() const noexcept override;
   void configure(int n, double dt) override;
   void reset(const TrackingError& e, const ReferenceSample& r) noexcept override;
   Status update(const TrackingError& e, const ReferenceSample& r, Vec& y) noexcept override;
@@ -96,7 +99,7 @@ struct PdSpec {
 class PdLaw final : public AccelerationLaw {
  public:
   explicit PdLaw(PdSpec spec) : spec_(std::move(spec)) {}
-  std::string_view name() const noexcept override { return "pd"; }
+  std::string_view name() const noexcept override;
   void configure(int n, double dt) override;
   void reset(const TrackingError&, const ReferenceSample&) noexcept override {}
   Status update(const TrackingError& e, const ReferenceSample& r, Vec& y) noexcept override;
@@ -115,7 +118,7 @@ struct SmcSpec {
 class SmcLaw final : public AccelerationLaw {
  public:
   explicit SmcLaw(SmcSpec spec) : spec_(std::move(spec)) {}
-  std::string_view name() const noexcept override { return "smc"; }
+  std::string_view name() const noexcept override;
   void configure(int n, double dt) override;
   void reset(const TrackingError&, const ReferenceSample&) noexcept override {}
   Status update(const TrackingError& e, const ReferenceSample& r, Vec& y) noexcept override;
@@ -129,12 +132,15 @@ struct SuperTwistingSpec {
   double beta = 10.0;  // [1/s]
   Vec k1;              // [rad^(1/2) / s^(3/2)]
   Vec k2;              // [rad/s^3]
+  /// The default gains for a bound W on |s''| (the SOSM's W_max):
+  /// k1 = 1.5 sqrt(W), k2 = 1.1 W, Levant's classic choice; empty without W.
+  static SuperTwistingSpec from_w_max(double beta, const Vec& w_max);
 };
 
 class SuperTwistingLaw final : public AccelerationLaw {
  public:
   explicit SuperTwistingLaw(SuperTwistingSpec spec) : spec_(std::move(spec)) {}
-  std::string_view name() const noexcept override { return "super_twisting"; }
+  std::string_view name() const noexcept override;
   void configure(int n, double dt) override;
   void reset(const TrackingError& e, const ReferenceSample& r) noexcept override;
   Status update(const TrackingError& e, const ReferenceSample& r, Vec& y) noexcept override;
@@ -155,7 +161,13 @@ struct LawSpec {
   SuperTwistingSpec super_twisting;
 };
 
+inline constexpr Names<LawSpec::Type, 4> kLawNames{{{LawSpec::Type::kSosm, "sosm"},
+                                                   {LawSpec::Type::kPd, "pd"},
+                                                   {LawSpec::Type::kSmc, "smc"},
+                                                   {LawSpec::Type::kSuperTwisting, "super_twisting"}}};
+
 std::unique_ptr<AccelerationLaw> make_law(const LawSpec& spec);
 std::string to_string(LawSpec::Type t);
+std::string to_string(SosmForm f);
 
 }  // namespace splitloop::control

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "splitloop/core/names.hpp"
 #include "splitloop/core/time.hpp"
 #include "splitloop/core/types.hpp"
 
@@ -41,6 +42,10 @@ struct ReferenceSample {
 };
 
 enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline, kFourier };
+inline constexpr Names<ReferenceType, 4> kReferenceTypeNames{{{ReferenceType::kStep, "step"},
+                                                             {ReferenceType::kSin, "sin"},
+                                                             {ReferenceType::kSpline, "spline"},
+                                                             {ReferenceType::kFourier, "fourier"}}};
 
 struct ReferenceSpec {
   ReferenceType type = ReferenceType::kSin;

@@ -12,12 +12,15 @@
 
 #include <cstdint>
 
+#include "splitloop/core/names.hpp"
 #include "splitloop/core/status.hpp"
 #include "splitloop/core/types.hpp"
 
 namespace splitloop::control {
 
 enum class EstimatorType : std::uint8_t { kFilteredDifference, kLevant };
+inline constexpr Names<EstimatorType, 2> kEstimatorNames{
+    {{EstimatorType::kFilteredDifference, "filtered_difference"}, {EstimatorType::kLevant, "levant"}}};
 
 struct EstimatorSpec {
   EstimatorType type = EstimatorType::kFilteredDifference;

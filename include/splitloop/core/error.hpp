@@ -5,10 +5,12 @@
 // Messages follow one shape: where (file, element, key), what was expected,
 // what was found.
 
+#include <charconv>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 namespace splitloop {
 
@@ -26,12 +28,30 @@ inline std::string expected_found(std::string_view where, std::string_view expec
   return s;
 }
 
-/// Formats any streamable values into one string (setup paths only).
+/// The shortest text that reads back as exactly `x` (0.00081, not
+/// 0.00080999999999999996): how every message prints a number.
+inline std::string shortest(double x) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, r.ptr);
+}
+
+namespace detail {
+template <typename T>
+void put(std::ostringstream& os, const T& x) {
+  if constexpr (std::is_floating_point_v<T>)
+    os << shortest(static_cast<double>(x));
+  else
+    os << x;
+}
+}  // namespace detail
+
+/// Formats any streamable values into one string (setup paths only);
+/// floating-point values in their shortest exact form.
 template <typename... Args>
 std::string cat(const Args&... args) {
   std::ostringstream os;
-  os.precision(17);
-  (os << ... << args);
+  (detail::put(os, args), ...);
   return os.str();
 }
 

@@ -31,15 +31,17 @@ identification::MotionLog read_motion_log(const std::string& path, const LogColu
 /// log lacks the columns asked for.
 identification::MotionLog motion_log(const node::RunLog& run, const LogColumns& columns);
 
-/// The scenario that runs an excitation: the `base` scenario file's plant,
-/// uncertainty, sensors, timing, network and safety when one is given
-/// (its relative paths made absolute), with the robot `urdf` as the model,
+/// The scenario that runs an excitation, to be written to the file `out`:
+/// the `base` scenario file's plant, uncertainty, sensors, timing, network
+/// and safety when one is given, with the robot `urdf` as the model (every
+/// path rewritten to be read from the folder of `out`),
 /// the Fourier `reference`, a computed-torque PD law (safe on a poor model,
 /// and smooth: a sliding-mode law's chattering would be in the torques the
 /// identification reads), the local placement at 1 kHz, the arm starting at
 /// rest on the reference, `duration_s` long. YAML text; loading it gives
 /// back that reference exactly.
 std::string excitation_scenario(const control::ReferenceSpec& reference, const std::string& urdf,
-                                const std::string& base, double duration_s);
+                                const std::string& base, double duration_s,
+                                const std::string& out);
 
 }  // namespace splitloop::experiment

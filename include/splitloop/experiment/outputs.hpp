@@ -32,6 +32,9 @@ struct Table {
   bool block(const std::string& name, int n, std::vector<double>& out) const;
 };
 inline constexpr std::uintmax_t kMaxTableBytes = std::uintmax_t{1} << 30;  // 1 GiB
+/// A run log has 11 columns per joint at most: 4096 is room for any, and a
+/// bound on what a header can make the reader do.
+inline constexpr std::size_t kMaxTableColumns = 4096;
 /// Reads any such file; throws splitloop::Error naming the file, the line,
 /// the column and what was found (a non-number, a short row, a repeated name).
 Table read_table(const std::string& path);

@@ -26,6 +26,13 @@ enum class Start : std::uint8_t {
   kRest,         // q(0) = q_d(0), q'(0) = 0
   kExplicit,     // q(0) = q0, q'(0) = 0
 };
+inline constexpr Names<Start, 3> kStartNames{
+    {{Start::kOnReference, "on_reference"}, {Start::kRest, "rest"}, {Start::kExplicit, "q0"}}};
+
+/// Who integrates the true plant: splitloop's own integrators or MuJoCo.
+enum class Engine : std::uint8_t { kSplitloop, kMujoco };
+inline constexpr Names<Engine, 2> kEngineNames{
+    {{Engine::kSplitloop, "splitloop"}, {Engine::kMujoco, "mujoco"}}};
 
 struct Scenario {
   std::string name;
@@ -40,8 +47,7 @@ struct Scenario {
   /// path; "" = the model's URDF) loaded once, or the model itself.
   std::string plant_urdf;
   std::shared_ptr<const dynamics::Model> plant_model;
-  /// Who integrates the true plant: splitloop's own integrators or MuJoCo.
-  enum class Engine : std::uint8_t { kSplitloop, kMujoco };
+  using Engine = experiment::Engine;
   Engine engine = Engine::kSplitloop;
   plant::PlantConfig plant;
   bool random_quantisation_offset = true;  // grid offset drawn from the seed
@@ -95,6 +101,11 @@ Scenario scenario_from_text(const std::string& yaml, const std::string& file,
 /// references): step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline
 /// +-(70, 40, 60) deg/s, period 6 s, q_d(0) = (-20, 0, 0) deg.
 control::ReferenceSpec paper_reference(control::ReferenceType type, int n);
+
+/// The paper's arm (the SMART3-S2 as shipped, by its URDF's robot name):
+/// the only one the paper's defaults (Table 1's W_max, its reference
+/// amplitudes) apply to; any other arm must state them.
+bool is_paper_arm(const dynamics::Model& model) noexcept;
 
 std::string to_string(Start s);
 std::string to_string(Scenario::Engine e);

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 
+#include "splitloop/core/names.hpp"
 #include "splitloop/core/random.hpp"
 #include "splitloop/core/time.hpp"
 
@@ -17,6 +18,8 @@ enum class DelayDistribution : std::uint8_t {
   kUniform,   // uniform in [0, T_max] (the paper)
   kConstant,  // exactly T_max
 };
+inline constexpr Names<DelayDistribution, 2> kDelayDistributionNames{
+    {{DelayDistribution::kUniform, "uniform"}, {DelayDistribution::kConstant, "constant"}}};
 
 struct GilbertElliott {
   bool enabled = false;

@@ -19,6 +19,7 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
+#include "splitloop/core/names.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/messages.hpp"
 #include "splitloop/plant/robot.hpp"
@@ -26,6 +27,8 @@
 namespace splitloop::node {
 
 enum class Placement : std::uint8_t { kLocal, kCentral, kSplit };
+inline constexpr Names<Placement, 3> kPlacementNames{
+    {{Placement::kLocal, "local"}, {Placement::kCentral, "central"}, {Placement::kSplit, "split"}}};
 std::string to_string(Placement p);
 
 /// When the MC computes. The H block (split) is stateless: the same sample
@@ -40,6 +43,8 @@ enum class SafeMode : std::uint8_t {
   kHold,   // PD to the position where the safe state began, plus the RC's own g^(q)
   kBrake,  // g^(q) - kd q', reached with a bounded torque rate: a controlled stop
 };
+inline constexpr Names<SafeMode, 2> kSafeModeNames{
+    {{SafeMode::kHold, "hold"}, {SafeMode::kBrake, "brake"}}};
 
 enum class SafeReason : std::uint8_t {
   kNone = 0,
@@ -49,6 +54,12 @@ enum class SafeReason : std::uint8_t {
   kNotFinite,  // the controller produced NaN/Inf (latched)
   kSensor,     // no good sensor reading for longer than sensor_stale_after (resumes on good ones)
 };
+inline constexpr Names<SafeReason, 6> kSafeReasonNames{{{SafeReason::kNone, "none"},
+                                                       {SafeReason::kStale, "stale-commands"},
+                                                       {SafeReason::kVelocity, "velocity-limit"},
+                                                       {SafeReason::kPosition, "position-limit"},
+                                                       {SafeReason::kNotFinite, "non-finite-torque"},
+                                                       {SafeReason::kSensor, "sensor-fault"}}};
 const char* to_string(SafeReason r) noexcept;
 
 /// The RC's guard between its controller and the robot (networked

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string_view>
 
+#include "splitloop/core/names.hpp"
 #include "splitloop/core/random.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/data.hpp"
@@ -20,6 +21,8 @@ enum class Integrator : std::uint8_t {
   kRk4,                // classical 4th-order Runge-Kutta
   kSemiImplicitEuler,  // v += h a(q, v); q += h v (MuJoCo's "Euler")
 };
+inline constexpr Names<Integrator, 2> kIntegratorNames{
+    {{Integrator::kRk4, "rk4"}, {Integrator::kSemiImplicitEuler, "euler"}}};
 
 struct PlantConfig {
   /// Integration substep [ns] (default 0.1 ms). Time spans that are not a

@@ -1,0 +1,3 @@
+scenario: split_sin_30ms.yaml
+key: none
+realtime: &r [*r]

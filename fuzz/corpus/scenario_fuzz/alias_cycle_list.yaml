@@ -1,0 +1,3 @@
+robot:
+  urdf: ../robots/smart3s2_planar.urdf
+reference: &r [*r]
