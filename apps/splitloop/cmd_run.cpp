@@ -44,6 +44,7 @@ int run(const RunArgs& args) {
             << sc.downlink.t_max_ms << " ms, loss " << sc.downlink.loss * 100 << " %, seed "
             << sc.seed << ", " << sc.duration_s << " s simulated in " << std::setprecision(3)
             << r.wall_s * 1e3 << " ms\n";
+  if (!r.plant_note.empty()) std::cout << "  plant: " << r.plant_note << "\n";
   print_vec(std::cout, "RMS error (eq. 20) [deg]", m.rms_deg);
   print_vec(std::cout,
             ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s [deg]").c_str(),
@@ -61,6 +62,12 @@ int run(const RunArgs& args) {
   std::cout << "  saturated writes " << m.saturated_writes << ", controller faults "
             << m.controller_faults << ", RC periods before the first command "
             << m.rc_without_command << "\n";
+  std::cout << experiment::safety_text(r.result, sc.safety);
+  if (!sc.safety.trip_on_limits &&
+      (m.safety.velocity_violations > 0 || m.safety.position_violations > 0))
+    std::cout << "  limits exceeded without a trip (safety.trip_on_limits: false): velocity in "
+              << m.safety.velocity_violations << " periods, position in "
+              << m.safety.position_violations << "\n";
 
   const std::string out = args.out.empty() ? "results/" + sc.name : args.out;
   experiment::make_dirs(out);

@@ -51,13 +51,13 @@ int run(const SweepArgs& a) {
   for (const auto& ax : axes) std::cout << std::left << std::setw(22) << ax.key;
   const int n = r.points.empty() ? 0 : static_cast<int>(r.points.front().mean_rms_deg.size());
   for (int j = 1; j <= n; ++j) std::cout << std::setw(12) << ("joint " + std::to_string(j));
-  std::cout << "failed\n";
+  std::cout << std::setw(8) << "failed" << "tripped\n";
   for (const auto& p : r.points) {
     for (const auto& v : p.values) std::cout << std::left << std::setw(22) << v;
     for (int i = 0; i < n; ++i)
       std::cout << std::setw(12) << std::fixed << std::setprecision(4) << p.mean_rms_deg[i];
     std::cout.unsetf(std::ios::floatfield);
-    std::cout << p.failed << "\n";
+    std::cout << std::setw(8) << p.failed << p.tripped << "\n";
   }
   nlohmann::json j = experiment::sweep_json(r);
   j["scenario"] = a.scenario;

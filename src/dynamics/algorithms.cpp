@@ -1,5 +1,6 @@
 #include "splitloop/dynamics/algorithms.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -298,6 +299,23 @@ double friction_torque(const JointFriction& f, double v) noexcept {
   return f.viscous * v + coulomb_magnitude(f, v) * sgn;
 }
 
+double friction_slope(const JointFriction& f, double v) noexcept {
+  double slope = f.viscous;
+  const double magnitude = coulomb_magnitude(f, v);
+  double sgn = (v > 0.0) - (v < 0.0);
+  if (f.sign_smoothing > 0.0) {
+    sgn = smooth_sign(v / f.sign_smoothing);
+    slope += magnitude * (1.0 - sgn * sgn) / f.sign_smoothing;
+  }
+  if (f.stribeck_velocity > 0.0) {
+    const double r = v / f.stribeck_velocity;
+    if (r * r < 40.0)
+      slope += sgn * (f.stribeck_static - f.coulomb) * std::exp(-r * r) * (-2.0 * r) /
+               f.stribeck_velocity;
+  }
+  return slope;
+}
+
 const Vec& friction_torque(const Model& model, Data& data, const Vec& v) noexcept {
   for (int i = 0; i < model.nv(); ++i)
     data.friction[i] = friction_torque(model.joint(i).friction, v[i]);
@@ -311,10 +329,31 @@ Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec&
   joint_transforms(model, data, q);
   crba_pass(model, data);
   rnea_any<true, false>(model, data, v, v, data.n);
-  double rhs[kMaxJoints];
+  double rhs[kMaxJoints] = {};
   for (int i = 0; i < n; ++i) {
     data.friction[i] = friction_torque(model.joint(i).friction, v[i]);
     rhs[i] = u[i] - data.n[i] - data.friction[i];
+  }
+  data.qdd.resize(n);
+  if (!cholesky_solve(data.B, data.L, rhs, data.qdd.data(), n)) return Status::kNotPositive;
+  return all_finite(data.qdd) ? Status::kOk : Status::kNotFinite;
+}
+
+Status friction_implicit_step(const Model& model, Data& data, const Vec& q, const Vec& v,
+                              const Vec& u, double h) noexcept {
+  const int n = model.nv();
+  assert(q.size() == n && v.size() == n && u.size() == n);
+  joint_transforms(model, data, q);
+  crba_pass(model, data);
+  rnea_any<true, false>(model, data, v, v, data.n);
+  double rhs[kMaxJoints] = {};
+  for (int i = 0; i < n; ++i) {
+    const JointFriction& f = model.joint(i).friction;
+    data.friction[i] = friction_torque(f, v[i]);
+    rhs[i] = h * (u[i] - data.n[i] - data.friction[i]);
+    // a negative slope (past the Stribeck peak) is left explicit: it would
+    // only weaken the diagonal it is meant to strengthen
+    data.B(i, i) += h * std::max(0.0, friction_slope(f, v[i]));
   }
   data.qdd.resize(n);
   if (!cholesky_solve(data.B, data.L, rhs, data.qdd.data(), n)) return Status::kNotPositive;

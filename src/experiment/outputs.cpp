@@ -8,7 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <limits>
+#include <sstream>
 #include <unordered_set>
 
 #include "splitloop/core/error.hpp"
@@ -292,11 +294,78 @@ nlohmann::json to_json(const node::SafetyCounters& s) {
           {"position_violations", s.position_violations}};
 }
 
+nlohmann::json safety_events_json(const node::RunRecord& r) {
+  nlohmann::json events = nlohmann::json::array();
+  for (const node::SafetyEvent& e : r.events)
+    events.push_back({{"t_s", to_seconds(e.t)},
+                      {"event", e.entered ? "safe" : "resumed"},
+                      {"reason", node::to_string(e.reason)}});
+  return events;
+}
+
+namespace {
+
+/// Why the guard tripped, in words.
+std::string trip_cause(node::SafeReason r, const node::SafetyConfig& s) {
+  using node::SafeReason;
+  const auto ms = [](TimeNs t) { return cat(static_cast<double>(t) * 1e-6, " ms"); };
+  switch (r) {
+    case SafeReason::kStale:
+      return cat("no fresh command for ", ms(s.stale_after), " (the watchdog)");
+    case SafeReason::kSensor:
+      return cat("no good sensor reading for ", ms(s.sensor_stale_after));
+    case SafeReason::kVelocity:
+      return "a joint velocity beyond its limit (latched)";
+    case SafeReason::kPosition:
+      return "a joint beyond its position limit (latched)";
+    case SafeReason::kNotFinite:
+      return "the controller gave a NaN or Inf torque (latched)";
+    case SafeReason::kNone:
+      break;
+  }
+  return "?";
+}
+
+/// What ended a recoverable trip.
+std::string resume_cause(node::SafeReason r, const node::SafetyConfig& s) {
+  return r == node::SafeReason::kSensor
+             ? cat(s.resume_after, " good readings in a row")
+             : cat(s.resume_after, " fresh commands in a row (and good readings)");
+}
+
+}  // namespace
+
+std::string safety_text(const node::RunRecord& r, const node::SafetyConfig& s,
+                        const std::string& indent) {
+  if (r.events.empty() && r.dropped_events == 0) return "";
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(3);
+  os << indent << "the RC's guard tripped " << r.safety.trips << " time"
+     << (r.safety.trips == 1 ? "" : "s") << ", resumed " << r.safety.resumes << ":\n";
+  bool safe = false;
+  for (const node::SafetyEvent& e : r.events) {
+    const char* name = node::to_string(e.reason);
+    if (e.entered && safe)
+      os << indent << "  t = " << to_seconds(e.t) << " s: still safe, now for " << name << ": "
+         << trip_cause(e.reason, s) << "\n";
+    else if (e.entered)
+      os << indent << "  t = " << to_seconds(e.t) << " s: SAFE STATE (" << name
+         << "): " << trip_cause(e.reason, s) << "; "
+         << (s.mode == node::SafeMode::kHold ? "holding" : "braking") << "\n";
+    else
+      os << indent << "  t = " << to_seconds(e.t) << " s: resumed after " << name << ": "
+         << resume_cause(e.reason, s) << "; rejoining the reference over " << cat(s.rejoin_s)
+         << " s\n";
+    safe = e.entered;
+  }
+  if (safe) os << indent << "  the run ended in the safe state\n";
+  if (r.dropped_events > 0)
+    os << indent << "  (" << r.dropped_events << " more events not recorded: the first "
+       << r.events.size() << " are)\n";
+  return os.str();
+}
+
 nlohmann::json describe(const Scenario& s) {
-  const char* law = s.law.type == control::LawSpec::Type::kSosm  ? "sosm"
-                    : s.law.type == control::LawSpec::Type::kPd  ? "pd"
-                    : s.law.type == control::LawSpec::Type::kSmc ? "smc"
-                                                                 : "super_twisting";
   return {
       {"name", s.name},
       {"file", s.file},
@@ -308,14 +377,13 @@ nlohmann::json describe(const Scenario& s) {
       {"t_max_ms", s.downlink.t_max_ms},
       {"uplink_t_max_ms", s.uplink.t_max_ms},
       {"loss", s.downlink.loss},
-      {"law", law},
+      {"law", control::to_string(s.law.type)},
       {"beta", s.law.sosm.beta},
-      {"form", s.law.sosm.form == control::SosmForm::kPaper ? "paper" : "compensated"},
+      {"form", control::to_string(s.law.sosm.form)},
       {"friction_on_rc", s.friction_on_rc},
-      {"friction_velocity",
-       s.friction_velocity == control::FrictionVelocity::kReference ? "reference" : "estimated"},
+      {"friction_velocity", name_of(control::kFrictionVelocityNames, s.friction_velocity)},
       {"coulomb_fraction", s.coulomb_fraction},
-      {"integrator", s.plant.integrator == plant::Integrator::kRk4 ? "rk4" : "euler"},
+      {"integrator", name_of(plant::kIntegratorNames, s.plant.integrator)},
       {"start", to_string(s.start)},
       {"duration_s", s.duration_s},
       {"settling_s", s.settling_s},
@@ -333,6 +401,11 @@ nlohmann::json summary_json(const RunOutcome& run) {
   j["rc_ticks"] = run.result.rc.ticks;
   j["mc_ticks"] = run.result.mc.ticks;
   j["plant_substeps"] = run.result.plant.substeps;
+  j["plant_integrator"] = name_of(plant::kIntegratorNames, run.plant_integrator);
+  if (!run.plant_note.empty()) j["plant_note"] = run.plant_note;
+  j["safety_events"] = safety_events_json(run.result);
+  j["dropped"] = {{"log_rows", run.result.dropped_rows},
+                  {"safety_events", run.result.dropped_events}};
   return j;
 }
 

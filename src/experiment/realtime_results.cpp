@@ -46,12 +46,6 @@ nlohmann::json rc_summary(const Scenario& sc, const node::RcRobotResult& r,
   j["unverified_rejects"] = r.link.unverified_rejects;
   j["injected_losses"] = r.injected_losses;
   j["send_failures"] = r.send_failures + run.send_failures;
-  nlohmann::json events = nlohmann::json::array();
-  for (const auto& e : r.run.events)
-    events.push_back({{"t_s", to_seconds(e.t)},
-                      {"event", e.entered ? "safe" : "resumed"},
-                      {"reason", node::to_string(e.reason)}});
-  j["safety_events"] = events;
   nlohmann::json handovers = nlohmann::json::array();
   const auto ms_or_null = [](TimeNs t) -> nlohmann::json {
     return t < 0 ? nlohmann::json() : nlohmann::json(static_cast<double>(t) * 1e-6);
@@ -88,9 +82,7 @@ std::string rc_text(const Scenario& sc, const node::RcRobotResult& r, const Metr
      << ", periods safe " << m.safety.safe_ticks << ", torque clamped " << m.safety.clamped_ticks
      << "; sensor faults " << m.sensor_faults << ", torques refused by the robot "
      << m.writes_refused << "\n";
-  for (const auto& e : r.run.events)
-    os << "    t = " << to_seconds(e.t) << " s: " << (e.entered ? "SAFE STATE (" : "resumed (")
-       << node::to_string(e.reason) << ")\n";
+  os << safety_text(r.run, sc.safety, "    ");
   const auto ms = [](TimeNs t) { return fixed_text(static_cast<double>(t) * 1e-6, 1) + " ms"; };
   for (const node::Handover& h : r.handovers) {
     os << "  t = " << fixed_text(to_seconds(h.t), 3) << " s: no command for " << ms(h.quiet)

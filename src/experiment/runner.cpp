@@ -22,6 +22,8 @@ RunOutcome run_scenario(const Scenario& sc, bool keep_log) {
   out.scenario = sc;
   out.result = node::run_cosim(cosim_config(sc), *robot, rc, mc.get());
   out.metrics = compute_metrics(out.result, sc.settling_s);
+  out.plant_integrator = robot->integrator();
+  out.plant_note = robot->integrator_note();
   if (!keep_log) out.result.log = {};
   out.result.tick_age_ms = {};
   out.result.model_term_error = {};

@@ -48,6 +48,7 @@ nlohmann::json sweep_json(const SweepResult& s) {
                          {"rms_settled_deg", to_json(p.mean_rms_settled_deg)},
                          {"max_abs_deg", to_json(p.mean_max_abs_deg)},
                          {"failed", p.failed},
+                         {"tripped", p.tripped},
                          {"stable_seeds", 0}};
     nlohmann::json per_seed = nlohmann::json::array();
     int stable_seeds = 0;
@@ -179,7 +180,10 @@ SweepResult run_sweep(const std::string& file, const std::vector<SweepAxis>& axe
     }
     for (std::size_t s = 0; s < seeds; ++s) {
       RunOutcome& r = outcomes[p * seeds + s];
-      if (!r.error.empty() || !r.metrics.finite) ++point.failed;
+      if (!r.error.empty() || !r.metrics.finite)
+        ++point.failed;
+      else if (r.metrics.safety.trips > 0)
+        ++point.tripped;
       point.runs.push_back(std::move(r));
     }
     point.mean_rms_deg = mean_of(point.runs, &Metrics::rms_deg);

@@ -27,15 +27,22 @@ void RunRecorder::rc_period(TimeNs t, const RcTick& tick) noexcept {
   last_age_ms_ = tick.command_age >= 0 ? static_cast<double>(tick.command_age) * 1e-6 : -1.0;
   if (tick.command_age >= 0 && rec_.tick_age_ms.size() < rec_.tick_age_ms.capacity())
     rec_.tick_age_ms.push_back(last_age_ms_);
-  if (tick.safe != was_safe_ && rec_.events.size() < rec_.events.capacity())
-    rec_.events.push_back({t, tick.safe, tick.safe ? tick.reason : SafeReason::kNone});
+  // an exit carries the reason it ended; a safe state whose reason became a
+  // latched one (a limit tripped while holding) is recorded again
+  if (tick.safe != was_safe_ || (tick.safe && tick.reason != last_reason_)) {
+    if (rec_.events.size() < rec_.events.capacity())
+      rec_.events.push_back({t, tick.safe, tick.safe ? tick.reason : last_reason_});
+    else
+      ++rec_.dropped_events;
+  }
   was_safe_ = tick.safe;
+  if (tick.safe) last_reason_ = tick.reason;
 }
 
 void RunRecorder::row(TimeNs t, const Row& r) noexcept {
   RunLog& log = rec_.log;
   if (log.t.size() >= log.t.capacity()) {
-    ++dropped_;
+    ++rec_.dropped_rows;
     return;
   }
   const auto known = [&](const Vec* v) -> const Vec& {

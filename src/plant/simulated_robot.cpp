@@ -31,7 +31,8 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
       config_(std::move(config)),
       data_(model_),
       rng_(config_.seed),
-      physics_(std::move(physics)) {
+      physics_(std::move(physics)),
+      integrator_(config_.integrator) {
   const int n = model_.nv();
   if (config_.substep <= 0)
     throw Error(expected_found("plant substep", "> 0 ns", cat(config_.substep)));
@@ -82,24 +83,32 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
 
   // Friction makes the ODE stiff: near v = 0 the Coulomb term has slope
   // F / v_eps. Explicit integrators are stable only while h * slope * (B^-1)_ii
-  // stays small; refuse configurations beyond 1 (stability ends near 2-2.8).
+  // stays small (stability ends near 2-2.8); beyond 1 at the start the
+  // friction is integrated implicitly, stable however light the link.
   Mat B = dynamics::crba(model_, data_, q0);
   const Mat Binv = B.llt().solve(Mat::Identity(n, n));
+  double worst = 0.0;
+  int worst_joint = 0;
   for (int i = 0; i < n; ++i) {
     const dynamics::JointFriction& f = model_.joint(i).friction;
     const double dry = std::max(f.coulomb, f.stribeck_velocity > 0.0 ? f.stribeck_static : 0.0);
     if (dry > 0.0 && f.sign_smoothing <= 0.0)
       throw Error(expected_found(cat("plant joint '", model_.joint(i).name, "' friction"),
                                  "sign_smoothing > 0 with Coulomb friction (an exact sign is "
-                                 "infinitely stiff)",
+                                 "infinitely stiff: uncertainty.sign_smoothing, e.g. 0.01 rad/s)",
                                  "0"));
     const double slope = f.viscous + (dry > 0.0 ? dry / f.sign_smoothing : 0.0);
-    const double stiffness = h * slope * Binv(i, i);
-    if (stiffness > 1.0)
-      throw Error(expected_found(
-          cat("plant joint '", model_.joint(i).name, "' friction"),
-          "h * (Fv + Fd / sign_smoothing) * (B^-1)_ii <= 1 for a stable explicit integration",
-          cat(stiffness, " (raise sign_smoothing or shorten the substep)")));
+    if (h * slope * Binv(i, i) > worst) {
+      worst = h * slope * Binv(i, i);
+      worst_joint = i;
+    }
+  }
+  if (worst > 1.0 && integrator_ != Integrator::kImplicitFriction) {
+    integrator_note_ = cat("joint '", model_.joint(worst_joint).name, "': its friction is too stiff for ",
+                           name_of(kIntegratorNames, integrator_), " at a ",
+                           to_seconds(config_.substep) * 1e3, " ms substep (h (Fv + Fd / v_eps) (B^-1)_ii = ",
+                           std::round(worst * 100.0) / 100.0, " > 1): integrated implicitly");
+    integrator_ = Integrator::kImplicitFriction;
   }
 }
 
@@ -188,10 +197,12 @@ void SimulatedRobot::step(double h) noexcept {
   ++counters_.substeps;
   if (physics_)
     step_external(h);
-  else if (config_.integrator == Integrator::kRk4)
+  else if (integrator_ == Integrator::kRk4)
     step_rk4(h);
-  else
+  else if (integrator_ == Integrator::kSemiImplicitEuler)
     step_euler(h);
+  else
+    step_implicit(h);
 }
 
 void SimulatedRobot::step_euler(double h) noexcept {
@@ -202,6 +213,19 @@ void SimulatedRobot::step_euler(double h) noexcept {
   const int n = model_.nv();
   for (int i = 0; i < n; ++i) {
     v_[i] += h * data_.qdd[i];
+    q_[i] += h * v_[i];
+  }
+  lag_step(h);
+}
+
+void SimulatedRobot::step_implicit(double h) noexcept {
+  if (dynamics::friction_implicit_step(model_, data_, q_, v_, applied_, h) != Status::kOk) {
+    ++counters_.dynamics_failures;
+    return;
+  }
+  const int n = model_.nv();
+  for (int i = 0; i < n; ++i) {
+    v_[i] += data_.qdd[i];  // the velocity change itself
     q_[i] += h * v_[i];
   }
   lag_step(h);

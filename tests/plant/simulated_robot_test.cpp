@@ -171,10 +171,105 @@ TEST(SimulatedRobot, ConfigErrorsNameTheFieldAndTheExpectation) {
   PlantConfig bad_step;
   bad_step.substep = 0;
   EXPECT_THAT(config_error(bad_step, m), HasSubstr("plant substep"));
-  // friction too stiff for the substep, and an exact sign
-  EXPECT_THAT(config_error({}, smart3(1e-5)),
-              AllOf(HasSubstr("joint1"), HasSubstr("stable"), HasSubstr("raise sign_smoothing")));
-  EXPECT_THAT(config_error({}, smart3(0.0)), HasSubstr("sign_smoothing > 0"));
+  // an exact sign is infinitely stiff: refused, naming the key that fixes it
+  EXPECT_THAT(config_error({}, smart3(0.0)),
+              AllOf(HasSubstr("sign_smoothing > 0"), HasSubstr("uncertainty.sign_smoothing")));
+}
+
+TEST(SimulatedRobot, FrictionTooStiffForTheExplicitStepIsIntegratedImplicitlyAndSaysSo) {
+  for (const Integrator configured : {Integrator::kRk4, Integrator::kSemiImplicitEuler}) {
+    PlantConfig cfg;
+    cfg.integrator = configured;
+    const SimulatedRobot stiff(smart3(1e-5), cfg, Vec::Zero(3), Vec::Zero(3));
+    EXPECT_EQ(stiff.integrator(), Integrator::kImplicitFriction);
+    EXPECT_THAT(stiff.integrator_note(),
+                AllOf(HasSubstr("joint"), HasSubstr("too stiff for"), HasSubstr("implicitly")));
+    const SimulatedRobot fine(smart3(0.01), cfg, Vec::Zero(3), Vec::Zero(3));
+    EXPECT_EQ(fine.integrator(), configured);  // what the user chose, when it is stable
+    EXPECT_EQ(fine.integrator_note(), "");
+  }
+}
+
+}  // namespace
+}  // namespace splitloop::plant
+
+#include "support/random_arm.hpp"
+
+namespace splitloop::plant {
+namespace {
+
+/// A random arm whose links get lighter towards the tip, the lightest
+/// `ratio` times lighter than the heaviest (mass and inertia), with Coulomb
+/// friction on every joint: the arms a new user brings (a light wrist).
+dynamics::Model light_tipped_arm(Rng& rng, int n, double ratio) {
+  dynamics::ModelSpec spec = test::random_arm(rng, n, false);
+  for (int i = 0; i < n; ++i) {
+    dynamics::JointSpec& j = spec.joints[static_cast<std::size_t>(i)];
+    const double scale = std::pow(ratio, -static_cast<double>(i) / (n - 1));  // 1 .. 1/ratio
+    j.inertial.mass = 8.0 * scale;
+    j.inertial.inertia *= scale;
+    j.friction.viscous = 0.05;
+    j.friction.coulomb = 0.5;
+    j.friction.sign_smoothing = 0.01;
+  }
+  return dynamics::Model(spec);
+}
+
+// A physically valid arm is never refused by the simulator's numerics: on
+// arms whose lightest link is 100x lighter than the heaviest, the friction
+// (too stiff for RK4 at 0.1 ms on that link) is integrated implicitly.
+// Driven by a PD law towards a random pose (a closed loop, as in a run: an
+// open-loop swing of six links is chaotic and would compare nothing), it
+// follows an RK4 run at a substep short enough for RK4 (the reference) to
+// the accuracy a first-order step has; released, it loses energy to
+// friction, as it must, and stays finite.
+TEST(SimulatedRobot, ArmsWithA100xLighterLinkRunStablyAndAccurately) {
+  Rng rng(test::test_seed());
+  for (int trial = 0; trial < 4; ++trial) {
+    const dynamics::Model model = light_tipped_arm(rng, 3 + trial, 100.0);
+    const int n = model.nv();
+    SCOPED_TRACE(::testing::Message() << n << " joints");
+    SimulatedRobot coarse(model, {}, Vec::Zero(n), Vec::Zero(n));
+    ASSERT_EQ(coarse.integrator(), Integrator::kImplicitFriction) << "the case must be stiff";
+    PlantConfig fine_cfg;  // RK4 at the longest substep it is stable at (halving from 10 us)
+    fine_cfg.substep = 10 * kNsPerUs;
+    while (SimulatedRobot(model, fine_cfg, Vec::Zero(n), Vec::Zero(n)).integrator() !=
+           Integrator::kRk4)
+      fine_cfg.substep /= 2;
+    SimulatedRobot fine(model, fine_cfg, Vec::Zero(n), Vec::Zero(n));
+    const Vec target = test::random_vec(rng, n, -0.5, 0.5);
+    dynamics::Data data(model);
+    const Mat B0 = dynamics::crba(model, data, Vec::Zero(n));
+    const auto pd = [&](const SimulatedRobot& r) {  // g(q) + B_ii (100 (q* - q) - 20 q')
+      Vec u = dynamics::gravity(model, data, r.q());
+      for (int i = 0; i < n; ++i) u[i] += B0(i, i) * (100.0 * (target[i] - r.q()[i]) - 20.0 * r.v()[i]);
+      return u;
+    };
+    for (int k = 0; k < 300; ++k) {  // 0.3 s at 1 kHz
+      const TimeNs t = k * kNsPerMs;
+      ASSERT_EQ(coarse.write(t, pd(coarse)), Status::kOk);
+      ASSERT_EQ(fine.write(t, pd(fine)), Status::kOk);
+      coarse.advance_to(t + kNsPerMs);
+      fine.advance_to(t + kNsPerMs);
+      ASSERT_TRUE(all_finite(coarse.q()) && all_finite(coarse.v())) << "t = " << t;
+    }
+    const double dq = (coarse.q() - fine.q()).cwiseAbs().maxCoeff();
+    const double dv = (coarse.v() - fine.v()).cwiseAbs().maxCoeff();
+    std::cout << "[ measured ] " << n << " joints: |q - q_ref| " << dq << " rad, |v - v_ref| "
+              << dv << " rad/s after 0.3 s\n";
+    EXPECT_LT(dq, 1e-3);
+    EXPECT_LT(dv, 1e-2);
+    // released: gravity and friction only
+    ASSERT_EQ(coarse.write(300 * kNsPerMs, Vec::Zero(n)), Status::kOk);
+    double energy = coarse.energy();
+    for (int k = 301; k <= 800; ++k) {
+      coarse.advance_to(k * kNsPerMs);
+      ASSERT_TRUE(all_finite(coarse.q()) && all_finite(coarse.v())) << "t = " << k << " ms";
+      EXPECT_LE(coarse.energy(), energy + 1e-9) << "t = " << k << " ms";
+      energy = coarse.energy();
+    }
+    EXPECT_EQ(coarse.counters().dynamics_failures, 0u);
+  }
 }
 
 }  // namespace

@@ -56,6 +56,8 @@ TEST_P(NoAlloc, DynamicsAlgorithms) {
     sink += dynamics::crba(model, data, q)(0, 0);
     sink += dynamics::friction_torque(model, data, v)[0];
     sink += static_cast<double>(dynamics::forward_dynamics(model, data, q, v, a));
+    sink += static_cast<double>(dynamics::friction_implicit_step(model, data, q, v, a, 1e-4));
+    sink += dynamics::friction_slope(model.joint(0).friction, v[0]);
     dynamics::forward_kinematics(model, data, q);
     sink += dynamics::kinetic_energy(model, data, q, v);
     sink += dynamics::potential_energy(model, data, q);
@@ -65,8 +67,8 @@ TEST_P(NoAlloc, DynamicsAlgorithms) {
 }
 
 TEST_P(NoAlloc, SimulatedRobotReadWriteAdvance) {
-  for (const plant::Integrator integ :
-       {plant::Integrator::kRk4, plant::Integrator::kSemiImplicitEuler}) {
+  for (const plant::Integrator integ : {plant::Integrator::kRk4, plant::Integrator::kSemiImplicitEuler,
+                                        plant::Integrator::kImplicitFriction}) {
     plant::PlantConfig cfg;
     cfg.integrator = integ;
     cfg.quantisation = Vec::Constant(n, 1e-5);

@@ -41,12 +41,26 @@ double friction_torque(const JointFriction& f, double v) noexcept;
 /// friction_torque = viscous v + coulomb_magnitude(f, v) sgn(v).
 double coulomb_magnitude(const JointFriction& f, double v) noexcept;
 
+/// d friction_torque / dv of one joint at v: Fv, plus Fd / v_eps at rest for
+/// a smoothed sign (what makes the dynamics stiff), minus the Stribeck peak's
+/// decay (negative just past breakaway).
+double friction_slope(const JointFriction& f, double v) noexcept;
+
 /// Forward dynamics q'' = B(q)^-1 (u - n(q,v) - friction(v)) by CRBA + RNEA and
 /// a Cholesky factorisation of B. Writes data.qdd (and data.B, data.L,
 /// data.n, data.friction). Returns kNotPositive if B is not positive
 /// definite, kNotFinite if the result is not finite.
 Status forward_dynamics(const Model& model, Data& data, const Vec& q, const Vec& v,
                         const Vec& u) noexcept;
+
+/// The velocity change of one linearly implicit step of length h with the
+/// friction's slope D = diag(friction_slope) taken at the end of the step:
+/// (B(q) + h D) dv = h (u - n(q,v) - friction(v)). Stable for any friction
+/// however stiff (a joint stuck by its Coulomb friction stays stuck), first
+/// order in h. Writes dv into data.qdd (and data.n, data.friction, data.L;
+/// data.B holds B + h D after it); statuses as forward_dynamics.
+Status friction_implicit_step(const Model& model, Data& data, const Vec& q, const Vec& v,
+                              const Vec& u, double h) noexcept;
 
 /// World poses of all joint frames at q. Writes data.world_rot, data.world_pos.
 void forward_kinematics(const Model& model, Data& data, const Vec& q) noexcept;

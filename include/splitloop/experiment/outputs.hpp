@@ -58,6 +58,14 @@ nlohmann::json to_json(const rt::CycleStats& c);
 nlohmann::json to_json(const rt::RtReport& r);
 nlohmann::json to_json(const node::ReceiveCounters& c);
 nlohmann::json to_json(const node::SafetyCounters& c);
+/// Each entry into the safe state and each exit: t_s, event (safe /
+/// resumed), reason (why it tripped; for an exit, the trip it ended).
+nlohmann::json safety_events_json(const node::RunRecord& r);
+/// The same in words, one line per trip: when, why, whether and when it
+/// resumed and on what; "" when the guard never tripped. `indent` starts
+/// each line. What every command that runs a robot prints.
+std::string safety_text(const node::RunRecord& r, const node::SafetyConfig& safety,
+                        const std::string& indent = "  ");
 
 /// Writes text to a file; throws splitloop::Error naming the path if it cannot.
 void write_file(const std::string& path, const std::string& text);

@@ -18,10 +18,13 @@ struct RunOutcome {
   Metrics metrics;
   double wall_s = 0.0;  // time this run took
   std::string error;    // set if the run could not be built (bad combination)
+  /// The integrator the true plant used, and why when not the configured one.
+  plant::Integrator plant_integrator = plant::Integrator::kRk4;
+  std::string plant_note;
 };
 
 /// Builds and runs one scenario. Throws splitloop::Error on a scenario that
-/// cannot be built (e.g. friction too stiff for the plant's substep).
+/// cannot be built.
 RunOutcome run_scenario(const Scenario& scenario, bool keep_log = true);
 
 struct BatchOptions {

@@ -27,7 +27,8 @@ struct SweepPoint {
   std::vector<std::string> values;  // one per axis
   std::vector<RunOutcome> runs;     // one per seed
   Vec mean_rms_deg, mean_rms_settled_deg, mean_max_abs_deg;
-  std::size_t failed = 0;  // runs that could not be built or were not finite
+  std::size_t failed = 0;   // runs that could not be built or were not finite
+  std::size_t tripped = 0;  // runs whose RC guard tripped (their RMS is in the means)
 };
 
 struct SweepResult {

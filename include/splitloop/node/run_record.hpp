@@ -42,6 +42,9 @@ struct RunLog {
   std::size_t rows() const noexcept { return t.size(); }
 };
 
+/// An entry into the safe state (with its reason), or an exit from it (with
+/// the reason that ended: kStale resumes on a fresh command stream, kSensor
+/// on good readings; the others are latched and never end).
 struct SafetyEvent {
   TimeNs t = 0;  // experiment time [ns]
   bool entered = true;
@@ -59,6 +62,8 @@ struct RunRecord {
   std::vector<SafetyEvent> events;  // entries into and exits from the safe state
   /// diagnose_model_term (co-simulation, split): |d_i| per RC period, n per row [N m].
   std::vector<double> model_term_error;
+  /// What did not fit the room allocated before the run (never silently lost).
+  std::uint64_t dropped_rows = 0, dropped_events = 0;
   /// Periods whose law refused its inputs or gave NaN/Inf, on either node.
   std::uint64_t controller_faults() const noexcept { return rc.law_faults + mc.law_faults; }
 };
@@ -86,13 +91,12 @@ class RunRecorder {
   void row(TimeNs t, const Row& r) noexcept;
   /// The counters the nodes and the plant kept, copied in at the end.
   void finish(const RcNode& rc, const McNode* mc, const plant::PlantCounters* plant) noexcept;
-  std::size_t dropped_rows() const noexcept { return dropped_; }
 
  private:
   RunRecord& rec_;
   double last_age_ms_ = -1.0;
   bool was_safe_ = false;
-  std::size_t dropped_ = 0;
+  SafeReason last_reason_ = SafeReason::kNone;
   Vec nan_;
 };
 

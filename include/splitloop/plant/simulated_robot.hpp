@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <string_view>
 
 #include "splitloop/core/names.hpp"
@@ -20,9 +21,13 @@ namespace splitloop::plant {
 enum class Integrator : std::uint8_t {
   kRk4,                // classical 4th-order Runge-Kutta
   kSemiImplicitEuler,  // v += h a(q, v); q += h v (MuJoCo's "Euler")
+  /// (B + h D) dv = h (u - n - friction), q += h v: the friction's slope D
+  /// implicit, stable for any friction (dynamics::friction_implicit_step)
+  kImplicitFriction,
 };
-inline constexpr Names<Integrator, 2> kIntegratorNames{
-    {{Integrator::kRk4, "rk4"}, {Integrator::kSemiImplicitEuler, "euler"}}};
+inline constexpr Names<Integrator, 3> kIntegratorNames{{{Integrator::kRk4, "rk4"},
+                                                       {Integrator::kSemiImplicitEuler, "euler"},
+                                                       {Integrator::kImplicitFriction, "implicit"}}};
 
 struct PlantConfig {
   /// Integration substep [ns] (default 0.1 ms). Time spans that are not a
@@ -65,14 +70,21 @@ struct PlantCounters {
 class SimulatedRobot final : public Robot {
  public:
   /// Starts at rest-or-moving state (q0, v0) at time 0 with zero torque.
-  /// Throws splitloop::Error on a config that does not fit the model, or on
-  /// friction too stiff for the substep (see docs/plant.md). With `physics`,
+  /// Throws splitloop::Error on a config that does not fit the model. A
+  /// friction too stiff for an explicit integrator at the substep (a light
+  /// link's Coulomb friction) is integrated implicitly instead, and said so
+  /// by integrator() and integrator_note() (docs/plant.md). With `physics`,
   /// the substeps are its own (config.integrator does not apply) and `model`
   /// is what it simulates (for energy() and the logs).
   SimulatedRobot(dynamics::Model model, PlantConfig config, const Vec& q0, const Vec& v0,
                  std::unique_ptr<ExternalPhysics> physics = nullptr);
   /// The physics that steps it: "splitloop" or the external one's name.
   std::string_view physics_name() const noexcept;
+  /// The integrator it uses: the configured one, or kImplicitFriction where
+  /// the friction was too stiff for it.
+  Integrator integrator() const noexcept { return integrator_; }
+  /// Why it differs from the configured one ("" when it does not).
+  const std::string& integrator_note() const noexcept { return integrator_note_; }
 
   int dof() const noexcept override { return model_.nv(); }
   Status read(TimeNs t, JointMeasurement& out) noexcept override;
@@ -107,6 +119,7 @@ class SimulatedRobot final : public Robot {
   void step(double h) noexcept;
   void step_rk4(double h) noexcept;
   void step_euler(double h) noexcept;
+  void step_implicit(double h) noexcept;
   void step_external(double h) noexcept;
   void lag_step(double h) noexcept;  // the exact first-order actuator response over h
   /// Acceleration at (q, v) with actuator torque tau; false if dynamics failed.
@@ -124,6 +137,8 @@ class SimulatedRobot final : public Robot {
   bool has_lag_ = false;
   PlantCounters counters_;
   std::unique_ptr<ExternalPhysics> physics_;
+  Integrator integrator_;
+  std::string integrator_note_;
 };
 
 }  // namespace splitloop::plant
