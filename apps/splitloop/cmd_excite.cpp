@@ -10,6 +10,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/identification_io.hpp"
@@ -31,7 +32,9 @@ int run(const ExciteArgs& a) {
   if (!(a.duration_s > 0.0) || !std::isfinite(a.duration_s))
     throw Error(expected_found("--duration-s", "> 0 [s]", cat(a.duration_s)));
   const auto t0 = std::chrono::steady_clock::now();
-  const dynamics::Model model = dynamics::load_urdf(a.urdf);
+  std::vector<std::string> warnings;
+  const dynamics::Model model = dynamics::load_urdf(a.urdf, &warnings);
+  report_warnings(warnings);
   identification::ExcitationOptions o = a.options;
   // whole periods: the run repeats the period, so its log averages over them
   const double periods = std::max(1.0, std::round(a.duration_s / o.period_s));

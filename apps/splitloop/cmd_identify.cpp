@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
@@ -78,7 +79,9 @@ std::string with_note(const std::string& xml, std::string note) {
 int run(const IdentifyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string prior_text = dynamics::read_urdf_text(a.robot);  // kept for update_urdf
-  const dynamics::Model prior = dynamics::load_urdf(a.robot);
+  std::vector<std::string> warnings;
+  const dynamics::Model prior = dynamics::load_urdf(a.robot, &warnings);
+  report_warnings(warnings);
   std::string used;
   const identification::MotionLog log = experiment::read_motion_log(a.log, a.columns, &used);
   const identification::Prepared data = identification::prepare(log, a.options);

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"
@@ -43,6 +44,7 @@ int run(const LoopbackArgs& a) {
   std::vector<experiment::Override> overrides;
   for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
   const experiment::Scenario sc = experiment::load_scenario(a.scenario, overrides);
+  report_warnings(sc.warnings);
   if (sc.placement == node::Placement::kLocal)
     throw Error(expected_found(cat(a.scenario, ": placement"),
                                "central or split (loopback runs an MC and an RC)", "local"));

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
@@ -72,7 +73,9 @@ std::string limit_text(double x, double scale) {
 }
 
 int run_model(const ModelArgs& args) {
-  const dynamics::Model model = dynamics::load_urdf(args.file);
+  std::vector<std::string> warnings;
+  const dynamics::Model model = dynamics::load_urdf(args.file, &warnings);
+  report_warnings(warnings);
   const int n = model.nv();
   const Vec q = state_vector(args.q, n, "--q", args.degrees, model);
   const Vec v = state_vector(args.v, n, "--v", args.degrees, model);

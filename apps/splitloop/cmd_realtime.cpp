@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "process.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/deploy.hpp"
@@ -107,6 +108,7 @@ std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
 
 int run_mc(const RealtimeFlags& f) {
   experiment::McDeployment d = experiment::load_mc_config(f.config);
+  report_warnings(d.warnings);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
   const DdsOption dds(f, d.runtime.robots);
@@ -140,6 +142,7 @@ int run_mc(const RealtimeFlags& f) {
 
 int run_rc(const RealtimeFlags& f) {
   experiment::RcDeployment d = experiment::load_rc_config(f.config);
+  for (const experiment::Scenario& sc : d.scenarios) report_warnings(sc.warnings);
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("RC");
   const DdsOption dds(f, d.runtime.robots);

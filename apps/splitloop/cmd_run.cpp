@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/runner.hpp"
 
@@ -36,6 +37,7 @@ int run(const RunArgs& args) {
   std::vector<experiment::Override> overrides;
   for (const auto& s : args.set) overrides.push_back(experiment::parse_override(s));
   const experiment::Scenario sc = experiment::load_scenario(args.scenario, overrides);
+  report_warnings(sc.warnings);
   const experiment::RunOutcome r = experiment::run_scenario(sc, !args.no_csv);
   const experiment::Metrics& m = r.metrics;
 

@@ -6,9 +6,11 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/scenario.hpp"
 #include "splitloop/experiment/sweep.hpp"
 
 namespace splitloop::app {
@@ -43,6 +45,8 @@ int run(const SweepArgs& a) {
   opt.seeds = a.seeds;
   opt.first_seed = a.seed;
   opt.batch.threads = a.threads;
+  // the file with the fixed values, once: its warnings, and its errors before the batch
+  report_warnings(experiment::load_scenario(a.scenario, opt.fixed).warnings);
   ProgressBar bar("sweep");
   opt.batch.progress = [&](std::size_t d, std::size_t t) { bar.update(d, t); };
   const experiment::SweepResult r = experiment::run_sweep(a.scenario, axes, opt);

@@ -7,9 +7,11 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/scenario.hpp"
 #include "splitloop/experiment/table2.hpp"
 
 namespace splitloop::app {
@@ -59,6 +61,8 @@ int run(const Table2Args& a) {
   opt.batch.threads = a.threads;
   for (const std::string& kv : a.set) opt.overrides.push_back(experiment::parse_override(kv));
   if (a.seeds < 1) throw Error(expected_found("--seeds", ">= 1", std::to_string(a.seeds)));
+  // the file as given, once: its warnings, and its errors before the batch starts
+  report_warnings(experiment::load_scenario(data_path(a.scenario), opt.overrides).warnings);
   ProgressBar bar("table2");
   std::size_t studies_total = 0;
   opt.batch.progress = [&](std::size_t done, std::size_t total) {

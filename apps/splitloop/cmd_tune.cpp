@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/paths.hpp"
@@ -39,6 +40,7 @@ int run(TuneArgs a) {
   std::vector<experiment::Override> overrides;
   for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
   const experiment::TuningInput in = experiment::load_for_tuning(a.scenario, overrides);
+  report_warnings(in.scenario.warnings);
   const experiment::Scenario& sc = in.scenario;
   a.options.step_s = a.step_ms * 1e-3;
   const tuning::TuningProblem problem = experiment::tuning_problem(sc, a.model_error_pct);

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "commands.hpp"
+#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -14,6 +15,10 @@ int main(int argc, char** argv) {
       "between a Main Controller and a Remote Controller over a delaying, lossy network."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "splitloop " SPLITLOOP_VERSION);
+  app.add_flag("--strict", splitloop::app::strict_mode(),
+               "treat warnings (a URDF value most likely in another unit) as errors")
+      ->configurable(false);
+  app.fallthrough();  // --strict after the command too
 
   std::map<CLI::App*, splitloop::app::Command> commands;
   const auto add = [&](splitloop::app::Command (*make)(CLI::App&)) {

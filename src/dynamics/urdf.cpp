@@ -175,7 +175,8 @@ JointSpec make_joint(const urdf::Joint& j, const Pose& pose, const std::string& 
 
 }  // namespace
 
-ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin) {
+ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin,
+                          std::vector<std::string>* warnings) {
   // Size and nesting before any XML parser sees the text; then
   // well-formedness, for a message with a line number; then every element
   // and attribute urdfdom will read (urdf_check.hpp).
@@ -187,6 +188,7 @@ ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin) {
       throw Error(cat(origin, ":", doc.ErrorRow(), ":", doc.ErrorCol(),
                       ": malformed XML: ", doc.ErrorDesc()));
     detail::check_urdf_document(doc, origin);
+    if (warnings) *warnings = detail::plausibility(doc, origin);
   }
 
   urdf::ModelInterfaceSharedPtr model;
@@ -264,12 +266,12 @@ std::string read_urdf_text(const std::string& path) {
   return text.str();
 }
 
-ModelSpec load_urdf_spec(const std::string& path) {
-  return parse_urdf_spec(read_urdf_text(path), path);
+ModelSpec load_urdf_spec(const std::string& path, std::vector<std::string>* warnings) {
+  return parse_urdf_spec(read_urdf_text(path), path, warnings);
 }
 
-Model load_urdf(const std::string& path) {
-  ModelSpec spec = load_urdf_spec(path);
+Model load_urdf(const std::string& path, std::vector<std::string>* warnings) {
+  ModelSpec spec = load_urdf_spec(path, warnings);
   try {
     return Model(std::move(spec));
   } catch (const Error& e) {

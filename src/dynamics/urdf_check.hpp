@@ -18,6 +18,7 @@
 
 #include <cstddef>
 #include <string>
+#include <vector>
 
 class TiXmlDocument;
 
@@ -29,5 +30,10 @@ inline constexpr std::size_t kMaxUrdfElements = 4096;  // links, joints: far bey
 
 void check_urdf_text(const std::string& xml, const std::string& origin);
 void check_urdf_document(const TiXmlDocument& doc, const std::string& origin);
+/// What a checked document says that no arm means: values that are most
+/// likely in another unit (limits in degrees, velocities in deg/s, lengths in
+/// mm, rpy in degrees, masses in grams, inertias in kg mm^2), one message per
+/// value naming the file, the line, the element and the unit probably meant.
+std::vector<std::string> plausibility(const TiXmlDocument& doc, const std::string& origin);
 
 }  // namespace splitloop::dynamics::detail

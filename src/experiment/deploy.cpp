@@ -244,6 +244,7 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
     const bool log = r.boolean("log", false);
     r.finish();
     const Scenario sc = load_scenario(scenario, overrides);
+    d.warnings.insert(d.warnings.end(), sc.warnings.begin(), sc.warnings.end());
     if (sc.placement == node::Placement::kLocal)
       throw Error(
           expected_found(cat(scenario, ": placement"), "central or split for an MC", "local"));

@@ -32,7 +32,9 @@ void read_robot(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   if (urdf.empty())
     throw Error(expected_found(r.where("urdf"), "the path of the robot's URDF", "nothing"));
   sc.urdf = resolve_path(urdf, dir);
-  sc.model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf));
+  std::vector<std::string> warnings;
+  sc.model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf, &warnings));
+  sc.warnings.insert(sc.warnings.end(), warnings.begin(), warnings.end());
   const int n = sc.model->nv();
   sc.start = r.option("start", Start::kOnReference, kStartNames);
   sc.q0 = r.per_joint("q0_deg", n, Vec(), {}, kDeg);
@@ -50,7 +52,10 @@ void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
     sc.plant_model = sc.model;
   } else {
     sc.plant_urdf = resolve_path(plant_urdf, dir);
-    sc.plant_model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.plant_urdf));
+    std::vector<std::string> warnings;
+    sc.plant_model =
+        std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.plant_urdf, &warnings));
+    sc.warnings.insert(sc.warnings.end(), warnings.begin(), warnings.end());
     std::string want, found;
     for (int i = 0; i < n; ++i) want += cat(i ? ", " : "", sc.model->joint(i).name);
     for (int i = 0; i < sc.plant_model->nv(); ++i)

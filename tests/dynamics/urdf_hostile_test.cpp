@@ -329,6 +329,51 @@ TEST(UrdfSize, ManyLinksAreRefusedNamingTheBound) {
   EXPECT_THAT(parse_error(with("</robot>", joints + "</robot>")), HasSubstr("at most 4096 joints"));
 }
 
+/// The warnings parsing `xml` gives (it must parse).
+std::vector<std::string> warnings_of(const std::string& xml) {
+  std::vector<std::string> w;
+  EXPECT_NO_THROW((void)Model(parse_urdf_spec(xml, "robot.urdf", &w)));
+  return w;
+}
+
+// Values in another unit load as written, and are named with the unit
+// probably meant: each kind of slip once, at its line and element.
+TEST(UrdfPlausibility, ValuesInAnotherUnitAreNamedWithTheUnitProbablyMeant) {
+  const struct {
+    const char* from;
+    const char* to;
+    std::vector<const char*> said;
+  } cases[] = {
+      {"upper=\"1\"", "upper=\"92\"",
+       {"robot.urdf:6: <joint name=\"j1\"> <limit lower upper>", "degrees?", "1.606 rad"}},
+      {"velocity=\"2\"", "velocity=\"180\"", {"<limit velocity>", "deg/s?", "3.142 rad/s"}},
+      {"<origin xyz=\"0 0 0.1\"", "<origin xyz=\"0 0 100\"",
+       {"robot.urdf:5: <joint name=\"j1\"> <origin xyz>", "mm?", "0.1 m"}},
+      {"rpy=\"0 0 0\"", "rpy=\"0 0 90\"", {"<origin rpy>", "degrees?", "1.571 rad"}},
+      {"<mass value=\"2\"/>", "<mass value=\"2000\"/>",
+       {"<link name=\"l1\"> <mass>", "grams?", "2 kg"}},
+      {"ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"",
+       "ixx=\"1e5\" ixy=\"0\" ixz=\"0\" iyy=\"1e5\" iyz=\"0\" izz=\"1e5\"",
+       {"<link name=\"l1\"> <inertia>", "radius of gyration", "kg mm^2"}},
+  };
+  EXPECT_THAT(warnings_of(kArm), testing::IsEmpty());
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.to);
+    const std::vector<std::string> w = warnings_of(with(c.from, c.to));
+    ASSERT_EQ(w.size(), 1u) << testing::PrintToString(w);
+    for (const char* part : c.said) EXPECT_THAT(w[0], HasSubstr(part));
+  }
+}
+
+TEST(UrdfPlausibility, TheShippedRobotsHaveNone) {
+  for (const char* robot : {"smart3s2_planar.urdf", "panda.urdf", "panda_identified.urdf",
+                            "ur5e.urdf", "ur5e_identified.urdf"}) {
+    std::vector<std::string> w;
+    (void)load_urdf(test::robot_path(robot), &w);
+    EXPECT_THAT(w, testing::IsEmpty()) << robot;
+  }
+}
+
 TEST(UrdfSize, AFileBeyondTheLimitIsRefusedBeforeParsing) {
   std::string xml = kArm;
   xml.insert(xml.find("</robot>"), std::string(17u << 20, ' '));

@@ -9,6 +9,7 @@
 // what was expected.
 
 #include <string>
+#include <vector>
 
 #include "splitloop/dynamics/model.hpp"
 
@@ -17,12 +18,17 @@ namespace splitloop::dynamics {
 /// A URDF file's text; throws splitloop::Error naming the file when it is
 /// missing, not a regular file or unreadable.
 std::string read_urdf_text(const std::string& path);
-/// Parses a URDF file into a model spec.
-ModelSpec load_urdf_spec(const std::string& path);
-/// Parses URDF text; `origin` names it in error messages.
-ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin);
+/// Parses a URDF file into a model spec. With `warnings`, fills it with what
+/// the file says that is physically implausible for an arm (a value most
+/// likely in another unit: limits in degrees, velocities in deg/s, lengths in
+/// mm, rpy in degrees, masses in grams, inertias in kg mm^2), each naming the
+/// element and the unit probably meant; the model is loaded as written.
+ModelSpec load_urdf_spec(const std::string& path, std::vector<std::string>* warnings = nullptr);
+/// Parses URDF text; `origin` names it in messages.
+ModelSpec parse_urdf_spec(const std::string& xml, const std::string& origin,
+                          std::vector<std::string>* warnings = nullptr);
 /// load_urdf_spec + Model construction.
-Model load_urdf(const std::string& path);
+Model load_urdf(const std::string& path, std::vector<std::string>* warnings = nullptr);
 
 /// A spec as URDF text: the base link and one link per moving joint, each
 /// with the body's mass properties (its fixed links already merged in), the

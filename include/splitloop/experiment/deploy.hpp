@@ -26,6 +26,7 @@ struct McDeployment {
   std::string address_file;  // written with the bound address once listening ("" = none)
   bool authenticated = true;
   int shards = 1;  // loops (and cores) sharing the port: node::McServer
+  std::vector<std::string> warnings;  // its scenarios' (Scenario::warnings)
 };
 
 /// The contents of an MC configuration file, for writing one: to_yaml()

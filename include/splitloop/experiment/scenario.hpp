@@ -37,6 +37,9 @@ inline constexpr Names<Engine, 2> kEngineNames{
 struct Scenario {
   std::string name;
   std::string file;  // where it came from ("" if built in code)
+  /// What loading found implausible but loaded as written (a URDF value most
+  /// likely in another unit): the commands print these, and --strict refuses.
+  std::vector<std::string> warnings;
   std::string urdf;  // identified model (resolved path)
   /// The identified model, loaded from `urdf` once, when the scenario was read.
   std::shared_ptr<const dynamics::Model> model;
