@@ -1,5 +1,6 @@
 add_executable(splitloop
   splitloop/main.cpp
+  splitloop/cmd_init.cpp
   splitloop/cmd_model.cpp
   splitloop/cmd_run.cpp
   splitloop/cmd_table2.cpp

@@ -88,7 +88,7 @@ splitloop_module(experiment
           experiment/system.cpp experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
           experiment/table2.cpp experiment/table2_results.cpp
           experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
-          experiment/identification_io.cpp experiment/tuning_io.cpp
+          experiment/identification_io.cpp experiment/tuning_io.cpp experiment/init.cpp
   DEPS splitloop::node splitloop::identification splitloop::tuning yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 if(SPLITLOOP_WITH_MUJOCO)
   target_link_libraries(splitloop_experiment PUBLIC splitloop::mujoco)

@@ -101,7 +101,7 @@ endif()
 
 splitloop_test(cli_tests
   SOURCES apps/model_command_test.cpp apps/experiment_commands_test.cpp
-          apps/identification_commands_test.cpp
+          apps/identification_commands_test.cpp apps/output_paths_test.cpp
           experiment/table2_claims_test.cpp
   LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>"
@@ -114,6 +114,7 @@ add_dependencies(cli_tests splitloop)
 splitloop_test(realtime_process_tests SERIAL
   SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp realtime/rc_protocol_test.cpp
           realtime/fault_test.cpp realtime/standby_test.cpp realtime/monitor_process_test.cpp
+          realtime/first_hour_test.cpp
   LIBS splitloop::experiment nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)

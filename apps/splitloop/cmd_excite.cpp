@@ -31,6 +31,7 @@ struct ExciteArgs {
 int run(const ExciteArgs& a) {
   if (!(a.duration_s > 0.0) || !std::isfinite(a.duration_s))
     throw Error(expected_found("--duration-s", "> 0 [s]", cat(a.duration_s)));
+  experiment::prepare_output_folder(a.out);  // before the search, not after it
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> warnings;
   const dynamics::Model model = dynamics::load_urdf(a.urdf, &warnings);

@@ -16,6 +16,7 @@
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/experiment/identification_io.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/system.hpp"
 #include "splitloop/identification/identify.hpp"
 #include "splitloop/identification/realise.hpp"
@@ -77,6 +78,9 @@ std::string with_note(const std::string& xml, std::string note) {
 }
 
 int run(const IdentifyArgs& a) {
+  // where it writes, before the work
+  for (const std::string* file : {&a.out, &a.json, &a.residuals})
+    if (!file->empty()) experiment::prepare_output_file(*file);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string prior_text = dynamics::read_urdf_text(a.robot);  // kept for update_urdf
   std::vector<std::string> warnings;
@@ -157,6 +161,16 @@ int run(const IdentifyArgs& a) {
     j["truth"] = {{"scenario", a.truth}, {"base_parameters", vec_json(truth)}};
   }
   j["sigma_nm"] = vec_json(est.sigma);
+  // per joint, how certain its parameters are: what tune --model-error-from reads
+  const identification::JointUncertainty certainty =
+      identification::joint_uncertainty(est, prior.nv());
+  j["joints"] = nlohmann::json::array();
+  for (int i = 0; i < prior.nv(); ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    j["joints"].push_back({{"name", prior.joint(i).name},
+                           {"relative_std_pct", certainty.relative_std_pct[k]},
+                           {"left_out", certainty.left_out[k]}});
+  }
   j["realisation"] = {{"exact", real.exact},
                       {"base_residual", real.base_residual},
                       {"iterations", real.iterations},

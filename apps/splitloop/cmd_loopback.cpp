@@ -8,7 +8,9 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <sstream>
 #include <thread>
 
 #include "commands.hpp"
@@ -16,6 +18,7 @@
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/realtime_results.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/net/auth.hpp"
@@ -39,6 +42,38 @@ nlohmann::json read_json(const std::string& path) {
   return nlohmann::json::parse(f);
 }
 
+/// Starts the MC process on its configuration and waits until it listens;
+/// its address, or "" when it exited early (its log printed).
+std::string start_mc(rt::ChildProcess& mc, const std::string& out) {
+  std::string address;
+  for (int i = 0; i < 500 && address.empty(); ++i) {
+    std::ifstream f(out + "/mc.address");
+    std::getline(f, address);
+    if (address.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (mc.exited()) {
+      std::cerr << "the MC exited early; its log (" << out << "/mc.log):\n"
+                << std::ifstream(out + "/mc.log").rdbuf();
+      return "";
+    }
+  }
+  if (address.empty())
+    throw Error("the MC did not start listening within 5 s (see " + out + "/mc.log)");
+  return address;
+}
+
+std::string vec_text(const nlohmann::json& v) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(4);
+  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? " / " : "") << v[i].get<double>();
+  return os.str();
+}
+
+std::string link_text(const nlohmann::json& l) {
+  return cat("sent ", l["sent"].get<std::uint64_t>(), ", delivered ",
+             l["delivered"].get<std::uint64_t>(), ", stale ", l["stale"].get<std::uint64_t>(),
+             ", lost ", l["lost"].get<std::uint64_t>());
+}
+
 int run(const LoopbackArgs& a) {
   // validate the scenario here, so that mistakes surface before processes start
   std::vector<experiment::Override> overrides;
@@ -49,12 +84,15 @@ int run(const LoopbackArgs& a) {
     throw Error(expected_found(cat(a.scenario, ": placement"),
                                "central or split (loopback runs an MC and an RC)", "local"));
   const std::string out =
-      std::filesystem::absolute(a.out.empty() ? "results/loopback/" + sc.name : a.out).string();
-  std::filesystem::remove_all(out);
-  experiment::make_dirs(out);
-  const std::string scenario = std::filesystem::absolute(a.scenario).string();
+      experiment::resolve_path(a.out.empty() ? "results/loopback/" + sc.name : a.out, {});
+  experiment::prepare_output_folder(out);
+  std::filesystem::remove(out + "/mc.address");  // an earlier run's: the MC writes it anew
+  const std::string scenario = experiment::resolve_path(a.scenario, {});
   const std::string key = a.no_key ? "none" : out + "/robot.key";
-  if (!a.no_key) net::write_key_file(key);
+  if (!a.no_key) {
+    std::filesystem::remove(key);  // a fresh key per run (keygen never overwrites)
+    net::write_key_file(key);
+  }
   rt::RtSettings realtime;
   realtime.priority = a.priority;
   realtime.strict = a.strict;
@@ -67,20 +105,8 @@ int run(const LoopbackArgs& a) {
   experiment::write_file(out + "/mc.yaml", experiment::to_yaml(mcf));
   rt::ChildProcess mc({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log",
                       "/proc/self/exe");
-  // wait for the MC to listen
-  std::string address;
-  for (int i = 0; i < 500 && address.empty(); ++i) {
-    std::ifstream f(out + "/mc.address");
-    std::getline(f, address);
-    if (address.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    if (mc.exited()) {
-      std::cerr << "the MC exited early; its log (" << out << "/mc.log):\n"
-                << std::ifstream(out + "/mc.log").rdbuf();
-      return 1;
-    }
-  }
-  if (address.empty())
-    throw Error("the MC did not start listening within 5 s (see " + out + "/mc.log)");
+  const std::string address = start_mc(mc, out);
+  if (address.empty()) return 1;
   experiment::RcFile rcf;
   rcf.scenario = scenario;
   rcf.scenario_set = overrides;
@@ -120,9 +146,9 @@ int run(const LoopbackArgs& a) {
   const auto& m = summary["metrics"];
   std::cout << "loopback '" << sc.name << "': " << sc.duration_s << " s in real time ("
             << (a.no_key ? "NOT authenticated" : "authenticated") << ")\n"
-            << "  RMS [deg] " << m["rms_deg"].dump() << "\n  uplink " << m["uplink"].dump()
-            << "\n  downlink " << m["downlink"].dump() << "\n  RC cycles "
-            << summary["cycles"].dump() << "\n"
+            << "  RMS [deg] " << vec_text(m["rms_deg"]) << ", after " << sc.settling_s << " s "
+            << vec_text(m["rms_settled_deg"]) << "\n  uplink " << link_text(m["uplink"])
+            << "\n  downlink " << link_text(m["downlink"]) << "\n"
             << "wrote " << out << "/summary.json and log.csv\n";
   const bool ok =
       rc_status == 0 && mc_status == 0 && m["finite"].get<bool>() && m["controller_faults"] == 0;

@@ -2,6 +2,7 @@
 
 #include <unistd.h>  // gethostname, getpid
 
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -11,6 +12,7 @@
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/deploy.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/realtime_results.hpp"
 #include "splitloop/monitor/metrics_server.hpp"
 #include "splitloop/monitor/prometheus.hpp"
@@ -25,6 +27,9 @@ namespace splitloop::app {
 namespace {
 
 int run_keygen(const std::string& path) {
+  if (std::filesystem::exists(path))
+    throw Error(cat("keygen: '", path, "' exists: a key is never overwritten (remove it first)"));
+  experiment::prepare_output_file(path);
   net::write_key_file(path);
   std::cout << "wrote a new 32-byte key to " << path
             << " (mode 0600); give the same file to the RC "
@@ -107,8 +112,10 @@ std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
 }
 
 int run_mc(const RealtimeFlags& f) {
+  if (f.strict) strict_mode() = true;  // every warning an error, the real-time settings' too
   experiment::McDeployment d = experiment::load_mc_config(f.config);
   report_warnings(d.warnings);
+  experiment::prepare_output_folder(d.out);  // before serving, not after
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
   const DdsOption dds(f, d.runtime.robots);
@@ -141,8 +148,10 @@ int run_mc(const RealtimeFlags& f) {
 }
 
 int run_rc(const RealtimeFlags& f) {
+  if (f.strict) strict_mode() = true;  // every warning an error, the real-time settings' too
   experiment::RcDeployment d = experiment::load_rc_config(f.config);
   for (const experiment::Scenario& sc : d.scenarios) report_warnings(sc.warnings);
+  experiment::prepare_output_folder(d.out);  // before the run, not after
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("RC");
   const DdsOption dds(f, d.runtime.robots);
@@ -200,7 +209,8 @@ Command add_keygen_command(CLI::App& app) {
 void add_realtime_flags(CLI::App* cmd, RealtimeFlags& f) {
   cmd->add_option("--config", f.config, "configuration (YAML; see docs/realtime.md)")->required();
   cmd->add_flag("--strict", f.strict,
-                "fail if SCHED_FIFO, locked memory or CPU pinning cannot be had");
+                "every warning an error: fail if SCHED_FIFO, locked memory or CPU pinning cannot "
+                "be had, or a URDF value looks like another unit");
   cmd->add_option("--metrics", f.metrics,
                   "serve Prometheus metrics on HOST:PORT at /metrics (docs/monitoring.md)");
   cmd->add_option("--dds", f.dds_domain,

@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "warnings.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/runner.hpp"
 
 namespace splitloop::app {
@@ -38,6 +39,8 @@ int run(const RunArgs& args) {
   for (const auto& s : args.set) overrides.push_back(experiment::parse_override(s));
   const experiment::Scenario sc = experiment::load_scenario(args.scenario, overrides);
   report_warnings(sc.warnings);
+  const std::string out = args.out.empty() ? "results/" + sc.name : args.out;
+  experiment::prepare_output_folder(out);  // before the run, not after it
   const experiment::RunOutcome r = experiment::run_scenario(sc, !args.no_csv);
   const experiment::Metrics& m = r.metrics;
 
@@ -71,8 +74,6 @@ int run(const RunArgs& args) {
               << m.safety.velocity_violations << " periods, position in "
               << m.safety.position_violations << "\n";
 
-  const std::string out = args.out.empty() ? "results/" + sc.name : args.out;
-  experiment::make_dirs(out);
   if (!args.no_csv) experiment::write_csv(out + "/log.csv", r.result.log);
   experiment::write_file(out + "/summary.json", experiment::summary_json(r).dump(2) + "\n");
   std::cout << "wrote " << out << "/summary.json" << (args.no_csv ? "" : " and log.csv") << "\n";

@@ -10,6 +10,7 @@
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/experiment/sweep.hpp"
 
@@ -47,6 +48,8 @@ int run(const SweepArgs& a) {
   opt.batch.threads = a.threads;
   // the file with the fixed values, once: its warnings, and its errors before the batch
   report_warnings(experiment::load_scenario(a.scenario, opt.fixed).warnings);
+  const std::string out = a.out.empty() ? "results/sweep" : a.out;
+  experiment::prepare_output_folder(out);  // before the runs, not after them
   ProgressBar bar("sweep");
   opt.batch.progress = [&](std::size_t d, std::size_t t) { bar.update(d, t); };
   const experiment::SweepResult r = experiment::run_sweep(a.scenario, axes, opt);
@@ -67,8 +70,6 @@ int run(const SweepArgs& a) {
   j["scenario"] = a.scenario;
   j["seeds"] = a.seeds;
   std::cout << r.runs << " runs in " << r.wall_s << " s\n";
-  const std::string out = a.out.empty() ? "results/sweep" : a.out;
-  experiment::make_dirs(out);
   experiment::write_file(out + "/sweep.json", j.dump(1) + "\n");
   std::cout << "wrote " << out << "/sweep.json";
   if (!a.no_plot) {

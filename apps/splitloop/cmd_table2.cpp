@@ -11,6 +11,7 @@
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
+#include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/scenario.hpp"
 #include "splitloop/experiment/table2.hpp"
 
@@ -63,6 +64,7 @@ int run(const Table2Args& a) {
   if (a.seeds < 1) throw Error(expected_found("--seeds", ">= 1", std::to_string(a.seeds)));
   // the file as given, once: its warnings, and its errors before the batch starts
   report_warnings(experiment::load_scenario(data_path(a.scenario), opt.overrides).warnings);
+  experiment::prepare_output_folder(a.out);  // before the runs, not after them
   ProgressBar bar("table2");
   std::size_t studies_total = 0;
   opt.batch.progress = [&](std::size_t done, std::size_t total) {

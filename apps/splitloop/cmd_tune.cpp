@@ -2,32 +2,27 @@
 // the scenario's robot, uncertainty, reference and placement, with the margin
 // per joint (docs/controller.md, "Choosing W_max").
 
-#include <chrono>
-#include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
-#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/outputs.hpp"
 #include "splitloop/experiment/paths.hpp"
 #include "splitloop/experiment/tuning_io.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
 namespace {
 
 struct TuneArgs {
-  std::string scenario, out;
+  std::string scenario, out, errors_from;
   std::vector<std::string> set;
   tuning::TuningOptions options;
   double step_ms = 1.0;
   double model_error_pct = 0.0;
+  double sigmas = 3.0;
 };
 
 std::string fixed(double x, int digits) {
@@ -36,55 +31,61 @@ std::string fixed(double x, int digits) {
   return s.str();
 }
 
-int run(TuneArgs a) {
-  std::vector<experiment::Override> overrides;
-  for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
-  const experiment::TuningInput in = experiment::load_for_tuning(a.scenario, overrides);
-  report_warnings(in.scenario.warnings);
-  const experiment::Scenario& sc = in.scenario;
-  a.options.step_s = a.step_ms * 1e-3;
-  const tuning::TuningProblem problem = experiment::tuning_problem(sc, a.model_error_pct);
-  const auto t0 = std::chrono::steady_clock::now();
-  const tuning::TuningResult r = tuning::tune(problem, a.options);
-  // the one robot the scenario simulates, for its own margin
-  tuning::TuningOptions one = a.options;
-  one.samples = 1;
-  std::optional<tuning::TuningResult> own;
-  std::string own_error;
-  try {
-    own = tuning::tune(experiment::tuning_problem(sc), one);
-  } catch (const Error& e) {  // the box may be certified where the simulated robot is not
-    own_error = e.what();
+/// The error box the user stated: none (the scenario's profile), one
+/// percentage for every parameter, or an identification's per joint.
+std::vector<double> error_box(const TuneArgs& a, int n) {
+  if (!a.errors_from.empty())
+    return experiment::model_error_from_identification(a.errors_from, n, a.sigmas);
+  if (a.model_error_pct > 0) return std::vector<double>(static_cast<std::size_t>(n), a.model_error_pct);
+  return {};
+}
+
+std::string box_text(const TuneArgs& a, const std::vector<double>& box) {
+  if (box.empty()) return "the uncertainty profile and corners of its box";
+  if (a.errors_from.empty())
+    return cat("the model with every parameter off by up to ", a.model_error_pct, " %");
+  std::string s = cat("the model off by up to ", a.sigmas, " sigma of ", a.errors_from, " per joint (");
+  for (std::size_t i = 0; i < box.size(); ++i) s += cat(i ? ", " : "", fixed(box[i], 2), " %");
+  return s + ")";
+}
+
+/// A box too large for the arm: say so, for which link, and what would pass.
+[[noreturn]] void explain_coupling(const TuneArgs& a, const experiment::TuningInput& in,
+                                   const std::vector<double>& box, const tuning::CouplingError& e) {
+  const dynamics::Model& m = *in.scenario.model;
+  std::ostringstream os;
+  os << "tune: " << (box.empty() ? std::string("the scenario's uncertainty profile") : box_text(a, box))
+     << " is too large an error box for this arm at margin "
+     << a.options.margin << ": joint " << e.joint + 1 << " ('" << m.joint(e.joint).name
+     << "') feels joint " << e.by + 1 << "'s error through G = B^-1 B^ (|G_" << e.joint + 1
+     << e.by + 1 << "| up to " << fixed(e.coupling, 3) << "; spectral radius " << fixed(e.radius, 2)
+     << " of margin k C, which must be below 1): its link is light beside the others, so a "
+        "parameter error of that size elsewhere is a large acceleration error there";
+  if (!box.empty()) {
+    const double scale = experiment::largest_passing_scale(in, box, a.options);
+    if (scale > 0)
+      os << ". About " << fixed(100 * scale, 0) << " % of this box passes"
+         << (a.errors_from.empty() ? cat(" (--model-error-pct ", fixed(a.model_error_pct * scale, 2), ")")
+                                   : cat(" (--sigmas ", fixed(a.sigmas * scale, 2), ")"));
+    else
+      os << ". Not even 1 % of this box passes";
   }
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  os << "; an identified model's own error box (identify --json, then tune --model-error-from) is "
+        "usually far smaller than a flat percentage; or lower --margin (docs/controller.md, "
+        "\"Choosing W_max\")";
+  throw Error(os.str());
+}
 
-  const int n = sc.model->nv();
-  std::cout << "tune '" << sc.name << "': " << control::to_string(sc.reference.type)
-            << " reference over " << sc.duration_s << " s (" << r.grid_points << " points, "
-            << r.excluded_points << " next to a sign reversal or corner left out of F), "
-            << node::to_string(sc.placement) << " placement";
-  if (sc.placement == node::Placement::kSplit)
-    std::cout << ", model term up to " << fixed(problem.model_term_age_s * 1e3, 1) << " ms old";
-  if (sc.placement == node::Placement::kCentral)
-    std::cout << " (its delay is inside the loop, which no bound on s'' covers: W_max as for a "
-                 "fresh model)";
-  std::cout << "\n" << r.samples << " true robots: ";
-  if (a.model_error_pct > 0)
-    std::cout << "the model with every parameter off by up to " << a.model_error_pct << " %";
-  else
-    std::cout << "the uncertainty profile and " << r.samples - 1 << " corners of its box";
-  std::cout << "; alpha* " << problem.alpha_star << ", beta " << problem.beta << " 1/s, "
-            << (problem.form == control::SosmForm::kPaper ? "paper" : "compensated")
-            << " form, margin " << a.options.margin << "; " << fixed(seconds, 2) << " s\n\n";
-
+void print_table(const experiment::TuneOutcome& t, const experiment::TuningInput& in) {
+  const tuning::TuningResult& r = t.result;
+  const int n = in.scenario.model->nv();
+  const bool given = t.given_margin.size() == n;
   const auto col = [](std::ostream& os, int w) -> std::ostream& { return os << std::setw(w); };
   std::cout << std::left << std::setw(8) << "joint" << std::right;
   for (const char* h :
        {"F fresh", "F", "G1", "G2", "W needed", "W_max", "margin", "eta jump", "age jump"})
     col(std::cout, 11) << h;
   col(std::cout, 13) << "run's plant";
-  const bool given = in.given_w_max.size() == n;
   if (given) col(std::cout, 12) << "given W_max" << std::setw(8) << "margin";
   std::cout << "\n" << std::left << std::setw(8) << "" << std::right;
   for (const char* u : {"rad/s3", "rad/s3", "", "", "rad/s3", "rad/s3", "", "rad/s2", "rad/s2"})
@@ -92,32 +93,17 @@ int run(TuneArgs a) {
   col(std::cout, 13) << "margin";
   if (given) col(std::cout, 12) << "rad/s3";
   std::cout << "\n";
-  // written with 4 significant digits, rounded up: the margins stay as chosen
-  Vec w_max = r.w_max;
-  for (int i = 0; i < n; ++i) {
-    const double unit = std::pow(10.0, std::floor(std::log10(w_max[i])) - 3);
-    char text[32];
-    std::snprintf(text, sizeof text, "%.4g", std::ceil(w_max[i] / unit) * unit);
-    w_max[i] = std::strtod(text, nullptr);  // 814.3, not 814.3000000000001
-  }
-  const Vec chosen = r.margin_of(w_max);
-  const Vec theirs = given ? r.margin_of(in.given_w_max) : Vec();
-  const Vec on_own = own ? own->margin_of(w_max) : Vec::Zero(n);
   for (int i = 0; i < n; ++i) {
     std::cout << std::left << std::setw(8) << i + 1 << std::right;
-    col(std::cout, 11) << fixed(r.f_model[i], 1);
-    col(std::cout, 11) << fixed(r.f[i], 1);
-    col(std::cout, 11) << fixed(r.g_min[i], 3);
-    col(std::cout, 11) << fixed(r.g_max[i], 3);
-    col(std::cout, 11) << fixed(r.w_required[i], 0);
-    col(std::cout, 11) << fixed(w_max[i], 0);
-    col(std::cout, 11) << fixed(chosen[i], 2);
-    col(std::cout, 11) << fixed(r.eta_jump[i], 2);
-    col(std::cout, 11) << fixed(r.age_jump[i], 2);
-    col(std::cout, 13) << (own ? fixed(on_own[i], 2) : std::string("-"));
+    for (const auto& [x, digits] :
+         {std::pair{r.f_model[i], 1}, {r.f[i], 1}, {r.g_min[i], 3}, {r.g_max[i], 3},
+          {r.w_required[i], 0}, {t.w_max[i], 0}, {t.margin[i], 2}, {r.eta_jump[i], 2},
+          {r.age_jump[i], 2}})
+      col(std::cout, 11) << fixed(x, digits);
+    col(std::cout, 13) << (t.own_error.empty() ? fixed(t.own_margin[i], 2) : std::string("-"));
     if (given) {
       col(std::cout, 12) << fixed(in.given_w_max[i], 0);
-      col(std::cout, 8) << fixed(theirs[i], 2);
+      col(std::cout, 8) << fixed(t.given_margin[i], 2);
     }
     std::cout << "\n";
   }
@@ -130,25 +116,64 @@ int run(TuneArgs a) {
             << ", solved as coupling); margin: W_max over the sufficient bound with the other "
                "joints at their W_max (< 1: not certified); run's plant: the margin on the one "
                "robot the scenario simulates\n";
-  if (!own) std::cout << "the run's plant is not certified: " << own_error << "\n";
+  if (!t.own_error.empty()) std::cout << "the run's plant is not certified: " << t.own_error << "\n";
+}
 
-  if (!a.out.empty()) {
-    std::ostringstream cmd;
-    cmd << "splitloop tune " << a.scenario;
-    for (const auto& s : a.set) cmd << " --set " << s;
-    if (a.options.margin != tuning::TuningOptions{}.margin) cmd << " --margin " << a.options.margin;
-    if (a.model_error_pct > 0) cmd << " --model-error-pct " << a.model_error_pct;
-    std::vector<std::string> comment = {
-        cat("W_max written by `", cmd.str(), "` (docs/controller.md, \"Choosing W_max\")."),
-        cat("Margin per joint over the sufficient bound:")};
-    for (int i = 0; i < n; ++i) comment.back() += cat(i ? ", " : " ", fixed(chosen[i], 2));
-    experiment::prepare_output_file(a.out);
-    experiment::write_file(
-        a.out, experiment::tuned_scenario(sc, a.scenario, overrides, w_max, a.out, comment));
-    const experiment::Scenario check = experiment::load_scenario(a.out);  // it must load as written
-    std::cout << "wrote " << a.out << " (" << check.name << ", law sosm, W_max for "
-              << check.model->nv() << " joints)\n";
+void write_tuned(const TuneArgs& a, const experiment::TuningInput& in,
+                 const std::vector<experiment::Override>& overrides,
+                 const experiment::TuneOutcome& t) {
+  std::ostringstream cmd;
+  cmd << "splitloop tune " << a.scenario;
+  for (const auto& s : a.set) cmd << " --set " << s;
+  if (a.options.margin != tuning::TuningOptions{}.margin) cmd << " --margin " << a.options.margin;
+  if (a.model_error_pct > 0) cmd << " --model-error-pct " << a.model_error_pct;
+  if (!a.errors_from.empty()) cmd << " --model-error-from " << a.errors_from << " --sigmas " << a.sigmas;
+  std::vector<std::string> comment = {
+      cat("W_max written by `", cmd.str(), "` (docs/controller.md, \"Choosing W_max\")."),
+      cat("Margin per joint over the sufficient bound:")};
+  for (int i = 0; i < t.margin.size(); ++i) comment.back() += cat(i ? ", " : " ", fixed(t.margin[i], 2));
+  experiment::prepare_output_file(a.out);
+  experiment::write_file(a.out, experiment::tuned_scenario(in.scenario, a.scenario, overrides,
+                                                           t.w_max, a.out, comment));
+  const experiment::Scenario check = experiment::load_scenario(a.out);  // it must load as written
+  std::cout << "wrote " << a.out << " (" << check.name << ", law sosm, W_max for "
+            << check.model->nv() << " joints)\n";
+}
+
+int run(TuneArgs a) {
+  if (a.model_error_pct > 0 && !a.errors_from.empty())
+    throw Error(expected_found("tune", "one error box: --model-error-pct or --model-error-from",
+                               "both"));
+  std::vector<experiment::Override> overrides;
+  for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
+  const experiment::TuningInput in = experiment::load_for_tuning(a.scenario, overrides);
+  report_warnings(in.scenario.warnings);
+  if (!a.out.empty()) experiment::prepare_output_file(a.out);  // before the work, not after
+  const experiment::Scenario& sc = in.scenario;
+  a.options.step_s = a.step_ms * 1e-3;
+  const std::vector<double> box = error_box(a, sc.model->nv());
+  experiment::TuneOutcome t;
+  try {
+    t = experiment::tune_scenario(in, box, a.options);
+  } catch (const tuning::CouplingError& e) {
+    explain_coupling(a, in, box, e);
   }
+  const tuning::TuningResult& r = t.result;
+  std::cout << "tune '" << sc.name << "': " << control::to_string(sc.reference.type)
+            << " reference over " << sc.duration_s << " s (" << r.grid_points << " points, "
+            << r.excluded_points << " next to a sign reversal or corner left out of F), "
+            << node::to_string(sc.placement) << " placement";
+  if (sc.placement == node::Placement::kSplit)
+    std::cout << ", model term up to " << fixed(t.problem.model_term_age_s * 1e3, 1) << " ms old";
+  if (sc.placement == node::Placement::kCentral)
+    std::cout << " (its delay is inside the loop, which no bound on s'' covers: W_max as for a "
+                 "fresh model)";
+  std::cout << "\n" << r.samples << " true robots: " << box_text(a, box) << "; alpha* "
+            << t.problem.alpha_star << ", beta " << t.problem.beta << " 1/s, "
+            << control::to_string(t.problem.form) << " form, margin " << a.options.margin << "; "
+            << fixed(t.seconds, 2) << " s\n\n";
+  print_table(t, in);
+  if (!a.out.empty()) write_tuned(a, in, overrides, t);
   return 0;
 }
 
@@ -174,6 +199,13 @@ Command add_tune_command(CLI::App& app) {
                   "tune for the model with every parameter off by up to this much, not for the "
                   "scenario's plant profile (an identified model's error)")
       ->check(CLI::Range(0.0, 99.0));
+  cmd->add_option("--model-error-from", a->errors_from,
+                  "tune for the model off per joint by what identify found: --sigmas times each "
+                  "joint's relative standard deviation in identify --json's file")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--sigmas", a->sigmas, "with --model-error-from: the box in standard deviations")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 100.0));
   cmd->add_option("--step-ms", a->step_ms, "grid along the reference [ms]")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 100.0));

@@ -9,6 +9,7 @@ namespace splitloop::app {
 
 using Command = std::function<int()>;
 
+Command add_init_command(CLI::App& app);
 Command add_model_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
 Command add_table2_command(CLI::App& app);

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
     splitloop::app::Command run = make(app);
     commands[app.get_subcommands({})[before]] = std::move(run);
   };
+  add(&splitloop::app::add_init_command);
   add(&splitloop::app::add_model_command);
   add(&splitloop::app::add_run_command);
   add(&splitloop::app::add_table2_command);

@@ -23,8 +23,15 @@ fs::path current_folder() {
 /// A folder exists (creating it and its parents) and is writable.
 void writable_folder(const fs::path& dir, const std::string& what) {
   std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
-    throw Error(cat("cannot write ", what, ": '", dir.string(), "' is a file, not a folder"));
+  // the deepest part of the path that exists must be a folder
+  for (fs::path p = dir; !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p, ec)) {
+      if (!fs::is_directory(p, ec))
+        throw Error(cat("cannot write ", what, ": '", p.string(), "' is a file, not a folder"));
+      break;
+    }
+    if (p == p.parent_path()) break;
+  }
   fs::create_directories(dir, ec);
   if (ec) throw Error(cat("cannot write ", what, ": cannot create the folder '", dir.string(),
                           "': ", ec.message()));

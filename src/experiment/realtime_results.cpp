@@ -35,6 +35,7 @@ nlohmann::json rc_summary(const Scenario& sc, const node::RcRobotResult& r,
   outcome.metrics = metrics;
   nlohmann::json j = summary_json(outcome);
   j["mode"] = "real time";
+  j["wall_s"] = run.wall_s;  // the process's run, handshake included (virtual time: its compute)
   j["robot_id"] = r.robot_id;
   j["received"] = to_json(r.link.received);
   j["unrouted"] = to_json(run.unrouted);  // the RC process's, shared by its robots

@@ -1,7 +1,13 @@
 #include "splitloop/experiment/tuning_io.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/experiment/system.hpp"
@@ -64,16 +70,61 @@ tuning::TuningProblem tuning_problem(const Scenario& sc, double model_error_pct)
   if (!(model_error_pct >= 0.0 && model_error_pct < 100.0))
     throw Error(
         expected_found("tune: model error", "a percentage in [0, 100)", cat(model_error_pct)));
+  return tuning_problem(sc, model_error_pct > 0.0
+                                ? std::vector<double>(static_cast<std::size_t>(sc.model->nv()),
+                                                      model_error_pct)
+                                : std::vector<double>());
+}
+
+std::vector<double> model_error_from_identification(const std::string& file, int joints,
+                                                    double sigmas) {
+  if (!(sigmas > 0.0)) throw Error(expected_found("--sigmas", "> 0", cat(sigmas)));
+  std::ifstream in(file);
+  if (!in) throw Error(cat("cannot read '", file, "'"));
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw Error(cat(file, ": not JSON: ", e.what()));
+  }
+  const auto missing = [&](const std::string& what) {
+    return Error(expected_found(file, cat(what, " (splitloop identify --json writes it)"), "none"));
+  };
+  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_array()) throw missing("\"joints\"");
+  if (static_cast<int>(j["joints"].size()) != joints)
+    throw Error(expected_found(cat(file, ": joints"), cat(joints, " (the model's)"),
+                               cat(j["joints"].size())));
+  std::vector<double> out;
+  for (const nlohmann::json& joint : j["joints"]) {
+    if (!joint.is_object() || !joint.contains("relative_std_pct") ||
+        !joint["relative_std_pct"].is_number())
+      throw missing("each joint's relative_std_pct");
+    const double pct = sigmas * joint["relative_std_pct"].get<double>();
+    if (!(pct >= 0.0 && pct < 100.0))
+      throw Error(expected_found(cat(file, ": ", joint.value("name", std::string("a joint")),
+                                     "'s error box (", sigmas, " sigma)"),
+                                 "a percentage below 100", cat(pct)));
+    out.push_back(pct);
+  }
+  return out;
+}
+
+tuning::TuningProblem tuning_problem(const Scenario& sc,
+                                     const std::vector<double>& model_error_pct_per_joint) {
+  const bool stated = !model_error_pct_per_joint.empty();
+  if (stated && static_cast<int>(model_error_pct_per_joint.size()) != sc.model->nv())
+    throw Error(expected_found("tune: model error per joint", cat(sc.model->nv(), " values"),
+                               cat(model_error_pct_per_joint.size())));
   tuning::TuningProblem p;
   p.model = sc.model->spec();
   p.plant = sc.plant_model->spec();
   p.uncertainty = sc.uncertainty;
   // sample 0: the run's plant
   p.uncertainty.seed = plant_parameter_seed(sc);
-  if (model_error_pct > 0.0) {
+  if (stated) {
     p.plant = p.model;
     plant::UncertaintyProfile box;
-    box.random_parameter_pct = model_error_pct;
+    box.random_parameter_pct_per_joint = model_error_pct_per_joint;
     box.stribeck_ratio = sc.uncertainty.stribeck_ratio;
     box.stribeck_velocity = sc.uncertainty.stribeck_velocity;
     box.sign_smoothing = sc.uncertainty.sign_smoothing;
@@ -93,6 +144,63 @@ tuning::TuningProblem tuning_problem(const Scenario& sc, double model_error_pct)
   // leaves is uncertainty the gains must dominate (the plant keeps it all)
   p.model = control::compensated_model(std::move(p.model), 0.0, sc.coulomb_fraction);
   return p;
+}
+
+Vec round_up(const Vec& w, int digits) {
+  Vec out = w;
+  for (int i = 0; i < w.size(); ++i) {
+    if (!(w[i] > 0.0) || !std::isfinite(w[i])) continue;
+    const double unit = std::pow(10.0, std::floor(std::log10(w[i])) - (digits - 1));
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*g", digits, std::ceil(w[i] / unit) * unit);
+    out[i] = std::strtod(text, nullptr);
+  }
+  return out;
+}
+
+TuneOutcome tune_scenario(const TuningInput& in, const std::vector<double>& error_box,
+                          const tuning::TuningOptions& options) {
+  const Scenario& sc = in.scenario;
+  const auto t0 = std::chrono::steady_clock::now();
+  TuneOutcome out;
+  out.problem = tuning_problem(sc, error_box);
+  out.result = tuning::tune(out.problem, options);
+  out.w_max = round_up(out.result.w_max);
+  out.margin = out.result.margin_of(out.w_max);
+  if (in.given_w_max.size() == sc.model->nv()) out.given_margin = out.result.margin_of(in.given_w_max);
+  // the one robot the scenario simulates, for its own margin
+  tuning::TuningOptions one = options;
+  one.samples = 1;
+  try {
+    out.own_margin = tuning::tune(tuning_problem(sc), one).margin_of(out.w_max);
+  } catch (const Error& e) {  // the box may be certified where the simulated robot is not
+    out.own_error = e.what();
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+double largest_passing_scale(const TuningInput& in, const std::vector<double>& error_box,
+                             const tuning::TuningOptions& options) {
+  tuning::TuningOptions quick = options;
+  quick.samples = std::min(options.samples, 16);
+  const auto passes = [&](double scale) {
+    std::vector<double> box = error_box;
+    for (double& x : box) x *= scale;
+    try {
+      (void)tuning::tune(tuning_problem(in.scenario, box), quick);
+      return true;
+    } catch (const tuning::CouplingError&) {
+      return false;
+    }
+  };
+  double lo = 0.01, hi = 1.0;
+  if (!passes(lo)) return 0.0;
+  while (hi - lo > 0.02 * hi) {
+    const double mid = std::sqrt(lo * hi);  // the coupling grows like the box: bisect its log
+    (passes(mid) ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 std::string tuned_scenario(const Scenario& sc, const std::string& path,

@@ -4,6 +4,7 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
@@ -114,6 +115,38 @@ double Estimate::relative_std_pct(int i) const {
   return x > 0.0 ? 100.0 * std_dev[i] / x : std::numeric_limits<double>::infinity();
 }
 
+JointUncertainty joint_uncertainty(const Estimate& e, int joints) {
+  JointUncertainty u;
+  u.relative_std_pct.assign(static_cast<std::size_t>(joints), 0.0);
+  u.left_out.resize(static_cast<std::size_t>(joints));
+  const dynamics::ParameterLayout& L = e.base.layout;
+  for (int i = 0; i < e.base.rank; ++i) {
+    const int k = e.base.independent[static_cast<std::size_t>(i)];
+    const int joint = k < L.viscous(0)    ? k / dynamics::kInertialParams
+                      : k < L.offset_of(0) ? (k - L.viscous(0)) / dynamics::kFrictionParams
+                                           : k - L.offset_of(0);
+    if (joint < 0 || joint >= joints) continue;
+    const auto j = static_cast<std::size_t>(joint);
+    const double pct = e.relative_std_pct(i);
+    // its largest share of any joint's torque
+    double share = 0.0;
+    for (int t = 0; t < e.torque_rms.size(); ++t)
+      if (e.torque_rms[t] > 0.0)
+        share = std::max(share, 100.0 * std::abs(e.value[i]) * e.column_rms(t, i) / e.torque_rms[t]);
+    char text[32];
+    if (share < 0.1) {
+      std::snprintf(text, sizeof text, "%.2g", share);
+      u.left_out[j].push_back(cat(e.base.describe(i), " (", text, " % of the torque)"));
+    } else if (pct > 100.0) {
+      std::snprintf(text, sizeof text, "%.3g", pct);
+      u.left_out[j].push_back(cat(e.base.describe(i), " (relative deviation ", text, " %)"));
+    } else {
+      u.relative_std_pct[j] = std::max(u.relative_std_pct[j], pct);
+    }
+  }
+  return u;
+}
+
 namespace {
 
 /// Sample k's state.
@@ -176,6 +209,23 @@ Estimate estimate(const dynamics::Model& prior, const Prepared& d, const Identif
   // Columns scaled to unit norm (units, not excitation, make them differ by
   // orders of magnitude); the rank is judged on the scaled columns, x = S z.
   Eigen::VectorXd S = W.colwise().norm();
+  {  // each parameter's reach into each joint's torque (joint_uncertainty)
+    const int joints = d.n;
+    e.column_rms = Eigen::MatrixXd::Zero(joints, r);
+    e.torque_rms = Eigen::VectorXd::Zero(joints);
+    Eigen::VectorXd rows = Eigen::VectorXd::Zero(joints);
+    for (Eigen::Index k = 0; k < W.rows(); ++k) {
+      const int j = joint[static_cast<std::size_t>(k)];
+      e.column_rms.row(j) += W.row(k).cwiseAbs2();
+      e.torque_rms[j] += y[k] * y[k];
+      rows[j] += 1.0;
+    }
+    for (int j = 0; j < joints; ++j)
+      if (rows[j] > 0) {
+        e.column_rms.row(j) = (e.column_rms.row(j) / rows[j]).cwiseSqrt();
+        e.torque_rms[j] = std::sqrt(e.torque_rms[j] / rows[j]);
+      }
+  }
   for (int c = 0; c < r; ++c) S[c] = S[c] > 0.0 ? 1.0 / S[c] : 1.0;
   W = W * S.asDiagonal();
 

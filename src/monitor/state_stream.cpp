@@ -50,14 +50,19 @@ std::string StateStream::json(std::uint32_t robot_id, const node::StateSnapshot&
 void StateStream::run() {
   std::vector<double> last(live_.robots.size(), -1.0);
   node::StateSnapshot s;
+  const auto send = [&](std::size_t i) {
+    last[i] = s.t;
+    const std::string text = json(live_.robots[i].robot_id, s);
+    if (socket_.send_to({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, to_))
+      sent_.fetch_add(1, std::memory_order_relaxed);
+  };
   while (!stop_.load()) {
     for (std::size_t i = 0; i < live_.robots.size(); ++i) {
       const node::RcRobotLive& r = live_.robots[i];
+      // the run's first period before any later state: the stream starts where the run does
+      if (last[i] < 0 && r.first.read(s)) send(i);
       if (!r.state.read(s) || s.t == last[i]) continue;
-      last[i] = s.t;
-      const std::string text = json(r.robot_id, s);
-      if (socket_.send_to({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, to_))
-        sent_.fetch_add(1, std::memory_order_relaxed);
+      send(i);
     }
     std::this_thread::sleep_for(std::chrono::nanoseconds(period_));
   }

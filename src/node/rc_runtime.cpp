@@ -248,6 +248,7 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
         r.tick.command_age < 0 ? -1 : static_cast<double>(r.tick.command_age) * 1e-6;
     st.safe = r.tick.safe;
     live_->robots[r.index].state.publish(st);
+    if (t == 0) live_->robots[r.index].first.publish(st);
   }
   if (config_.log) {
     const control::Tracker* law = r.node.tracker();  // central: the law runs on the MC
@@ -309,6 +310,7 @@ RcRunResult RcRuntime::finish() {
             const net::Endpoint&, TimeNs) { ++robots_[static_cast<std::size_t>(i)]->late; });
   for (std::size_t i = 0; i < robots_.size(); ++i) publish(i, i == 0);
   RcRunResult out;
+  out.wall_s = to_seconds(rt::now() - started_);
   out.rt = rt_report_;
   out.cycles = task_ ? task_->stats() : rt::CycleStats{};
   out.unrouted = unrouted_;

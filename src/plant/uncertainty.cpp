@@ -32,12 +32,17 @@ bool physical(const dynamics::BodyParameters& b) {
              .eigenvalues()[0] > 0.0;
 }
 
-void perturb_parameters(dynamics::ModelSpec& spec, double pct, std::uint64_t seed) {
-  if (!(pct < 100.0))
-    throw Error(expected_found("uncertainty random_parameter_pct", "< 100", cat(pct)));
+void perturb_parameters(dynamics::ModelSpec& spec, const std::vector<double>& per_joint,
+                        std::uint64_t seed) {
+  for (double pct : per_joint)
+    if (!(pct >= 0.0 && pct < 100.0))
+      throw Error(expected_found("uncertainty random_parameter_pct", "in [0, 100)", cat(pct)));
   Rng rng(Rng::derive(seed, 1));  // its own stream: random_pct's draws stay as they were
+  double pct = 0.0;
   const auto factor = [&] { return 1.0 + rng.uniform(-pct, pct) / 100.0; };
-  for (dynamics::JointSpec& j : spec.joints) {
+  for (std::size_t joint = 0; joint < spec.joints.size(); ++joint) {
+    dynamics::JointSpec& j = spec.joints[joint];
+    pct = per_joint[joint];
     const dynamics::BodyParameters b = dynamics::body_parameters(j.inertial);
     dynamics::BodyParameters drawn = b;
     int tries = 0;
@@ -101,7 +106,14 @@ dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified, const Uncerta
     f.stribeck_static = p.stribeck_ratio * f.coulomb;
     f.sign_smoothing = p.sign_smoothing;
   }
-  if (p.random_parameter_pct > 0.0) perturb_parameters(spec, p.random_parameter_pct, p.seed);
+  if (!p.random_parameter_pct_per_joint.empty()) {
+    if (p.random_parameter_pct_per_joint.size() != n)
+      throw Error(expected_found("uncertainty random_parameter_pct per joint",
+                                 cat(n, " values"), cat(p.random_parameter_pct_per_joint.size())));
+    perturb_parameters(spec, p.random_parameter_pct_per_joint, p.seed);
+  } else if (p.random_parameter_pct > 0.0) {
+    perturb_parameters(spec, std::vector<double>(n, p.random_parameter_pct), p.seed);
+  }
   return spec;
 }
 

@@ -313,13 +313,23 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
   const auto solve = [&](double factor) {
     const Mat mkc = (factor * k).asDiagonal() * res.coupling;
     const double radius = mkc.eigenvalues().cwiseAbs().maxCoeff();
-    if (!(radius < 1.0))
-      throw Error(expected_found(
-          "tune: the coupling between joints, max |G_ij| W_max,j",
-          cat("weak enough that some W_max dominates it with margin ", factor,
-              " (spectral radius of margin k C < 1)"),
-          cat("radius ", radius,
-              ": the model's inertia is too far from the robot's (or lower --margin)")));
+    if (!(radius < 1.0)) {
+      int worst_i = 0, worst_j = 1 % n;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          if (i != j && mkc(i, j) > mkc(worst_i, worst_j)) {
+            worst_i = i;
+            worst_j = j;
+          }
+      throw CouplingError(
+          expected_found("tune: the coupling between joints, max |G_ij| W_max,j",
+                         cat("weak enough that some W_max dominates it with margin ", factor,
+                             " (spectral radius of margin k C < 1)"),
+                         cat("radius ", radius, " (most: joint ", worst_i + 1, " by joint ",
+                             worst_j + 1, ", |G| up to ", res.coupling(worst_i, worst_j),
+                             "): the uncertainty box is too large for this arm")),
+          radius, worst_i, worst_j, res.coupling(worst_i, worst_j));
+    }
     return Vec(
         (Mat::Identity(n, n) - mkc).partialPivLu().solve(Vec(factor * k.cwiseProduct(res.f))));
   };

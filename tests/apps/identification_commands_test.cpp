@@ -15,6 +15,7 @@
 namespace splitloop {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 const std::string kBin = SPLITLOOP_BIN;
@@ -107,11 +108,20 @@ TEST(TuneCommand, PrintsTheMarginsAndWritesAScenarioThatRuns) {
                 "/tuned.yaml --no-csv --set duration_s=1 --set settling_s=0.5 --out " + dir +
                 "/run");
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  // the Panda's CAD model, 30 % off: no W_max can be certified, and it says why
+  // the Panda's CAD model, 30 % off: no W_max can be certified, and it says
+  // why (the box, not the model) and for which link
   r = test::run(kBin + " tune " + test::source_path("config/experiments/panda_true_plant.yaml") +
                 " --samples 4");
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("too far from the robot"));
+  EXPECT_THAT(r.out, HasSubstr("uncertainty profile is too large an error box for this arm"));
+  EXPECT_THAT(r.out, HasSubstr("joint 7 ('panda_joint7') feels joint"));
+  // a stated box that is too large: what would pass, computed
+  r = test::run(kBin + " tune " + test::source_path("config/experiments/panda_true_plant.yaml") +
+                " --samples 4 --set plant.urdf=" + test::robot_path("panda.urdf") +
+                " --model-error-pct 40");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_THAT(r.out, AllOf(HasSubstr("every parameter off by up to 40 % is too large"),
+                           HasSubstr("% of this box passes (--model-error-pct ")));
 }
 
 TEST(TuneCommand, BadInputIsNamed) {

@@ -95,8 +95,11 @@ TEST(Monitoring, MetricsOfBothSidesAndTheStateStreamWhileTheyRun) {
   EXPECT_GT(rc2.at(R"(splitloop_rc_round_trip_seconds_bucket{robot="1",le="0.001"})"),
             0.9 * rc2.at(rtt));
 
-  // ~100 states a second of the run, in order, tracking the sinusoid
+  // ~100 states a second of the run, in order, tracking the sinusoid,
+  // from the run's first period (where the largest error often is)
   EXPECT_GT(states.size(), 150u);
+  ASSERT_FALSE(states.empty());
+  EXPECT_EQ(states.front()["timestamp"], 0.0);
   double last = -1, worst = 0;
   for (const auto& j : states) {
     ASSERT_TRUE(j.contains("robot_1")) << j.dump();

@@ -69,9 +69,28 @@ struct Estimate {
   Eigen::VectorXd sigma;      // residual sigma per joint (ordinary least squares) [N m]
   double condition = 0.0;     // of the weighted base regressor, columns scaled to unit norm
   std::size_t equations = 0;  // joint-torque equations used
+  /// Per joint, the RMS over its equations of each base regressor column
+  /// (joints x base parameters) and of its torque: |value_i| column_rms(j, i)
+  /// / torque_rms(j) is base parameter i's share of joint j's torque.
+  Eigen::MatrixXd column_rms;
+  Eigen::VectorXd torque_rms;
   /// Relative standard deviation of base parameter i [%].
   double relative_std_pct(int i) const;
 };
+
+/// How well each joint's parameters were identified: per joint, the largest
+/// relative standard deviation [%] of the base parameters led by its body's
+/// inertial parameters or its friction (a base parameter belongs to the
+/// standard parameter behind it), among those that matter. Left out, and
+/// named: a parameter whose share of the torque is below 0.1 % (a product of
+/// inertia near 0: its relative deviation says nothing, and its absolute one
+/// moves no torque), and one whose relative deviation exceeds 100 % (a value
+/// the data does not determine).
+struct JointUncertainty {
+  std::vector<double> relative_std_pct;            // per joint; 0: nothing that matters
+  std::vector<std::vector<std::string>> left_out;  // per joint: "XZ2 (0.004 % of the torque)"
+};
+JointUncertainty joint_uncertainty(const Estimate& estimate, int joints);
 
 /// Throws splitloop::Error when the samples do not excite the base
 /// parameters (rank-deficient regressor: name the ones missing).

@@ -95,6 +95,7 @@ struct RcRunResult {
   std::uint64_t send_failures = 0;  // datagrams the kernel did not take from the batch
   rt::CycleStats cycles;
   rt::RtReport rt;
+  double wall_s = 0.0;  // from begin() to finish(), the handshake included [s]
   bool ok = true;
 };
 

@@ -128,6 +128,9 @@ struct RcRobotLive {
   LiveValue safe_entries, resumes, safe, sensor_faults;
   LiveHistogram round_trip;  // a sample sent to its command's kernel arrival
   LiveState state;
+  /// The run's first period's state, kept: a watcher that samples `state`
+  /// at its own rate would miss the start, where the largest error often is.
+  LiveState first;
 };
 
 struct RcLive {

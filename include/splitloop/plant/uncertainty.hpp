@@ -33,6 +33,9 @@ struct UncertaintyProfile {
   /// [1 - p/100, 1 + p/100], drawn from `seed`; a body whose draw is not
   /// physical (pseudo-inertia not positive definite) is drawn again.
   double random_parameter_pct = 0.0;
+  /// The same bound per joint (its body and its friction), size n, in place
+  /// of the one above when given: an identification's per-joint certainty.
+  std::vector<double> random_parameter_pct_per_joint;
   std::uint64_t seed = 0;
 
   // Effects the identified model lacks.

@@ -26,6 +26,7 @@
 
 #include "splitloop/control/laws.hpp"
 #include "splitloop/control/reference.hpp"
+#include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/model.hpp"
 #include "splitloop/plant/uncertainty.hpp"
 
@@ -75,10 +76,23 @@ struct TuningResult {
   Vec margin_of(const Vec& w) const;
 };
 
+/// The joints' coupling through G = B^-1 B^ is too strong for any W_max to
+/// dominate with the margin asked for: the uncertainty box is too large for
+/// the arm (a light link, whose column of B^-1 is large, feels every other
+/// link's error). Which pair couples most, for the message a user needs.
+class CouplingError : public splitloop::Error {
+ public:
+  CouplingError(const std::string& what, double radius_, int joint_, int by_, double coupling_)
+      : splitloop::Error(what), radius(radius_), joint(joint_), by(by_), coupling(coupling_) {}
+  double radius;    // spectral radius of margin k C (>= 1)
+  int joint, by;    // 0-based: joint `joint` is coupled most by joint `by`
+  double coupling;  // max |G_joint,by| over the box
+};
+
 /// Samples the uncertainty box and the reference, and chooses W_max. Throws
 /// splitloop::Error when the problem is malformed (sizes, non-finite values)
-/// or the condition cannot be met (alpha* >= 3 G1 / G2 on a joint, or a
-/// coupling too strong for any W_max).
+/// or the condition cannot be met (alpha* >= 3 G1 / G2 on a joint), and
+/// CouplingError when the coupling is too strong for any W_max.
 TuningResult tune(const TuningProblem& problem, const TuningOptions& options = {});
 
 /// The sufficient W_max for F, G1, G2 and alpha* on one joint, without coupling.
