@@ -68,10 +68,16 @@ if(SPLITLOOP_BUILD_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
-# splitloop_module(<name> SOURCES ... DEPS ...): one library per folder of
-# src/, installed and exported as splitloop::<name>.
+# splitloop_module(<name> SOURCES ... DEPS ... PRIVATE_DEPS ... [PACKAGE ...]
+#                  [PC_REQUIRES ...] [PC_LIBS ...]): one library per folder of src/,
+# installed and exported as splitloop::<name>. What a user of this module alone
+# needs, for the installed package (cmake/install.cmake): PACKAGE, the
+# find_dependency() arguments of its external dependencies, one per ';'-list
+# entry ("urdfdom", "PkgConfig;libsodium" as "PKG libsodium"); PC_REQUIRES,
+# their pkg-config names; PC_LIBS, link flags of those that have none. Its
+# splitloop modules come from DEPS and PRIVATE_DEPS.
 function(splitloop_module name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS;PACKAGE;PC_REQUIRES;PC_LIBS" ${ARGN})
   add_library(splitloop_${name} STATIC ${ARG_SOURCES})
   add_library(splitloop::${name} ALIAS splitloop_${name})
   set_target_properties(splitloop_${name} PROPERTIES EXPORT_NAME ${name}
@@ -83,6 +89,23 @@ function(splitloop_module name)
   target_link_libraries(splitloop_${name} PUBLIC ${ARG_DEPS}
                         PRIVATE $<BUILD_INTERFACE:splitloop_warnings> ${ARG_PRIVATE_DEPS})
   set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_${name})
+  splitloop_module_package(${name} "${ARG_DEPS};${ARG_PRIVATE_DEPS}" "${ARG_PACKAGE}"
+                           "${ARG_PC_REQUIRES}" "${ARG_PC_LIBS}")
+endfunction()
+
+# Records what the installed package needs to offer module <name> alone.
+function(splitloop_module_package name deps package pc_requires pc_libs)
+  set(modules "")
+  foreach(d IN LISTS deps)
+    if(d MATCHES "^splitloop::(.+)$")
+      list(APPEND modules ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  set_property(GLOBAL PROPERTY SPLITLOOP_MODULE_${name}_MODULES "${modules}")
+  set_property(GLOBAL PROPERTY SPLITLOOP_MODULE_${name}_PACKAGE "${package}")
+  set_property(GLOBAL PROPERTY SPLITLOOP_MODULE_${name}_PC_REQUIRES "${pc_requires}")
+  set_property(GLOBAL PROPERTY SPLITLOOP_MODULE_${name}_PC_LIBS "${pc_libs}")
+  set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULE_NAMES ${name})
 endfunction()
 
 add_subdirectory(src)

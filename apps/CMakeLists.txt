@@ -1,5 +1,5 @@
 add_executable(splitloop
-  splitloop/main.cpp
+  splitloop/cli.cpp
   splitloop/cmd_init.cpp
   splitloop/cmd_model.cpp
   splitloop/cmd_run.cpp
@@ -20,3 +20,9 @@ endif()
 target_include_directories(splitloop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(splitloop PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              SPLITLOOP_VERSION="${PROJECT_VERSION}")
+# The commands parse flags and print: none of their code is hot (the
+# libraries do the work), and at -O3 the templates of CLI11 and nlohmann-json
+# made them most of the build's time (scripts/demo builds this program alone).
+if(CMAKE_BUILD_TYPE MATCHES "Release|RelWithDebInfo")
+  target_compile_options(splitloop PRIVATE -O0)
+endif()

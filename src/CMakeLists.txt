@@ -10,12 +10,15 @@ target_include_directories(splitloop_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(splitloop_core INTERFACE Eigen3::Eigen)
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_core)
+splitloop_module_package(core "" "Eigen3 3.3 NO_MODULE" "eigen3" "")
 
 splitloop_module(dynamics
   SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
           dynamics/urdf_write.cpp dynamics/regressor.cpp
   DEPS splitloop::core
-  PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml)
+  PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml
+  PACKAGE urdfdom console_bridge
+  PC_REQUIRES urdfdom console_bridge tinyxml)
 
 splitloop_module(plant
   SOURCES plant/simulated_robot.cpp plant/uncertainty.cpp
@@ -25,7 +28,9 @@ if(SPLITLOOP_WITH_MUJOCO)
   splitloop_module(mujoco
     SOURCES mujoco/mujoco_physics.cpp
     DEPS splitloop::plant
-    PRIVATE_DEPS mujoco::mujoco)
+    PRIVATE_DEPS mujoco::mujoco
+    PACKAGE mujoco
+    PC_LIBS -lmujoco)  # Debian's MuJoCo has no .pc file
 endif()
 
 splitloop_module(control
@@ -44,14 +49,18 @@ splitloop_module(tuning
 
 splitloop_module(net
   SOURCES net/channel.cpp net/wire.cpp net/auth.cpp net/udp.cpp net/admission.cpp
-  DEPS splitloop::core PkgConfig::SODIUM)
+  DEPS splitloop::core PkgConfig::SODIUM
+  PACKAGE "PKG SODIUM libsodium"
+  PC_REQUIRES libsodium)
 
 
 
 
 splitloop_module(rt
   SOURCES rt/periodic.cpp rt/child_process.cpp
-  DEPS splitloop::core Threads::Threads)
+  DEPS splitloop::core Threads::Threads
+  PACKAGE Threads
+  PC_LIBS -pthread)
 
 splitloop_module(node
   SOURCES node/nodes.cpp node/run_record.cpp node/cosim.cpp node/link.cpp node/session.cpp node/mc_link.cpp
@@ -62,7 +71,9 @@ splitloop_module(monitor
   SOURCES monitor/prometheus.cpp monitor/metrics_server.cpp monitor/state_stream.cpp
           monitor/health.cpp
   DEPS splitloop::node nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE_DEPS PkgConfig::HTTPLIB)
+  PRIVATE_DEPS PkgConfig::HTTPLIB
+  PACKAGE "nlohmann_json 3" "PKG HTTPLIB cpp-httplib"
+  PC_REQUIRES nlohmann_json cpp-httplib)
 
 if(SPLITLOOP_WITH_DDS)
   # the ROS 2 message types (dds/ros2_msgs.idl), compiled to C by Cyclone DDS's idlc
@@ -79,7 +90,9 @@ if(SPLITLOOP_WITH_DDS)
   splitloop_module(dds
     SOURCES dds/bridge.cpp $<TARGET_OBJECTS:splitloop_dds_types>
     DEPS splitloop::monitor
-    PRIVATE_DEPS CycloneDDS::ddsc)
+    PRIVATE_DEPS CycloneDDS::ddsc
+    PACKAGE CycloneDDS
+    PC_REQUIRES CycloneDDS)
   target_include_directories(splitloop_dds PRIVATE ${SPLITLOOP_DDS_GENERATED})
 endif()
 
@@ -89,9 +102,12 @@ splitloop_module(experiment
           experiment/table2.cpp experiment/table2_results.cpp
           experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
           experiment/identification_io.cpp experiment/tuning_io.cpp experiment/init.cpp
-  DEPS splitloop::node splitloop::identification splitloop::tuning yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+  DEPS splitloop::node splitloop::identification splitloop::tuning yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
+  PACKAGE yaml-cpp "nlohmann_json 3"
+  PC_REQUIRES yaml-cpp nlohmann_json)
 if(SPLITLOOP_WITH_MUJOCO)
   target_link_libraries(splitloop_experiment PUBLIC splitloop::mujoco)
+  set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULE_experiment_MODULES mujoco)
   target_compile_definitions(splitloop_experiment PRIVATE SPLITLOOP_WITH_MUJOCO=1)
 endif()
 
@@ -104,3 +120,10 @@ if(SPLITLOOP_WITH_DDS)
   target_link_libraries(splitloop_all INTERFACE splitloop::dds)
 endif()
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_all)
+set(splitloop_all_modules experiment monitor)
+if(SPLITLOOP_WITH_DDS)
+  list(APPEND splitloop_all_modules dds)
+endif()
+# "splitloop" is the component (and .pc) of everything
+splitloop_module_package(splitloop "" "" "" "")
+set_property(GLOBAL PROPERTY SPLITLOOP_MODULE_splitloop_MODULES "${splitloop_all_modules}")

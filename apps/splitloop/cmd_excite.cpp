@@ -22,13 +22,10 @@
 namespace splitloop::app {
 namespace {
 
-struct ExciteArgs {
-  std::string urdf, out, base;
-  double duration_s = 30.0;
-  identification::ExcitationOptions options;
-};
 
-int run(const ExciteArgs& a) {
+}  // namespace
+
+int run_excite(const ExciteArgs& a) {
   if (!(a.duration_s > 0.0) || !std::isfinite(a.duration_s))
     throw Error(expected_found("--duration-s", "> 0 [s]", cat(a.duration_s)));
   experiment::prepare_output_folder(a.out);  // before the search, not after it
@@ -82,52 +79,6 @@ int run(const ExciteArgs& a) {
             << "/run, then splitloop identify " << a.out << "/run/log.csv --robot " << a.urdf
             << " --out identified.urdf\n";
   return 0;
-}
-
-}  // namespace
-
-Command add_excite_command(CLI::App& app) {
-  auto a = std::make_shared<ExciteArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "excite", "Design an excitation trajectory for identification and the scenario that runs it");
-  cmd->add_option("robot", a->urdf, "the robot's URDF (the prior model)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--out", a->out, "folder for excitation.yaml")->required();
-  cmd->add_option("--duration-s", a->duration_s,
-                  "length of the run (whole periods of about "
-                  "--period-s)")
-      ->capture_default_str();
-  cmd->add_option("--period-s", a->options.period_s, "period of the fundamental")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--harmonics", a->options.harmonics, "harmonics per joint")
-      ->capture_default_str()
-      ->check(CLI::Range(2, 20));
-  cmd->add_option("--seed", a->options.seed, "seed of the search")->capture_default_str();
-  cmd->add_option("--evaluations", a->options.evaluations, "candidates the search evaluates")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--position-margin", a->options.position_margin,
-                  "fraction of each joint's range kept clear at both ends")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.49));
-  cmd->add_option("--velocity-fraction", a->options.velocity_fraction,
-                  "fraction of the URDF velocity limits")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 1.0));
-  cmd->add_option("--max-acceleration", a->options.acceleration_limit,
-                  "acceleration bound per joint [rad/s^2]")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--torque-fraction", a->options.torque_fraction,
-                  "fraction of the URDF effort limits the prior model's torque may use")
-      ->capture_default_str()
-      ->check(CLI::Range(0.01, 1.0));
-  cmd->add_option("--base", a->base,
-                  "a scenario whose plant, sensors, timing and safety the excitation run keeps")
-      ->check(CLI::ExistingFile);
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

@@ -24,12 +24,6 @@
 namespace splitloop::app {
 namespace {
 
-struct IdentifyArgs {
-  std::string log, robot, out, validate, json, truth, residuals;
-  experiment::LogColumns columns;
-  identification::IdentifyOptions options;
-};
-
 template <typename V>
 nlohmann::json vec_json(const V& v) {
   nlohmann::json j = nlohmann::json::array();
@@ -77,7 +71,10 @@ std::string with_note(const std::string& xml, std::string note) {
   return xml.substr(0, end + 2) + "\n" + comment + xml.substr(end + 2);
 }
 
-int run(const IdentifyArgs& a) {
+
+}  // namespace
+
+int run_identify(const IdentifyArgs& a) {
   // where it writes, before the work
   for (const std::string* file : {&a.out, &a.json, &a.residuals})
     if (!file->empty()) experiment::prepare_output_file(*file);
@@ -199,50 +196,6 @@ int run(const IdentifyArgs& a) {
   std::cout << "\nwrote " << a.out << "\n";
   if (!a.json.empty()) experiment::write_file(a.json, j.dump(1) + "\n");
   return 0;
-}
-
-}  // namespace
-
-Command add_identify_command(CLI::App& app) {
-  auto a = std::make_shared<IdentifyArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "identify",
-      "Identify a robot's dynamic parameters from a logged run and write them into its URDF");
-  cmd->add_option("log", a->log, "the run's log (CSV: t, q_i or qm_i, u_i or tau_i)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--robot", a->robot, "the prior model (the CAD URDF)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--out", a->out, "the identified URDF to write")->required();
-  cmd->add_option("--validate", a->validate, "a second, different run to validate on")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--positions", a->columns.positions,
-                  "position columns: qm (sensor), q (true) or auto")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "qm", "q"}));
-  cmd->add_option("--torque", a->columns.torque, "torque columns: u (commanded) or tau (applied)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"u", "tau"}));
-  cmd->add_option("--cutoff-hz", a->options.cutoff_hz, "low-pass of positions and torques")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--reversal-window-s", a->options.reversal_window_s,
-                  "samples this close to a velocity reversal are left out (default 3 / cutoff: the "
-                  "filtered Coulomb step has settled to 1e-4)");
-  cmd->add_option("--truth", a->truth,
-                  "for a simulated run: its scenario, whose true plant's base parameters are "
-                  "printed beside the estimates")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--residuals", a->residuals,
-                  "write the samples used and the identified model's prediction (CSV) here");
-  cmd->add_option("--min-speed-fraction", a->options.min_speed_fraction,
-                  "samples slower than this fraction of the joint's peak speed are left out")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 0.9));
-  cmd->add_flag("--offset", a->options.offset, "identify a constant torque offset per joint");
-  cmd->add_option("--json", a->json, "also write the results as JSON here");
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

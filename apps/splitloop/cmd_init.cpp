@@ -14,13 +14,10 @@
 namespace splitloop::app {
 namespace {
 
-struct InitArgs {
-  std::string urdf, out;
-  bool force = false;
-  experiment::InitOptions options;
-};
 
-int run(const InitArgs& a) {
+}  // namespace
+
+int run_init(const InitArgs& a) {
   if (std::filesystem::exists(a.out) && !a.force)
     throw Error(cat("init: '", a.out, "' exists: give another --out, or --force to replace it"));
   experiment::prepare_output_file(a.out);
@@ -40,33 +37,6 @@ int run(const InitArgs& a) {
   std::cout << "\nnext: splitloop run " << a.out << "; splitloop excite " << a.urdf
             << " --out ident --base " << a.out << " (docs/identification.md)\n";
   return 0;
-}
-
-}  // namespace
-
-Command add_init_command(CLI::App& app) {
-  auto a = std::make_shared<InitArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("init", "Write a first scenario for an arm, commented, that runs as written");
-  cmd->add_option("robot", a->urdf, "the arm's URDF (the controller's model)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--out", a->out, "the scenario to write (e.g. my_cell.yaml)")->required();
-  cmd->add_option("--plant", a->options.plant_urdf,
-                  "the true arm's URDF for the simulation (default: the model, off by the error box)")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--model-error-pct", a->options.model_error_pct,
-                  "how far the true arm's parameters are from the model's (the box W_max is tuned for)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 99.0));
-  cmd->add_option("--duration-s", a->options.duration_s, "the run's length")
-      ->capture_default_str()
-      ->check(CLI::Range(3.0, 3600.0));
-  cmd->add_option("--samples", a->options.tune_samples, "true robots tune draws from the box")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  cmd->add_flag("--force", a->force, "replace --out if it exists");
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

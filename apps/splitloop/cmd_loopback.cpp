@@ -27,15 +27,6 @@
 namespace splitloop::app {
 namespace {
 
-struct LoopbackArgs {
-  std::string scenario;
-  std::string out;
-  std::vector<std::string> set;
-  int priority = 0;
-  bool strict = false;
-  bool no_key = false;
-};
-
 nlohmann::json read_json(const std::string& path) {
   std::ifstream f(path);
   if (!f) throw Error(cat("cannot read '", path, "'"));
@@ -74,7 +65,10 @@ std::string link_text(const nlohmann::json& l) {
              ", lost ", l["lost"].get<std::uint64_t>());
 }
 
-int run(const LoopbackArgs& a) {
+
+}  // namespace
+
+int run_loopback(const LoopbackArgs& a) {
   // validate the scenario here, so that mistakes surface before processes start
   std::vector<experiment::Override> overrides;
   for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
@@ -155,24 +149,6 @@ int run(const LoopbackArgs& a) {
   if (!ok)
     std::cerr << "loopback FAILED (RC exit " << rc_status << ", MC exit " << mc_status << ")\n";
   return ok ? 0 : 1;
-}
-
-}  // namespace
-
-Command add_loopback_command(CLI::App& app) {
-  auto a = std::make_shared<LoopbackArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "loopback", "Run a scenario in real time: MC and RC as separate processes on 127.0.0.1");
-  cmd->add_option("scenario", a->scenario, "scenario YAML (placement central or split)")
-      ->required();
-  cmd->add_option("--out", a->out, "output folder (default results/loopback/<name>)");
-  cmd->add_option("--set", a->set, "override a scenario key (repeatable)");
-  cmd->add_option("--priority", a->priority,
-                  "SCHED_FIFO priority of both loops (0: normal scheduler)")
-      ->check(CLI::Range(0, 99));
-  cmd->add_flag("--strict", a->strict, "fail if the real-time settings cannot be applied");
-  cmd->add_flag("--no-key", a->no_key, "run without authentication (lab only: warned loudly)");
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

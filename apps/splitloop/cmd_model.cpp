@@ -15,13 +15,6 @@
 namespace splitloop::app {
 namespace {
 
-struct ModelArgs {
-  std::string file;
-  std::vector<double> q, v, a;
-  bool degrees = false;
-  bool json = false;
-};
-
 Vec state_vector(const std::vector<double>& values, int n, const char* flag, bool degrees,
                  const dynamics::Model& model) {
   if (values.empty()) return Vec::Zero(n);
@@ -71,6 +64,9 @@ std::string limit_text(double x, double scale) {
   os << std::setprecision(5) << x * scale;
   return os.str();
 }
+
+
+}  // namespace
 
 int run_model(const ModelArgs& args) {
   std::vector<std::string> warnings;
@@ -168,28 +164,6 @@ int run_model(const ModelArgs& args) {
   print_vector(std::cout, "friction(v) [N m]", fr);
   print_vector(std::cout, "u = tau + friction [N m]", u);
   return 0;
-}
-
-}  // namespace
-
-Command add_model_command(CLI::App& app) {
-  auto args = std::make_shared<ModelArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("model", "Print a robot model (URDF) and B, g, n, tau at a joint state");
-  cmd->add_option("file", args->file, "URDF file of a serial arm")->required();
-  // one value per joint, as "--q 0.3 -0.7 1.1" or "--q 0.3,-0.7,1.1"
-  cmd->add_option("--q", args->q, "joint positions, one per joint [rad] (default 0)")
-      ->expected(1, kMaxJoints)
-      ->delimiter(',');
-  cmd->add_option("--v", args->v, "joint velocities [rad/s] (default 0)")
-      ->expected(1, kMaxJoints)
-      ->delimiter(',');
-  cmd->add_option("--a", args->a, "joint accelerations [rad/s^2] (default 0)")
-      ->expected(1, kMaxJoints)
-      ->delimiter(',');
-  cmd->add_flag("--deg", args->degrees, "read --q/--v/--a of revolute joints in degrees");
-  cmd->add_flag("--json", args->json, "print JSON instead of text");
-  return [args] { return run_model(*args); };
 }
 
 }  // namespace splitloop::app

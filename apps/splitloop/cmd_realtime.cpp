@@ -26,29 +26,7 @@
 namespace splitloop::app {
 namespace {
 
-int run_keygen(const std::string& path) {
-  if (std::filesystem::exists(path))
-    throw Error(cat("keygen: '", path, "' exists: a key is never overwritten (remove it first)"));
-  experiment::prepare_output_file(path);
-  net::write_key_file(path);
-  std::cout << "wrote a new 32-byte key to " << path
-            << " (mode 0600); give the same file to the RC "
-            << "and to the MC entry of that robot\n";
-  return 0;
-}
-
 /// What `mc` and `rc` take beside their configuration.
-struct RealtimeFlags {
-  std::string config;
-  bool strict = false;
-  std::string metrics;      // serve Prometheus metrics here ("": not at all)
-  std::string plotjuggler;  // rc: stream each robot's state here ("": not at all)
-  double plotjuggler_hz = 100;
-  int dds_domain = -1;  // publish on DDS / ROS 2 topics in this domain (-1: not at all)
-  std::string dds_namespace = "splitloop";
-  double dds_hz = 50;
-};
-
 /// `--dds`: the DDS bridge, asked for before the node binds its port (a bad
 /// flag, or a build without the bridge, fails at once) and started once the
 /// node's live figures exist. The bridge is held type-erased, so that the
@@ -109,6 +87,19 @@ std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
   auto server = std::make_unique<monitor::MetricsServer>(bind, std::move(render));
   std::cout << "metrics at http://" << server->local().text() << "/metrics" << std::endl;
   return server;
+}
+
+}  // namespace
+
+int run_keygen(const std::string& path) {
+  if (std::filesystem::exists(path))
+    throw Error(cat("keygen: '", path, "' exists: a key is never overwritten (remove it first)"));
+  experiment::prepare_output_file(path);
+  net::write_key_file(path);
+  std::cout << "wrote a new 32-byte key to " << path
+            << " (mode 0600); give the same file to the RC "
+            << "and to the MC entry of that robot\n";
+  return 0;
 }
 
 int run_mc(const RealtimeFlags& f) {
@@ -194,53 +185,6 @@ int run_rc(const RealtimeFlags& f) {
             << ", compute p99 " << r.cycles.compute.percentile(0.99) / 1000 << " us, overruns "
             << r.cycles.overruns << "\nwrote " << d.out << "/summary.json\n";
   return r.ok && finite ? 0 : 1;
-}
-
-}  // namespace
-
-Command add_keygen_command(CLI::App& app) {
-  auto path = std::make_shared<std::string>();
-  CLI::App* cmd =
-      app.add_subcommand("keygen", "Create a pre-shared key file for one robot (mode 0600)");
-  cmd->add_option("file", *path, "the key file to create (never overwritten)")->required();
-  return [path] { return run_keygen(*path); };
-}
-
-void add_realtime_flags(CLI::App* cmd, RealtimeFlags& f) {
-  cmd->add_option("--config", f.config, "configuration (YAML; see docs/realtime.md)")->required();
-  cmd->add_flag("--strict", f.strict,
-                "every warning an error: fail if SCHED_FIFO, locked memory or CPU pinning cannot "
-                "be had, or a URDF value looks like another unit");
-  cmd->add_option("--metrics", f.metrics,
-                  "serve Prometheus metrics on HOST:PORT at /metrics (docs/monitoring.md)");
-  cmd->add_option("--dds", f.dds_domain,
-                  "publish joint states and health on ROS 2 topics in this DDS domain "
-                  "(ROS_DOMAIN_ID; docs/monitoring.md)")
-      ->check(CLI::Range(0, 232));
-  cmd->add_option("--dds-namespace", f.dds_namespace,
-                  "the ROS namespace of the DDS topics (default splitloop)");
-  cmd->add_option("--dds-hz", f.dds_hz, "joint states per robot per second (default 50)")
-      ->check(CLI::Range(1.0, 1000.0));
-}
-
-Command add_mc_command(CLI::App& app) {
-  auto f = std::make_shared<RealtimeFlags>();
-  CLI::App* cmd =
-      app.add_subcommand("mc", "Run the Main Controller: serve robots over UDP until stopped");
-  add_realtime_flags(cmd, *f);
-  return [f] { return run_mc(*f); };
-}
-
-Command add_rc_command(CLI::App& app) {
-  auto f = std::make_shared<RealtimeFlags>();
-  CLI::App* cmd =
-      app.add_subcommand("rc", "Run a Remote Controller: drive a robot with the MC's help");
-  add_realtime_flags(cmd, *f);
-  cmd->add_option("--plotjuggler", f->plotjuggler,
-                  "stream each robot's state to HOST:PORT (PlotJuggler's UDP server, JSON)");
-  cmd->add_option("--plotjuggler-hz", f->plotjuggler_hz, "the stream's rate (default 100 Hz)")
-      ->check(CLI::Range(1.0, 1000.0));
-  return [f] { return run_rc(*f); };
 }
 
 }  // namespace splitloop::app

@@ -13,13 +13,6 @@
 namespace splitloop::app {
 namespace {
 
-struct RunArgs {
-  std::string scenario;
-  std::string out;
-  std::vector<std::string> set;
-  bool no_csv = false;
-};
-
 void print_vec(std::ostream& os, const char* label, const Vec& v, int precision = 4) {
   os << "  " << std::left << std::setw(30) << label << std::right << std::fixed
      << std::setprecision(precision);
@@ -34,7 +27,10 @@ void print_link(std::ostream& os, const char* label, const node::LinkStats& l) {
      << ", in flight at the end " << l.in_flight << "\n";
 }
 
-int run(const RunArgs& args) {
+
+}  // namespace
+
+int run_run(const RunArgs& args) {
   std::vector<experiment::Override> overrides;
   for (const auto& s : args.set) overrides.push_back(experiment::parse_override(s));
   const experiment::Scenario sc = experiment::load_scenario(args.scenario, overrides);
@@ -78,20 +74,6 @@ int run(const RunArgs& args) {
   experiment::write_file(out + "/summary.json", experiment::summary_json(r).dump(2) + "\n");
   std::cout << "wrote " << out << "/summary.json" << (args.no_csv ? "" : " and log.csv") << "\n";
   return m.finite ? 0 : 1;
-}
-
-}  // namespace
-
-Command add_run_command(CLI::App& app) {
-  auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("run", "Run one scenario in virtual time (deterministic)");
-  cmd->add_option("scenario", args->scenario, "scenario YAML (see config/experiments/)")
-      ->required();
-  cmd->add_option("--out", args->out, "output folder (default results/<name>)");
-  cmd->add_option("--set", args->set,
-                  "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
-  cmd->add_flag("--no-csv", args->no_csv, "write summary.json only");
-  return [args] { return run(*args); };
 }
 
 }  // namespace splitloop::app

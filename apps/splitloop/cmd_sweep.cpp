@@ -17,17 +17,10 @@
 namespace splitloop::app {
 namespace {
 
-struct SweepArgs {
-  std::string scenario;
-  std::vector<std::string> set;
-  int seeds = 5;
-  std::uint64_t seed = 1;
-  int threads = 0;
-  std::string out;
-  bool no_plot = false;
-};
 
-int run(const SweepArgs& a) {
+}  // namespace
+
+int run_sweep(const SweepArgs& a) {
   if (a.set.empty()) throw Error(expected_found("sweep", "at least one --set key=values", "none"));
   // Keys with one value are fixed overrides; the others are the sweep's axes.
   std::vector<experiment::SweepAxis> axes;
@@ -82,27 +75,6 @@ int run(const SweepArgs& a) {
   }
   std::cout << "\n";
   return 0;
-}
-
-}  // namespace
-
-Command add_sweep_command(CLI::App& app) {
-  auto a = std::make_shared<SweepArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("sweep", "Sweep scenario keys over values and seeds, on all cores");
-  cmd->add_option("scenario", a->scenario, "base scenario YAML")->required();
-  cmd->add_option(
-      "--set", a->set,
-      "key=from:step:to, key=a,b,c or key=value (repeatable; the first is the plot's x)");
-  cmd->add_option("--seeds", a->seeds, "seeds per point")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  cmd->add_option("--seed", a->seed, "first seed")->capture_default_str();
-  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
-      ->check(CLI::Range(0, 256));
-  cmd->add_option("--out", a->out, "output folder (default results/sweep)");
-  cmd->add_flag("--no-plot", a->no_plot, "skip the plot");
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

@@ -18,17 +18,6 @@
 namespace splitloop::app {
 namespace {
 
-struct Table2Args {
-  std::string scenario = "config/experiments/table2.yaml";
-  std::string out = "results/table2";
-  std::uint64_t seed = 1;
-  int seeds = 5;
-  int threads = 0;
-  bool no_studies = false;
-  bool no_plots = false;
-  std::vector<std::string> set;
-};
-
 std::string trace_name(const experiment::Table2Case& c) {
   std::string s = control::to_string(c.reference) + "_" + node::to_string(c.placement);
   if (c.placement != node::Placement::kLocal)
@@ -54,7 +43,10 @@ std::string make_plots(const std::string& out, double& seconds) {
   return "Plots made by `scripts/plot_table2.py` (system python3, matplotlib).";
 }
 
-int run(const Table2Args& a) {
+
+}  // namespace
+
+int run_table2(const Table2Args& a) {
   experiment::Table2Options opt;
   opt.seeds = a.seeds;
   opt.first_seed = a.seed;
@@ -98,29 +90,6 @@ int run(const Table2Args& a) {
   std::cout << "outputs " << outputs_s << " s, plots " << plots_s << " s\n";
   std::cout << note << "\nwrote " << a.out << "/report.md, results.json, traces/\n";
   return 0;
-}
-
-}  // namespace
-
-Command add_table2_command(CLI::App& app) {
-  auto a = std::make_shared<Table2Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "table2", "Reproduce the paper's Table 2 in simulation, with the report and its figures");
-  cmd->add_option("--scenario", a->scenario, "base scenario")->capture_default_str();
-  cmd->add_option("--out", a->out, "output folder")->capture_default_str();
-  cmd->add_option("--seed", a->seed, "first seed (seeds change delays and sensor offsets)")
-      ->capture_default_str();
-  cmd->add_option("--seeds", a->seeds, "seeds per case")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
-      ->check(CLI::Range(0, 256));
-  cmd->add_option("--set", a->set,
-                  "override a scenario key on every run, e.g. --set plant.engine=mujoco "
-                  "(repeatable)");
-  cmd->add_flag("--no-studies", a->no_studies, "skip the sweeps beyond the paper");
-  cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

@@ -16,15 +16,6 @@
 namespace splitloop::app {
 namespace {
 
-struct TuneArgs {
-  std::string scenario, out, errors_from;
-  std::vector<std::string> set;
-  tuning::TuningOptions options;
-  double step_ms = 1.0;
-  double model_error_pct = 0.0;
-  double sigmas = 3.0;
-};
-
 std::string fixed(double x, int digits) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << x;
@@ -140,7 +131,10 @@ void write_tuned(const TuneArgs& a, const experiment::TuningInput& in,
             << check.model->nv() << " joints)\n";
 }
 
-int run(TuneArgs a) {
+
+}  // namespace
+
+int run_tune(TuneArgs a) {
   if (a.model_error_pct > 0 && !a.errors_from.empty())
     throw Error(expected_found("tune", "one error box: --model-error-pct or --model-error-from",
                                "both"));
@@ -175,41 +169,6 @@ int run(TuneArgs a) {
   print_table(t, in);
   if (!a.out.empty()) write_tuned(a, in, overrides, t);
   return 0;
-}
-
-}  // namespace
-
-Command add_tune_command(CLI::App& app) {
-  auto a = std::make_shared<TuneArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "tune", "Choose the SOSM's W_max for a scenario's robot, uncertainty, reference and delay");
-  cmd->add_option("scenario", a->scenario, "scenario YAML (any law; controller.w_max optional)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--out", a->out, "write the scenario with the tuned gains to this file");
-  cmd->add_option("--set", a->set, "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
-  cmd->add_option("--samples", a->options.samples, "true robots drawn from the uncertainty box")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  cmd->add_option("--seed", a->options.seed, "seed of the draws")->capture_default_str();
-  cmd->add_option("--margin", a->options.margin, "W_max over the sufficient bound (>= 1)")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 100.0));
-  cmd->add_option("--model-error-pct", a->model_error_pct,
-                  "tune for the model with every parameter off by up to this much, not for the "
-                  "scenario's plant profile (an identified model's error)")
-      ->check(CLI::Range(0.0, 99.0));
-  cmd->add_option("--model-error-from", a->errors_from,
-                  "tune for the model off per joint by what identify found: --sigmas times each "
-                  "joint's relative standard deviation in identify --json's file")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--sigmas", a->sigmas, "with --model-error-from: the box in standard deviations")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
-  cmd->add_option("--step-ms", a->step_ms, "grid along the reference [ms]")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
-  return [a] { return run(*a); };
 }
 
 }  // namespace splitloop::app

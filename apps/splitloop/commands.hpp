@@ -1,25 +1,114 @@
 #pragma once
-// Each subcommand of `splitloop` registers itself on the CLI11 app and returns
-// the function that runs it (returning the process exit code).
+// The commands of `splitloop`: what each takes (its flags as plain values)
+// and the function that does it, returning the exit code. cli.cpp maps the
+// command line onto these (CLI11, in that one file: its header alone costs
+// seconds per file that includes it); the cmd_*.cpp files do the work.
 
-#include <CLI/CLI.hpp>
-#include <functional>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "splitloop/experiment/identification_io.hpp"
+#include "splitloop/experiment/init.hpp"
+#include "splitloop/identification/excitation.hpp"
+#include "splitloop/identification/identify.hpp"
+#include "splitloop/tuning/gains.hpp"
 
 namespace splitloop::app {
 
-using Command = std::function<int()>;
+struct ExciteArgs {
+  std::string urdf, out, base;
+  double duration_s = 30.0;
+  identification::ExcitationOptions options;
+};
 
-Command add_init_command(CLI::App& app);
-Command add_model_command(CLI::App& app);
-Command add_run_command(CLI::App& app);
-Command add_table2_command(CLI::App& app);
-Command add_sweep_command(CLI::App& app);
-Command add_keygen_command(CLI::App& app);
-Command add_mc_command(CLI::App& app);
-Command add_rc_command(CLI::App& app);
-Command add_loopback_command(CLI::App& app);
-Command add_excite_command(CLI::App& app);
-Command add_identify_command(CLI::App& app);
-Command add_tune_command(CLI::App& app);
+struct IdentifyArgs {
+  std::string log, robot, out, validate, json, truth, residuals;
+  experiment::LogColumns columns;
+  identification::IdentifyOptions options;
+};
+
+struct InitArgs {
+  std::string urdf, out;
+  bool force = false;
+  experiment::InitOptions options;
+};
+
+struct LoopbackArgs {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> set;
+  int priority = 0;
+  bool strict = false;
+  bool no_key = false;
+};
+
+struct ModelArgs {
+  std::string file;
+  std::vector<double> q, v, a;
+  bool degrees = false;
+  bool json = false;
+};
+
+struct RealtimeFlags {
+  std::string config;
+  bool strict = false;
+  std::string metrics;      // serve Prometheus metrics here ("": not at all)
+  std::string plotjuggler;  // rc: stream each robot's state here ("": not at all)
+  double plotjuggler_hz = 100;
+  int dds_domain = -1;  // publish on DDS / ROS 2 topics in this domain (-1: not at all)
+  std::string dds_namespace = "splitloop";
+  double dds_hz = 50;
+};
+
+struct RunArgs {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> set;
+  bool no_csv = false;
+};
+
+struct SweepArgs {
+  std::string scenario;
+  std::vector<std::string> set;
+  int seeds = 5;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string out;
+  bool no_plot = false;
+};
+
+struct TuneArgs {
+  std::string scenario, out, errors_from;
+  std::vector<std::string> set;
+  tuning::TuningOptions options;
+  double step_ms = 1.0;
+  double model_error_pct = 0.0;
+  double sigmas = 3.0;
+};
+
+struct Table2Args {
+  std::string scenario = "config/experiments/table2.yaml";
+  std::string out = "results/table2";
+  std::uint64_t seed = 1;
+  int seeds = 5;
+  int threads = 0;
+  bool no_studies = false;
+  bool no_plots = false;
+  std::vector<std::string> set;
+};
+
+int run_init(const InitArgs& args);
+int run_model(const ModelArgs& args);
+int run_run(const RunArgs& args);
+int run_table2(const Table2Args& args);
+int run_sweep(const SweepArgs& args);
+int run_excite(const ExciteArgs& args);
+int run_identify(const IdentifyArgs& args);
+int run_tune(TuneArgs args);
+int run_loopback(const LoopbackArgs& args);
+int run_mc(const RealtimeFlags& flags);
+int run_rc(const RealtimeFlags& flags);
+int run_keygen(const std::string& path);
 
 }  // namespace splitloop::app
