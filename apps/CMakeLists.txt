@@ -11,7 +11,7 @@ add_executable(splitloop
   splitloop/cmd_realtime.cpp
   splitloop/cmd_loopback.cpp
   splitloop/process.cpp)
-target_link_libraries(splitloop PRIVATE splitloop::experiment splitloop::monitor CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(splitloop PRIVATE splitloop::study splitloop::deploy splitloop::monitor CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 if(SPLITLOOP_WITH_DDS)
   target_link_libraries(splitloop PRIVATE splitloop::dds)

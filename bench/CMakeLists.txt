@@ -9,16 +9,16 @@ add_executable(net_bench net_bench.cpp)
 target_link_libraries(net_bench PRIVATE splitloop::net splitloop_bench_support splitloop_warnings)
 
 add_executable(realtime_bench realtime_bench.cpp)
-target_link_libraries(realtime_bench PRIVATE splitloop::experiment splitloop_warnings)
+target_link_libraries(realtime_bench PRIVATE splitloop::study splitloop::deploy splitloop_warnings)
 target_include_directories(realtime_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(realtime_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(identification_bench identification_bench.cpp)
-target_link_libraries(identification_bench PRIVATE splitloop::experiment splitloop_bench_support
+target_link_libraries(identification_bench PRIVATE splitloop::study splitloop::deploy splitloop_bench_support
                                                    splitloop_warnings)
 
 add_executable(hostile_bench hostile_bench.cpp)
-target_link_libraries(hostile_bench PRIVATE splitloop::experiment splitloop_warnings)
+target_link_libraries(hostile_bench PRIVATE splitloop::study splitloop::deploy splitloop_warnings)
 target_include_directories(hostile_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hostile_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -39,7 +39,7 @@ if(SPLITLOOP_HAVE_MUJOCO)
   target_link_libraries(dynamics_bench PRIVATE splitloop::plant splitloop_mujoco_peer
                                                splitloop_bench_support splitloop_warnings)
   add_executable(control_bench control_bench.cpp)
-  target_link_libraries(control_bench PRIVATE splitloop::experiment splitloop_mujoco_peer
+  target_link_libraries(control_bench PRIVATE splitloop::study splitloop::deploy splitloop_mujoco_peer
                                               splitloop_bench_support splitloop_warnings)
   if(SPLITLOOP_BUILD_TESTS)
     # Smoke tests: each benchmark runs and prints its ratio table (no timing asserted).

@@ -15,7 +15,7 @@
 #include "mujoco/mujoco_peer.hpp"
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/scenario/scenario.hpp"
 #include "support/bench_main.hpp"
 
 namespace splitloop::bench {
@@ -34,7 +34,7 @@ struct Fixture {
         mj(std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/" + file) {
     const int n = model.nv();
     config.identified = &model;
-    config.reference = experiment::paper_reference(control::ReferenceType::kSin, n);
+    config.reference = scenario::paper_reference(control::ReferenceType::kSin, n);
     config.law.sosm.w_max = n == 3 ? Vec(Vec3(230, 1330, 10220)) : Vec(Vec::Constant(n, 500.0));
     Rng rng(5);
     for (int k = 0; k < kStates; ++k) {

@@ -17,11 +17,11 @@
 #include <iostream>
 #include <random>
 
-#include "splitloop/experiment/scenario.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "splitloop/net/auth.hpp"
-#include "splitloop/node/mc_link.hpp"
-#include "splitloop/node/mc_runtime.hpp"
+#include "splitloop/link/mc_link.hpp"
+#include "splitloop/runtime/mc_runtime.hpp"
 #include "support/load.hpp"
 
 namespace sl = splitloop;
@@ -70,10 +70,10 @@ Phase measure(Generator& g, std::thread& mc, TimeNs duration) {
 /// RcLink: ns per forged (a sample of the session with a wrong tag) or
 /// replayed (the session's first sample again) datagram.
 double refusal_ns(bool forge) {
-  sl::node::Admission admission;
+  sl::link::Admission admission;
   const sl::net::MacKey psk = fixed_key(3);
-  sl::node::McLink mc({1, 3, sl::node::Placement::kSplit, 1000, psk, 5 * sl::kNsPerS});
-  sl::node::RcLink rc({1, 3, sl::node::Placement::kSplit, 1000, psk, 100 * sl::kNsPerMs});
+  sl::link::McLink mc({1, 3, sl::node::Placement::kSplit, 1000, psk, 5 * sl::kNsPerS});
+  sl::link::RcLink rc({1, 3, sl::node::Placement::kSplit, 1000, psk, 100 * sl::kNsPerMs});
   const sl::net::Endpoint from = sl::net::resolve("127.0.0.1:9");
   std::array<std::uint8_t, sl::net::kMaxDatagram> a{}, b{};
   std::size_t len = rc.hello(sl::kNsPerS, true, a);
@@ -128,16 +128,16 @@ int main(int argc, char** argv) {
   const TimeNs flood_time = quick ? sl::kNsPerS : 20 * sl::kNsPerS;
 
   // the MC: 50 split robots, one thread, pinned to core 0
-  const sl::experiment::Scenario sc = sl::experiment::load_scenario(
+  const sl::scenario::Scenario sc = sl::scenario::load_scenario(
       std::string(SPLITLOOP_SOURCE_DIR) + "/config/experiments/split_sin_30ms.yaml",
       {{"network.t_max_ms", "0"}});
-  sl::node::McRuntimeConfig cfg;
+  sl::runtime::McRuntimeConfig cfg;
   cfg.bind = "127.0.0.1:0";
   for (int i = 0; i < kRobots; ++i) {
-    cfg.robots.push_back(sl::experiment::mc_robot_setup(sc, static_cast<std::uint32_t>(i + 1)));
+    cfg.robots.push_back(sl::scenario::mc_robot_setup(sc, static_cast<std::uint32_t>(i + 1)));
     cfg.robots.back().psk = fixed_key(3);
   }
-  sl::node::McRuntime mc(cfg);
+  sl::runtime::McRuntime mc(cfg);
   std::atomic<bool> stop{false};
   std::thread server([&] {
     pin(0);
@@ -203,7 +203,7 @@ int main(int argc, char** argv) {
   stop.store(true);
   mc.stop();
   server.join();
-  const sl::node::McRunResult r = mc.finish();
+  const sl::runtime::McRunResult r = mc.finish();
 
   std::uint64_t accepted = 0, unauth = 0, replays = 0, other = 0, samples_sent = 0;
   for (const auto& x : r.robots) {

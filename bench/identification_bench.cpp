@@ -12,10 +12,10 @@
 #include <vector>
 
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/identification_io.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/runner.hpp"
-#include "splitloop/experiment/tuning_io.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/study/tuning_io.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/identify.hpp"
 #include "support/bench_main.hpp"
@@ -48,9 +48,9 @@ const identification::MotionLog& log_of(const std::string& name) {
   const std::string file =
       (std::filesystem::temp_directory_path() / ("identification_bench_" + name + ".yaml"))
           .string();
-  experiment::write_file(file, experiment::excitation_scenario(x.reference, a.urdf, a.base, 30.0, file));
-  const auto run = experiment::run_scenario(experiment::load_scenario(file));
-  return logs[name] = experiment::motion_log(run.result.log, {});
+  results::write_file(file, study::excitation_scenario(x.reference, a.urdf, a.base, 30.0, file));
+  const auto run = study::run_scenario(scenario::load_scenario(file));
+  return logs[name] = study::motion_log(run.result.log, {});
 }
 
 void identify(benchmark::State& st, const std::string& name) {
@@ -74,11 +74,11 @@ void excite(benchmark::State& st, const std::string& name) {
 /// along 12 s of the sinusoid at 1 ms.
 void tune(benchmark::State& st, const std::string& name) {
   const std::string root = SPLITLOOP_SOURCE_DIR;
-  const experiment::Scenario sc =
+  const scenario::Scenario sc =
       name == "smart3s2"
-          ? experiment::load_for_tuning(root + "/config/experiments/table2.yaml", {}).scenario
-          : experiment::load_scenario(root + "/config/experiments/" + name + "_sosm.yaml");
-  const tuning::TuningProblem p = experiment::tuning_problem(sc, name == "smart3s2" ? 0.0 : 5.0);
+          ? study::load_for_tuning(root + "/config/experiments/table2.yaml", {}).scenario
+          : scenario::load_scenario(root + "/config/experiments/" + name + "_sosm.yaml");
+  const tuning::TuningProblem p = study::tuning_problem(sc, name == "smart3s2" ? 0.0 : 5.0);
   for (auto _ : st) benchmark::DoNotOptimize(tuning::tune(p).w_max.data());
 }
 

@@ -32,14 +32,14 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/udp.hpp"
 #include "splitloop/net/wire.hpp"
-#include "splitloop/node/link.hpp"
-#include "splitloop/node/mc_runtime.hpp"
-#include "splitloop/node/rc_link.hpp"
+#include "splitloop/runtime/transport.hpp"
+#include "splitloop/runtime/mc_runtime.hpp"
+#include "splitloop/link/rc_link.hpp"
 #include "splitloop/rt/periodic.hpp"
 #include "support/capacity.hpp"
 #include "support/load.hpp"
@@ -61,7 +61,7 @@ struct PaperController {
   sl::control::ControllerConfig config;
   PaperController() {
     config.identified = &model;
-    config.reference = sl::experiment::paper_reference(sl::control::ReferenceType::kSin, 3);
+    config.reference = sl::scenario::paper_reference(sl::control::ReferenceType::kSin, 3);
     config.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
   }
   PaperController(const PaperController&) = delete;

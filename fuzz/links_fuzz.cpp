@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "fuzz_support.hpp"
-#include "splitloop/node/mc_link.hpp"
-#include "splitloop/node/rc_link.hpp"
+#include "splitloop/link/mc_link.hpp"
+#include "splitloop/link/rc_link.hpp"
 
 namespace {
 
 using namespace splitloop;
 
-std::uint64_t total(const node::ReceiveCounters& c) { return c.total(); }
+std::uint64_t total(const link::ReceiveCounters& c) { return c.total(); }
 
 }  // namespace
 
@@ -30,9 +30,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return k;
   }();
   static const net::MacKey hello = net::hello_key(psk, 1);
-  node::Admission admission;
-  node::McLink mc({1, 3, node::Placement::kSplit, 1000, psk, 5 * kNsPerS});
-  node::RcLink rc({1, 3, node::Placement::kSplit, 1000, psk, 100 * kNsPerMs});
+  link::Admission admission;
+  link::McLink mc({1, 3, node::Placement::kSplit, 1000, psk, 5 * kNsPerS});
+  link::RcLink rc({1, 3, node::Placement::kSplit, 1000, psk, 100 * kNsPerMs});
   const net::Endpoint from = net::resolve("127.0.0.1:4000");
   std::array<std::uint8_t, net::kMaxDatagram> a{}, b{};
   net::Sample sample;
@@ -54,7 +54,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
           next.assign(a.begin(), a.begin() + static_cast<long>(len));
         } else {
           ++to_mc;
-          const node::McLink::Result r = mc.on_datagram(d, h, e, from, now, admission, sample, a);
+          const link::McLink::Result r = mc.on_datagram(d, h, e, from, now, admission, sample, a);
           next.assign(a.begin(), a.begin() + static_cast<long>(r.answer));
         }
       }

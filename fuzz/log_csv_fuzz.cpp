@@ -5,8 +5,8 @@
 #include <fstream>
 
 #include "fuzz_support.hpp"
-#include "splitloop/experiment/identification_io.hpp"
-#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/results/outputs.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace splitloop;
@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::ofstream(path, std::ios::binary)
       .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   fuzz::refusals_only([&] {
-    const node::RunLog log = experiment::read_csv(path);
+    const node::RunLog log = results::read_csv(path);
     const auto cells = log.rows() * static_cast<std::size_t>(log.n);
     if (log.q.size() != cells || log.qd.size() != cells || log.u.size() != cells ||
         log.s.size() != cells || log.y.size() != cells || log.age_ms.size() != log.rows())
@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   // what `splitloop identify` makes of the same file: a motion log whose
   // sizes fit, and samples that are finite and uniformly spaced, or a refusal
   fuzz::refusals_only([&] {
-    const identification::MotionLog m = experiment::read_motion_log(path, {});
+    const identification::MotionLog m = study::read_motion_log(path, {});
     if (m.q.size() != m.rows() * static_cast<std::size_t>(m.n) || m.tau.size() != m.q.size())
       std::abort();
     const identification::Prepared p = identification::prepare(m, {});

@@ -1,7 +1,9 @@
 # One library per module; each depends only on the modules above it:
-# core -> dynamics -> plant [-> mujoco] -> control -> identification -> tuning -> net -> rt -> node
-# -> monitor [-> dds] -> experiment (monitor: what watches a running node; experiment does not
-# need it; dds: the optional bridge that carries what monitor sees to DDS / ROS 2 topics).
+# core -> robot -> dynamics -> plant [-> mujoco] -> control -> identification -> tuning
+# -> net -> rt -> node -> link -> runtime -> cosim -> monitor [-> dds]
+# -> scenario -> results -> study -> deploy
+# (monitor: what watches a running runtime; dds: the optional bridge that carries what
+# monitor sees to DDS / ROS 2 topics; scenario onwards: experiments and deployments).
 
 add_library(splitloop_core INTERFACE)
 add_library(splitloop::core ALIAS splitloop_core)
@@ -11,6 +13,14 @@ target_include_directories(splitloop_core INTERFACE
 target_link_libraries(splitloop_core INTERFACE Eigen3::Eigen)
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_core)
 splitloop_module_package(core "" "Eigen3 3.3 NO_MODULE" "eigen3" "")
+
+# the hardware interface: what the RC drives (the simulated plant, a driver)
+add_library(splitloop_robot INTERFACE)
+add_library(splitloop::robot ALIAS splitloop_robot)
+set_target_properties(splitloop_robot PROPERTIES EXPORT_NAME robot)
+target_link_libraries(splitloop_robot INTERFACE splitloop::core)
+set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_robot)
+splitloop_module_package(robot "splitloop::core" "" "" "")
 
 splitloop_module(dynamics
   SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
@@ -22,7 +32,7 @@ splitloop_module(dynamics
 
 splitloop_module(plant
   SOURCES plant/simulated_robot.cpp plant/uncertainty.cpp
-  DEPS splitloop::dynamics)
+  DEPS splitloop::dynamics splitloop::robot)
 
 if(SPLITLOOP_WITH_MUJOCO)
   splitloop_module(mujoco
@@ -62,15 +72,31 @@ splitloop_module(rt
   PACKAGE Threads
   PC_LIBS -pthread)
 
+# the RC and MC step functions and what a run leaves
 splitloop_module(node
-  SOURCES node/nodes.cpp node/run_record.cpp node/cosim.cpp node/link.cpp node/session.cpp node/mc_link.cpp
-          node/rc_link.cpp node/rc_runtime.cpp node/mc_runtime.cpp node/mc_server.cpp node/telemetry.cpp
-  DEPS splitloop::control splitloop::net splitloop::plant splitloop::rt)
+  SOURCES node/nodes.cpp node/run_record.cpp
+  DEPS splitloop::control splitloop::net splitloop::plant splitloop::robot)
+
+# each side's protocol: handshake, sessions, the checks of every datagram, the hand-over
+splitloop_module(link
+  SOURCES link/receive_counters.cpp link/session.cpp link/rc_link.cpp link/mc_link.cpp
+  DEPS splitloop::node splitloop::net)
+
+# the real-time MC and RC: their loops, transport and live figures
+splitloop_module(runtime
+  SOURCES runtime/transport.cpp runtime/rc_runtime.cpp runtime/mc_runtime.cpp
+          runtime/mc_server.cpp runtime/telemetry.cpp
+  DEPS splitloop::link splitloop::rt)
+
+# the virtual-time co-simulation of robot, RC, MC and network
+splitloop_module(cosim
+  SOURCES cosim/cosim.cpp
+  DEPS splitloop::node)
 
 splitloop_module(monitor
   SOURCES monitor/prometheus.cpp monitor/metrics_server.cpp monitor/state_stream.cpp
           monitor/health.cpp
-  DEPS splitloop::node nlohmann_json::nlohmann_json Threads::Threads
+  DEPS splitloop::runtime nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS PkgConfig::HTTPLIB
   PACKAGE "nlohmann_json 3" "PKG HTTPLIB cpp-httplib"
   PC_REQUIRES nlohmann_json cpp-httplib)
@@ -96,31 +122,47 @@ if(SPLITLOOP_WITH_DDS)
   target_include_directories(splitloop_dds PRIVATE ${SPLITLOOP_DDS_GENERATED})
 endif()
 
-splitloop_module(experiment
-  SOURCES experiment/yaml_reader.cpp experiment/paths.cpp experiment/scenario.cpp experiment/metrics.cpp
-          experiment/system.cpp experiment/runner.cpp experiment/outputs.cpp experiment/sweep.cpp
-          experiment/table2.cpp experiment/table2_results.cpp
-          experiment/table2_report.cpp experiment/deploy.cpp experiment/realtime_results.cpp
-          experiment/identification_io.cpp experiment/tuning_io.cpp experiment/init.cpp
-  DEPS splitloop::node splitloop::identification splitloop::tuning yaml-cpp nlohmann_json::nlohmann_json Threads::Threads
-  PACKAGE yaml-cpp "nlohmann_json 3"
-  PC_REQUIRES yaml-cpp nlohmann_json)
+# scenarios (YAML), the system builder, paths: from a description to the parts of a run
+splitloop_module(scenario
+  SOURCES scenario/yaml_reader.cpp scenario/paths.cpp scenario/scenario.cpp scenario/system.cpp
+  DEPS splitloop::runtime splitloop::cosim yaml-cpp
+  PACKAGE yaml-cpp
+  PC_REQUIRES yaml-cpp)
 if(SPLITLOOP_WITH_MUJOCO)
-  target_link_libraries(splitloop_experiment PUBLIC splitloop::mujoco)
-  set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULE_experiment_MODULES mujoco)
-  target_compile_definitions(splitloop_experiment PRIVATE SPLITLOOP_WITH_MUJOCO=1)
+  target_link_libraries(splitloop_scenario PUBLIC splitloop::mujoco)
+  set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULE_scenario_MODULES mujoco)
+  target_compile_definitions(splitloop_scenario PRIVATE SPLITLOOP_WITH_MUJOCO=1)
 endif()
+
+# what runs leave and what they measured: logs, summaries, metrics
+splitloop_module(results
+  SOURCES results/outputs.cpp results/metrics.cpp results/realtime_results.cpp
+  DEPS splitloop::scenario nlohmann_json::nlohmann_json
+  PACKAGE "nlohmann_json 3"
+  PC_REQUIRES nlohmann_json)
+
+# what is done with scenarios: runs, sweeps, Table 2, identification and tuning files, init
+splitloop_module(study
+  SOURCES study/runner.cpp study/sweep.cpp study/table2.cpp study/table2_results.cpp
+          study/table2_report.cpp study/tuning_io.cpp study/identification_io.cpp study/init.cpp
+  DEPS splitloop::results splitloop::identification splitloop::tuning Threads::Threads
+  PACKAGE Threads)
+
+# the MC's and the RC's configuration files
+splitloop_module(deploy
+  SOURCES deploy/deploy.cpp
+  DEPS splitloop::results)
 
 # splitloop::splitloop: all of it
 add_library(splitloop_all INTERFACE)
 add_library(splitloop::splitloop ALIAS splitloop_all)
 set_target_properties(splitloop_all PROPERTIES EXPORT_NAME splitloop)
-target_link_libraries(splitloop_all INTERFACE splitloop::experiment splitloop::monitor)
+target_link_libraries(splitloop_all INTERFACE splitloop::study splitloop::deploy splitloop::monitor)
 if(SPLITLOOP_WITH_DDS)
   target_link_libraries(splitloop_all INTERFACE splitloop::dds)
 endif()
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_all)
-set(splitloop_all_modules experiment monitor)
+set(splitloop_all_modules study deploy monitor)
 if(SPLITLOOP_WITH_DDS)
   list(APPEND splitloop_all_modules dds)
 endif()

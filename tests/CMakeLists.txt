@@ -41,7 +41,7 @@ splitloop_test(plant_tests
 splitloop_test(control_tests
   SOURCES control/reference_test.cpp control/sosm_test.cpp control/estimator_test.cpp
           control/controllers_test.cpp
-  LIBS splitloop::experiment)
+  LIBS splitloop::study splitloop::deploy)
 
 splitloop_test(identification_tests
   SOURCES identification/identification_test.cpp
@@ -61,15 +61,15 @@ splitloop_test(rt_tests
 
 splitloop_test(node_tests
   SOURCES node/nodes_test.cpp node/cosim_test.cpp node/safety_test.cpp node/sender_test.cpp
-  LIBS splitloop::experiment)
+  LIBS splitloop::study splitloop::deploy)
 
 splitloop_test(experiment_tests
   SOURCES experiment/scenario_test.cpp experiment/scenario_input_test.cpp experiment/deploy_test.cpp experiment/yaml_reader_test.cpp
           experiment/metrics_test.cpp experiment/sweep_test.cpp experiment/outputs_test.cpp
           experiment/identification_path_test.cpp experiment/tuning_claims_test.cpp
-  LIBS splitloop::experiment)
+  LIBS splitloop::study splitloop::deploy)
 # the YAML reader is private to the module: its test reads its header from src/
-target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)
+target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/study)
 
 splitloop_test(monitor_tests
   SOURCES monitor/monitor_test.cpp monitor/health_test.cpp
@@ -85,12 +85,12 @@ endif()
 # Its own binary: it replaces the global operator new to count allocations.
 splitloop_test(realtime_noalloc_tests
   SOURCES realtime/noalloc_test.cpp
-  LIBS splitloop::experiment)
+  LIBS splitloop::study splitloop::deploy)
 
 if(SPLITLOOP_WITH_MUJOCO)
   splitloop_test(mujoco_plant_tests
     SOURCES mujoco/mujoco_plant_test.cpp
-    LIBS splitloop::experiment)
+    LIBS splitloop::study splitloop::deploy)
 endif()
 
 if(SPLITLOOP_HAVE_MUJOCO)
@@ -115,7 +115,7 @@ splitloop_test(realtime_process_tests SERIAL
   SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp realtime/rc_protocol_test.cpp
           realtime/fault_test.cpp realtime/standby_test.cpp realtime/monitor_process_test.cpp
           realtime/first_hour_test.cpp
-  LIBS splitloop::experiment nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
+  LIBS splitloop::study splitloop::deploy nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)
 # GCC 12 under the sanitizers at -O2 reports libstdc++'s own std::regex
@@ -128,7 +128,7 @@ endif()
 if(SPLITLOOP_WITH_DDS)
   splitloop_test(dds_process_tests SERIAL
     SOURCES realtime/dds_process_test.cpp
-    LIBS splitloop::experiment splitloop::dds CycloneDDS::ddsc nlohmann_json::nlohmann_json)
+    LIBS splitloop::study splitloop::deploy splitloop::dds CycloneDDS::ddsc nlohmann_json::nlohmann_json)
   target_include_directories(dds_process_tests PRIVATE ${SPLITLOOP_DDS_GENERATED})
   target_compile_definitions(dds_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
   add_dependencies(dds_process_tests splitloop)

@@ -13,10 +13,10 @@
 #include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/identification_io.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/identification/excitation.hpp"
 
 namespace splitloop::app {
@@ -28,7 +28,7 @@ namespace {
 int run_excite(const ExciteArgs& a) {
   if (!(a.duration_s > 0.0) || !std::isfinite(a.duration_s))
     throw Error(expected_found("--duration-s", "> 0 [s]", cat(a.duration_s)));
-  experiment::prepare_output_folder(a.out);  // before the search, not after it
+  scenario::prepare_output_folder(a.out);  // before the search, not after it
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> warnings;
   const dynamics::Model model = dynamics::load_urdf(a.urdf, &warnings);
@@ -41,11 +41,11 @@ int run_excite(const ExciteArgs& a) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  experiment::prepare_output_folder(a.out);
+  scenario::prepare_output_folder(a.out);
   const std::string file = (std::filesystem::path(a.out) / "excitation.yaml").string();
-  experiment::write_file(
-      file, experiment::excitation_scenario(e.reference, a.urdf, a.base, a.duration_s, file));
-  const experiment::Scenario check = experiment::load_scenario(file);  // it must run as written
+  results::write_file(
+      file, study::excitation_scenario(e.reference, a.urdf, a.base, a.duration_s, file));
+  const scenario::Scenario check = scenario::load_scenario(file);  // it must run as written
 
   std::cout << "excitation for '" << model.name() << "': " << o.harmonics << " harmonics of "
             << 1.0 / o.period_s << " Hz (period " << o.period_s << " s, " << periods << " in "

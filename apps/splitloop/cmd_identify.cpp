@@ -14,10 +14,10 @@
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/identification_io.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "splitloop/identification/identify.hpp"
 #include "splitloop/identification/realise.hpp"
 
@@ -59,7 +59,7 @@ void write_residuals(const std::string& path, const identification::Prepared& d,
       for (int i = 0; i < d.n; ++i) out << "," << (*col)[k * static_cast<std::size_t>(d.n) + i];
     out << "\n";
   }
-  experiment::write_file(path, out.str());
+  results::write_file(path, out.str());
 }
 
 /// `xml` with an XML comment `note` after its declaration (or first).
@@ -77,14 +77,14 @@ std::string with_note(const std::string& xml, std::string note) {
 int run_identify(const IdentifyArgs& a) {
   // where it writes, before the work
   for (const std::string* file : {&a.out, &a.json, &a.residuals})
-    if (!file->empty()) experiment::prepare_output_file(*file);
+    if (!file->empty()) scenario::prepare_output_file(*file);
   const auto t0 = std::chrono::steady_clock::now();
   const std::string prior_text = dynamics::read_urdf_text(a.robot);  // kept for update_urdf
   std::vector<std::string> warnings;
   const dynamics::Model prior = dynamics::load_urdf(a.robot, &warnings);
   report_warnings(warnings);
   std::string used;
-  const identification::MotionLog log = experiment::read_motion_log(a.log, a.columns, &used);
+  const identification::MotionLog log = study::read_motion_log(a.log, a.columns, &used);
   const identification::Prepared data = identification::prepare(log, a.options);
   const identification::Estimate est = identification::estimate(prior, data, a.options);
   const identification::Realisation real =
@@ -102,8 +102,8 @@ int run_identify(const IdentifyArgs& a) {
   // A simulated run's true plant, when given: its base parameters beside the estimates.
   Eigen::VectorXd truth;
   if (!a.truth.empty()) {
-    const experiment::Scenario sc = experiment::load_scenario(a.truth);
-    const auto plant = experiment::make_plant(sc);
+    const scenario::Scenario sc = scenario::load_scenario(a.truth);
+    const auto plant = scenario::make_plant(sc);
     if (plant->model().nv() != prior.nv())
       throw Error(expected_found(cat("the true plant of ", a.truth, "'s joints"),
                                  cat(prior.nv(), " (the prior's)"), cat(plant->model().nv())));
@@ -175,7 +175,7 @@ int run_identify(const IdentifyArgs& a) {
   j["self_validation"] = validation_json(self);
 
   if (!a.validate.empty()) {
-    const identification::MotionLog log2 = experiment::read_motion_log(a.validate, a.columns);
+    const identification::MotionLog log2 = study::read_motion_log(a.validate, a.columns);
     const identification::Prepared data2 = identification::prepare(log2, a.options);
     const identification::Validation v = identification::validate(identified, data2, real.offsets);
     print_validation(cat("\nvalidation on ", a.validate, ":").c_str(), v);
@@ -187,14 +187,14 @@ int run_identify(const IdentifyArgs& a) {
   }
 
   if (!a.residuals.empty()) write_residuals(a.residuals, data, self);
-  experiment::write_file(
+  results::write_file(
       a.out, with_note(dynamics::update_urdf(prior_text, real.spec, a.robot),
                        cat("Identified by splitloop identify from ", a.log, " (prior: ", a.robot,
                            "): every moving link's inertial and every moving "
                            "joint's dynamics come from the log; the rest, "
                            "comments included, is the prior's.")));
   std::cout << "\nwrote " << a.out << "\n";
-  if (!a.json.empty()) experiment::write_file(a.json, j.dump(1) + "\n");
+  if (!a.json.empty()) results::write_file(a.json, j.dump(1) + "\n");
   return 0;
 }
 

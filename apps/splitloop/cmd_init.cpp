@@ -6,9 +6,9 @@
 
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/init.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
+#include "splitloop/study/init.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
 #include "warnings.hpp"
 
 namespace splitloop::app {
@@ -20,10 +20,10 @@ namespace {
 int run_init(const InitArgs& a) {
   if (std::filesystem::exists(a.out) && !a.force)
     throw Error(cat("init: '", a.out, "' exists: give another --out, or --force to replace it"));
-  experiment::prepare_output_file(a.out);
-  const experiment::InitResult r = experiment::init_scenario(a.urdf, a.out, a.options);
+  scenario::prepare_output_file(a.out);
+  const study::InitResult r = study::init_scenario(a.urdf, a.out, a.options);
   report_warnings(r.warnings);
-  experiment::write_file(a.out, r.yaml);
+  results::write_file(a.out, r.yaml);
   std::cout << "wrote " << a.out << ": a sinusoid inside every joint's limits, the true arm "
             << (a.options.plant_urdf.empty() ? cat("the model off by up to ", r.model_error_pct, " %")
                                              : a.options.plant_urdf)

@@ -16,11 +16,11 @@
 #include "commands.hpp"
 #include "warnings.hpp"
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/deploy.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/realtime_results.hpp"
-#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/deploy/deploy.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/results/realtime_results.hpp"
+#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/rt/child_process.hpp"
 
@@ -70,18 +70,18 @@ std::string link_text(const nlohmann::json& l) {
 
 int run_loopback(const LoopbackArgs& a) {
   // validate the scenario here, so that mistakes surface before processes start
-  std::vector<experiment::Override> overrides;
-  for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
-  const experiment::Scenario sc = experiment::load_scenario(a.scenario, overrides);
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : a.set) overrides.push_back(scenario::parse_override(s));
+  const scenario::Scenario sc = scenario::load_scenario(a.scenario, overrides);
   report_warnings(sc.warnings);
   if (sc.placement == node::Placement::kLocal)
     throw Error(expected_found(cat(a.scenario, ": placement"),
                                "central or split (loopback runs an MC and an RC)", "local"));
   const std::string out =
-      experiment::resolve_path(a.out.empty() ? "results/loopback/" + sc.name : a.out, {});
-  experiment::prepare_output_folder(out);
+      scenario::resolve_path(a.out.empty() ? "results/loopback/" + sc.name : a.out, {});
+  scenario::prepare_output_folder(out);
   std::filesystem::remove(out + "/mc.address");  // an earlier run's: the MC writes it anew
-  const std::string scenario = experiment::resolve_path(a.scenario, {});
+  const std::string scenario = scenario::resolve_path(a.scenario, {});
   const std::string key = a.no_key ? "none" : out + "/robot.key";
   if (!a.no_key) {
     std::filesystem::remove(key);  // a fresh key per run (keygen never overwrites)
@@ -90,25 +90,25 @@ int run_loopback(const LoopbackArgs& a) {
   rt::RtSettings realtime;
   realtime.priority = a.priority;
   realtime.strict = a.strict;
-  experiment::McFile mcf;
+  deploy::McFile mcf;
   mcf.bind = "127.0.0.1:0";
   mcf.address_file = "mc.address";
   mcf.out = "mc";
   mcf.realtime = realtime;
   mcf.robots.push_back({1, 1, key, scenario, overrides, true});  // central: the law's log
-  experiment::write_file(out + "/mc.yaml", experiment::to_yaml(mcf));
+  results::write_file(out + "/mc.yaml", deploy::to_yaml(mcf));
   rt::ChildProcess mc({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log",
                       "/proc/self/exe");
   const std::string address = start_mc(mc, out);
   if (address.empty()) return 1;
-  experiment::RcFile rcf;
+  deploy::RcFile rcf;
   rcf.scenario = scenario;
   rcf.scenario_set = overrides;
   rcf.mc = address;
   rcf.key = key;
   rcf.out = "rc";
   rcf.realtime = realtime;
-  experiment::write_file(out + "/rc.yaml", experiment::to_yaml(rcf));
+  results::write_file(out + "/rc.yaml", deploy::to_yaml(rcf));
   const auto started = std::chrono::steady_clock::now();
   const int rc_status = rt::ChildProcess({"splitloop", "rc", "--config", out + "/rc.yaml"},
                                          out + "/rc.log", "/proc/self/exe")
@@ -126,15 +126,15 @@ int run_loopback(const LoopbackArgs& a) {
   nlohmann::json summary = read_json(out + "/rc/summary.json");
   // each side knows half of each link: the receiver's counts come from the other process
   if (std::filesystem::exists(out + "/mc/mc.json"))
-    summary = experiment::merge_loopback(std::move(summary), read_json(out + "/mc/mc.json"));
+    summary = results::merge_loopback(std::move(summary), read_json(out + "/mc/mc.json"));
   summary["wall_s"] = wall;
   summary["mode"] = "loopback (real time, MC and RC processes on 127.0.0.1)";
-  experiment::write_file(out + "/summary.json", summary.dump(2) + "\n");
+  results::write_file(out + "/summary.json", summary.dump(2) + "\n");
   // central: the law runs on the MC, which logged its s and y
-  node::RunLog log = experiment::read_csv(out + "/rc/log.csv");
+  node::RunLog log = results::read_csv(out + "/rc/log.csv");
   if (sc.placement == node::Placement::kCentral)
-    experiment::merge_law_csv(log, out + "/mc/law.csv");
-  experiment::write_csv(out + "/log.csv", log);
+    results::merge_law_csv(log, out + "/mc/law.csv");
+  results::write_csv(out + "/log.csv", log);
 
   std::cout << std::ifstream(out + "/rc.log").rdbuf() << std::ifstream(out + "/mc.log").rdbuf();
   const auto& m = summary["metrics"];

@@ -10,15 +10,15 @@
 #include "warnings.hpp"
 #include "process.hpp"
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/deploy.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/realtime_results.hpp"
+#include "splitloop/deploy/deploy.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/results/realtime_results.hpp"
 #include "splitloop/monitor/metrics_server.hpp"
 #include "splitloop/monitor/prometheus.hpp"
 #include "splitloop/monitor/state_stream.hpp"
 #include "splitloop/net/auth.hpp"
-#include "splitloop/node/mc_server.hpp"
+#include "splitloop/runtime/mc_server.hpp"
 #ifdef SPLITLOOP_WITH_DDS
 #include "splitloop/dds/bridge.hpp"
 #endif
@@ -94,7 +94,7 @@ std::unique_ptr<monitor::MetricsServer> metrics_server(const std::string& bind,
 int run_keygen(const std::string& path) {
   if (std::filesystem::exists(path))
     throw Error(cat("keygen: '", path, "' exists: a key is never overwritten (remove it first)"));
-  experiment::prepare_output_file(path);
+  scenario::prepare_output_file(path);
   net::write_key_file(path);
   std::cout << "wrote a new 32-byte key to " << path
             << " (mode 0600); give the same file to the RC "
@@ -104,14 +104,14 @@ int run_keygen(const std::string& path) {
 
 int run_mc(const RealtimeFlags& f) {
   if (f.strict) strict_mode() = true;  // every warning an error, the real-time settings' too
-  experiment::McDeployment d = experiment::load_mc_config(f.config);
+  deploy::McDeployment d = deploy::load_mc_config(f.config);
   report_warnings(d.warnings);
-  experiment::prepare_output_folder(d.out);  // before serving, not after
+  scenario::prepare_output_folder(d.out);  // before serving, not after
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("MC");
   const DdsOption dds(f, d.runtime.robots);
-  node::McServer mc(d.runtime, d.shards);
-  std::vector<const node::McLive*> shards;
+  runtime::McServer mc(d.runtime, d.shards);
+  std::vector<const runtime::McLive*> shards;
   for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
   const auto server =
       metrics_server(f.metrics, [shards] { return monitor::prometheus_text(shards); });
@@ -124,29 +124,29 @@ int run_mc(const RealtimeFlags& f) {
   std::cout << "MC listening on " << mc.local().text() << " for " << d.runtime.robots.size()
             << " robot(s)" << (mc.shards() > 1 ? cat(" in ", mc.shards(), " shards") : "")
             << std::endl;
-  const node::McRunResult r = mc.run();
+  const runtime::McRunResult r = mc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
-  experiment::make_dirs(d.out);
-  experiment::write_file(d.out + "/mc.json", experiment::mc_summary(r).dump(2) + "\n");
+  results::make_dirs(d.out);
+  results::write_file(d.out + "/mc.json", results::mc_summary(r).dump(2) + "\n");
   for (const auto& robot : r.robots)
     if (!robot.law.t_sample.empty())
-      experiment::write_law_csv(
+      results::write_law_csv(
           d.out + (r.robots.size() == 1 ? "" : "/robot_" + std::to_string(robot.robot_id)) +
               "/law.csv",
           robot.law);
-  std::cout << experiment::mc_text(r) << "wrote " << d.out << "/mc.json\n";
+  std::cout << results::mc_text(r) << "wrote " << d.out << "/mc.json\n";
   return 0;
 }
 
 int run_rc(const RealtimeFlags& f) {
   if (f.strict) strict_mode() = true;  // every warning an error, the real-time settings' too
-  experiment::RcDeployment d = experiment::load_rc_config(f.config);
-  for (const experiment::Scenario& sc : d.scenarios) report_warnings(sc.warnings);
-  experiment::prepare_output_folder(d.out);  // before the run, not after
+  deploy::RcDeployment d = deploy::load_rc_config(f.config);
+  for (const scenario::Scenario& sc : d.scenarios) report_warnings(sc.warnings);
+  scenario::prepare_output_folder(d.out);  // before the run, not after
   if (f.strict) d.runtime.rt.strict = true;
   if (!d.authenticated) warn_unauthenticated("RC");
   const DdsOption dds(f, d.runtime.robots);
-  node::RcRuntime rc(std::move(d.runtime));
+  runtime::RcRuntime rc(std::move(d.runtime));
   const auto server =
       metrics_server(f.metrics, [&rc] { return monitor::prometheus_text(rc.live()); });
   const auto bridge = dds.start(rc.live(), cat("rc pid ", getpid()));
@@ -157,28 +157,28 @@ int run_rc(const RealtimeFlags& f) {
               << " (PlotJuggler UDP, JSON) at " << f.plotjuggler_hz << " Hz" << std::endl;
   }
   on_stop_signal([&rc] { rc.stop(); });
-  const node::RcRunResult r = rc.run();
+  const runtime::RcRunResult r = rc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
-  experiment::make_dirs(d.out);
+  results::make_dirs(d.out);
   nlohmann::json fleet = nlohmann::json::array();
   bool finite = true;
   for (std::size_t i = 0; i < r.robots.size(); ++i) {
-    experiment::Metrics m;
-    const nlohmann::json j = experiment::rc_summary(d.scenarios[i], r.robots[i], r, m);
+    results::Metrics m;
+    const nlohmann::json j = results::rc_summary(d.scenarios[i], r.robots[i], r, m);
     finite = finite && m.finite;
     const std::string dir =
         r.robots.size() == 1 ? d.out : d.out + "/robot_" + std::to_string(r.robots[i].robot_id);
-    experiment::make_dirs(dir);
-    experiment::write_file(dir + "/summary.json", j.dump(2) + "\n");
+    results::make_dirs(dir);
+    results::write_file(dir + "/summary.json", j.dump(2) + "\n");
     if (i == 0 && !r.robots[i].run.log.t.empty())
-      experiment::write_csv(dir + "/log.csv", r.robots[i].run.log);
-    if (r.robots.size() <= 4) std::cout << experiment::rc_text(d.scenarios[i], r.robots[i], m);
+      results::write_csv(dir + "/log.csv", r.robots[i].run.log);
+    if (r.robots.size() <= 4) std::cout << results::rc_text(d.scenarios[i], r.robots[i], m);
     fleet.push_back({{"robot_id", r.robots[i].robot_id},
                      {"rms_deg", j["metrics"]["rms_deg"]},
                      {"round_trip", j["round_trip"]},
                      {"failure", r.robots[i].failure}});
   }
-  if (r.robots.size() > 1) experiment::write_file(d.out + "/fleet.json", fleet.dump(2) + "\n");
+  if (r.robots.size() > 1) results::write_file(d.out + "/fleet.json", fleet.dump(2) + "\n");
   std::cout << "RC loop: " << r.cycles.cycles << " cycles, wake-up latency [us] p50 "
             << r.cycles.wakeup.percentile(0.5) / 1000 << " p99 "
             << r.cycles.wakeup.percentile(0.99) / 1000 << " max " << r.cycles.wakeup.max() / 1000

@@ -6,9 +6,9 @@
 
 #include "commands.hpp"
 #include "warnings.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/runner.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/study/runner.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -31,14 +31,14 @@ void print_link(std::ostream& os, const char* label, const node::LinkStats& l) {
 }  // namespace
 
 int run_run(const RunArgs& args) {
-  std::vector<experiment::Override> overrides;
-  for (const auto& s : args.set) overrides.push_back(experiment::parse_override(s));
-  const experiment::Scenario sc = experiment::load_scenario(args.scenario, overrides);
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : args.set) overrides.push_back(scenario::parse_override(s));
+  const scenario::Scenario sc = scenario::load_scenario(args.scenario, overrides);
   report_warnings(sc.warnings);
   const std::string out = args.out.empty() ? "results/" + sc.name : args.out;
-  experiment::prepare_output_folder(out);  // before the run, not after it
-  const experiment::RunOutcome r = experiment::run_scenario(sc, !args.no_csv);
-  const experiment::Metrics& m = r.metrics;
+  scenario::prepare_output_folder(out);  // before the run, not after it
+  const results::RunOutcome r = study::run_scenario(sc, !args.no_csv);
+  const results::Metrics& m = r.metrics;
 
   std::cout << "scenario '" << sc.name << "': " << control::to_string(sc.reference.type)
             << " reference, " << node::to_string(sc.placement) << " placement, T_max "
@@ -63,15 +63,15 @@ int run_run(const RunArgs& args) {
   std::cout << "  saturated writes " << m.saturated_writes << ", controller faults "
             << m.controller_faults << ", RC periods before the first command "
             << m.rc_without_command << "\n";
-  std::cout << experiment::safety_text(r.result, sc.safety);
+  std::cout << results::safety_text(r.result, sc.safety);
   if (!sc.safety.trip_on_limits &&
       (m.safety.velocity_violations > 0 || m.safety.position_violations > 0))
     std::cout << "  limits exceeded without a trip (safety.trip_on_limits: false): velocity in "
               << m.safety.velocity_violations << " periods, position in "
               << m.safety.position_violations << "\n";
 
-  if (!args.no_csv) experiment::write_csv(out + "/log.csv", r.result.log);
-  experiment::write_file(out + "/summary.json", experiment::summary_json(r).dump(2) + "\n");
+  if (!args.no_csv) results::write_csv(out + "/log.csv", r.result.log);
+  results::write_file(out + "/summary.json", results::summary_json(r).dump(2) + "\n");
   std::cout << "wrote " << out << "/summary.json" << (args.no_csv ? "" : " and log.csv") << "\n";
   return m.finite ? 0 : 1;
 }

@@ -9,10 +9,10 @@
 #include "warnings.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/scenario.hpp"
-#include "splitloop/experiment/sweep.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/study/sweep.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -23,10 +23,10 @@ namespace {
 int run_sweep(const SweepArgs& a) {
   if (a.set.empty()) throw Error(expected_found("sweep", "at least one --set key=values", "none"));
   // Keys with one value are fixed overrides; the others are the sweep's axes.
-  std::vector<experiment::SweepAxis> axes;
-  experiment::SweepOptions opt;
+  std::vector<study::SweepAxis> axes;
+  study::SweepOptions opt;
   for (const auto& s : a.set) {
-    experiment::SweepAxis axis = experiment::parse_axis(s);
+    study::SweepAxis axis = study::parse_axis(s);
     if (axis.values.size() == 1)
       opt.fixed.push_back({axis.key, axis.values.front()});
     else
@@ -40,12 +40,12 @@ int run_sweep(const SweepArgs& a) {
   opt.first_seed = a.seed;
   opt.batch.threads = a.threads;
   // the file with the fixed values, once: its warnings, and its errors before the batch
-  report_warnings(experiment::load_scenario(a.scenario, opt.fixed).warnings);
+  report_warnings(scenario::load_scenario(a.scenario, opt.fixed).warnings);
   const std::string out = a.out.empty() ? "results/sweep" : a.out;
-  experiment::prepare_output_folder(out);  // before the runs, not after them
+  scenario::prepare_output_folder(out);  // before the runs, not after them
   ProgressBar bar("sweep");
   opt.batch.progress = [&](std::size_t d, std::size_t t) { bar.update(d, t); };
-  const experiment::SweepResult r = experiment::run_sweep(a.scenario, axes, opt);
+  const study::SweepResult r = study::run_sweep(a.scenario, axes, opt);
 
   std::cout << "mean over " << a.seeds << " seeds of eq. 20 RMS [deg]\n";
   for (const auto& ax : axes) std::cout << std::left << std::setw(22) << ax.key;
@@ -59,11 +59,11 @@ int run_sweep(const SweepArgs& a) {
     std::cout.unsetf(std::ios::floatfield);
     std::cout << std::setw(8) << p.failed << p.tripped << "\n";
   }
-  nlohmann::json j = experiment::sweep_json(r);
+  nlohmann::json j = study::sweep_json(r);
   j["scenario"] = a.scenario;
   j["seeds"] = a.seeds;
   std::cout << r.runs << " runs in " << r.wall_s << " s\n";
-  experiment::write_file(out + "/sweep.json", j.dump(1) + "\n");
+  results::write_file(out + "/sweep.json", j.dump(1) + "\n");
   std::cout << "wrote " << out << "/sweep.json";
   if (!a.no_plot) {
     const std::string cmd = "/usr/bin/python3 '" + data_path("scripts/plot_sweep.py") + "' '" +

@@ -8,9 +8,9 @@
 
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/paths.hpp"
-#include "splitloop/experiment/tuning_io.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/study/tuning_io.hpp"
 #include "warnings.hpp"
 
 namespace splitloop::app {
@@ -26,7 +26,7 @@ std::string fixed(double x, int digits) {
 /// percentage for every parameter, or an identification's per joint.
 std::vector<double> error_box(const TuneArgs& a, int n) {
   if (!a.errors_from.empty())
-    return experiment::model_error_from_identification(a.errors_from, n, a.sigmas);
+    return study::model_error_from_identification(a.errors_from, n, a.sigmas);
   if (a.model_error_pct > 0) return std::vector<double>(static_cast<std::size_t>(n), a.model_error_pct);
   return {};
 }
@@ -41,7 +41,7 @@ std::string box_text(const TuneArgs& a, const std::vector<double>& box) {
 }
 
 /// A box too large for the arm: say so, for which link, and what would pass.
-[[noreturn]] void explain_coupling(const TuneArgs& a, const experiment::TuningInput& in,
+[[noreturn]] void explain_coupling(const TuneArgs& a, const study::TuningInput& in,
                                    const std::vector<double>& box, const tuning::CouplingError& e) {
   const dynamics::Model& m = *in.scenario.model;
   std::ostringstream os;
@@ -53,7 +53,7 @@ std::string box_text(const TuneArgs& a, const std::vector<double>& box) {
      << " of margin k C, which must be below 1): its link is light beside the others, so a "
         "parameter error of that size elsewhere is a large acceleration error there";
   if (!box.empty()) {
-    const double scale = experiment::largest_passing_scale(in, box, a.options);
+    const double scale = study::largest_passing_scale(in, box, a.options);
     if (scale > 0)
       os << ". About " << fixed(100 * scale, 0) << " % of this box passes"
          << (a.errors_from.empty() ? cat(" (--model-error-pct ", fixed(a.model_error_pct * scale, 2), ")")
@@ -67,7 +67,7 @@ std::string box_text(const TuneArgs& a, const std::vector<double>& box) {
   throw Error(os.str());
 }
 
-void print_table(const experiment::TuneOutcome& t, const experiment::TuningInput& in) {
+void print_table(const study::TuneOutcome& t, const study::TuningInput& in) {
   const tuning::TuningResult& r = t.result;
   const int n = in.scenario.model->nv();
   const bool given = t.given_margin.size() == n;
@@ -110,9 +110,9 @@ void print_table(const experiment::TuneOutcome& t, const experiment::TuningInput
   if (!t.own_error.empty()) std::cout << "the run's plant is not certified: " << t.own_error << "\n";
 }
 
-void write_tuned(const TuneArgs& a, const experiment::TuningInput& in,
-                 const std::vector<experiment::Override>& overrides,
-                 const experiment::TuneOutcome& t) {
+void write_tuned(const TuneArgs& a, const study::TuningInput& in,
+                 const std::vector<scenario::Override>& overrides,
+                 const study::TuneOutcome& t) {
   std::ostringstream cmd;
   cmd << "splitloop tune " << a.scenario;
   for (const auto& s : a.set) cmd << " --set " << s;
@@ -123,10 +123,10 @@ void write_tuned(const TuneArgs& a, const experiment::TuningInput& in,
       cat("W_max written by `", cmd.str(), "` (docs/controller.md, \"Choosing W_max\")."),
       cat("Margin per joint over the sufficient bound:")};
   for (int i = 0; i < t.margin.size(); ++i) comment.back() += cat(i ? ", " : " ", fixed(t.margin[i], 2));
-  experiment::prepare_output_file(a.out);
-  experiment::write_file(a.out, experiment::tuned_scenario(in.scenario, a.scenario, overrides,
+  scenario::prepare_output_file(a.out);
+  results::write_file(a.out, study::tuned_scenario(in.scenario, a.scenario, overrides,
                                                            t.w_max, a.out, comment));
-  const experiment::Scenario check = experiment::load_scenario(a.out);  // it must load as written
+  const scenario::Scenario check = scenario::load_scenario(a.out);  // it must load as written
   std::cout << "wrote " << a.out << " (" << check.name << ", law sosm, W_max for "
             << check.model->nv() << " joints)\n";
 }
@@ -138,17 +138,17 @@ int run_tune(TuneArgs a) {
   if (a.model_error_pct > 0 && !a.errors_from.empty())
     throw Error(expected_found("tune", "one error box: --model-error-pct or --model-error-from",
                                "both"));
-  std::vector<experiment::Override> overrides;
-  for (const auto& s : a.set) overrides.push_back(experiment::parse_override(s));
-  const experiment::TuningInput in = experiment::load_for_tuning(a.scenario, overrides);
+  std::vector<scenario::Override> overrides;
+  for (const auto& s : a.set) overrides.push_back(scenario::parse_override(s));
+  const study::TuningInput in = study::load_for_tuning(a.scenario, overrides);
   report_warnings(in.scenario.warnings);
-  if (!a.out.empty()) experiment::prepare_output_file(a.out);  // before the work, not after
-  const experiment::Scenario& sc = in.scenario;
+  if (!a.out.empty()) scenario::prepare_output_file(a.out);  // before the work, not after
+  const scenario::Scenario& sc = in.scenario;
   a.options.step_s = a.step_ms * 1e-3;
   const std::vector<double> box = error_box(a, sc.model->nv());
-  experiment::TuneOutcome t;
+  study::TuneOutcome t;
   try {
-    t = experiment::tune_scenario(in, box, a.options);
+    t = study::tune_scenario(in, box, a.options);
   } catch (const tuning::CouplingError& e) {
     explain_coupling(a, in, box, e);
   }

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "splitloop/experiment/identification_io.hpp"
-#include "splitloop/experiment/init.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/study/init.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/identify.hpp"
 #include "splitloop/tuning/gains.hpp"
@@ -24,14 +24,14 @@ struct ExciteArgs {
 
 struct IdentifyArgs {
   std::string log, robot, out, validate, json, truth, residuals;
-  experiment::LogColumns columns;
+  study::LogColumns columns;
   identification::IdentifyOptions options;
 };
 
 struct InitArgs {
   std::string urdf, out;
   bool force = false;
-  experiment::InitOptions options;
+  study::InitOptions options;
 };
 
 struct LoopbackArgs {

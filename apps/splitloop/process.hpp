@@ -1,7 +1,7 @@
 #pragma once
 // Shared by `rc`, `mc` and `loopback`: the signals that stop a runtime and
 // the warning of a run without authentication (the summaries themselves are
-// the library's: splitloop/experiment/realtime_results.hpp).
+// the library's: splitloop/results/realtime_results.hpp).
 
 #include <functional>
 

@@ -16,9 +16,9 @@
 #include <thread>
 #include <vector>
 
-#include "splitloop/experiment/scenario.hpp"
-#include "splitloop/experiment/system.hpp"
-#include "splitloop/node/mc_runtime.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/system.hpp"
+#include "splitloop/runtime/mc_runtime.hpp"
 #include "support/load.hpp"
 
 namespace splitloop::bench {
@@ -71,7 +71,7 @@ inline CapacityPoint capacity_point(int n, const CapacitySetup& setup, TimeNs du
   CapacityPoint pt;
   pt.robots = n;
   std::atomic<bool> stop{false};
-  std::unique_ptr<node::McRuntime> mc;
+  std::unique_ptr<runtime::McRuntime> mc;
   net::UdpSocket echo;
   std::thread server;
   net::Endpoint to;
@@ -83,17 +83,17 @@ inline CapacityPoint capacity_point(int n, const CapacitySetup& setup, TimeNs du
       echo_server(echo, stop, 36 + 8 + 8 + 24 + 16, setup.busy);
     });
   } else {
-    const experiment::Scenario sc = experiment::load_scenario(
+    const scenario::Scenario sc = scenario::load_scenario(
         std::string(SPLITLOOP_SOURCE_DIR) + "/config/experiments/split_sin_30ms.yaml",
         {{"network.t_max_ms", "0"}});
-    node::McRuntimeConfig cfg;
+    runtime::McRuntimeConfig cfg;
     cfg.bind = "127.0.0.1:0";
     cfg.busy_poll = setup.busy;
     for (int i = 0; i < n; ++i) {
-      cfg.robots.push_back(experiment::mc_robot_setup(sc, static_cast<std::uint32_t>(i + 1)));
+      cfg.robots.push_back(scenario::mc_robot_setup(sc, static_cast<std::uint32_t>(i + 1)));
       cfg.robots.back().psk = fixed_key(3);
     }
-    mc = std::make_unique<node::McRuntime>(cfg);
+    mc = std::make_unique<runtime::McRuntime>(cfg);
     to = mc->local();
     server = std::thread([&] {
       pthread_setname_np(pthread_self(), "mc");

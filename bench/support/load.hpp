@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "splitloop/net/udp.hpp"
-#include "splitloop/node/link.hpp"
-#include "splitloop/node/rc_link.hpp"
+#include "splitloop/runtime/transport.hpp"
+#include "splitloop/link/rc_link.hpp"
 #include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::bench {
@@ -118,7 +118,7 @@ struct Generator {
   net::UdpSocket sock = net::UdpSocket::bind("127.0.0.1:0");
   net::Endpoint server;
   struct Robot {
-    std::unique_ptr<node::RcLink> link;
+    std::unique_ptr<link::RcLink> link;
     std::uint64_t seq = 0;
     std::array<TimeNs, 1024> sent{};
     rt::Histogram rtt;
@@ -140,8 +140,8 @@ struct Generator {
     raw_key = fixed_key(5);
     net::prepare_mac(raw_key);  // as a session key is
     for (int i = 0; i < n && !raw; ++i)
-      robots[static_cast<std::size_t>(i)].link = std::make_unique<node::RcLink>(
-          node::RcLinkConfig{first + static_cast<std::uint32_t>(i), 3, node::Placement::kSplit,
+      robots[static_cast<std::size_t>(i)].link = std::make_unique<link::RcLink>(
+          link::RcLinkConfig{first + static_cast<std::uint32_t>(i), 3, node::Placement::kSplit,
                              1000, psk, 100 * kNsPerMs});
   }
 
@@ -161,7 +161,7 @@ struct Generator {
     std::size_t reply_len = 0;
     const auto ev = r->link->on_datagram(d, h, e, rt::now(), c, reply, reply_len);
     if (reply_len > 0) sock.send_to({reply.data(), reply_len}, server);
-    return ev == node::RcLink::Event::kCommand ? &c : nullptr;
+    return ev == link::RcLink::Event::kCommand ? &c : nullptr;
   }
 
   bool handshake() {
@@ -246,7 +246,7 @@ struct Generator {
         sample_len = len;
         if (capture && capture->size() < capture_max)
           capture->emplace_back(slot.begin(), slot.begin() + static_cast<long>(len));
-        r.sent[r.seq % 1024] = node::realtime_now();
+        r.sent[r.seq % 1024] = rt::realtime_now();
         out.commit(len, server);
       }
       sock.send_batch(out);

@@ -2,7 +2,7 @@
 //
 //   rc_with_driver --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]
 //
-// The driver is yours: a class implementing splitloop::plant::Robot. Here it
+// The driver is yours: a class implementing splitloop::robot::Robot. Here it
 // stands in for hardware with a thread of its own that runs the arm (a
 // simulated one, so that the example runs anywhere) at 4 kHz and applies
 // each torque 0.3 ms after it is commanded, as a fieldbus would. The RC's
@@ -14,10 +14,10 @@
 #include <cstring>
 #include <iostream>
 #include <splitloop/core/error.hpp>
-#include <splitloop/experiment/scenario.hpp>
-#include <splitloop/experiment/system.hpp>
+#include <splitloop/scenario/scenario.hpp>
+#include <splitloop/scenario/system.hpp>
 #include <splitloop/net/auth.hpp>
-#include <splitloop/node/rc_runtime.hpp>
+#include <splitloop/runtime/rc_runtime.hpp>
 #include <splitloop/rt/periodic.hpp>
 #include <limits>
 #include <thread>
@@ -49,7 +49,7 @@ class Latest {
 };
 
 /// The stand-in for your hardware and its driver.
-class StandInArm final : public sl::plant::Robot {
+class StandInArm final : public sl::robot::Robot {
  public:
   explicit StandInArm(std::unique_ptr<sl::plant::SimulatedRobot> arm) : arm_(std::move(arm)) {
     readings_.put({arm_->q(), true, sl::rt::now()});
@@ -62,7 +62,7 @@ class StandInArm final : public sl::plant::Robot {
   int dof() const noexcept override { return arm_->dof(); }
 
   // the RC's loop: the newest reading the hardware published (never blocks)
-  sl::Status read(sl::TimeNs t, sl::plant::JointMeasurement& out) noexcept override {
+  sl::Status read(sl::TimeNs t, sl::robot::JointMeasurement& out) noexcept override {
     const Reading& r = readings_.get();
     // stamped when the hardware sampled it, on the RC's clock: a reading the
     // hardware has not refreshed (its thread stalled) is not new, and the
@@ -97,7 +97,7 @@ class StandInArm final : public sl::plant::Robot {
     // the hardware: 4 kHz, each command applied 0.3 ms after it was sent
     sl::rt::PeriodicTask task(250'000);
     const sl::TimeNs start = sl::rt::now();
-    sl::plant::JointMeasurement m;
+    sl::robot::JointMeasurement m;
     m.q = sl::Vec::Zero(arm_->dof());
     while (!stop_.load()) {
       const sl::TimeNs now = task.wait();
@@ -141,23 +141,23 @@ int main(int argc, char** argv) {
   }
   try {
     sl::net::crypto_init();
-    const sl::experiment::Scenario sc = sl::experiment::load_scenario(
+    const sl::scenario::Scenario sc = sl::scenario::load_scenario(
         scenario, {{"duration_s", std::to_string(seconds)},
                    {"settling_s", "0.5"},
                    {"network.t_max_ms", "0"}});  // the real network's delays are enough here
     // the RC's part for robot 1 from the scenario, with your driver as the robot
-    sl::node::RcRobotSetup setup = sl::experiment::rc_robot_setup(sc, 1);
-    setup.robot = std::make_unique<StandInArm>(sl::experiment::make_plant(sc));
+    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(sc, 1);
+    setup.robot = std::make_unique<StandInArm>(sl::scenario::make_plant(sc));
     setup.truth = nullptr;  // a real arm's truth is not known: the log shows the readings
     setup.mc = sl::net::resolve(mc);
     setup.psk = sl::net::load_key_file(key);
-    sl::node::RcRuntimeConfig cfg;
+    sl::runtime::RcRuntimeConfig cfg;
     cfg.period = sc.timing.rc_period;
     cfg.duration = sl::from_seconds(sc.duration_s);
     cfg.robots.push_back(std::move(setup));
-    sl::node::RcRuntime rc(std::move(cfg));
-    const sl::node::RcRunResult r = rc.run();
-    const sl::node::RcRobotResult& robot = r.robots.at(0);
+    sl::runtime::RcRuntime rc(std::move(cfg));
+    const sl::runtime::RcRunResult r = rc.run();
+    const sl::runtime::RcRobotResult& robot = r.robots.at(0);
     if (!robot.failure.empty()) {
       std::cerr << "the RC failed: " << robot.failure << "\n";
       return 1;

@@ -6,16 +6,16 @@
 // read -> update -> write: the hardware's driver runs the 1 kHz loop and
 // calls you once per period with the joint reading; you return the torque.
 // Here the "driver" is a loop of this program around a simulated arm; the
-// callback hands the reading to a plant::HandoffRobot, steps the RC
-// (RcRuntime::step: receive, control, send; no sleeping), and takes the
+// callback hands the reading to a robot::HandoffRobot, steps the RC
+// (runtime::RcRuntime::step: receive, control, send; no sleeping), and takes the
 // torque it produced. Run `splitloop mc` with the same scenario and key first.
 #include <iostream>
 #include <splitloop/core/error.hpp>
-#include <splitloop/experiment/scenario.hpp>
-#include <splitloop/experiment/system.hpp>
+#include <splitloop/scenario/scenario.hpp>
+#include <splitloop/scenario/system.hpp>
 #include <splitloop/net/auth.hpp>
-#include <splitloop/node/rc_runtime.hpp>
-#include <splitloop/plant/handoff_robot.hpp>
+#include <splitloop/runtime/rc_runtime.hpp>
+#include <splitloop/robot/handoff_robot.hpp>
 #include <splitloop/rt/periodic.hpp>
 
 namespace sl = splitloop;
@@ -42,33 +42,33 @@ int main(int argc, char** argv) {
   }
   try {
     sl::net::crypto_init();
-    const sl::experiment::Scenario sc = sl::experiment::load_scenario(
+    const sl::scenario::Scenario sc = sl::scenario::load_scenario(
         scenario, {{"duration_s", std::to_string(seconds)},
                    {"settling_s", "0.5"},
                    {"network.t_max_ms", "0"}});  // the real network's delays are enough here
     const int n = sc.model->nv();
     // the "hardware" the driver talks to: a simulated arm
-    std::unique_ptr<sl::plant::SimulatedRobot> arm = sl::experiment::make_plant(sc);
+    std::unique_ptr<sl::plant::SimulatedRobot> arm = sl::scenario::make_plant(sc);
 
     // the RC, with a handoff robot between it and the driver
-    sl::node::RcRobotSetup setup = sl::experiment::rc_robot_setup(sc, 1);
-    auto handoff = std::make_unique<sl::plant::HandoffRobot>(n);
-    sl::plant::HandoffRobot& port = *handoff;
+    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(sc, 1);
+    auto handoff = std::make_unique<sl::robot::HandoffRobot>(n);
+    sl::robot::HandoffRobot& port = *handoff;
     setup.robot = std::move(handoff);
     setup.truth = arm.get();  // simulated here, so the log can show the truth
     setup.mc = sl::net::resolve(mc);
     setup.psk = sl::net::load_key_file(key);
-    sl::node::RcRuntimeConfig cfg;
+    sl::runtime::RcRuntimeConfig cfg;
     cfg.period = sc.timing.rc_period;
     cfg.duration = sl::from_seconds(sc.duration_s);
     cfg.robots.push_back(std::move(setup));
-    sl::node::RcRuntime rc(std::move(cfg));
+    sl::runtime::RcRuntime rc(std::move(cfg));
     rc.begin();
 
     // the driver's loop and its per-period callback
     sl::rt::PeriodicTask loop(sc.timing.rc_period);
     const sl::TimeNs start = sl::rt::now();
-    sl::plant::JointMeasurement reading;
+    sl::robot::JointMeasurement reading;
     bool running = true;
     while (running) {
       const sl::TimeNs now = loop.wait();
@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
       (void)arm->write(now - start, port.torque());
       loop.done();
     }
-    const sl::node::RcRunResult r = rc.finish();
-    const sl::node::RcRobotResult& robot = r.robots.at(0);
+    const sl::runtime::RcRunResult r = rc.finish();
+    const sl::runtime::RcRobotResult& robot = r.robots.at(0);
     if (!robot.failure.empty()) {
       std::cerr << "the RC failed: " << robot.failure << "\n";
       return 1;

@@ -8,10 +8,10 @@
 // `splitloop rc` (or example 02 or 03) at it with the same key.
 #include <iostream>
 #include <splitloop/core/error.hpp>
-#include <splitloop/experiment/scenario.hpp>
-#include <splitloop/experiment/system.hpp>
+#include <splitloop/scenario/scenario.hpp>
+#include <splitloop/scenario/system.hpp>
 #include <splitloop/net/auth.hpp>
-#include <splitloop/node/mc_runtime.hpp>
+#include <splitloop/runtime/mc_runtime.hpp>
 #include <thread>
 
 namespace sl = splitloop;
@@ -42,19 +42,19 @@ int main(int argc, char** argv) {
   }
   try {
     sl::net::crypto_init();
-    const sl::experiment::Scenario sc = sl::experiment::load_scenario(scenario);
+    const sl::scenario::Scenario sc = sl::scenario::load_scenario(scenario);
     const sl::net::MacKey psk = sl::net::load_key_file(key);
-    sl::node::McRuntimeConfig cfg;
+    sl::runtime::McRuntimeConfig cfg;
     cfg.bind = bind;
     cfg.period = sc.timing.mc_period;
     for (int id = 1; id <= robots; ++id) {
-      cfg.robots.push_back(sl::experiment::mc_robot_setup(sc, static_cast<std::uint32_t>(id)));
+      cfg.robots.push_back(sl::scenario::mc_robot_setup(sc, static_cast<std::uint32_t>(id)));
       cfg.robots.back().psk = psk;
     }
-    sl::node::McRuntime mc(cfg);
+    sl::runtime::McRuntime mc(cfg);
     std::cout << "MC listening on " << mc.local().text() << " for " << robots << " robot(s)"
               << std::endl;
-    sl::node::McRunResult r;
+    sl::runtime::McRunResult r;
     std::thread server([&] { r = mc.run(); });  // run() = begin(), cycle() until stopped, finish()
 
     // the program's own work goes on meanwhile

@@ -93,7 +93,7 @@ std::string dds_topic_name(const std::string& ros_topic) {
 struct Bridge::Source {
   struct Robot {
     std::uint32_t robot_id = 0;
-    const node::LiveState* state = nullptr;
+    const runtime::LiveState* state = nullptr;
   };
   bool mc = false;
   std::vector<Robot> robots;
@@ -119,23 +119,23 @@ struct Bridge::Dds {
   }
 };
 
-Bridge::Bridge(std::vector<const node::McLive*> shards, std::vector<RobotJoints> joints,
+Bridge::Bridge(std::vector<const runtime::McLive*> shards, std::vector<RobotJoints> joints,
                std::string hardware_id, BridgeConfig config)
     : config_(std::move(config)), source_(std::make_unique<Source>()) {
   validate(config_);
   source_->mc = true;
-  for (const node::McLive* s : shards)
-    for (const node::McRobotLive& r : s->robots) source_->robots.push_back({r.robot_id, &r.state});
+  for (const runtime::McLive* s : shards)
+    for (const runtime::McRobotLive& r : s->robots) source_->robots.push_back({r.robot_id, &r.state});
   auto health = std::make_shared<monitor::McHealth>(std::move(shards), config_.ns, hardware_id);
   source_->health = [health] { return health->report(); };
   start(std::move(joints));
 }
 
-Bridge::Bridge(const node::RcLive& rc, std::vector<RobotJoints> joints, std::string hardware_id,
+Bridge::Bridge(const runtime::RcLive& rc, std::vector<RobotJoints> joints, std::string hardware_id,
                BridgeConfig config)
     : config_(std::move(config)), source_(std::make_unique<Source>()) {
   validate(config_);
-  for (const node::RcRobotLive& r : rc.robots) source_->robots.push_back({r.robot_id, &r.state});
+  for (const runtime::RcRobotLive& r : rc.robots) source_->robots.push_back({r.robot_id, &r.state});
   auto health = std::make_shared<monitor::RcHealth>(rc, config_.ns, hardware_id);
   source_->health = [health] { return health->report(); };
   start(std::move(joints));
@@ -215,7 +215,7 @@ void Bridge::run() {
 }
 
 void Bridge::publish_states() {
-  node::StateSnapshot s;
+  runtime::StateSnapshot s;
   for (std::size_t i = 0; i < dds_->robots.size(); ++i) {
     Dds::Robot& r = dds_->robots[i];
     if (!source_->robots[i].state->read(s) || s.t == r.last_t) continue;  // nothing new

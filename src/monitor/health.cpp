@@ -5,14 +5,14 @@
 namespace splitloop::monitor {
 namespace {
 
-constexpr std::size_t kOneMs = 6;  // LiveHistogram::kBounds[6] = 1 ms
-static_assert(node::LiveHistogram::kBounds[kOneMs] == kNsPerMs);
+constexpr std::size_t kOneMs = 6;  // runtime::LiveHistogram::kBounds[6] = 1 ms
+static_assert(runtime::LiveHistogram::kBounds[kOneMs] == kNsPerMs);
 
-std::uint64_t over_1ms(const node::LiveHistogram& h) { return h.count() - h.below(kOneMs); }
+std::uint64_t over_1ms(const runtime::LiveHistogram& h) { return h.count() - h.below(kOneMs); }
 
 void put(Health& h, const char* key, std::uint64_t v) { h.values.emplace_back(key, cat(v)); }
 
-Health loop_health(const node::LiveLoop& loop, std::uint64_t& seen_overruns, std::string name,
+Health loop_health(const runtime::LiveLoop& loop, std::uint64_t& seen_overruns, std::string name,
                    const std::string& hardware_id) {
   Health h;
   h.name = std::move(name);
@@ -30,7 +30,7 @@ Health loop_health(const node::LiveLoop& loop, std::uint64_t& seen_overruns, std
   return h;
 }
 
-void put_received(Health& h, const node::LiveReceive& r) {
+void put_received(Health& h, const runtime::LiveReceive& r) {
   put(h, "datagrams_accepted", r.accepted.get());
   put(h, "datagrams_late", r.late.get());
   put(h, "datagrams_refused", r.refused_total());
@@ -38,10 +38,10 @@ void put_received(Health& h, const node::LiveReceive& r) {
 
 }  // namespace
 
-McHealth::McHealth(std::vector<const node::McLive*> shards, std::string ns, std::string hardware_id)
+McHealth::McHealth(std::vector<const runtime::McLive*> shards, std::string ns, std::string hardware_id)
     : shards_(std::move(shards)), ns_(std::move(ns)), hardware_id_(std::move(hardware_id)) {
   std::size_t robots = 0;
-  for (const node::McLive* s : shards_) robots += s->robots.size();
+  for (const runtime::McLive* s : shards_) robots += s->robots.size();
   loops_.resize(shards_.size());
   robots_.resize(robots);
 }
@@ -51,9 +51,9 @@ std::vector<Health> McHealth::report() {
   const bool sharded = shards_.size() > 1;
   std::size_t k = 0;
   for (std::size_t s = 0; s < shards_.size(); ++s) {
-    const node::McLive& mc = *shards_[s];
+    const runtime::McLive& mc = *shards_[s];
     std::uint64_t in_session = 0;
-    for (const node::McRobotLive& r : mc.robots) in_session += r.session_active.get();
+    for (const runtime::McRobotLive& r : mc.robots) in_session += r.session_active.get();
     Health h =
         loop_health(mc.loop, loops_[s].overruns,
                     ns_ + "/mc" + (sharded ? "/shard_" + std::to_string(s) : ""), hardware_id_);
@@ -62,7 +62,7 @@ std::vector<Health> McHealth::report() {
     put(h, "robots_in_session", in_session);
     put(h, "datagrams_refused_unrouted", mc.unrouted.refused_total());
     out.push_back(std::move(h));
-    for (const node::McRobotLive& r : mc.robots) {
+    for (const runtime::McRobotLive& r : mc.robots) {
       Seen& seen = robots_[k++];
       Health rh;
       rh.name = ns_ + "/mc/robot_" + std::to_string(r.robot_id);
@@ -98,7 +98,7 @@ std::vector<Health> McHealth::report() {
   return out;
 }
 
-RcHealth::RcHealth(const node::RcLive& rc, std::string ns, std::string hardware_id)
+RcHealth::RcHealth(const runtime::RcLive& rc, std::string ns, std::string hardware_id)
     : rc_(rc),
       ns_(std::move(ns)),
       hardware_id_(std::move(hardware_id)),
@@ -110,7 +110,7 @@ std::vector<Health> RcHealth::report() {
   put(out.back(), "robots", rc_.robots.size());
   put(out.back(), "datagrams_refused_unrouted", rc_.unrouted.refused_total());
   for (std::size_t i = 0; i < rc_.robots.size(); ++i) {
-    const node::RcRobotLive& r = rc_.robots[i];
+    const runtime::RcRobotLive& r = rc_.robots[i];
     Seen& seen = robots_[i];
     Health h;
     h.name = ns_ + "/rc/robot_" + std::to_string(r.robot_id);

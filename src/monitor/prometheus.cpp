@@ -32,17 +32,17 @@ class Exposition {
   }
   /// A histogram family in seconds; `each(emit)` calls emit per labelled histogram.
   using EmitHistogram =
-      std::function<void(const std::string& labels, const node::LiveHistogram& h)>;
+      std::function<void(const std::string& labels, const runtime::LiveHistogram& h)>;
   void histogram(const char* name, const char* help,
                  const std::function<void(const EmitHistogram&)>& each) {
     head(name, "histogram", help);
-    each([&](const std::string& labels, const node::LiveHistogram& h) {
+    each([&](const std::string& labels, const runtime::LiveHistogram& h) {
       const std::string bucket = std::string(name) + "_bucket";
       const std::string sep = labels.empty() ? "" : ",";
-      for (std::size_t i = 0; i < node::LiveHistogram::kBounds.size(); ++i)
+      for (std::size_t i = 0; i < runtime::LiveHistogram::kBounds.size(); ++i)
         line(bucket.c_str(),
              quoted(labels + sep + "le=",
-                    number(static_cast<double>(node::LiveHistogram::kBounds[i]) * 1e-9)),
+                    number(static_cast<double>(runtime::LiveHistogram::kBounds[i]) * 1e-9)),
              static_cast<double>(h.below(i)));
       line(bucket.c_str(), labels + sep + "le=\"+Inf\"", static_cast<double>(h.count()));
       line((std::string(name) + "_sum").c_str(), labels, h.sum_seconds());
@@ -98,7 +98,7 @@ std::string joined(const std::string& a, const std::string& b) {
 template <typename Live>
 void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
   const auto each_receive =
-      [&](const std::function<void(const std::string&, const node::LiveReceive&)>& f) {
+      [&](const std::function<void(const std::string&, const runtime::LiveReceive&)>& f) {
         for (const Live* s : shards)
           for (const auto& r : s->robots) f(robot_label(r.robot_id), r.received);
         for (std::size_t k = 0; k < shards.size(); ++k)
@@ -107,7 +107,7 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
   e.family("datagrams_received_total", "counter",
            "Datagrams received, by fate (refused: see datagrams_refused_total).",
            [&](const Exposition::Emit& emit) {
-             each_receive([&](const std::string& l, const node::LiveReceive& c) {
+             each_receive([&](const std::string& l, const runtime::LiveReceive& c) {
                emit(l + ",fate=\"accepted\"", static_cast<double>(c.accepted.get()));
                emit(l + ",fate=\"handshake\"", static_cast<double>(c.handshakes.get()));
                emit(l + ",fate=\"late\"", static_cast<double>(c.late.get()));
@@ -117,11 +117,11 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
   e.family("datagrams_refused_total", "counter",
            "Datagrams refused, by reason (the names of docs/wire-protocol.md, Counters).",
            [&](const Exposition::Emit& emit) {
-             each_receive([&](const std::string& l, const node::LiveReceive& c) {
+             each_receive([&](const std::string& l, const runtime::LiveReceive& c) {
                for (int k = 1; k < net::kWireErrorCount; ++k)
                  emit(quoted(l + ",reason=", net::to_string(static_cast<net::WireError>(k))),
                       static_cast<double>(c.refused[static_cast<std::size_t>(k)].get()));
-               const std::pair<const char*, const node::LiveValue*> others[] = {
+               const std::pair<const char*, const runtime::LiveValue*> others[] = {
                    {"truncated", &c.truncated},         {"unknown_robot", &c.unknown_robot},
                    {"wrong_session", &c.wrong_session}, {"wrong_type", &c.wrong_type},
                    {"replayed", &c.replayed},           {"too_old", &c.too_old}};
@@ -134,19 +134,19 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
 /// Each shard's loop (shard="k" when there are several).
 template <typename Live>
 void loop_families(Exposition& e, const std::vector<const Live*>& shards) {
-  const auto each = [&](node::LiveValue node::LiveLoop::*member) {
+  const auto each = [&](runtime::LiveValue runtime::LiveLoop::*member) {
     return [&shards, member](const Exposition::Emit& emit) {
       for (std::size_t k = 0; k < shards.size(); ++k)
         emit(shard_label(k, shards.size()), static_cast<double>((shards[k]->loop.*member).get()));
     };
   };
-  const auto each_histogram = [&](node::LiveHistogram node::LiveLoop::*member) {
+  const auto each_histogram = [&](runtime::LiveHistogram runtime::LiveLoop::*member) {
     return [&shards, member](const Exposition::EmitHistogram& emit) {
       for (std::size_t k = 0; k < shards.size(); ++k)
         emit(shard_label(k, shards.size()), shards[k]->loop.*member);
     };
   };
-  using L = node::LiveLoop;
+  using L = runtime::LiveLoop;
   e.family("loop_cycles_total", "counter", "Periods the real-time loop ran.", each(&L::cycles));
   e.family("loop_deadline_misses_total", "counter", "Periods that ended after the next deadline.",
            each(&L::overruns));
@@ -164,7 +164,7 @@ struct Family {
   const char* name;
   const char* type;
   const char* help;
-  node::LiveValue Robot::*member;
+  runtime::LiveValue Robot::*member;
 };
 
 /// Everything: the datagrams, `families` and the histogram `latency` per
@@ -172,7 +172,7 @@ struct Family {
 template <typename Live, typename Robot, std::size_t N>
 std::string exposition(const char* prefix, const std::vector<const Live*>& shards,
                        const Family<Robot> (&families)[N], const char* latency,
-                       const char* latency_help, node::LiveHistogram Robot::*histogram) {
+                       const char* latency_help, runtime::LiveHistogram Robot::*histogram) {
   Exposition e(prefix);
   receive_families(e, shards);
   for (const Family<Robot>& f : families)
@@ -189,7 +189,7 @@ std::string exposition(const char* prefix, const std::vector<const Live*>& shard
   return e.take();
 }
 
-using Mc = node::McRobotLive;
+using Mc = runtime::McRobotLive;
 const Family<Mc> kMcFamilies[] = {
     {"samples_total", "counter", "Samples accepted.", &Mc::samples},
     {"stale_samples_total", "counter", "Samples accepted but older than the newest held.",
@@ -204,7 +204,7 @@ const Family<Mc> kMcFamilies[] = {
      "Handshake answers not sent: the source's budget was spent.", &Mc::answers_limited},
 };
 
-using Rc = node::RcRobotLive;
+using Rc = runtime::RcRobotLive;
 const Family<Rc> kRcFamilies[] = {
     {"samples_sent_total", "counter", "Samples sent to the MC.", &Rc::samples_sent},
     {"hellos_sent_total", "counter", "HELLOs sent.", &Rc::hellos_sent},
@@ -219,17 +219,17 @@ const Family<Rc> kRcFamilies[] = {
 
 }  // namespace
 
-std::string prometheus_text(const std::vector<const node::McLive*>& shards) {
+std::string prometheus_text(const std::vector<const runtime::McLive*>& shards) {
   return exposition("splitloop_mc_", shards, kMcFamilies, "service_seconds",
                     "A split sample's kernel arrival to its command sent.", &Mc::service);
 }
 
-std::string prometheus_text(const node::McLive& mc) {
-  return prometheus_text(std::vector<const node::McLive*>{&mc});
+std::string prometheus_text(const runtime::McLive& mc) {
+  return prometheus_text(std::vector<const runtime::McLive*>{&mc});
 }
 
-std::string prometheus_text(const node::RcLive& rc) {
-  return exposition("splitloop_rc_", std::vector<const node::RcLive*>{&rc}, kRcFamilies,
+std::string prometheus_text(const runtime::RcLive& rc) {
+  return exposition("splitloop_rc_", std::vector<const runtime::RcLive*>{&rc}, kRcFamilies,
                     "round_trip_seconds", "A sample sent to its command's kernel arrival.",
                     &Rc::round_trip);
 }

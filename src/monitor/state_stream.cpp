@@ -8,7 +8,7 @@
 
 namespace splitloop::monitor {
 
-StateStream::StateStream(const node::RcLive& live, const std::string& to, double rate_hz)
+StateStream::StateStream(const runtime::RcLive& live, const std::string& to, double rate_hz)
     : live_(live), to_(net::resolve(to)) {
   if (!(rate_hz > 0 && rate_hz <= 1000))
     throw Error(expected_found("PlotJuggler stream rate", "between 0 and 1000 Hz (excluded 0)",
@@ -23,7 +23,7 @@ StateStream::~StateStream() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::string StateStream::json(std::uint32_t robot_id, const node::StateSnapshot& s) {
+std::string StateStream::json(std::uint32_t robot_id, const runtime::StateSnapshot& s) {
   nlohmann::json q = nlohmann::json::array(), v = nlohmann::json::array(),
                  ref = nlohmann::json::array(), err = nlohmann::json::array(),
                  u = nlohmann::json::array();
@@ -49,7 +49,7 @@ std::string StateStream::json(std::uint32_t robot_id, const node::StateSnapshot&
 
 void StateStream::run() {
   std::vector<double> last(live_.robots.size(), -1.0);
-  node::StateSnapshot s;
+  runtime::StateSnapshot s;
   const auto send = [&](std::size_t i) {
     last[i] = s.t;
     const std::string text = json(live_.robots[i].robot_id, s);
@@ -58,7 +58,7 @@ void StateStream::run() {
   };
   while (!stop_.load()) {
     for (std::size_t i = 0; i < live_.robots.size(); ++i) {
-      const node::RcRobotLive& r = live_.robots[i];
+      const runtime::RcRobotLive& r = live_.robots[i];
       // the run's first period before any later state: the stream starts where the run does
       if (last[i] < 0 && r.first.read(s)) send(i);
       if (!r.state.read(s) || s.t == last[i]) continue;

@@ -115,7 +115,7 @@ void RcNode::safe_torque(const Vec& q, const Vec& v) noexcept {
   if (!all_finite(u_)) u_.setZero();  // the model itself failed: the least harmful torque
 }
 
-bool RcNode::reading_ok(TimeNs t, const plant::JointMeasurement& m, Status read) noexcept {
+bool RcNode::reading_ok(TimeNs t, const robot::JointMeasurement& m, Status read) noexcept {
   if (first_tick_ < 0) first_tick_ = t;
   const SafetyConfig& sc = config_.safety;
   const bool good = ok(read) && m.q.size() == u_.size() && all_finite(m.q) &&
@@ -164,7 +164,7 @@ bool RcNode::model_term_error(Vec& d) noexcept {
   return true;
 }
 
-Status RcNode::tick(TimeNs t, const plant::JointMeasurement& m, Status read, RcTick& out) noexcept {
+Status RcNode::tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcTick& out) noexcept {
   ++counters_.ticks;
   const bool networked = config_.placement != Placement::kLocal;
   const bool good = reading_ok(t, m, read);

@@ -116,7 +116,7 @@ std::string_view SimulatedRobot::physics_name() const noexcept {
   return physics_ ? physics_->name() : std::string_view("splitloop");
 }
 
-Status SimulatedRobot::read(TimeNs t, JointMeasurement& out) noexcept {
+Status SimulatedRobot::read(TimeNs t, robot::JointMeasurement& out) noexcept {
   advance_to(t);
   out.t = time_;
   measure(out.q, rng_);

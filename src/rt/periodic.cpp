@@ -19,6 +19,12 @@ TimeNs now() noexcept {
   return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
 }
 
+TimeNs realtime_now() noexcept {
+  timespec ts;
+  ::clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerS + ts.tv_nsec;
+}
+
 void sleep_until(TimeNs t) noexcept {
   timespec ts{static_cast<time_t>(t / kNsPerS), static_cast<long>(t % kNsPerS)};
   while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {

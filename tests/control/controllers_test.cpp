@@ -4,14 +4,14 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/runner.hpp"
+#include "splitloop/study/runner.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop {
 namespace {
 
-experiment::Scenario nominal(const std::string& law, node::Placement p) {
-  experiment::Scenario s = experiment::scenario_from_text(
+scenario::Scenario nominal(const std::string& law, node::Placement p) {
+  scenario::Scenario s = scenario::scenario_from_text(
       "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
           "}\n"
           "plant: {quantisation_rad: 0}\n"
@@ -30,7 +30,7 @@ experiment::Scenario nominal(const std::string& law, node::Placement p) {
 control::ControllerConfig paper_sin(const dynamics::Model& model) {
   control::ControllerConfig cfg;
   cfg.identified = &model;
-  cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, 3);
+  cfg.reference = scenario::paper_reference(control::ReferenceType::kSin, 3);
   cfg.law.sosm.w_max = Vec3(230, 1330, 10220);
   return cfg;
 }
@@ -58,7 +58,7 @@ class EveryLaw : public ::testing::TestWithParam<std::string> {};
 TEST_P(EveryLaw, TracksOnTheNominalPlant) {
   for (node::Placement p :
        {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
-    const experiment::RunOutcome r = experiment::run_scenario(nominal(GetParam(), p), false);
+    const results::RunOutcome r = study::run_scenario(nominal(GetParam(), p), false);
     const double worst = r.metrics.rms_settled_deg.maxCoeff();
     std::cout << "[ measured ] " << GetParam() << " " << node::to_string(p) << " settled RMS [deg] "
               << r.metrics.rms_settled_deg.transpose() << "\n";
@@ -171,7 +171,7 @@ TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
 TEST(FrictionVelocity, WhereTheReferenceRestsTheEstimateIsUsed) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
   control::ControllerConfig cfg = paper_sin(model);
-  cfg.reference = experiment::paper_reference(control::ReferenceType::kStep, 3);
+  cfg.reference = scenario::paper_reference(control::ReferenceType::kStep, 3);
   control::ControllerConfig ref_cfg = cfg;
   ref_cfg.friction_velocity = control::FrictionVelocity::kReference;
   side_by_side(cfg, ref_cfg, [](const Vec&, const auto& oe, const auto& orf, const auto& ref) {
@@ -189,14 +189,14 @@ TEST(FrictionVelocity, SplitWithoutTheFrictionOnTheRcIsRefused) {
   const std::string yaml = "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
                            "}\ncontroller: {friction_velocity: reference}\nplacement: ";
   try {
-    (void)experiment::scenario_from_text(yaml + "split\n", "split");
+    (void)scenario::scenario_from_text(yaml + "split\n", "split");
     ADD_FAILURE() << "split with the friction on the MC's reference accepted";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("friction_velocity"));
     EXPECT_THAT(e.what(), ::testing::HasSubstr("friction_on_rc"));
   }
-  EXPECT_NO_THROW((void)experiment::scenario_from_text(yaml + "local\n", "local"));
-  EXPECT_NO_THROW((void)experiment::scenario_from_text(
+  EXPECT_NO_THROW((void)scenario::scenario_from_text(yaml + "local\n", "local"));
+  EXPECT_NO_THROW((void)scenario::scenario_from_text(
       "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
           "}\ncontroller: {friction_velocity: reference, friction_on_rc: true}\nplacement: split\n",
       "split_on_rc"));
@@ -223,7 +223,7 @@ TEST(CoulombFraction, CompensatesThatShareOfTheModelsCoulombFriction) {
     EXPECT_THROW(partial.configure(part), Error) << bad;
   }
   try {
-    (void)experiment::scenario_from_text(
+    (void)scenario::scenario_from_text(
         "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
             "}\ncontroller: {coulomb_fraction: 1.5}\n",
         "fraction");
@@ -239,13 +239,13 @@ TEST(CoulombFraction, CompensatesThatShareOfTheModelsCoulombFriction) {
 // joint 3's error halves (docs/controller.md has the figures over 10 seeds).
 TEST(FrictionVelocity, ReferenceCutsJoint3sErrorOnTable2sSinusoid) {
   const auto run = [](const std::string& mode) {
-    experiment::Scenario s =
-        experiment::load_scenario(test::source_path("config/experiments/table2.yaml"),
+    scenario::Scenario s =
+        scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
                                   {{"placement", "central"},
                                    {"network.t_max_ms", "0"},
                                    {"controller.friction_velocity", mode},
                                    {"controller.sign_smoothing", "0.01"}});
-    return experiment::run_scenario(s, false).metrics.rms_deg;
+    return study::run_scenario(s, false).metrics.rms_deg;
   };
   const Vec est = run("estimated"), ref = run("reference");
   std::cout << "[ measured ] joint RMS [deg], friction on the estimate " << est.transpose()

@@ -38,8 +38,8 @@ double wall_now() {
   return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
 }
 
-node::StateSnapshot state(double t, int n, double base, bool has_u) {
-  node::StateSnapshot s;
+runtime::StateSnapshot state(double t, int n, double base, bool has_u) {
+  runtime::StateSnapshot s;
   s.t = t;
   s.n = n;
   for (std::size_t k = 0; k < static_cast<std::size_t>(n); ++k) {
@@ -52,7 +52,7 @@ node::StateSnapshot state(double t, int n, double base, bool has_u) {
 }
 
 TEST_F(DdsBridge, McJointStatesOnRos2TopicsWithTheModelsJointNames) {
-  node::McLive mc(2);
+  runtime::McLive mc(2);
   mc.robots[0].robot_id = 3;
   mc.robots[1].robot_id = 9;
   mc.robots[0].state.publish(state(1.0, 3, 0.5, false));  // split: the MC knows no torque
@@ -97,7 +97,7 @@ TEST_F(DdsBridge, McJointStatesOnRos2TopicsWithTheModelsJointNames) {
 }
 
 TEST_F(DdsBridge, DiscoveryAnnouncesRos2NamesTypesAndReliableQos) {
-  node::RcLive rc(1);
+  runtime::RcLive rc(1);
   rc.robots[0].robot_id = 4;
   dds::Bridge bridge(rc, {}, "host rc", config());
   const std::string joint = "rt/" + ns + "/robot_4/joint_states";
@@ -150,7 +150,7 @@ class Xcdr1 {
 };
 
 TEST_F(DdsBridge, JointStateBytesAreTheXcdr1ThatRos2Decodes) {
-  node::RcLive rc(1);
+  runtime::RcLive rc(1);
   rc.robots[0].robot_id = 2;
   rc.robots[0].state.publish(state(0.5, 3, 0.75, true));
   const auto r = sub.joint_states("rt/" + ns + "/robot_2/joint_states");
@@ -187,7 +187,7 @@ const test::StatusMsg* find(const std::vector<test::StatusMsg>& a, const std::st
 }
 
 TEST_F(DdsBridge, DiagnosticsCarryEveryShardAndRobotWithItsLevel) {
-  node::McLive s0(1), s1(1);
+  runtime::McLive s0(1), s1(1);
   s0.robots[0].robot_id = 2;
   s1.robots[0].robot_id = 5;
   s0.robots[0].session_active.set(1);

@@ -5,7 +5,7 @@
 // gives an error naming the file, the line or key, what was expected and
 // what was found.
 
-#include "splitloop/experiment/deploy.hpp"
+#include "splitloop/deploy/deploy.hpp"
 
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,7 +17,7 @@
 #include "splitloop/net/auth.hpp"
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 using ::testing::AllOf;
@@ -57,45 +57,45 @@ class DeployConfig : public ::testing::Test {
 };
 
 TEST_F(DeployConfig, GoodFilesLoad) {
-  const RcDeployment r = load_rc_config(rc("mc: 127.0.0.1:47000\nrobots: 3\n"));
+  const deploy::RcDeployment r = deploy::load_rc_config(rc("mc: 127.0.0.1:47000\nrobots: 3\n"));
   EXPECT_EQ(r.runtime.robots.size(), 3u);
   EXPECT_TRUE(r.authenticated);
-  const McDeployment m = load_mc_config(mc("    count: 3\n", "bind: \"[::1]:0\"\n"));
+  const deploy::McDeployment m = deploy::load_mc_config(mc("    count: 3\n", "bind: \"[::1]:0\"\n"));
   EXPECT_EQ(m.runtime.robots.size(), 3u);
   EXPECT_TRUE(m.authenticated);
-  const RcDeployment lab =
-      load_rc_config(write("lab.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: none\n"));
+  const deploy::RcDeployment lab =
+      deploy::load_rc_config(write("lab.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: none\n"));
   EXPECT_FALSE(lab.authenticated);
 }
 
 TEST_F(DeployConfig, UnknownKeysAreNamed) {
-  EXPECT_THAT(error_of(load_rc_config, rc("colour: red\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("colour: red\n")),
               AllOf(HasSubstr("rc.yaml:4"), HasSubstr("found unknown key 'colour'")));
-  EXPECT_THAT(error_of(load_mc_config, mc("    colour: red\n")),
+  EXPECT_THAT(error_of(deploy::load_mc_config, mc("    colour: red\n")),
               AllOf(HasSubstr("mc.yaml:5"), HasSubstr("robots[0].colour"),
                     HasSubstr("found unknown key 'colour'")));
-  EXPECT_THAT(error_of(load_rc_config, rc("realtime: {priority: 200}\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("realtime: {priority: 200}\n")),
               AllOf(HasSubstr("realtime.priority"), HasSubstr("200")));
 }
 
 TEST_F(DeployConfig, BadAddressesNameTheirKeyAndLine) {
-  EXPECT_THAT(error_of(load_rc_config, rc("mc: localhost\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("mc: localhost\n")),
               AllOf(HasSubstr("rc.yaml:4: mc:"), HasSubstr("expected host:port or [ipv6]:port"),
                     HasSubstr("found 'localhost'")));
-  EXPECT_THAT(error_of(load_rc_config, rc("bind: 127.0.0.1:70000\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("bind: 127.0.0.1:70000\n")),
               AllOf(HasSubstr("rc.yaml:4: bind:"), HasSubstr("expected a number 0..65535"),
                     HasSubstr("found '70000'")));
-  EXPECT_THAT(error_of(load_mc_config, mc("", "mirror: \"[::1\"\n")),
+  EXPECT_THAT(error_of(deploy::load_mc_config, mc("", "mirror: \"[::1\"\n")),
               AllOf(HasSubstr("mc.yaml:1: mirror:"), HasSubstr("[ipv6]:port")));
 }
 
 TEST_F(DeployConfig, KeysMustBePrivateAndPresent) {
   ::chmod(key.c_str(), 0644);
-  EXPECT_THAT(error_of(load_rc_config, rc("")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("")),
               AllOf(HasSubstr(key), HasSubstr("expected 0600 or stricter"), HasSubstr("0644")));
   ::chmod(key.c_str(), 0600);
   EXPECT_THAT(
-      error_of(load_rc_config, write("nokey.yaml", "scenario: " + scenario + "\nrobot_id: 1\n")),
+      error_of(deploy::load_rc_config, write("nokey.yaml", "scenario: " + scenario + "\nrobot_id: 1\n")),
       AllOf(HasSubstr("key"), HasSubstr("or `none`"), HasSubstr("found nothing")));
 }
 
@@ -103,22 +103,22 @@ TEST_F(DeployConfig, WrongShapesAreRefused) {
   const std::string local =
       write("local.yaml",
             "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\nplacement: local\n");
-  EXPECT_THAT(error_of(load_rc_config,
+  EXPECT_THAT(error_of(deploy::load_rc_config,
                        write("rcl.yaml", "scenario: " + local + "\nrobot_id: 1\nkey: none\n")),
               AllOf(HasSubstr("placement"), HasSubstr("central or split"), HasSubstr("local")));
-  EXPECT_THAT(error_of(load_mc_config, write("empty.yaml", "robots: []\n")),
+  EXPECT_THAT(error_of(deploy::load_mc_config, write("empty.yaml", "robots: []\n")),
               AllOf(HasSubstr("robots"), HasSubstr("expected a list of robots")));
-  EXPECT_THAT(error_of(load_rc_config, write("noscen.yaml", "robot_id: 1\nkey: none\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, write("noscen.yaml", "robot_id: 1\nkey: none\n")),
               AllOf(HasSubstr("scenario"), HasSubstr("found nothing")));
 }
 
 TEST_F(DeployConfig, OneMcOneIdPerRobotOnePeriod) {
   const std::string second = "  - id: 3\n    key: " + key + "\n    scenario: " + scenario + "\n";
-  EXPECT_THAT(error_of(load_mc_config, mc("    count: 3\n" + second)),
+  EXPECT_THAT(error_of(deploy::load_mc_config, mc("    count: 3\n" + second)),
               AllOf(HasSubstr("mc.yaml:6: robots[1].id"),
                     HasSubstr("expected robot ids given once"), HasSubstr("found robot 3 again")));
   EXPECT_THAT(
-      error_of(load_mc_config,
+      error_of(deploy::load_mc_config,
                mc("    count: 2\n" + second + "    scenario_set: timing.control_hz=500\n")),
       AllOf(HasSubstr("robots[1].scenario"),
             HasSubstr("the MC period of the robots before it, 1 ms"), HasSubstr("found 2 ms")));
@@ -126,40 +126,40 @@ TEST_F(DeployConfig, OneMcOneIdPerRobotOnePeriod) {
 
 TEST_F(DeployConfig, KeysGivenTwiceAreRefusedNamingBothLines) {
   // yaml-cpp keeps one of the two without a word: which address, which key?
-  EXPECT_THAT(error_of(load_rc_config, rc("mc: 127.0.0.1:47000\nmc: 10.0.0.1:47000\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("mc: 127.0.0.1:47000\nmc: 10.0.0.1:47000\n")),
               AllOf(HasSubstr("rc.yaml:5: mc"), HasSubstr("expected each key once"),
                     HasSubstr("first at line 4")));
   EXPECT_THAT(
-      error_of(load_rc_config, rc("realtime: {priority: 80, cpu: 1}\nrealtime:\n  priority: 10\n")),
+      error_of(deploy::load_rc_config, rc("realtime: {priority: 80, cpu: 1}\nrealtime:\n  priority: 10\n")),
       AllOf(HasSubstr("rc.yaml:5: realtime"), HasSubstr("first at line 4")));
-  EXPECT_THAT(error_of(load_rc_config, rc("realtime: {priority: 80, priority: 1}\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("realtime: {priority: 80, priority: 1}\n")),
               AllOf(HasSubstr("rc.yaml:4: realtime.priority"), HasSubstr("first at line 4")));
-  EXPECT_THAT(error_of(load_mc_config, mc("    key: none\n")),
+  EXPECT_THAT(error_of(deploy::load_mc_config, mc("    key: none\n")),
               AllOf(HasSubstr("mc.yaml:5: robots[0].key"), HasSubstr("first at line 3")));
-  EXPECT_THAT(error_of(load_mc_config, mc("", "bind: 0.0.0.0:1\nbind: 0.0.0.0:2\n")),
+  EXPECT_THAT(error_of(deploy::load_mc_config, mc("", "bind: 0.0.0.0:1\nbind: 0.0.0.0:2\n")),
               AllOf(HasSubstr("mc.yaml:2: bind"), HasSubstr("first at line 1")));
 }
 
 // A standby must be another MC, and the RC must leave its MC before the
 // watchdog would have to.
 TEST_F(DeployConfig, AStandbyIsAnotherMcReachedInsideTheWatchdog) {
-  const RcDeployment r = load_rc_config(rc("standby: 127.0.0.1:47001\n"));
+  const deploy::RcDeployment r = deploy::load_rc_config(rc("standby: 127.0.0.1:47001\n"));
   EXPECT_EQ(r.runtime.robots[0].standby.text(), "127.0.0.1:47001");
   EXPECT_EQ(r.runtime.handover_after, 20 * kNsPerMs);
-  EXPECT_FALSE(load_rc_config(rc("")).runtime.robots[0].standby.valid());
+  EXPECT_FALSE(deploy::load_rc_config(rc("")).runtime.robots[0].standby.valid());
   EXPECT_THAT(
-      error_of(load_rc_config, rc("mc: 127.0.0.1:47000\nstandby: 127.0.0.1:47000\n")),
+      error_of(deploy::load_rc_config, rc("mc: 127.0.0.1:47000\nstandby: 127.0.0.1:47000\n")),
       AllOf(HasSubstr("standby"), HasSubstr("another MC than `mc`"), HasSubstr("127.0.0.1:47000")));
-  EXPECT_THAT(error_of(load_rc_config, rc("standby: 127.0.0.1:47001\nhandover_after_ms: 50\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("standby: 127.0.0.1:47001\nhandover_after_ms: 50\n")),
               AllOf(HasSubstr("handover_after_ms"), HasSubstr("less than the watchdog bound"),
                     HasSubstr("50 ms")));
-  EXPECT_THAT(error_of(load_rc_config, rc("standby: 127.0.0.1\n")), HasSubstr("standby"));
-  EXPECT_THAT(error_of(load_rc_config, rc("handover_after_ms: -1\n")),
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("standby: 127.0.0.1\n")), HasSubstr("standby"));
+  EXPECT_THAT(error_of(deploy::load_rc_config, rc("handover_after_ms: -1\n")),
               HasSubstr("handover_after_ms"));
 }
 
 TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
-  McFile mf;
+  deploy::McFile mf;
   mf.bind = "127.0.0.1:0";
   mf.address_file = "mc.address";
   mf.out = "out_mc";
@@ -171,7 +171,7 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   mf.realtime.lock_memory = false;
   mf.robots.push_back(
       {4, 2, key, scenario, {{"placement", "central"}, {"network.t_max_ms", "5"}}, true});
-  const McDeployment m = load_mc_config(write("written_mc.yaml", to_yaml(mf)));
+  const deploy::McDeployment m = deploy::load_mc_config(write("written_mc.yaml", deploy::to_yaml(mf)));
   ASSERT_EQ(m.runtime.robots.size(), 2u);
   EXPECT_EQ(m.runtime.robots[1].robot_id, 5u);
   EXPECT_EQ(m.runtime.robots[0].node.placement, node::Placement::kCentral);
@@ -184,7 +184,7 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   EXPECT_FALSE(m.runtime.rt.lock_memory);
   EXPECT_THAT(m.address_file, HasSubstr("mc.address"));
 
-  RcFile rf;
+  deploy::RcFile rf;
   rf.scenario = scenario;
   rf.scenario_set = {
       {"duration_s", "2"}, {"settling_s", "1"}, {"controller.w_max", "[100, 200, 300]"}};
@@ -195,7 +195,7 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   rf.key = "none";
   rf.handshake_timeout_s = 1.5;
   rf.log = false;
-  const RcDeployment r = load_rc_config(write("written_rc.yaml", to_yaml(rf)));
+  const deploy::RcDeployment r = deploy::load_rc_config(write("written_rc.yaml", deploy::to_yaml(rf)));
   ASSERT_EQ(r.runtime.robots.size(), 1u);
   EXPECT_EQ(r.runtime.robots[0].robot_id, 7u);
   EXPECT_EQ(r.runtime.robots[0].mc.text(), "[::1]:47001");
@@ -209,4 +209,4 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
 }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

@@ -15,16 +15,16 @@
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/identification_io.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/runner.hpp"
-#include "splitloop/experiment/system.hpp"
-#include "splitloop/experiment/table2.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/scenario/system.hpp"
+#include "splitloop/study/table2.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/realise.hpp"
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 struct PathResult {
@@ -37,7 +37,7 @@ struct PathResult {
 
 /// The log of the excitation designed with `seed`, run on `base`'s plant.
 node::RunLog excitation_run(const dynamics::Model& prior, const std::string& urdf,
-                            const std::string& base, std::uint64_t seed, Scenario* scenario) {
+                            const std::string& base, std::uint64_t seed, scenario::Scenario* scenario) {
   identification::ExcitationOptions xo;
   xo.evaluations = 400;
   xo.seed = seed;
@@ -45,22 +45,22 @@ node::RunLog excitation_run(const dynamics::Model& prior, const std::string& urd
   const std::string dir = testing::TempDir() + "identification_path_" + prior.name();
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/excitation_" + std::to_string(seed) + ".yaml";
-  write_file(file, excitation_scenario(x.reference, urdf, base, 30.0, file));
-  const Scenario sc = load_scenario(file);
+  results::write_file(file, excitation_scenario(x.reference, urdf, base, 30.0, file));
+  const scenario::Scenario sc = scenario::load_scenario(file);
   if (scenario) *scenario = sc;
-  RunOutcome out = run_scenario(sc);
+  results::RunOutcome out = run_scenario(sc);
   return out.result.log;
 }
 
 PathResult identify_path(const std::string& urdf, const std::string& base) {
   const dynamics::Model prior(dynamics::load_urdf(urdf));
-  Scenario sc;
+  scenario::Scenario sc;
   const node::RunLog run = excitation_run(prior, urdf, base, 1, &sc);
   const identification::IdentifyOptions o;
   const identification::Prepared data = identification::prepare(motion_log(run, {}), o);
   PathResult r;
   r.estimate = identification::estimate(prior, data, o);
-  const auto plant = make_plant(sc);
+  const auto plant = scenario::make_plant(sc);
   r.truth = r.estimate.base.of(dynamics::model_parameters(plant->model(), r.estimate.base.layout));
   const identification::Realisation real =
       identification::realise(prior, r.estimate.base, r.estimate.value, r.estimate.std_dev);
@@ -116,7 +116,7 @@ TEST(IdentificationPath, Smart3s2FromTable2sTruePlant) {
   // authority (W_max times the nominal B^_ii over the identified one's, at
   // q = 0) and 60 % of the identified Coulomb friction compensated.
   const std::string file = testing::TempDir() + "smart3s2_identified.urdf";
-  write_file(file, dynamics::to_urdf(r.identified));
+  results::write_file(file, dynamics::to_urdf(r.identified));
   const dynamics::Model nom(dynamics::load_urdf(nominal)), id(r.identified);
   dynamics::Data dn(nom), di(id);
   const Mat bn = dynamics::crba(nom, dn, Vec::Zero(3)), bi = dynamics::crba(id, di, Vec::Zero(3));
@@ -175,4 +175,4 @@ TEST(IdentificationPath, Ur5eWithEveryParameterOffByUpTo30Percent) {
 }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

@@ -3,7 +3,7 @@
 // the applied torque (the lagged command); any CSV of numbers is read by
 // column name, and every malformed one is refused naming line and column.
 
-#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/results/outputs.hpp"
 
 #include <unistd.h>
 
@@ -11,10 +11,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "splitloop/experiment/runner.hpp"
+#include "splitloop/study/runner.hpp"
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 using ::testing::HasSubstr;
@@ -32,21 +32,21 @@ class Csv : public ::testing::Test {
   }
   std::string table_error(const std::string& text) {
     const std::string p = file("t.csv", text);
-    return test::error_of([&] { (void)read_table(p); });
+    return test::error_of([&] { (void)results::read_table(p); });
   }
   std::string log_error(const std::string& text) {
     const std::string p = file("l.csv", text);
-    return test::error_of([&] { (void)read_csv(p); });
+    return test::error_of([&] { (void)results::read_csv(p); });
   }
 };
 
 TEST_F(Csv, CosimLogRoundTripsWithSensorAndAppliedTorque) {
-  const Scenario sc = load_scenario(test::source_path("config/experiments/table2.yaml"),
+  const scenario::Scenario sc = scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
                                     {{"duration_s", "1"}, {"settling_s", "0.2"}});
   const node::RunLog log = run_scenario(sc).result.log;
   const std::string p = (dir / "log.csv").string();
-  write_csv(p, log);
-  const node::RunLog back = read_csv(p);
+  results::write_csv(p, log);
+  const node::RunLog back = results::read_csv(p);
   ASSERT_EQ(back.n, 3);
   ASSERT_EQ(back.rows(), log.rows());
   ASSERT_EQ(back.qm.size(), log.qm.size());
@@ -59,13 +59,13 @@ TEST_F(Csv, CosimLogRoundTripsWithSensorAndAppliedTorque) {
     EXPECT_LE(std::abs(log.qm[k] - log.q[k]), step) << "a resolver reads within one count";
     lag_seen = std::max(lag_seen, std::abs(log.tau[k] - log.u[k]));
   }
-  EXPECT_GT(lag_seen, 0.0) << "the 0.5 ms actuator lag shows between command and torque";
+  EXPECT_GT(lag_seen, 0.0) << "the 0.5 ms actuator lag shows scenario::between command and torque";
 }
 
 TEST_F(Csv, TablesAreReadByColumnName) {
   const std::string p =
       file("t.csv", "t,q_1,q_2,u_1,u_2,temperature\r\n0,1,2,3,4,25\r\n0.001,5,6,7,8,26\r\n");
-  const Table t = read_table(p);
+  const results::Table t = results::read_table(p);
   EXPECT_EQ(t.rows(), 2u);
   EXPECT_EQ(t.joints("q"), 2);
   EXPECT_EQ(t.joints("tau"), 0);
@@ -90,8 +90,8 @@ TEST_F(Csv, MalformedTablesAreRefusedNamingWhere) {
   EXPECT_THAT(table_error(wide + "\n"), HasSubstr("t.csv:1: expected at most 4096 columns"));
   const std::string gap = file("g.csv", "t,q_1,q_3,u_1\n0,1,2,3\n");
   std::vector<double> v;
-  EXPECT_TRUE(read_table(gap).block("q", 1, v));
-  EXPECT_THAT(test::error_of([&] { (void)read_table(gap).block("q", 2, v); }),
+  EXPECT_TRUE(results::read_table(gap).block("q", 1, v));
+  EXPECT_THAT(test::error_of([&] { (void)results::read_table(gap).block("q", 2, v); }),
               HasSubstr("expected columns q_1 to q_2, found no q_2"));
 }
 
@@ -102,7 +102,7 @@ TEST_F(Csv, LogsNeedTimeReferencePositionAndTorque) {
   EXPECT_THAT(log_error("t,qd_1,q_1\n0,1,2\n"),
               HasSubstr("expected columns u_1 to u_1, found none"));
   const std::string minimal = file("m.csv", "t,qd_1,q_1,u_1\n0,1,2,3\n");
-  const node::RunLog log = read_csv(minimal);
+  const node::RunLog log = results::read_csv(minimal);
   EXPECT_TRUE(log.qm.empty());
   EXPECT_TRUE(std::isnan(log.s[0]));
   EXPECT_EQ(log.age_ms[0], -1.0);
@@ -112,14 +112,14 @@ TEST_F(Csv, LogsNeedTimeReferencePositionAndTorque) {
 TEST(Describe, NamesTheFrictionCompensationChosen) {
   const std::string yaml = "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
                            "}\nplacement: local\ncontroller: ";
-  const nlohmann::json plain = describe(scenario_from_text(yaml + "{}\n", "plain"));
+  const nlohmann::json plain = results::describe(scenario::scenario_from_text(yaml + "{}\n", "plain"));
   EXPECT_EQ(plain["friction_velocity"], "estimated");
   EXPECT_EQ(plain["coulomb_fraction"], 1.0);
-  const nlohmann::json chosen = describe(scenario_from_text(
+  const nlohmann::json chosen = results::describe(scenario::scenario_from_text(
       yaml + "{friction_velocity: reference, coulomb_fraction: 0.6}\n", "chosen"));
   EXPECT_EQ(chosen["friction_velocity"], "reference");
   EXPECT_EQ(chosen["coulomb_fraction"], 0.6);
 }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

@@ -13,11 +13,11 @@
 #include <future>
 
 #include "splitloop/core/error.hpp"
-#include "splitloop/experiment/deploy.hpp"
-#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/deploy/deploy.hpp"
+#include "splitloop/scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 using ::testing::AllOf;
@@ -49,9 +49,9 @@ std::string paper_head() {
 }
 std::string panda_head() { return "robot:\n  urdf: " + test::robot_path("panda.urdf") + "\n"; }
 
-std::string scenario_error(const std::string& yaml, const std::vector<Override>& o = {}) {
+std::string scenario_error(const std::string& yaml, const std::vector<scenario::Override>& o = {}) {
   const std::string path = temp_file("scenario.yaml", yaml);
-  return refusal_of([&] { (void)load_scenario(path, o); });
+  return refusal_of([&] { (void)scenario::load_scenario(path, o); });
 }
 
 // ---------------------------------------------------------------- endless and huge trees
@@ -74,10 +74,10 @@ TEST(EndlessYaml, EveryLoaderRefusesAnAliasThatContainsItself) {
     SCOPED_TRACE(tree);
     EXPECT_THAT(scenario_error(paper_head() + tree), HasSubstr("does not contain itself"));
     const std::string rc = temp_file("rc.yaml", "scenario: " + scenario + "\nkey: " + key + "\n" + tree);
-    EXPECT_THAT(refusal_of([&] { (void)load_rc_config(rc); }), HasSubstr("does not contain itself"));
+    EXPECT_THAT(refusal_of([&] { (void)deploy::load_rc_config(rc); }), HasSubstr("does not contain itself"));
     const std::string mc = temp_file("mc.yaml", tree + "robots:\n  - {id: 1, key: none, scenario: " +
                                                     scenario + "}\n");
-    EXPECT_THAT(refusal_of([&] { (void)load_mc_config(mc); }), HasSubstr("does not contain itself"));
+    EXPECT_THAT(refusal_of([&] { (void)deploy::load_mc_config(mc); }), HasSubstr("does not contain itself"));
   }
 }
 
@@ -143,9 +143,9 @@ TEST(PaperDefaults, AnotherArmMustStateItsAmplitudesAndGains) {
   const std::string path =
       temp_file("ok.yaml", panda_head() + "reference:\n  amplitude_deg: 5\n  base_deg: "
                                           "[0, 0, 0, -90, 0, 90, 0]\ncontroller:\n  w_max: 100\n");
-  EXPECT_EQ(test::error_of([&] { (void)load_scenario(path); }), "");
+  EXPECT_EQ(test::error_of([&] { (void)scenario::load_scenario(path); }), "");
   // and the paper's arm keeps its defaults
-  const Scenario sc = load_scenario(temp_file("paper.yaml", paper_head()));
+  const scenario::Scenario sc = scenario::load_scenario(temp_file("paper.yaml", paper_head()));
   EXPECT_NEAR(sc.law.sosm.w_max[2], 10220.0, 0.0);
   EXPECT_NEAR(sc.reference.amplitude[2], 40.0 * M_PI / 180.0, 1e-15);
 }
@@ -183,4 +183,4 @@ TEST(Messages, NumbersPrintInTheirShortestExactForm) {
 }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

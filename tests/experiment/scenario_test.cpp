@@ -2,7 +2,7 @@
 // wrong type, out of range, wrong list length, bad --set) gives an error
 // naming the file, line, key, what was expected and what was found.
 
-#include "splitloop/experiment/scenario.hpp"
+#include "splitloop/scenario/scenario.hpp"
 
 #include <unistd.h>
 
@@ -11,11 +11,11 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/sweep.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/study/sweep.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 using ::testing::AllOf;
@@ -30,10 +30,10 @@ std::string write_temp(const std::string& name, const std::string& text) {
   return path.string();
 }
 
-std::string error_of(const std::string& yaml, const std::vector<Override>& o = {}) {
+std::string error_of(const std::string& yaml, const std::vector<scenario::Override>& o = {}) {
   const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
   const std::string path = write_temp("splitloop_scenario.yaml", head + yaml);
-  return test::error_of([&] { (void)load_scenario(path, o); });
+  return test::error_of([&] { (void)scenario::load_scenario(path, o); });
 }
 
 TEST(Scenario, ShippedScenariosLoad) {
@@ -41,16 +41,16 @@ TEST(Scenario, ShippedScenariosLoad) {
        std::filesystem::directory_iterator(test::source_path("config/experiments"))) {
     if (entry.path().extension() != ".yaml") continue;
     SCOPED_TRACE(entry.path().string());
-    const Scenario s = load_scenario(entry.path().string());
+    const scenario::Scenario s = scenario::load_scenario(entry.path().string());
     EXPECT_EQ(s.reference.base.size(), s.model->nv());  // a reference for every joint
   }
 }
 
 TEST(Scenario, UncertaintySeedPinsTheTrueRobotAcrossRunSeeds) {
   const std::string file = test::source_path("config/experiments/table2.yaml");
-  const auto mass = [&](std::vector<Override> o) {
+  const auto mass = [&](std::vector<scenario::Override> o) {
     o.emplace_back("uncertainty.random_parameter_pct", "10");
-    return make_plant(load_scenario(file, o))->model().joint(0).inertial.mass;
+    return scenario::make_plant(scenario::load_scenario(file, o))->model().joint(0).inertial.mass;
   };
   // not pinned: the random errors are drawn from the run's seed
   EXPECT_NE(mass({{"seed", "2"}}), mass({{"seed", "3"}}));
@@ -58,11 +58,11 @@ TEST(Scenario, UncertaintySeedPinsTheTrueRobotAcrossRunSeeds) {
   EXPECT_EQ(mass({{"seed", "2"}, {"uncertainty.seed", "5"}}),
             mass({{"seed", "3"}, {"uncertainty.seed", "5"}}));
   EXPECT_NE(mass({{"uncertainty.seed", "5"}}), mass({{"uncertainty.seed", "6"}}));
-  EXPECT_THROW(load_scenario(file, {{"uncertainty.seed", "-1"}}), Error);
+  EXPECT_THROW(scenario::load_scenario(file, {{"uncertainty.seed", "-1"}}), Error);
 }
 
 TEST(Scenario, Table2Defaults) {
-  const Scenario s = load_scenario(test::source_path("config/experiments/table2.yaml"));
+  const scenario::Scenario s = scenario::load_scenario(test::source_path("config/experiments/table2.yaml"));
   EXPECT_EQ(s.placement, node::Placement::kSplit);
   EXPECT_EQ(s.downlink.t_max_ms, 30.0);
   EXPECT_EQ(s.uplink.t_max_ms, 30.0);
@@ -73,7 +73,7 @@ TEST(Scenario, Table2Defaults) {
 }
 
 TEST(Scenario, OverridesApply) {
-  const Scenario s = load_scenario(test::source_path("config/experiments/table2.yaml"),
+  const scenario::Scenario s = scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
                                    {{"network.t_max_ms", "12"},
                                     {"placement", "central"},
                                     {"controller.w_max", "[1, 2, 3]"},
@@ -119,17 +119,17 @@ TEST(Scenario, MissingRobotAndFiles) {
   EXPECT_THROW(
       {
         try {
-          load_scenario(path);
+          scenario::load_scenario(path);
         } catch (const Error& e) {
           EXPECT_THAT(e.what(), HasSubstr("robot.urdf"));
           throw;
         }
       },
       Error);
-  EXPECT_THROW(load_scenario("/nonexistent.yaml"), Error);
+  EXPECT_THROW(scenario::load_scenario("/nonexistent.yaml"), Error);
   const std::string bad = write_temp("splitloop_bad.yaml", "robot: [unclosed\n");
   try {
-    load_scenario(bad);
+    scenario::load_scenario(bad);
     FAIL();
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr("malformed YAML"));
@@ -177,12 +177,12 @@ TEST(Scenario, PlantUrdfIsTheTrueRobotAndMustHaveTheModelsJoints) {
   heavier.joints[2].inertial.mass *= 1.5;
   const std::string urdf = write_temp("heavier.urdf", dynamics::to_urdf(heavier));
   const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
-  const Scenario s =
-      scenario_from_text(head + "plant:\n  urdf: " + urdf + "\n", write_temp("s.yaml", ""));
+  const scenario::Scenario s =
+      scenario::scenario_from_text(head + "plant:\n  urdf: " + urdf + "\n", write_temp("s.yaml", ""));
   EXPECT_EQ(s.plant_urdf, urdf);
   EXPECT_DOUBLE_EQ(s.plant_model->joint(2).inertial.mass, heavier.joints[2].inertial.mass);
   EXPECT_DOUBLE_EQ(s.model->joint(2).inertial.mass, heavier.joints[2].inertial.mass / 1.5);
-  const Scenario plain = scenario_from_text(head, write_temp("s.yaml", ""));
+  const scenario::Scenario plain = scenario::scenario_from_text(head, write_temp("s.yaml", ""));
   EXPECT_EQ(plain.plant_model, plain.model) << "default: the model is the true robot";
   EXPECT_THAT(error_of("plant:\n  urdf: " + test::robot_path("panda.urdf") + "\n"),
               AllOf(HasSubstr("plant.urdf: expected a robot with the model's joints (joint1, "
@@ -195,12 +195,12 @@ TEST(Scenario, EngineAndFrictionKeys) {
   EXPECT_THAT(error_of("plant:\n  engine: bullet\n"),
               AllOf(HasSubstr("plant.engine"), HasSubstr("splitloop"), HasSubstr("mujoco")));
   const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
-  const Scenario s = scenario_from_text(
-      head + "plant:\n  engine: " + (mujoco_available() ? "mujoco" : "splitloop") +
+  const scenario::Scenario s = scenario::scenario_from_text(
+      head + "plant:\n  engine: " + (scenario::mujoco_available() ? "mujoco" : "splitloop") +
           "\nuncertainty:\n  viscous_add: [1, 2, 3]\n  random_parameter_pct: 30\n",
       write_temp("s.yaml", ""));
   EXPECT_EQ(s.engine,
-            mujoco_available() ? Scenario::Engine::kMujoco : Scenario::Engine::kSplitloop);
+            scenario::mujoco_available() ? scenario::Scenario::Engine::kMujoco : scenario::Scenario::Engine::kSplitloop);
   EXPECT_EQ(s.uncertainty.viscous_add, (std::vector<double>{1, 2, 3}));
   EXPECT_EQ(s.uncertainty.random_parameter_pct, 30.0);
   EXPECT_THAT(error_of("uncertainty:\n  coulomb_add: -1\n"),
@@ -209,7 +209,7 @@ TEST(Scenario, EngineAndFrictionKeys) {
 
 TEST(Scenario, FourierReference) {
   const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
-  const Scenario s = scenario_from_text(head + R"(reference:
+  const scenario::Scenario s = scenario::scenario_from_text(head + R"(reference:
   type: fourier
   frequency_hz: 0.2
   fourier_a: [[0.1, -0.1], [0.2, -0.2], [0, 0]]
@@ -230,9 +230,9 @@ TEST(Scenario, FourierReference) {
 }
 
 TEST(Scenario, OverrideSyntax) {
-  EXPECT_THROW(parse_override("novalue"), Error);
-  EXPECT_THROW(parse_override("=3"), Error);
-  EXPECT_EQ(parse_override("a.b=c=d").second, "c=d");
+  EXPECT_THROW(scenario::parse_override("novalue"), Error);
+  EXPECT_THROW(scenario::parse_override("=3"), Error);
+  EXPECT_EQ(scenario::parse_override("a.b=c=d").second, "c=d");
 }
 
 TEST(SweepAxis, RangesAndLists) {
@@ -250,4 +250,4 @@ TEST(SweepAxis, RangesAndLists) {
 }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

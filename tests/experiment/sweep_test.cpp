@@ -1,11 +1,11 @@
 // Sweeps: their points in order, seeds within points, means that skip runs
 // that failed, and sweep.json's content.
 
-#include "splitloop/experiment/sweep.hpp"
+#include "splitloop/study/sweep.hpp"
 
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 const std::string kScenario = test::source_path("config/experiments/split_sin_30ms.yaml");
@@ -21,7 +21,7 @@ SweepOptions short_runs(int seeds) {
 TEST(Sweep, PointMajorSeedMinor) {
   const std::vector<SweepAxis> axes = {parse_axis("placement=central,split"),
                                        parse_axis("network.t_max_ms=0:10:20")};
-  const std::vector<Scenario> s = sweep_scenarios(kScenario, axes, short_runs(2));
+  const std::vector<scenario::Scenario> s = sweep_scenarios(kScenario, axes, short_runs(2));
   ASSERT_EQ(s.size(), 2u * 3u * 2u);
   EXPECT_EQ(s[0].placement, node::Placement::kCentral);
   EXPECT_EQ(s[0].downlink.t_max_ms, 0.0);
@@ -50,7 +50,7 @@ TEST(Sweep, RunsMeansAndItsJson) {
 }
 
 TEST(Sweep, MeansSkipRunsThatFailed) {
-  std::vector<RunOutcome> runs(3);
+  std::vector<results::RunOutcome> runs(3);
   for (auto& r : runs) {
     r.scenario.reference.base = Vec::Zero(1);
     r.metrics.rms_deg = Vec::Constant(1, 2.0);
@@ -58,10 +58,10 @@ TEST(Sweep, MeansSkipRunsThatFailed) {
   runs[1].metrics.rms_deg = Vec::Constant(1, 100.0);
   runs[1].metrics.finite = false;
   runs[2].error = "could not be built";
-  EXPECT_DOUBLE_EQ(mean_of(runs, &Metrics::rms_deg)[0], 2.0);
+  EXPECT_DOUBLE_EQ(mean_of(runs, &results::Metrics::rms_deg)[0], 2.0);
   runs[0].error = "too";
-  EXPECT_TRUE(std::isnan(mean_of(runs, &Metrics::rms_deg)[0]));
+  EXPECT_TRUE(std::isnan(mean_of(runs, &results::Metrics::rms_deg)[0]));
 }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

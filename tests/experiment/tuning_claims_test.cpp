@@ -9,13 +9,13 @@
 
 #include <filesystem>
 
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/runner.hpp"
-#include "splitloop/experiment/table2.hpp"
-#include "splitloop/experiment/tuning_io.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/study/table2.hpp"
+#include "splitloop/study/tuning_io.hpp"
 #include "support/test_support.hpp"
 
-namespace splitloop::experiment {
+namespace splitloop::study {
 namespace {
 
 TEST(Tuning, Smart3s2GainsAreWithinAFactor3OfTable1sAndTable2sClaimsHold) {
@@ -37,8 +37,8 @@ TEST(Tuning, Smart3s2GainsAreWithinAFactor3OfTable1sAndTable2sClaimsHold) {
   const std::string dir = testing::TempDir() + "tuning_claims";
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/table2_tuned.yaml";
-  write_file(file, tuned_scenario(in.scenario, base, {}, r.w_max, file, {"tuned by the test"}));
-  ASSERT_TRUE(load_scenario(file).law.sosm.w_max.isApprox(r.w_max));
+  results::write_file(file, tuned_scenario(in.scenario, base, {}, r.w_max, file, {"tuned by the test"}));
+  ASSERT_TRUE(scenario::load_scenario(file).law.sosm.w_max.isApprox(r.w_max));
   Table2Options o;
   o.studies = false;
   const Table2Report report = run_table2(file, o);
@@ -51,10 +51,10 @@ Vec mean_rms(const std::string& file, const std::string& placement, double t_max
   Vec sum;
   const int seeds = 5;
   for (int s = 1; s <= seeds; ++s) {
-    const Scenario sc = load_scenario(file, {{"placement", placement},
+    const scenario::Scenario sc = scenario::load_scenario(file, {{"placement", placement},
                                              {"network.t_max_ms", std::to_string(t_max_ms)},
                                              {"seed", std::to_string(s)}});
-    const RunOutcome out = run_scenario(sc, false);
+    const results::RunOutcome out = run_scenario(sc, false);
     sum = s == 1 ? out.metrics.rms_deg : Vec(sum + out.metrics.rms_deg);
   }
   return sum / seeds;
@@ -72,7 +72,7 @@ void expect_tuned_claims(const std::string& arm) {
                        {"network.t_max_ms", "30"},
                        {"controller.friction_on_rc", "true"}});
   const tuning::TuningResult r = tuning::tune(tuning_problem(in.scenario, 5.0));
-  const Scenario sc = load_scenario(shipped);
+  const scenario::Scenario sc = scenario::load_scenario(shipped);
   const int n = sc.model->nv();
   ASSERT_EQ(sc.law.sosm.w_max.size(), n);
   for (int i = 0; i < n; ++i) {
@@ -97,4 +97,4 @@ TEST(Tuning, PandaSplitAt30msTracksLikeCentralAt0ms) { expect_tuned_claims("pand
 TEST(Tuning, Ur5eSplitAt30msTracksLikeCentralAt0ms) { expect_tuned_claims("ur5e"); }
 
 }  // namespace
-}  // namespace splitloop::experiment
+}  // namespace splitloop::study

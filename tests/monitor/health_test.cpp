@@ -17,8 +17,8 @@ const monitor::Health& named(const std::vector<monitor::Health>& r, const std::s
 }
 
 TEST(Health, McRobotLevelsFollowSessionSamplesAndLawFaults) {
-  node::McLive mc(1);
-  node::McRobotLive& r = mc.robots[0];
+  runtime::McLive mc(1);
+  runtime::McRobotLive& r = mc.robots[0];
   r.robot_id = 7;
   monitor::McHealth health({&mc}, "cell", "host a");
   const auto robot = [&] { return named(health.report(), "cell/mc/robot_7"); };
@@ -40,7 +40,7 @@ TEST(Health, McRobotLevelsFollowSessionSamplesAndLawFaults) {
 }
 
 TEST(Health, LoopWarnsOnOverrunsSinceTheLastReportOnly) {
-  node::McLive a(1), b(0);
+  runtime::McLive a(1), b(0);
   a.robots[0].robot_id = 1;
   monitor::McHealth health({&a, &b}, "x", "h");
   auto report = health.report();
@@ -60,8 +60,8 @@ TEST(Health, LoopWarnsOnOverrunsSinceTheLastReportOnly) {
 }
 
 TEST(Health, RcRobotLevelsFollowSafeStateHandOversAndSessions) {
-  node::RcLive rc(1);
-  node::RcRobotLive& r = rc.robots[0];
+  runtime::RcLive rc(1);
+  runtime::RcRobotLive& r = rc.robots[0];
   r.robot_id = 2;
   monitor::RcHealth health(rc, "cell", "host rc");
   const auto robot = [&] { return named(health.report(), "cell/rc/robot_2"); };

@@ -14,7 +14,7 @@
 #include "splitloop/monitor/metrics_server.hpp"
 #include "splitloop/monitor/prometheus.hpp"
 #include "splitloop/monitor/state_stream.hpp"
-#include "splitloop/node/link.hpp"
+#include "splitloop/runtime/transport.hpp"
 #include "support/prometheus_text.hpp"
 #include "support/test_support.hpp"
 
@@ -27,10 +27,10 @@ namespace {
 using ::testing::HasSubstr;
 
 TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
-  node::McLive live(2);
+  runtime::McLive live(2);
   live.robots[0].robot_id = 7;
   live.robots[1].robot_id = 8;
-  node::ReceiveCounters c;
+  link::ReceiveCounters c;
   c.accepted = 42;
   c.handshakes = 2;
   c.refused[static_cast<std::size_t>(net::WireError::kBadFlags)] = 3;
@@ -41,7 +41,7 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
   rt::Histogram h;
   for (TimeNs d : {5'000, 30'000, 2'000'000, 300'000'000}) h.add(d);
   live.robots[0].service.publish(h);
-  node::ReceiveCounters unrouted;
+  link::ReceiveCounters unrouted;
   unrouted.unknown_robot = 9;
   live.unrouted.publish(unrouted);
 
@@ -79,7 +79,7 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
 // A sharded MC: one exposition with every shard's robots, each shard's loop
 // and unrouted datagrams labelled by shard (families still appear once).
 TEST(Prometheus, ShardsOfOneMcInOneExposition) {
-  node::McLive a(1), b(1);
+  runtime::McLive a(1), b(1);
   a.robots[0].robot_id = 2;
   b.robots[0].robot_id = 3;
   a.robots[0].samples.set(10);
@@ -87,10 +87,10 @@ TEST(Prometheus, ShardsOfOneMcInOneExposition) {
   rt::CycleStats loop;
   loop.cycles = 5;
   b.loop.publish(loop);
-  node::ReceiveCounters unrouted;
+  link::ReceiveCounters unrouted;
   unrouted.unknown_robot = 4;
   b.unrouted.publish(unrouted);
-  const test::Exposition e(prometheus_text(std::vector<const node::McLive*>{&a, &b}));
+  const test::Exposition e(prometheus_text(std::vector<const runtime::McLive*>{&a, &b}));
   for (const auto& err : e.errors) ADD_FAILURE() << err;
   EXPECT_EQ(e.at(R"(splitloop_mc_samples_total{robot="2"})"), 10);
   EXPECT_EQ(e.at(R"(splitloop_mc_samples_total{robot="3"})"), 20);
@@ -103,7 +103,7 @@ TEST(Prometheus, ShardsOfOneMcInOneExposition) {
 }
 
 TEST(Prometheus, RcFiguresAsPublishedInTheTextFormat) {
-  node::RcLive live(1);
+  runtime::RcLive live(1);
   live.robots[0].robot_id = 3;
   live.robots[0].safe_entries.set(2);
   live.robots[0].safe.set(1);
@@ -127,12 +127,12 @@ TEST(Prometheus, RcFiguresAsPublishedInTheTextFormat) {
 // The writer publishes snapshots whose every field is the same number; a
 // reader that ever sees two different numbers in one snapshot saw a torn one.
 TEST(LiveState, AReaderNeverSeesHalfAPeriod) {
-  node::LiveState state;
-  node::StateSnapshot probe;
+  runtime::LiveState state;
+  runtime::StateSnapshot probe;
   EXPECT_FALSE(state.read(probe));  // nothing published yet
   std::atomic<bool> stop{false};
   std::thread writer([&] {
-    node::StateSnapshot s;
+    runtime::StateSnapshot s;
     s.n = kMaxJoints;
     for (int k = 1; !stop.load(); ++k) {
       s.t = k;
@@ -150,7 +150,7 @@ TEST(LiveState, AReaderNeverSeesHalfAPeriod) {
   double last = 0;
   bool monotonic = true;
   for (const TimeNs until = rt::now() + 300 * kNsPerMs; rt::now() < until;) {
-    node::StateSnapshot s;
+    runtime::StateSnapshot s;
     if (!state.read(s)) continue;
     ++reads;
     for (std::size_t i = 0; i < kMaxJoints; ++i)
@@ -196,12 +196,12 @@ TEST(MetricsServer, AnAddressItCannotHaveIsNamed) {
 }
 
 TEST(StateStream, EachRobotsStateAsPlotJugglerJson) {
-  node::RcLive live(2);
+  runtime::RcLive live(2);
   live.robots[0].robot_id = 1;
   live.robots[1].robot_id = 2;
   net::UdpSocket sink = net::UdpSocket::bind("127.0.0.1:0");
   StateStream stream(live, sink.local().text(), 200);
-  node::StateSnapshot s;
+  runtime::StateSnapshot s;
   s.n = 3;
   std::map<std::uint32_t, std::vector<double>> stamps;
   std::array<std::uint8_t, 4096> buf{};

@@ -7,8 +7,8 @@
 // refused with MuJoCo's words; a scenario switches engine with one key.
 
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/runner.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "splitloop/mujoco/mujoco_physics.hpp"
 #include "support/random_arm.hpp"
 #include "support/test_support.hpp"
@@ -117,7 +117,7 @@ TEST(MujocoPlant, SensorsAndActuatorsAreTheRobotsOwn) {
   pc.torque_limit = Vec::Constant(1, 4.0);
   plant::SimulatedRobot r(dynamics::Model(spec), pc, Vec::Constant(1, 0.123), Vec::Zero(1),
                           mujoco::make_physics(spec, pc.integrator));
-  plant::JointMeasurement m;
+  robot::JointMeasurement m;
   ASSERT_EQ(r.read(0, m), Status::kOk);
   EXPECT_NEAR(m.q[0], 0.12, 1e-12);
   Vec u(1);
@@ -139,14 +139,14 @@ TEST(MujocoPlant, AModelMujocoRefusesIsRefusedWithItsWords) {
 }
 
 TEST(MujocoPlant, AScenarioSwitchesEngineWithOneKey) {
-  std::vector<experiment::Override> o = {{"duration_s", "1"}, {"settling_s", "0.2"}};
-  const auto ours = experiment::run_scenario(
-      experiment::load_scenario(test::source_path("config/experiments/table2.yaml"), o));
+  std::vector<scenario::Override> o = {{"duration_s", "1"}, {"settling_s", "0.2"}};
+  const auto ours = study::run_scenario(
+      scenario::load_scenario(test::source_path("config/experiments/table2.yaml"), o));
   o.push_back({"plant.engine", "mujoco"});
-  const experiment::Scenario sc =
-      experiment::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
-  EXPECT_EQ(experiment::make_plant(sc)->physics_name(), "mujoco");
-  const auto theirs = experiment::run_scenario(sc);
+  const scenario::Scenario sc =
+      scenario::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
+  EXPECT_EQ(scenario::make_plant(sc)->physics_name(), "mujoco");
+  const auto theirs = study::run_scenario(sc);
   ASSERT_TRUE(theirs.error.empty()) << theirs.error;
   for (int i = 0; i < 3; ++i) {
     // the same controller tracks either plant to the same order

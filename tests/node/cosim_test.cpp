@@ -8,23 +8,23 @@
 #include <fstream>
 #include <sstream>
 
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/runner.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/study/runner.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop {
 namespace {
 
-experiment::Scenario table2(const std::vector<experiment::Override>& overrides) {
-  std::vector<experiment::Override> o = overrides;
+scenario::Scenario table2(const std::vector<scenario::Override>& overrides) {
+  std::vector<scenario::Override> o = overrides;
   o.push_back({"duration_s", "2"});
   o.push_back({"settling_s", "0.5"});
-  return experiment::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
+  return scenario::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
 }
 
-std::string csv_of(const experiment::Scenario& s, const std::string& name) {
+std::string csv_of(const scenario::Scenario& s, const std::string& name) {
   const auto path = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + name);
-  experiment::write_csv(path.string(), experiment::run_scenario(s).result.log);
+  results::write_csv(path.string(), study::run_scenario(s).result.log);
   std::ifstream f(path, std::ios::binary);
   std::stringstream ss;
   ss << f.rdbuf();
@@ -34,14 +34,14 @@ std::string csv_of(const experiment::Scenario& s, const std::string& name) {
 
 TEST(Cosim, SameSeedGivesByteIdenticalCsv) {
   for (const char* p : {"local", "central", "split"}) {
-    const experiment::Scenario s = table2(
+    const scenario::Scenario s = table2(
         {{"placement", p}, {"network.t_max_ms", "12"}, {"network.loss", "0.1"}, {"seed", "7"}});
     const std::string a = csv_of(s, "splitloop_det_a.csv");
     const std::string b = csv_of(s, "splitloop_det_b.csv");
     EXPECT_GT(a.size(), 10000u);
     EXPECT_EQ(a, b) << p;
     if (std::string(p) != "local") {
-      const experiment::Scenario other = table2(
+      const scenario::Scenario other = table2(
           {{"placement", p}, {"network.t_max_ms", "12"}, {"network.loss", "0.1"}, {"seed", "8"}});
       EXPECT_NE(a, csv_of(other, "splitloop_det_c.csv")) << p;
     }
@@ -49,7 +49,7 @@ TEST(Cosim, SameSeedGivesByteIdenticalCsv) {
 }
 
 TEST(Cosim, MessagesAddUp) {
-  const experiment::RunOutcome r = experiment::run_scenario(
+  const results::RunOutcome r = study::run_scenario(
       table2({{"network.t_max_ms", "30"}, {"network.loss", "0.2"}}), false);
   for (const node::LinkStats& l : {r.metrics.uplink, r.metrics.downlink}) {
     EXPECT_EQ(l.sent, l.delivered + l.stale + l.lost + l.in_flight);
@@ -60,7 +60,7 @@ TEST(Cosim, MessagesAddUp) {
 }
 
 TEST(Cosim, CentralWithoutJitterAppliesTheAnswerToThePreviousSample) {
-  const experiment::RunOutcome r = experiment::run_scenario(
+  const results::RunOutcome r = study::run_scenario(
       table2({{"placement", "central"}, {"network.t_max_ms", "0"}}), false);
   // sample at t, MC at t + 0.5 ms, command back at t + 0.8 ms, applied at t + 1 ms
   EXPECT_DOUBLE_EQ(r.metrics.command_age_ms.p50, 1.0);
@@ -70,16 +70,16 @@ TEST(Cosim, CentralWithoutJitterAppliesTheAnswerToThePreviousSample) {
 }
 
 TEST(Cosim, AgesFollowTheJitter) {
-  const experiment::RunOutcome r =
-      experiment::run_scenario(table2({{"placement", "split"}, {"network.t_max_ms", "30"}}), false);
+  const results::RunOutcome r =
+      study::run_scenario(table2({{"placement", "split"}, {"network.t_max_ms", "30"}}), false);
   EXPECT_GE(r.metrics.command_age_ms.p50, 1.0);
   EXPECT_LE(r.metrics.command_age_ms.max, 1.0 + 2 * 30.2);
   EXPECT_GT(r.metrics.command_age_ms.p99, 10.0);
 }
 
 TEST(Cosim, LocalHasNoNetworkAndRunsAt500Hz) {
-  const experiment::RunOutcome r =
-      experiment::run_scenario(table2({{"placement", "local"}}), false);
+  const results::RunOutcome r =
+      study::run_scenario(table2({{"placement", "local"}}), false);
   EXPECT_EQ(r.metrics.uplink.sent, 0u);
   EXPECT_EQ(r.result.rc.ticks, 1001u);
   EXPECT_EQ(r.result.mc.ticks, 0u);

@@ -25,7 +25,7 @@ class Nodes : public ::testing::Test {
     return c;
   }
   RcNodeConfig rc(Placement p) const { return {p, control(), {}, {}}; }
-  static plant::JointMeasurement at(TimeNs t) { return {t, Vec3(0.01, 0.02, 0.03)}; }
+  static robot::JointMeasurement at(TimeNs t) { return {t, Vec3(0.01, 0.02, 0.03)}; }
   using CommandKind = net::CommandKind;
   static net::Command command(CommandKind kind, std::uint64_t seq, TimeNs t_sample) {
     return {kind, seq, seq, t_sample, Vec3(1, 2, 3)};

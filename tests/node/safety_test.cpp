@@ -4,19 +4,19 @@
 // answers is as stale; sensors that fail or repeat an old reading; limits
 // and NaN.
 
-#include "splitloop/experiment/runner.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "support/faulty_robot.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop {
 namespace {
 
-experiment::Scenario scenario(const std::vector<experiment::Override>& extra) {
-  std::vector<experiment::Override> o = {
+scenario::Scenario scenario(const std::vector<scenario::Override>& extra) {
+  std::vector<scenario::Override> o = {
       {"duration_s", "4"}, {"settling_s", "0.5"}, {"network.t_max_ms", "5"}};
   o.insert(o.end(), extra.begin(), extra.end());
-  return experiment::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
+  return scenario::load_scenario(test::source_path("config/experiments/table2.yaml"), o);
 }
 
 /// Index of the first log row at or after t [s].
@@ -31,8 +31,8 @@ class Outage : public ::testing::TestWithParam<std::string> {};
 TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
   for (const char* placement : {"split", "central"}) {
     SCOPED_TRACE(placement);
-    const experiment::RunOutcome r =
-        experiment::run_scenario(scenario({{"placement", placement},
+    const results::RunOutcome r =
+        study::run_scenario(scenario({{"placement", placement},
                                            {"safety.mode", GetParam()},
                                            {"safety.stale_ms", "50"},
                                            {"network.downlink.outage_start_ms", "1000"},
@@ -64,8 +64,8 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
     // after the outage the stream is fresh again; once the rejoin (1 s) is
     // over, tracking is as good as in the same run without an outage
     ASSERT_GT(resumed_at, 0.0);
-    const experiment::RunOutcome base =
-        experiment::run_scenario(scenario({{"placement", placement}, {"safety.mode", GetParam()}}));
+    const results::RunOutcome base =
+        study::run_scenario(scenario({{"placement", placement}, {"safety.mode", GetParam()}}));
     const auto worst_after = [&](const node::RunLog& l, double t0) {
       double w = 0;
       for (std::size_t k = row_at(l, t0); k < l.rows(); ++k)
@@ -89,7 +89,7 @@ INSTANTIATE_TEST_SUITE_P(Modes, Outage, ::testing::Values("hold", "brake"));
 TEST(Safety, NoCommandEverIsStaleAfterTheBound) {
   for (const char* placement : {"split", "central"}) {
     SCOPED_TRACE(placement);
-    const experiment::RunOutcome r = experiment::run_scenario(scenario(
+    const results::RunOutcome r = study::run_scenario(scenario(
         {{"placement", placement}, {"safety.stale_ms", "50"}, {"network.downlink.loss", "1"}}));
     EXPECT_EQ(r.result.safety.trips, 1u);
     EXPECT_EQ(r.result.safety.resumes, 0u);
@@ -101,8 +101,8 @@ TEST(Safety, NoCommandEverIsStaleAfterTheBound) {
 }
 
 TEST(Safety, BrakeBoundsTheTorqueRate) {
-  const experiment::RunOutcome r =
-      experiment::run_scenario(scenario({{"placement", "central"},
+  const results::RunOutcome r =
+      study::run_scenario(scenario({{"placement", "central"},
                                          {"safety.mode", "brake"},
                                          {"safety.torque_rate", "500"},
                                          {"network.downlink.outage_start_ms", "1000"},
@@ -118,34 +118,34 @@ TEST(Safety, BrakeBoundsTheTorqueRate) {
 
 TEST(Safety, VelocityLimitLatches) {
   // a 0.1 rad/s limit the sinusoid exceeds: the guard trips and stays safe
-  const experiment::RunOutcome r = experiment::run_scenario(
+  const results::RunOutcome r = study::run_scenario(
       scenario({{"safety.velocity_limit", "0.1"}, {"safety.trip_on_limits", "true"}}));
   EXPECT_EQ(r.result.safety.trips, 1u);
   EXPECT_EQ(r.result.safety.resumes, 0u);
   EXPECT_GT(r.result.safety.safe_ticks, 3000u);
   // counted only, when the scenario says so
-  const experiment::RunOutcome counted = experiment::run_scenario(
+  const results::RunOutcome counted = study::run_scenario(
       scenario({{"safety.velocity_limit", "0.1"}, {"safety.trip_on_limits", "false"}}));
   EXPECT_EQ(counted.result.safety.trips, 0u);
   EXPECT_GT(counted.result.safety.velocity_violations, 1000u);
 }
 
 TEST(Safety, TorqueClampIsCounted) {
-  const experiment::RunOutcome r =
-      experiment::run_scenario(scenario({{"safety.torque_limit", "20"}}));
+  const results::RunOutcome r =
+      study::run_scenario(scenario({{"safety.torque_limit", "20"}}));
   EXPECT_GT(r.result.safety.clamped_ticks, 0u);
   for (double u : r.result.log.u) EXPECT_LE(std::abs(u), 20.0 + 1e-12);
 }
 
 /// The co-simulation of `sc` with the RC reading a robot with these sensor faults.
-node::RunRecord with_sensor_faults(const experiment::Scenario& sc,
+node::RunRecord with_sensor_faults(const scenario::Scenario& sc,
                                    std::vector<test::SensorFault> faults) {
-  test::FaultyRobot io(experiment::make_plant(sc), std::move(faults));
-  node::RcNode rc(experiment::rc_node_config(sc));
+  test::FaultyRobot io(scenario::make_plant(sc), std::move(faults));
+  node::RcNode rc(scenario::rc_node_config(sc));
   std::unique_ptr<node::McNode> mc;
   if (sc.placement != node::Placement::kLocal)
-    mc = std::make_unique<node::McNode>(experiment::mc_node_config(sc));
-  return node::run_cosim(experiment::cosim_config(sc), io.inner(), rc, mc.get(), &io);
+    mc = std::make_unique<node::McNode>(scenario::mc_node_config(sc));
+  return cosim::run_cosim(scenario::cosim_config(sc), io.inner(), rc, mc.get(), &io);
 }
 
 TEST(SensorWatchdog, FailedOrRepeatedReadingsTripAfterTheBoundAndResume) {
@@ -153,7 +153,7 @@ TEST(SensorWatchdog, FailedOrRepeatedReadingsTripAfterTheBoundAndResume) {
     for (const auto kind : {test::SensorFault::kFail, test::SensorFault::kStale}) {
       SCOPED_TRACE(std::string(placement) +
                    (kind == test::SensorFault::kFail ? " fail" : " stale"));
-      const experiment::Scenario sc =
+      const scenario::Scenario sc =
           scenario({{"placement", placement}, {"network.t_max_ms", "0"}});
       const TimeNs period = sc.active_timing().rc_period;
       const node::RunRecord r = with_sensor_faults(sc, {{kind, from_ms(1000), from_ms(1100)}});
@@ -187,7 +187,7 @@ TEST(SensorWatchdog, FailedOrRepeatedReadingsTripAfterTheBoundAndResume) {
 }
 
 TEST(SensorWatchdog, AFaultShorterThanTheBoundIsCountedNotTripped) {
-  const experiment::Scenario sc = scenario({{"network.t_max_ms", "0"}});
+  const scenario::Scenario sc = scenario({{"network.t_max_ms", "0"}});
   const node::RunRecord r =
       with_sensor_faults(sc, {{test::SensorFault::kFail, from_ms(1000), from_ms(1005)}});
   EXPECT_EQ(r.rc.sensor_faults, 5u);
@@ -196,7 +196,7 @@ TEST(SensorWatchdog, AFaultShorterThanTheBoundIsCountedNotTripped) {
 
 TEST(SensorWatchdog, NoGoodReadingEverMeansZeroTorque) {
   // no position was ever known: nothing to hold, nothing to compensate
-  const experiment::Scenario sc = scenario({{"network.t_max_ms", "0"}});
+  const scenario::Scenario sc = scenario({{"network.t_max_ms", "0"}});
   const node::RunRecord r =
       with_sensor_faults(sc, {{test::SensorFault::kFail, 0, from_seconds(4.1)}});
   EXPECT_EQ(r.safety.trips, 1u);

@@ -9,7 +9,7 @@
 
 #include <thread>
 
-#include "splitloop/node/link.hpp"
+#include "splitloop/runtime/transport.hpp"
 #include "splitloop/rt/periodic.hpp"
 #include "support/test_support.hpp"
 
@@ -40,7 +40,7 @@ std::array<std::uint8_t, 8> datagram(std::uint8_t tag) { return {tag, 1, 2, 3, 4
 TEST(Sender, UnimpairedSendsAtOnceWithoutAThread) {
   Pair p;
   net::ChannelSpec spec;  // 0.1 ms base latency: loopback's own
-  Sender s(p.tx, spec, 1);
+  runtime::Sender s(p.tx, spec, 1);
   EXPECT_FALSE(s.impaired());
   s.send(datagram(7), p.to, rt::now());
   EXPECT_EQ(s.sent(), 1u);  // synchronously
@@ -53,7 +53,7 @@ TEST(Sender, ReleasesEachDatagramAtItsDueTimeInDueOrder) {
   Pair p;
   net::ChannelSpec spec;
   spec.base_latency_ms = 20.0;  // constant: every datagram due 20 ms after it is sent
-  Sender s(p.tx, spec, 1);
+  runtime::Sender s(p.tx, spec, 1);
   ASSERT_TRUE(s.impaired());
   const TimeNs t0 = rt::now();
   s.send(datagram(1), p.to, t0);
@@ -74,7 +74,7 @@ TEST(Sender, LosesWhatTheChannelLoses) {
   Pair p;
   net::ChannelSpec spec;
   spec.loss = 1.0;
-  Sender s(p.tx, spec, 1);
+  runtime::Sender s(p.tx, spec, 1);
   for (int i = 0; i < 100; ++i) s.send(datagram(1), p.to, rt::now());
   EXPECT_EQ(s.injected_losses(), 100u);
   EXPECT_EQ(p.receive(0.05).first, -1);
@@ -85,7 +85,7 @@ TEST(Sender, ThreadRunsAtTheGivenFifoPriority) {
   Pair p;
   net::ChannelSpec spec;
   spec.t_max_ms = 5.0;
-  Sender s(p.tx, spec, 1);
+  runtime::Sender s(p.tx, spec, 1);
   EXPECT_EQ(s.fifo_priority(), 0);  // inherits this normal-scheduler test thread's policy
   if (!s.set_fifo_priority(42)) GTEST_SKIP() << "SCHED_FIFO is not permitted on this machine";
   EXPECT_EQ(s.fifo_priority(), 42);

@@ -61,7 +61,7 @@ TEST(SimulatedRobot, EventTimesAreExact) {
   EXPECT_EQ(r.counters().substeps, 3u);
   r.advance_to(100'000);  // the past: nothing happens
   EXPECT_EQ(r.time(), 250'000);
-  JointMeasurement m;
+  robot::JointMeasurement m;
   ASSERT_EQ(r.read(1'000'000, m), Status::kOk);
   EXPECT_EQ(m.t, 1'000'000);
 }
@@ -127,7 +127,7 @@ TEST(SimulatedRobot, QuantisesOnAnOffsetGrid) {
   dynamics::Data d(m);
   SimulatedRobot r(m, cfg, q0, Vec::Zero(3));
   ASSERT_EQ(r.write(0, dynamics::gravity(m, d, q0)), Status::kOk);
-  JointMeasurement meas;
+  robot::JointMeasurement meas;
   ASSERT_EQ(r.read(0, meas), Status::kOk);
   for (int i = 0; i < 3; ++i) {
     const double counts = meas.q[i] / step - 0.25;
@@ -145,7 +145,7 @@ TEST(SimulatedRobot, NoiseHasTheConfiguredSpreadAndIsSeeded) {
   SimulatedRobot b(m, cfg, Vec::Zero(3), Vec::Zero(3));
   double sum2 = 0.0;
   const int samples = 20000;
-  JointMeasurement ma, mb;
+  robot::JointMeasurement ma, mb;
   for (int k = 0; k < samples; ++k) {
     ASSERT_EQ(a.read(0, ma), Status::kOk);
     ASSERT_EQ(b.read(0, mb), Status::kOk);
@@ -275,14 +275,14 @@ TEST(SimulatedRobot, ArmsWithA100xLighterLinkRunStablyAndAccurately) {
 }  // namespace
 }  // namespace splitloop::plant
 
-#include "splitloop/plant/handoff_robot.hpp"
+#include "splitloop/robot/handoff_robot.hpp"
 
 namespace splitloop::plant {
 namespace {
 
 TEST(HandoffRobot, PassesTheDriversReadingAndTheRcsTorque) {
-  HandoffRobot port(2);
-  JointMeasurement m;
+  robot::HandoffRobot port(2);
+  robot::JointMeasurement m;
   EXPECT_EQ(port.read(5, m), Status::kNoData);  // nothing handed over yet
   port.measured(Eigen::Vector2d(0.1, 0.2));
   ASSERT_EQ(port.read(7, m), Status::kOk);

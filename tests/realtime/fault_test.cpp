@@ -14,9 +14,9 @@
 
 #include "realtime/fault_support.hpp"
 #include "realtime/proxy.hpp"
-#include "splitloop/experiment/outputs.hpp"
-#include "splitloop/experiment/scenario.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "support/faulty_robot.hpp"
 
 namespace splitloop {
@@ -54,7 +54,7 @@ TEST(Faults, McFrozenBeyondTheWatchdogItsStaleCommandsAreNeverApplied) {
   mc->signal(SIGTERM);
   mc->wait();
   const auto j = test::read_json(s.path("rc/summary.json"));
-  const node::RunLog log = experiment::read_csv(s.path("rc/log.csv"));
+  const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
   const std::vector<Trip> all = trips(j);
   ASSERT_FALSE(all.empty()) << j.dump(2);
   const Trip& e = all.front();
@@ -129,7 +129,7 @@ TEST(Faults, TenSecondPartitionSafeWithinTheBoundThenANewSession) {
   proxy.stop();
   const auto j = test::read_json(s.path("rc/summary.json"));
   const auto m = test::read_json(s.path("mc/mc.json"))["robots"][0];
-  const node::RunLog log = experiment::read_csv(s.path("rc/log.csv"));
+  const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
   const std::vector<Trip> all = trips(j);
   ASSERT_FALSE(all.empty()) << j.dump(2);
   const Trip& e = all.front();
@@ -261,13 +261,13 @@ TEST(Faults, SensorReadsThatFailRepeatOrBlockTakeTheRcSafeAndBack) {
   s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kScenario), o));
   auto mc = start_mc(s, "mc.yaml", "mc.log");
   net::crypto_init();
-  const experiment::Scenario sc = experiment::load_scenario(
+  const scenario::Scenario sc = scenario::load_scenario(
       test::scenario_file(kScenario),
       {{"duration_s", "5"}, {"settling_s", "1"}, {"network.t_max_ms", "0"}});
-  node::RcRuntimeConfig cfg;
+  runtime::RcRuntimeConfig cfg;
   cfg.duration = from_seconds(sc.duration_s);
   cfg.rt.priority = test::rt_priority();
-  node::RcRobotSetup setup = experiment::rc_robot_setup(sc, 1);
+  runtime::RcRobotSetup setup = scenario::rc_robot_setup(sc, 1);
   // the plant rc_robot_setup built, now behind the faulty sensors
   std::unique_ptr<plant::SimulatedRobot> plant(
       static_cast<plant::SimulatedRobot*>(setup.robot.release()));
@@ -282,8 +282,8 @@ TEST(Faults, SensorReadsThatFailRepeatOrBlockTakeTheRcSafeAndBack) {
   setup.mc = net::resolve("127.0.0.1:" + std::to_string(port));
   setup.psk = net::load_key_file(s.key());
   cfg.robots.push_back(std::move(setup));
-  node::RcRuntime rc(std::move(cfg));
-  const node::RcRunResult r = rc.run();
+  runtime::RcRuntime rc(std::move(cfg));
+  const runtime::RcRunResult r = rc.run();
   mc->signal(SIGTERM);
   mc->wait();
   ASSERT_EQ(r.robots.size(), 1u);

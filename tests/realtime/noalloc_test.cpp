@@ -10,8 +10,8 @@
 #include "splitloop/control/velocity_estimator.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/experiment/scenario.hpp"
-#include "splitloop/experiment/system.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/udp.hpp"
@@ -75,7 +75,7 @@ TEST_P(NoAlloc, SimulatedRobotReadWriteAdvance) {
     cfg.noise_std = Vec::Constant(n, 1e-6);
     cfg.actuator_time_constant = Vec::Constant(n, 1e-3);
     plant::SimulatedRobot robot(model, cfg, Vec::Zero(n), Vec::Zero(n));
-    plant::JointMeasurement m;
+    robot::JointMeasurement m;
     m.q = Vec::Zero(n);
     const Vec u = test::random_vec(rng, n, -1, 1);
     AllocCounter c;
@@ -94,7 +94,7 @@ TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
                           control::LawSpec::Type::kSmc, control::LawSpec::Type::kSuperTwisting}) {
     control::ControllerConfig cfg;
     cfg.identified = &model;
-    cfg.reference = experiment::paper_reference(control::ReferenceType::kSpline, n);
+    cfg.reference = scenario::paper_reference(control::ReferenceType::kSpline, n);
     cfg.reference.smooth_s = 0.1;
     cfg.law.type = type;
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
@@ -129,7 +129,7 @@ TEST_P(NoAlloc, EstimatorsReferencesChannels) {
   control::VelocityEstimator fd({control::EstimatorType::kFilteredDifference, 100, {}, 1}, n, 1e-3);
   control::VelocityEstimator lev({control::EstimatorType::kLevant, 0, Vec::Constant(n, 10), 10}, n,
                                  1e-3);
-  const control::Reference ref(experiment::paper_reference(control::ReferenceType::kSin, n));
+  const control::Reference ref(scenario::paper_reference(control::ReferenceType::kSin, n));
   control::ReferenceSample rs{Vec::Zero(n), Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   net::ChannelSpec spec;
   spec.t_max_ms = 10;
@@ -156,13 +156,13 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
        {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
     control::ControllerConfig cfg;
     cfg.identified = &model;
-    cfg.reference = experiment::paper_reference(control::ReferenceType::kSin, n);
+    cfg.reference = scenario::paper_reference(control::ReferenceType::kSin, n);
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
     node::RcNode rc({p, cfg, {}, {}});
     std::unique_ptr<node::McNode> mc;
     if (p != node::Placement::kLocal)
       mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg, 1.0});
-    plant::JointMeasurement m{0, Vec::Zero(n)};
+    robot::JointMeasurement m{0, Vec::Zero(n)};
     node::RcTick rt;
     node::McTick mt;
     rt.u = Vec::Zero(n);
@@ -225,8 +225,8 @@ TEST(NoAllocNet, CodecMacReplayWindowAndBatches) {
 // the safe state, the new session and the resume all happen while counted.
 TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   net::crypto_init();
-  experiment::Scenario sc =
-      experiment::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"),
+  scenario::Scenario sc =
+      scenario::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"),
                                 {{"duration_s", "2.5"},
                                  {"settling_s", "1"},
                                  {"network.t_max_ms", "5"},
@@ -238,18 +238,18 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
     psk.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
   psk.present = true;
 
-  node::McRuntimeConfig mcc;
+  runtime::McRuntimeConfig mcc;
   mcc.bind = "127.0.0.1:0";
-  mcc.robots.push_back(experiment::mc_robot_setup(sc, 1));
+  mcc.robots.push_back(scenario::mc_robot_setup(sc, 1));
   mcc.robots.back().psk = psk;
-  node::McRuntime mc(mcc);
+  runtime::McRuntime mc(mcc);
 
-  node::RcRuntimeConfig rcc;
-  rcc.robots.push_back(experiment::rc_robot_setup(sc, 1));
+  runtime::RcRuntimeConfig rcc;
+  rcc.robots.push_back(scenario::rc_robot_setup(sc, 1));
   rcc.robots.back().psk = psk;
   rcc.robots.back().mc = mc.local();
   rcc.duration = from_seconds(sc.duration_s);
-  node::RcRuntime rc(std::move(rcc));
+  runtime::RcRuntime rc(std::move(rcc));
 
   std::size_t mc_allocs = 0, mc_cycles = 0;
   std::thread mc_thread([&] {
@@ -267,8 +267,8 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   }
   mc.stop();
   mc_thread.join();
-  const node::RcRunResult r = rc.finish();
-  const node::McRunResult m = mc.finish();
+  const runtime::RcRunResult r = rc.finish();
+  const runtime::McRunResult m = mc.finish();
   ASSERT_EQ(r.robots.size(), 1u);
   std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].link.sessions
             << " sessions, " << r.robots[0].link.hellos_sent << " hellos, "
@@ -291,7 +291,7 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
 // RC opens a session with the standby, in its real-time loop.
 TEST(NoAllocRuntime, AHandOverToTheStandbyAllocatesNothing) {
   net::crypto_init();
-  const experiment::Scenario sc = experiment::load_scenario(
+  const scenario::Scenario sc = scenario::load_scenario(
       test::source_path("config/experiments/split_sin_30ms.yaml"), {{"duration_s", "2"},
                                                                     {"settling_s", "1"},
                                                                     {"network.t_max_ms", "0"},
@@ -300,27 +300,27 @@ TEST(NoAllocRuntime, AHandOverToTheStandbyAllocatesNothing) {
   for (std::size_t i = 0; i < psk.bytes.size(); ++i)
     psk.bytes[i] = static_cast<std::uint8_t>(5 * i + 2);
   psk.present = true;
-  std::array<std::unique_ptr<node::McRuntime>, 2> mcs;
+  std::array<std::unique_ptr<runtime::McRuntime>, 2> mcs;
   for (auto& m : mcs) {
-    node::McRuntimeConfig c;
+    runtime::McRuntimeConfig c;
     c.bind = "127.0.0.1:0";
-    c.robots.push_back(experiment::mc_robot_setup(sc, 1));
+    c.robots.push_back(scenario::mc_robot_setup(sc, 1));
     c.robots.back().psk = psk;
-    m = std::make_unique<node::McRuntime>(c);
+    m = std::make_unique<runtime::McRuntime>(c);
   }
-  node::RcRuntimeConfig rcc;
-  rcc.robots.push_back(experiment::rc_robot_setup(sc, 1));
+  runtime::RcRuntimeConfig rcc;
+  rcc.robots.push_back(scenario::rc_robot_setup(sc, 1));
   rcc.robots.back().psk = psk;
   rcc.robots.back().mc = mcs[0]->local();
   rcc.robots.back().standby = mcs[1]->local();
   rcc.duration = from_seconds(sc.duration_s);
-  node::RcRuntime rc(std::move(rcc));
+  runtime::RcRuntime rc(std::move(rcc));
 
   std::array<std::size_t, 2> mc_allocs{};
   std::vector<std::thread> threads;
   for (int k = 0; k < 2; ++k)
     threads.emplace_back([&, k] {
-      node::McRuntime& m = *mcs[static_cast<std::size_t>(k)];
+      runtime::McRuntime& m = *mcs[static_cast<std::size_t>(k)];
       m.begin();
       test::AllocCounter c;
       while (m.cycle()) {
@@ -337,7 +337,7 @@ TEST(NoAllocRuntime, AHandOverToTheStandbyAllocatesNothing) {
   }
   mcs[1]->stop();
   for (auto& t : threads) t.join();
-  const node::RcRunResult r = rc.finish();
+  const runtime::RcRunResult r = rc.finish();
   ASSERT_EQ(r.robots[0].handovers.size(), 1u);
   EXPECT_TRUE(r.robots[0].handovers[0].to_standby);
   EXPECT_GE(r.robots[0].handovers[0].first_command, 0);

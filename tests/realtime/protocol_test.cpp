@@ -12,7 +12,8 @@
 #include "realtime/peer.hpp"
 #include "realtime/real_mc.hpp"
 #include "realtime/realtime_support.hpp"
-#include "splitloop/node/rc_link.hpp"
+#include "splitloop/link/rc_link.hpp"
+#include "splitloop/rt/periodic.hpp"
 
 namespace splitloop {
 namespace {
@@ -229,7 +230,7 @@ TEST_F(Protocol, AHelloFloodNeitherBlocksNorDisplacesARealRc) {
   const net::MacKey psk = net::load_key_file(s.key());
   std::vector<double> connect_ms;
   for (int attempt = 0; attempt < 10; ++attempt) {
-    node::RcLink link({1, 3, node::Placement::kSplit, 1000, psk, 100 * kNsPerMs});
+    link::RcLink link({1, 3, node::Placement::kSplit, 1000, psk, 100 * kNsPerMs});
     test::Peer rc(to);
     std::array<std::uint8_t, net::kMaxDatagram> out{}, reply{};
     net::Command cmd;
@@ -251,7 +252,7 @@ TEST_F(Protocol, AHelloFloodNeitherBlocksNorDisplacesARealRc) {
     ASSERT_TRUE(m) << "attempt " << attempt;
     std::size_t len = 0;
     EXPECT_EQ(link.on_datagram(m->span(), m->header, m->error, rt::now(), cmd, reply, len),
-              node::RcLink::Event::kCommand);
+              link::RcLink::Event::kCommand);
   }
   stop.store(true);
   flood.join();

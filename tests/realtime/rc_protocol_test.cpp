@@ -7,7 +7,7 @@
 #include "realtime/peer.hpp"
 #include "realtime/real_mc.hpp"
 #include "realtime/realtime_support.hpp"
-#include "splitloop/node/rc_link.hpp"
+#include "splitloop/link/rc_link.hpp"
 
 namespace splitloop {
 namespace {

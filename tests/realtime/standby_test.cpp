@@ -7,7 +7,7 @@
 #include <algorithm>
 
 #include "realtime/fault_support.hpp"
-#include "splitloop/experiment/outputs.hpp"
+#include "splitloop/results/outputs.hpp"
 
 namespace splitloop {
 namespace {
@@ -59,7 +59,7 @@ HandoverRun run_with_fault(const test::Scratch& s, int fault, const std::string&
   out.rc = test::read_json(s.path("rc/summary.json"));
   if (fault != SIGKILL) out.primary = test::read_json(s.path("mc/mc.json"))["robots"][0];
   out.standby = test::read_json(s.path("standby/mc.json"))["robots"][0];
-  out.log = experiment::read_csv(s.path("rc/log.csv"));
+  out.log = results::read_csv(s.path("rc/log.csv"));
   return out;
 }
 

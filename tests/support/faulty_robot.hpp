@@ -20,12 +20,12 @@ struct SensorFault {
   TimeNs block = 0;         // kStall: how long each read in the window blocks
 };
 
-class FaultyRobot final : public plant::Robot {
+class FaultyRobot final : public robot::Robot {
  public:
   FaultyRobot(std::unique_ptr<plant::SimulatedRobot> inner, std::vector<SensorFault> faults)
       : inner_(std::move(inner)), faults_(std::move(faults)), stalled_(faults_.size(), false) {}
   int dof() const noexcept override { return inner_->dof(); }
-  Status read(TimeNs t, plant::JointMeasurement& out) noexcept override {
+  Status read(TimeNs t, robot::JointMeasurement& out) noexcept override {
     for (std::size_t i = 0; i < faults_.size(); ++i) {
       const SensorFault& f = faults_[i];
       if (t < f.from || t >= f.to) continue;
@@ -61,7 +61,7 @@ class FaultyRobot final : public plant::Robot {
   std::unique_ptr<plant::SimulatedRobot> inner_;
   std::vector<SensorFault> faults_;
   std::vector<bool> stalled_;  // the window's one stall (or first reading) is done
-  plant::JointMeasurement old_;
+  robot::JointMeasurement old_;
   std::uint64_t faulty_reads_ = 0;
 };
 

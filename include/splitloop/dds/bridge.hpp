@@ -23,7 +23,7 @@
 #include <thread>
 #include <vector>
 
-#include "splitloop/node/telemetry.hpp"
+#include "splitloop/runtime/telemetry.hpp"
 
 namespace splitloop::dds {
 
@@ -58,10 +58,10 @@ class Bridge {
   /// An MC, every shard of it. `hardware_id` names the process in each
   /// status (e.g. its address). Throws splitloop::Error if the configuration
   /// is invalid or the domain cannot be joined.
-  Bridge(std::vector<const node::McLive*> shards, std::vector<RobotJoints> joints,
+  Bridge(std::vector<const runtime::McLive*> shards, std::vector<RobotJoints> joints,
          std::string hardware_id, BridgeConfig config);
   /// An RC.
-  Bridge(const node::RcLive& rc, std::vector<RobotJoints> joints, std::string hardware_id,
+  Bridge(const runtime::RcLive& rc, std::vector<RobotJoints> joints, std::string hardware_id,
          BridgeConfig config);
   ~Bridge();
   Bridge(const Bridge&) = delete;

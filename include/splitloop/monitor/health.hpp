@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "splitloop/node/telemetry.hpp"
+#include "splitloop/runtime/telemetry.hpp"
 
 namespace splitloop::monitor {
 
@@ -28,7 +28,7 @@ struct Health {
 /// An MC's (every shard's) health, report after report.
 class McHealth {
  public:
-  McHealth(std::vector<const node::McLive*> shards, std::string ns, std::string hardware_id);
+  McHealth(std::vector<const runtime::McLive*> shards, std::string ns, std::string hardware_id);
   /// The statuses now: the loop of each shard, then each robot.
   std::vector<Health> report();
 
@@ -36,7 +36,7 @@ class McHealth {
   struct Seen {
     std::uint64_t samples = 0, law_faults = 0, overruns = 0;
   };
-  std::vector<const node::McLive*> shards_;
+  std::vector<const runtime::McLive*> shards_;
   std::string ns_, hardware_id_;
   std::vector<Seen> loops_, robots_;  // at the previous report
 };
@@ -44,14 +44,14 @@ class McHealth {
 /// An RC's health, report after report.
 class RcHealth {
  public:
-  RcHealth(const node::RcLive& rc, std::string ns, std::string hardware_id);
+  RcHealth(const runtime::RcLive& rc, std::string ns, std::string hardware_id);
   std::vector<Health> report();
 
  private:
   struct Seen {
     std::uint64_t samples = 0, safe_entries = 0, handovers = 0, overruns = 0;
   };
-  const node::RcLive& rc_;
+  const runtime::RcLive& rc_;
   std::string ns_, hardware_id_;
   Seen loop_;
   std::vector<Seen> robots_;

@@ -2,7 +2,7 @@
 // Each robot's state as the RC sees it, streamed live to PlotJuggler (its
 // "UDP Server" data source, message protocol JSON): one datagram per robot
 // and tick, from a thread of its own on the normal scheduler, read from the
-// RC's live figures (node::RcLive) without touching its loop:
+// RC's live figures (runtime::RcLive) without touching its loop:
 //
 //   {"timestamp": 2.345, "robot_1": {"q": [...], "q_ref": [...],
 //    "error_deg": [...], "u": [...], "command_age_ms": 0.4, "safe": 0}}
@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "splitloop/net/udp.hpp"
-#include "splitloop/node/telemetry.hpp"
+#include "splitloop/runtime/telemetry.hpp"
 
 namespace splitloop::monitor {
 
@@ -24,7 +24,7 @@ class StateStream {
   /// Starts sending to `to` ("127.0.0.1:9870"), `rate_hz` times a second
   /// (each robot's newest state, when it has changed). Throws
   /// splitloop::Error on a bad address or rate.
-  StateStream(const node::RcLive& live, const std::string& to, double rate_hz = 100);
+  StateStream(const runtime::RcLive& live, const std::string& to, double rate_hz = 100);
   ~StateStream();
   StateStream(const StateStream&) = delete;
   StateStream& operator=(const StateStream&) = delete;
@@ -32,11 +32,11 @@ class StateStream {
   std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
 
   /// The datagram for one state (the stream's format; for tests and tools).
-  static std::string json(std::uint32_t robot_id, const node::StateSnapshot& s);
+  static std::string json(std::uint32_t robot_id, const runtime::StateSnapshot& s);
 
  private:
   void run();
-  const node::RcLive& live_;
+  const runtime::RcLive& live_;
   net::Endpoint to_;
   net::UdpSocket socket_;
   TimeNs period_;

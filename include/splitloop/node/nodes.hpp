@@ -22,7 +22,7 @@
 #include "splitloop/core/names.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/messages.hpp"
-#include "splitloop/plant/robot.hpp"
+#include "splitloop/robot/robot.hpp"
 
 namespace splitloop::node {
 
@@ -110,7 +110,7 @@ struct RcCounters {
   std::uint64_t without_command = 0;   // periods before any command of the session arrived
   std::uint64_t law_faults = 0;        // periods whose law refused its inputs or gave NaN/Inf
   std::uint64_t sensor_faults = 0;     // periods whose reading failed, was stale or not finite
-  std::uint64_t writes_refused = 0;    // torques the robot refused (Robot::write not ok)
+  std::uint64_t writes_refused = 0;    // torques the robot refused (robot::Robot::write not ok)
   std::uint64_t writes_saturated = 0;  // torques the robot clipped (kSaturated)
 };
 
@@ -137,12 +137,12 @@ class RcNode {
   /// sensor_stale_after is refused and counted: the previous torque is held,
   /// and once no good reading came for longer than that bound the RC enters
   /// its safe state (SafeReason::kSensor) on the last good position.
-  Status tick(TimeNs t, const plant::JointMeasurement& m, Status read, RcTick& out) noexcept;
+  Status tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcTick& out) noexcept;
   /// The same for a reading known to be good at its own time m.t.
-  Status tick(const plant::JointMeasurement& m, RcTick& out) noexcept {
+  Status tick(const robot::JointMeasurement& m, RcTick& out) noexcept {
     return tick(m.t, m, Status::kOk, out);
   }
-  /// What Robot::write returned for this period's torque (counted).
+  /// What robot::Robot::write returned for this period's torque (counted).
   void wrote(Status s) noexcept;
   /// A command from the MC arrived (newest-wins by sequence number). False
   /// if it is not this placement's kind or older than the newest held.
@@ -197,7 +197,7 @@ class RcNode {
   TimeNs first_tick_ = -1;
   RcCounters counters_;
   /// Is this period's reading usable? Counts and, past the bound, trips.
-  bool reading_ok(TimeNs t, const plant::JointMeasurement& m, Status read) noexcept;
+  bool reading_ok(TimeNs t, const robot::JointMeasurement& m, Status read) noexcept;
 
   // safety
   void trip(SafeReason r, const Vec& q) noexcept;

@@ -14,7 +14,7 @@
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/data.hpp"
 #include "splitloop/dynamics/model.hpp"
-#include "splitloop/plant/robot.hpp"
+#include "splitloop/robot/robot.hpp"
 
 namespace splitloop::plant {
 
@@ -67,7 +67,7 @@ struct PlantCounters {
   std::uint64_t dynamics_failures = 0;  // forward dynamics failed: step skipped
 };
 
-class SimulatedRobot final : public Robot {
+class SimulatedRobot final : public robot::Robot {
  public:
   /// Starts at rest-or-moving state (q0, v0) at time 0 with zero torque.
   /// Throws splitloop::Error on a config that does not fit the model. A
@@ -87,7 +87,7 @@ class SimulatedRobot final : public Robot {
   const std::string& integrator_note() const noexcept { return integrator_note_; }
 
   int dof() const noexcept override { return model_.nv(); }
-  Status read(TimeNs t, JointMeasurement& out) noexcept override;
+  Status read(TimeNs t, robot::JointMeasurement& out) noexcept override;
   Status write(TimeNs t, const Vec& u) noexcept override;
 
   /// Integrates up to time t with the held command (no-op if t <= time()).

@@ -16,6 +16,8 @@ namespace splitloop::rt {
 
 /// CLOCK_MONOTONIC [ns].
 TimeNs now() noexcept;
+/// CLOCK_REALTIME [ns], the clock of the kernel's receive timestamps (SO_TIMESTAMPNS).
+TimeNs realtime_now() noexcept;
 /// Sleeps until t (CLOCK_MONOTONIC, absolute; restarts on signals).
 void sleep_until(TimeNs t) noexcept;
 

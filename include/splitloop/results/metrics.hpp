@@ -1,0 +1,47 @@
+#pragma once
+// What a run measured (docs/metrics.md defines each):
+// - tracking error e = q_d - q of the true plant, sampled by the logger
+//   (not by the controllers), at the log rate (1 kHz by default);
+// - eq. 20 RMS per joint, sqrt(sum e^2 / (N - 1)) in degrees, over the whole
+//   run and after the settling time; max |e|;
+// - chattering index of u per joint: RMS of the second difference of the
+//   torque at the log rate [N m] (a smooth torque scores ~0, a torque that
+//   flips sign every sample scores ~4x its amplitude);
+// - messages sent / delivered / stale / lost per direction;
+// - age of the n^ (split) or u (central) applied each RC period.
+
+#include <cstdint>
+#include <vector>
+
+#include "splitloop/node/run_record.hpp"
+
+namespace splitloop::results {
+
+struct Distribution {
+  double mean = 0, p50 = 0, p99 = 0, max = 0;
+  std::uint64_t count = 0;
+};
+Distribution distribution(std::vector<double> values);
+
+struct Metrics {
+  Vec rms_deg;          // eq. 20 over the whole run
+  Vec rms_settled_deg;  // eq. 20 after the settling time
+  Vec max_abs_deg;      // max |e| over the whole run
+  Vec chattering_nm;    // RMS of the second difference of u
+  Vec rms_torque_nm;    // RMS of u
+  std::size_t samples = 0;
+  Distribution command_age_ms;
+  node::LinkStats uplink, downlink;
+  std::uint64_t saturated_writes = 0, rejected_writes = 0, controller_faults = 0;
+  std::uint64_t rc_without_command = 0;
+  std::uint64_t sensor_faults = 0;   // RC periods whose reading was refused
+  std::uint64_t writes_refused = 0;  // torques the robot refused
+  node::SafetyCounters safety;
+  bool finite = true;  // no NaN/Inf anywhere in the log
+  /// With diagnose_model_term: eq. 14's |d| per joint, RMS and p99 [N m].
+  Vec model_term_error_rms_nm, model_term_error_p99_nm;
+};
+
+Metrics compute_metrics(const node::RunRecord& result, double settling_s);
+
+}  // namespace splitloop::results

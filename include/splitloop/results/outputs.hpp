@@ -1,0 +1,75 @@
+#pragma once
+// What runs leave on disk: a CSV log (a `t` column first, one column per
+// signal and joint: PlotJuggler and pandas read it as is) and summary.json.
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "splitloop/results/run_outcome.hpp"
+#include "splitloop/runtime/transport.hpp"
+#include "splitloop/rt/periodic.hpp"
+
+namespace splitloop::results {
+
+/// Columns: t, qd_i, q_i, [qm_i,] e_deg_i, u_i, [tau_i,] s_i, y_i (i = 1..n),
+/// age_ms; qm and tau only when the log holds them (docs/scenarios.md).
+void write_csv(const std::string& path, const node::RunLog& log);
+
+/// A CSV file of numbers under a header of unique column names.
+struct Table {
+  std::string file;
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> columns;  // one per name, all of rows() values
+  std::size_t rows() const noexcept { return columns.empty() ? 0 : columns.front().size(); }
+  /// Index of the column called `name`, or -1.
+  int find(const std::string& name) const noexcept;
+  /// How many columns block_1, block_2, ... there are in a row from 1.
+  int joints(const std::string& block) const noexcept;
+  /// Columns name_1 .. name_n, row-major into `out`; false if there is no
+  /// name_1; throws splitloop::Error if name_1 is there and another is not.
+  bool block(const std::string& name, int n, std::vector<double>& out) const;
+};
+inline constexpr std::uintmax_t kMaxTableBytes = std::uintmax_t{1} << 30;  // 1 GiB
+/// A run log has 11 columns per joint at most: 4096 is room for any, and a
+/// bound on what a header can make the reader do.
+inline constexpr std::size_t kMaxTableColumns = 4096;
+/// Reads any such file; throws splitloop::Error naming the file, the line,
+/// the column and what was found (a non-number, a short row, a repeated name).
+Table read_table(const std::string& path);
+
+/// A run's log back (by column name; e_deg is derived, not read): t, qd, q
+/// and u are required; qm and tau stay empty, s and y NaN and age_ms -1 where
+/// their columns are missing.
+node::RunLog read_csv(const std::string& path);
+
+nlohmann::json to_json(const Vec& v);
+nlohmann::json to_json(const Metrics& m);
+/// The scenario's identity: what a results table needs to tell runs apart.
+nlohmann::json describe(const scenario::Scenario& s);
+/// describe() + metrics + run facts.
+nlohmann::json summary_json(const RunOutcome& run);
+
+/// Real-time results.
+nlohmann::json to_json(
+    const rt::Histogram& h);  // ns -> {count, mean_us, p50_us, p99_us, p999_us, max_us}
+nlohmann::json to_json(const rt::CycleStats& c);
+nlohmann::json to_json(const rt::RtReport& r);
+nlohmann::json to_json(const link::ReceiveCounters& c);
+nlohmann::json to_json(const node::SafetyCounters& c);
+/// Each entry into the safe state and each exit: t_s, event (safe /
+/// resumed), reason (why it tripped; for an exit, the trip it ended).
+nlohmann::json safety_events_json(const node::RunRecord& r);
+/// The same in words, one line per trip: when, why, whether and when it
+/// resumed and on what; "" when the guard never tripped. `indent` starts
+/// each line. What every command that runs a robot prints.
+std::string safety_text(const node::RunRecord& r, const node::SafetyConfig& safety,
+                        const std::string& indent = "  ");
+
+/// Writes text to a file; throws splitloop::Error naming the path if it cannot.
+void write_file(const std::string& path, const std::string& text);
+/// Creates a folder (and parents); throws splitloop::Error if it cannot.
+void make_dirs(const std::string& path);
+
+}  // namespace splitloop::results

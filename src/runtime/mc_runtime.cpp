@@ -1,0 +1,211 @@
+#include "splitloop/runtime/mc_runtime.hpp"
+
+#include <poll.h>
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::runtime {
+
+struct McRuntime::Robot {
+  McRobotSetup setup;
+  node::McNode node;
+  link::McLink link;
+  Sender* sender;  // the downlink (direct, or through its impairment)
+  McRobotResult result;
+  std::array<std::uint8_t, net::kMaxDatagram> out{};
+  net::Sample sample;
+  node::McTick tick;
+  std::size_t index = 0;  // in robots_ (and live_->robots)
+  StateSnapshot state;    // what a watcher sees of it
+
+  Robot(McRobotSetup s, const McRuntimeConfig& c, Sender& snd)
+      : setup(std::move(s)),
+        node(setup.node),
+        link({setup.robot_id, setup.identified->nv(), setup.node.placement,
+              static_cast<std::uint32_t>(setup.rc_period / kNsPerUs), setup.psk,
+              c.session_timeout}),
+        sender(&snd) {
+    result.robot_id = setup.robot_id;
+    if (setup.log_rows > 0) {
+      const int n = setup.identified->nv();
+      result.law.n = n;
+      result.law.t_sample.reserve(setup.log_rows);
+      result.law.s.reserve(setup.log_rows * static_cast<std::size_t>(n));
+      result.law.y.reserve(setup.log_rows * static_cast<std::size_t>(n));
+    }
+  }
+};
+
+McRuntime::McRuntime(McRuntimeConfig config)
+    : config_(std::move(config)), transport_(config_.bind, config_.mirror, config_.share_port) {
+  net::crypto_init();
+  if (config_.robots.empty()) throw Error("MC: no robot to serve");
+  if (config_.period <= 0) throw Error(expected_found("MC period", "> 0", cat(config_.period)));
+  for (McRobotSetup& s : config_.robots) {
+    if (!s.identified) throw Error(cat("MC robot ", s.robot_id, ": no model"));
+    if (index_.count(s.robot_id)) throw Error(cat("MC: robot id ", s.robot_id, " given twice"));
+    Sender& sender = transport_.add_sender(s.downlink, s.seed);
+    index_[s.robot_id] = static_cast<int>(robots_.size());
+    robots_.push_back(std::make_unique<Robot>(std::move(s), config_, sender));
+  }
+  result_.bound = transport_.local();
+  live_ = std::make_unique<McLive>(robots_.size());
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    robots_[i]->index = i;
+    live_->robots[i].robot_id = robots_[i]->setup.robot_id;
+  }
+}
+
+McRuntime::~McRuntime() = default;
+
+int McRuntime::route(std::uint32_t robot_id) const noexcept {
+  const auto it = index_.find(robot_id);
+  return it == index_.end() ? -1 : it->second;
+}
+
+void McRuntime::serve(Robot& r, TimeNs now, TimeNs arrival) noexcept {
+  (void)r.node.tick(now, r.tick);  // the node counts its faults; tick.send says it all
+  if (!r.tick.send) return;        // no sample yet, or a command that is not finite (counted)
+  const std::size_t len = r.link.encode_command(r.tick.command, now, r.out);
+  if (len == 0) return;
+  transport_.send(*r.sender, {r.out.data(), len}, r.link.peer(), now);
+  ++r.result.commands_sent;
+  if (arrival > 0) r.result.service.add(rt::realtime_now() - arrival);
+  publish_state(r);
+  McLawLog& law = r.result.law;
+  if (law.t_sample.size() < law.t_sample.capacity() && r.node.tracker()) {
+    law.t_sample.push_back(to_seconds(r.node.inbox().get().t_sample));
+    const Vec& s = r.node.tracker()->law().sliding();
+    for (int i = 0; i < law.n; ++i) {
+      law.s.push_back(s[i]);
+      law.y.push_back(r.tick.y[i]);
+    }
+  }
+}
+
+void McRuntime::publish_state(Robot& r) noexcept {
+  const net::Sample& sample = r.node.inbox().get();
+  StateSnapshot& st = r.state;
+  st.t = to_seconds(sample.t_sample);
+  st.n = static_cast<int>(sample.q.size());
+  st.has_u = r.tick.command.kind == net::CommandKind::kTorque;
+  st.safe = sample.safe;
+  for (int i = 0; i < st.n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    st.q[k] = sample.q[i];
+    st.v[k] = sample.v[i];
+    st.u[k] = st.has_u ? r.tick.command.values[i] : 0.0;
+  }
+  live_->robots[r.index].state.publish(st);
+}
+
+void McRuntime::handle(Robot& r, std::span<const std::uint8_t> d, const net::Header& h,
+                       net::WireError e, const net::Endpoint& from, TimeNs arrival,
+                       TimeNs now) noexcept {
+  const link::McLink::Result res = r.link.on_datagram(d, h, e, from, now, admission_, r.sample, r.out);
+  if (res.answer > 0) transport_.send(*r.sender, {r.out.data(), res.answer}, from, now);
+  if (!res.sample) return;
+  if (res.new_session) r.node.begin_session();
+  ++r.result.samples;
+  if (!r.node.receive(r.sample)) {
+    ++r.result.stale_samples;
+    return;
+  }
+  if (node::mc_serves_on_arrival(r.setup.node.placement)) serve(r, now, arrival);
+}
+
+void McRuntime::publish(std::size_t i, bool loop) noexcept {
+  const Robot& r = *robots_[i];
+  McRobotLive& l = live_->robots[i];
+  const link::McLinkCounters& c = r.link.counters();
+  l.received.publish(c.received);
+  l.samples.set(r.result.samples);
+  l.stale_samples.set(r.result.stale_samples);
+  l.commands_sent.set(r.result.commands_sent);
+  l.law_faults.set(r.node.counters().law_faults);
+  l.sessions.set(c.sessions);
+  l.sessions_expired.set(c.sessions_expired);
+  l.session_active.set(r.link.active() ? 1 : 0);
+  l.answers_limited.set(c.answers_limited);
+  l.service.publish(r.result.service);
+  if (!loop) return;
+  live_->unrouted.publish(result_.unrouted);
+  if (task_) live_->loop.publish(task_->stats());
+}
+
+void McRuntime::drain(TimeNs now) noexcept {
+  transport_.drain(
+      result_.unrouted, [&](std::uint32_t id) { return route(id); },
+      [&](int i, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
+          const net::Endpoint& from, TimeNs arrival) {
+        handle(*robots_[static_cast<std::size_t>(i)], d, h, e, from, arrival, now);
+      });
+  transport_.flush();
+}
+
+McRunResult McRuntime::run() {
+  begin();
+  while (cycle()) {
+  }
+  return finish();
+}
+
+void McRuntime::begin() {
+  result_.rt = rt::apply(config_.rt);
+  transport_.raise_senders(config_.rt.priority, result_.rt);
+  task_ = std::make_unique<rt::PeriodicTask>(config_.period);
+  end_ = config_.duration > 0 ? rt::now() + config_.duration : 0;
+  for (const auto& r : robots_) any_central_ |= !node::mc_serves_on_arrival(r->setup.node.placement);
+}
+
+bool McRuntime::cycle() {
+  if (stop_.load() || (end_ != 0 && rt::now() >= end_)) return false;
+  rt::PeriodicTask& task = *task_;
+  // wait for datagrams or the next deadline, whichever comes first (busy
+  // polling: look again at once)
+  if (!config_.busy_poll) {
+    pollfd pfd{transport_.fd(), POLLIN, 0};
+    const TimeNs wait = std::max<TimeNs>(0, task.deadline() - rt::now());
+    timespec ts{static_cast<time_t>(wait / kNsPerS), static_cast<long>(wait % kNsPerS)};
+    ::ppoll(&pfd, 1, &ts, nullptr);
+  }
+  drain(rt::now());
+  const TimeNs now = rt::now();
+  if (task.start_if_due(now)) {
+    // the periodic part: sessions that went silent end; central robots tick
+    // on the newest sample they sent, while it is fresh enough to be used
+    for (auto& rp : robots_) {
+      Robot& r = *rp;
+      r.link.expire(now);
+      if (any_central_ && !node::mc_serves_on_arrival(r.setup.node.placement) && r.link.active() &&
+          now - r.link.last_heard() <= r.setup.stale_after)
+        serve(r, now, 0);
+    }
+    transport_.flush();
+    // one robot per period; the loop's own figures every tenth
+    publish(publish_next_, task.stats().cycles % 10 == 0);
+    publish_next_ = (publish_next_ + 1) % robots_.size();
+    task.done();
+  }
+  return true;
+}
+
+McRunResult McRuntime::finish() {
+  // what arrived before the stop is still counted (and answered)
+  drain(rt::now());
+  for (std::size_t i = 0; i < robots_.size(); ++i) publish(i, i == 0);
+  McRunResult out = std::move(result_);
+  out.cycles = task_ ? task_->stats() : rt::CycleStats{};
+  out.send_failures = transport_.batch_failures();
+  for (auto& rp : robots_) {
+    Robot& r = *rp;
+    r.result.link = r.link.counters();
+    r.result.node = r.node.counters();
+    r.result.injected_losses = r.sender->injected_losses();
+    out.send_failures += r.sender->send_failures();
+    out.robots.push_back(std::move(r.result));
+  }
+  return out;
+}
+
+}  // namespace splitloop::runtime

@@ -1,0 +1,348 @@
+#include "splitloop/runtime/rc_runtime.hpp"
+
+#include "splitloop/core/error.hpp"
+
+namespace splitloop::runtime {
+
+namespace {
+
+enum class Phase : std::uint8_t { kConnecting, kRunning, kDone, kFailed };
+
+constexpr std::size_t kRttRing = 4096;
+constexpr std::size_t kHandovers = 64;  // kept per robot (allocated before the run)
+
+}  // namespace
+
+struct RcRuntime::Robot {
+  RcRobotSetup setup;
+  node::RcNode node;
+  link::RcLink link;
+  Sender* sender;  // the uplink (direct, or through its impairment)
+  control::Reference reference;
+  RcRobotResult result;
+  node::RunRecorder recorder;
+  Phase phase = Phase::kConnecting;
+  bool timed_out = false;
+  std::uint64_t late = 0;  // valid traffic after the robot's run ended
+  TimeNs t0 = 0;           // experiment clock: starts at the period after the WELCOME
+
+  // the MCs: [0] the primary, [1] the standby (invalid: none)
+  std::array<net::Endpoint, 2> mcs;
+  int session_mc = 0;  // where samples go: the MC of the open session
+  int hello_mc = 0;    // where HELLOs go: the MC of this handshake attempt
+  int attempt_hellos = 0;
+  bool handing_over = false;
+  TimeNs handover_started = 0;  // monotonic
+  TimeNs last_command = -1;     // monotonic: the last command accepted (or the session's start)
+  bool standby() const noexcept { return mcs[1].valid(); }
+
+  // buffers
+  std::array<std::uint8_t, net::kMaxDatagram> out{}, reply{};
+  robot::JointMeasurement meas;
+  node::RcTick tick;
+  control::ReferenceSample ref;
+  StateSnapshot state;
+  std::size_t index = 0;  // in robots_ (and live_->robots)
+  net::Command command_in;
+  std::array<std::uint64_t, kRttRing> rtt_seq{};
+  std::array<TimeNs, kRttRing> rtt_sent{};
+
+  Robot(RcRobotSetup s, const RcRuntimeConfig& c, Sender& snd)
+      : setup(std::move(s)),
+        node(setup.node),
+        link({setup.robot_id, setup.identified->nv(), setup.node.placement,
+              static_cast<std::uint32_t>(c.period / kNsPerUs), setup.psk, c.hello_interval}),
+        sender(&snd),
+        reference(setup.reference),
+        recorder(result.run, setup.identified->nv(),
+                 c.log ? static_cast<std::size_t>(c.duration / c.period) + 2 : 0,
+                 static_cast<std::size_t>(c.duration / c.period) + 2) {
+    result.robot_id = setup.robot_id;
+    result.handovers.reserve(kHandovers);
+    meas.q = Vec::Zero(setup.identified->nv());
+    mcs = {setup.mc, setup.standby};
+  }
+};
+
+RcRuntime::RcRuntime(RcRuntimeConfig config)
+    : config_(std::move(config)), transport_(config_.bind, config_.mirror) {
+  net::crypto_init();
+  if (config_.robots.empty()) throw Error("RC: no robot to drive");
+  if (config_.period <= 0) throw Error(expected_found("RC period", "> 0", cat(config_.period)));
+  for (RcRobotSetup& s : config_.robots) {
+    if (!s.identified || !s.robot)
+      throw Error(cat("RC robot ", s.robot_id, ": no model or no robot"));
+    if (!s.mc.valid()) throw Error(cat("RC robot ", s.robot_id, ": no MC address"));
+    if (index_.count(s.robot_id)) throw Error(cat("RC: robot id ", s.robot_id, " given twice"));
+    Sender& sender = transport_.add_sender(s.uplink, s.seed);
+    index_[s.robot_id] = static_cast<int>(robots_.size());
+    robots_.push_back(std::make_unique<Robot>(std::move(s), config_, sender));
+    robots_.back()->index = robots_.size() - 1;
+  }
+  live_ = std::make_unique<RcLive>(robots_.size());
+  for (std::size_t i = 0; i < robots_.size(); ++i)
+    live_->robots[i].robot_id = robots_[i]->setup.robot_id;
+}
+
+void RcRuntime::publish(std::size_t i, bool loop) noexcept {
+  const Robot& r = *robots_[i];
+  RcRobotLive& l = live_->robots[i];
+  const link::RcLinkCounters& c = r.link.counters();
+  l.received.publish(c.received);
+  l.samples_sent.set(r.result.samples_sent);
+  l.hellos_sent.set(c.hellos_sent);
+  l.sessions.set(c.sessions);
+  l.handovers.set(r.result.handovers.size());
+  l.safe_entries.set(r.node.safety().trips);
+  l.resumes.set(r.node.safety().resumes);
+  l.safe.set(r.node.safe() ? 1 : 0);
+  l.sensor_faults.set(r.node.counters().sensor_faults);
+  l.round_trip.publish(r.result.round_trip);
+  if (!loop) return;
+  live_->unrouted.publish(unrouted_);
+  if (task_) live_->loop.publish(task_->stats());
+}
+
+RcRuntime::~RcRuntime() = default;
+
+int RcRuntime::route(std::uint32_t robot_id) const noexcept {
+  const auto it = index_.find(robot_id);
+  return it == index_.end() ? -1 : it->second;
+}
+
+void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::Header& h,
+                        net::WireError e, const net::Endpoint& from, TimeNs arrival,
+                        TimeNs deadline) noexcept {
+  if (r.phase == Phase::kDone || r.phase == Phase::kFailed) {
+    ++r.late;  // arrived after the robot's run ended
+    return;
+  }
+  const TimeNs now = rt::now();
+  std::size_t reply = 0;
+  switch (r.link.on_datagram(d, h, e, now, r.command_in, r.reply, reply)) {
+    case link::RcLink::Event::kCommand: {
+      (r.node.receive(r.command_in) ? r.result.run.downlink.delivered
+                                    : r.result.run.downlink.stale)++;
+      r.last_command = now;
+      if (!r.result.handovers.empty()) {
+        Handover& last = r.result.handovers.back();
+        if (r.handing_over) last.cancelled = true;  // the session's MC answers again
+        if (last.session >= 0 && last.first_command < 0)
+          last.first_command = now - r.handover_started;
+      }
+      r.handing_over = false;
+      // round trip of the sample this answers (kernel arrival - our send)
+      const std::size_t slot = r.command_in.sample_seq % kRttRing;
+      if (arrival > 0 && r.rtt_seq[slot] == r.command_in.sample_seq)
+        r.result.round_trip.add(arrival - r.rtt_sent[slot]);
+      break;
+    }
+    case link::RcLink::Event::kSession:
+      // while running (a hand-over), the last command stays applied until the
+      // new MC's first; after a stale trip the node starts afresh
+      if (r.phase == Phase::kRunning && !r.node.safe())
+        r.node.continue_session();
+      else
+        r.node.begin_session();
+      // samples go to the MC that opened it (one of the two configured; a
+      // WELCOME is bound to our nonce, so it came from an MC holding the key)
+      r.session_mc = from == r.mcs[1] && r.standby() ? 1 : from == r.mcs[0] ? 0 : r.hello_mc;
+      r.attempt_hellos = 0;
+      r.last_command = now;
+      if (!r.result.handovers.empty() && r.result.handovers.back().session < 0)
+        r.result.handovers.back().session = now - r.handover_started;
+      r.handing_over = false;
+      r.rtt_seq.fill(0);  // sample numbers start again
+      if (r.phase == Phase::kConnecting) {
+        r.phase = Phase::kRunning;
+        r.t0 = deadline + config_.period;  // the experiment starts at the next period
+      }
+      break;
+    case link::RcLink::Event::kRefused:
+      r.phase = Phase::kFailed;
+      break;
+    case link::RcLink::Event::kNone:
+      break;
+  }
+  if (reply > 0) transport_.send(*r.sender, {r.reply.data(), reply}, r.mcs[r.hello_mc], now);
+}
+
+void RcRuntime::handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept {
+  if (r.standby() && r.phase == Phase::kRunning && !r.handing_over && !r.node.safe() &&
+      r.last_command >= 0 && mono - r.last_command > config_.handover_after) {
+    // the session's MC went quiet: open one with the other MC now
+    r.handing_over = true;
+    r.handover_started = mono;
+    r.hello_mc = 1 - r.session_mc;
+    r.attempt_hellos = 0;
+    r.link.restart_handshake();
+    if (r.result.handovers.size() < r.result.handovers.capacity())
+      r.result.handovers.push_back(
+          {deadline - r.t0, mono - r.last_command, -1, -1, r.hello_mc == 1, false});
+  }
+  // HELLO while connecting, handing over, and again while safe because
+  // commands went stale (the MC may have restarted; a limit trip is not the
+  // network's doing)
+  const bool want_hello =
+      r.phase == Phase::kConnecting || r.handing_over || r.node.safe_reason() == node::SafeReason::kStale;
+  if (const std::size_t len = r.link.hello(mono, want_hello, r.out); len > 0) {
+    // an attempt that went unanswered tries the other MC next
+    if (r.standby() && r.attempt_hellos++ > 0) r.hello_mc = 1 - r.hello_mc;
+    transport_.send(*r.sender, {r.out.data(), len}, r.mcs[r.hello_mc], mono);
+  }
+}
+
+void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
+  const TimeNs mono = rt::now();
+  handshake(r, mono, deadline);
+  if (r.phase == Phase::kConnecting) {
+    if (mono - started_ > config_.handshake_timeout) {
+      r.timed_out = true;
+      r.phase = Phase::kFailed;
+    }
+    return;
+  }
+  if (deadline < r.t0) return;  // the WELCOME came this period: the run starts at the next
+
+  // ---- one control period. The robot is sampled at the period's deadline
+  // (a resolver board samples on its own clock, whatever the CPU's wake-up
+  // jitter); the torque reaches it when the computation is done.
+  const TimeNs t = deadline - r.t0;
+  const TimeNs asked = rt::now();
+  Status read = r.setup.robot->read(t, r.meas);
+  // a read that blocked beyond the sensor bound returned an old reading
+  if (ok(read) && rt::now() - asked > r.setup.node.safety.sensor_stale_after) read = Status::kStale;
+  (void)r.node.tick(t, r.meas, read, r.tick);  // the node counts what its status says
+  r.node.wrote(r.setup.robot->write(std::max(t, rt::now() - r.t0), r.tick.u));
+  r.recorder.rc_period(t, r.tick);
+  if (r.tick.send) {
+    const TimeNs now = rt::now();
+    const std::size_t len = r.link.encode_sample(r.tick.sample, now, r.out);
+    if (len > 0) {
+      const std::size_t slot = r.tick.sample.seq % kRttRing;
+      r.rtt_seq[slot] = r.tick.sample.seq;
+      r.rtt_sent[slot] = rt::realtime_now();
+      transport_.send(*r.sender, {r.out.data(), len}, r.mcs[r.session_mc], now);
+      ++r.result.samples_sent;
+      ++r.result.run.uplink.sent;
+    }
+  }
+  r.reference.sample(t, r.ref);
+  const plant::SimulatedRobot* truth = r.setup.truth;
+  {
+    // what a watcher plots: the robot's state this period
+    StateSnapshot& st = r.state;
+    st.t = to_seconds(t);
+    st.n = static_cast<int>(r.meas.q.size());
+    const Vec& q = truth ? truth->q() : r.meas.q;
+    // simulated: the plant's velocity; a real arm: the estimate last sent (kept when none was)
+    const Vec* v = truth ? &truth->v() : (r.tick.send ? &r.tick.sample.v : nullptr);
+    for (int i = 0; i < st.n; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      st.q[k] = q[i];
+      if (v) st.v[k] = (*v)[i];
+      st.q_ref[k] = r.ref.q[i];
+      st.u[k] = r.tick.u[i];
+    }
+    st.command_age_ms =
+        r.tick.command_age < 0 ? -1 : static_cast<double>(r.tick.command_age) * 1e-6;
+    st.safe = r.tick.safe;
+    live_->robots[r.index].state.publish(st);
+    if (t == 0) live_->robots[r.index].first.publish(st);
+  }
+  if (config_.log) {
+    const control::Tracker* law = r.node.tracker();  // central: the law runs on the MC
+    r.recorder.row(t, {r.ref.q, truth ? truth->q() : r.meas.q, &r.meas.q, r.tick.u,
+                       truth ? &truth->applied_torque() : nullptr, law, law ? &r.tick.y : nullptr});
+  }
+  if (t >= config_.duration) r.phase = Phase::kDone;
+}
+
+RcRunResult RcRuntime::run() {
+  begin();
+  while (cycle()) {
+  }
+  return finish();
+}
+
+void RcRuntime::begin() {
+  rt_report_ = rt::apply(config_.rt);
+  transport_.raise_senders(config_.rt.priority, rt_report_);
+  task_ = std::make_unique<rt::PeriodicTask>(config_.period);
+  started_ = rt::now();
+}
+
+bool RcRuntime::cycle() {
+  if (stop_.load()) return false;
+  const bool more = step(task_->wait());
+  task_->done();
+  return more;
+}
+
+bool RcRuntime::step(TimeNs deadline) {
+  if (stop_.load()) return false;
+  // everything that arrived since the last period, for every robot
+  transport_.drain(
+      unrouted_, [&](std::uint32_t id) { return route(id); },
+      [&](int i, std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,
+          const net::Endpoint& from, TimeNs arrival) {
+        receive(*robots_[static_cast<std::size_t>(i)], d, h, e, from, arrival, deadline);
+      });
+  bool any_active = false;
+  for (auto& rp : robots_) {
+    if (rp->phase == Phase::kDone || rp->phase == Phase::kFailed) continue;
+    any_active = true;
+    period(*rp, deadline);
+  }
+  transport_.flush();
+  // one robot's counters per period; the loop's own every tenth
+  publish(publish_next_, ++steps_ % 10 == 0);
+  publish_next_ = (publish_next_ + 1) % robots_.size();
+  return any_active;
+}
+
+RcRunResult RcRuntime::finish() {
+  // the answers to the last samples are on their way: counted (as late) too
+  for (const TimeNs until = rt::now() + 5 * kNsPerMs; rt::now() < until;)
+    transport_.drain(
+        unrouted_, [&](std::uint32_t id) { return route(id); },
+        [&](int i, std::span<const std::uint8_t>, const net::Header&, net::WireError,
+            const net::Endpoint&, TimeNs) { ++robots_[static_cast<std::size_t>(i)]->late; });
+  for (std::size_t i = 0; i < robots_.size(); ++i) publish(i, i == 0);
+  RcRunResult out;
+  out.wall_s = to_seconds(rt::now() - started_);
+  out.rt = rt_report_;
+  out.cycles = task_ ? task_->stats() : rt::CycleStats{};
+  out.unrouted = unrouted_;
+  out.send_failures = transport_.batch_failures();
+  for (auto& rp : robots_) {
+    Robot& r = *rp;
+    r.recorder.finish(r.node, nullptr, r.setup.truth ? &r.setup.truth->counters() : nullptr);
+    r.result.link = r.link.counters();
+    r.result.link.received.late = r.late;
+    r.result.injected_losses = r.sender->injected_losses();
+    r.result.send_failures = r.sender->send_failures();
+    r.result.overflows = r.sender->overflows();
+    r.result.run.uplink.lost = r.result.injected_losses;
+    // what the handshake heard but could not trust matters when it never
+    // completed, or when the robot ended asking for a new session
+    if (r.timed_out || r.node.safe_reason() == node::SafeReason::kStale)
+      r.result.diagnosis = r.link.diagnosis();
+    const std::uint32_t id = r.setup.robot_id;
+    if (r.timed_out)
+      r.result.failure = cat(
+          "robot ", id, ": no WELCOME from the MC at ", r.setup.mc.text(),
+          r.setup.standby.valid() ? " or its standby at " + r.setup.standby.text() : "", " within ",
+          config_.handshake_timeout / kNsPerMs, " ms (", r.link.counters().hellos_sent,
+          " HELLOs sent)", r.result.diagnosis.empty() ? "" : "; " + r.result.diagnosis);
+    else if (r.phase == Phase::kFailed)
+      r.result.failure = r.link.failure();
+    else if (r.phase == Phase::kConnecting)
+      r.result.failure = cat("robot ", id, ": stopped before a session began");
+    if (r.phase == Phase::kFailed || (r.phase != Phase::kDone && !stop_.load())) out.ok = false;
+    out.robots.push_back(std::move(r.result));
+  }
+  return out;
+}
+
+}  // namespace splitloop::runtime

@@ -1,0 +1,516 @@
+#include "splitloop/scenario/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "splitloop/scenario/scenario_yaml.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/system.hpp"
+#include "splitloop/scenario/yaml_reader.hpp"
+
+namespace splitloop::scenario {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+TimeNs ms(double x) { return from_ms(x); }
+
+Vec constant(int n, double x) { return Vec::Constant(n, x); }
+
+// One reader per section of the file (docs/scenarios.md lists every key).
+// Each declares its keys first, so that a misspelt key is refused before a
+// default it failed to replace is; defaults that depend on other values are
+// computed by the parts that own them.
+
+void read_robot(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
+  r.known({"urdf", "start", "q0_deg"});
+  const std::string urdf = r.string("urdf", "");
+  if (urdf.empty())
+    throw Error(expected_found(r.where("urdf"), "the path of the robot's URDF", "nothing"));
+  sc.urdf = resolve_path(urdf, dir);
+  std::vector<std::string> warnings;
+  sc.model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf, &warnings));
+  sc.warnings.insert(sc.warnings.end(), warnings.begin(), warnings.end());
+  const int n = sc.model->nv();
+  sc.start = r.option("start", Start::kOnReference, kStartNames);
+  sc.q0 = r.per_joint("q0_deg", n, Vec(), {}, kDeg);
+  if (sc.start == Start::kExplicit && sc.q0.size() == 0)
+    throw Error(expected_found(r.where("q0_deg"), "joint positions for start: q0", "nothing"));
+  r.finish();
+}
+
+void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
+  r.known({"urdf", "engine", "integrator", "substep_ms", "quantisation_rad", "quantisation_offset",
+           "noise_std_rad", "actuator_lag_ms", "torque_limit"});
+  const int n = sc.model->nv();
+  const std::string plant_urdf = r.string("urdf", "");
+  if (plant_urdf.empty()) {
+    sc.plant_model = sc.model;
+  } else {
+    sc.plant_urdf = resolve_path(plant_urdf, dir);
+    std::vector<std::string> warnings;
+    sc.plant_model =
+        std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.plant_urdf, &warnings));
+    sc.warnings.insert(sc.warnings.end(), warnings.begin(), warnings.end());
+    std::string want, found;
+    for (int i = 0; i < n; ++i) want += cat(i ? ", " : "", sc.model->joint(i).name);
+    for (int i = 0; i < sc.plant_model->nv(); ++i)
+      found += cat(i ? ", " : "", sc.plant_model->joint(i).name);
+    if (want != found)
+      throw Error(expected_found(r.where("urdf"),
+                                 cat("a robot with the model's joints (", want, ")"),
+                                 cat("'", sc.plant_urdf, "' with joints ", found)));
+  }
+  sc.engine = r.option("engine", Engine::kSplitloop, kEngineNames);
+  if (sc.engine == Engine::kMujoco && !mujoco_available())
+    throw Error(expected_found(r.where("engine"),
+                               "splitloop (this build has no MuJoCo: SPLITLOOP_WITH_MUJOCO=OFF)",
+                               "mujoco"));
+  sc.plant.integrator = r.option("integrator", plant::Integrator::kRk4, plant::kIntegratorNames);
+  sc.plant.substep = ms(r.number("substep_ms", 0.1, positive()));
+  sc.plant.quantisation =
+      r.per_joint("quantisation_rad", n, constant(n, 2.0 * M_PI / 1048576.0), at_least(0));
+  if (r.has("quantisation_offset") && r.string("quantisation_offset", "") == "random") {
+    sc.random_quantisation_offset = true;
+  } else if (r.has("quantisation_offset")) {
+    sc.random_quantisation_offset = false;
+    sc.plant.quantisation_offset =
+        r.per_joint("quantisation_offset", n, Vec(), between(0, 0.999999));
+  } else {
+    r.string("quantisation_offset", "random");
+  }
+  sc.plant.noise_std = r.per_joint("noise_std_rad", n, constant(n, 0.0), at_least(0));
+  sc.plant.actuator_time_constant =
+      r.per_joint("actuator_lag_ms", n, constant(n, 0.0), at_least(0), 1e-3);
+  sc.plant.torque_limit = r.per_joint("torque_limit", n, Vec(), positive());
+  r.finish();
+}
+
+void read_uncertainty(YamlReader r, Scenario& sc) {
+  r.known({"mass_pct", "com_pct", "inertia_pct", "viscous_pct", "coulomb_pct", "random_pct",
+           "viscous_add", "coulomb_add", "random_parameter_pct", "stribeck_ratio",
+           "stribeck_velocity", "sign_smoothing", "seed"});
+  const int n = sc.model->nv();
+  const auto list = [&](const char* key, Range range) {
+    const Vec v = r.per_joint(key, n, Vec(), range);
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  plant::UncertaintyProfile& u = sc.uncertainty;
+  u.mass_pct = list("mass_pct", at_least(-99));
+  u.com_pct = list("com_pct", at_least(-99));
+  u.inertia_pct = list("inertia_pct", at_least(-99));
+  u.viscous_pct = list("viscous_pct", at_least(-99));
+  u.coulomb_pct = list("coulomb_pct", at_least(-99));
+  u.random_pct = r.number("random_pct", 0.0, between(0, 99));
+  u.viscous_add = list("viscous_add", at_least(0));
+  u.coulomb_add = list("coulomb_add", at_least(0));
+  u.random_parameter_pct = r.number("random_parameter_pct", 0.0, between(0, 99));
+  u.stribeck_ratio = r.number("stribeck_ratio", 1.0, at_least(1));
+  u.stribeck_velocity = r.number("stribeck_velocity", 0.0, at_least(0));
+  u.sign_smoothing = r.number("sign_smoothing", 0.01, positive());
+  const std::int64_t plant_seed = r.integer("seed", -1, at_least(0));
+  if (plant_seed >= 0) sc.plant_seed = static_cast<std::uint64_t>(plant_seed);
+  r.finish();
+}
+
+void read_reference(YamlReader r, Scenario& sc) {
+  r.known({"type", "amplitude_deg", "amplitude_deg_per_s", "base_deg", "frequency_hz",
+           "fourier_a", "fourier_b", "step_time_s", "period_s", "smooth_s"});
+  const int n = sc.model->nv();
+  const control::ReferenceType type =
+      r.option("type", control::ReferenceType::kSin, control::kReferenceTypeNames);
+  control::ReferenceSpec& ref = sc.reference;
+  ref = paper_reference(type, n);
+  const bool spline = type == control::ReferenceType::kSpline;
+  const bool fourier = type == control::ReferenceType::kFourier;
+  if (!fourier) {
+    // the paper's amplitudes fit the paper's arm only: any other must say its own
+    const char* key = spline ? "amplitude_deg_per_s" : "amplitude_deg";
+    if (!r.has(key) && !is_paper_arm(*sc.model))
+      throw Error(expected_found(
+          r.where(key), cat(n, " amplitudes for this arm (", spline ? "[deg/s]" : "[deg]", ")"),
+          cat("nothing (the paper's defaults fit only its SMART3-S2, not '", sc.model->name(),
+              "')")));
+    ref.amplitude = r.per_joint(key, n, ref.amplitude, {}, kDeg);
+  }
+  ref.base = r.per_joint("base_deg", n, ref.base, {}, kDeg);
+  if (type == control::ReferenceType::kSin || fourier)
+    ref.frequency_hz = r.number("frequency_hz", ref.frequency_hz, positive());
+  if (fourier) {
+    const auto a = r.per_joint_lists("fourier_a", n, 50);
+    const auto b = r.per_joint_lists("fourier_b", n, 50);
+    if (a.empty() || b.empty())
+      throw Error(expected_found(r.where(a.empty() ? "fourier_a" : "fourier_b"),
+                                 "the Fourier coefficients [rad/s] of every joint (splitloop "
+                                 "excite writes them)",
+                                 "nothing"));
+    if (a.front().size() != b.front().size())
+      throw Error(expected_found(r.where("fourier_b"),
+                                 cat(a.front().size(), " coefficients per joint, as fourier_a"),
+                                 cat(b.front().size())));
+    ref.harmonics = static_cast<int>(a.front().size());
+    for (const auto& row : a) ref.fourier_a.insert(ref.fourier_a.end(), row.begin(), row.end());
+    for (const auto& row : b) ref.fourier_b.insert(ref.fourier_b.end(), row.begin(), row.end());
+  }
+  if (type == control::ReferenceType::kStep)
+    ref.step_time_s = r.number("step_time_s", ref.step_time_s, at_least(0));
+  if (spline) ref.period_s = r.number("period_s", ref.period_s, positive());
+  ref.smooth_s = r.number("smooth_s", 0.0, at_least(0));
+  r.finish();
+  (void)control::Reference(ref);  // validates
+}
+
+void read_controller(YamlReader r, Scenario& sc) {
+  r.known({"law", "beta", "alpha_star", "w_max", "form", "hysteresis", "sign_smoothing",
+           "friction_on_rc", "coulomb_fraction", "friction_velocity", "pd", "smc",
+           "super_twisting"});
+  const int n = sc.model->nv();
+  sc.law.type = r.option("law", control::LawSpec::Type::kSosm, control::kLawNames);
+  const bool needs_w = sc.law.type == control::LawSpec::Type::kSosm ||
+                       sc.law.type == control::LawSpec::Type::kSuperTwisting;
+  const double beta = r.number("beta", 10.0, positive());
+  // Table 1's W_max fits the paper's arm only: any other must say its own
+  const Vec w_default = is_paper_arm(*sc.model) ? Vec(Vec3(230.0, 1330.0, 10220.0)) : Vec();
+  const Vec w_max = r.per_joint("w_max", n, w_default, positive());
+  if (w_max.size() == 0 && needs_w)
+    throw Error(expected_found(
+        r.where("w_max"), cat(n, " values of W_max [rad/s^3] (splitloop tune computes them)"),
+        cat("nothing (Table 1's values fit only the paper's SMART3-S2, not '", sc.model->name(),
+            "')")));
+  sc.law.sosm.beta = beta;
+  sc.law.sosm.alpha_star = r.number("alpha_star", 0.9, positive(1));
+  sc.law.sosm.w_max = w_max;
+  sc.law.sosm.form = r.option("form", control::SosmForm::kCompensated, control::kSosmFormNames);
+  sc.law.sosm.hysteresis = r.number("hysteresis", 0.0, at_least(0));
+  sc.sign_smoothing = r.number("sign_smoothing", 0.0, at_least(0));
+  sc.friction_on_rc = r.boolean("friction_on_rc", false);
+  sc.coulomb_fraction = r.number("coulomb_fraction", 1.0, between(0.0, 1.0));
+  sc.friction_velocity = r.option("friction_velocity", control::FrictionVelocity::kEstimated,
+                                  control::kFrictionVelocityNames);
+  if (sc.placement == node::Placement::kSplit && !sc.friction_on_rc &&
+      sc.friction_velocity == control::FrictionVelocity::kReference)
+    throw Error(expected_found(r.where("friction_velocity"),
+                               "`estimated` in split unless controller.friction_on_rc is true "
+                               "(the MC's H block has no reference)",
+                               "`reference`"));
+  YamlReader pd = r.child("pd");
+  pd.known({"kp", "kd"});
+  sc.law.pd.kp = pd.per_joint("kp", n, constant(n, 900.0), at_least(0));
+  sc.law.pd.kd = pd.per_joint("kd", n, constant(n, 60.0), at_least(0));
+  pd.finish();
+  YamlReader smc = r.child("smc");
+  smc.known({"k", "boundary_layer"});
+  sc.law.smc.beta = beta;
+  sc.law.smc.k = smc.per_joint("k", n, constant(n, 20.0), positive());
+  sc.law.smc.boundary_layer = smc.number("boundary_layer", 0.0, at_least(0));
+  smc.finish();
+  YamlReader st = r.child("super_twisting");
+  st.known({"k1", "k2"});
+  const control::SuperTwistingSpec gains = control::SuperTwistingSpec::from_w_max(beta, w_max);
+  sc.law.super_twisting.beta = beta;
+  sc.law.super_twisting.k1 = st.per_joint("k1", n, gains.k1, positive());
+  sc.law.super_twisting.k2 = st.per_joint("k2", n, gains.k2, positive());
+  st.finish();
+  r.finish();
+}
+
+void read_estimator(YamlReader r, Scenario& sc) {
+  r.known({"type", "cutoff_hz", "lipschitz", "substeps"});
+  const int n = sc.model->nv();
+  sc.estimator.type =
+      r.option("type", control::EstimatorType::kFilteredDifference, control::kEstimatorNames);
+  sc.estimator.cutoff_hz = r.number("cutoff_hz", 200.0, at_least(0));
+  sc.estimator.lipschitz = r.per_joint("lipschitz", n, constant(n, 50.0), positive());
+  sc.estimator.substeps = static_cast<int>(r.integer("substeps", 10, between(1, 1000)));
+  r.finish();
+}
+
+void read_safety(YamlReader r, Scenario& sc) {
+  r.known({"enabled", "stale_ms", "sensor_stale_ms", "mode", "hold_kp", "hold_kd", "torque_rate",
+           "torque_limit", "velocity_limit", "position_margin_rad", "trip_on_limits",
+           "resume_after", "rejoin_s"});
+  const int n = sc.model->nv();
+  node::SafetyConfig& s = sc.safety;
+  s.enabled = r.boolean("enabled", true);
+  s.stale_after = ms(r.number("stale_ms", 50.0, positive()));
+  s.sensor_stale_after = ms(r.number("sensor_stale_ms", 10.0, positive()));
+  s.mode = r.option("mode", node::SafeMode::kHold, node::kSafeModeNames);
+  s.hold_kp = r.per_joint("hold_kp", n, Vec(), positive());
+  s.hold_kd = r.per_joint("hold_kd", n, Vec(), positive());
+  s.torque_rate = r.number("torque_rate", 2000.0, positive());
+  s.torque_limit = r.per_joint("torque_limit", n, Vec(), positive());
+  s.velocity_limit = r.per_joint("velocity_limit", n, Vec(), positive());
+  s.position_margin = r.number("position_margin_rad", 0.05, at_least(0));
+  s.trip_on_limits = r.boolean("trip_on_limits", true);
+  s.resume_after = static_cast<int>(r.integer("resume_after", 10, between(1, 100000)));
+  s.rejoin_s = r.number("rejoin_s", 1.0, positive());
+  r.finish();
+}
+
+void read_rate(YamlReader& r, cosim::Timing& t, const char* rate_key, double default_hz,
+               const char* exec_key, double default_exec_ms) {
+  const double hz = r.number(rate_key, default_hz, positive());
+  t.rc_period = t.mc_period = from_seconds(1.0 / hz);
+  t.rc_exec = ms(r.number(exec_key, default_exec_ms, at_least(0)));
+}
+
+void read_timing(YamlReader r, Scenario& sc) {
+  r.known({"control_hz", "rc_exec_ms", "rc_send_ms", "mc_phase_ms", "mc_exec_ms", "local_hz",
+           "local_exec_ms"});
+  read_rate(r, sc.timing, "control_hz", 1000.0, "rc_exec_ms", 0.1);
+  sc.timing.rc_send = ms(r.number("rc_send_ms", 0.02, at_least(0)));
+  sc.timing.mc_phase = ms(r.number("mc_phase_ms", 0.5, at_least(0)));
+  sc.timing.mc_exec = ms(r.number("mc_exec_ms", 0.2, at_least(0)));
+  read_rate(r, sc.local_timing, "local_hz", 500.0, "local_exec_ms", 1.0);
+  r.finish();
+}
+
+void read_channel_keys(YamlReader& r, net::ChannelSpec& c) {
+  c.base_latency_ms = r.number("base_latency_ms", c.base_latency_ms, at_least(0));
+  c.t_max_ms = r.number("t_max_ms", c.t_max_ms, at_least(0));
+  c.distribution = r.option("distribution", c.distribution, net::kDelayDistributionNames);
+  c.loss = r.number("loss", c.loss, between(0, 1));
+  c.reorder_probability = r.number("reorder_probability", c.reorder_probability, between(0, 1));
+  c.reorder_extra_ms = r.number("reorder_extra_ms", c.reorder_extra_ms, at_least(0));
+  c.outage_start_ms = r.number("outage_start_ms", c.outage_start_ms);
+  c.outage_end_ms = r.number("outage_end_ms", c.outage_end_ms);
+  YamlReader g = r.child("gilbert_elliott");
+  g.known({"enabled", "p_good_to_bad", "p_bad_to_good", "loss_good", "loss_bad"});
+  if (r.has("gilbert_elliott")) {
+    c.burst.enabled = g.boolean("enabled", true);
+    c.burst.p_good_to_bad = g.number("p_good_to_bad", c.burst.p_good_to_bad, between(0, 1));
+    c.burst.p_bad_to_good = g.number("p_bad_to_good", c.burst.p_bad_to_good, between(0, 1));
+    c.burst.loss_good = g.number("loss_good", c.burst.loss_good, between(0, 1));
+    c.burst.loss_bad = g.number("loss_bad", c.burst.loss_bad, between(0, 1));
+  }
+  g.finish();
+}
+
+#define SPLITLOOP_CHANNEL_KEYS                                                               \
+  "base_latency_ms", "t_max_ms", "distribution", "loss", "reorder_probability",               \
+      "reorder_extra_ms", "outage_start_ms", "outage_end_ms", "gilbert_elliott"
+
+// One spec for both directions, and optional per-direction overrides.
+void read_network(YamlReader r, Scenario& sc) {
+  r.known({SPLITLOOP_CHANNEL_KEYS, "uplink", "downlink"});
+  net::ChannelSpec both;
+  read_channel_keys(r, both);
+  sc.uplink = sc.downlink = both;
+  for (auto [key, spec] : {std::pair{"uplink", &sc.uplink}, std::pair{"downlink", &sc.downlink}}) {
+    YamlReader d = r.child(key);
+    d.known({SPLITLOOP_CHANNEL_KEYS});
+    read_channel_keys(d, *spec);
+    d.finish();
+  }
+  r.finish();
+}
+
+/// The reference (and an explicit start) inside the URDF's position and
+/// velocity limits over the whole run, checked at 1 kHz before it starts:
+/// a reference beyond them would only trip the guard at its first period.
+void check_reference_limits(const Scenario& sc, const YamlReader& top) {
+  const dynamics::Model& m = *sc.model;
+  const int n = m.nv();
+  using control::ReferenceType;
+  const ReferenceType type = sc.reference.type;
+  const std::string amplitude = type == ReferenceType::kFourier  ? "reference.fourier_a / fourier_b"
+                                : type == ReferenceType::kSpline ? "reference.amplitude_deg_per_s"
+                                                                 : "reference.amplitude_deg";
+  const std::string position_keys =
+      type == ReferenceType::kSpline ? amplitude + ", reference.period_s or reference.base_deg"
+                                     : amplitude + " or reference.base_deg";
+  const std::string velocity_keys = type == ReferenceType::kSin || type == ReferenceType::kFourier
+                                        ? amplitude + " or reference.frequency_hz"
+                                        : amplitude;
+  // in the joint's unit, to 4 significant digits (the limit is the URDF's, converted)
+  const auto in_unit = [&](int i, double x, bool rate) {
+    const bool revolute = m.joint(i).type == dynamics::JointType::kRevolute;
+    char text[48];
+    std::snprintf(text, sizeof text, "%.4g %s", revolute ? x / kDeg : x,
+                  revolute ? (rate ? "deg/s" : "deg") : (rate ? "m/s" : "m"));
+    return std::string(text);
+  };
+  const auto refuse = [&](int i, const char* what, double found, TimeNs t, bool rate,
+                          const std::string& where, const std::string& keys) {
+    const dynamics::JointLimits& l = m.joint(i).limits;
+    const std::string range =
+        rate ? cat("|", what, "| <= ", in_unit(i, l.velocity, true))
+             : cat(in_unit(i, l.lower, false), " <= ", what, " <= ", in_unit(i, l.upper, false));
+    throw Error(expected_found(
+        where, cat(range, " (joint '", m.joint(i).name, "': its URDF limit)"),
+        cat(in_unit(i, found, rate), t >= 0 ? cat(" at t = ", to_seconds(t), " s") : "",
+            ": change ", keys)));
+  };
+  if (sc.start == Start::kExplicit)
+    for (int i = 0; i < n; ++i)
+      if (sc.q0[i] < m.joint(i).limits.lower || sc.q0[i] > m.joint(i).limits.upper)
+        refuse(i, "q0", sc.q0[i], -1, false, top.where("robot"), "robot.q0_deg");
+  const control::Reference ref(sc.reference);
+  control::ReferenceSample s;
+  const TimeNs end = from_seconds(sc.duration_s);
+  for (TimeNs t = 0; t <= end; t += kNsPerMs) {
+    ref.sample(t, s);
+    for (int i = 0; i < n; ++i) {
+      const dynamics::JointLimits& l = m.joint(i).limits;
+      if (s.q[i] < l.lower || s.q[i] > l.upper)
+        refuse(i, "q_d", s.q[i], t, false, top.where("reference"), position_keys);
+      if (std::abs(s.v[i]) > l.velocity)
+        refuse(i, "q_d'", std::abs(s.v[i]), t, true, top.where("reference"), velocity_keys);
+    }
+  }
+}
+
+}  // namespace
+
+std::string to_string(Start s) { return std::string(name_of(kStartNames, s)); }
+
+std::string to_string(Scenario::Engine e) { return std::string(name_of(kEngineNames, e)); }
+
+bool mujoco_available() noexcept {
+#ifdef SPLITLOOP_WITH_MUJOCO
+  return true;
+#else
+  return false;
+#endif
+}
+
+bool is_paper_arm(const dynamics::Model& m) noexcept {
+  return m.nv() == 3 && m.name() == "smart3s2_planar";
+}
+
+Override parse_override(const std::string& text) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw Error(
+        expected_found("--set", "key=value (e.g. network.t_max_ms=30)", cat("'", text, "'")));
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
+control::ReferenceSpec paper_reference(control::ReferenceType type, int n) {
+  control::ReferenceSpec r;
+  r.type = type;
+  r.base = Vec::Zero(n);
+  r.amplitude = Vec::Zero(n);
+  const auto fill = [&](Vec& v, std::initializer_list<double> xs, double fallback) {
+    int i = 0;
+    for (double x : xs)
+      if (i < n) v[i++] = x * kDeg;
+    for (; i < n; ++i) v[i] = fallback * kDeg;
+  };
+  switch (type) {
+    case control::ReferenceType::kStep:
+      fill(r.amplitude, {2, 2, 2}, 2);
+      r.step_time_s = 0.5;
+      break;
+    case control::ReferenceType::kSin:
+      fill(r.amplitude, {30, 30, 40}, 30);
+      r.frequency_hz = 0.25;
+      break;
+    case control::ReferenceType::kSpline:
+      fill(r.amplitude, {70, 40, 60}, 40);
+      fill(r.base, {-20, 0, 0}, 0);
+      r.period_s = 6.0;
+      break;
+    case control::ReferenceType::kFourier:  // no paper values: the coefficients are required
+      r.frequency_hz = 0.1;
+      break;
+  }
+  return r;
+}
+
+Scenario parse_scenario(const YAML::Node& root, const std::string& file,
+                        std::shared_ptr<const FlagOrigins> flags) {
+  YamlReader top(root, file, "", flags);
+  top.known({"name", "robot", "plant", "uncertainty", "reference", "controller", "estimator",
+             "safety", "placement", "timing", "network", "duration_s", "settling_s", "seed",
+             "log_rate_hz", "diagnose_model_term"});
+  Scenario sc;
+  sc.file = file;
+  const std::filesystem::path dir = folder_of(file);
+  sc.name =
+      top.string("name", file.empty() ? "scenario" : std::filesystem::path(file).stem().string());
+  sc.placement = top.option("placement", node::Placement::kSplit, node::kPlacementNames);
+  read_robot(top.child("robot"), dir, sc);
+  read_plant(top.child("plant"), dir, sc);
+  read_uncertainty(top.child("uncertainty"), sc);
+  read_reference(top.child("reference"), sc);
+  read_controller(top.child("controller"), sc);
+  read_estimator(top.child("estimator"), sc);
+  read_safety(top.child("safety"), sc);
+  read_timing(top.child("timing"), sc);
+  read_network(top.child("network"), sc);
+  sc.duration_s = top.number("duration_s", 12.0, positive(3600));
+  sc.settling_s = top.number("settling_s", 2.0, at_least(0));
+  if (sc.settling_s >= sc.duration_s)
+    throw Error(expected_found(top.where("settling_s"),
+                               cat("less than duration_s = ", sc.duration_s), cat(sc.settling_s)));
+  sc.seed = static_cast<std::uint64_t>(top.integer("seed", 1, at_least(0)));
+  sc.log_rate_hz = top.number("log_rate_hz", 1000.0, positive(100000));
+  sc.diagnose_model_term = top.boolean("diagnose_model_term", false);
+  top.finish();
+
+  // cross-checks that need several sections
+  try {
+    cosim::validate(cosim_config(sc));
+  } catch (const Error& e) {
+    throw Error(cat(file, ": ", e.what()));
+  }
+  check_reference_limits(sc, top);
+  return sc;
+}
+
+std::shared_ptr<const FlagOrigins> apply_overrides(YAML::Node& root,
+                                                   const std::vector<Override>& overrides) {
+  auto flags = std::make_shared<FlagOrigins>();
+  const auto& paths = scenario_path_keys();
+  for (const auto& [key, value] : overrides) {
+    // a path typed on the command line is the shell's: relative to the folder run from
+    const bool path = std::find(paths.begin(), paths.end(), key) != paths.end() &&
+                      !value.empty() && !std::filesystem::path(value).is_absolute();
+    set_path(root, key, path ? yaml_quoted(resolve_path(value, {})) : value);
+    (*flags)[key] = cat("--set ", key, "=", value);
+  }
+  return flags;
+}
+
+// `root` is a handle: the overrides are set in the tree it holds
+Scenario parse_scenario(YAML::Node root, const std::string& file,
+                        const std::vector<Override>& overrides) {
+  const auto flags = apply_overrides(root, overrides);
+  return parse_scenario(root, file, flags);
+}
+
+// Every key of a scenario that holds a path: the one list the writers rebase.
+const std::vector<std::string>& scenario_path_keys() {
+  static const std::vector<std::string> keys = {"robot.urdf", "plant.urdf"};
+  return keys;
+}
+
+void rebase_scenario_paths(YAML::Node& root, const std::filesystem::path& from,
+                           const std::filesystem::path& to) {
+  if (!root.IsMap()) return;
+  for (const std::string& dotted : scenario_path_keys()) {
+    const auto dot = dotted.find('.');
+    YAML::Node section = root[dotted.substr(0, dot)];  // a handle into the tree
+    if (!section || !section.IsMap()) continue;
+    const std::string key = dotted.substr(dot + 1);
+    const YAML::Node value = section[key];
+    if (!value || !value.IsScalar() || value.Scalar().empty()) continue;
+    section[key] = relative_path(resolve_path(value.Scalar(), from), to);
+  }
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<Override>& overrides) {
+  return parse_scenario(load_yaml(path), path, overrides);
+}
+
+Scenario scenario_from_text(const std::string& yaml, const std::string& file,
+                            const std::vector<Override>& overrides) {
+  return parse_scenario(parse_yaml(yaml, file), file, overrides);
+}
+
+}  // namespace splitloop::scenario

@@ -1,0 +1,227 @@
+#include "splitloop/study/tuning_io.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/scenario/system.hpp"
+#include "splitloop/scenario/scenario_yaml.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/yaml_reader.hpp"
+
+namespace splitloop::study {
+namespace {
+
+YAML::Node with_overrides(const std::string& path, const std::vector<scenario::Override>& overrides) {
+  YAML::Node root = scenario::load_yaml(path);
+  scenario::apply_overrides(root, overrides);
+  return root;
+}
+
+bool has_w_max(const YAML::Node& root) {
+  if (!root.IsMap()) return false;
+  const YAML::Node c = root["controller"];
+  return c && c.IsMap() && c["w_max"];
+}
+
+double channel_delay_ms(const net::ChannelSpec& c) {
+  return c.base_latency_ms + c.t_max_ms + (c.reorder_probability > 0 ? c.reorder_extra_ms : 0.0);
+}
+
+bool loses(const net::ChannelSpec& c) {
+  return c.loss > 0 || c.burst.enabled || c.outage_start_ms >= 0;
+}
+
+}  // namespace
+
+TuningInput load_for_tuning(const std::string& path, const std::vector<scenario::Override>& overrides) {
+  const bool given = has_w_max(with_overrides(path, overrides));
+  std::vector<scenario::Override> all = overrides;
+  all.emplace_back("controller.law", "sosm");  // any law: tune designs the SOSM's gains
+  TuningInput in;
+  try {
+    in.scenario = scenario::load_scenario(path, all);
+    in.given_w_max = in.scenario.law.sosm.w_max;  // its own, or the default (Table 1's, 3 joints)
+  } catch (const Error&) {
+    if (given) throw;
+    all.emplace_back("controller.w_max", "1");  // a placeholder: what tune computes
+    in.scenario = scenario::load_scenario(path, all);     // throws any other error again
+  }
+  return in;
+}
+
+double model_term_age_bound_s(const scenario::Scenario& sc) {
+  if (sc.placement != node::Placement::kSplit) return 0.0;
+  const cosim::Timing& t = sc.timing;
+  double ms = channel_delay_ms(sc.uplink) + channel_delay_ms(sc.downlink) +
+              to_seconds(t.mc_period + t.mc_exec + t.rc_period) * 1e3;
+  if ((loses(sc.uplink) || loses(sc.downlink)) && sc.safety.enabled)
+    ms = std::max(ms, to_seconds(sc.safety.stale_after) * 1e3);
+  return ms * 1e-3;
+}
+
+tuning::TuningProblem tuning_problem(const scenario::Scenario& sc, double model_error_pct) {
+  if (!(model_error_pct >= 0.0 && model_error_pct < 100.0))
+    throw Error(
+        expected_found("tune: model error", "a percentage in [0, 100)", cat(model_error_pct)));
+  return tuning_problem(sc, model_error_pct > 0.0
+                                ? std::vector<double>(static_cast<std::size_t>(sc.model->nv()),
+                                                      model_error_pct)
+                                : std::vector<double>());
+}
+
+std::vector<double> model_error_from_identification(const std::string& file, int joints,
+                                                    double sigmas) {
+  if (!(sigmas > 0.0)) throw Error(expected_found("--sigmas", "> 0", cat(sigmas)));
+  std::ifstream in(file);
+  if (!in) throw Error(cat("cannot read '", file, "'"));
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw Error(cat(file, ": not JSON: ", e.what()));
+  }
+  const auto missing = [&](const std::string& what) {
+    return Error(expected_found(file, cat(what, " (splitloop identify --json writes it)"), "none"));
+  };
+  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_array()) throw missing("\"joints\"");
+  if (static_cast<int>(j["joints"].size()) != joints)
+    throw Error(expected_found(cat(file, ": joints"), cat(joints, " (the model's)"),
+                               cat(j["joints"].size())));
+  std::vector<double> out;
+  for (const nlohmann::json& joint : j["joints"]) {
+    if (!joint.is_object() || !joint.contains("relative_std_pct") ||
+        !joint["relative_std_pct"].is_number())
+      throw missing("each joint's relative_std_pct");
+    const double pct = sigmas * joint["relative_std_pct"].get<double>();
+    if (!(pct >= 0.0 && pct < 100.0))
+      throw Error(expected_found(cat(file, ": ", joint.value("name", std::string("a joint")),
+                                     "'s error box (", sigmas, " sigma)"),
+                                 "a percentage below 100", cat(pct)));
+    out.push_back(pct);
+  }
+  return out;
+}
+
+tuning::TuningProblem tuning_problem(const scenario::Scenario& sc,
+                                     const std::vector<double>& model_error_pct_per_joint) {
+  const bool stated = !model_error_pct_per_joint.empty();
+  if (stated && static_cast<int>(model_error_pct_per_joint.size()) != sc.model->nv())
+    throw Error(expected_found("tune: model error per joint", cat(sc.model->nv(), " values"),
+                               cat(model_error_pct_per_joint.size())));
+  tuning::TuningProblem p;
+  p.model = sc.model->spec();
+  p.plant = sc.plant_model->spec();
+  p.uncertainty = sc.uncertainty;
+  // sample 0: the run's plant
+  p.uncertainty.seed = scenario::plant_parameter_seed(sc);
+  if (stated) {
+    p.plant = p.model;
+    plant::UncertaintyProfile box;
+    box.random_parameter_pct_per_joint = model_error_pct_per_joint;
+    box.stribeck_ratio = sc.uncertainty.stribeck_ratio;
+    box.stribeck_velocity = sc.uncertainty.stribeck_velocity;
+    box.sign_smoothing = sc.uncertainty.sign_smoothing;
+    box.seed = p.uncertainty.seed;
+    p.uncertainty = box;
+  }
+  p.reference = sc.reference;
+  p.duration_s = sc.duration_s;
+  p.beta = sc.law.sosm.beta;
+  p.alpha_star = sc.law.sosm.alpha_star;
+  p.form = sc.law.sosm.form;
+  p.model_term_age_s = model_term_age_bound_s(sc);
+  p.friction_on_rc = sc.friction_on_rc;
+  // the model as the controller compensates with it, but its Coulomb sign
+  // taken exact, as the true robot's (the controller's own sign smoothing is
+  // not modelled: docs/controller.md); the share of the Coulomb friction it
+  // leaves is uncertainty the gains must dominate (the plant keeps it all)
+  p.model = control::compensated_model(std::move(p.model), 0.0, sc.coulomb_fraction);
+  return p;
+}
+
+Vec round_up(const Vec& w, int digits) {
+  Vec out = w;
+  for (int i = 0; i < w.size(); ++i) {
+    if (!(w[i] > 0.0) || !std::isfinite(w[i])) continue;
+    const double unit = std::pow(10.0, std::floor(std::log10(w[i])) - (digits - 1));
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*g", digits, std::ceil(w[i] / unit) * unit);
+    out[i] = std::strtod(text, nullptr);
+  }
+  return out;
+}
+
+TuneOutcome tune_scenario(const TuningInput& in, const std::vector<double>& error_box,
+                          const tuning::TuningOptions& options) {
+  const scenario::Scenario& sc = in.scenario;
+  const auto t0 = std::chrono::steady_clock::now();
+  TuneOutcome out;
+  out.problem = tuning_problem(sc, error_box);
+  out.result = tuning::tune(out.problem, options);
+  out.w_max = round_up(out.result.w_max);
+  out.margin = out.result.margin_of(out.w_max);
+  if (in.given_w_max.size() == sc.model->nv()) out.given_margin = out.result.margin_of(in.given_w_max);
+  // the one robot the scenario simulates, for its own margin
+  tuning::TuningOptions one = options;
+  one.samples = 1;
+  try {
+    out.own_margin = tuning::tune(tuning_problem(sc), one).margin_of(out.w_max);
+  } catch (const Error& e) {  // the box may be certified where the simulated robot is not
+    out.own_error = e.what();
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+double largest_passing_scale(const TuningInput& in, const std::vector<double>& error_box,
+                             const tuning::TuningOptions& options) {
+  tuning::TuningOptions quick = options;
+  quick.samples = std::min(options.samples, 16);
+  const auto passes = [&](double scale) {
+    std::vector<double> box = error_box;
+    for (double& x : box) x *= scale;
+    try {
+      (void)tuning::tune(tuning_problem(in.scenario, box), quick);
+      return true;
+    } catch (const tuning::CouplingError&) {
+      return false;
+    }
+  };
+  double lo = 0.01, hi = 1.0;
+  if (!passes(lo)) return 0.0;
+  while (hi - lo > 0.02 * hi) {
+    const double mid = std::sqrt(lo * hi);  // the coupling grows like the box: bisect its log
+    (passes(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+std::string tuned_scenario(const scenario::Scenario& sc, const std::string& path,
+                           const std::vector<scenario::Override>& overrides, const Vec& w_max,
+                           const std::string& out, const std::vector<std::string>& comment) {
+  if (w_max.size() != sc.model->nv())
+    throw Error(expected_found("tuned W_max", cat(sc.model->nv(), " values"), cat(w_max.size())));
+  YAML::Node root = with_overrides(path, overrides);
+  // every path of the file (and of --set), read from its folder, rebased to where it goes
+  scenario::rebase_scenario_paths(root, scenario::folder_of(path), scenario::folder_of(out));
+  std::string list = "[";
+  for (int i = 0; i < w_max.size(); ++i) list += (i ? ", " : "") + scenario::yaml_number(w_max[i]);
+  scenario::set_path(root, "controller.law", "sosm");
+  scenario::set_path(root, "controller.w_max", list + "]");
+  scenario::set_path(root, "controller.beta", scenario::yaml_number(sc.law.sosm.beta));
+  scenario::set_path(root, "controller.alpha_star", scenario::yaml_number(sc.law.sosm.alpha_star));
+  YAML::Emitter emitter;
+  emitter << root;
+  std::string text;
+  for (const std::string& line : comment) text += "# " + line + "\n";
+  return text + emitter.c_str() + "\n";
+}
+
+}  // namespace splitloop::study
