@@ -52,7 +52,7 @@ splitloop_test(tuning_tests
   LIBS splitloop::tuning)
 
 splitloop_test(net_tests
-  SOURCES net/channel_test.cpp net/wire_test.cpp net/steering_test.cpp net/key_file_test.cpp
+  SOURCES net/channel_test.cpp net/wire_test.cpp net/message_types_test.cpp net/steering_test.cpp net/key_file_test.cpp
   LIBS splitloop::net)
 
 splitloop_test(rt_tests

@@ -8,7 +8,14 @@ import hashlib
 import struct
 
 MAGIC, VERSION = 0x544C5053, 2
-HELLO, WELCOME, REJECT, SAMPLE, MODEL_TERM, TORQUE, COOKIE = 1, 2, 3, 4, 5, 6, 7
+# the message types, one per line (tests/net/message_types_test.cpp reads them)
+HELLO = 1
+WELCOME = 2
+REJECT = 3
+SAMPLE = 4
+MODEL_TERM = 5
+TORQUE = 6
+COOKIE = 7
 
 
 def tag(key, data):

@@ -62,8 +62,8 @@ McLink::Result McLink::on_datagram(std::span<const std::uint8_t> d, const net::H
     ++c.refused[static_cast<std::size_t>(e)];
     return {};
   }
-  if (h.type != net::MsgType::kSample) {
-    ++c.wrong_type;
+  if (net::message_type(h.type).from != net::Side::kRc) {
+    ++c.wrong_type;  // what an MC sends, never takes
     return {};
   }
   return on_sample(d, h, from, now, sample);

@@ -56,6 +56,10 @@ RcLink::Event RcLink::on_datagram(std::span<const std::uint8_t> d, const net::He
   };
   if (h.type == net::MsgType::kReject) return on_reject(d, h, e);
   if (e != net::WireError::kNone) return refuse(e);
+  if (net::message_type(h.type).from != net::Side::kMc) {
+    ++c.wrong_type;  // what an RC sends, never takes
+    return Event::kNone;
+  }
   switch (h.type) {
     case net::MsgType::kCookie: {
       if (const net::WireError v = net::verify(d, h, hello_key_); v != net::WireError::kNone)
@@ -124,8 +128,8 @@ RcLink::Event RcLink::on_datagram(std::span<const std::uint8_t> d, const net::He
       session_.last_heard = now;
       return Event::kCommand;
     }
-    default:
-      ++c.wrong_type;  // HELLO, SAMPLE: what an RC sends, never receives
+    default:  // every type the MC sends has its case above
+      ++c.wrong_type;
       return Event::kNone;
   }
 }

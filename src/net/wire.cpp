@@ -83,7 +83,7 @@ class Reader {
   std::size_t at_;
 };
 
-bool known(std::uint8_t t) noexcept { return t >= 1 && t <= kMsgTypeCount; }
+bool known(std::uint8_t t) noexcept { return message_type(t) != nullptr; }
 
 // Version 1's HELLO payload: placement, period_us, nonce. Every later
 // version's HELLO starts with these, at these offsets.
@@ -152,26 +152,6 @@ const char* to_string(WireError e) noexcept {
       return "unexpected-tag";
   }
   return "?";
-}
-
-std::size_t payload_size(MsgType type, int n) noexcept {
-  const auto un = static_cast<std::size_t>(n);
-  switch (type) {
-    case MsgType::kHello:
-      return 1 + 4 + kNonceSize + kCookieSize;  // placement, period_us, nonce, cookie
-    case MsgType::kCookie:
-      return kNonceSize + kCookieSize;  // rc_nonce, cookie
-    case MsgType::kWelcome:
-      return 2 * kNonceSize;  // rc_nonce, mc_nonce
-    case MsgType::kReject:
-      return 1 + 4 + 4 + kNonceSize;  // reason, expected, found, rc_nonce
-    case MsgType::kSample:
-      return 8 + 1 + 16 * un;  // t_sample, flags, q[n], v[n]
-    case MsgType::kModelTerm:
-    case MsgType::kTorque:
-      return 8 + 8 + 8 * un;  // sample_seq, t_sample, values[n]
-  }
-  return 0;
 }
 
 static_assert(sizeof(crypto_generichash_blake2b_state) == sizeof(MacKey::keyed_state));
@@ -377,6 +357,77 @@ WireError decode_command(std::span<const std::uint8_t> in, const Header& h, Comm
   c.values.resize(h.joints);
   for (int i = 0; i < h.joints; ++i) c.values[i] = r.f64();
   return all_finite(c.values) ? WireError::kNone : WireError::kNotFinite;
+}
+
+std::optional<Payload> blank_payload(MsgType type, int n) {
+  const Vec zero = Vec::Zero(n);
+  switch (type) {
+    case MsgType::kHello: {
+      Hello hello;  // a placement the decoder takes (0 is no placement)
+      hello.placement = static_cast<std::uint8_t>(Placement8::kSplit);
+      return hello;
+    }
+    case MsgType::kWelcome:
+      return Welcome{};
+    case MsgType::kReject:
+      return Reject{};
+    case MsgType::kSample: {
+      Sample s;
+      s.q = s.v = zero;
+      return s;
+    }
+    case MsgType::kModelTerm:
+    case MsgType::kTorque: {
+      Command c;
+      c.kind = type == MsgType::kTorque ? CommandKind::kTorque : CommandKind::kModelTerm;
+      c.values = zero;
+      return c;
+    }
+    case MsgType::kCookie:
+      return Cookie{};
+  }
+  return std::nullopt;
+}
+
+std::size_t encode_payload(const Header& h, const Payload& p, const MacKey& key,
+                           std::span<std::uint8_t> out) noexcept {
+  switch (h.type) {
+    case MsgType::kHello:
+      return std::holds_alternative<Hello>(p) ? encode_hello(h, std::get<Hello>(p), key, out) : 0;
+    case MsgType::kWelcome:
+      return std::holds_alternative<Welcome>(p) ? encode_welcome(h, std::get<Welcome>(p), key, out)
+                                                : 0;
+    case MsgType::kReject:
+      return std::holds_alternative<Reject>(p) ? encode_reject(h, std::get<Reject>(p), key, out) : 0;
+    case MsgType::kSample:
+      return std::holds_alternative<Sample>(p) ? encode_sample(h, std::get<Sample>(p), key, out) : 0;
+    case MsgType::kModelTerm:
+    case MsgType::kTorque:
+      return std::holds_alternative<Command>(p) ? encode_command(h, std::get<Command>(p), key, out)
+                                                : 0;
+    case MsgType::kCookie:
+      return std::holds_alternative<Cookie>(p) ? encode_cookie(h, std::get<Cookie>(p), key, out) : 0;
+  }
+  return 0;
+}
+
+WireError decode_payload(std::span<const std::uint8_t> in, const Header& h, Payload& p) noexcept {
+  switch (h.type) {
+    case MsgType::kHello:
+      return decode_hello(in, p.emplace<Hello>());
+    case MsgType::kWelcome:
+      return decode_welcome(in, p.emplace<Welcome>());
+    case MsgType::kReject:
+      return decode_reject(in, p.emplace<Reject>());
+    case MsgType::kSample:
+      return decode_sample(in, h, p.emplace<Sample>());
+    case MsgType::kModelTerm:
+    case MsgType::kTorque:
+      return decode_command(in, h, p.emplace<Command>());
+    case MsgType::kCookie:
+      return decode_cookie(in, p.emplace<Cookie>());
+  }
+  return WireError::kBadType;
 }
 
 }  // namespace splitloop::net

@@ -10,7 +10,10 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string_view>
+#include <variant>
 
 #include "splitloop/core/time.hpp"
 #include "splitloop/core/types.hpp"
@@ -36,7 +39,46 @@ enum class MsgType : std::uint8_t {
   kTorque = 6,     // MC -> RC: u (central)
   kCookie = 7,     // MC -> RC: prove you receive at your address: HELLO again with this
 };
-inline constexpr int kMsgTypeCount = 7;
+
+/// Which side sends a type (the other side is the only one that takes it).
+enum class Side : std::uint8_t { kRc, kMc };
+
+/// One message type of the protocol: its name (as the document and the
+/// counters spell it), who sends it, and its payload's size, `fixed` bytes
+/// plus `per_joint` bytes per joint.
+struct MessageType {
+  MsgType type;
+  std::string_view name;
+  Side from;
+  std::size_t fixed, per_joint;
+};
+
+/// The one list of the protocol's message types. Everything else follows it:
+/// payload_size, known types in decode_header, the generic codec
+/// (encode_payload / decode_payload), which side takes which type, and, out
+/// of the code, the document's payload table, tools/wire_golden.py and the
+/// fuzzer's seeds; tests/net/message_types_test.cpp fails when any of them
+/// lacks a type of this list.
+inline constexpr std::array<MessageType, 7> kMessageTypes{{
+    {MsgType::kHello, "HELLO", Side::kRc, 1 + 4 + kNonceSize + kCookieSize, 0},
+    {MsgType::kWelcome, "WELCOME", Side::kMc, 2 * kNonceSize, 0},
+    {MsgType::kReject, "REJECT", Side::kMc, 1 + 4 + 4 + kNonceSize, 0},
+    {MsgType::kSample, "SAMPLE", Side::kRc, 8 + 1, 16},
+    {MsgType::kModelTerm, "MODEL_TERM", Side::kMc, 8 + 8, 8},
+    {MsgType::kTorque, "TORQUE", Side::kMc, 8 + 8, 8},
+    {MsgType::kCookie, "COOKIE", Side::kMc, kNonceSize + kCookieSize, 0},
+}};
+inline constexpr int kMsgTypeCount = static_cast<int>(kMessageTypes.size());
+
+/// The entry of a type byte, or nullptr for a type this version lacks.
+constexpr const MessageType* message_type(std::uint8_t type) noexcept {
+  for (const MessageType& m : kMessageTypes)
+    if (static_cast<std::uint8_t>(m.type) == type) return &m;
+  return nullptr;
+}
+constexpr const MessageType& message_type(MsgType type) noexcept {
+  return *message_type(static_cast<std::uint8_t>(type));
+}
 
 inline constexpr std::uint8_t kFlagAuthenticated = 0x01;  // bit 0, in every version
 inline constexpr std::uint8_t kFlagsReserved = 0xFE;      // must be 0 in version 2
@@ -112,7 +154,10 @@ const char* to_string(WireError e) noexcept;
 inline constexpr int kWireErrorCount = 12;
 
 /// Payload size of a type with n joints (0 for an unknown type).
-std::size_t payload_size(MsgType type, int n) noexcept;
+constexpr std::size_t payload_size(MsgType type, int n) noexcept {
+  const MessageType* m = message_type(static_cast<std::uint8_t>(type));
+  return m ? m->fixed + m->per_joint * static_cast<std::size_t>(n) : 0;
+}
 
 /// A MAC key (keyed BLAKE2b, 16-byte tags), or none. A prepared key
 /// (prepare_mac) also holds the hash state after its key block, so that a tag
@@ -167,6 +212,17 @@ WireError decode_welcome(std::span<const std::uint8_t> in, Welcome& p) noexcept;
 WireError decode_reject(std::span<const std::uint8_t> in, Reject& p) noexcept;
 WireError decode_sample(std::span<const std::uint8_t> in, const Header& h, Sample& p) noexcept;
 WireError decode_command(std::span<const std::uint8_t> in, const Header& h, Command& c) noexcept;
+
+/// Any decoded payload (MODEL_TERM and TORQUE are a Command of that kind).
+using Payload = std::variant<Hello, Welcome, Reject, Sample, Command, Cookie>;
+/// The payload a type carries, all zero (n joints where it has them), or
+/// nullopt for a type the codec does not know: for tests and tools.
+std::optional<Payload> blank_payload(MsgType type, int n);
+/// Encodes any payload under header `h` (whose type it must fit; 0 if not).
+std::size_t encode_payload(const Header& h, const Payload& p, const MacKey& key,
+                           std::span<std::uint8_t> out) noexcept;
+/// Decodes any type's payload (after decode_header and verify).
+WireError decode_payload(std::span<const std::uint8_t> in, const Header& h, Payload& p) noexcept;
 
 /// The parts of a HELLO that keep their place in every version (placement,
 /// period, nonce), from a datagram of any version at least that long
