@@ -15,7 +15,7 @@ function(splitloop_fuzzer name)
 endfunction()
 
 splitloop_fuzzer(wire_fuzz LIBS splitloop::net)
-splitloop_fuzzer(links_fuzz LIBS splitloop::node)
+splitloop_fuzzer(links_fuzz LIBS splitloop::link)
 splitloop_fuzzer(urdf_fuzz LIBS splitloop::dynamics)
 splitloop_fuzzer(scenario_fuzz LIBS splitloop::study splitloop::deploy)
 splitloop_fuzzer(mc_config_fuzz LIBS splitloop::study splitloop::deploy)
