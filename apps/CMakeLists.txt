@@ -2,6 +2,7 @@ add_executable(splitloop
   splitloop/cli.cpp
   splitloop/cmd_init.cpp
   splitloop/cmd_model.cpp
+  splitloop/cmd_plan.cpp
   splitloop/cmd_run.cpp
   splitloop/cmd_table2.cpp
   splitloop/cmd_sweep.cpp
@@ -11,7 +12,7 @@ add_executable(splitloop
   splitloop/cmd_realtime.cpp
   splitloop/cmd_loopback.cpp
   splitloop/process.cpp)
-target_link_libraries(splitloop PRIVATE splitloop::study splitloop::deploy splitloop::monitor CLI11::CLI11 nlohmann_json::nlohmann_json
+target_link_libraries(splitloop PRIVATE splitloop::study splitloop::deploy splitloop::monitor splitloop::motion CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 if(SPLITLOOP_WITH_DDS)
   target_link_libraries(splitloop PRIVATE splitloop::dds)

@@ -53,3 +53,18 @@ if(SPLITLOOP_HAVE_MUJOCO)
       PASS_REGULAR_EXPRESSION "central_step/smart3s2 +[0-9.]+ +[0-9.]+ +[0-9.]+x")
   endif()
 endif()
+
+# The motion generator beside Ruckig, when a Ruckig install is on CMAKE_PREFIX_PATH
+# (not a Debian package: the peer is optional; bench/README.md says how to build it).
+add_executable(motion_bench motion_bench.cpp)
+target_link_libraries(motion_bench PRIVATE splitloop::motion splitloop_warnings)
+find_package(ruckig QUIET)
+if(ruckig_FOUND)
+  target_link_libraries(motion_bench PRIVATE ruckig::ruckig)
+  target_compile_definitions(motion_bench PRIVATE SPLITLOOP_HAVE_RUCKIG)
+endif()
+if(SPLITLOOP_BUILD_TESTS)
+  add_test(NAME bench_smoke.motion_bench COMMAND motion_bench --quick)
+  set_tests_properties(bench_smoke.motion_bench PROPERTIES
+    PASS_REGULAR_EXPRESSION "solved: 300 of 300; end state off by > 1e-8: 0 .*limits exceeded: 0")
+endif()

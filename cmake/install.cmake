@@ -22,6 +22,7 @@ install(TARGETS splitloop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/robots ${PROJECT_SOURCE_DIR}/config/experiments
         DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop/config)
 install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_table2.py ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py
+              ${PROJECT_SOURCE_DIR}/scripts/plot_profile.py
         DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop/scripts)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop)
 

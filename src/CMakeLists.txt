@@ -1,5 +1,5 @@
 # One library per module; each depends only on the modules above it:
-# core -> robot -> dynamics -> plant [-> mujoco] -> control -> identification -> tuning
+# core -> robot -> motion -> dynamics -> plant [-> mujoco] -> control -> identification -> tuning
 # -> net -> rt -> node -> link -> runtime -> cosim -> monitor [-> dds]
 # -> scenario -> results -> study -> deploy
 # (monitor: what watches a running runtime; dds: the optional bridge that carries what
@@ -21,6 +21,11 @@ set_target_properties(splitloop_robot PROPERTIES EXPORT_NAME robot)
 target_link_libraries(splitloop_robot INTERFACE splitloop::core)
 set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULES splitloop_robot)
 splitloop_module_package(robot "splitloop::core" "" "" "")
+
+# online trajectory generation: time-optimal jerk-limited motion to a target
+splitloop_module(motion
+  SOURCES motion/joint_profile.cpp motion/otg.cpp motion/cases.cpp
+  DEPS splitloop::core)
 
 splitloop_module(dynamics
   SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp

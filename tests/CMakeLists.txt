@@ -28,6 +28,11 @@ function(splitloop_test name)
                        ${serial})
 endfunction()
 
+# its own binary: otg_test counts allocations (replaces the global operator new)
+splitloop_test(motion_tests
+  SOURCES motion/otg_test.cpp motion/cases_test.cpp
+  LIBS splitloop::motion)
+
 splitloop_test(dynamics_tests
   SOURCES dynamics/smart3s2_closed_form_test.cpp dynamics/properties_test.cpp
           dynamics/urdf_test.cpp dynamics/urdf_hostile_test.cpp

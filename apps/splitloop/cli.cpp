@@ -165,6 +165,37 @@ Command add_model_command(CLI::App& app) {
   return [args] { return run_model(*args); };
 }
 
+Command add_plan_command(CLI::App& app) {
+  auto a = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "plan", "Plan the time-optimal jerk-limited motion from a state to a target (docs/motion.md)");
+  // one value per joint, as "--from-q 0 0.5 1" or "--from-q 0,0.5,1"
+  const auto list = [&](const char* flag, std::vector<double>& v, const char* what) {
+    cmd->add_option(flag, v, what)->expected(1, kMaxJoints)->delimiter(',');
+  };
+  list("--from-q", a->from_q, "start positions, one per joint [rad or m]");
+  list("--from-v", a->from_v, "start velocities (default 0)");
+  list("--from-a", a->from_a, "start accelerations (default 0)");
+  list("--to-q", a->to_q, "target positions");
+  list("--to-v", a->to_v, "target velocities (default 0; the target acceleration is 0)");
+  list("--vmax", a->vmax, "velocity limits, one per joint or one for all");
+  list("--amax", a->amax, "acceleration limits, one per joint or one for all");
+  list("--jmax", a->jmax, "jerk limits, one per joint or one for all");
+  cmd->add_option("--cases", a->cases,
+                  "a CSV of cases, one per row (columns q0_i v0_i a0_i q1_i v1_i vmax_i amax_i "
+                  "jmax_i, any order)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", a->out,
+                  "one case: the profile CSV (default plan.csv; the PNG beside it); --cases: the "
+                  "results CSV (duration_s, status, compute_us)");
+  cmd->add_option("--profiles", a->profiles, "with --cases: write DIR/case_K.csv for row K");
+  cmd->add_option("--dt", a->dt, "sample time of the profiles [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-plot", a->no_plot, "one case: no PNG");
+  return [a] { return run_plan(*a); };
+}
+
 Command add_keygen_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd =
@@ -317,6 +348,7 @@ int main(int argc, char** argv) {
   };
   add(&splitloop::app::add_init_command);
   add(&splitloop::app::add_model_command);
+  add(&splitloop::app::add_plan_command);
   add(&splitloop::app::add_run_command);
   add(&splitloop::app::add_table2_command);
   add(&splitloop::app::add_sweep_command);

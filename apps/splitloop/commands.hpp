@@ -50,6 +50,13 @@ struct ModelArgs {
   bool json = false;
 };
 
+struct PlanArgs {
+  std::vector<double> from_q, from_v, from_a, to_q, to_v, vmax, amax, jmax;
+  std::string cases, out, profiles;
+  double dt = 0.001;
+  bool no_plot = false;
+};
+
 struct RealtimeFlags {
   std::string config;
   bool strict = false;
@@ -100,6 +107,7 @@ struct Table2Args {
 
 int run_init(const InitArgs& args);
 int run_model(const ModelArgs& args);
+int run_plan(const PlanArgs& args);
 int run_run(const RunArgs& args);
 int run_table2(const Table2Args& args);
 int run_sweep(const SweepArgs& args);
