@@ -15,7 +15,8 @@
 // extremum inside an arc; with Ruckig, the duration against Ruckig's.
 // Timed per case: one plan() call (and one Ruckig calculate()).
 //
-//   motion_bench [--cases N] [--joints N] [--seed S] [--near] [--quick]
+//   motion_bench [--cases N] [--joints N] [--seed S] [--near] [--quick] [--dump K]
+//   (--dump K: print case K as a file for `splitloop plan --cases`)
 //   (--near: targets within v_max^2 / a_max of the start, where a joint moving
 //   the wrong way must turn back: the cases with blocked durations)
 
@@ -152,7 +153,7 @@ struct RuckigPeer {
 #endif
 
 int usage(const char* why) {
-  std::fprintf(stderr, "motion_bench: %s\nusage: motion_bench [--cases N] [--joints N] [--seed S] [--near] [--quick]\n",
+  std::fprintf(stderr, "motion_bench: %s\nusage: motion_bench [--cases N] [--joints N] [--seed S] [--near] [--quick] [--dump K]\n",
                why);
   return 2;
 }
@@ -162,6 +163,7 @@ int usage(const char* why) {
 int main(int argc, char** argv) {
   int cases = 10000, joints = 7;
   bool near = false;
+  long dump = 0;  // print case K as a `splitloop plan --cases` file
   unsigned long seed = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string flag = argv[i];
@@ -174,6 +176,7 @@ int main(int argc, char** argv) {
     long v = 0;
     if (flag == "--quick") cases = 300;
     else if (flag == "--near") near = true;
+    else if (flag == "--dump") { if (!value(1, 10000000, v)) return usage("--dump expects a case number"); dump = v; }
     else if (flag == "--cases") { if (!value(1, 10000000, v)) return usage("--cases expects 1..10^7"); cases = static_cast<int>(v); }
     else if (flag == "--joints") { if (!value(1, sl::kMaxJoints, v)) return usage("--joints expects 1..12"); joints = static_cast<int>(v); }
     else if (flag == "--seed") { if (!value(0, 1L << 40, v)) return usage("--seed expects a number >= 0"); seed = static_cast<unsigned long>(v); }
@@ -190,6 +193,17 @@ int main(int argc, char** argv) {
 #endif
   for (int k = 0; k < cases; ++k) {
     const Case c = random_case(rng, joints, k % 2 == 1, near);
+    if (k + 1 == dump) {
+      for (int i = 1; i <= joints; ++i)
+        std::printf("%sq0_%d,v0_%d,a0_%d,q1_%d,v1_%d,vmax_%d,amax_%d,jmax_%d", i > 1 ? "," : "", i, i, i, i, i, i, i, i);
+      std::printf("\n");
+      for (int i = 0; i < joints; ++i)
+        std::printf("%s%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", i ? "," : "", c.from.q[i], c.from.v[i],
+                    c.from.a[i], c.to.q[i], c.to.v[i], c.limits.velocity[i], c.limits.acceleration[i],
+                    c.limits.jerk[i]);
+      std::printf("\n");
+      return 0;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     const mo::Status status = mo::plan(c.from, c.to, c.limits, trajectory);
     ours_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
@@ -231,8 +245,9 @@ int main(int argc, char** argv) {
   if (!peer_us.empty()) {
     const Distribution theirs = distribution(peer_us);
     std::printf("  %-24s %10.2f %10.2f %10.2f\n", "ruckig calculate", theirs.median, theirs.p99, theirs.max);
-    std::printf("  %-24s %9.2fx %9.2fx %9.2fx\n", "ratio (ours / Ruckig)", ours.median / theirs.median,
-                ours.p99 / theirs.p99, ours.max / theirs.max);
+    // as every benchmark here: peer / splitloop, > 1 when splitloop is faster
+    std::printf("  %-24s %9.2fx %9.2fx %9.2fx\n", "ratio (Ruckig / ours)", theirs.median / ours.median,
+                theirs.p99 / ours.p99, theirs.max / ours.max);
     std::vector<double> abs_rel(rel_diff.size());
     std::transform(rel_diff.begin(), rel_diff.end(), abs_rel.begin(), [](double x) { return std::abs(x); });
     const Distribution d = distribution(abs_rel);

@@ -105,7 +105,7 @@ if(SPLITLOOP_HAVE_MUJOCO)
 endif()
 
 splitloop_test(cli_tests
-  SOURCES apps/model_command_test.cpp apps/experiment_commands_test.cpp
+  SOURCES apps/model_command_test.cpp apps/plan_command_test.cpp apps/experiment_commands_test.cpp
           apps/identification_commands_test.cpp apps/output_paths_test.cpp
           experiment/table2_claims_test.cpp
   LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
@@ -138,3 +138,11 @@ if(SPLITLOOP_WITH_DDS)
   target_compile_definitions(dds_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
   add_dependencies(dds_process_tests splitloop)
 endif()
+
+# Python tests (Debian's pytest for the system python3): `splitloop plan`
+# against a linear program (scipy)
+add_test(NAME python.plan_lp
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/motion/test_plan_lp.py)
+set_tests_properties(python.plan_lp PROPERTIES
+  ENVIRONMENT "SPLITLOOP_BIN=$<TARGET_FILE:splitloop>" TIMEOUT 600)

@@ -304,25 +304,30 @@ struct Roots {
 /// `point`; found between the part's extrema (sampled, then refined).
 // Few samples find them in all but rare cases (checked against Ruckig on 10^6
 // random cases, bench/README.md); plan() retries with many when a joint's
-// roots leave no common duration.
+// roots leave no common duration. Two samples a hair inside the ends give
+// the slope there: a bump right at an end (the displacement first rising,
+// then falling within the first interval) is an extremum like any other.
 constexpr int kSamples = 5, kManySamples = 48;
+constexpr double kEndSample = 1e-6;
 
 template <typename PointOf, typename OnRoot>
 void part_roots(PointOf&& point, double p_first, double p_last, double target, double ptol,
                 int samples, OnRoot&& on_root) noexcept {
-  std::array<double, kManySamples + 1> u{}, g{};
-  for (int k = 0; k <= samples; ++k) {
+  std::array<double, kManySamples + 3> u{}, g{};
+  const int last = samples + 2;  // 0, kEndSample, 1/samples, ..., 1 - kEndSample, 1
+  for (int k = 0; k <= last; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    u[i] = static_cast<double>(k) / samples;
-    g[i] = k == 0 ? p_first - target : k == samples ? p_last - target : point(u[i]).P - target;
+    u[i] = k == 0 ? 0.0 : k == 1 ? kEndSample : k == last - 1 ? 1.0 - kEndSample : k == last ? 1.0
+                                                : static_cast<double>(k - 1) / samples;
+    g[i] = k == 0 ? p_first - target : k == last ? p_last - target : point(u[i]).P - target;
   }
   // monotone pieces: the part's ends and every extremum between samples
-  std::array<double, 2 * kManySamples + 2> bu{}, bg{};
+  std::array<double, 2 * kManySamples + 6> bu{}, bg{};
   int m = 0;
   bu[0] = u[0];
   bg[0] = g[0];
   m = 1;
-  for (int k = 1; k < samples; ++k) {
+  for (int k = 1; k < last; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const double d1 = g[i] - g[i - 1], d2 = g[i + 1] - g[i];
     if (!(d1 * d2 < 0)) continue;
@@ -347,13 +352,13 @@ void part_roots(PointOf&& point, double p_first, double p_last, double target, d
       }
     }
     const double ue = 0.5 * (lo + hi);
-    if (ue <= bu[static_cast<std::size_t>(m - 1)] || ue >= u[static_cast<std::size_t>(samples)]) continue;
+    if (ue <= bu[static_cast<std::size_t>(m - 1)] || ue >= u[static_cast<std::size_t>(last)]) continue;
     bu[static_cast<std::size_t>(m)] = ue;
     bg[static_cast<std::size_t>(m)] = point(ue).P - target;
     ++m;
   }
-  bu[static_cast<std::size_t>(m)] = u[static_cast<std::size_t>(samples)];
-  bg[static_cast<std::size_t>(m)] = g[static_cast<std::size_t>(samples)];
+  bu[static_cast<std::size_t>(m)] = u[static_cast<std::size_t>(last)];
+  bg[static_cast<std::size_t>(m)] = g[static_cast<std::size_t>(last)];
   ++m;
   auto f = [&](double x) { return point(x).P - target; };
   for (int i = 0; i < m; ++i) {
@@ -400,14 +405,26 @@ struct JointPlan {
     optimum = tb + best;
   }
 
+  // A part's displacements are bounded by its slowest and fastest velocity
+  // times its shortest and longest duration: a target outside has no root there.
+  static bool outside(double target, double v_lo, double v_hi, double d_lo, double d_hi,
+                      double tol) noexcept {
+    return target < std::min(v_lo * d_lo, v_lo * d_hi) - tol ||
+           target > std::max(v_hi * d_lo, v_hi * d_hi) + tol;
+  }
+
   void side_roots(const Side& s, int side, double target, int samples) noexcept {
-    if (s.junction)
+    // the free junction decelerates all along: from v0 down to vf
+    if (s.junction && !outside(target, s.vf, s.v0, s.D0, s.D1, ptol))
       part_roots([&](double x) { return s.junction_point(x * s.tau_end); }, s.P0, s.P1, target,
                  ptol, samples, [&](double x, Side::Point p) {
                    roots.add({p.D, side, {0, x * s.tau_end, p.P}});
                  });
-    part_roots([&](double x) { return s.rise_fall_point(s.vc_of(x)); }, s.P1, s.Pc, target, ptol,
-               samples, [&](double x, Side::Point p) { roots.add({p.D, side, {1, x, p.P}}); });
+    // rise (dipping to the stop velocity first when decelerating) to vc <= V, fall to vf
+    const double v_lo = std::min({s.v0, stop_velocity(s.v0, s.a0, s.J), s.vf});
+    if (!outside(target, v_lo, s.V, s.D1, s.Dc, ptol))
+      part_roots([&](double x) { return s.rise_fall_point(s.vc_of(x)); }, s.P1, s.Pc, target, ptol,
+                 samples, [&](double x, Side::Point p) { roots.add({p.D, side, {1, x, p.P}}); });
     if (target > s.Pc + ptol) {  // while cruising
       const double tc = (target - s.Pc) / s.V;
       roots.add({s.Dc + tc, side, {2, tc, target}});

@@ -112,6 +112,22 @@ TEST(OutputPaths, Identify) {
                 "");
 }
 
+TEST(OutputPaths, Plan) {
+  const std::string one = kBin + " plan --from-q 0 0.5 --to-q 1 -1 --vmax 1 --amax 2 --jmax 10 --no-plot";
+  check_outputs("profile.csv", [&](const std::string& o) { return one + " --out " + o; }, "");
+  const fs::path cases = root() / "cases.csv";
+  std::ofstream(cases) << "q0_1,v0_1,a0_1,q1_1,v1_1,vmax_1,amax_1,jmax_1\n0,0,0,1,0,1,1,1\n";
+  check_outputs("out.csv",
+                [&](const std::string& o) { return kBin + " plan --cases " + cases.string() + " --out " + o; },
+                "");
+  check_outputs("profiles",
+                [&](const std::string& o) {
+                  return kBin + " plan --cases " + cases.string() + " --out " + (root() / "r.csv").string() +
+                         " --profiles " + o;
+                },
+                "case_1.csv");
+}
+
 // The slow writers: the refusal comes before any work (a run of the whole
 // Table 2, or of real processes, is not where a user learns of a bad path).
 TEST(OutputPaths, Table2AndLoopbackRefuseBeforeWorking) {
