@@ -49,9 +49,9 @@ if(SPLITLOOP_WITH_MUJOCO)
 endif()
 
 splitloop_module(control
-  SOURCES control/reference.cpp control/velocity_estimator.cpp control/laws.cpp
-          control/controller.cpp
-  DEPS splitloop::dynamics)
+  SOURCES control/reference.cpp control/trajectory.cpp control/velocity_estimator.cpp
+          control/laws.cpp control/controller.cpp
+  DEPS splitloop::dynamics splitloop::motion)
 
 splitloop_module(identification
   SOURCES identification/filter.cpp identification/base_parameters.cpp identification/identify.cpp
@@ -129,7 +129,8 @@ endif()
 
 # scenarios (YAML), the system builder, paths: from a description to the parts of a run
 splitloop_module(scenario
-  SOURCES scenario/yaml_reader.cpp scenario/paths.cpp scenario/scenario.cpp scenario/system.cpp
+  SOURCES scenario/yaml_reader.cpp scenario/paths.cpp scenario/waypoints.cpp scenario/scenario.cpp
+          scenario/system.cpp
   DEPS splitloop::runtime splitloop::cosim yaml-cpp
   PACKAGE yaml-cpp
   PC_REQUIRES yaml-cpp)

@@ -44,7 +44,7 @@ splitloop_test(plant_tests
   LIBS splitloop::plant)
 
 splitloop_test(control_tests
-  SOURCES control/reference_test.cpp control/sosm_test.cpp control/estimator_test.cpp
+  SOURCES control/reference_test.cpp control/trajectory_test.cpp control/sosm_test.cpp control/estimator_test.cpp
           control/controllers_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
@@ -72,6 +72,7 @@ splitloop_test(experiment_tests
   SOURCES experiment/scenario_test.cpp experiment/scenario_input_test.cpp experiment/deploy_test.cpp experiment/yaml_reader_test.cpp
           experiment/metrics_test.cpp experiment/sweep_test.cpp experiment/outputs_test.cpp
           experiment/identification_path_test.cpp experiment/tuning_claims_test.cpp
+          experiment/trajectory_scenario_test.cpp
   LIBS splitloop::study splitloop::deploy)
 # the YAML reader is private to the module: its test reads its header from src/
 target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/study)

@@ -50,7 +50,8 @@ const Vec& ModelTerms::inertia_times(const Vec& q, const Vec& y) noexcept {
 
 // ---------------------------------------------------------------- Tracker
 
-void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt) {
+void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt,
+                        const motion::Limits& rejoin) {
   if (ref.base.size() != n)
     throw Error(expected_found("reference", cat(n, " joints (the model's)"), cat(ref.base.size())));
   reference_ = std::make_unique<Reference>(ref);
@@ -59,32 +60,39 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
   ref_sample_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   error_ = {Vec::Zero(n), Vec::Zero(n)};
   started_ = false;
+  rejoin_limits_ = rejoin;
+  if (rejoin.velocity.size() != 0) {
+    for (const Vec* l : {&rejoin.velocity, &rejoin.acceleration, &rejoin.jerk})
+      if (l->size() != n || !l->allFinite() || (l->array() <= 0).any())
+        throw Error(expected_found("the rejoin limits", cat(n, " finite values > 0 each"), "others"));
+  }
+  offset_from_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+  offset_to_ = {Vec::Zero(n), Vec::Zero(n)};
+  o_q_ = o_v_ = o_a_ = o_j_ = Vec::Zero(n);
+  offset_t0_ = offset_until_ = 0;
 }
 
-void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
+void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept {
   reference_->sample(t, ref_sample_);
-  rejoin_e0_ = q - ref_sample_.q;
-  rejoin_ev_ = v - ref_sample_.v;
-  rejoin_t0_ = t;
-  rejoin_T_ = duration_s > 0.0 ? duration_s : 1e-3;
-  rejoin_until_ = t + from_seconds(rejoin_T_);
   started_ = false;
+  offset_until_ = t;  // none, unless planned below
+  if (rejoin_limits_.velocity.size() != q.size() || v.size() != q.size()) return;
+  offset_from_.q = q - ref_sample_.q;
+  offset_from_.v = v - ref_sample_.v;
+  offset_from_.a = -ref_sample_.a;  // the arm, held, at rest in acceleration
+  if (motion::plan(offset_from_, offset_to_, rejoin_limits_, offset_) != motion::Status::kOk) return;
+  offset_t0_ = t;
+  offset_until_ = t + from_seconds(offset_.duration());
 }
 
 Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
   reference_->sample(t, ref_sample_);
-  if (t < rejoin_until_ && rejoin_e0_.size() == q.size()) {
-    // o = phi (e0 + ev dt), phi = 1 - S(tau): add o and its derivatives
-    const double T = rejoin_T_, dt = to_seconds(t - rejoin_t0_);
-    const Smoothstep S = smoothstep(dt / T);
-    const double p0 = 1.0 - S.s, p1 = -S.d1 / T, p2 = -S.d2 / (T * T), p3 = -S.d3 / (T * T * T);
-    for (int i = 0; i < q.size(); ++i) {
-      const double base = rejoin_e0_[i] + rejoin_ev_[i] * dt, ev = rejoin_ev_[i];
-      ref_sample_.q[i] += p0 * base;
-      ref_sample_.v[i] += p1 * base + p0 * ev;
-      ref_sample_.a[i] += p2 * base + 2.0 * p1 * ev;
-      ref_sample_.j[i] += p3 * base + 3.0 * p2 * ev;
-    }
+  if (t < offset_until_ && offset_.size() == q.size()) {
+    offset_.sample(to_seconds(t - offset_t0_), o_q_, o_v_, o_a_, o_j_);
+    ref_sample_.q += o_q_;
+    ref_sample_.v += o_v_;
+    ref_sample_.a += o_a_;
+    ref_sample_.j += o_j_;
   }
   error_.x1 = ref_sample_.q - q;
   error_.x2 = ref_sample_.v - v;
@@ -124,7 +132,7 @@ void InverseDynamicsController::configure(const ControllerConfig& config) {
   check_common(config);
   terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
-  tracker_.configure(config.reference, config.law, n, config.dt);
+  tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin);
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);
   u_ = Vec::Zero(n);
@@ -172,7 +180,7 @@ void LwBlock::configure(const ControllerConfig& config) {
   check_common(config);
   terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
-  tracker_.configure(config.reference, config.law, n, config.dt);
+  tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin);
   friction_on_rc_ = config.friction_on_rc;
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);

@@ -27,6 +27,19 @@ std::string to_string(ReferenceType t) { return std::string(name_of(kReferenceTy
 Reference::Reference(ReferenceSpec spec) : spec_(std::move(spec)) {
   const auto n = spec_.base.size();
   if (n == 0) throw Error(expected_found("reference base", "one value per joint", "none"));
+  if (spec_.type == ReferenceType::kTrajectory) {
+    const std::string source = spec_.source.empty() ? "reference trajectory" : spec_.source;
+    table_ = std::make_shared<const JerkTable>(
+        spec_.waypoint_times.empty()
+            ? JerkTable::rest_to_rest(spec_.waypoints, static_cast<int>(n), spec_.limits, source)
+            : JerkTable::spline(spec_.waypoints, spec_.waypoint_times, static_cast<int>(n),
+                                spec_.limits, source));
+    spec_.amplitude = Vec::Zero(n);  // not used
+    if (spec_.smooth_s != 0.0)
+      throw Error(expected_found("reference smooth_s",
+                                 "0 for a trajectory (it is smooth by construction)",
+                                 cat(spec_.smooth_s)));
+  }
   if (spec_.type == ReferenceType::kFourier) {
     const auto L = static_cast<std::size_t>(std::max(spec_.harmonics, 0));
     if (spec_.harmonics < 1)
@@ -93,6 +106,9 @@ void Reference::sample(TimeNs t_ns, ReferenceSample& out) const noexcept {
   const double t = to_seconds(t_ns);
   const double T = spec_.smooth_s;
   switch (spec_.type) {
+    case ReferenceType::kTrajectory:
+      table_->sample(t, out);
+      break;
     case ReferenceType::kStep: {
       double s = 1.0, d1 = 0.0, d2 = 0.0, d3 = 0.0;
       if (T > 0.0) {

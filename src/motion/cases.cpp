@@ -8,6 +8,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "splitloop/core/csv.hpp"
 #include "splitloop/core/error.hpp"
 
 namespace splitloop::motion {
@@ -15,23 +16,6 @@ namespace {
 
 constexpr std::array<std::string_view, 8> kFamilies = {"q0", "v0", "a0", "q1",
                                                        "v1", "vmax", "amax", "jmax"};
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    out.push_back(trim(line.substr(start, comma == std::string_view::npos ? comma : comma - start)));
-    if (comma == std::string_view::npos) return out;
-    start = comma + 1;
-  }
-}
 
 /// "q0_3" -> family 0, joint 3 (1-based); false for anything else.
 bool column_name(std::string_view name, int& family, int& joint) {
@@ -46,15 +30,6 @@ bool column_name(std::string_view name, int& family, int& joint) {
   return r.ec == std::errc() && r.ptr == index.data() + index.size() && joint >= 1;
 }
 
-bool number(std::string_view s, double& x) {
-  if (s.empty()) return false;
-  const char* end = s.data() + s.size();
-  const char* begin = s.data();
-  if (*begin == '+') ++begin;  // from_chars takes no leading '+'
-  const auto r = std::from_chars(begin, end, x);
-  return r.ec == std::errc() && r.ptr == end;
-}
-
 std::string columns_expected() {
   std::string s;
   for (std::size_t f = 0; f < kFamilies.size(); ++f) s += cat(f ? ", " : "", kFamilies[f], "_i");
@@ -66,17 +41,10 @@ std::string columns_expected() {
 std::vector<Case> parse_cases(std::string_view text, std::string_view where) {
   std::vector<Case> cases;
   std::vector<std::pair<int, int>> columns;  // (family, joint - 1) per column
-  int n = 0, line_no = 0;
+  int n = 0;
   bool header = false;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    const std::size_t nl = text.find('\n', pos);
-    const std::string_view line =
-        trim(text.substr(pos, nl == std::string_view::npos ? std::string_view::npos : nl - pos));
-    pos = nl == std::string_view::npos ? text.size() + 1 : nl + 1;
-    ++line_no;
-    if (line.empty() || line.front() == '#') continue;
-    const auto fields = split(line);
+  csv::for_each_line(text, [&](int line_no, std::string_view line) {
+    const auto fields = csv::fields(line);
     const std::string at = cat(where, ":", line_no);
     if (!header) {
       std::map<std::pair<int, int>, std::string> seen;
@@ -104,7 +72,7 @@ std::vector<Case> parse_cases(std::string_view text, std::string_view where) {
                                    cat("every one of ", columns_expected(), " for i = 1..", n),
                                    cat("no ", missing)));
       header = true;
-      continue;
+      return;
     }
     if (fields.size() != columns.size())
       throw Error(expected_found(at, cat(columns.size(), " values (one per column of the header)"),
@@ -118,7 +86,7 @@ std::vector<Case> parse_cases(std::string_view text, std::string_view where) {
                                       &c.limits.jerk};
     for (std::size_t k = 0; k < fields.size(); ++k) {
       double x = 0.0;
-      if (!number(fields[k], x))
+      if (!csv::number(fields[k], x))
         throw Error(expected_found(
             cat(at, ": column ", kFamilies[static_cast<std::size_t>(columns[k].first)], "_",
                 columns[k].second + 1),
@@ -126,7 +94,7 @@ std::vector<Case> parse_cases(std::string_view text, std::string_view where) {
       (*family_vec[static_cast<std::size_t>(columns[k].first)])[columns[k].second] = x;
     }
     cases.push_back(std::move(c));
-  }
+  });
   if (!header)
     throw Error(expected_found(cat(where), cat("a header row naming ", columns_expected()),
                                "an empty file"));

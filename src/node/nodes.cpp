@@ -243,8 +243,8 @@ Status RcNode::tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcT
         safe_reason_ = SafeReason::kNone;
         ++safety_counters_.resumes;
         // the law restarts from the arm, and rejoins the reference smoothly
-        if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, *v, sc.rejoin_s);
-        if (config_.placement == Placement::kLocal) full_.rejoin(m.t, m.q, *v, sc.rejoin_s);
+        if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, *v);
+        if (config_.placement == Placement::kLocal) full_.rejoin(m.t, m.q, *v);
       }
     }
     if (good) {
@@ -326,7 +326,7 @@ Status McNode::tick(TimeNs /*now*/, McTick& out) noexcept {
   if (config_.placement == Placement::kCentral) {
     // while the RC holds, the law restarts from where the arm is, so that the
     // first commands after it resumes rejoin the reference from there
-    if (s.safe) full_.rejoin(s.t_sample, s.q, s.v, config_.rejoin_s);
+    if (s.safe) full_.rejoin(s.t_sample, s.q, s.v);
     status = full_.update(in, out_);
     out.command.kind = net::CommandKind::kTorque;
     if (ok(status)) out.command.values = out_.u;

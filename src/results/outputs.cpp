@@ -354,8 +354,8 @@ std::string safety_text(const node::RunRecord& r, const node::SafetyConfig& s,
          << (s.mode == node::SafeMode::kHold ? "holding" : "braking") << "\n";
     else
       os << indent << "  t = " << to_seconds(e.t) << " s: resumed after " << name << ": "
-         << resume_cause(e.reason, s) << "; rejoining the reference over " << cat(s.rejoin_s)
-         << " s\n";
+         << resume_cause(e.reason, s)
+         << "; rejoining the reference (time-optimal, within safety.rejoin_limits)\n";
     safe = e.entered;
   }
   if (safe) os << indent << "  the run ended in the safe state\n";

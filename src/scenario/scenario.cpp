@@ -7,7 +7,9 @@
 
 #include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/scenario/waypoints.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/system.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
@@ -117,14 +119,57 @@ void read_uncertainty(YamlReader r, Scenario& sc) {
   r.finish();
 }
 
-void read_reference(YamlReader r, Scenario& sc) {
+/// reference.type: trajectory: the waypoints file and the limits
+/// (control/trajectory.hpp).
+void read_trajectory(YamlReader& r, const std::filesystem::path& dir, const dynamics::Model& m,
+                     control::ReferenceSpec& ref) {
+  const int n = m.nv();
+  const std::string file = r.string("file", "");
+  if (file.empty())
+    throw Error(expected_found(r.where("file"),
+                               "the path of a CSV of waypoints (t, q_1..q_n; docs/scenarios.md)",
+                               "nothing"));
+  ref.source = resolve_path(file, dir);
+  std::vector<std::string> names;
+  for (int i = 0; i < n; ++i) names.push_back(m.joint(i).name);
+  const Waypoints w = read_waypoints(ref.source, names);
+  ref.waypoints = w.q;
+  ref.waypoint_times = w.t;
+  ref.base = Vec(n);
+  for (int i = 0; i < n; ++i) ref.base[i] = w.q[static_cast<std::size_t>(i)];
+  YamlReader lim = r.child("limits");
+  lim.known({"velocity", "acceleration", "jerk"});
+  Vec urdf_v(n);
+  for (int i = 0; i < n; ++i) urdf_v[i] = m.joint(i).limits.velocity;
+  if (!urdf_v.allFinite()) urdf_v.resize(0);  // a joint without one: the key is needed
+  const auto required = [&](const char* key, const Vec& fallback, const char* unit) {
+    const Vec v = lim.per_joint(key, n, fallback, positive());
+    if (v.size() == 0)
+      throw Error(expected_found(lim.where(key),
+                                 cat(n, " limits (one per joint, or one for all) [", unit, "]"),
+                                 "nothing"));
+    return v;
+  };
+  ref.limits.velocity = required("velocity", urdf_v, "rad/s or m/s; default: the URDF's");
+  ref.limits.acceleration = required("acceleration", Vec(), "rad/s^2 or m/s^2");
+  ref.limits.jerk = required("jerk", Vec(), "rad/s^3 or m/s^3");
+  lim.finish();
+}
+
+void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   r.known({"type", "amplitude_deg", "amplitude_deg_per_s", "base_deg", "frequency_hz",
-           "fourier_a", "fourier_b", "step_time_s", "period_s", "smooth_s"});
+           "fourier_a", "fourier_b", "step_time_s", "period_s", "smooth_s", "file", "limits"});
   const int n = sc.model->nv();
   const control::ReferenceType type =
       r.option("type", control::ReferenceType::kSin, control::kReferenceTypeNames);
   control::ReferenceSpec& ref = sc.reference;
   ref = paper_reference(type, n);
+  if (type == control::ReferenceType::kTrajectory) {
+    read_trajectory(r, dir, *sc.model, ref);
+    r.finish();
+    (void)control::Reference(ref);  // validates: the spline within the limits
+    return;
+  }
   const bool spline = type == control::ReferenceType::kSpline;
   const bool fourier = type == control::ReferenceType::kFourier;
   if (!fourier) {
@@ -229,10 +274,47 @@ void read_estimator(YamlReader r, Scenario& sc) {
   r.finish();
 }
 
+/// The limits of the offset back onto the reference after a resume: a
+/// trajectory's own limits; otherwise the URDF's velocity, half the URDF's
+/// effort over the joint's inertia B_ii at the reference's start (what the
+/// arm can do with torque to spare), and that acceleration reached in 50 ms.
+/// Where the URDF gives no effort limit: the full velocity in a quarter of
+/// safety.rejoin_s.
+void read_rejoin_limits(YamlReader r, Scenario& sc) {
+  r.known({"velocity", "acceleration", "jerk"});
+  const int n = sc.model->nv();
+  const bool trajectory = sc.reference.type == control::ReferenceType::kTrajectory;
+  Vec v = trajectory ? sc.reference.limits.velocity : Vec(n);
+  if (!trajectory)
+    for (int i = 0; i < n; ++i) v[i] = sc.model->joint(i).limits.velocity;
+  if (!v.allFinite()) v.resize(0);  // a joint without a URDF velocity limit: the key is needed
+  v = r.per_joint("velocity", n, v, positive());
+  if (v.size() == 0)
+    throw Error(expected_found(r.where("velocity"),
+                               cat(n, " velocity limits [rad/s or m/s] (the URDF gives none for "
+                                      "every joint)"),
+                               "nothing"));
+  Vec a_default = trajectory ? sc.reference.limits.acceleration : Vec(n);
+  if (!trajectory) {
+    dynamics::Data data(*sc.model);
+    const Mat B = dynamics::crba(*sc.model, data, sc.reference.base);
+    for (int i = 0; i < n; ++i) {
+      const double effort = sc.model->joint(i).limits.effort;
+      a_default[i] = std::isfinite(effort) && B(i, i) > 0 ? 0.5 * effort / B(i, i)
+                                                          : 4.0 * v[i] / sc.safety.rejoin_s;
+    }
+  }
+  const Vec a = r.per_joint("acceleration", n, a_default, positive());
+  const Vec j = r.per_joint("jerk", n, trajectory ? sc.reference.limits.jerk : Vec(a / 0.05),
+                            positive());
+  sc.rejoin_limits = {v, a, j};
+  r.finish();
+}
+
 void read_safety(YamlReader r, Scenario& sc) {
   r.known({"enabled", "stale_ms", "sensor_stale_ms", "mode", "hold_kp", "hold_kd", "torque_rate",
            "torque_limit", "velocity_limit", "position_margin_rad", "trip_on_limits",
-           "resume_after", "rejoin_s"});
+           "resume_after", "rejoin_s", "rejoin_limits"});
   const int n = sc.model->nv();
   node::SafetyConfig& s = sc.safety;
   s.enabled = r.boolean("enabled", true);
@@ -248,6 +330,7 @@ void read_safety(YamlReader r, Scenario& sc) {
   s.trip_on_limits = r.boolean("trip_on_limits", true);
   s.resume_after = static_cast<int>(r.integer("resume_after", 10, between(1, 100000)));
   s.rejoin_s = r.number("rejoin_s", 1.0, positive());
+  read_rejoin_limits(r.child("rejoin_limits"), sc);
   r.finish();
 }
 
@@ -320,12 +403,16 @@ void check_reference_limits(const Scenario& sc, const YamlReader& top) {
   const std::string amplitude = type == ReferenceType::kFourier  ? "reference.fourier_a / fourier_b"
                                 : type == ReferenceType::kSpline ? "reference.amplitude_deg_per_s"
                                                                  : "reference.amplitude_deg";
+  const bool trajectory = type == ReferenceType::kTrajectory;
   const std::string position_keys =
-      type == ReferenceType::kSpline ? amplitude + ", reference.period_s or reference.base_deg"
-                                     : amplitude + " or reference.base_deg";
-  const std::string velocity_keys = type == ReferenceType::kSin || type == ReferenceType::kFourier
-                                        ? amplitude + " or reference.frequency_hz"
-                                        : amplitude;
+      trajectory ? cat("the waypoints in reference.file (", sc.reference.source, ")")
+      : type == ReferenceType::kSpline ? amplitude + ", reference.period_s or reference.base_deg"
+                                       : amplitude + " or reference.base_deg";
+  const std::string velocity_keys =
+      trajectory ? "reference.limits.velocity (within the URDF's) or the waypoints' times"
+      : type == ReferenceType::kSin || type == ReferenceType::kFourier
+          ? amplitude + " or reference.frequency_hz"
+          : amplitude;
   // in the joint's unit, to 4 significant digits (the limit is the URDF's, converted)
   const auto in_unit = [&](int i, double x, bool rate) {
     const bool revolute = m.joint(i).type == dynamics::JointType::kRevolute;
@@ -418,6 +505,8 @@ control::ReferenceSpec paper_reference(control::ReferenceType type, int n) {
     case control::ReferenceType::kFourier:  // no paper values: the coefficients are required
       r.frequency_hz = 0.1;
       break;
+    case control::ReferenceType::kTrajectory:  // from its file
+      break;
   }
   return r;
 }
@@ -437,7 +526,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
   read_robot(top.child("robot"), dir, sc);
   read_plant(top.child("plant"), dir, sc);
   read_uncertainty(top.child("uncertainty"), sc);
-  read_reference(top.child("reference"), sc);
+  read_reference(top.child("reference"), dir, sc);
   read_controller(top.child("controller"), sc);
   read_estimator(top.child("estimator"), sc);
   read_safety(top.child("safety"), sc);
@@ -486,7 +575,7 @@ Scenario parse_scenario(YAML::Node root, const std::string& file,
 
 // Every key of a scenario that holds a path: the one list the writers rebase.
 const std::vector<std::string>& scenario_path_keys() {
-  static const std::vector<std::string> keys = {"robot.urdf", "plant.urdf"};
+  static const std::vector<std::string> keys = {"robot.urdf", "plant.urdf", "reference.file"};
   return keys;
 }
 

@@ -53,6 +53,7 @@ control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
   cc.friction_on_rc = sc.friction_on_rc;
   cc.friction_velocity = sc.friction_velocity;
   cc.coulomb_fraction = sc.coulomb_fraction;
+  cc.rejoin = sc.rejoin_limits;
   return cc;
 }
 
@@ -62,7 +63,7 @@ node::RcNodeConfig rc_node_config(const Scenario& sc) {
 }
 
 node::McNodeConfig mc_node_config(const Scenario& sc) {
-  return {sc.placement, controller_config(sc, sc.timing.mc_period), sc.safety.rejoin_s};
+  return {sc.placement, controller_config(sc, sc.timing.mc_period)};
 }
 
 cosim::CosimConfig cosim_config(const Scenario& sc) {

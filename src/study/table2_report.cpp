@@ -271,10 +271,9 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
         md << "There the newest n^ has grown older than the watchdog's bound and the RC went to "
               "its safe state, holding its position while the reference moved on: ";
         for (std::size_t i = 0; i < safe.size(); ++i) md << (i ? "; " : "") << safe[i];
-        md << ". Each trip costs the hold and then the rejoin (safety.rejoin_s = "
-           << fmt(base.safety.rejoin_s, 1)
-           << " s, over which the offset from the arm fades out), so even a few tens of safe "
-              "periods show as a large ratio. That is the guard doing its job, not the law "
+        md << ". Each trip costs the hold and then the rejoin (the time-optimal motion of the "
+              "offset from the arm back onto the reference, within safety.rejoin_limits), so "
+              "even a few tens of safe periods show as a large ratio. That is the guard doing its job, not the law "
               "failing: the delay split tolerates in a deployment is the watchdog bound one "
               "chooses (delays beyond it are treated as a dead MC). ";
       }

@@ -95,7 +95,7 @@ TEST_F(Nodes, TheWatchdogTripsOnAStaleCommandAndResumesOnAFreshStream) {
 }
 
 TEST_F(Nodes, TheMcAnswersTheNewestSampleAndEchoesIt) {
-  McNode mc({Placement::kSplit, control(), 1.0});
+  McNode mc({Placement::kSplit, control()});
   McTick out;
   EXPECT_EQ(mc.tick(0, out), Status::kNoData);
   EXPECT_FALSE(out.send);
@@ -114,7 +114,7 @@ TEST_F(Nodes, TheMcAnswersTheNewestSampleAndEchoesIt) {
 }
 
 TEST_F(Nodes, TheMcSendsNothingThatIsNotFiniteAndCountsIt) {
-  McNode mc({Placement::kSplit, control(), 1.0});
+  McNode mc({Placement::kSplit, control()});
   McTick out;
   ASSERT_TRUE(mc.receive({1, 0, Vec3(0.1, 0.2, 0.3), Vec3(1e200, 0, 0), false}));
   EXPECT_NE(mc.tick(0, out), Status::kOk);

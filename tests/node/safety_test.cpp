@@ -84,6 +84,60 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
 
 INSTANTIATE_TEST_SUITE_P(Modes, Outage, ::testing::Values("hold", "brake"));
 
+// The rejoin after a resume moves the offset back onto the reference by the
+// time-optimal motion within safety.rejoin_limits: the error never grows
+// beyond the error at the resume by more than catching up a moving reference
+// from rest must cost (q_d'^2 / 2A at the largest |q_d'| around the resume,
+// with the jerk's ramp A^2 / 2J of velocity on top), and it is back to
+// tracking as soon as those limits allow.
+TEST(Rejoin, TheErrorGrowsOnlyByWhatCatchingUpCostsThenTracks) {
+  for (const char* placement : {"split", "central"}) {
+    SCOPED_TRACE(placement);
+    const scenario::Scenario sc = scenario({{"placement", placement},
+                                            {"duration_s", "6"},
+                                            {"safety.stale_ms", "50"},
+                                            {"network.downlink.outage_start_ms", "1500"},
+                                            {"network.downlink.outage_end_ms", "2000"}});
+    const results::RunOutcome r = study::run_scenario(sc);
+    const results::RunOutcome base = study::run_scenario(
+        scenario({{"placement", placement}, {"duration_s", "6"}}));
+    ASSERT_EQ(r.result.safety.resumes, 1u);
+    const node::RunLog& log = r.result.log;
+    const int n = log.n;
+    double resumed_at = -1;
+    for (std::size_t k = 0; k < log.rows() && resumed_at < 0; ++k)
+      if (log.t[k] > 2.0 && log.age_ms[k] >= 0 && log.age_ms[k] < 10) resumed_at = log.t[k];
+    ASSERT_GT(resumed_at, 0.0);
+    const std::size_t k0 = row_at(log, resumed_at);
+    for (int i = 0; i < n; ++i) {
+      const double V = sc.rejoin_limits.velocity[i], A = sc.rejoin_limits.acceleration[i],
+                   J = sc.rejoin_limits.jerk[i];
+      double vd = 0.0;  // the reference's largest speed over the catch-up
+      for (std::size_t k = k0; k < row_at(log, resumed_at + 0.5); ++k)
+        vd = std::max(vd, std::abs(log.qd[(k + 1) * n + i] - log.qd[k * n + i]) /
+                              (log.t[k + 1] - log.t[k]));
+      ASSERT_LE(vd, V);
+      const double at_resume = std::abs(log.qd[k0 * n + i] - log.q[k0 * n + i]);
+      const double catch_up = vd * vd / (2 * A) + vd * A / J;
+      double worst = 0.0;
+      for (std::size_t k = k0; k < log.rows(); ++k)
+        worst = std::max(worst, std::abs(log.qd[k * n + i] - log.q[k * n + i]));
+      std::cout << "[ measured ] " << placement << " joint " << i + 1 << ": |e| at the resume "
+                << at_resume * 180 / M_PI << " deg, at most " << worst * 180 / M_PI
+                << " deg after it (catching up may cost " << catch_up * 180 / M_PI << ")\n";
+      EXPECT_LE(worst, at_resume + catch_up + 0.2 * M_PI / 180) << "joint " << i + 1;
+      // tracking again half a second after the resume, as well as without the outage
+      const auto late = [&](const node::RunLog& l) {
+        double w = 0.0;
+        for (std::size_t k = row_at(l, resumed_at + 0.5); k < l.rows(); ++k)
+          w = std::max(w, std::abs(l.qd[k * n + i] - l.q[k * n + i]));
+        return w;
+      };
+      EXPECT_LE(late(log), 2.0 * late(base.result.log) + 0.05 * M_PI / 180) << "joint " << i + 1;
+    }
+  }
+}
+
 // An MC that never answers is as dead as one that stopped: the RC goes safe
 // once the bound has passed since its first period, and stays there.
 TEST(Safety, NoCommandEverIsStaleAfterTheBound) {

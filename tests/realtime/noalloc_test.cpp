@@ -161,7 +161,7 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
     node::RcNode rc({p, cfg, {}, {}});
     std::unique_ptr<node::McNode> mc;
     if (p != node::Placement::kLocal)
-      mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg, 1.0});
+      mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg});
     robot::JointMeasurement m{0, Vec::Zero(n)};
     node::RcTick rt;
     node::McTick mt;

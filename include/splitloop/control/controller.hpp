@@ -26,6 +26,7 @@
 #include "splitloop/core/time.hpp"
 #include "splitloop/dynamics/data.hpp"
 #include "splitloop/dynamics/model.hpp"
+#include "splitloop/motion/otg.hpp"
 
 namespace splitloop::control {
 
@@ -52,6 +53,10 @@ struct ControllerConfig {
   /// (0..1): an identified model's Coulomb term is the arm's, and at the
   /// reversals a full compensation overshoots (docs/controller.md).
   double coulomb_fraction = 1.0;
+  /// After a resume, the offset from the arm back onto the reference moves
+  /// within these (the time-optimal motion, docs/safety.md); empty: no
+  /// offset (the law restarts on the reference).
+  motion::Limits rejoin;
 };
 
 struct ControllerInput {
@@ -101,14 +106,18 @@ class ModelTerms {
 /// Reference + acceleration law: y for a sample taken at time t.
 class Tracker {
  public:
-  void configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt);
+  void configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt,
+                 const motion::Limits& rejoin);
   Status update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept;
   void restart() noexcept { started_ = false; }
   /// Restarts the law and rejoins the reference from (q, v) at time t: the
-  /// reference followed is q_d + o(t), with o(t) = (1 - S(tau)) (e0 + ev (t - t0)),
-  /// tau = (t - t0) / duration, S the quintic smoothstep, e0 = q - q_d(t0),
-  /// ev = v - q_d'(t0): it starts on the arm and reaches q_d after `duration`.
-  void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept;
+  /// reference followed is q_d + o(t), o the time-optimal jerk-limited motion
+  /// (splitloop::motion) from (q - q_d(t), v - q_d'(t), -q_d''(t)) to rest at
+  /// 0 within the rejoin limits: it starts on the arm, and reaches q_d as soon
+  /// as those limits allow.
+  void rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept;
+  /// The rejoin's duration [s] (0 before any, or without rejoin limits).
+  double rejoin_duration() const noexcept { return offset_.duration(); }
   const ReferenceSample& reference() const noexcept { return ref_sample_; }
   const TrackingError& error() const noexcept { return error_; }
   const AccelerationLaw& law() const noexcept { return *law_; }
@@ -119,19 +128,20 @@ class Tracker {
   ReferenceSample ref_sample_;
   TrackingError error_;
   bool started_ = false;
-  // rejoin offset (active while rejoin_until_ > t)
-  TimeNs rejoin_t0_ = 0, rejoin_until_ = 0;
-  double rejoin_T_ = 0.0;
-  Vec rejoin_e0_, rejoin_ev_;
+  // the rejoin offset o(t - offset_t0_), active while t < offset_until_
+  motion::Limits rejoin_limits_;
+  motion::Trajectory offset_;
+  motion::State offset_from_;
+  motion::Target offset_to_;
+  TimeNs offset_t0_ = 0, offset_until_ = 0;
+  Vec o_q_, o_v_, o_a_, o_j_;
 };
 
 class InverseDynamicsController {
  public:
   void configure(const ControllerConfig& config);
   Status update(const ControllerInput& in, ControllerOutput& out) noexcept;
-  void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
-    tracker_.rejoin(t, q, v, duration_s);
-  }
+  void rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept { tracker_.rejoin(t, q, v); }
   const Tracker& tracker() const noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
 
@@ -161,9 +171,7 @@ class LwBlock {
   const Tracker& tracker() const noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
   /// After a safe-state hold: the law restarts and rejoins the reference from (q, v).
-  void rejoin(TimeNs t, const Vec& q, const Vec& v, double duration_s) noexcept {
-    tracker_.rejoin(t, q, v, duration_s);
-  }
+  void rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept { tracker_.rejoin(t, q, v); }
 
  private:
   ModelTerms terms_;

@@ -5,6 +5,7 @@
 // step:   q_d = base + A H(t - t_step)
 // sin:    q_d = base + A sin(2 pi f t)
 // spline: paper eq. 19, q_d' piecewise constant +A, 0, -A, 0 over a period P
+// trajectory: through waypoints from a file (control/trajectory.hpp).
 // fourier: a finite Fourier series per joint (Swevers et al. 1997), the
 //         excitation trajectory of identification (`splitloop excite`):
 //           q_d = base + sum_l a_l / (w l) sin(w l t) - b_l / (w l) cos(w l t)
@@ -30,6 +31,7 @@
 #include "splitloop/core/names.hpp"
 #include "splitloop/core/time.hpp"
 #include "splitloop/core/types.hpp"
+#include "splitloop/control/trajectory.hpp"
 
 namespace splitloop::control {
 
@@ -41,11 +43,13 @@ struct ReferenceSample {
   Vec j;  // q_d''' [rad/s^3]
 };
 
-enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline, kFourier };
-inline constexpr Names<ReferenceType, 4> kReferenceTypeNames{{{ReferenceType::kStep, "step"},
-                                                             {ReferenceType::kSin, "sin"},
-                                                             {ReferenceType::kSpline, "spline"},
-                                                             {ReferenceType::kFourier, "fourier"}}};
+enum class ReferenceType : std::uint8_t { kStep, kSin, kSpline, kFourier, kTrajectory };
+inline constexpr Names<ReferenceType, 5> kReferenceTypeNames{
+    {{ReferenceType::kStep, "step"},
+     {ReferenceType::kSin, "sin"},
+     {ReferenceType::kSpline, "spline"},
+     {ReferenceType::kFourier, "fourier"},
+     {ReferenceType::kTrajectory, "trajectory"}}};
 
 struct ReferenceSpec {
   ReferenceType type = ReferenceType::kSin;
@@ -58,6 +62,12 @@ struct ReferenceSpec {
   /// fourier: L harmonics of frequency_hz per joint; a and b row-major n x L [rad/s].
   int harmonics = 0;
   std::vector<double> fourier_a, fourier_b;
+  /// trajectory (control/trajectory.hpp): waypoints row-major (count x n)
+  /// [rad or m], their times [s] (empty: time-parametrised under the limits),
+  /// the limits, and where they came from (named in errors).
+  std::vector<double> waypoints, waypoint_times;
+  WaypointLimits limits;
+  std::string source;
 };
 
 /// Evaluates a reference at any time: noexcept and allocation-free.
@@ -72,6 +82,7 @@ class Reference {
 
  private:
   ReferenceSpec spec_;
+  std::shared_ptr<const JerkTable> table_;  // trajectory: built once, shared by copies
 };
 
 /// One scalar quintic "smoothstep" S(x) = 6x^5 - 15x^4 + 10x^3 on [0, 1]

@@ -81,7 +81,9 @@ struct SafetyConfig {
   /// counted (false: for experiments that measure a controller past them).
   bool trip_on_limits = true;
   int resume_after = 10;  // fresh commands (and good readings) in a row that end a stale trip
-  double rejoin_s = 1.0;  // after a resume, blend from the arm back onto the reference [s]
+  /// after a resume: the time the offset from the arm back onto the
+  /// reference should take at most; it sets the default rejoin limits [s]
+  double rejoin_s = 1.0;
 };
 
 struct RcNodeConfig {
@@ -214,8 +216,7 @@ class RcNode {
 
 struct McNodeConfig {
   Placement placement = Placement::kSplit;  // central or split
-  control::ControllerConfig control;
-  double rejoin_s = 1.0;  // central: while the RC is safe, its law restarts from the RC's q
+  control::ControllerConfig control;  // its rejoin limits: central, after the RC was safe
 };
 
 /// Counters the MC node keeps itself.

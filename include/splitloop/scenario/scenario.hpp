@@ -67,6 +67,10 @@ struct Scenario {
   double coulomb_fraction = 1.0;
   control::EstimatorSpec estimator;
   node::SafetyConfig safety;
+  /// `safety.rejoin_limits`: the offset back onto the reference after a resume
+  /// moves within these (defaults from the reference's limits or the URDF's
+  /// velocity and safety.rejoin_s; docs/safety.md).
+  motion::Limits rejoin_limits;
 
   node::Placement placement = node::Placement::kSplit;
   cosim::Timing timing;        // networked placements
