@@ -17,6 +17,10 @@ add_executable(identification_bench identification_bench.cpp)
 target_link_libraries(identification_bench PRIVATE splitloop::study splitloop::deploy splitloop_bench_support
                                                    splitloop_warnings)
 
+add_executable(admission_bench admission_bench.cpp)
+target_link_libraries(admission_bench PRIVATE splitloop::net splitloop_warnings)
+target_include_directories(admission_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_executable(hostile_bench hostile_bench.cpp)
 target_link_libraries(hostile_bench PRIVATE splitloop::study splitloop::deploy splitloop_warnings)
 target_include_directories(hostile_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -26,6 +30,9 @@ if(SPLITLOOP_BUILD_TESTS)
   add_test(NAME bench_smoke.net_bench COMMAND net_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
   set_tests_properties(bench_smoke.net_bench PROPERTIES
     PASS_REGULAR_EXPRESSION "codec_mac/sample +[0-9.]+ +[0-9.]+ +[0-9.]+x")
+  add_test(NAME bench_smoke.admission_bench COMMAND admission_bench --quick)
+  set_tests_properties(bench_smoke.admission_bench PROPERTIES
+    PASS_REGULAR_EXPRESSION "now: exact keys, 8-way LRU +300 / 300")
   add_test(NAME bench_smoke.hostile_bench COMMAND hostile_bench --quick)
   set_tests_properties(bench_smoke.hostile_bench PROPERTIES RUN_SERIAL TRUE
     PASS_REGULAR_EXPRESSION "accepted beyond them: 0;")

@@ -58,6 +58,7 @@ splitloop_test(tuning_tests
 
 splitloop_test(net_tests
   SOURCES net/channel_test.cpp net/wire_test.cpp net/message_types_test.cpp net/steering_test.cpp net/key_file_test.cpp
+          net/admission_test.cpp
   LIBS splitloop::net)
 
 splitloop_test(rt_tests

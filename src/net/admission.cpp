@@ -47,28 +47,45 @@ bool CookieJar::valid(const CookieBytes& cookie, std::uint32_t robot_id, const N
   return false;
 }
 
-SourceLimiter::SourceLimiter(double rate, double burst) noexcept : rate_(rate), burst_(burst) {
+SourceLimiter::SourceLimiter(double rate, double burst)
+    : rate_(rate), burst_(burst), table_(kSets * kWays) {
   if (sodium_init() < 0) std::abort();  // no randomness: nothing here can be safe
   randombytes_buf(hash_key_.data(), hash_key_.size());
 }
 
 bool SourceLimiter::allow(const Endpoint& from, std::uint32_t robot_id, TimeNs now) noexcept {
-  std::array<std::uint8_t, Endpoint::kMaxBytes + 4> key{};
-  const std::size_t len =
+  std::array<std::uint8_t, kKeyBytes> key{};
+  const std::size_t addr =
       from.bytes(std::span<std::uint8_t, Endpoint::kMaxBytes>(key.data(), Endpoint::kMaxBytes));
   for (int i = 0; i < 4; ++i)
-    key[len + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(robot_id >> (8 * i));
+    key[addr + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(robot_id >> (8 * i));
+  const auto len = static_cast<std::uint8_t>(addr + 4);
   std::uint64_t h = 0;
-  crypto_shorthash(reinterpret_cast<unsigned char*>(&h), key.data(), len + 4, hash_key_.data());
-  Bucket& b = buckets_[h % kBuckets];
-  if (!b.used) {
-    b = {burst_, now, true};
-  } else {
-    b.tokens = std::min(burst_, b.tokens + rate_ * to_seconds(std::max<TimeNs>(0, now - b.last)));
-    b.last = now;
+  crypto_shorthash(reinterpret_cast<unsigned char*>(&h), key.data(), len, hash_key_.data());
+  Entry* set = &table_[(h % kSets) * kWays];
+  Entry* entry = nullptr;
+  for (std::size_t w = 0; w < kWays && !entry; ++w)
+    if (set[w].len == len && std::memcmp(set[w].key.data(), key.data(), len) == 0) entry = &set[w];
+  if (entry) {
+    entry->tokens =
+        std::min(burst_, entry->tokens + rate_ * to_seconds(std::max<TimeNs>(0, now - entry->last)));
+  } else {  // a free place, else the least recently used source's: with a full budget
+    entry = set;
+    for (std::size_t w = 0; w < kWays; ++w) {
+      if (set[w].len == 0) {
+        entry = &set[w];
+        break;
+      }
+      if (set[w].last < entry->last) entry = &set[w];
+    }
+    if (entry->len != 0) ++evictions_;
+    entry->key = key;
+    entry->len = len;
+    entry->tokens = burst_;
   }
-  if (b.tokens < 1.0) return false;
-  b.tokens -= 1.0;
+  entry->last = now;
+  if (entry->tokens < 1.0) return false;
+  entry->tokens -= 1.0;
   return true;
 }
 

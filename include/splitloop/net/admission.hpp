@@ -15,15 +15,25 @@
 // for its own address in the last two seconds.
 //
 // Answers (COOKIE, REJECT, WELCOME) are rate limited per source address and
-// robot (token buckets in a fixed table, indexed by a keyed hash so that no
-// one can aim at another's bucket), so the MC never reflects a flood at full
-// rate, while a flood from one address leaves every other address's budget
-// intact, and one RC process driving a fleet gets a budget per robot.
+// robot, so the MC never reflects a flood at full rate, while every other
+// (address, robot) keeps its own budget, and one RC process driving a fleet
+// gets a budget per robot. The budgets are token buckets in a fixed table
+// (bounded memory, whatever the number of senders), each under its exact
+// key: two sources never share one, whoever chose the addresses. The table
+// is set-associative (a keyed hash picks a set of 8, so no one can aim at a
+// set); a source not in its set takes a free place or the least recently
+// used one, with a full budget. So a flood from many addresses (10^4, or
+// spoofed ones) can at worst push a source out of the table, which then
+// starts again with a full budget: it can never leave a legitimate source
+// without an answer. (What a spoofed flood can make the MC reflect at one
+// victim address is bounded by its budget each time the flood pushes it out:
+// a COOKIE is no larger than the HELLO that asked for it; docs/wire-protocol.md.)
 //
 // Everything here is allocation-free after construction and noexcept.
 
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include "splitloop/core/time.hpp"
 #include "splitloop/net/udp.hpp"
@@ -52,22 +62,29 @@ class CookieJar {
 
 class SourceLimiter {
  public:
+  static constexpr std::size_t kSets = 2048, kWays = 8;  // 16384 sources remembered
   /// `rate` answers per second per source and robot, in bursts of up to `burst`.
-  SourceLimiter(double rate, double burst) noexcept;
+  /// Allocates its table (about 0.6 MB) once.
+  SourceLimiter(double rate, double burst);
   /// Takes one answer from the budget of (`from`, `robot_id`) at monotonic
   /// time `now` [ns]; false if it has none left.
   bool allow(const Endpoint& from, std::uint32_t robot_id, TimeNs now) noexcept;
+  /// Sources pushed out of the table to make room for another (each came
+  /// back, if it did, with a full budget).
+  std::uint64_t evictions() const noexcept { return evictions_; }
 
  private:
-  static constexpr std::size_t kBuckets = 4096;
-  struct Bucket {
+  static constexpr std::size_t kKeyBytes = Endpoint::kMaxBytes + 4;
+  struct Entry {
+    std::array<std::uint8_t, kKeyBytes> key{};  // the address bytes, then the robot id
+    std::uint8_t len = 0;                        // 0: free
     double tokens = 0.0;
     TimeNs last = 0;
-    bool used = false;
   };
   double rate_, burst_;
   std::array<std::uint8_t, 16> hash_key_{};
-  std::array<Bucket, kBuckets> buckets_{};
+  std::vector<Entry> table_;  // kSets * kWays, sized once
+  std::uint64_t evictions_ = 0;
 };
 
 }  // namespace splitloop::net
