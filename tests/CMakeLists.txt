@@ -61,6 +61,10 @@ splitloop_test(net_tests
           net/admission_test.cpp
   LIBS splitloop::net)
 
+splitloop_test(link_tests
+  SOURCES link/handover_test.cpp
+  LIBS splitloop::link)
+
 splitloop_test(rt_tests
   SOURCES rt/periodic_test.cpp
   LIBS splitloop::rt)
@@ -148,3 +152,9 @@ add_test(NAME python.plan_lp
                  ${CMAKE_CURRENT_SOURCE_DIR}/motion/test_plan_lp.py)
 set_tests_properties(python.plan_lp PROPERTIES
   ENVIRONMENT "SPLITLOOP_BIN=$<TARGET_FILE:splitloop>" TIMEOUT 600)
+
+# The RC's handshake, session and hand-over, model-checked exhaustively (spin)
+add_test(NAME model.handover COMMAND ${PROJECT_SOURCE_DIR}/scripts/model-check
+                                     ${PROJECT_SOURCE_DIR}/docs/handover.pml)
+set_tests_properties(model.handover PROPERTIES TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "states explored, 0 errors")

@@ -47,8 +47,8 @@ bool CookieJar::valid(const CookieBytes& cookie, std::uint32_t robot_id, const N
   return false;
 }
 
-SourceLimiter::SourceLimiter(double rate, double burst)
-    : rate_(rate), burst_(burst), table_(kSets * kWays) {
+SourceLimiter::SourceLimiter(double rate, double burst, std::size_t sets)
+    : rate_(rate), burst_(burst), sets_(std::max<std::size_t>(sets, 1)), table_(sets_ * kWays) {
   if (sodium_init() < 0) std::abort();  // no randomness: nothing here can be safe
   randombytes_buf(hash_key_.data(), hash_key_.size());
 }
@@ -62,7 +62,7 @@ bool SourceLimiter::allow(const Endpoint& from, std::uint32_t robot_id, TimeNs n
   const auto len = static_cast<std::uint8_t>(addr + 4);
   std::uint64_t h = 0;
   crypto_shorthash(reinterpret_cast<unsigned char*>(&h), key.data(), len, hash_key_.data());
-  Entry* set = &table_[(h % kSets) * kWays];
+  Entry* set = &table_[(h % sets_) * kWays];
   Entry* entry = nullptr;
   for (std::size_t w = 0; w < kWays && !entry; ++w)
     if (set[w].len == len && std::memcmp(set[w].key.data(), key.data(), len) == 0) entry = &set[w];

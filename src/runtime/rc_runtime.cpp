@@ -9,14 +9,13 @@ namespace {
 enum class Phase : std::uint8_t { kConnecting, kRunning, kDone, kFailed };
 
 constexpr std::size_t kRttRing = 4096;
-constexpr std::size_t kHandovers = 64;  // kept per robot (allocated before the run)
 
 }  // namespace
 
 struct RcRuntime::Robot {
   RcRobotSetup setup;
   node::RcNode node;
-  link::RcLink link;
+  link::RcConnection conn;  // the link and the hand-over between the MCs
   Sender* sender;  // the uplink (direct, or through its impairment)
   control::Reference reference;
   RcRobotResult result;
@@ -28,13 +27,10 @@ struct RcRuntime::Robot {
 
   // the MCs: [0] the primary, [1] the standby (invalid: none)
   std::array<net::Endpoint, 2> mcs;
-  int session_mc = 0;  // where samples go: the MC of the open session
-  int hello_mc = 0;    // where HELLOs go: the MC of this handshake attempt
-  int attempt_hellos = 0;
-  bool handing_over = false;
-  TimeNs handover_started = 0;  // monotonic
-  TimeNs last_command = -1;     // monotonic: the last command accepted (or the session's start)
   bool standby() const noexcept { return mcs[1].valid(); }
+  int mc_index(const net::Endpoint& from) const noexcept {
+    return standby() && from == mcs[1] ? 1 : from == mcs[0] ? 0 : -1;
+  }
 
   // buffers
   std::array<std::uint8_t, net::kMaxDatagram> out{}, reply{};
@@ -50,15 +46,15 @@ struct RcRuntime::Robot {
   Robot(RcRobotSetup s, const RcRuntimeConfig& c, Sender& snd)
       : setup(std::move(s)),
         node(setup.node),
-        link({setup.robot_id, setup.identified->nv(), setup.node.placement,
-              static_cast<std::uint32_t>(c.period / kNsPerUs), setup.psk, c.hello_interval}),
+        conn({setup.robot_id, setup.identified->nv(), setup.node.placement,
+              static_cast<std::uint32_t>(c.period / kNsPerUs), setup.psk, c.hello_interval},
+             setup.standby.valid(), c.handover_after),
         sender(&snd),
         reference(setup.reference),
         recorder(result.run, setup.identified->nv(),
                  c.log ? static_cast<std::size_t>(c.duration / c.period) + 2 : 0,
                  static_cast<std::size_t>(c.duration / c.period) + 2) {
     result.robot_id = setup.robot_id;
-    result.handovers.reserve(kHandovers);
     meas.q = Vec::Zero(setup.identified->nv());
     mcs = {setup.mc, setup.standby};
   }
@@ -87,12 +83,12 @@ RcRuntime::RcRuntime(RcRuntimeConfig config)
 void RcRuntime::publish(std::size_t i, bool loop) noexcept {
   const Robot& r = *robots_[i];
   RcRobotLive& l = live_->robots[i];
-  const link::RcLinkCounters& c = r.link.counters();
+  const link::RcLinkCounters& c = r.conn.link().counters();
   l.received.publish(c.received);
   l.samples_sent.set(r.result.samples_sent);
   l.hellos_sent.set(c.hellos_sent);
   l.sessions.set(c.sessions);
-  l.handovers.set(r.result.handovers.size());
+  l.handovers.set(r.conn.handover().records().size());
   l.safe_entries.set(r.node.safety().trips);
   l.resumes.set(r.node.safety().resumes);
   l.safe.set(r.node.safe() ? 1 : 0);
@@ -118,19 +114,12 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
     return;
   }
   const TimeNs now = rt::now();
-  std::size_t reply = 0;
-  switch (r.link.on_datagram(d, h, e, now, r.command_in, r.reply, reply)) {
+  const link::RcConnection::Received got =
+      r.conn.on_datagram(d, h, e, r.mc_index(from), now, r.command_in, r.reply);
+  switch (got.event) {
     case link::RcLink::Event::kCommand: {
       (r.node.receive(r.command_in) ? r.result.run.downlink.delivered
                                     : r.result.run.downlink.stale)++;
-      r.last_command = now;
-      if (!r.result.handovers.empty()) {
-        Handover& last = r.result.handovers.back();
-        if (r.handing_over) last.cancelled = true;  // the session's MC answers again
-        if (last.session >= 0 && last.first_command < 0)
-          last.first_command = now - r.handover_started;
-      }
-      r.handing_over = false;
       // round trip of the sample this answers (kernel arrival - our send)
       const std::size_t slot = r.command_in.sample_seq % kRttRing;
       if (arrival > 0 && r.rtt_seq[slot] == r.command_in.sample_seq)
@@ -144,14 +133,6 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
         r.node.continue_session();
       else
         r.node.begin_session();
-      // samples go to the MC that opened it (one of the two configured; a
-      // WELCOME is bound to our nonce, so it came from an MC holding the key)
-      r.session_mc = from == r.mcs[1] && r.standby() ? 1 : from == r.mcs[0] ? 0 : r.hello_mc;
-      r.attempt_hellos = 0;
-      r.last_command = now;
-      if (!r.result.handovers.empty() && r.result.handovers.back().session < 0)
-        r.result.handovers.back().session = now - r.handover_started;
-      r.handing_over = false;
       r.rtt_seq.fill(0);  // sample numbers start again
       if (r.phase == Phase::kConnecting) {
         r.phase = Phase::kRunning;
@@ -164,32 +145,20 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
     case link::RcLink::Event::kNone:
       break;
   }
-  if (reply > 0) transport_.send(*r.sender, {r.reply.data(), reply}, r.mcs[r.hello_mc], now);
+  if (got.reply > 0) transport_.send(*r.sender, {r.reply.data(), got.reply}, r.mcs[got.reply_to], now);
 }
 
 void RcRuntime::handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept {
-  if (r.standby() && r.phase == Phase::kRunning && !r.handing_over && !r.node.safe() &&
-      r.last_command >= 0 && mono - r.last_command > config_.handover_after) {
-    // the session's MC went quiet: open one with the other MC now
-    r.handing_over = true;
-    r.handover_started = mono;
-    r.hello_mc = 1 - r.session_mc;
-    r.attempt_hellos = 0;
-    r.link.restart_handshake();
-    if (r.result.handovers.size() < r.result.handovers.capacity())
-      r.result.handovers.push_back(
-          {deadline - r.t0, mono - r.last_command, -1, -1, r.hello_mc == 1, false});
-  }
   // HELLO while connecting, handing over, and again while safe because
   // commands went stale (the MC may have restarted; a limit trip is not the
   // network's doing)
+  int to = 0;
   const bool want_hello =
-      r.phase == Phase::kConnecting || r.handing_over || r.node.safe_reason() == node::SafeReason::kStale;
-  if (const std::size_t len = r.link.hello(mono, want_hello, r.out); len > 0) {
-    // an attempt that went unanswered tries the other MC next
-    if (r.standby() && r.attempt_hellos++ > 0) r.hello_mc = 1 - r.hello_mc;
-    transport_.send(*r.sender, {r.out.data(), len}, r.mcs[r.hello_mc], mono);
-  }
+      r.phase == Phase::kConnecting || r.node.safe_reason() == node::SafeReason::kStale;
+  if (const std::size_t len = r.conn.period(mono, deadline - r.t0, r.phase == Phase::kRunning,
+                                            r.node.safe(), want_hello, r.out, to);
+      len > 0)
+    transport_.send(*r.sender, {r.out.data(), len}, r.mcs[to], mono);
 }
 
 void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
@@ -217,12 +186,13 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   r.recorder.rc_period(t, r.tick);
   if (r.tick.send) {
     const TimeNs now = rt::now();
-    const std::size_t len = r.link.encode_sample(r.tick.sample, now, r.out);
+    int to = 0;
+    const std::size_t len = r.conn.encode_sample(r.tick.sample, now, r.out, to);
     if (len > 0) {
       const std::size_t slot = r.tick.sample.seq % kRttRing;
       r.rtt_seq[slot] = r.tick.sample.seq;
       r.rtt_sent[slot] = rt::realtime_now();
-      transport_.send(*r.sender, {r.out.data(), len}, r.mcs[r.session_mc], now);
+      transport_.send(*r.sender, {r.out.data(), len}, r.mcs[to], now);
       ++r.result.samples_sent;
       ++r.result.run.uplink.sent;
     }
@@ -318,7 +288,8 @@ RcRunResult RcRuntime::finish() {
   for (auto& rp : robots_) {
     Robot& r = *rp;
     r.recorder.finish(r.node, nullptr, r.setup.truth ? &r.setup.truth->counters() : nullptr);
-    r.result.link = r.link.counters();
+    r.result.link = r.conn.link().counters();
+    r.result.handovers = r.conn.handover().records();
     r.result.link.received.late = r.late;
     r.result.injected_losses = r.sender->injected_losses();
     r.result.send_failures = r.sender->send_failures();
@@ -327,16 +298,16 @@ RcRunResult RcRuntime::finish() {
     // what the handshake heard but could not trust matters when it never
     // completed, or when the robot ended asking for a new session
     if (r.timed_out || r.node.safe_reason() == node::SafeReason::kStale)
-      r.result.diagnosis = r.link.diagnosis();
+      r.result.diagnosis = r.conn.link().diagnosis();
     const std::uint32_t id = r.setup.robot_id;
     if (r.timed_out)
       r.result.failure = cat(
           "robot ", id, ": no WELCOME from the MC at ", r.setup.mc.text(),
           r.setup.standby.valid() ? " or its standby at " + r.setup.standby.text() : "", " within ",
-          config_.handshake_timeout / kNsPerMs, " ms (", r.link.counters().hellos_sent,
+          config_.handshake_timeout / kNsPerMs, " ms (", r.conn.link().counters().hellos_sent,
           " HELLOs sent)", r.result.diagnosis.empty() ? "" : "; " + r.result.diagnosis);
     else if (r.phase == Phase::kFailed)
-      r.result.failure = r.link.failure();
+      r.result.failure = r.conn.link().failure();
     else if (r.phase == Phase::kConnecting)
       r.result.failure = cat("robot ", id, ": stopped before a session began");
     if (r.phase == Phase::kFailed || (r.phase != Phase::kDone && !stop_.load())) out.ok = false;

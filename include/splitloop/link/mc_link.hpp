@@ -33,9 +33,10 @@ struct McLinkConfig {
 
 /// What the MC does with handshakes from strangers, shared by every robot it serves.
 struct Admission {
+  /// `sets`: of the answer budgets' table (net::SourceLimiter; a test's few sources need few)
+  explicit Admission(std::size_t sets = net::SourceLimiter::kSets) : answers(20.0, 20.0, sets) {}
   net::CookieJar cookies;
-  net::SourceLimiter answers{20.0,
-                             20.0};  // per source address and robot: 20 answers/s, bursts of 20
+  net::SourceLimiter answers;  // per source address and robot: 20 answers/s, bursts of 20
 };
 
 struct McLinkCounters {

@@ -68,6 +68,14 @@ class RcLink {
     hello_sent_ = false;
   }
 
+  /// Gives up the handshake under way (a hand-over cancelled): a fresh nonce
+  /// and no HELLO due, so that a COOKIE or WELCOME answering the old one is
+  /// ignored; the open session stays.
+  void abandon_handshake() noexcept {
+    new_nonce();
+    hello_sent_ = true;
+  }
+
   bool connected() const noexcept { return session_.open(); }
   /// The current session (id, key, window): for diagnostics, tests and fuzzers.
   const Session& session() const noexcept { return session_; }

@@ -64,8 +64,8 @@ class SourceLimiter {
  public:
   static constexpr std::size_t kSets = 2048, kWays = 8;  // 16384 sources remembered
   /// `rate` answers per second per source and robot, in bursts of up to `burst`.
-  /// Allocates its table (about 0.6 MB) once.
-  SourceLimiter(double rate, double burst);
+  /// Allocates its table (`sets` of kWays: about 0.6 MB by default) once.
+  SourceLimiter(double rate, double burst, std::size_t sets = kSets);
   /// Takes one answer from the budget of (`from`, `robot_id`) at monotonic
   /// time `now` [ns]; false if it has none left.
   bool allow(const Endpoint& from, std::uint32_t robot_id, TimeNs now) noexcept;
@@ -83,7 +83,8 @@ class SourceLimiter {
   };
   double rate_, burst_;
   std::array<std::uint8_t, 16> hash_key_{};
-  std::vector<Entry> table_;  // kSets * kWays, sized once
+  std::size_t sets_;
+  std::vector<Entry> table_;  // sets_ * kWays, sized once
   std::uint64_t evictions_ = 0;
 };
 

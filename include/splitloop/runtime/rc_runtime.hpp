@@ -30,7 +30,7 @@
 
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/node/nodes.hpp"
-#include "splitloop/link/rc_link.hpp"
+#include "splitloop/link/rc_connection.hpp"
 #include "splitloop/node/run_record.hpp"
 #include "splitloop/runtime/telemetry.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
@@ -68,14 +68,8 @@ struct RcRuntimeConfig {
 };
 
 /// One hand-over from the MC of the session to the other one.
-struct Handover {
-  TimeNs t = 0;               // experiment clock: when the RC gave up on its MC
-  TimeNs quiet = 0;           // how long no command had come then
-  TimeNs session = -1;        // after t: the other MC's WELCOME (-1: none came)
-  TimeNs first_command = -1;  // after t: its first command accepted (-1: none)
-  bool to_standby = true;     // false: back to the primary
-  bool cancelled = false;     // the session's MC answered again before the other's WELCOME
-};
+/// One hand-over (link/handover.hpp writes them).
+using Handover = link::HandoverRecord;
 
 struct RcRobotResult {
   std::uint32_t robot_id = 0;
