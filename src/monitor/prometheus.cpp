@@ -109,7 +109,7 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
            [&](const Exposition::Emit& emit) {
              each_receive([&](const std::string& l, const runtime::LiveReceive& c) {
                emit(l + ",fate=\"accepted\"", static_cast<double>(c.accepted.get()));
-               emit(l + ",fate=\"handshake\"", static_cast<double>(c.handshakes.get()));
+               emit(l + ",fate=\"handshakes\"", static_cast<double>(c.handshakes.get()));
                emit(l + ",fate=\"late\"", static_cast<double>(c.late.get()));
                emit(l + ",fate=\"refused\"", static_cast<double>(c.refused_total()));
              });
@@ -195,7 +195,7 @@ const Family<Mc> kMcFamilies[] = {
     {"stale_samples_total", "counter", "Samples accepted but older than the newest held.",
      &Mc::stale_samples},
     {"commands_sent_total", "counter", "Commands (model terms, torques) sent.", &Mc::commands_sent},
-    {"law_faults_total", "counter", "Samples whose command was not finite.", &Mc::law_faults},
+    {"nonfinite_outputs_total", "counter", "Samples whose command was not finite (mc.json: nonfinite_outputs).", &Mc::law_faults},
     {"sessions_total", "counter", "Sessions activated.", &Mc::sessions},
     {"sessions_expired_total", "counter",
      "Sessions closed after session_timeout_s without a valid sample.", &Mc::sessions_expired},

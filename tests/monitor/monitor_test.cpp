@@ -48,7 +48,7 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
   const test::Exposition e(prometheus_text(live));
   for (const auto& err : e.errors) ADD_FAILURE() << err;
   EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_received_total{robot="7",fate="accepted"})"), 42);
-  EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_received_total{robot="7",fate="handshake"})"), 2);
+  EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_received_total{robot="7",fate="handshakes"})"), 2);
   EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_received_total{robot="7",fate="refused"})"), 8);
   EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_refused_total{robot="7",reason="bad-flags"})"), 3);
   EXPECT_EQ(e.at(R"(splitloop_mc_datagrams_refused_total{robot="7",reason="wrong_type"})"), 5);
