@@ -308,7 +308,16 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
           expected_found(cat("tune: joint ", i + 1, "'s range of G_ii = (B^-1 B^)_ii"),
                          cat("G1 > 0 and alpha* < 3 G1 / G2 (alpha* = ", p.alpha_star, ")"),
                          cat("G1 = ", res.g_min[i], ", G2 = ", res.g_max[i],
-                             ": the model is too far from the robot for the SOSM's condition")));
+                             ": the stated error box is too large for joint ", i + 1,
+                             "'s link (not necessarily the model: the box is what tune assumes); "
+                             "the spread of G_ii grows with the box, and the condition needs "
+                             "(G2 - G1) / (G2 + G1) < (3 - alpha*) / (3 + alpha*) = ",
+                             (3 - p.alpha_star) / (3 + p.alpha_star), ", here ",
+                             (res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i]),
+                             ": a box about ",
+                             (3 - p.alpha_star) / (3 + p.alpha_star) /
+                                 ((res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i])),
+                             " times this one would pass (identify the arm, then --model-error-from)")));
   }
   const auto solve = [&](double factor) {
     const Mat mkc = (factor * k).asDiagonal() * res.coupling;

@@ -75,7 +75,17 @@ double oldest_command_ms(const node::RunLog& log, double from, double to) {
 /// state lived on the primary; split: none, the law runs on the RC).
 void expect_one_clean_handover(const HandoverRun& r, const char* fault,
                                double law_restart_deg = 0) {
-  ASSERT_EQ(r.rc["handovers"].size(), 1u) << r.rc.dump(2);
+  // one hand-over to the standby; a VM stall of the standby's loop beyond
+  // handover_after may start another later, which its answer cancels: the
+  // session never moves then (the property of docs/safety.md), so it is
+  // accepted, cancelled, and said
+  ASSERT_GE(r.rc["handovers"].size(), 1u) << r.rc.dump(2);
+  for (std::size_t k = 1; k < r.rc["handovers"].size(); ++k) {
+    const auto& later = r.rc["handovers"][k];
+    std::cout << "[ measured ] a later hand-over (a stall): " << later.dump() << "\n";
+    EXPECT_TRUE(later["cancelled"].get<bool>()) << later.dump();
+    EXPECT_TRUE(later["session_ms"].is_null()) << later.dump();
+  }
   const auto& h = r.rc["handovers"][0];
   EXPECT_EQ(h["to"], "standby");
   ASSERT_FALSE(h["session_ms"].is_null()) << h.dump();
