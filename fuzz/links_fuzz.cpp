@@ -30,7 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return k;
   }();
   static const net::MacKey hello = net::hello_key(psk, 1);
-  link::Admission admission;
+  link::Admission admission{4};  // a small budget table: one source here, a fresh one per input
   link::McLink mc({1, 3, node::Placement::kSplit, 1000, psk, 5 * kNsPerS});
   link::RcLink rc({1, 3, node::Placement::kSplit, 1000, psk, 100 * kNsPerMs});
   const net::Endpoint from = net::resolve("127.0.0.1:4000");

@@ -158,3 +158,12 @@ add_test(NAME model.handover COMMAND ${PROJECT_SOURCE_DIR}/scripts/model-check
                                      ${PROJECT_SOURCE_DIR}/docs/handover.pml)
 set_tests_properties(model.handover PROPERTIES TIMEOUT 600
   PASS_REGULAR_EXPRESSION "states explored, 0 errors")
+
+# the Python bindings against the C++ they wrap (through the program)
+if(SPLITLOOP_WITH_PYTHON)
+  add_test(NAME python.bindings
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bindings.py)
+  set_tests_properties(python.bindings PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${SPLITLOOP_PYTHON_DIR};SPLITLOOP_BIN=$<TARGET_FILE:splitloop>;SPLITLOOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -1,0 +1,216 @@
+// splitloop's Python bindings (docs/python.md): the dynamics and the motion
+// generator, numpy in and out. Arrays must be float64 and of the joint count:
+// anything else raises ValueError naming what was expected and found.
+// splitloop::Error becomes RuntimeError with the C++ message.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <string>
+
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
+#include "splitloop/dynamics/data.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/motion/otg.hpp"
+
+namespace py = pybind11;
+namespace sl = splitloop;
+
+namespace {
+
+/// A float64 vector of n values from Python, or ValueError.
+sl::Vec vec(const py::handle& obj, int n, const char* what) {
+  if (!py::isinstance<py::array>(obj))
+    throw py::value_error(sl::cat(what, ": expected a numpy float64 array of ", n,
+                                  " values, found ", std::string(py::str(py::type::of(obj)))));
+  const py::array a = py::reinterpret_borrow<py::array>(obj);
+  if (!a.dtype().is(py::dtype::of<double>()))
+    throw py::value_error(sl::cat(what, ": expected dtype float64, found ",
+                                  std::string(py::str(a.dtype()))));
+  if (a.ndim() != 1 || a.shape(0) != n)
+    throw py::value_error(sl::cat(what, ": expected shape (", n, ",), found ",
+                                  std::string(py::str(py::cast(std::vector<py::ssize_t>(
+                                      a.shape(), a.shape() + a.ndim()))))));
+  sl::Vec out(n);
+  const auto r = a.unchecked<double, 1>();
+  for (int i = 0; i < n; ++i) out[i] = r(i);
+  return out;
+}
+
+py::array_t<double> array(const sl::Vec& v) {
+  py::array_t<double> out(v.size());
+  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+  return out;
+}
+
+py::array_t<double> array(const sl::Mat& m) {
+  py::array_t<double> out({m.rows(), m.cols()});
+  auto w = out.mutable_unchecked<2>();
+  for (int r = 0; r < m.rows(); ++r)
+    for (int c = 0; c < m.cols(); ++c) w(r, c) = m(r, c);
+  return out;
+}
+
+void check_data(const sl::dynamics::Model& m, const sl::dynamics::Data& d) {
+  if (d.nv != m.nv())
+    throw py::value_error(sl::cat("data: expected a Data of this model (", m.nv(),
+                                  " joints), found one of ", d.nv));
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_splitloop, mod) {
+  mod.doc() = "splitloop: robot dynamics and time-optimal motion (docs/python.md)";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const sl::Error& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+
+  namespace dyn = sl::dynamics;
+  py::class_<dyn::Model, std::shared_ptr<dyn::Model>>(mod, "Model",
+                                                      "A serial arm's dynamic model (from a URDF).")
+      .def_property_readonly("nv", &dyn::Model::nv, "the number of joints")
+      .def_property_readonly("name", &dyn::Model::name)
+      .def_property_readonly(
+          "joint_names",
+          [](const dyn::Model& m) {
+            std::vector<std::string> out;
+            for (int i = 0; i < m.nv(); ++i) out.push_back(m.joint(i).name);
+            return out;
+          },
+          "the joints' names, in order")
+      .def_property_readonly(
+          "limits",
+          [](const dyn::Model& m) {
+            py::dict out;
+            std::vector<double> lo, hi, v, e;
+            for (int i = 0; i < m.nv(); ++i) {
+              const auto& l = m.joint(i).limits;
+              lo.push_back(l.lower);
+              hi.push_back(l.upper);
+              v.push_back(l.velocity);
+              e.push_back(l.effort);
+            }
+            out["lower"] = py::array_t<double>(lo.size(), lo.data());
+            out["upper"] = py::array_t<double>(hi.size(), hi.data());
+            out["velocity"] = py::array_t<double>(v.size(), v.data());
+            out["effort"] = py::array_t<double>(e.size(), e.data());
+            return out;
+          },
+          "per joint: lower, upper [rad or m], velocity, effort (inf where the URDF gives none)")
+      .def("__repr__", [](const dyn::Model& m) {
+        return sl::cat("<splitloop.Model '", m.name(), "', ", m.nv(), " joints>");
+      });
+
+  mod.def(
+      "load_urdf",
+      [](const std::string& path) { return std::make_shared<dyn::Model>(dyn::load_urdf(path)); },
+      py::arg("path"), "Loads a serial arm from a URDF file (RuntimeError naming what is wrong).");
+
+  py::class_<dyn::Data>(mod, "Data", "The workspace of the algorithms for one model.")
+      .def(py::init<const dyn::Model&>(), py::arg("model"))
+      .def_property_readonly("nv", [](const dyn::Data& d) { return d.nv; })
+      .def_property_readonly("tau", [](const dyn::Data& d) { return array(d.tau); })
+      .def_property_readonly("g", [](const dyn::Data& d) { return array(d.g); })
+      .def_property_readonly("n", [](const dyn::Data& d) { return array(d.n); })
+      .def_property_readonly("qdd", [](const dyn::Data& d) { return array(d.qdd); })
+      .def_property_readonly("B", [](const dyn::Data& d) { return array(d.B); });
+
+  mod.def(
+      "rnea",
+      [](const dyn::Model& m, dyn::Data& d, const py::handle& q, const py::handle& v,
+         const py::handle& a) {
+        check_data(m, d);
+        const int n = m.nv();
+        return array(dyn::rnea(m, d, vec(q, n, "q"), vec(v, n, "v"), vec(a, n, "a")));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("a"),
+      "Inverse dynamics: tau = B(q) a + C(q, v) v + g(q) (writes data.tau).");
+  mod.def(
+      "crba",
+      [](const dyn::Model& m, dyn::Data& d, const py::handle& q) {
+        check_data(m, d);
+        return array(dyn::crba(m, d, vec(q, m.nv(), "q")));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"),
+      "The joint-space inertia matrix B(q) (writes data.B).");
+  mod.def(
+      "bias",
+      [](const dyn::Model& m, dyn::Data& d, const py::handle& q, const py::handle& v) {
+        check_data(m, d);
+        const int n = m.nv();
+        return array(dyn::bias(m, d, vec(q, n, "q"), vec(v, n, "v")));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"),
+      "n(q, v) = C(q, v) v + g(q) (writes data.n).");
+  mod.def(
+      "gravity",
+      [](const dyn::Model& m, dyn::Data& d, const py::handle& q) {
+        check_data(m, d);
+        return array(dyn::gravity(m, d, vec(q, m.nv(), "q")));
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), "g(q) (writes data.g).");
+  mod.def(
+      "friction",
+      [](const dyn::Model& m, dyn::Data& d, const py::handle& v) {
+        check_data(m, d);
+        return array(dyn::friction_torque(m, d, vec(v, m.nv(), "v")));
+      },
+      py::arg("model"), py::arg("data"), py::arg("v"),
+      "The joints' friction torque at velocity v (viscous, Coulomb, Stribeck).");
+  mod.def(
+      "forward_dynamics",
+      [](const dyn::Model& m, dyn::Data& d, const py::handle& q, const py::handle& v,
+         const py::handle& u) {
+        check_data(m, d);
+        const int n = m.nv();
+        const sl::Status s = dyn::forward_dynamics(m, d, vec(q, n, "q"), vec(v, n, "v"), vec(u, n, "u"));
+        if (s != sl::Status::kOk)
+          throw std::runtime_error(sl::cat("forward_dynamics: ", sl::to_string(s)));
+        return array(d.qdd);
+      },
+      py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
+      "Joint accelerations under torque u: B^-1 (u - n - friction) (writes data.qdd).");
+
+  // ------------------------------------------------------------ motion
+  namespace mo = sl::motion;
+  py::class_<mo::Trajectory>(mod, "Trajectory", "A planned motion (splitloop.plan).")
+      .def_property_readonly("duration", &mo::Trajectory::duration, "[s]")
+      .def_property_readonly("size", &mo::Trajectory::size, "joints")
+      .def(
+          "sample",
+          [](const mo::Trajectory& t, double at) {
+            sl::Vec q, v, a, j;
+            t.sample(at, q, v, a, j);
+            return py::make_tuple(array(q), array(v), array(a), array(j));
+          },
+          py::arg("t"), "(q, q', q'', q''') at t seconds from the start");
+  mod.def(
+      "plan",
+      [](const py::handle& q0, const py::handle& v0, const py::handle& a0, const py::handle& q1,
+         const py::handle& v1, const py::handle& vmax, const py::handle& amax,
+         const py::handle& jmax) {
+        if (!py::isinstance<py::array>(q0))
+          throw py::value_error("q0: expected a numpy float64 array, one value per joint");
+        const int n = static_cast<int>(py::reinterpret_borrow<py::array>(q0).size());
+        if (n < 1 || n > sl::kMaxJoints)
+          throw py::value_error(sl::cat("q0: expected 1 to ", sl::kMaxJoints, " joints, found ", n));
+        const mo::State from{vec(q0, n, "q0"), vec(v0, n, "v0"), vec(a0, n, "a0")};
+        const mo::Target to{vec(q1, n, "q1"), vec(v1, n, "v1")};
+        const mo::Limits lim{vec(vmax, n, "vmax"), vec(amax, n, "amax"), vec(jmax, n, "jmax")};
+        mo::Trajectory t;
+        const mo::Status s = mo::plan(from, to, lim, t);
+        if (s != mo::Status::kOk)
+          throw py::value_error(sl::cat("plan: ", sl::name_of(mo::kStatusNames, s)));
+        return t;
+      },
+      py::arg("q0"), py::arg("v0"), py::arg("a0"), py::arg("q1"), py::arg("v1"), py::arg("vmax"),
+      py::arg("amax"), py::arg("jmax"),
+      "The time-optimal jerk-limited motion from (q0, v0, a0) to (q1, v1, 0), every joint "
+      "finishing together (docs/motion.md). ValueError with the status word when refused.");
+}
