@@ -14,6 +14,13 @@
 #include "splitloop/dynamics/data.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/motion/otg.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/scenario_yaml.hpp"
+#include "splitloop/study/runner.hpp"
+#include <yaml-cpp/yaml.h>
+#include <map>
+#include <memory>
 
 namespace py = pybind11;
 namespace sl = splitloop;
@@ -176,6 +183,43 @@ PYBIND11_MODULE(_splitloop, mod) {
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
       "Joint accelerations under torque u: B^-1 (u - n - friction) (writes data.qdd).");
+
+  // ------------------------------------------------------------ runs
+  // a run's outcome stays alive as long as any of its log's arrays does
+  using Outcome = std::shared_ptr<const sl::results::RunOutcome>;
+  py::class_<sl::results::RunOutcome, std::shared_ptr<sl::results::RunOutcome>>(mod, "_Outcome");
+  mod.def(
+      "_run",
+      [](const std::string& path, const std::string& json_text,
+         const std::map<std::string, std::string>& set, bool keep_log) {
+        std::vector<sl::scenario::Override> overrides;
+        for (const auto& [k, v] : set) overrides.push_back({k, v});
+        std::shared_ptr<sl::results::RunOutcome> out;
+        {
+          py::gil_scoped_release free;  // a run takes a while: other Python threads go on
+          const sl::scenario::Scenario sc =
+              path.empty() ? sl::scenario::parse_scenario(YAML::Load(json_text), "", overrides)
+                           : sl::scenario::load_scenario(path, overrides);
+          out = std::make_shared<sl::results::RunOutcome>(sl::study::run_scenario(sc, keep_log));
+        }
+        const py::object holder = py::cast(out);
+        py::dict log;
+        if (keep_log) {
+          const std::size_t rows = out->result.log.rows();
+          for (sl::results::LogColumn& c : sl::results::log_columns(out->result.log)) {
+            if (c.computed.empty()) {  // a view into the log: no copy
+              log[py::str(c.name)] = py::array_t<double>({rows}, {c.stride * sizeof(double)}, c.data, holder);
+            } else {
+              auto* values = new std::vector<double>(std::move(c.computed));
+              const py::capsule owner(values, [](void* p) { delete static_cast<std::vector<double>*>(p); });
+              log[py::str(c.name)] = py::array_t<double>({rows}, {sizeof(double)}, values->data(), owner);
+            }
+          }
+        }
+        const py::object loads = py::module_::import("json").attr("loads");
+        return py::make_tuple(loads(sl::results::summary_json(*out).dump()), log, holder);
+      },
+      py::arg("path"), py::arg("json_text"), py::arg("set"), py::arg("keep_log"));
 
   // ------------------------------------------------------------ motion
   namespace mo = sl::motion;

@@ -8,6 +8,10 @@
 Arrays are float64 of the model's joint count (anything else: ValueError);
 the C++ library's errors are RuntimeError with its message. docs/python.md.
 """
+import json as _json
+import os as _os
+
+from . import _splitloop
 from ._splitloop import (  # noqa: F401
     Data,
     Model,
@@ -22,5 +26,45 @@ from ._splitloop import (  # noqa: F401
     rnea,
 )
 
-__all__ = ["Data", "Model", "Trajectory", "bias", "crba", "forward_dynamics", "friction",
-           "gravity", "load_urdf", "plan", "rnea"]
+
+
+class RunResult:
+    """One run in virtual time: `.summary` (summary.json's content, as a dict,
+    the same values) and `.log` (log.csv's columns by their names, each a
+    numpy float64 array: views into the run's own log, not copies)."""
+
+    def __init__(self, summary, log, outcome):
+        self.summary = summary
+        self.log = log
+        self._outcome = outcome  # keeps the log's memory alive
+
+    def __repr__(self):
+        rows = len(self.log["t"]) if self.log else 0
+        return f"<splitloop.RunResult: {rows} log rows, summary keys {sorted(self.summary)[:4]}...>"
+
+
+def _yaml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (list, tuple, dict)):
+        return _json.dumps(v)
+    return str(v)
+
+
+def run(scenario, set=None, seed=None, log=True):
+    """Runs a scenario (a YAML file's path, or the scenario as a dict) in
+    virtual time, as `splitloop run` does, with `set` as --set overrides
+    ({"network.t_max_ms": 12}) and `seed` as the run's seed. The GIL is
+    released while it runs. Errors: RuntimeError with the loader's message."""
+    overrides = {str(k): _yaml_value(v) for k, v in (set or {}).items()}
+    if seed is not None:
+        overrides["seed"] = str(int(seed))
+    if isinstance(scenario, dict):
+        summary, columns, outcome = _splitloop._run("", _json.dumps(scenario), overrides, bool(log))
+    else:
+        summary, columns, outcome = _splitloop._run(_os.fspath(scenario), "", overrides, bool(log))
+    return RunResult(summary, columns, outcome)
+
+
+__all__ = ["Data", "Model", "RunResult", "Trajectory", "bias", "crba", "forward_dynamics",
+           "friction", "gravity", "load_urdf", "plan", "rnea", "run"]

@@ -28,48 +28,51 @@ void write_file(const std::string& path, const std::string& text) {
 
 void make_dirs(const std::string& path) { scenario::prepare_output_folder(path); }
 
+std::vector<LogColumn> log_columns(const node::RunLog& log) {
+  const int n = log.n;
+  const std::size_t rows = log.rows(), cells = rows * static_cast<std::size_t>(n);
+  std::vector<LogColumn> out;
+  out.push_back({"t", log.t.data(), 1, {}, true});
+  const auto block = [&](const char* name, const std::vector<double>& v) {
+    for (int i = 0; i < n; ++i)
+      out.push_back({cat(name, "_", i + 1), v.data() + i, static_cast<std::size_t>(n), {}, false});
+  };
+  block("qd", log.qd);
+  block("q", log.q);
+  if (log.qm.size() == cells) block("qm", log.qm);  // the optional blocks only when held
+  for (int i = 0; i < n; ++i) {
+    LogColumn c{cat("e_deg_", i + 1), nullptr, 1, std::vector<double>(rows), false};
+    for (std::size_t k = 0; k < rows; ++k)
+      c.computed[k] = (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI;
+    out.push_back(std::move(c));
+  }
+  block("u", log.u);
+  if (log.tau.size() == cells) block("tau", log.tau);
+  block("s", log.s);
+  block("y", log.y);
+  out.push_back({"age_ms", log.age_ms.data(), 1, {}, true});
+  return out;
+}
+
 void write_csv(const std::string& path, const node::RunLog& log) {
   scenario::prepare_output_file(path);
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));
-  const int n = log.n;
-  const std::size_t cells = log.rows() * static_cast<std::size_t>(n);
-  // the optional blocks only when the log holds them
-  const bool has_qm = log.qm.size() == cells, has_tau = log.tau.size() == cells;
-  std::string header = "t";
-  for (const char* name : {"qd", "q", "qm", "e_deg", "u", "tau", "s", "y"}) {
-    if ((name == std::string("qm") && !has_qm) || (name == std::string("tau") && !has_tau))
-      continue;
-    for (int i = 1; i <= n; ++i) header += cat(",", name, "_", i);
-  }
-  header += ",age_ms\n";
+  const std::vector<LogColumn> columns = log_columns(log);
+  std::string header;
+  for (const LogColumn& c : columns) header += (header.empty() ? "" : ",") + c.name;
+  header += "\n";
   std::fputs(header.c_str(), f);
   char buf[64];
   std::string line;
   for (std::size_t k = 0; k < log.rows(); ++k) {
     line.clear();
-    std::snprintf(buf, sizeof buf, "%.4f", log.t[k]);
-    line += buf;
-    const auto col = [&](const std::vector<double>& v) {
-      for (int i = 0; i < n; ++i) {
-        std::snprintf(buf, sizeof buf, ",%.9g", v[k * n + i]);
-        line += buf;
-      }
-    };
-    col(log.qd);
-    col(log.q);
-    if (has_qm) col(log.qm);
-    for (int i = 0; i < n; ++i) {
-      std::snprintf(buf, sizeof buf, ",%.9g",
-                    (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI);
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      std::snprintf(buf, sizeof buf, columns[c].time_like ? "%s%.4f" : "%s%.9g", c ? "," : "",
+                    columns[c].at(k));
       line += buf;
     }
-    col(log.u);
-    if (has_tau) col(log.tau);
-    col(log.s);
-    col(log.y);
-    std::snprintf(buf, sizeof buf, ",%.4f\n", log.age_ms[k]);
-    line += buf;
+    line += '\n';
     std::fputs(line.c_str(), f);
   }
   if (std::fclose(f) != 0) throw Error(cat("cannot write '", path, "': ", std::strerror(errno)));

@@ -101,3 +101,42 @@ def test_bad_input_raises_never_crashes():
             splitloop.load_urdf(os.path.join(bad, f))
         except RuntimeError as e:
             assert str(e)
+
+
+SCENARIO = os.path.join(SOURCE, "config", "experiments", "split_sin_30ms.yaml")
+
+
+def test_run_summary_equals_the_programs_value_for_value(tmp_path):
+    r = splitloop.run(SCENARIO, set={"duration_s": 3, "network.t_max_ms": 12}, seed=2)
+    subprocess.run([BIN, "run", SCENARIO, "--set", "duration_s=3", "--set", "network.t_max_ms=12",
+                    "--set", "seed=2", "--out", str(tmp_path)], check=True, capture_output=True)
+    with open(tmp_path / "summary.json") as f:
+        ref = json.load(f)
+    assert set(r.summary) == set(ref)
+    for key in ref:
+        if key != "wall_s":  # the wall-clock time the run took
+            assert r.summary[key] == ref[key], key
+    # the log: log.csv's columns, by their names, in order; no copies
+    with open(tmp_path / "log.csv") as f:
+        rows = list(csv.reader(f))
+    assert list(r.log) == rows[0]
+    assert len(r.log["t"]) == len(rows) - 1
+    for c, name in enumerate(rows[0]):
+        column = np.array([float(row[c]) for row in rows[1:]])
+        assert np.allclose(r.log[name], column, rtol=1e-8, atol=1e-4 if name in ("t", "age_ms") else 1e-12), name
+    assert not r.log["q_1"].flags["OWNDATA"]  # a view into the run's own log
+    assert r.log["q_1"].dtype == np.float64
+
+
+def test_run_from_a_dict_and_its_errors():
+    sc = {"robot": {"urdf": robot("smart3s2_planar.urdf")}, "placement": "local", "duration_s": 1,
+          "settling_s": 0.5, "reference": {"type": "sin"}}
+    r = splitloop.run(sc, log=False)
+    assert r.log == {}
+    assert r.summary["metrics"]["finite"] is True
+    with pytest.raises(RuntimeError, match="controler"):
+        splitloop.run({**sc, "controler": {}})
+    with pytest.raises(RuntimeError, match="t_max_ms"):
+        splitloop.run(SCENARIO, set={"network.t_max_ms": "fast"})
+    with pytest.raises(RuntimeError):
+        splitloop.run("/nonexistent/scenario.yaml")

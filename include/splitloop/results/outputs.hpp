@@ -17,6 +17,20 @@ namespace splitloop::results {
 /// age_ms; qm and tau only when the log holds them (docs/scenarios.md).
 void write_csv(const std::string& path, const node::RunLog& log);
 
+/// One column of log.csv: its name, and its values, either in the log itself
+/// (data[k * stride] for row k: no copy) or derived from it (`computed`).
+struct LogColumn {
+  std::string name;
+  const double* data = nullptr;
+  std::size_t stride = 1;
+  std::vector<double> computed;  // e_deg_i: (qd - q) in degrees
+  bool time_like = false;        // t, age_ms: written with 4 decimals
+  double at(std::size_t k) const { return computed.empty() ? data[k * stride] : computed[k]; }
+};
+/// The columns of log.csv, in its order, with its names (write_csv writes
+/// them; the Python bindings hand them out as numpy arrays).
+std::vector<LogColumn> log_columns(const node::RunLog& log);
+
 /// A CSV file of numbers under a header of unique column names.
 struct Table {
   std::string file;
