@@ -91,7 +91,7 @@ inline send(tt, too, fromm, nn, ck, ss, sq) {
 inline rc_receive() {
   if
   :: d.t == COOKIE && d.nonce == nonce && !nonce_used[nonce] ->
-       send(HELLO, hello_mc, 2, nonce, true, 0, 0)          /* HELLO again, with the cookie */
+       send(HELLO, d.from, 2, nonce, true, 0, 0)            /* HELLO again, with the cookie, to its MC */
   :: d.t == WELCOME && d.nonce == nonce && !nonce_used[nonce] && d.sess != rc_session ->
        nonce_used[nonce] = true;
        rc_session = d.sess; last_cmd = 0;

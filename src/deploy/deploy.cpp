@@ -174,13 +174,13 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
       top.string("standby", "").empty() ? net::Endpoint{} : read_endpoint(top, "standby", "");
   if (standby.valid() && standby == mc)
     throw Error(expected_found(top.where("standby"), "another MC than `mc`", standby.text()));
-  d.runtime.handover_after = from_seconds(top.number("handover_after_ms", 20.0, scenario::positive()) * 1e-3);
+  d.runtime.handover_after = from_seconds(top.number("handover_after_ms", 20.0, scenario::positive(scenario::kMaxMs)) * 1e-3);
   read_endpoint(top, "bind", "127.0.0.1:0");
   const std::string bind = top.string("bind", "127.0.0.1:0");
   const net::MacKey psk = read_key(top, path, d.authenticated);
   d.runtime.bind = bind;
   d.runtime.rt = read_rt(top.child("realtime"));
-  d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, scenario::positive()));
+  d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
   d.runtime.log = top.boolean("log", true);
   if (auto m = read_mirror(top)) d.runtime.mirror = *m;
   d.out = relative_to(path, top.string("out", "results/rc"));
@@ -218,8 +218,8 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   McDeployment d;
   read_endpoint(top, "bind", "127.0.0.1:47000");
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
-  d.runtime.duration = from_seconds(top.number("duration_s", 0.0, scenario::at_least(0)));
-  d.runtime.session_timeout = from_seconds(top.number("session_timeout_s", 5.0, scenario::positive()));
+  d.runtime.duration = from_seconds(top.number("duration_s", 0.0, scenario::between(0, scenario::kMaxSeconds)));
+  d.runtime.session_timeout = from_seconds(top.number("session_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
   d.shards = static_cast<int>(top.integer("shards", 1, scenario::between(1, 64)));
   d.runtime.busy_poll = top.boolean("busy_poll", false);
   d.runtime.rt = read_rt(top.child("realtime"));

@@ -25,7 +25,9 @@ RcConnection::Received RcConnection::on_datagram(std::span<const std::uint8_t> d
     default:
       break;
   }
-  r.reply_to = handover_.hello_mc();
+  // the HELLO answering a COOKIE goes back to the MC that made the cookie
+  // (HELLOs may have moved on to the other MC since)
+  r.reply_to = from_mc == 0 || from_mc == 1 ? from_mc : handover_.hello_mc();
   return r;
 }
 

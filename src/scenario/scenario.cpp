@@ -73,7 +73,7 @@ void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
                                "splitloop (this build has no MuJoCo: SPLITLOOP_WITH_MUJOCO=OFF)",
                                "mujoco"));
   sc.plant.integrator = r.option("integrator", plant::Integrator::kRk4, plant::kIntegratorNames);
-  sc.plant.substep = ms(r.number("substep_ms", 0.1, positive()));
+  sc.plant.substep = ms(r.number("substep_ms", 0.1, positive(kMaxMs)));
   sc.plant.quantisation =
       r.per_joint("quantisation_rad", n, constant(n, 2.0 * M_PI / 1048576.0), at_least(0));
   if (r.has("quantisation_offset") && r.string("quantisation_offset", "") == "random") {
@@ -318,8 +318,8 @@ void read_safety(YamlReader r, Scenario& sc) {
   const int n = sc.model->nv();
   node::SafetyConfig& s = sc.safety;
   s.enabled = r.boolean("enabled", true);
-  s.stale_after = ms(r.number("stale_ms", 50.0, positive()));
-  s.sensor_stale_after = ms(r.number("sensor_stale_ms", 10.0, positive()));
+  s.stale_after = ms(r.number("stale_ms", 50.0, positive(kMaxMs)));
+  s.sensor_stale_after = ms(r.number("sensor_stale_ms", 10.0, positive(kMaxMs)));
   s.mode = r.option("mode", node::SafeMode::kHold, node::kSafeModeNames);
   s.hold_kp = r.per_joint("hold_kp", n, Vec(), positive());
   s.hold_kd = r.per_joint("hold_kd", n, Vec(), positive());
@@ -338,29 +338,29 @@ void read_rate(YamlReader& r, cosim::Timing& t, const char* rate_key, double def
                const char* exec_key, double default_exec_ms) {
   const double hz = r.number(rate_key, default_hz, positive());
   t.rc_period = t.mc_period = from_seconds(1.0 / hz);
-  t.rc_exec = ms(r.number(exec_key, default_exec_ms, at_least(0)));
+  t.rc_exec = ms(r.number(exec_key, default_exec_ms, between(0, kMaxMs)));
 }
 
 void read_timing(YamlReader r, Scenario& sc) {
   r.known({"control_hz", "rc_exec_ms", "rc_send_ms", "mc_phase_ms", "mc_exec_ms", "local_hz",
            "local_exec_ms"});
   read_rate(r, sc.timing, "control_hz", 1000.0, "rc_exec_ms", 0.1);
-  sc.timing.rc_send = ms(r.number("rc_send_ms", 0.02, at_least(0)));
-  sc.timing.mc_phase = ms(r.number("mc_phase_ms", 0.5, at_least(0)));
-  sc.timing.mc_exec = ms(r.number("mc_exec_ms", 0.2, at_least(0)));
+  sc.timing.rc_send = ms(r.number("rc_send_ms", 0.02, between(0, kMaxMs)));
+  sc.timing.mc_phase = ms(r.number("mc_phase_ms", 0.5, between(0, kMaxMs)));
+  sc.timing.mc_exec = ms(r.number("mc_exec_ms", 0.2, between(0, kMaxMs)));
   read_rate(r, sc.local_timing, "local_hz", 500.0, "local_exec_ms", 1.0);
   r.finish();
 }
 
 void read_channel_keys(YamlReader& r, net::ChannelSpec& c) {
-  c.base_latency_ms = r.number("base_latency_ms", c.base_latency_ms, at_least(0));
-  c.t_max_ms = r.number("t_max_ms", c.t_max_ms, at_least(0));
+  c.base_latency_ms = r.number("base_latency_ms", c.base_latency_ms, between(0, kMaxMs));
+  c.t_max_ms = r.number("t_max_ms", c.t_max_ms, between(0, kMaxMs));
   c.distribution = r.option("distribution", c.distribution, net::kDelayDistributionNames);
   c.loss = r.number("loss", c.loss, between(0, 1));
   c.reorder_probability = r.number("reorder_probability", c.reorder_probability, between(0, 1));
-  c.reorder_extra_ms = r.number("reorder_extra_ms", c.reorder_extra_ms, at_least(0));
-  c.outage_start_ms = r.number("outage_start_ms", c.outage_start_ms);
-  c.outage_end_ms = r.number("outage_end_ms", c.outage_end_ms);
+  c.reorder_extra_ms = r.number("reorder_extra_ms", c.reorder_extra_ms, between(0, kMaxMs));
+  c.outage_start_ms = r.number("outage_start_ms", c.outage_start_ms, between(-1, kMaxMs));
+  c.outage_end_ms = r.number("outage_end_ms", c.outage_end_ms, between(-1, kMaxMs));
   YamlReader g = r.child("gilbert_elliott");
   g.known({"enabled", "p_good_to_bad", "p_bad_to_good", "loss_good", "loss_bad"});
   if (r.has("gilbert_elliott")) {

@@ -15,6 +15,7 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/net/auth.hpp"
+#include "splitloop/scenario/scenario.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::study {
@@ -66,6 +67,26 @@ TEST_F(DeployConfig, GoodFilesLoad) {
   const deploy::RcDeployment lab =
       deploy::load_rc_config(write("lab.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: none\n"));
   EXPECT_FALSE(lab.authenticated);
+}
+
+// every time a file gives becomes int64 nanoseconds: one too large for that
+// (the fuzzer's session_timeout_s: 5e26) is refused naming its key, never
+// converted out of range
+TEST_F(DeployConfig, TimesBeyondWhatANanosecondClockHoldsAreRefused) {
+  for (const char* name : {"session_timeout_s", "duration_s"})
+    EXPECT_THAT(error_of(deploy::load_mc_config, mc("", std::string(name) + ": 5e26\n")),
+                AllOf(HasSubstr(name), HasSubstr("expected")));
+  for (const char* name : {"handover_after_ms", "handshake_timeout_s"})
+    EXPECT_THAT(error_of(deploy::load_rc_config,
+                         rc("mc: 127.0.0.1:47000\n" + std::string(name) + ": 5e26\n")),
+                AllOf(HasSubstr(name), HasSubstr("expected")));
+  for (const char* name : {"plant.substep_ms", "safety.stale_ms", "safety.sensor_stale_ms",
+                          "timing.rc_exec_ms", "timing.rc_send_ms", "timing.mc_phase_ms",
+                          "timing.mc_exec_ms", "network.t_max_ms", "network.base_latency_ms",
+                          "network.reorder_extra_ms", "network.outage_start_ms",
+                          "network.outage_end_ms"})
+    EXPECT_THAT(test::error_of([&] { (void)scenario::load_scenario(scenario, {{name, "5e26"}}); }),
+                HasSubstr(name));
 }
 
 TEST_F(DeployConfig, UnknownKeysAreNamed) {

@@ -20,7 +20,7 @@ class RcConnection {
   struct Received {
     RcLink::Event event = RcLink::Event::kNone;
     std::size_t reply = 0;  // bytes to send at once (the HELLO answering a COOKIE)
-    int reply_to = 0;       // to this MC
+    int reply_to = 0;       // to this MC (the one that sent the COOKIE)
   };
   /// A datagram for this robot from MC `from_mc`.
   Received on_datagram(std::span<const std::uint8_t> d, const net::Header& h, net::WireError e,

@@ -39,6 +39,10 @@ inline Range between(double lo, double hi) {
   r.max = hi;
   return r;
 }
+/// The largest time a key may give (11.6 days): every time becomes a TimeNs
+/// (int64 ns, ~292 years), and nothing here needs more.
+inline constexpr double kMaxSeconds = 1e6, kMaxMs = 1e9;
+
 inline Range positive(std::optional<double> hi = std::nullopt) {
   Range r;
   r.positive = true;
