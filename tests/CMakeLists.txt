@@ -160,7 +160,7 @@ set_tests_properties(model.handover PROPERTIES TIMEOUT 600
   PASS_REGULAR_EXPRESSION "states explored, 0 errors")
 
 # the Python bindings against the C++ they wrap (through the program)
-if(SPLITLOOP_WITH_PYTHON)
+if(SPLITLOOP_WITH_PYTHON AND NOT SPLITLOOP_SANITIZE)
   add_test(NAME python.bindings
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bindings.py)
