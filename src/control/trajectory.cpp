@@ -81,10 +81,9 @@ void check_waypoints(const std::vector<double>& w, int n, std::size_t min_rows,
 
 }  // namespace
 
-JerkTable JerkTable::spline(const std::vector<double>& w, const std::vector<double>& times, int n,
-                            const WaypointLimits& lim, const std::string& source) {
-  check_waypoints(w, n, 2, lim, source);
-  const std::size_t count = w.size() / static_cast<std::size_t>(n);
+namespace {
+
+void check_times(const std::vector<double>& times, std::size_t count, const std::string& source) {
   if (times.size() != count)
     throw Error(expected_found(source, cat(count, " times (one per waypoint)"), cat(times.size())));
   for (std::size_t k = 0; k < count; ++k) {
@@ -95,9 +94,13 @@ JerkTable JerkTable::spline(const std::vector<double>& w, const std::vector<doub
                                  cat("a time after the previous one (", times[k - 1], " s)"),
                                  cat(times[k], " s")));
   }
-  // knots: the waypoints' times and one extra in the first and in the last segment
-  std::vector<double> s;
-  s.push_back(times[0]);
+}
+
+/// The knots: the waypoints' times and one extra in the first and in the last
+/// segment (their values are free: they buy the rest in q'' at both ends).
+std::vector<double> spline_knots(const std::vector<double>& times) {
+  const std::size_t count = times.size();
+  std::vector<double> s{times[0]};
   if (count == 2) {
     const double h = times[1] - times[0];
     s.push_back(times[0] + h / 3);
@@ -108,99 +111,124 @@ JerkTable JerkTable::spline(const std::vector<double>& w, const std::vector<doub
     s.push_back(0.5 * (times[count - 2] + times[count - 1]));
   }
   s.push_back(times[count - 1]);
-  const int K = static_cast<int>(s.size()) - 1;  // intervals; knots 0..K, free values at 1 and K - 1
-  // unknowns: the second derivatives M_0..M_K, then y_1 and y_(K-1)
-  const int m = K + 3;
-  std::vector<Eigen::Triplet<double>> entries;
-  auto h = [&](int k) { return s[static_cast<std::size_t>(k + 1)] - s[static_cast<std::size_t>(k)]; };
-  const int ya = K + 1, yb = K + 2;
-  // rows 0..K-2: C1 at interior knots 1..K-1; the known y's go to the right-hand side
-  // (per joint), the unknown ones (knots 1 and K-1) get a coefficient here
-  auto y_coefficient = [&](int row, int knot, double c) {
-    if (knot == 1) entries.emplace_back(row, ya, c);
-    else if (knot == K - 1) entries.emplace_back(row, yb, c);
-  };
-  for (int k = 1; k < K; ++k) {
-    const int row = k - 1;
-    entries.emplace_back(row, k - 1, h(k - 1) / 6);
-    entries.emplace_back(row, k, (h(k - 1) + h(k)) / 3);
-    entries.emplace_back(row, k + 1, h(k) / 6);
-    // - [(y_(k+1) - y_k) / h_k - (y_k - y_(k-1)) / h_(k-1)]
-    y_coefficient(row, k + 1, -1.0 / h(k));
-    y_coefficient(row, k, 1.0 / h(k) + 1.0 / h(k - 1));
-    y_coefficient(row, k - 1, -1.0 / h(k - 1));
-  }
-  // M_0 = 0, M_K = 0: at rest in acceleration at both ends
-  entries.emplace_back(K - 1, 0, 1.0);
-  entries.emplace_back(K, K, 1.0);
-  // v(s_0) = -M_0 h0/3 - M_1 h0/6 + (y_1 - y_0)/h0 = 0; v(s_K) = M_K h/3 + M_(K-1) h/6 + (y_K - y_(K-1))/h = 0
-  entries.emplace_back(K + 1, 0, -h(0) / 3);
-  entries.emplace_back(K + 1, 1, -h(0) / 6);
-  entries.emplace_back(K + 1, ya, 1.0 / h(0));
-  entries.emplace_back(K + 2, K, h(K - 1) / 3);
-  entries.emplace_back(K + 2, K - 1, h(K - 1) / 6);
-  entries.emplace_back(K + 2, yb, -1.0 / h(K - 1));
-  Eigen::SparseMatrix<double> A(m, m);
-  A.setFromTriplets(entries.begin(), entries.end());
-  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
-  lu.compute(A);
-  if (lu.info() != Eigen::Success)
-    throw Error(cat(source, ": the spline through the waypoints has no solution (times too close?)"));
+  return s;
+}
 
+/// The cubic spline's moment equations over the knots s (K intervals), at rest
+/// at both ends. Unknowns: the second derivatives M_0..M_K, then the free
+/// values y_1 and y_(K-1). Rows 0..K-2: C1 at the interior knots; K-1, K:
+/// M_0 = M_K = 0; K+1, K+2: q' = 0 at both ends. Factored once; solve() per joint.
+struct RestSpline {
+  std::vector<double> s;
+  int K, ya, yb;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
+
+  double h(int k) const { return s[static_cast<std::size_t>(k + 1)] - s[static_cast<std::size_t>(k)]; }
+  bool free(int knot) const { return knot == 1 || knot == K - 1; }
+
+  RestSpline(std::vector<double> knots, const std::string& source)
+      : s(std::move(knots)), K(static_cast<int>(s.size()) - 1), ya(K + 1), yb(K + 2) {
+    std::vector<Eigen::Triplet<double>> e;
+    const auto y_coefficient = [&](int row, int knot, double c) {
+      if (knot == 1) e.emplace_back(row, ya, c);
+      else if (knot == K - 1) e.emplace_back(row, yb, c);
+    };
+    for (int k = 1; k < K; ++k) {
+      const int row = k - 1;
+      e.emplace_back(row, k - 1, h(k - 1) / 6);
+      e.emplace_back(row, k, (h(k - 1) + h(k)) / 3);
+      e.emplace_back(row, k + 1, h(k) / 6);
+      // - [(y_(k+1) - y_k) / h_k - (y_k - y_(k-1)) / h_(k-1)]
+      y_coefficient(row, k + 1, -1.0 / h(k));
+      y_coefficient(row, k, 1.0 / h(k) + 1.0 / h(k - 1));
+      y_coefficient(row, k - 1, -1.0 / h(k - 1));
+    }
+    e.emplace_back(K - 1, 0, 1.0);
+    e.emplace_back(K, K, 1.0);
+    // v(s_0) = -M_0 h0/3 - M_1 h0/6 + (y_1 - y_0)/h0; v(s_K) = M_K h/3 + M_(K-1) h/6 + (y_K - y_(K-1))/h
+    e.emplace_back(K + 1, 0, -h(0) / 3);
+    e.emplace_back(K + 1, 1, -h(0) / 6);
+    e.emplace_back(K + 1, ya, 1.0 / h(0));
+    e.emplace_back(K + 2, K, h(K - 1) / 3);
+    e.emplace_back(K + 2, K - 1, h(K - 1) / 6);
+    e.emplace_back(K + 2, yb, -1.0 / h(K - 1));
+    Eigen::SparseMatrix<double> A(K + 3, K + 3);
+    A.setFromTriplets(e.begin(), e.end());
+    lu.compute(A);
+    if (lu.info() != Eigen::Success)
+      throw Error(cat(source, ": the spline through the waypoints has no solution (times too close?)"));
+  }
+
+  /// The moments (and free values) for one joint whose known values are y(knot).
+  template <typename KnownY>
+  Eigen::VectorXd solve(KnownY&& y) const {
+    const auto known = [&](int knot) { return free(knot) ? 0.0 : y(knot); };
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(K + 3);
+    for (int k = 1; k < K; ++k)
+      b[k - 1] = known(k + 1) / h(k) - known(k) * (1.0 / h(k) + 1.0 / h(k - 1)) + known(k - 1) / h(k - 1);
+    b[K + 1] = known(0) / h(0);
+    b[K + 2] = -known(K) / h(K - 1);
+    return lu.solve(b);
+  }
+};
+
+}  // namespace
+
+void JerkTable::check_segment_limits(const Joint& jt, int i, const std::vector<double>& times,
+                                     const std::vector<double>& knots, const WaypointLimits& lim,
+                                     const std::string& source) {
+  const int count = static_cast<int>(times.size());
+  for (std::size_t k = 0; k < jt.jerk.size(); ++k) {
+    // the user's segment of each interval (the extra knots lie in the first and the last)
+    const int segment = std::clamp(k == 0 ? 1 : static_cast<int>(k), 1, count - 1);
+    const double v0 = jt.v[k], a0 = jt.a[k], j = jt.jerk[k], dur = knots[k + 1] - knots[k];
+    double vmax = std::max(std::abs(v0), std::abs(jt.v[k + 1]));
+    if (j != 0.0 && -a0 / j > 0 && -a0 / j < dur) vmax = std::max(vmax, std::abs(v0 - a0 * a0 / (2 * j)));
+    const double amax = std::max(std::abs(a0), std::abs(jt.a[k + 1]));
+    const auto last = static_cast<std::size_t>(segment);
+    const auto refuse = [&](const char* what, double need, double limit, const char* key) {
+      char found[32];
+      std::snprintf(found, sizeof found, "%.4g", need);
+      throw Error(expected_found(
+          cat(source, ": segment ", segment, " (waypoints ", segment, " to ", segment + 1, ", t = ",
+              times[last - 1], " to ", times[last], " s), joint ", i + 1),
+          cat(what, " <= ", limit, " (reference.limits.", key, ")"),
+          cat(found, ": give the segment more time")));
+    };
+    if (vmax > lim.velocity[i] * (1 + 1e-12)) refuse("|q_d'|", vmax, lim.velocity[i], "velocity");
+    if (amax > lim.acceleration[i] * (1 + 1e-12))
+      refuse("|q_d''|", amax, lim.acceleration[i], "acceleration");
+    if (std::abs(j) > lim.jerk[i] * (1 + 1e-12)) refuse("|q_d'''|", std::abs(j), lim.jerk[i], "jerk");
+  }
+}
+
+JerkTable JerkTable::spline(const std::vector<double>& w, const std::vector<double>& times, int n,
+                            const WaypointLimits& lim, const std::string& source) {
+  check_waypoints(w, n, 2, lim, source);
+  const std::size_t count = w.size() / static_cast<std::size_t>(n);
+  check_times(times, count, source);
+  const RestSpline spline(spline_knots(times), source);
+  const int K = spline.K;
   JerkTable table;
   table.n_ = n;
   table.t0_ = times[0];
   table.joints_.resize(static_cast<std::size_t>(n));
-  // the known values at every knot (0 where the value is unknown)
-  auto known_y = [&](int i, int knot) -> double {
-    if (knot == 1 || knot == K - 1) return 0.0;
-    const std::size_t row = knot == 0 ? 0 : knot == K ? count - 1 : static_cast<std::size_t>(knot - 1);
-    return w[row * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
-  };
   for (int i = 0; i < n; ++i) {
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(m);
-    for (int k = 1; k < K; ++k) {
-      double r = 0.0;
-      if (k + 1 != 1 && k + 1 != K - 1) r += known_y(i, k + 1) / h(k);
-      if (k != 1 && k != K - 1) r -= known_y(i, k) * (1.0 / h(k) + 1.0 / h(k - 1));
-      if (k - 1 != 1 && k - 1 != K - 1) r += known_y(i, k - 1) / h(k - 1);
-      b[k - 1] = r;
-    }
-    b[K + 1] = known_y(i, 0) / h(0);
-    b[K + 2] = -known_y(i, K) / h(K - 1);
-    const Eigen::VectorXd x = lu.solve(b);
-    auto y = [&](int knot) { return knot == 1 ? x[ya] : knot == K - 1 ? x[yb] : known_y(i, knot); };
+    // joint i's waypoint at a knot: the first, the interior ones, the last
+    const auto waypoint = [&](int knot) {
+      const std::size_t row = knot == 0 ? 0 : knot == K ? count - 1 : static_cast<std::size_t>(knot - 1);
+      return w[row * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
+    };
+    const Eigen::VectorXd x = spline.solve(waypoint);
     Joint& jt = table.joints_[static_cast<std::size_t>(i)];
-    jt.q = {y(0)};
+    jt.q = {waypoint(0)};
     jt.v = {0.0};
     jt.a = {0.0};
-    for (int k = 0; k < K; ++k) jt.append(h(k), (x[k + 1] - x[k]) / h(k));
-    jt.q.back() = y(K);  // the last waypoint at rest, exactly (not the sum's rounding)
+    for (int k = 0; k < K; ++k) jt.append(spline.h(k), (x[k + 1] - x[k]) / spline.h(k));
+    jt.q.back() = waypoint(K);  // the last waypoint at rest, exactly (not the sum's rounding)
     jt.v.back() = 0.0;
     jt.a.back() = 0.0;
-    // the user's segment of each interval (the extra knots lie in the first and the last)
-    for (int k = 0; k < K; ++k) {
-      const int segment = std::clamp(k == 0 ? 1 : k, 1, static_cast<int>(count) - 1);
-      const auto ku = static_cast<std::size_t>(k);
-      const double v0 = jt.v[ku], a0 = jt.a[ku], j = jt.jerk[ku], dur = h(k);
-      double vmax = std::max(std::abs(v0), std::abs(jt.v[ku + 1]));
-      if (j != 0.0 && -a0 / j > 0 && -a0 / j < dur) vmax = std::max(vmax, std::abs(v0 - a0 * a0 / (2 * j)));
-      const double amax = std::max(std::abs(a0), std::abs(jt.a[ku + 1]));
-      const auto last = static_cast<std::size_t>(segment);
-      const std::string where =
-          cat(source, ": segment ", segment, " (waypoints ", segment, " to ", segment + 1, ", t = ",
-              times[last - 1], " to ", times[last], " s), joint ", i + 1);
-      const auto refuse = [&](const char* what, double need, double limit, const char* key) {
-        char found[32];
-        std::snprintf(found, sizeof found, "%.4g", need);
-        throw Error(expected_found(where, cat(what, " <= ", limit, " (reference.limits.", key, ")"),
-                                   cat(found, ": give the segment more time")));
-      };
-      if (vmax > lim.velocity[i] * (1 + 1e-12)) refuse("|q_d'|", vmax, lim.velocity[i], "velocity");
-      if (amax > lim.acceleration[i] * (1 + 1e-12))
-        refuse("|q_d''|", amax, lim.acceleration[i], "acceleration");
-      if (std::abs(j) > lim.jerk[i] * (1 + 1e-12)) refuse("|q_d'''|", std::abs(j), lim.jerk[i], "jerk");
-    }
+    check_segment_limits(jt, i, times, spline.s, lim, source);
   }
   return table;
 }

@@ -53,6 +53,10 @@ class JerkTable {
     std::vector<double> q, v, a;      // the state at each arc's start (and one past the last)
     void append(double duration, double jerk);
   };
+  /// Refuses, naming the segment, a spline joint beyond a limit.
+  static void check_segment_limits(const Joint& jt, int i, const std::vector<double>& times,
+                                   const std::vector<double>& knots, const WaypointLimits& lim,
+                                   const std::string& source);
   int n_ = 0;
   double t0_ = 0.0;
   std::vector<Joint> joints_;
