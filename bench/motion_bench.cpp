@@ -183,13 +183,16 @@ int main(int argc, char** argv) {
     else return usage(("unknown flag " + flag).c_str());
   }
   std::mt19937_64 rng(seed);
-  std::vector<double> ours_us, peer_us, rel_diff;
-  int failed = 0, limit_violations = 0, end_violations = 0, slower = 0, faster = 0;
-  double worst_limit = 0.0, worst_end = 0.0, worst_rel = 0.0;
+  std::vector<double> ours_us;
+  int failed = 0, limit_violations = 0, end_violations = 0;
+  double worst_limit = 0.0, worst_end = 0.0;
   mo::Trajectory trajectory;
 #ifdef SPLITLOOP_HAVE_RUCKIG
+  // the peer's figures exist only when it was found at build time
   RuckigPeer peer(joints);
-  int peer_failed = 0;
+  std::vector<double> peer_us, rel_diff;
+  int peer_failed = 0, slower = 0, faster = 0;
+  double worst_rel = 0.0;
 #endif
   for (int k = 0; k < cases; ++k) {
     const Case c = random_case(rng, joints, k % 2 == 1, near);
