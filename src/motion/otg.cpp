@@ -267,7 +267,8 @@ Status check(const State& from, const Vec* to_q, const Vec* to_v, const Limits& 
 /// The smallest duration every joint can reach its target in; -1 when the
 /// roots found leave none.
 double common_duration(const State& from, const Target& to, const Limits& limits, int n,
-                       int samples, std::array<JointPlan, kMaxJoints>& joints) noexcept {
+                       double min_duration, int samples,
+                       std::array<JointPlan, kMaxJoints>& joints) noexcept {
   double t_min = 0.0;
   for (int i = 0; i < n; ++i) {
     JointPlan& jp = joints[static_cast<std::size_t>(i)];
@@ -275,6 +276,15 @@ double common_duration(const State& from, const Target& to, const Limits& limits
             limits.acceleration[i], limits.jerk[i], samples);
     if (!std::isfinite(jp.optimum)) return -1.0;
     t_min = std::max(t_min, jp.optimum);
+  }
+  // a longer motion asked for: at its duration if every joint can be there
+  // then; otherwise at the first root after it, where the blocked joint's
+  // interval ends (beyond its last root a joint reaches its target at any T)
+  if (min_duration > t_min) {
+    t_min = min_duration;
+    bool all = true;
+    for (int i = 0; i < n && all; ++i) all = joints[static_cast<std::size_t>(i)].reaches(t_min);
+    if (all) return t_min;
   }
   // the candidates: every root from the slowest joint's optimum on, in order
   struct Candidate {
@@ -307,15 +317,17 @@ double common_duration(const State& from, const Target& to, const Limits& limits
 
 }  // namespace
 
-Status plan(const State& from, const Target& to, const Limits& limits, Trajectory& out) noexcept {
+Status plan(const State& from, const Target& to, const Limits& limits, Trajectory& out,
+            double min_duration) noexcept {
   out.n_ = 0;
   out.duration_ = 0.0;
   const Status status = check(from, &to.q, &to.v, limits);
   if (status != Status::kOk) return status;
+  if (!(min_duration >= 0.0 && min_duration < HUGE_VAL)) return Status::kNotFinite;
   const int n = static_cast<int>(from.q.size());
   std::array<JointPlan, kMaxJoints> joints;
-  double T = common_duration(from, to, limits, n, kSamples, joints);
-  if (T < 0) T = common_duration(from, to, limits, n, kManySamples, joints);
+  double T = common_duration(from, to, limits, n, min_duration, kSamples, joints);
+  if (T < 0) T = common_duration(from, to, limits, n, min_duration, kManySamples, joints);
   if (T < 0) return Status::kNoSolution;
   for (int i = 0; i < n; ++i)
     if (!joints[static_cast<std::size_t>(i)].build(T, out.joints_[static_cast<std::size_t>(i)]))

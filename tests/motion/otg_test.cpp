@@ -172,6 +172,39 @@ TEST(Otg, EveryJointFinishesAtTheCommonDurationNoSoonerThanItsOwnOptimum) {
   }
 }
 
+// A minimum duration: the motion lasts at least that long, exactly that long
+// when every joint can arrive then, keeps the limits and ends on the target;
+// between the time-optimal duration and the one found no joint set could
+// arrive (checked at the time-optimal one and at the minimum).
+TEST(Otg, AMinimumDurationIsKeptWithTheLimitsAndTheTarget) {
+  std::mt19937_64 rng(23);
+  Trajectory fastest, t;
+  int exact = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const int n = 1 + k % 7;
+    const Case c = random_case(rng, n, true, k % 3 == 0);
+    ASSERT_EQ(plan(c.from, c.to, c.limits, fastest), Status::kOk) << "case " << k;
+    const double stretch = std::uniform_real_distribution<double>(0.5, 3.0)(rng);
+    const double minimum = fastest.duration() * stretch;
+    ASSERT_EQ(plan(c.from, c.to, c.limits, t, minimum), Status::kOk) << "case " << k;
+    ASSERT_GE(t.duration(), std::max(minimum, fastest.duration()) - 1e-12 * (1 + minimum))
+        << "case " << k;
+    if (stretch <= 1.0) {
+      ASSERT_NEAR(t.duration(), fastest.duration(), 1e-12 * (1 + minimum)) << "case " << k;
+    }
+    if (std::abs(t.duration() - std::max(minimum, fastest.duration())) < 1e-9) ++exact;
+    ASSERT_LE(worst_excess(t, c.limits), 1e-9) << "case " << k;
+    expect_end_state(t, c.to);
+    if (HasFailure()) FAIL() << "case " << k;
+  }
+  // rest-to-rest and most moving cases can be slowed to any duration
+  EXPECT_GT(exact, 1900);
+  Trajectory bad;
+  const Case c = rest_to_rest(0, 1, 1, 1, 1);
+  EXPECT_EQ(plan(c.from, c.to, c.limits, bad, -1.0), Status::kNotFinite);
+  EXPECT_EQ(plan(c.from, c.to, c.limits, bad, HUGE_VAL), Status::kNotFinite);
+}
+
 TEST(Otg, LooserLimitsNeverMakeAJointSlower) {
   // the set of motions only grows: a shorter optimum must never appear with
   // tighter limits (catches a missed earlier solution)

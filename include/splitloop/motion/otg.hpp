@@ -107,7 +107,7 @@ class Trajectory {
   void sample(double t, Vec& q, Vec& v, Vec& a, Vec& j) const noexcept;
 
  private:
-  friend Status plan(const State&, const Target&, const Limits&, Trajectory&) noexcept;
+  friend Status plan(const State&, const Target&, const Limits&, Trajectory&, double) noexcept;
   friend Status plan_stop(const State&, const Limits&, Trajectory&) noexcept;
   int n_ = 0;
   double duration_ = 0.0;
@@ -115,8 +115,12 @@ class Trajectory {
 };
 
 /// The time-optimal synchronised motion from `from` to `to`; on kOk `out`
-/// holds it, otherwise `out` is left at rest in `from` (where finite).
-Status plan(const State& from, const Target& to, const Limits& limits, Trajectory& out) noexcept;
+/// holds it, otherwise `out` is left at rest in `from` (where finite). With
+/// `min_duration` > 0 [s], the shortest such motion that lasts at least that
+/// long (a joint cannot always arrive at every later time: then the first
+/// one after it at which every joint can).
+Status plan(const State& from, const Target& to, const Limits& limits, Trajectory& out,
+            double min_duration = 0.0) noexcept;
 
 /// The fastest stop: every joint brought to rest (q' = q'' = 0) as fast as
 /// its limits allow, each on its own (a stop does not wait for the slowest
