@@ -23,6 +23,10 @@ grams = {
     "welcome": w.datagram(w.WELCOME, 3, robot, session, 1, 6, nonce + bytes(16), psk),
     "reject": w.datagram(w.REJECT, 3, robot, 0, 1, 7, struct.pack("<BII", 3, 1, 2) + nonce, psk),
     "hello_v1": w.datagram(w.HELLO, 3, robot, 0, 1, 8, struct.pack("<BI", 2, 1000) + nonce, psk, version=1),
+    "goal": w.datagram(w.GOAL, 3, robot, 0xC0FFEE, 1, 10,
+                       struct.pack("<BBd", 1, 0, 0.0) + struct.pack("<3d", 0.1, 0.2, 0.3), psk),
+    "goal_status": w.datagram(w.GOAL_STATUS, 3, robot, 0xC0FFEE, 1, 11,
+                              struct.pack("<BBIdd", 0, 6, 0, 1.0, 1.0) + bytes(48), psk),
     "untagged_sample": w.datagram(w.SAMPLE, 3, robot, session, 1, 9, sample),
 }
 root = os.path.join(os.path.dirname(__file__), "corpus")

@@ -87,6 +87,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         same(d, net::encode_reject(h, p, use, out), out.data());
       break;
     }
+    case net::MsgType::kGoal: {
+      net::Goal p;
+      if (net::decode_goal(d, h, p) == net::WireError::kNone)
+        same(d, net::encode_goal(h, p, use, out), out.data());
+      break;
+    }
+    case net::MsgType::kGoalStatus: {
+      net::GoalStatus p;
+      if (net::decode_goal_status(d, h, p) == net::WireError::kNone)
+        same(d, net::encode_goal_status(h, p, use, out), out.data());
+      break;
+    }
   }
   return 0;
 }

@@ -16,6 +16,8 @@ SAMPLE = 4
 MODEL_TERM = 5
 TORQUE = 6
 COOKIE = 7
+GOAL = 8
+GOAL_STATUS = 9
 
 
 def tag(key, data):
@@ -43,6 +45,11 @@ def session_key(psk, robot, rc_nonce, mc_nonce, session):
     return hashlib.blake2b(ctx, digest_size=32, key=psk).digest()
 
 
+def goal_key(commander_key, robot):
+    return hashlib.blake2b(b"splitloop-v1-goal\0" + struct.pack("<I", robot) + b"\0",
+                           digest_size=32, key=commander_key).digest()
+
+
 def main():
     psk = bytes(range(32))
     session, robot = 0x0102030405060708, 7
@@ -66,8 +73,20 @@ def main():
                                      struct.pack("<BII", 3, 1, 2) + nonce, hello_key(psk, robot)),
         "reject_v1_version": datagram(REJECT, 3, robot, 0, 1, 81, struct.pack("<BII", 1, 2, 1),
                                       hello_key(psk, robot)),
+        # kind 1 (move), reserved 0, min duration 2.5 s, q; session = the commander's id,
+        # send time = its CLOCK_REALTIME [ns]
+        "goal_move": datagram(GOAL, 3, robot, 0xC0FFEE, 5, 1766390400000000000,
+                              struct.pack("<BBd", 1, 0, 2.5) + struct.pack("<3d", 0.5, -1.0, 0.25),
+                              goal_key(psk, robot)),
+        # verdict 0 (accepted), state 6 (moving, commanded), detail 0, duration, remaining,
+        # q, q_ref; the GOAL's session and sequence echoed
+        "goal_status": datagram(GOAL_STATUS, 3, robot, 0xC0FFEE, 5, 1766390400001000000,
+                                struct.pack("<BBIdd", 0, 6, 0, 2.5, 2.5) +
+                                struct.pack("<3d", 0.0, 0.0, 0.0) + struct.pack("<3d", 0.0, 0.0, 0.0),
+                                goal_key(psk, robot)),
         "hello_key": hello_key(psk, robot),
         "session_key": session_key(psk, robot, nonce, mc_nonce, session),
+        "goal_key": goal_key(psk, robot),
     }
     for name, data in out.items():
         print(f"{name} ({len(data)} bytes):\n  {data.hex()}")

@@ -115,6 +115,12 @@ MacKey session_key(const MacKey& psk, std::uint32_t robot_id,
   return derive(psk, ctx);
 }
 
+MacKey goal_key(const MacKey& commander_key, std::uint32_t robot_id) noexcept {
+  std::uint8_t ctx[23] = "splitloop-v1-goal";
+  put_u32(ctx + 18, robot_id);
+  return derive(commander_key, ctx);
+}
+
 ReplayWindow::Verdict ReplayWindow::check_and_mark(std::uint64_t seq) noexcept {
   if (!any_ || seq > highest_) {
     const std::uint64_t shift = any_ ? seq - highest_ : 64;

@@ -245,6 +245,31 @@ std::size_t encode_command(const Header& h, const Command& c, const MacKey& key,
   });
 }
 
+std::size_t encode_goal(const Header& h, const Goal& g, const MacKey& key,
+                        std::span<std::uint8_t> out) noexcept {
+  if (g.q.size() != h.joints) return 0;
+  return encode(h, MsgType::kGoal, key, out, [&](Writer& w) {
+    w.u8(static_cast<std::uint8_t>(g.kind));
+    w.u8(0);  // reserved
+    w.f64(g.min_duration_s);
+    for (int i = 0; i < h.joints; ++i) w.f64(g.q[i]);
+  });
+}
+
+std::size_t encode_goal_status(const Header& h, const GoalStatus& g, const MacKey& key,
+                               std::span<std::uint8_t> out) noexcept {
+  if (g.q.size() != h.joints || g.q_ref.size() != h.joints) return 0;
+  return encode(h, MsgType::kGoalStatus, key, out, [&](Writer& w) {
+    w.u8(static_cast<std::uint8_t>(g.verdict));
+    w.u8(g.state);
+    w.u32(g.detail);
+    w.f64(g.duration_s);
+    w.f64(g.remaining_s);
+    for (int i = 0; i < h.joints; ++i) w.f64(g.q[i]);
+    for (int i = 0; i < h.joints; ++i) w.f64(g.q_ref[i]);
+  });
+}
+
 WireError decode_header(std::span<const std::uint8_t> in, Header& h) noexcept {
   if (in.size() < kHeaderSize) return WireError::kTooShort;
   Reader r(in, 0);
@@ -359,6 +384,41 @@ WireError decode_command(std::span<const std::uint8_t> in, const Header& h, Comm
   return all_finite(c.values) ? WireError::kNone : WireError::kNotFinite;
 }
 
+WireError decode_goal(std::span<const std::uint8_t> in, const Header& h, Goal& g) noexcept {
+  Reader r(in, kHeaderSize);
+  const std::uint8_t kind = r.u8();
+  const std::uint8_t reserved = r.u8();
+  if (kind < 1 || kind > 3 || reserved != 0) return WireError::kBadField;
+  g.kind = static_cast<GoalKind>(kind);
+  g.min_duration_s = r.f64();
+  g.q.resize(h.joints);
+  for (int i = 0; i < h.joints; ++i) g.q[i] = r.f64();
+  return std::isfinite(g.min_duration_s) && all_finite(g.q) ? WireError::kNone
+                                                            : WireError::kNotFinite;
+}
+
+WireError decode_goal_status(std::span<const std::uint8_t> in, const Header& h,
+                             GoalStatus& g) noexcept {
+  Reader r(in, kHeaderSize);
+  const std::uint8_t verdict = r.u8();
+  g.state = r.u8();
+  if (verdict >= kGoalVerdictCount ||
+      (g.state & ~(kGoalStateSafe | kGoalStateMoving | kGoalStateCommanded)))
+    return WireError::kBadField;
+  g.verdict = static_cast<GoalVerdict>(verdict);
+  g.detail = r.u32();
+  g.duration_s = r.f64();
+  g.remaining_s = r.f64();
+  g.q.resize(h.joints);
+  g.q_ref.resize(h.joints);
+  for (int i = 0; i < h.joints; ++i) g.q[i] = r.f64();
+  for (int i = 0; i < h.joints; ++i) g.q_ref[i] = r.f64();
+  return std::isfinite(g.duration_s) && std::isfinite(g.remaining_s) && all_finite(g.q) &&
+                 all_finite(g.q_ref)
+             ? WireError::kNone
+             : WireError::kNotFinite;
+}
+
 std::optional<Payload> blank_payload(MsgType type, int n) {
   const Vec zero = Vec::Zero(n);
   switch (type) {
@@ -385,6 +445,16 @@ std::optional<Payload> blank_payload(MsgType type, int n) {
     }
     case MsgType::kCookie:
       return Cookie{};
+    case MsgType::kGoal: {
+      Goal g;
+      g.q = zero;
+      return g;
+    }
+    case MsgType::kGoalStatus: {
+      GoalStatus g;
+      g.q = g.q_ref = zero;
+      return g;
+    }
   }
   return std::nullopt;
 }
@@ -407,6 +477,12 @@ std::size_t encode_payload(const Header& h, const Payload& p, const MacKey& key,
                                                 : 0;
     case MsgType::kCookie:
       return std::holds_alternative<Cookie>(p) ? encode_cookie(h, std::get<Cookie>(p), key, out) : 0;
+    case MsgType::kGoal:
+      return std::holds_alternative<Goal>(p) ? encode_goal(h, std::get<Goal>(p), key, out) : 0;
+    case MsgType::kGoalStatus:
+      return std::holds_alternative<GoalStatus>(p)
+                 ? encode_goal_status(h, std::get<GoalStatus>(p), key, out)
+                 : 0;
   }
   return 0;
 }
@@ -426,6 +502,10 @@ WireError decode_payload(std::span<const std::uint8_t> in, const Header& h, Payl
       return decode_command(in, h, p.emplace<Command>());
     case MsgType::kCookie:
       return decode_cookie(in, p.emplace<Cookie>());
+    case MsgType::kGoal:
+      return decode_goal(in, h, p.emplace<Goal>());
+    case MsgType::kGoalStatus:
+      return decode_goal_status(in, h, p.emplace<GoalStatus>());
   }
   return WireError::kBadType;
 }

@@ -73,7 +73,10 @@ TEST(MessageTypes, EveryTypeGoesThroughTheGenericCodec) {
 TEST(MessageTypes, TheDocumentsPayloadTableHasEveryTypeWithItsSize) {
   const std::string doc = read("docs/wire-protocol.md");
   for (const MessageType& m : kMessageTypes) {
-    const std::string direction = m.from == Side::kRc ? "RC → MC" : "MC → RC";
+    const std::string direction = m.from == Side::kRc          ? "RC → MC"
+                                  : m.from == Side::kMc        ? "MC → RC"
+                                  : m.from == Side::kCommander ? "commander → node"
+                                                               : "node → commander";
     const std::string row = cat("| ", m.name, " | ", direction, " | ", bytes_text(m), " |");
     EXPECT_NE(doc.find(row), std::string::npos) << "docs/wire-protocol.md lacks the row " << row;
     EXPECT_NE(doc.find(cat(static_cast<int>(m.type), " ", m.name)), std::string::npos)

@@ -5,6 +5,7 @@
 
 #include "splitloop/net/wire.hpp"
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -159,6 +160,81 @@ TEST(Keys, GoldenDerivations) {
     mc[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0x40 + i);
   EXPECT_EQ(hex(session_key(test_key(), 7, nonce_16_31(), mc, 0x0102030405060708ULL).bytes),
             "c58df4c1c4783da839856a6b73e52804cbd21f2c3251ad919ec07e57f69f6c81");
+  EXPECT_EQ(hex(goal_key(test_key(), 7).bytes),
+            "2123bf961c1dcd5402efa6dd9f91a1305c3815d0f72efb20b751a1f24924e9dc");
+}
+
+Header goal_header(MsgType type, TimeNs send_time) {
+  Header h;
+  h.type = type;
+  h.joints = 3;
+  h.robot_id = 7;
+  h.session = 0xC0FFEE;  // the commander's id
+  h.seq = 5;
+  h.send_time = send_time;
+  return h;
+}
+
+TEST_F(Wire, GoldenGoalAndItsStatus) {
+  const MacKey gk = goal_key(test_key(), 7);
+  Goal g;
+  g.kind = GoalKind::kMove;
+  g.min_duration_s = 2.5;
+  g.q = Vec3(0.5, -1.0, 0.25);
+  std::size_t n = encode_goal(goal_header(MsgType::kGoal, 1766390400000000000), g, gk, buf);
+  EXPECT_EQ(hex({buf.data(), n}),
+            "53504c540208010307000000eeffc0000000000005000000000000000000a9c6b57a831801000000000000"
+            "000440000000000000e03f000000000000f0bf000000000000d03fea0938f978978f1b9d4f38a305c76e7e");
+  GoalStatus st;
+  st.verdict = GoalVerdict::kAccepted;
+  st.state = kGoalStateMoving | kGoalStateCommanded;
+  st.duration_s = st.remaining_s = 2.5;
+  st.q = st.q_ref = Vec::Zero(3);
+  n = encode_goal_status(goal_header(MsgType::kGoalStatus, 1766390400001000000), st, gk, buf);
+  EXPECT_EQ(hex({buf.data(), n}),
+            "53504c540209010307000000eeffc0000000000005000000000000004042b8c6b57a83180006000000000000"
+            "0000000004400000000000000440000000000000000000000000000000000000000000000000000000000000"
+            "000000000000000000000000000000000000820ec0171316581109e41db6a3579b44");
+}
+
+TEST_F(Wire, GoalFieldsOutOfRangeAreRefused) {
+  const MacKey gk = goal_key(test_key(), 7);
+  Goal g;
+  g.kind = GoalKind::kMove;
+  g.q = Vec3(0.5, -1.0, 0.25);
+  const Header h = goal_header(MsgType::kGoal, 1);
+  const std::size_t n = encode_goal(h, g, gk, buf);
+  Header d;
+  ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
+  Goal back;
+  for (std::uint8_t kind : {0, 4, 255}) {
+    auto bad = buf;
+    bad[kHeaderSize] = kind;
+    EXPECT_EQ(decode_goal({bad.data(), n}, d, back), WireError::kBadField) << int(kind);
+  }
+  auto reserved = buf;
+  reserved[kHeaderSize + 1] = 1;
+  EXPECT_EQ(decode_goal({reserved.data(), n}, d, back), WireError::kBadField);
+  g.q[1] = std::nan("");
+  const std::size_t m = encode_goal(h, g, gk, buf);
+  EXPECT_EQ(decode_goal({buf.data(), m}, d, back), WireError::kNotFinite);
+  g.q[1] = 0.0;
+  g.min_duration_s = HUGE_VAL;
+  const std::size_t k = encode_goal(h, g, gk, buf);
+  EXPECT_EQ(decode_goal({buf.data(), k}, d, back), WireError::kNotFinite);
+
+  GoalStatus st;
+  st.q = st.q_ref = Vec::Zero(3);
+  const Header hs = goal_header(MsgType::kGoalStatus, 1);
+  const std::size_t s = encode_goal_status(hs, st, gk, buf);
+  ASSERT_EQ(decode_header({buf.data(), s}, d), WireError::kNone);
+  GoalStatus sb;
+  auto verdict = buf;
+  verdict[kHeaderSize] = kGoalVerdictCount;
+  EXPECT_EQ(decode_goal_status({verdict.data(), s}, d, sb), WireError::kBadField);
+  auto state = buf;
+  state[kHeaderSize + 1] = 0x08;
+  EXPECT_EQ(decode_goal_status({state.data(), s}, d, sb), WireError::kBadField);
 }
 
 TEST_F(Wire, RoundTripsEveryType) {

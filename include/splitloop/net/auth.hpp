@@ -40,6 +40,10 @@ MacKey session_key(const MacKey& psk, std::uint32_t robot_id,
                    const std::array<std::uint8_t, kNonceSize>& mc_nonce,
                    std::uint64_t session_id) noexcept;
 
+/// Key for GOAL / GOAL_STATUS of a robot, from a commander key (a key file
+/// of its own, never a robot's PSK; docs/motion.md).
+MacKey goal_key(const MacKey& commander_key, std::uint32_t robot_id) noexcept;
+
 /// Sliding replay window over the last 64 sequence numbers.
 class ReplayWindow {
  public:

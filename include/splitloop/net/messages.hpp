@@ -5,6 +5,7 @@
 
 #include <cstdint>
 
+#include "splitloop/core/names.hpp"
 #include "splitloop/core/time.hpp"
 #include "splitloop/core/types.hpp"
 
@@ -31,6 +32,62 @@ struct Command {
   std::uint64_t sample_seq = 0;  // the sample this was computed from
   TimeNs t_sample = 0;           // that sample's time (RC clock): its age is what matters
   Vec values;                    // n^ or u [N m]
+};
+
+/// Commander -> node (docs/motion.md, "Goals at run time"): where to go.
+enum class GoalKind : std::uint8_t {
+  kMove = 1,   // to q (at rest there), in at least min_duration_s
+  kStop = 2,   // to rest now, as fast as the limits allow
+  kQuery = 3,  // nothing: only the status
+};
+
+struct Goal {
+  GoalKind kind = GoalKind::kQuery;
+  double min_duration_s = 0.0;  // kMove: 0 = time-optimal [s]
+  Vec q;                        // kMove: the goal [rad or m]; otherwise zeros
+};
+
+/// The node's answer to a goal: accepted, or why not.
+enum class GoalVerdict : std::uint8_t {
+  kAccepted = 0,
+  kOutsideLimits = 1,  // detail: the first joint (from 1) outside the URDF's limits
+  kSafe = 2,           // the robot is in its safe state
+  kUnknownRobot = 3,   // this node does not generate the reference of that robot
+  kJoints = 4,         // detail: the robot's joint count
+  kStale = 5,          // the goal's send time is not within the node's freshness window
+  kNotRunning = 6,     // the robot's run has not begun, or has ended
+  kNoSolution = 7,     // the generator found no motion (should not happen)
+  kBadDuration = 8,    // min_duration_s negative or above 10^6 s
+  kBusy = 9,           // too many commanders at once (detail: how many the node keeps)
+};
+inline constexpr int kGoalVerdictCount = 10;
+/// As docs/wire-protocol.md and the commander's messages spell them.
+inline constexpr Names<GoalVerdict, kGoalVerdictCount> kGoalVerdictNames{
+    {{GoalVerdict::kAccepted, "accepted"},
+     {GoalVerdict::kOutsideLimits, "outside-limits"},
+     {GoalVerdict::kSafe, "safe"},
+     {GoalVerdict::kUnknownRobot, "unknown-robot"},
+     {GoalVerdict::kJoints, "joints"},
+     {GoalVerdict::kStale, "stale"},
+     {GoalVerdict::kNotRunning, "not-running"},
+     {GoalVerdict::kNoSolution, "no-solution"},
+     {GoalVerdict::kBadDuration, "bad-duration"},
+     {GoalVerdict::kBusy, "busy"}}};
+
+/// Bits of GoalStatus::state.
+inline constexpr std::uint8_t kGoalStateSafe = 0x01;       // the robot is in its safe state
+inline constexpr std::uint8_t kGoalStateMoving = 0x02;     // a goal's motion is under way
+inline constexpr std::uint8_t kGoalStateCommanded = 0x04;  // the reference is a goal's
+
+/// Node -> commander: the verdict on one goal, and the robot's state.
+struct GoalStatus {
+  GoalVerdict verdict = GoalVerdict::kAccepted;
+  std::uint8_t state = 0;      // kGoalState* bits
+  std::uint32_t detail = 0;    // see GoalVerdict
+  double duration_s = 0.0;     // accepted kMove / kStop: the planned motion's duration [s]
+  double remaining_s = 0.0;    // what is left of the current motion [s]
+  Vec q;                       // the robot's measured positions (newest)
+  Vec q_ref;                   // the reference's positions now
 };
 
 }  // namespace splitloop::net

@@ -38,10 +38,14 @@ enum class MsgType : std::uint8_t {
   kModelTerm = 5,  // MC -> RC: n^ (split)
   kTorque = 6,     // MC -> RC: u (central)
   kCookie = 7,     // MC -> RC: prove you receive at your address: HELLO again with this
+  kGoal = 8,        // commander -> node: move, stop, or ask (docs/motion.md)
+  kGoalStatus = 9,  // node -> commander: the verdict and the robot's state
 };
 
 /// Which side sends a type (the other side is the only one that takes it).
-enum class Side : std::uint8_t { kRc, kMc };
+/// Goals come from a commander to the node that generates the reference
+/// (docs/motion.md): a separate port, a key of their own.
+enum class Side : std::uint8_t { kRc, kMc, kCommander, kNode };
 
 /// One message type of the protocol: its name (as the document and the
 /// counters spell it), who sends it, and its payload's size, `fixed` bytes
@@ -59,7 +63,7 @@ struct MessageType {
 /// of the code, the document's payload table, tools/wire_golden.py and the
 /// fuzzer's seeds; tests/net/message_types_test.cpp fails when any of them
 /// lacks a type of this list.
-inline constexpr std::array<MessageType, 7> kMessageTypes{{
+inline constexpr std::array<MessageType, 9> kMessageTypes{{
     {MsgType::kHello, "HELLO", Side::kRc, 1 + 4 + kNonceSize + kCookieSize, 0},
     {MsgType::kWelcome, "WELCOME", Side::kMc, 2 * kNonceSize, 0},
     {MsgType::kReject, "REJECT", Side::kMc, 1 + 4 + 4 + kNonceSize, 0},
@@ -67,6 +71,8 @@ inline constexpr std::array<MessageType, 7> kMessageTypes{{
     {MsgType::kModelTerm, "MODEL_TERM", Side::kMc, 8 + 8, 8},
     {MsgType::kTorque, "TORQUE", Side::kMc, 8 + 8, 8},
     {MsgType::kCookie, "COOKIE", Side::kMc, kNonceSize + kCookieSize, 0},
+    {MsgType::kGoal, "GOAL", Side::kCommander, 1 + 1 + 8, 8},
+    {MsgType::kGoalStatus, "GOAL_STATUS", Side::kNode, 1 + 1 + 4 + 8 + 8, 16},
 }};
 inline constexpr int kMsgTypeCount = static_cast<int>(kMessageTypes.size());
 
@@ -193,6 +199,10 @@ std::size_t encode_sample(const Header& h, const Sample& p, const MacKey& key,
 /// kModelTerm or kTorque, from c.kind.
 std::size_t encode_command(const Header& h, const Command& c, const MacKey& key,
                            std::span<std::uint8_t> out) noexcept;
+std::size_t encode_goal(const Header& h, const Goal& g, const MacKey& key,
+                        std::span<std::uint8_t> out) noexcept;
+std::size_t encode_goal_status(const Header& h, const GoalStatus& g, const MacKey& key,
+                               std::span<std::uint8_t> out) noexcept;
 
 /// Step 1 of decoding: the header alone, in this order: size >= a header,
 /// magic, version, type, reserved flags, joint count, total size (header +
@@ -212,9 +222,12 @@ WireError decode_welcome(std::span<const std::uint8_t> in, Welcome& p) noexcept;
 WireError decode_reject(std::span<const std::uint8_t> in, Reject& p) noexcept;
 WireError decode_sample(std::span<const std::uint8_t> in, const Header& h, Sample& p) noexcept;
 WireError decode_command(std::span<const std::uint8_t> in, const Header& h, Command& c) noexcept;
+WireError decode_goal(std::span<const std::uint8_t> in, const Header& h, Goal& g) noexcept;
+WireError decode_goal_status(std::span<const std::uint8_t> in, const Header& h,
+                             GoalStatus& g) noexcept;
 
 /// Any decoded payload (MODEL_TERM and TORQUE are a Command of that kind).
-using Payload = std::variant<Hello, Welcome, Reject, Sample, Command, Cookie>;
+using Payload = std::variant<Hello, Welcome, Reject, Sample, Command, Cookie, Goal, GoalStatus>;
 /// The payload a type carries, all zero (n joints where it has them), or
 /// nullopt for a type the codec does not know: for tests and tools.
 std::optional<Payload> blank_payload(MsgType type, int n);
