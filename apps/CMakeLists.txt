@@ -3,6 +3,7 @@ add_executable(splitloop
   splitloop/cmd_init.cpp
   splitloop/cmd_model.cpp
   splitloop/cmd_plan.cpp
+  splitloop/cmd_move.cpp
   splitloop/cmd_run.cpp
   splitloop/cmd_table2.cpp
   splitloop/cmd_sweep.cpp

@@ -79,19 +79,19 @@ splitloop_module(rt
 
 # the RC and MC step functions and what a run leaves
 splitloop_module(node
-  SOURCES node/nodes.cpp node/run_record.cpp
+  SOURCES node/nodes.cpp node/run_record.cpp node/goals.cpp
   DEPS splitloop::control splitloop::net splitloop::plant splitloop::robot)
 
 # each side's protocol: handshake, sessions, the checks of every datagram, the hand-over
 splitloop_module(link
   SOURCES link/receive_counters.cpp link/session.cpp link/rc_link.cpp link/mc_link.cpp
-          link/handover.cpp link/rc_connection.cpp
+          link/handover.cpp link/rc_connection.cpp link/goal_server.cpp link/commander.cpp
   DEPS splitloop::node splitloop::net)
 
 # the real-time MC and RC: their loops, transport and live figures
 splitloop_module(runtime
   SOURCES runtime/transport.cpp runtime/rc_runtime.cpp runtime/mc_runtime.cpp
-          runtime/mc_server.cpp runtime/telemetry.cpp
+          runtime/mc_server.cpp runtime/telemetry.cpp runtime/goal_port.cpp
   DEPS splitloop::link splitloop::rt)
 
 # the virtual-time co-simulation of robot, RC, MC and network

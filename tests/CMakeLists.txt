@@ -45,7 +45,7 @@ splitloop_test(plant_tests
 
 splitloop_test(control_tests
   SOURCES control/reference_test.cpp control/trajectory_test.cpp control/sosm_test.cpp control/estimator_test.cpp
-          control/controllers_test.cpp
+          control/controllers_test.cpp control/goals_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 splitloop_test(identification_tests
@@ -62,7 +62,7 @@ splitloop_test(net_tests
   LIBS splitloop::net)
 
 splitloop_test(link_tests
-  SOURCES link/handover_test.cpp
+  SOURCES link/handover_test.cpp link/goal_server_test.cpp
   LIBS splitloop::link)
 
 splitloop_test(rt_tests

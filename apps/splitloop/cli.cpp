@@ -196,6 +196,35 @@ Command add_plan_command(CLI::App& app) {
   return [a] { return run_plan(*a); };
 }
 
+Command add_move_command(CLI::App& app) {
+  auto a = std::make_shared<MoveArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "move", "Send a goal to a running robot and wait until it is there (docs/motion.md)");
+  cmd->add_option("--at", a->at,
+                  "the command port of the node that generates the robot's reference "
+                  "(split: its RC's, central: its MC's `command.listen`)")
+      ->required();
+  cmd->add_option("--key", a->key, "the commander key file (the node's `command.key`)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--robot", a->robot, "the robot id")->capture_default_str()->check(CLI::Range(1u, 4000000000u));
+  cmd->add_option("--to", a->to, "the goal, one position per joint [rad or m]")
+      ->expected(1, kMaxJoints)
+      ->delimiter(',');
+  cmd->add_flag("--deg", a->degrees, "--to in degrees");
+  cmd->add_option("--duration", a->duration, "take at least this long [s] (default: as fast as the limits allow)")
+      ->check(CLI::Range(0.0, 1e6));
+  cmd->add_flag("--stop", a->stop, "bring the arm to rest now, as fast as its limits allow");
+  cmd->add_option("--tolerance", a->tolerance, "done when every joint is within this of the goal [rad or m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--timeout", a->timeout, "give up after this long [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--no-wait", a->no_wait, "return once the goal is accepted");
+  return [a] { return run_move(*a); };
+}
+
 Command add_keygen_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd =
@@ -358,6 +387,7 @@ int main(int argc, char** argv) {
   add(&splitloop::app::add_loopback_command);
   add(&splitloop::app::add_mc_command);
   add(&splitloop::app::add_rc_command);
+  add(&splitloop::app::add_move_command);
   add(&splitloop::app::add_keygen_command);
 
   try {

@@ -124,6 +124,9 @@ int run_mc(const RealtimeFlags& f) {
   std::cout << "MC listening on " << mc.local().text() << " for " << d.runtime.robots.size()
             << " robot(s)" << (mc.shards() > 1 ? cat(" in ", mc.shards(), " shards") : "")
             << std::endl;
+  if (!d.runtime.command.listen.empty())
+    std::cout << "goals for the central robots on " << d.runtime.command.listen
+              << " (splitloop move; docs/motion.md)" << std::endl;
   const runtime::McRunResult r = mc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
   results::make_dirs(d.out);
@@ -147,6 +150,9 @@ int run_rc(const RealtimeFlags& f) {
   if (!d.authenticated) warn_unauthenticated("RC");
   const DdsOption dds(f, d.runtime.robots);
   runtime::RcRuntime rc(std::move(d.runtime));
+  if (rc.command_address().valid())
+    std::cout << "goals for the split robots on " << rc.command_address().text()
+              << " (splitloop move; docs/motion.md)" << std::endl;
   const auto server =
       metrics_server(f.metrics, [&rc] { return monitor::prometheus_text(rc.live()); });
   const auto bridge = dds.start(rc.live(), cat("rc pid ", getpid()));

@@ -50,6 +50,18 @@ struct ModelArgs {
   bool json = false;
 };
 
+struct MoveArgs {
+  std::string at, key;
+  std::uint32_t robot = 1;
+  std::vector<double> to;
+  double duration = 0.0;   // minimum [s]
+  bool stop = false;
+  bool degrees = false;
+  bool no_wait = false;
+  double tolerance = 0.01;  // [rad or m]
+  double timeout = 60.0;    // [s]
+};
+
 struct PlanArgs {
   std::vector<double> from_q, from_v, from_a, to_q, to_v, vmax, amax, jmax;
   std::string cases, out, profiles;
@@ -108,6 +120,7 @@ struct Table2Args {
 int run_init(const InitArgs& args);
 int run_model(const ModelArgs& args);
 int run_plan(const PlanArgs& args);
+int run_move(const MoveArgs& args);
 int run_run(const RunArgs& args);
 int run_table2(const Table2Args& args);
 int run_sweep(const SweepArgs& args);

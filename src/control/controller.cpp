@@ -51,7 +51,7 @@ const Vec& ModelTerms::inertia_times(const Vec& q, const Vec& y) noexcept {
 // ---------------------------------------------------------------- Tracker
 
 void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt,
-                        const motion::Limits& rejoin) {
+                        const motion::Limits& rejoin, const motion::Limits& goals) {
   if (ref.base.size() != n)
     throw Error(expected_found("reference", cat(n, " joints (the model's)"), cat(ref.base.size())));
   reference_ = std::make_unique<Reference>(ref);
@@ -66,15 +66,38 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
       if (l->size() != n || !l->allFinite() || (l->array() <= 0).any())
         throw Error(expected_found("the rejoin limits", cat(n, " finite values > 0 each"), "others"));
   }
+  goal_limits_ = goals.velocity.size() != 0 ? goals : rejoin;
+  if (goals.velocity.size() != 0)
+    for (const Vec* l : {&goals.velocity, &goals.acceleration, &goals.jerk})
+      if (l->size() != n || !l->allFinite() || (l->array() <= 0).any())
+        throw Error(expected_found("the goal limits", cat(n, " finite values > 0 each"), "others"));
   offset_from_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   offset_to_ = {Vec::Zero(n), Vec::Zero(n)};
   o_q_ = o_v_ = o_a_ = o_j_ = Vec::Zero(n);
   offset_t0_ = offset_until_ = 0;
+  commanded_ = false;
+  goal_from_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+  goal_to_ = goal_next_ = {Vec::Zero(n), Vec::Zero(n)};
+  goal_t0_ = 0;
+  now_ = ref_sample_;
 }
 
 void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept {
-  reference_->sample(t, ref_sample_);
   started_ = false;
+  if (commanded_) {
+    // the goal stays: the arm, held, goes there from where it is
+    goal_from_.q = q;
+    goal_from_.v = v;
+    goal_from_.a.setZero();
+    // (refused, the plan rests where the arm is: it holds there)
+    if (v.size() == goal_to_.q.size()) {
+      (void)motion::plan(goal_from_, goal_to_, goal_limits_, planned_);
+      goal_ = planned_;
+      goal_t0_ = t;
+    }
+    return;
+  }
+  reference_->sample(t, ref_sample_);
   offset_until_ = t;  // none, unless planned below
   if (rejoin_limits_.velocity.size() != q.size() || v.size() != q.size()) return;
   offset_from_.q = q - ref_sample_.q;
@@ -85,15 +108,61 @@ void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept {
   offset_until_ = t + from_seconds(offset_.duration());
 }
 
-Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
-  reference_->sample(t, ref_sample_);
-  if (t < offset_until_ && offset_.size() == q.size()) {
-    offset_.sample(to_seconds(t - offset_t0_), o_q_, o_v_, o_a_, o_j_);
-    ref_sample_.q += o_q_;
-    ref_sample_.v += o_v_;
-    ref_sample_.a += o_a_;
-    ref_sample_.j += o_j_;
+void Tracker::reference_at(TimeNs t, ReferenceSample& out) noexcept {
+  if (commanded_) {
+    goal_.sample(to_seconds(t - goal_t0_), out.q, out.v, out.a, out.j);
+    return;
   }
+  reference_->sample(t, out);
+  if (t < offset_until_ && offset_.size() == out.q.size()) {
+    offset_.sample(to_seconds(t - offset_t0_), o_q_, o_v_, o_a_, o_j_);
+    out.q += o_q_;
+    out.v += o_v_;
+    out.a += o_a_;
+    out.j += o_j_;
+  }
+}
+
+motion::Status Tracker::move_to(TimeNs t, const Vec& goal, double min_duration) noexcept {
+  if (goal.size() != goal_to_.q.size()) return motion::Status::kBadSize;
+  reference_at(t, now_);
+  goal_from_.q = now_.q;
+  goal_from_.v = now_.v;
+  goal_from_.a = now_.a;
+  goal_next_.q = goal;
+  goal_next_.v.setZero();
+  // planned aside first: a goal refused leaves the motion as it was
+  const motion::Status s = motion::plan(goal_from_, goal_next_, goal_limits_, planned_, min_duration);
+  if (s != motion::Status::kOk) return s;
+  goal_ = planned_;
+  goal_to_.q = goal;
+  goal_t0_ = t;
+  commanded_ = true;
+  offset_until_ = 0;
+  return s;
+}
+
+motion::Status Tracker::stop(TimeNs t) noexcept {
+  reference_at(t, now_);
+  goal_from_.q = now_.q;
+  goal_from_.v = now_.v;
+  goal_from_.a = now_.a;
+  const motion::Status s = motion::plan_stop(goal_from_, goal_limits_, planned_);
+  if (s != motion::Status::kOk) return s;
+  goal_ = planned_;
+  goal_.sample(goal_.duration(), goal_to_.q, o_v_, o_a_, o_j_);  // where it comes to rest
+  goal_t0_ = t;
+  commanded_ = true;
+  offset_until_ = 0;
+  return s;
+}
+
+double Tracker::goal_remaining(TimeNs t) const noexcept {
+  return commanded_ ? std::max(0.0, goal_.duration() - to_seconds(t - goal_t0_)) : 0.0;
+}
+
+Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
+  reference_at(t, ref_sample_);
   error_.x1 = ref_sample_.q - q;
   error_.x2 = ref_sample_.v - v;
   if (!started_) {
@@ -132,7 +201,7 @@ void InverseDynamicsController::configure(const ControllerConfig& config) {
   check_common(config);
   terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
-  tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin);
+  tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin, config.goals);
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);
   u_ = Vec::Zero(n);
@@ -180,7 +249,7 @@ void LwBlock::configure(const ControllerConfig& config) {
   check_common(config);
   terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
-  tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin);
+  tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin, config.goals);
   friction_on_rc_ = config.friction_on_rc;
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);

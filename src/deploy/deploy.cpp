@@ -56,6 +56,29 @@ rt::RtSettings read_rt(scenario::YamlReader r) {
   return s;
 }
 
+/// The optional `command` block: the command port for goals at run time
+/// (docs/motion.md). Its key is required: goals are never unauthenticated.
+runtime::CommandPortConfig read_command(scenario::YamlReader& top, const std::string& file) {
+  runtime::CommandPortConfig c;
+  if (!top.has("command")) return c;
+  scenario::YamlReader r = top.child("command");
+  r.known({"listen", "key", "freshness_s"});
+  if (r.string("listen", "").empty())
+    throw Error(expected_found(r.where("listen"), "the command port's address, host:port", "nothing"));
+  (void)read_endpoint(r, "listen", "");
+  c.listen = r.string("listen", "");
+  const std::string key = r.string("key", "");
+  if (key.empty() || key == "none")
+    throw Error(expected_found(r.where("key"),
+                               "a commander key file (`splitloop keygen FILE`; goals are never "
+                               "unauthenticated)",
+                               key.empty() ? "nothing" : "none"));
+  c.key = net::load_key_file(relative_to(file, key));
+  c.freshness = from_seconds(r.number("freshness_s", 2.0, scenario::positive(3600.0)));
+  r.finish();
+  return c;
+}
+
 std::vector<scenario::Override> read_overrides(scenario::YamlReader& r) {
   std::vector<scenario::Override> out;
   const std::string joined = r.string("scenario_set", "");
@@ -161,7 +184,7 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
   scenario::YamlReader top(root, path);
   top.known({"scenario", "scenario_set", "robot_id", "robots", "mc", "standby",
              "handover_after_ms", "bind", "key", "realtime", "handshake_timeout_s", "log",
-             "mirror", "out"});
+             "mirror", "out", "command"});
   RcDeployment d;
   const std::string scenario = relative_to(path, top.string("scenario", ""));
   if (scenario.empty())
@@ -183,6 +206,7 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
   d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
   d.runtime.log = top.boolean("log", true);
   if (auto m = read_mirror(top)) d.runtime.mirror = *m;
+  d.runtime.command = read_command(top, path);
   d.out = relative_to(path, top.string("out", "results/rc"));
   top.finish();
   for (int k = 0; k < count; ++k) {
@@ -214,7 +238,7 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
 McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   scenario::YamlReader top(root, path);
   top.known({"bind", "duration_s", "session_timeout_s", "shards", "busy_poll", "realtime", "out",
-             "address_file", "mirror", "robots"});
+             "address_file", "mirror", "robots", "command"});
   McDeployment d;
   read_endpoint(top, "bind", "127.0.0.1:47000");
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
@@ -226,6 +250,10 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   d.out = relative_to(path, top.string("out", "results/mc"));
   d.address_file = relative_to(path, top.string("address_file", ""));
   if (auto m = read_mirror(top)) d.runtime.mirror = *m;
+  d.runtime.command = read_command(top, path);
+  if (!d.runtime.command.listen.empty() && d.shards > 1)
+    throw Error(expected_found(top.where("shards"), "1 with a command port (`command`)",
+                               cat(d.shards)));
   const YAML::Node robots = root["robots"];
   top.mark_read("robots");  // a list, read below
   if (!robots || !robots.IsSequence() || robots.size() == 0)

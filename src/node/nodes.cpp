@@ -1,5 +1,7 @@
 #include "splitloop/node/nodes.hpp"
 
+#include "splitloop/node/goals.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -135,6 +137,13 @@ void RcNode::wrote(Status s) noexcept {
     ++counters_.writes_saturated;
   else if (!ok(s))
     ++counters_.writes_refused;
+}
+
+void RcNode::goal(TimeNs t, const net::Goal& g, net::GoalStatus& out) noexcept {
+  control::Tracker* law = config_.placement == Placement::kLocal   ? &full_.tracker()
+                          : config_.placement == Placement::kSplit ? &lw_.tracker()
+                                                                   : nullptr;
+  apply_goal(law, *config_.control.identified, safe(), t, g, out);
 }
 
 const control::Tracker* RcNode::tracker() const noexcept {
@@ -304,6 +313,17 @@ McNode::McNode(const McNodeConfig& config) : config_(config) {
       throw Error(expected_found("MC node placement", "central or split", "local (no MC)"));
   }
   out_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+}
+
+void McNode::goal(const net::Goal& g, net::GoalStatus& out) noexcept {
+  const net::Sample* newest = inbox_.has() ? &inbox_.get() : nullptr;
+  if (config_.placement == Placement::kCentral && !newest) {
+    out.verdict = net::GoalVerdict::kNotRunning;
+    return;
+  }
+  apply_goal(config_.placement == Placement::kCentral ? &full_.tracker() : nullptr,
+             *config_.control.identified, newest && newest->safe, newest ? newest->t_sample : 0, g,
+             out);
 }
 
 const control::Tracker* McNode::tracker() const noexcept {

@@ -268,6 +268,11 @@ nlohmann::json to_json(const rt::RtReport& r) {
           {"warnings", r.warnings}};
 }
 
+nlohmann::json to_json(const link::GoalCounters& c) {
+  return {{"received", to_json(c.received)}, {"goals", c.goals},   {"stale", c.stale},
+          {"busy", c.busy},                  {"answers", c.answers}};
+}
+
 nlohmann::json to_json(const link::ReceiveCounters& c) {
   nlohmann::json refused = nlohmann::json::object();
   for (int i = 1; i < net::kWireErrorCount; ++i)

@@ -61,6 +61,7 @@ nlohmann::json rc_summary(const scenario::Scenario& sc, const runtime::RcRobotRe
   j["handovers"] = handovers;
   j["cycles"] = to_json(run.cycles);
   j["realtime"] = to_json(run.rt);
+  if (run.commands) j["commands"] = to_json(run.goals);  // the RC process's command port
   if (!r.failure.empty()) j["failure"] = r.failure;
   if (!r.diagnosis.empty()) j["diagnosis"] = r.diagnosis;
   return j;
@@ -119,9 +120,11 @@ nlohmann::json mc_summary(const runtime::McRunResult& r) {
                       {"hellos_repeated", x.link.hellos_repeated},
                       {"injected_losses", x.injected_losses},
                       {"service_time", to_json(x.service)}});
-  return {{"bound", r.bound.text()},         {"robots", robots},
-          {"unrouted", to_json(r.unrouted)}, {"send_failures", r.send_failures},
-          {"cycles", to_json(r.cycles)},     {"realtime", to_json(r.rt)}};
+  nlohmann::json j = {{"bound", r.bound.text()},         {"robots", robots},
+                      {"unrouted", to_json(r.unrouted)}, {"send_failures", r.send_failures},
+                      {"cycles", to_json(r.cycles)},     {"realtime", to_json(r.rt)}};
+  if (r.commands) j["commands"] = to_json(r.goals);  // the command port's
+  return j;
 }
 
 std::string mc_text(const runtime::McRunResult& r) {

@@ -49,6 +49,7 @@ McRuntime::McRuntime(McRuntimeConfig config)
     robots_.push_back(std::make_unique<Robot>(std::move(s), config_, sender));
   }
   result_.bound = transport_.local();
+  if (!config_.command.listen.empty()) goals_ = std::make_unique<GoalPort>(config_.command);
   live_ = std::make_unique<McLive>(robots_.size());
   for (std::size_t i = 0; i < robots_.size(); ++i) {
     robots_[i]->index = i;
@@ -57,6 +58,20 @@ McRuntime::McRuntime(McRuntimeConfig config)
 }
 
 McRuntime::~McRuntime() = default;
+
+void McRuntime::take_goals() noexcept {
+  const auto route_id = [&](std::uint32_t id) { return route(id); };
+  goals_->poll(route_id, [&](int i, const net::Goal& g, net::GoalStatus& st) {
+    Robot& r = *robots_[static_cast<std::size_t>(i)];
+    if (!r.link.active()) {
+      st.verdict = net::GoalVerdict::kNotRunning;
+      return;
+    }
+    r.node.goal(g, st);
+    if (r.node.inbox().has() && st.q.size() == r.node.inbox().get().q.size())
+      st.q = r.node.inbox().get().q;
+  });
+}
 
 int McRuntime::route(std::uint32_t robot_id) const noexcept {
   const auto it = index_.find(robot_id);
@@ -174,6 +189,7 @@ bool McRuntime::cycle() {
   if (task.start_if_due(now)) {
     // the periodic part: sessions that went silent end; central robots tick
     // on the newest sample they sent, while it is fresh enough to be used
+    if (goals_) take_goals();
     for (auto& rp : robots_) {
       Robot& r = *rp;
       r.link.expire(now);
@@ -197,6 +213,10 @@ McRunResult McRuntime::finish() {
   McRunResult out = std::move(result_);
   out.cycles = task_ ? task_->stats() : rt::CycleStats{};
   out.send_failures = transport_.batch_failures();
+  if (goals_) {
+    out.commands = true;
+    out.goals = goals_->counters();
+  }
   for (auto& rp : robots_) {
     Robot& r = *rp;
     r.result.link = r.link.counters();

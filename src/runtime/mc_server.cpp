@@ -24,6 +24,9 @@ void add(link::ReceiveCounters& to, const link::ReceiveCounters& c) {
 
 McServer::McServer(McRuntimeConfig config, int shards) {
   if (shards < 1 || shards > 64) throw Error(expected_found("MC shards", "1 to 64", cat(shards)));
+  if (shards > 1 && !config.command.listen.empty())
+    throw Error(expected_found("MC shards with a command port (mc.yaml `command`)", "shards: 1",
+                               cat("shards: ", shards)));
   if (shards == 1) {
     shards_.push_back(std::make_unique<McRuntime>(std::move(config)));
     return;

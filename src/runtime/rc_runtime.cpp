@@ -75,6 +75,7 @@ RcRuntime::RcRuntime(RcRuntimeConfig config)
     robots_.push_back(std::make_unique<Robot>(std::move(s), config_, sender));
     robots_.back()->index = robots_.size() - 1;
   }
+  if (!config_.command.listen.empty()) goals_ = std::make_unique<GoalPort>(config_.command);
   live_ = std::make_unique<RcLive>(robots_.size());
   for (std::size_t i = 0; i < robots_.size(); ++i)
     live_->robots[i].robot_id = robots_[i]->setup.robot_id;
@@ -161,6 +162,20 @@ void RcRuntime::handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept {
     transport_.send(*r.sender, {r.out.data(), len}, r.mcs[to], mono);
 }
 
+void RcRuntime::take_goals(TimeNs deadline) noexcept {
+  const auto route_id = [&](std::uint32_t id) { return route(id); };
+  goals_->poll(route_id, [&](int i, const net::Goal& g, net::GoalStatus& st) {
+    Robot& r = *robots_[static_cast<std::size_t>(i)];
+    if (r.phase != Phase::kRunning || deadline < r.t0) {
+      st.verdict = net::GoalVerdict::kNotRunning;
+      return;
+    }
+    // at this period's time: its tick is the first to follow the new reference
+    r.node.goal(deadline - r.t0, g, st);
+    if (st.q.size() == r.meas.q.size()) st.q = r.meas.q;
+  });
+}
+
 void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   const TimeNs mono = rt::now();
   handshake(r, mono, deadline);
@@ -197,7 +212,10 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
       ++r.result.run.uplink.sent;
     }
   }
-  r.reference.sample(t, r.ref);
+  // the scenario's reference; once a goal was sent, the goal's motion
+  const control::Tracker* tracker = r.node.tracker();
+  if (tracker && tracker->commanded()) r.ref = tracker->reference();
+  else r.reference.sample(t, r.ref);
   const plant::SimulatedRobot* truth = r.setup.truth;
   {
     // what a watcher plots: the robot's state this period
@@ -221,9 +239,10 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
     if (t == 0) live_->robots[r.index].first.publish(st);
   }
   if (config_.log) {
-    const control::Tracker* law = r.node.tracker();  // central: the law runs on the MC
+    // central: the law runs on the MC (tracker is nullptr)
     r.recorder.row(t, {r.ref.q, truth ? truth->q() : r.meas.q, &r.meas.q, r.tick.u,
-                       truth ? &truth->applied_torque() : nullptr, law, law ? &r.tick.y : nullptr});
+                       truth ? &truth->applied_torque() : nullptr, tracker,
+                       tracker ? &r.tick.y : nullptr});
   }
   if (t >= config_.duration) r.phase = Phase::kDone;
 }
@@ -258,6 +277,7 @@ bool RcRuntime::step(TimeNs deadline) {
           const net::Endpoint& from, TimeNs arrival) {
         receive(*robots_[static_cast<std::size_t>(i)], d, h, e, from, arrival, deadline);
       });
+  if (goals_) take_goals(deadline);
   bool any_active = false;
   for (auto& rp : robots_) {
     if (rp->phase == Phase::kDone || rp->phase == Phase::kFailed) continue;
@@ -285,6 +305,10 @@ RcRunResult RcRuntime::finish() {
   out.cycles = task_ ? task_->stats() : rt::CycleStats{};
   out.unrouted = unrouted_;
   out.send_failures = transport_.batch_failures();
+  if (goals_) {
+    out.commands = true;
+    out.goals = goals_->counters();
+  }
   for (auto& rp : robots_) {
     Robot& r = *rp;
     r.recorder.finish(r.node, nullptr, r.setup.truth ? &r.setup.truth->counters() : nullptr);

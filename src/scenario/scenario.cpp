@@ -511,12 +511,29 @@ control::ReferenceSpec paper_reference(control::ReferenceType type, int n) {
   return r;
 }
 
+/// `goals`: the limits of the motions to goals sent at run time.
+void read_goal_limits(YamlReader r, Scenario& sc) {
+  r.known({"velocity", "acceleration", "jerk"});
+  const int n = sc.model->nv();
+  const bool trajectory = sc.reference.type == control::ReferenceType::kTrajectory;
+  Vec v = trajectory ? sc.reference.limits.velocity : Vec(0.5 * sc.rejoin_limits.velocity);
+  if (!trajectory)
+    for (int i = 0; i < n && i < sc.safety.velocity_limit.size(); ++i)
+      if (std::isfinite(sc.safety.velocity_limit[i]))
+        v[i] = std::min(v[i], 0.5 * sc.safety.velocity_limit[i]);
+  const Vec vel = r.per_joint("velocity", n, v, positive());
+  const Vec acc = r.per_joint("acceleration", n, sc.rejoin_limits.acceleration, positive());
+  const Vec jerk = r.per_joint("jerk", n, sc.rejoin_limits.jerk, positive());
+  sc.goal_limits = {vel, acc, jerk};
+  r.finish();
+}
+
 Scenario parse_scenario(const YAML::Node& root, const std::string& file,
                         std::shared_ptr<const FlagOrigins> flags) {
   YamlReader top(root, file, "", flags);
   top.known({"name", "robot", "plant", "uncertainty", "reference", "controller", "estimator",
              "safety", "placement", "timing", "network", "duration_s", "settling_s", "seed",
-             "log_rate_hz", "diagnose_model_term"});
+             "log_rate_hz", "diagnose_model_term", "goals"});
   Scenario sc;
   sc.file = file;
   const std::filesystem::path dir = folder_of(file);
@@ -530,6 +547,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
   read_controller(top.child("controller"), sc);
   read_estimator(top.child("estimator"), sc);
   read_safety(top.child("safety"), sc);
+  read_goal_limits(top.child("goals"), sc);
   read_timing(top.child("timing"), sc);
   read_network(top.child("network"), sc);
   sc.duration_s = top.number("duration_s", 12.0, positive(3600));

@@ -54,6 +54,7 @@ control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
   cc.friction_velocity = sc.friction_velocity;
   cc.coulomb_fraction = sc.coulomb_fraction;
   cc.rejoin = sc.rejoin_limits;
+  cc.goals = sc.goal_limits;
   return cc;
 }
 

@@ -57,6 +57,9 @@ struct ControllerConfig {
   /// within these (the time-optimal motion, docs/safety.md); empty: no
   /// offset (the law restarts on the reference).
   motion::Limits rejoin;
+  /// Goals at run time (Tracker::move_to) move within these; empty: the
+  /// rejoin limits.
+  motion::Limits goals;
 };
 
 struct ControllerInput {
@@ -107,7 +110,7 @@ class ModelTerms {
 class Tracker {
  public:
   void configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt,
-                 const motion::Limits& rejoin);
+                 const motion::Limits& rejoin, const motion::Limits& goals = {});
   Status update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept;
   void restart() noexcept { started_ = false; }
   /// Restarts the law and rejoins the reference from (q, v) at time t: the
@@ -118,6 +121,26 @@ class Tracker {
   void rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept;
   /// The rejoin's duration [s] (0 before any, or without rejoin limits).
   double rejoin_duration() const noexcept { return offset_.duration(); }
+
+  // ---- goals at run time (docs/motion.md). Each is planned from the
+  // reference's own state at t (q_d, q_d', q_d'': no jump, whatever the
+  // reference was doing: the scenario's, a rejoin, or an earlier goal's
+  // motion, which it preempts), within the goal limits (configure's; the
+  // rejoin limits when none), and the reference then holds where it ends.
+  // Real time.
+
+  /// To rest at `goal` in the time-optimal motion lasting at least
+  /// `min_duration` [s].
+  motion::Status move_to(TimeNs t, const Vec& goal, double min_duration) noexcept;
+  /// To rest as fast as the limits allow, each joint on its own.
+  motion::Status stop(TimeNs t) noexcept;
+  /// Whether a goal's motion is the reference (from the first goal on).
+  bool commanded() const noexcept { return commanded_; }
+  /// The current goal's motion: its duration, and what is left of it at t [s].
+  double goal_duration() const noexcept { return commanded_ ? goal_.duration() : 0.0; }
+  double goal_remaining(TimeNs t) const noexcept;
+  /// The reference (with the rejoin offset, or the goal's motion) at t.
+  void reference_at(TimeNs t, ReferenceSample& out) noexcept;
   const ReferenceSample& reference() const noexcept { return ref_sample_; }
   const TrackingError& error() const noexcept { return error_; }
   const AccelerationLaw& law() const noexcept { return *law_; }
@@ -135,6 +158,15 @@ class Tracker {
   motion::Target offset_to_;
   TimeNs offset_t0_ = 0, offset_until_ = 0;
   Vec o_q_, o_v_, o_a_, o_j_;
+  // the goal's motion goal_(t - goal_t0_), once commanded_; goal_to_ is where it ends
+  motion::Limits goal_limits_;
+  bool commanded_ = false;
+  motion::Trajectory goal_;
+  motion::State goal_from_;
+  motion::Target goal_to_, goal_next_;
+  motion::Trajectory planned_;  // a goal's motion before it is taken
+  TimeNs goal_t0_ = 0;
+  ReferenceSample now_;  // scratch: the reference's state when a goal arrives
 };
 
 class InverseDynamicsController {
@@ -143,6 +175,7 @@ class InverseDynamicsController {
   Status update(const ControllerInput& in, ControllerOutput& out) noexcept;
   void rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept { tracker_.rejoin(t, q, v); }
   const Tracker& tracker() const noexcept { return tracker_; }
+  Tracker& tracker() noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
 
  private:
@@ -169,6 +202,7 @@ class LwBlock {
   /// g^(q) in its place, and says so with Status::kNoData.
   Status update(const ControllerInput& in, ControllerOutput& out) noexcept;
   const Tracker& tracker() const noexcept { return tracker_; }
+  Tracker& tracker() noexcept { return tracker_; }
   ModelTerms& terms() noexcept { return terms_; }
   /// After a safe-state hold: the law restarts and rejoins the reference from (q, v).
   void rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept { tracker_.rejoin(t, q, v); }

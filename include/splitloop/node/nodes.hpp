@@ -170,6 +170,9 @@ class RcNode {
   const net::Latest<net::Command>& inbox() const noexcept { return inbox_; }
   /// The law running on the RC (local, split), or nullptr (central).
   const control::Tracker* tracker() const noexcept;
+  /// A goal for the reference at t (node/goals.hpp): local and split, where
+  /// the law runs here; central answers kUnknownRobot (the MC's is the law).
+  void goal(TimeNs t, const net::Goal& g, net::GoalStatus& out) noexcept;
   const Vec& velocity() const noexcept { return estimator_.velocity(); }
 
   bool safe() const noexcept { return safe_reason_ != SafeReason::kNone; }
@@ -248,6 +251,10 @@ class McNode {
   const net::Latest<net::Sample>& inbox() const noexcept { return inbox_; }
   /// The law running on the MC (central), or nullptr (split).
   const control::Tracker* tracker() const noexcept;
+  /// A goal for the reference (node/goals.hpp), central only (split answers
+  /// kUnknownRobot: the RC's is the law), at the newest sample's time: the
+  /// law's next update is at that time or later. No sample yet: kNotRunning.
+  void goal(const net::Goal& g, net::GoalStatus& out) noexcept;
   const McCounters& counters() const noexcept { return counters_; }
 
  private:

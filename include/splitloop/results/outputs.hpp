@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "splitloop/results/run_outcome.hpp"
+#include "splitloop/link/goal_server.hpp"
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/rt/periodic.hpp"
 
@@ -71,6 +72,8 @@ nlohmann::json to_json(
 nlohmann::json to_json(const rt::CycleStats& c);
 nlohmann::json to_json(const rt::RtReport& r);
 nlohmann::json to_json(const link::ReceiveCounters& c);
+/// A command port's counters (docs/motion.md): received by fate, goals, answers.
+nlohmann::json to_json(const link::GoalCounters& c);
 nlohmann::json to_json(const node::SafetyCounters& c);
 /// Each entry into the safe state and each exit: t_s, event (safe /
 /// resumed), reason (why it tripped; for an exit, the trip it ended).

@@ -15,6 +15,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "splitloop/runtime/goal_port.hpp"
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/link/mc_link.hpp"
 #include "splitloop/node/nodes.hpp"
@@ -48,6 +49,9 @@ struct McRuntimeConfig {
   /// wake-up per burst (on a VM each costs an inter-processor interrupt), at
   /// the price of the whole core. For a machine whose cores are the MC's.
   bool busy_poll = false;
+  /// Goals at run time for the robots whose reference this MC generates
+  /// (central; docs/motion.md). listen "" = no command port.
+  CommandPortConfig command;
 };
 
 /// The central law's own log on the MC: one row per sample it answered.
@@ -76,6 +80,8 @@ struct McRunResult {
   rt::RtReport rt;
   std::uint64_t send_failures = 0;
   net::Endpoint bound;
+  bool commands = false;     // a command port was open
+  link::GoalCounters goals;  // what it received and answered
 };
 
 class McRuntime {
@@ -97,6 +103,8 @@ class McRuntime {
   const McLive& live() const noexcept { return *live_; }
   /// The socket (an McServer steers its shards' datagrams through it).
   net::UdpSocket& socket() noexcept { return transport_.socket(); }
+  /// The command port's address (invalid without one).
+  net::Endpoint command_address() const { return goals_ ? goals_->local() : net::Endpoint{}; }
 
  private:
   struct Robot;
@@ -106,6 +114,8 @@ class McRuntime {
               const net::Endpoint& from, TimeNs arrival, TimeNs now) noexcept;
   void serve(Robot& r, TimeNs now, TimeNs arrival) noexcept;
   void drain(TimeNs now) noexcept;
+  /// The goals waiting on the command port (central robots).
+  void take_goals() noexcept;
   /// What a watcher sees of a robot once it is answered: its sample (and central's torque).
   void publish_state(Robot& r) noexcept;
   /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
@@ -122,6 +132,7 @@ class McRuntime {
   TimeNs end_ = 0;
   bool any_central_ = false;
   std::unique_ptr<McLive> live_;
+  std::unique_ptr<GoalPort> goals_;
   std::size_t publish_next_ = 0;  // the robot the next period publishes
 };
 

@@ -28,6 +28,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "splitloop/runtime/goal_port.hpp"
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/node/nodes.hpp"
 #include "splitloop/link/rc_connection.hpp"
@@ -65,6 +66,9 @@ struct RcRuntimeConfig {
   rt::RtSettings rt;
   net::Endpoint mirror;  // tests: every datagram sent is mirrored here
   bool log = true;       // keep the 1 kHz log (for metrics and CSV)
+  /// Goals at run time for the robots whose reference this RC generates
+  /// (split; docs/motion.md). listen "" = no command port.
+  CommandPortConfig command;
 };
 
 /// One hand-over from the MC of the session to the other one.
@@ -91,6 +95,8 @@ struct RcRunResult {
   rt::RtReport rt;
   double wall_s = 0.0;  // from begin() to finish(), the handshake included [s]
   bool ok = true;
+  bool commands = false;      // a command port was open
+  link::GoalCounters goals;   // what it received and answered
 };
 
 class RcRuntime {
@@ -118,6 +124,8 @@ class RcRuntime {
   /// Live figures and each robot's state, for another thread to read while
   /// the loop runs.
   const RcLive& live() const noexcept { return *live_; }
+  /// The command port's address (invalid without one).
+  net::Endpoint command_address() const { return goals_ ? goals_->local() : net::Endpoint{}; }
 
  private:
   struct Robot;
@@ -129,6 +137,8 @@ class RcRuntime {
   /// session whose MC went quiet hands over to the other one.
   void handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept;
   void period(Robot& r, TimeNs deadline) noexcept;
+  /// The goals waiting on the command port, applied at this period's time.
+  void take_goals(TimeNs deadline) noexcept;
   /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
   void publish(std::size_t i, bool loop) noexcept;
 
@@ -142,6 +152,7 @@ class RcRuntime {
   rt::RtReport rt_report_;
   TimeNs started_ = 0;
   std::unique_ptr<RcLive> live_;
+  std::unique_ptr<GoalPort> goals_;
   std::size_t publish_next_ = 0;  // the robot the next period publishes
   std::uint64_t steps_ = 0;
 };

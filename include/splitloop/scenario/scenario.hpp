@@ -71,6 +71,11 @@ struct Scenario {
   /// moves within these (defaults from the reference's limits or the URDF's
   /// velocity and safety.rejoin_s; docs/safety.md).
   motion::Limits rejoin_limits;
+  /// `goals.velocity`, `.acceleration`, `.jerk`: goals at run time move
+  /// within these (docs/motion.md): a trajectory's own limits; otherwise half
+  /// the safety velocity limit (tracking error must not reach the trip) and
+  /// the rejoin's acceleration and jerk.
+  motion::Limits goal_limits;
 
   node::Placement placement = node::Placement::kSplit;
   cosim::Timing timing;        // networked placements

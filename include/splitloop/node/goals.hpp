@@ -1,0 +1,22 @@
+#pragma once
+// A goal for the reference a node generates (docs/motion.md, "Goals at run
+// time"): checked, then handed to the law's Tracker. Real time: noexcept,
+// allocation-free.
+
+#include "splitloop/control/controller.hpp"
+#include "splitloop/dynamics/model.hpp"
+#include "splitloop/net/messages.hpp"
+
+namespace splitloop::node {
+
+/// Applies `g` at time t to `tracker` (nullptr: this node does not generate
+/// the robot's reference: kUnknownRobot) and fills out's verdict, detail,
+/// duration, remaining time, state bits and q_ref (not q: the caller's
+/// measurement). Refused: a goal of another joint count (kJoints), outside
+/// the model's position limits (kOutsideLimits, detail = the joint from 1),
+/// a minimum duration out of [0, 10^6] s (kBadDuration), while `safe`
+/// (kSafe; a query is always answered). A refused goal changes nothing.
+void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool safe, TimeNs t,
+                const net::Goal& g, net::GoalStatus& out) noexcept;
+
+}  // namespace splitloop::node

@@ -1,0 +1,56 @@
+#include "splitloop/node/goals.hpp"
+
+namespace splitloop::node {
+
+namespace {
+
+net::GoalVerdict check(const dynamics::Model& model, bool safe, const net::Goal& g,
+                       std::uint32_t& detail) noexcept {
+  if (g.kind == net::GoalKind::kQuery) return net::GoalVerdict::kAccepted;
+  if (safe) return net::GoalVerdict::kSafe;
+  if (g.kind == net::GoalKind::kStop) return net::GoalVerdict::kAccepted;
+  if (!(g.min_duration_s >= 0.0 && g.min_duration_s <= 1e6)) return net::GoalVerdict::kBadDuration;
+  for (int i = 0; i < model.nv(); ++i) {
+    const dynamics::JointLimits& l = model.joint(i).limits;
+    if (!(g.q[i] >= l.lower && g.q[i] <= l.upper)) {
+      detail = static_cast<std::uint32_t>(i + 1);
+      return net::GoalVerdict::kOutsideLimits;
+    }
+  }
+  return net::GoalVerdict::kAccepted;
+}
+
+}  // namespace
+
+void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool safe, TimeNs t,
+                const net::Goal& g, net::GoalStatus& out) noexcept {
+  out.verdict = net::GoalVerdict::kAccepted;
+  out.detail = 0;
+  out.duration_s = 0.0;
+  if (!tracker) {
+    out.verdict = net::GoalVerdict::kUnknownRobot;
+    return;
+  }
+  const int n = model.nv();
+  if (g.q.size() != n) {
+    out.verdict = net::GoalVerdict::kJoints;
+    out.detail = static_cast<std::uint32_t>(n);
+    return;
+  }
+  out.verdict = check(model, safe, g, out.detail);
+  if (out.verdict == net::GoalVerdict::kAccepted && g.kind != net::GoalKind::kQuery) {
+    const motion::Status s = g.kind == net::GoalKind::kStop
+                                 ? tracker->stop(t)
+                                 : tracker->move_to(t, g.q, g.min_duration_s);
+    if (s == motion::Status::kOk) out.duration_s = tracker->goal_duration();
+    else out.verdict = net::GoalVerdict::kNoSolution;
+  }
+  const double remaining = tracker->goal_remaining(t);
+  out.remaining_s = remaining;
+  out.state = static_cast<std::uint8_t>((safe ? net::kGoalStateSafe : 0) |
+                                        (remaining > 0.0 ? net::kGoalStateMoving : 0) |
+                                        (tracker->commanded() ? net::kGoalStateCommanded : 0));
+  out.q_ref = tracker->reference().q;
+}
+
+}  // namespace splitloop::node

@@ -1,0 +1,161 @@
+// Goals at run time (docs/motion.md): the Tracker's reference becomes the
+// time-optimal motion from its own state to the goal, within the motion
+// limits. Checked at the controller's 1 kHz: no jump in q_d, q_d', q_d'' when
+// a goal arrives (from the scenario's sinusoid, and preempting a goal
+// mid-motion), every limit kept, the goal reached at the planned duration and
+// held; a stop comes to rest; a refused goal changes nothing.
+
+#include <cmath>
+
+#include "splitloop/control/controller.hpp"
+#include "splitloop/study/runner.hpp"
+#include "support/test_support.hpp"
+
+namespace splitloop::control {
+namespace {
+
+constexpr double kDt = 1e-3;
+
+struct Fixture {
+  Tracker tracker;
+  motion::Limits limits{Vec3(1.0, 2.0, 3.0), Vec3(4.0, 6.0, 9.0), Vec3(40.0, 60.0, 90.0)};
+  Vec q = Vec::Zero(3), v = Vec::Zero(3), y = Vec::Zero(3);
+  ReferenceSample last;
+  bool have_last = false;
+  double worst_excess = 0.0;  // relative, over every limit
+  double worst_jump = 0.0;    // largest step of q_d, q_d', q_d'' per period, over its bound
+
+  Fixture() {
+    LawSpec law;
+    law.sosm.w_max = Vec3(230, 1330, 10220);
+    tracker.configure(scenario::paper_reference(ReferenceType::kSin, 3), law, 3, kDt, limits);
+  }
+  /// One controller period at step k; the arm on the reference (the reference is under test).
+  void step(int k, bool within_limits = true) {
+    const TimeNs t = k * kNsPerMs;
+    ASSERT_EQ(tracker.update(t, q, v, y), Status::kOk);
+    const ReferenceSample& r = tracker.reference();
+    if (have_last) {
+      // one period moves q_d by at most V dt, q_d' by A dt, q_d'' by J dt (the
+      // sinusoid's own derivatives are far inside these)
+      for (int i = 0; i < 3; ++i) {
+        const double dq = std::abs(r.q[i] - last.q[i]) / (4.0 * kDt);
+        const double dv = std::abs(r.v[i] - last.v[i]) / (limits.acceleration[i] * kDt * 1.001);
+        const double da = std::abs(r.a[i] - last.a[i]) / (limits.jerk[i] * kDt * 1.001);
+        worst_jump = std::max({worst_jump, dq, dv, da});
+      }
+    }
+    if (within_limits)
+      for (int i = 0; i < 3; ++i)
+        worst_excess = std::max({worst_excess, std::abs(r.v[i]) / limits.velocity[i] - 1.0,
+                                 std::abs(r.a[i]) / limits.acceleration[i] - 1.0,
+                                 std::abs(r.j[i]) / limits.jerk[i] - 1.0});
+    last = r;
+    have_last = true;
+    q = r.q;  // an ideal arm
+    v = r.v;
+  }
+};
+
+TEST(Goals, AGoalTakesOverFromTheSinusoidWithoutAJumpAndIsHeld) {
+  Fixture f;
+  for (int k = 0; k < 700; ++k) f.step(k, false);  // the scenario's sinusoid
+  EXPECT_FALSE(f.tracker.commanded());
+  const Vec goal(Vec3(0.3, -0.4, 0.2));
+  ASSERT_EQ(f.tracker.move_to(700 * kNsPerMs, goal, 0.0), motion::Status::kOk);
+  EXPECT_TRUE(f.tracker.commanded());
+  const double T = f.tracker.goal_duration();
+  ASSERT_GT(T, 0.1);
+  const int end = 700 + static_cast<int>(std::ceil(T / kDt));
+  for (int k = 700; k < end + 500; ++k) f.step(k);
+  EXPECT_LT(f.worst_jump, 1.0);
+  EXPECT_LT(f.worst_excess, 1e-9);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(f.last.q[i], goal[i], 1e-9);
+    EXPECT_NEAR(f.last.v[i], 0.0, 1e-12);
+  }
+  EXPECT_DOUBLE_EQ(f.tracker.goal_remaining(end * kNsPerMs), 0.0);
+}
+
+TEST(Goals, ANewGoalPreemptsMidMotionFromTheReferencesState) {
+  Fixture f;
+  for (int k = 0; k < 10; ++k) f.step(k, false);
+  ASSERT_EQ(f.tracker.move_to(10 * kNsPerMs, Vec3(1.5, 1.5, 1.5), 0.0), motion::Status::kOk);
+  for (int k = 10; k < 400; ++k) f.step(k);
+  // mid-motion: moving and accelerating on every joint
+  for (int i = 0; i < 3; ++i) ASSERT_GT(std::abs(f.last.v[i]), 0.1) << "joint " << i + 1;
+  const Vec back(Vec3(-1.0, -1.0, -1.0));
+  ASSERT_EQ(f.tracker.move_to(400 * kNsPerMs, back, 0.0), motion::Status::kOk);
+  const double T = f.tracker.goal_duration();
+  for (int k = 400; k < 400 + static_cast<int>(T / kDt) + 200; ++k) f.step(k);
+  EXPECT_LT(f.worst_jump, 1.0);
+  EXPECT_LT(f.worst_excess, 1e-9);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.last.q[i], back[i], 1e-9);
+}
+
+TEST(Goals, AMinimumDurationStretchesTheMotion) {
+  Fixture f;
+  f.step(0, false);
+  ASSERT_EQ(f.tracker.move_to(kNsPerMs, Vec3(0.1, 0.1, 0.1), 0.0), motion::Status::kOk);
+  const double fastest = f.tracker.goal_duration();
+  ASSERT_EQ(f.tracker.move_to(kNsPerMs, Vec3(0.1, 0.1, 0.1), 5.0), motion::Status::kOk);
+  EXPECT_LT(fastest, 2.0);
+  EXPECT_NEAR(f.tracker.goal_duration(), 5.0, 1e-9);
+  EXPECT_NEAR(f.tracker.goal_remaining(kNsPerMs + 2 * kNsPerS), 3.0, 1e-9);
+}
+
+TEST(Goals, AStopComesToRestWithinTheLimits) {
+  Fixture f;
+  for (int k = 0; k < 5; ++k) f.step(k, false);
+  ASSERT_EQ(f.tracker.move_to(5 * kNsPerMs, Vec3(2.0, -2.0, 2.0), 0.0), motion::Status::kOk);
+  for (int k = 5; k < 600; ++k) f.step(k);
+  ASSERT_EQ(f.tracker.stop(600 * kNsPerMs), motion::Status::kOk);
+  const double T = f.tracker.goal_duration();
+  EXPECT_GT(T, 0.0);
+  EXPECT_LT(T, 1.0);  // at most V / A + A / J per joint here
+  for (int k = 600; k < 600 + static_cast<int>(T / kDt) + 100; ++k) f.step(k);
+  EXPECT_LT(f.worst_jump, 1.0);
+  EXPECT_LT(f.worst_excess, 1e-9);
+  const Vec rest = f.last.q;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(f.last.v[i], 0.0, 1e-12);
+    EXPECT_NEAR(f.last.a[i], 0.0, 1e-12);
+    EXPECT_LT(std::abs(rest[i]), 2.0);  // stopped short of the goal
+  }
+}
+
+TEST(Goals, ARefusedGoalLeavesTheMotionAsItWas) {
+  Fixture f;
+  f.step(0, false);
+  ASSERT_EQ(f.tracker.move_to(kNsPerMs, Vec3(0.5, 0.5, 0.5), 0.0), motion::Status::kOk);
+  const double T = f.tracker.goal_duration();
+  EXPECT_EQ(f.tracker.move_to(kNsPerMs, Vec::Zero(2), 0.0), motion::Status::kBadSize);
+  Vec nan = Vec3(0.1, 0.1, 0.1);
+  nan[1] = std::nan("");
+  EXPECT_EQ(f.tracker.move_to(kNsPerMs, nan, 0.0), motion::Status::kNotFinite);
+  EXPECT_EQ(f.tracker.move_to(kNsPerMs, Vec3(0.1, 0.1, 0.1), -1.0), motion::Status::kNotFinite);
+  EXPECT_DOUBLE_EQ(f.tracker.goal_duration(), T);
+  for (int k = 1; k < 1 + static_cast<int>(T / kDt) + 10; ++k) f.step(k);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.last.q[i], 0.5, 1e-9);
+}
+
+TEST(Goals, AfterAResumeTheArmGoesToTheGoalFromWhereItIs) {
+  Fixture f;
+  f.step(0, false);
+  ASSERT_EQ(f.tracker.move_to(kNsPerMs, Vec3(0.5, 0.5, 0.5), 0.0), motion::Status::kOk);
+  for (int k = 1; k < 100; ++k) f.step(k);
+  // the arm held elsewhere during a safe state, at rest
+  f.q = Vec3(0.05, -0.1, 0.0);
+  f.v.setZero();
+  f.tracker.rejoin(100 * kNsPerMs, f.q, f.v);
+  f.have_last = false;
+  ASSERT_EQ(f.tracker.update(100 * kNsPerMs, f.q, f.v, f.y), Status::kOk);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.tracker.reference().q[i], f.q[i], 1e-12);
+  const double T = f.tracker.goal_duration();
+  for (int k = 100; k < 100 + static_cast<int>(T / kDt) + 10; ++k) f.step(k);
+  EXPECT_LT(f.worst_excess, 1e-9);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.last.q[i], 0.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace splitloop::control
