@@ -125,7 +125,7 @@ add_dependencies(cli_tests splitloop)
 splitloop_test(realtime_process_tests SERIAL
   SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp realtime/rc_protocol_test.cpp
           realtime/fault_test.cpp realtime/standby_test.cpp realtime/monitor_process_test.cpp
-          realtime/first_hour_test.cpp
+          realtime/first_hour_test.cpp realtime/goals_process_test.cpp
   LIBS splitloop::study splitloop::deploy nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(realtime_process_tests splitloop)

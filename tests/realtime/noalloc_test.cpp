@@ -8,6 +8,7 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
+#include "splitloop/link/commander.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/scenario/scenario.hpp"
@@ -283,6 +284,101 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   EXPECT_GE(r.robots[0].run.safety.trips, 1u);
   EXPECT_EQ(r.robots[0].run.safety.resumes, r.robots[0].run.safety.trips);
   EXPECT_GT(m.robots[0].commands_sent, 1000u);
+  EXPECT_EQ(rc_allocs, 0u);
+  EXPECT_EQ(mc_allocs, 0u);
+}
+
+// Goals on both command ports while the loops run: the RC's for its split
+// robot, the MC's for its central one; moves, preemptions, stops, queries,
+// refusals (outside the limits, another robot, a replay) from a commander
+// thread. Neither loop allocates.
+TEST(NoAllocRuntime, GoalsOnTheCommandPortsAllocateNothing) {
+  net::crypto_init();
+  const std::vector<scenario::Override> o = {{"duration_s", "2.5"}, {"settling_s", "1"},
+                                             {"network.t_max_ms", "5"}, {"safety.stale_ms", "200"}};
+  const scenario::Scenario split =
+      scenario::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"), o);
+  const scenario::Scenario central =
+      scenario::load_scenario(test::source_path("config/experiments/central_step_12ms.yaml"), o);
+  ASSERT_EQ(split.timing.mc_period, central.timing.mc_period);
+  net::MacKey psk, commander_key;
+  psk.bytes.fill(3);
+  commander_key.bytes.fill(9);
+  psk.present = commander_key.present = true;
+
+  runtime::McRuntimeConfig mcc;
+  mcc.bind = "127.0.0.1:0";
+  mcc.command = {"127.0.0.1:0", commander_key, 2 * kNsPerS};
+  mcc.robots.push_back(scenario::mc_robot_setup(split, 1));
+  mcc.robots.push_back(scenario::mc_robot_setup(central, 2));
+  for (auto& r : mcc.robots) r.psk = psk;
+  mcc.period = split.timing.mc_period;
+  runtime::McRuntime mc(mcc);
+
+  runtime::RcRuntimeConfig rcc;
+  rcc.robots.push_back(scenario::rc_robot_setup(split, 1));
+  rcc.robots.push_back(scenario::rc_robot_setup(central, 2));
+  for (auto& r : rcc.robots) {
+    r.psk = psk;
+    r.mc = mc.local();
+  }
+  rcc.duration = from_seconds(split.duration_s);
+  rcc.period = split.timing.rc_period;
+  rcc.command = {"127.0.0.1:0", commander_key, 2 * kNsPerS};
+  runtime::RcRuntime rc(std::move(rcc));
+
+  std::atomic<bool> done{false};
+  int accepted = 0, refused = 0;
+  std::thread commander([&] {
+    const auto make = [&](net::Endpoint at, std::uint32_t robot) {
+      return link::Commander({at, commander_key, robot, 100 * kNsPerMs, 3});
+    };
+    link::Commander rc1 = make(rc.command_address(), 1), mc2 = make(mc.command_address(), 2),
+                    rc2 = make(rc.command_address(), 2);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    for (int k = 0; k < 6 && !done.load(); ++k) {
+      for (link::Commander* c : {&rc1, &mc2}) {
+        try {
+          const double x = 0.05 * (k % 3);
+          for (const net::GoalStatus& s :
+               {c->move(Vec3(x, -x, x)), c->query(), c->move(Vec3(50, 0, 0)),
+                k % 2 ? c->stop() : c->query()})
+            (s.verdict == net::GoalVerdict::kAccepted ? accepted : refused)++;
+          if (rc2.query().verdict == net::GoalVerdict::kUnknownRobot) ++refused;
+        } catch (const Error&) {
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    }
+  });
+  std::size_t mc_allocs = 0;
+  std::thread mc_thread([&] {
+    mc.begin();
+    test::AllocCounter c;
+    while (mc.cycle()) {
+    }
+    mc_allocs = c.count();
+  });
+  rc.begin();
+  std::size_t rc_allocs = 0;
+  {
+    test::AllocCounter c;
+    while (rc.cycle()) {
+    }
+    rc_allocs = c.count();
+  }
+  done = true;
+  commander.join();
+  mc.stop();
+  mc_thread.join();
+  const runtime::RcRunResult r = rc.finish();
+  const runtime::McRunResult m = mc.finish();
+  std::cout << "[ measured ] goals accepted " << accepted << ", refused " << refused << "; RC port "
+            << r.goals.goals << " goals, MC port " << m.goals.goals << "\n";
+  EXPECT_GT(r.goals.goals, 10u);
+  EXPECT_GT(m.goals.goals, 10u);
+  EXPECT_GT(accepted, 20);
+  EXPECT_GT(refused, 10);
   EXPECT_EQ(rc_allocs, 0u);
   EXPECT_EQ(mc_allocs, 0u);
 }
