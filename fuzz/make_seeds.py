@@ -39,3 +39,17 @@ for name, d in grams.items():
     to = 1 if name in ("model_term", "torque", "cookie", "welcome", "reject") else 0
     with open(os.path.join(root, "links_fuzz", name), "wb") as f:
         f.write(bytes([to, 3, len(d)]) + d + bytes([to, 1, len(d)]) + d)
+# goals: records [how][len][bytes]: a move, a query, a stop, re-tagged and stamped now
+def goal(seq, kind, q):
+    return w.datagram(w.GOAL, 3, robot, 0xC0FFEE, seq, 0,
+                      struct.pack("<BBd", kind, 0, 0.0) + struct.pack("<3d", *q), psk)
+os.makedirs(os.path.join(root, "goals_fuzz"), exist_ok=True)
+for name, recs in {"move_query_stop": [(3, goal(1, 1, (0.3, -0.2, 0.1))), (7, goal(2, 3, (0, 0, 0))),
+                                       (3, goal(3, 2, (0, 0, 0)))],
+                   "preempt": [(3, goal(1, 1, (1.0, 1.0, 1.0))), (3, goal(2, 1, (-1.0, 0.5, 0.0)))],
+                   "replay_stale": [(3, goal(1, 1, (0.2, 0.2, 0.2))), (3, goal(1, 1, (0.2, 0.2, 0.2))),
+                                    (1, goal(2, 1, (0.1, 0.1, 0.1)))]}.items():
+    with open(os.path.join(root, "goals_fuzz", name), "wb") as f:
+        for how, d in recs:
+            f.write(bytes([how, len(d)]) + d)
+

@@ -123,7 +123,8 @@ void Tracker::reference_at(TimeNs t, ReferenceSample& out) noexcept {
   }
 }
 
-motion::Status Tracker::move_to(TimeNs t, const Vec& goal, double min_duration) noexcept {
+motion::Status Tracker::plan_move(TimeNs t, const Vec& goal, double min_duration) noexcept {
+  have_planned_ = false;
   if (goal.size() != goal_to_.q.size()) return motion::Status::kBadSize;
   reference_at(t, now_);
   goal_from_.q = now_.q;
@@ -131,29 +132,44 @@ motion::Status Tracker::move_to(TimeNs t, const Vec& goal, double min_duration) 
   goal_from_.a = now_.a;
   goal_next_.q = goal;
   goal_next_.v.setZero();
-  // planned aside first: a goal refused leaves the motion as it was
   const motion::Status s = motion::plan(goal_from_, goal_next_, goal_limits_, planned_, min_duration);
-  if (s != motion::Status::kOk) return s;
-  goal_ = planned_;
-  goal_to_.q = goal;
-  goal_t0_ = t;
-  commanded_ = true;
-  offset_until_ = 0;
+  have_planned_ = s == motion::Status::kOk;
   return s;
 }
 
-motion::Status Tracker::stop(TimeNs t) noexcept {
+motion::Status Tracker::plan_stop(TimeNs t) noexcept {
+  have_planned_ = false;
   reference_at(t, now_);
   goal_from_.q = now_.q;
   goal_from_.v = now_.v;
   goal_from_.a = now_.a;
   const motion::Status s = motion::plan_stop(goal_from_, goal_limits_, planned_);
   if (s != motion::Status::kOk) return s;
+  planned_.sample(planned_.duration(), goal_next_.q, o_v_, o_a_, o_j_);  // where it comes to rest
+  goal_next_.v.setZero();
+  have_planned_ = true;
+  return s;
+}
+
+void Tracker::take_planned(TimeNs t) noexcept {
+  if (!have_planned_) return;
   goal_ = planned_;
-  goal_.sample(goal_.duration(), goal_to_.q, o_v_, o_a_, o_j_);  // where it comes to rest
+  goal_to_.q = goal_next_.q;
   goal_t0_ = t;
   commanded_ = true;
   offset_until_ = 0;
+  have_planned_ = false;
+}
+
+motion::Status Tracker::move_to(TimeNs t, const Vec& goal, double min_duration) noexcept {
+  const motion::Status s = plan_move(t, goal, min_duration);
+  if (s == motion::Status::kOk) take_planned(t);
+  return s;
+}
+
+motion::Status Tracker::stop(TimeNs t) noexcept {
+  const motion::Status s = plan_stop(t);
+  if (s == motion::Status::kOk) take_planned(t);
   return s;
 }
 

@@ -126,6 +126,10 @@ std::string Commander::explain(const net::GoalStatus& s) const {
       return "refused: the motion generator found no motion to the goal";
     case net::GoalVerdict::kBadDuration:
       return "refused: the minimum duration must lie in [0, 10^6] s";
+    case net::GoalVerdict::kPassesLimits:
+      return cat("refused: on its way to the goal joint ", s.detail,
+                 " would pass its position limit (it moves too fast towards it to stop before); "
+                 "send a stop, or a goal further from the limit");
     case net::GoalVerdict::kBusy:
       return cat("refused: the node already keeps ", s.detail,
                  " commanders; try again once one has been quiet for twice its freshness window");

@@ -54,11 +54,14 @@ GoalServer::Verdict GoalServer::on_datagram(std::span<const std::uint8_t> d, Tim
     ++c.refused[static_cast<std::size_t>(net::WireError::kBadField)];
     return Verdict::kDrop;
   }
-  if (h.send_time < started_ || std::llabs(now - h.send_time) > freshness_) {
+  // |now - send time| without overflow, whatever the send time says
+  const auto un = static_cast<std::uint64_t>(now), us = static_cast<std::uint64_t>(h.send_time);
+  const std::uint64_t skew = h.send_time > now ? us - un : un - us;
+  if (h.send_time < started_ || skew > static_cast<std::uint64_t>(freshness_)) {
     ++counters_.stale;
     status.verdict = net::GoalVerdict::kStale;
-    const TimeNs skew = std::llabs(now - h.send_time) / kNsPerMs;
-    status.detail = static_cast<std::uint32_t>(std::min<TimeNs>(skew, 0xFFFFFFFF));
+    status.detail = static_cast<std::uint32_t>(
+        std::min<std::uint64_t>(skew / static_cast<std::uint64_t>(kNsPerMs), 0xFFFFFFFF));
     return Verdict::kAnswer;
   }
   Commander* who = commander(h.session, now);

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "splitloop/motion/otg.hpp"
@@ -66,6 +67,35 @@ void Trajectory::sample(double t, Vec& q, Vec& v, Vec& a, Vec& j) const noexcept
     // whatever rounding left between its arcs' sum and the duration
     const double tj = t >= duration_ ? p.duration() + (t - duration_) : t;
     p.sample(tj, q[i], v[i], a[i], j[i]);
+  }
+}
+
+void JointProfile::position_range(double& lo, double& hi) const noexcept {
+  lo = hi = q_[0];
+  for (int i = 0; i <= count_; ++i) {
+    lo = std::min(lo, q_[i]);
+    hi = std::max(hi, q_[i]);
+  }
+  // inside arc i: v(t) = v + a t + j t^2 / 2 = 0 for t in (0, dt)
+  for (int i = 0; i < count_; ++i) {
+    const double dt = t_end_[i] - (i == 0 ? 0.0 : t_end_[i - 1]);
+    const double v = v_[i], a = a_[i], j = jerk_[i];
+    std::array<double, 2> roots{-1.0, -1.0};
+    if (j == 0.0) {
+      if (a != 0.0) roots[0] = -v / a;
+    } else {
+      const double disc = a * a - 2.0 * j * v;
+      if (disc >= 0.0) {
+        const double r = std::sqrt(disc);
+        roots = {(-a - r) / j, (-a + r) / j};
+      }
+    }
+    for (const double t : roots) {
+      if (!(t > 0.0 && t < dt)) continue;
+      const double q = q_[i] + v * t + a * t * t / 2.0 + j * t * t * t / 6.0;
+      lo = std::min(lo, q);
+      hi = std::max(hi, q);
+    }
   }
 }
 

@@ -40,10 +40,27 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
   out.verdict = check(model, safe, g, out.detail);
   if (out.verdict == net::GoalVerdict::kAccepted && g.kind != net::GoalKind::kQuery) {
     const motion::Status s = g.kind == net::GoalKind::kStop
-                                 ? tracker->stop(t)
-                                 : tracker->move_to(t, g.q, g.min_duration_s);
-    if (s == motion::Status::kOk) out.duration_s = tracker->goal_duration();
-    else out.verdict = net::GoalVerdict::kNoSolution;
+                                 ? tracker->plan_stop(t)
+                                 : tracker->plan_move(t, g.q, g.min_duration_s);
+    if (s != motion::Status::kOk) out.verdict = net::GoalVerdict::kNoSolution;
+    // a move that would pass a position limit on its way (the arm moving fast
+    // towards it, the goal close to it) is refused; a stop never is: it is
+    // the shortest way to rest there is
+    if (s == motion::Status::kOk && g.kind == net::GoalKind::kMove)
+      for (int i = 0; i < n; ++i) {
+        double lo = 0.0, hi = 0.0;
+        tracker->planned().joint(i).position_range(lo, hi);
+        const dynamics::JointLimits& l = model.joint(i).limits;
+        if (lo < l.lower || hi > l.upper) {
+          out.verdict = net::GoalVerdict::kPassesLimits;
+          out.detail = static_cast<std::uint32_t>(i + 1);
+          break;
+        }
+      }
+    if (out.verdict == net::GoalVerdict::kAccepted) {
+      tracker->take_planned(t);
+      out.duration_s = tracker->goal_duration();
+    }
   }
   const double remaining = tracker->goal_remaining(t);
   out.remaining_s = remaining;

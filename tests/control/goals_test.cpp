@@ -8,6 +8,8 @@
 #include <cmath>
 
 #include "splitloop/control/controller.hpp"
+#include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/node/goals.hpp"
 #include "splitloop/study/runner.hpp"
 #include "support/test_support.hpp"
 
@@ -159,3 +161,63 @@ TEST(Goals, AfterAResumeTheArmGoesToTheGoalFromWhereItIs) {
 
 }  // namespace
 }  // namespace splitloop::control
+
+namespace splitloop::node {
+namespace {
+
+// node::apply_goal on a real model (the SMART3-S2): what is refused before
+// the tracker is touched, and a move that would pass a position limit on its
+// way: the scenario's sinusoid rushes towards joint 1's upper limit (it
+// turns 1 cm before it), and the goal limits brake far more gently than it.
+TEST(ApplyGoal, RefusalsLeaveTheReferenceAsItWas) {
+  const dynamics::Model model(dynamics::load_urdf_spec(test::robot_path("smart3s2_planar.urdf")));
+  const double upper = model.joint(0).limits.upper;
+  ASSERT_TRUE(std::isfinite(upper));
+  control::ReferenceSpec sin = scenario::paper_reference(control::ReferenceType::kSin, 3);
+  sin.base[0] = upper - 0.21;
+  sin.amplitude[0] = 0.2;
+  sin.frequency_hz = 0.5;
+  control::Tracker tracker;
+  control::LawSpec law;
+  law.sosm.w_max = Vec3(230, 1330, 10220);
+  const motion::Limits lim{Vec3(1.0, 1.0, 1.0), Vec3(0.5, 0.5, 0.5), Vec3(5.0, 5.0, 5.0)};
+  tracker.configure(sin, law, 3, 1e-3, lim, lim);
+  Vec q = Vec::Zero(3), v = Vec::Zero(3), y = Vec::Zero(3);
+  ASSERT_EQ(tracker.update(0, q, v, y), Status::kOk);
+  net::GoalStatus st;
+  st.q = st.q_ref = Vec::Zero(3);
+  const auto apply = [&](net::GoalKind kind, const Vec& goal, bool safe = false, double dur = 0.0) {
+    apply_goal(&tracker, model, safe, 0, {kind, dur, goal}, st);
+    return st.verdict;
+  };
+  // at t = 0 the sinusoid passes its base at 0.63 rad/s: braking at 0.5 rad/s^2 takes > 0.4 rad
+  const Vec r0 = tracker.reference().q;
+  const Vec ahead = Vec3(r0[0] + 0.001, r0[1], r0[2]);
+  EXPECT_EQ(apply(net::GoalKind::kMove, ahead), net::GoalVerdict::kPassesLimits);
+  EXPECT_EQ(st.detail, 1u);
+  EXPECT_FALSE(tracker.commanded());  // the reference is still the sinusoid
+  const Vec outside = Vec3(ahead[0], 100.0, ahead[2]);
+  EXPECT_EQ(apply(net::GoalKind::kMove, outside), net::GoalVerdict::kOutsideLimits);
+  EXPECT_EQ(st.detail, 2u);
+  EXPECT_EQ(apply(net::GoalKind::kMove, Vec::Zero(2)), net::GoalVerdict::kJoints);
+  EXPECT_EQ(st.detail, 3u);
+  EXPECT_EQ(apply(net::GoalKind::kMove, ahead, true), net::GoalVerdict::kSafe);
+  EXPECT_EQ(apply(net::GoalKind::kQuery, ahead, true), net::GoalVerdict::kAccepted);
+  EXPECT_TRUE(st.state & net::kGoalStateSafe);
+  EXPECT_EQ(apply(net::GoalKind::kMove, ahead, false, -1.0), net::GoalVerdict::kBadDuration);
+  apply_goal(nullptr, model, false, 0, {net::GoalKind::kMove, 0.0, ahead}, st);
+  EXPECT_EQ(st.verdict, net::GoalVerdict::kUnknownRobot);
+  EXPECT_FALSE(tracker.commanded());
+  // even a goal behind: braking alone passes the limit. A stop is never
+  // refused (the shortest way to rest there is; the RC's guard trips beyond
+  // the limit's margin)
+  const Vec behind = Vec3(r0[0] - 0.5, r0[1], r0[2]);
+  EXPECT_EQ(apply(net::GoalKind::kMove, behind), net::GoalVerdict::kPassesLimits);
+  EXPECT_FALSE(tracker.commanded());
+  EXPECT_EQ(apply(net::GoalKind::kStop, Vec::Zero(3)), net::GoalVerdict::kAccepted);
+  EXPECT_TRUE(tracker.commanded());
+  EXPECT_GT(st.duration_s, 0.0);
+}
+
+}  // namespace
+}  // namespace splitloop::node

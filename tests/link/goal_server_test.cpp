@@ -4,6 +4,8 @@
 // commander, the commander table's limit and its reuse.
 
 #include "splitloop/link/goal_server.hpp"
+
+#include <limits>
 #include "support/test_support.hpp"
 
 namespace splitloop::link {
@@ -121,10 +123,17 @@ TEST_F(Port, AGoalOutsideTheFreshnessWindowOrFromBeforeTheStartIsAnsweredStale) 
     EXPECT_GT(server.answer(h, status, now, out), 0u);
   }
   EXPECT_EQ(status.detail, 1u);  // |skew| in ms: the start case
-  EXPECT_EQ(server.counters().stale, 3u);
+  // send times at the ends of the range: stale, their skew saturated (found by goals_fuzz:
+  // the difference overflowed)
+  for (const TimeNs sent : {std::numeric_limits<TimeNs>::max(), std::numeric_limits<TimeNs>::min()}) {
+    ASSERT_EQ(take(datagram(42, 1, sent), now), GoalServer::Verdict::kAnswer);
+    EXPECT_EQ(status.verdict, net::GoalVerdict::kStale);
+    EXPECT_EQ(status.detail, 0xFFFFFFFFu);
+  }
+  EXPECT_EQ(server.counters().stale, 5u);
   // a stale goal does not use up its number: sent again, fresh, it is taken
   EXPECT_EQ(take(datagram(42, 1, now), now), GoalServer::Verdict::kGoal);
-  EXPECT_EQ(counted(), 4u);
+  EXPECT_EQ(counted(), 6u);
 }
 
 TEST_F(Port, WithEveryCommanderSlotInUseANewOneIsBusyUntilOneHasBeenQuiet) {

@@ -205,6 +205,34 @@ TEST(Otg, AMinimumDurationIsKeptWithTheLimitsAndTheTarget) {
   EXPECT_EQ(plan(c.from, c.to, c.limits, bad, HUGE_VAL), Status::kNotFinite);
 }
 
+// The position range over a motion: every sampled position inside it, and
+// its ends reached (to within a fine grid's resolution).
+TEST(Otg, ThePositionRangeHoldsEverySampleAndIsReached) {
+  std::mt19937_64 rng(31);
+  Trajectory t;
+  for (int k = 0; k < 500; ++k) {
+    const Case c = random_case(rng, 3, true, k % 2 == 0);
+    ASSERT_EQ(plan(c.from, c.to, c.limits, t), Status::kOk);
+    for (int i = 0; i < 3; ++i) {
+      double lo = 0, hi = 0;
+      t.joint(i).position_range(lo, hi);
+      double smin = HUGE_VAL, smax = -HUGE_VAL;
+      const int grid = 4000;
+      for (int g = 0; g <= grid; ++g) {
+        double q, v, a, j;
+        t.joint(i).sample(t.duration() * g / grid, q, v, a, j);
+        smin = std::min(smin, q);
+        smax = std::max(smax, q);
+      }
+      const double step = c.limits.velocity[i] * t.duration() / grid;
+      ASSERT_LE(lo, smin + 1e-12) << "case " << k;
+      ASSERT_GE(hi, smax - 1e-12) << "case " << k;
+      ASSERT_GE(lo, smin - step) << "case " << k;
+      ASSERT_LE(hi, smax + step) << "case " << k;
+    }
+  }
+}
+
 TEST(Otg, LooserLimitsNeverMakeAJointSlower) {
   // the set of motions only grows: a shorter optimum must never appear with
   // tighter limits (catches a missed earlier solution)

@@ -130,10 +130,18 @@ class Tracker {
   // Real time.
 
   /// To rest at `goal` in the time-optimal motion lasting at least
-  /// `min_duration` [s].
+  /// `min_duration` [s]: plan_move and take_planned.
   motion::Status move_to(TimeNs t, const Vec& goal, double min_duration) noexcept;
   /// To rest as fast as the limits allow, each joint on its own.
   motion::Status stop(TimeNs t) noexcept;
+  /// In two steps, for a caller that checks the motion first (node::apply_goal:
+  /// where it goes on its way): plan aside (the reference is unchanged)...
+  motion::Status plan_move(TimeNs t, const Vec& goal, double min_duration) noexcept;
+  motion::Status plan_stop(TimeNs t) noexcept;
+  /// ... look at it ...
+  const motion::Trajectory& planned() const noexcept { return planned_; }
+  /// ... and make it the reference from t (nothing if the last plan failed).
+  void take_planned(TimeNs t) noexcept;
   /// Whether a goal's motion is the reference (from the first goal on).
   bool commanded() const noexcept { return commanded_; }
   /// The current goal's motion: its duration, and what is left of it at t [s].
@@ -165,6 +173,7 @@ class Tracker {
   motion::State goal_from_;
   motion::Target goal_to_, goal_next_;
   motion::Trajectory planned_;  // a goal's motion before it is taken
+  bool have_planned_ = false;
   TimeNs goal_t0_ = 0;
   ReferenceSample now_;  // scratch: the reference's state when a goal arrives
 };

@@ -87,6 +87,10 @@ class JointProfile {
 
   /// q, q', q'', q''' at time t (clamped to [0, oo)).
   void sample(double t, double& q, double& v, double& a, double& j) const noexcept;
+  /// The lowest and highest position over the motion (the arcs' ends and
+  /// every velocity zero inside an arc): where it goes on its way, not only
+  /// where it ends.
+  void position_range(double& lo, double& hi) const noexcept;
 
  private:
   int count_ = 0;

@@ -59,8 +59,10 @@ enum class GoalVerdict : std::uint8_t {
   kNoSolution = 7,     // the generator found no motion (should not happen)
   kBadDuration = 8,    // min_duration_s negative or above 10^6 s
   kBusy = 9,           // too many commanders at once (detail: how many the node keeps)
+  kPassesLimits = 10,  // the motion to the goal would pass a position limit on its way
+                       // (detail: the joint from 1): moving too fast towards it to stop before
 };
-inline constexpr int kGoalVerdictCount = 10;
+inline constexpr int kGoalVerdictCount = 11;
 /// As docs/wire-protocol.md and the commander's messages spell them.
 inline constexpr Names<GoalVerdict, kGoalVerdictCount> kGoalVerdictNames{
     {{GoalVerdict::kAccepted, "accepted"},
@@ -72,7 +74,8 @@ inline constexpr Names<GoalVerdict, kGoalVerdictCount> kGoalVerdictNames{
      {GoalVerdict::kNotRunning, "not-running"},
      {GoalVerdict::kNoSolution, "no-solution"},
      {GoalVerdict::kBadDuration, "bad-duration"},
-     {GoalVerdict::kBusy, "busy"}}};
+     {GoalVerdict::kBusy, "busy"},
+     {GoalVerdict::kPassesLimits, "passes-limits"}}};
 
 /// Bits of GoalStatus::state.
 inline constexpr std::uint8_t kGoalStateSafe = 0x01;       // the robot is in its safe state
