@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.16)
+project(goals LANGUAGES CXX)
+find_package(splitloop 0.2 CONFIG REQUIRED)
+add_executable(goals main.cpp)
+target_link_libraries(goals PRIVATE splitloop::splitloop)
+target_compile_features(goals PRIVATE cxx_std_20)
