@@ -1,5 +1,7 @@
 #include "splitloop/control/controller.hpp"
 
+#include <algorithm>
+
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 
@@ -79,6 +81,10 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
   goal_from_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   goal_to_ = goal_next_ = {Vec::Zero(n), Vec::Zero(n)};
   goal_t0_ = 0;
+  streaming_ = false;
+  stream_arrived_ = stream_sent_ = 0;
+  stream_q_ = Vec::Zero(n);
+  stream_end_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   now_ = ref_sample_;
 }
 
@@ -153,6 +159,7 @@ motion::Status Tracker::plan_stop(TimeNs t) noexcept {
 
 void Tracker::take_planned(TimeNs t) noexcept {
   if (!have_planned_) return;
+  streaming_ = false;  // a goal or a stop ends a stream (stream() sets it again)
   goal_ = planned_;
   goal_to_.q = goal_next_.q;
   goal_t0_ = t;
@@ -173,11 +180,72 @@ motion::Status Tracker::stop(TimeNs t) noexcept {
   return s;
 }
 
+Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, const Vec& lower,
+                                      const Vec& upper) noexcept {
+  const int n = static_cast<int>(goal_to_.q.size());
+  if (q_sp.size() != n || lower.size() != n || upper.size() != n || !q_sp.allFinite())
+    return StreamResult::kRefused;
+  if (streaming_ && sent <= stream_sent_) return StreamResult::kOld;
+  // the setpoint's velocity, from the last one's by the commander's clock
+  goal_next_.q = q_sp;
+  goal_next_.v.setZero();
+  const double dt = to_seconds(sent - stream_sent_);
+  if (streaming_ && dt > 0.0 && dt <= 0.1)
+    for (int i = 0; i < n; ++i) {
+      const double cap = 0.99 * goal_limits_.velocity[i];
+      goal_next_.v[i] = std::clamp((q_sp[i] - stream_q_[i]) / dt, -cap, cap);
+    }
+  // kept only if, moving on at it for the timeout, the arm could still stop in range
+  stream_end_.q = q_sp + goal_next_.v * to_seconds(stream_timeout_);
+  stream_end_.v = goal_next_.v;
+  stream_end_.a.setZero();
+  bool keep = motion::plan_stop(stream_end_, goal_limits_, planned_) == motion::Status::kOk;
+  for (int i = 0; i < n && keep; ++i) {
+    double lo = 0.0, hi = 0.0;
+    planned_.joint(i).position_range(lo, hi);
+    keep = lo >= lower[i] && hi <= upper[i];
+  }
+  if (!keep) goal_next_.v.setZero();
+  reference_at(t, now_);
+  goal_from_ = {now_.q, now_.v, now_.a};
+  // at rest at the setpoint if moving on at its velocity would pass a limit on the way
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    // each joint on its own (a stream's joints must not wait for the
+    // slowest), meeting the setpoint as it moves on at its velocity
+    if (motion::plan_intercept(goal_from_, goal_next_, goal_limits_, planned_) !=
+        motion::Status::kOk)
+      return StreamResult::kRefused;
+    bool inside = true;
+    for (int i = 0; i < n && inside; ++i) {
+      double lo = 0.0, hi = 0.0;
+      planned_.joint(i).position_range(lo, hi);
+      inside = lo >= lower[i] && hi <= upper[i];
+    }
+    if (inside) {
+      have_planned_ = true;
+      take_planned(t);
+      streaming_ = true;
+      stream_arrived_ = t;
+      stream_sent_ = sent;
+      stream_q_ = q_sp;
+      return StreamResult::kFollowed;
+    }
+    if (goal_next_.v.isZero()) break;
+    goal_next_.v.setZero();
+  }
+  return StreamResult::kPassesLimits;
+}
+
 double Tracker::goal_remaining(TimeNs t) const noexcept {
   return commanded_ ? std::max(0.0, goal_.duration() - to_seconds(t - goal_t0_)) : 0.0;
 }
 
 Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
+  // a stream that went quiet: its reference comes to rest, as fast as the limits allow
+  if (streaming_ && t - stream_arrived_ > stream_timeout_) {
+    if (plan_stop(t) == motion::Status::kOk) take_planned(t);
+    streaming_ = false;
+  }
   reference_at(t, ref_sample_);
   error_.x1 = ref_sample_.q - q;
   error_.x2 = ref_sample_.v - v;
@@ -218,6 +286,7 @@ void InverseDynamicsController::configure(const ControllerConfig& config) {
   terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
   tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin, config.goals);
+  tracker_.set_stream_timeout(config.stream_timeout);
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);
   u_ = Vec::Zero(n);
@@ -266,6 +335,7 @@ void LwBlock::configure(const ControllerConfig& config) {
   terms_.configure(*config.identified, config.sign_smoothing, config.coulomb_fraction);
   const int n = terms_.nv();
   tracker_.configure(config.reference, config.law, n, config.dt, config.rejoin, config.goals);
+  tracker_.set_stream_timeout(config.stream_timeout);
   friction_on_rc_ = config.friction_on_rc;
   friction_on_reference_ = config.friction_velocity == FrictionVelocity::kReference;
   y_ = Vec::Zero(n);

@@ -337,6 +337,69 @@ Status plan(const State& from, const Target& to, const Limits& limits, Trajector
   return Status::kOk;
 }
 
+Status plan_each(const State& from, const Target& to, const Limits& limits,
+                 Trajectory& out) noexcept {
+  out.n_ = 0;
+  out.duration_ = 0.0;
+  const Status status = check(from, &to.q, &to.v, limits);
+  if (status != Status::kOk) return status;
+  const int n = static_cast<int>(from.q.size());
+  double T = 0.0;
+  for (int i = 0; i < n; ++i) {
+    JointPlan jp;
+    bool built = false;
+    for (const int samples : {kSamples, kManySamples}) {
+      jp.init(from.q[i], from.v[i], from.a[i], to.q[i], to.v[i], limits.velocity[i],
+              limits.acceleration[i], limits.jerk[i], samples);
+      if (!std::isfinite(jp.optimum)) continue;
+      // the joint's own optimum is one of its roots: that side alone
+      for (int r = 0; r < jp.roots.n; ++r)
+        if (jp.tb + jp.roots.r[static_cast<std::size_t>(r)].T == jp.optimum) {
+          jp.on_root(r);
+          break;
+        }
+      built = jp.build(jp.optimum, out.joints_[static_cast<std::size_t>(i)]);
+      if (built) break;
+    }
+    if (!built) return Status::kNoSolution;
+    T = std::max(T, jp.optimum);
+  }
+  out.n_ = n;
+  out.duration_ = T;
+  return Status::kOk;
+}
+
+Status plan_intercept(const State& from, const Target& moving, const Limits& limits,
+                      Trajectory& out) noexcept {
+  out.n_ = 0;
+  out.duration_ = 0.0;
+  Status status = check(from, &moving.q, &moving.v, limits);
+  if (status != Status::kOk) return status;
+  const int n = static_cast<int>(from.q.size());
+  // in the target's frame (moving at its velocity) the target rests at 0:
+  // the same accelerations and jerks, the velocity limit less the target's
+  // speed (so that, back in the world, |q'| <= V); a constant velocity adds
+  // no jerk, so the world's motion has the same arcs from the world's start
+  State rel{from.q - moving.q, from.v - moving.v, from.a};
+  Target zero{Vec::Zero(n), Vec::Zero(n)};
+  Limits lim = limits;
+  for (int i = 0; i < n; ++i) {
+    lim.velocity[i] = limits.velocity[i] - std::abs(moving.v[i]);
+    if (!(lim.velocity[i] > 0.0)) return Status::kTargetTooFast;
+  }
+  status = plan_each(rel, zero, lim, out);
+  if (status != Status::kOk) return status;
+  for (int i = 0; i < n; ++i) {
+    JointProfile& p = out.joints_[static_cast<std::size_t>(i)];
+    const JointProfile r = p;
+    p.reset(from.q[i], from.v[i], from.a[i]);
+    for (int k = 0; k < r.arcs(); ++k)
+      p.append(r.arc_end(k) - (k == 0 ? 0.0 : r.arc_end(k - 1)), r.arc_jerk(k));
+    p.finish(moving.q[i] + moving.v[i] * r.duration(), moving.v[i]);
+  }
+  return Status::kOk;
+}
+
 Status plan_stop(const State& from, const Limits& limits, Trajectory& out) noexcept {
   out.n_ = 0;
   out.duration_ = 0.0;

@@ -388,8 +388,9 @@ WireError decode_goal(std::span<const std::uint8_t> in, const Header& h, Goal& g
   Reader r(in, kHeaderSize);
   const std::uint8_t kind = r.u8();
   const std::uint8_t reserved = r.u8();
-  if (kind < 1 || kind > 3 || reserved != 0) return WireError::kBadField;
+  if (kind < 1 || kind > 4 || reserved != 0) return WireError::kBadField;
   g.kind = static_cast<GoalKind>(kind);
+  g.sent = h.send_time;
   g.min_duration_s = r.f64();
   g.q.resize(h.joints);
   for (int i = 0; i < h.joints; ++i) g.q[i] = r.f64();

@@ -38,7 +38,28 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
     return;
   }
   out.verdict = check(model, safe, g, out.detail);
-  if (out.verdict == net::GoalVerdict::kAccepted && g.kind != net::GoalKind::kQuery) {
+  if (out.verdict == net::GoalVerdict::kAccepted && g.kind == net::GoalKind::kStream) {
+    Vec lower(n), upper(n);
+    for (int i = 0; i < n; ++i) {
+      lower[i] = model.joint(i).limits.lower;
+      upper[i] = model.joint(i).limits.upper;
+    }
+    switch (tracker->stream(t, g.q, g.sent, lower, upper)) {
+      case control::Tracker::StreamResult::kFollowed:
+        break;
+      case control::Tracker::StreamResult::kOld:
+        out.verdict = net::GoalVerdict::kStale;
+        break;
+      case control::Tracker::StreamResult::kPassesLimits:
+        out.verdict = net::GoalVerdict::kPassesLimits;
+        break;
+      case control::Tracker::StreamResult::kRefused:
+        out.verdict = net::GoalVerdict::kNoSolution;
+        break;
+    }
+  }
+  if (out.verdict == net::GoalVerdict::kAccepted &&
+      (g.kind == net::GoalKind::kMove || g.kind == net::GoalKind::kStop)) {
     const motion::Status s = g.kind == net::GoalKind::kStop
                                  ? tracker->plan_stop(t)
                                  : tracker->plan_move(t, g.q, g.min_duration_s);
@@ -65,7 +86,7 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
   const double remaining = tracker->goal_remaining(t);
   out.remaining_s = remaining;
   out.state = static_cast<std::uint8_t>((safe ? net::kGoalStateSafe : 0) |
-                                        (remaining > 0.0 ? net::kGoalStateMoving : 0) |
+                                        (remaining > 0.0 || tracker->streaming() ? net::kGoalStateMoving : 0) |
                                         (tracker->commanded() ? net::kGoalStateCommanded : 0));
   out.q_ref = tracker->reference().q;
 }

@@ -269,8 +269,9 @@ nlohmann::json to_json(const rt::RtReport& r) {
 }
 
 nlohmann::json to_json(const link::GoalCounters& c) {
-  return {{"received", to_json(c.received)}, {"goals", c.goals},   {"stale", c.stale},
-          {"busy", c.busy},                  {"answers", c.answers}};
+  return {{"received", to_json(c.received)}, {"goals", c.goals},     {"stale", c.stale},
+          {"busy", c.busy},                  {"answers", c.answers}, {"streamed", c.streamed},
+          {"stream_dropped", c.stream_dropped}};
 }
 
 nlohmann::json to_json(const link::ReceiveCounters& c) {

@@ -513,9 +513,10 @@ control::ReferenceSpec paper_reference(control::ReferenceType type, int n) {
 
 /// `goals`: the limits of the motions to goals sent at run time.
 void read_goal_limits(YamlReader r, Scenario& sc) {
-  r.known({"velocity", "acceleration", "jerk"});
+  r.known({"velocity", "acceleration", "jerk", "stream_timeout_ms"});
   const int n = sc.model->nv();
   const bool trajectory = sc.reference.type == control::ReferenceType::kTrajectory;
+  sc.stream_timeout = from_seconds(r.number("stream_timeout_ms", 100.0, positive(10000.0)) * 1e-3);
   Vec v = trajectory ? sc.reference.limits.velocity : Vec(0.5 * sc.rejoin_limits.velocity);
   if (!trajectory)
     for (int i = 0; i < n && i < sc.safety.velocity_limit.size(); ++i)

@@ -55,6 +55,7 @@ control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
   cc.coulomb_fraction = sc.coulomb_fraction;
   cc.rejoin = sc.rejoin_limits;
   cc.goals = sc.goal_limits;
+  cc.stream_timeout = sc.stream_timeout;
   return cc;
 }
 

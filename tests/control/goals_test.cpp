@@ -5,7 +5,10 @@
 // mid-motion), every limit kept, the goal reached at the planned duration and
 // held; a stop comes to rest; a refused goal changes nothing.
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
@@ -221,3 +224,65 @@ TEST(ApplyGoal, RefusalsLeaveTheReferenceAsItWas) {
 
 }  // namespace
 }  // namespace splitloop::node
+
+namespace splitloop::control {
+namespace {
+
+// Streaming: a sinusoid of setpoints sent at 1 kHz (the commander's clock;
+// well inside the limits: its acceleration a quarter of theirs), arriving
+// through a link that delays them by 0-30 ms (so reorders them), loses 10 %
+// and duplicates 5 %; then a jump, and silence.
+TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceStops) {
+  Fixture f;
+  const Vec lower = Vec::Constant(3, -1.0), upper = Vec::Constant(3, 1.0);
+  Rng rng(test::test_seed());
+  const auto u = [&](Rng& r) { return r.uniform(); };
+  struct Arrival {
+    TimeNs at, sent;
+    Vec q;
+  };
+  std::vector<Arrival> in;
+  const auto setpoint = [](TimeNs sent) {
+    const double s = to_seconds(sent);
+    return Vec(Vec3(0.25 * std::sin(2 * M_PI * 0.5 * s), 0.3 * std::sin(2 * M_PI * 0.35 * s), 0.0));
+  };
+  for (TimeNs sent = 0; sent < 4 * kNsPerS; sent += kNsPerMs) {
+    if (u(rng) < 0.1) continue;  // lost
+    const TimeNs at = sent + static_cast<TimeNs>(u(rng) * 30e6);
+    in.push_back({at, sent, setpoint(sent)});
+    if (u(rng) < 0.05) in.push_back({at + 3 * kNsPerMs, sent, setpoint(sent)});  // duplicated
+  }
+  in.push_back({4200 * kNsPerMs, 4100 * kNsPerMs, Vec3(0.95, -0.95, 0.9)});  // a jump near the limits
+  std::sort(in.begin(), in.end(), [](const Arrival& a, const Arrival& b) { return a.at < b.at; });
+  std::size_t next = 0;
+  int followed = 0, old = 0;
+  double deviation = 0.0;  // the reference vs the sinusoid, after 1 s (the lag of the link)
+  TimeNs last_arrival = 0;
+  for (int k = 0; k < 6000; ++k) {
+    const TimeNs t = k * kNsPerMs;
+    for (; next < in.size() && in[next].at <= t; ++next) {
+      const Tracker::StreamResult r = f.tracker.stream(t, in[next].q, in[next].sent, lower, upper);
+      (r == Tracker::StreamResult::kFollowed ? followed : old)++;
+      last_arrival = t;
+    }
+    f.step(k, k > 0);
+    for (int i = 0; i < 3; ++i) {
+      ASSERT_GE(f.last.q[i], lower[i] - 1e-9) << "t " << to_seconds(t);
+      ASSERT_LE(f.last.q[i], upper[i] + 1e-9) << "t " << to_seconds(t);
+    }
+    if (k > 1000 && k < 4000)
+      deviation = std::max(deviation, (f.last.q - setpoint(t - 15 * kNsPerMs)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(f.worst_excess, 1e-7);  // no limit on velocity, acceleration, jerk exceeded
+  // newest wins: a setpoint overtaken by a later one is dropped
+  EXPECT_GT(followed, 500);
+  EXPECT_GT(old, 1000);
+  EXPECT_LT(deviation, 0.05);
+  // the stream went quiet at 4.2 s: at rest within the timeout and the stop
+  EXPECT_FALSE(f.tracker.streaming());
+  EXPECT_LT(to_seconds(last_arrival), 4.3);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.last.v[i], 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace splitloop::control

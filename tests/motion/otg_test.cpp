@@ -233,6 +233,40 @@ TEST(Otg, ThePositionRangeHoldsEverySampleAndIsReached) {
   }
 }
 
+// Each joint on its own: at its own optimum (joint_duration), on its target,
+// within the limits; intercepting a moving target: meeting it where it is by
+// then, at its velocity, within the limits in the world frame.
+TEST(Otg, PlanEachAndInterceptKeepTheLimitsAndMeetTheirTargets) {
+  std::mt19937_64 rng(37);
+  Trajectory t;
+  for (int k = 0; k < 1000; ++k) {
+    Case c = random_case(rng, 4, true, k % 2 == 0);
+    ASSERT_EQ(plan_each(c.from, c.to, c.limits, t), Status::kOk) << "case " << k;
+    ASSERT_LE(worst_excess(t, c.limits), 1e-9) << "case " << k;
+    for (int i = 0; i < 4; ++i) {
+      const JointProfile& p = t.joint(i);
+      EXPECT_NEAR(p.duration(),
+                  joint_duration(c.from.q[i], c.from.v[i], c.from.a[i], c.to.q[i], c.to.v[i],
+                                 c.limits.velocity[i], c.limits.acceleration[i], c.limits.jerk[i]),
+                  1e-9 * (1 + p.duration()))
+          << "case " << k << " joint " << i + 1;
+      EXPECT_DOUBLE_EQ(p.q_at(p.arcs()), c.to.q[i]);
+      EXPECT_DOUBLE_EQ(p.v_at(p.arcs()), c.to.v[i]);
+    }
+    // the target moves on at to.v (strictly below the limit)
+    for (int i = 0; i < 4; ++i) c.to.v[i] *= 0.99;
+    ASSERT_EQ(plan_intercept(c.from, c.to, c.limits, t), Status::kOk) << "case " << k;
+    ASSERT_LE(worst_excess(t, c.limits), 1e-9) << "case " << k;
+    for (int i = 0; i < 4; ++i) {
+      const JointProfile& p = t.joint(i);
+      EXPECT_NEAR(p.q_at(p.arcs()), c.to.q[i] + c.to.v[i] * p.duration(), 1e-9 * (1 + p.duration()));
+      EXPECT_DOUBLE_EQ(p.v_at(p.arcs()), c.to.v[i]);
+      EXPECT_LE(p.snap(), 1e-8);
+    }
+    if (HasFailure()) FAIL() << "case " << k;
+  }
+}
+
 TEST(Otg, LooserLimitsNeverMakeAJointSlower) {
   // the set of motions only grows: a shorter optimum must never appear with
   // tighter limits (catches a missed earlier solution)

@@ -207,7 +207,7 @@ TEST_F(Wire, GoalFieldsOutOfRangeAreRefused) {
   Header d;
   ASSERT_EQ(decode_header({buf.data(), n}, d), WireError::kNone);
   Goal back;
-  for (std::uint8_t kind : {0, 4, 255}) {
+  for (std::uint8_t kind : {0, 5, 255}) {
     auto bad = buf;
     bad[kHeaderSize] = kind;
     EXPECT_EQ(decode_goal({bad.data(), n}, d, back), WireError::kBadField) << int(kind);

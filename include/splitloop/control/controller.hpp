@@ -60,6 +60,8 @@ struct ControllerConfig {
   /// Goals at run time (Tracker::move_to) move within these; empty: the
   /// rejoin limits.
   motion::Limits goals;
+  /// A stream (Tracker::stream) that sent nothing for this long stops.
+  TimeNs stream_timeout = 100 * kNsPerMs;
 };
 
 struct ControllerInput {
@@ -142,6 +144,29 @@ class Tracker {
   const motion::Trajectory& planned() const noexcept { return planned_; }
   /// ... and make it the reference from t (nothing if the last plan failed).
   void take_planned(TimeNs t) noexcept;
+
+  // ---- streaming (docs/motion.md, "Streaming"): setpoints at up to the
+  // control rate, from an operator's device or a planner, across a network
+  // that delays, loses, duplicates and reorders them.
+  enum class StreamResult : std::uint8_t {
+    kFollowed,      // the reference now moves to the setpoint
+    kOld,           // not newer (by its send time) than the last one followed: dropped
+    kPassesLimits,  // even at rest there, the motion would pass a position limit: dropped
+    kRefused,       // wrong size, not finite, no motion found
+  };
+  /// A setpoint q_sp sent at `sent` (the commander's clock [ns]) taken at t.
+  /// Its velocity is estimated from the last setpoint's (by their send
+  /// times, so the network's jitter does not enter it), kept below the
+  /// velocity limit, and dropped where the arm could not stop within
+  /// [lower, upper] after moving on at it for the stream timeout. The
+  /// reference moves from its own state to (q_sp, v_sp), time-optimal, then
+  /// on at v_sp until the next setpoint; no setpoint for the stream timeout
+  /// and it stops (update() plans the stop).
+  StreamResult stream(TimeNs t, const Vec& q_sp, TimeNs sent, const Vec& lower,
+                      const Vec& upper) noexcept;
+  /// No setpoint for this long [ns] and a stream's reference stops (default 100 ms).
+  void set_stream_timeout(TimeNs timeout) noexcept { stream_timeout_ = timeout; }
+  bool streaming() const noexcept { return streaming_; }
   /// Whether a goal's motion is the reference (from the first goal on).
   bool commanded() const noexcept { return commanded_; }
   /// The current goal's motion: its duration, and what is left of it at t [s].
@@ -174,6 +199,11 @@ class Tracker {
   motion::Target goal_to_, goal_next_;
   motion::Trajectory planned_;  // a goal's motion before it is taken
   bool have_planned_ = false;
+  // the stream: the last setpoint followed (its send time), when it arrived
+  bool streaming_ = false;
+  TimeNs stream_timeout_ = 100 * kNsPerMs, stream_arrived_ = 0, stream_sent_ = 0;
+  Vec stream_q_;
+  motion::State stream_end_;  // scratch: the state a stream stop would start from
   TimeNs goal_t0_ = 0;
   ReferenceSample now_;  // scratch: the reference's state when a goal arrives
 };

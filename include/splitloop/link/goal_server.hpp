@@ -33,6 +33,9 @@ struct GoalCounters {
   std::uint64_t stale = 0;      // answered `stale`
   std::uint64_t busy = 0;       // answered `busy`
   std::uint64_t answers = 0;    // GOAL_STATUS sent
+  std::uint64_t streamed = 0;   // stream setpoints followed (of `goals`; never answered)
+  std::uint64_t stream_dropped = 0;  // stream setpoints not followed: older than the last,
+                                     // outside or passing a limit, safe state, other robot
 };
 
 class GoalServer {
@@ -55,6 +58,10 @@ class GoalServer {
   std::size_t answer(const net::Header& h, const net::GoalStatus& status, TimeNs now,
                      std::span<std::uint8_t> out) noexcept;
   const GoalCounters& counters() const noexcept { return counters_; }
+  /// What the node did with a stream setpoint (counted; it is not answered).
+  void count_stream(bool followed) noexcept {
+    ++(followed ? counters_.streamed : counters_.stream_dropped);
+  }
 
  private:
   struct Commander {

@@ -113,6 +113,8 @@ class Trajectory {
  private:
   friend Status plan(const State&, const Target&, const Limits&, Trajectory&, double) noexcept;
   friend Status plan_stop(const State&, const Limits&, Trajectory&) noexcept;
+  friend Status plan_each(const State&, const Target&, const Limits&, Trajectory&) noexcept;
+  friend Status plan_intercept(const State&, const Target&, const Limits&, Trajectory&) noexcept;
   int n_ = 0;
   double duration_ = 0.0;
   std::array<JointProfile, kMaxJoints> joints_{};
@@ -125,6 +127,22 @@ class Trajectory {
 /// one after it at which every joint can).
 Status plan(const State& from, const Target& to, const Limits& limits, Trajectory& out,
             double min_duration = 0.0) noexcept;
+
+/// Every joint to its target on its own, each as fast as its limits allow
+/// (not synchronised: the trajectory's duration is the slowest joint's; a
+/// joint that arrives sooner moves on at its target velocity). What a
+/// stream of setpoints needs: no joint waits for another.
+Status plan_each(const State& from, const Target& to, const Limits& limits,
+                 Trajectory& out) noexcept;
+
+/// Every joint on its own (as plan_each) to meet a target that moves at the
+/// constant velocity `moving.v` from `moving.q` at t = 0: where it meets it,
+/// it moves on with it. Planned in the target's frame, within the velocity
+/// limit less the target's speed, so that |q'| <= V holds in the world; a
+/// joint behind a moving target catches up without first turning back.
+/// What a stream of setpoints with velocities needs.
+Status plan_intercept(const State& from, const Target& moving, const Limits& limits,
+                      Trajectory& out) noexcept;
 
 /// The fastest stop: every joint brought to rest (q' = q'' = 0) as fast as
 /// its limits allow, each on its own (a stop does not wait for the slowest

@@ -39,12 +39,14 @@ enum class GoalKind : std::uint8_t {
   kMove = 1,   // to q (at rest there), in at least min_duration_s
   kStop = 2,   // to rest now, as fast as the limits allow
   kQuery = 3,  // nothing: only the status
+  kStream = 4,  // a setpoint of a stream: followed, never answered (docs/motion.md, "Streaming")
 };
 
 struct Goal {
   GoalKind kind = GoalKind::kQuery;
   double min_duration_s = 0.0;  // kMove: 0 = time-optimal [s]
-  Vec q;                        // kMove: the goal [rad or m]; otherwise zeros
+  Vec q;                        // kMove: the goal, kStream: the setpoint [rad or m]; otherwise zeros
+  TimeNs sent = 0;              // not on the wire: the header's send time, set by the receiver
 };
 
 /// The node's answer to a goal: accepted, or why not.

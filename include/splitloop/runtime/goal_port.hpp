@@ -45,6 +45,10 @@ class GoalPort {
         const int index = route(header_.robot_id);
         if (index < 0) status_.verdict = net::GoalVerdict::kUnknownRobot;
         else apply(index, goal_, status_);
+        if (goal_.kind == net::GoalKind::kStream) {  // a stream is never answered
+          server_.count_stream(status_.verdict == net::GoalVerdict::kAccepted);
+          continue;
+        }
       }
       if (const std::size_t len = server_.answer(header_, status_, now, out_); len > 0)
         (void)socket_.send_to({out_.data(), len}, from);

@@ -76,6 +76,9 @@ struct Scenario {
   /// the safety velocity limit (tracking error must not reach the trip) and
   /// the rejoin's acceleration and jerk.
   motion::Limits goal_limits;
+  /// `goals.stream_timeout_ms`: a stream of setpoints that went quiet this
+  /// long brings the reference to rest.
+  TimeNs stream_timeout = 100 * kNsPerMs;
 
   node::Placement placement = node::Placement::kSplit;
   cosim::Timing timing;        // networked placements
