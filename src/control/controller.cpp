@@ -180,8 +180,8 @@ motion::Status Tracker::stop(TimeNs t) noexcept {
   return s;
 }
 
-Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, const Vec& lower,
-                                      const Vec& upper) noexcept {
+Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, TimeNs age,
+                                      const Vec& lower, const Vec& upper) noexcept {
   const int n = static_cast<int>(goal_to_.q.size());
   if (q_sp.size() != n || lower.size() != n || upper.size() != n || !q_sp.allFinite())
     return StreamResult::kRefused;
@@ -206,6 +206,11 @@ Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, co
     keep = lo >= lower[i] && hi <= upper[i];
   }
   if (!keep) goal_next_.v.setZero();
+  // where the setpoint has moved on to by now (its age at its velocity,
+  // within the range: never aimed beyond a limit)
+  const double ahead = to_seconds(std::clamp<TimeNs>(age, 0, stream_timeout_));
+  for (int i = 0; i < n; ++i)
+    goal_next_.q[i] = std::clamp(q_sp[i] + goal_next_.v[i] * ahead, lower[i], upper[i]);
   reference_at(t, now_);
   goal_from_ = {now_.q, now_.v, now_.a};
   // at rest at the setpoint if moving on at its velocity would pass a limit on the way

@@ -8,7 +8,17 @@ namespace splitloop::cosim {
 namespace {
 
 // Order of events at the same instant.
-enum class Kind : std::uint8_t { kDeliverToMc, kDeliverToRc, kActuate, kLog, kRcTick, kMcTick };
+// (the stream's kinds exist only with a stream: the others keep their order)
+enum class Kind : std::uint8_t {
+  kDeliverToMc,
+  kDeliverToRc,
+  kDeliverSetpoint,
+  kActuate,
+  kLog,
+  kRcTick,
+  kMcTick,
+  kStreamSend
+};
 
 struct Event {
   TimeNs t;
@@ -69,6 +79,10 @@ void validate(const CosimConfig& c) {
   require(c.log_period > 0, "log_period", "> 0", c.log_period);
   net::validate(c.uplink, "network.uplink");
   net::validate(c.downlink, "network.downlink");
+  if (c.stream.enabled) {
+    require(c.stream.period > 0, "stream period", "> 0", c.stream.period);
+    net::validate(c.stream.link, "stream.link");
+  }
 }
 
 node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc, node::McNode* mc,
@@ -85,6 +99,7 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
   const control::Reference reference(cfg.reference);
   net::ChannelModel uplink(cfg.uplink, Rng::derive(cfg.seed, 1));
   net::ChannelModel downlink(cfg.downlink, Rng::derive(cfg.seed, 2));
+  net::ChannelModel command_link(cfg.stream.link, Rng::derive(cfg.seed, 4));
 
   node::RunRecord result;
   node::RunRecorder recorder(result, n, static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
@@ -98,6 +113,7 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
   Pool<net::Sample> samples;
   Pool<net::Command> commands;
   Pool<Vec> torques;
+  Pool<net::Goal> setpoints;
   // One message into a channel at t: lost, or delivered after the sender's
   // latency plus the channel's delay (`put` stores it only then).
   const auto transmit = [&](net::ChannelModel& channel, node::LinkStats& link, TimeNs t, TimeNs latency,
@@ -114,6 +130,11 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
   schedule(0, Kind::kLog);
   const bool on_arrival = node::mc_serves_on_arrival(cfg.placement);
   if (networked && !on_arrival) schedule(tm.mc_phase, Kind::kMcTick);
+  if (cfg.stream.enabled) schedule(0, Kind::kStreamSend);
+  net::Goal setpoint;
+  setpoint.kind = net::GoalKind::kStream;
+  net::GoalStatus stream_status;
+  control::ReferenceSample streamed;
 
   robot::JointMeasurement meas;
   meas.q = Vec::Zero(n);
@@ -169,6 +190,24 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
       case Kind::kDeliverToRc:
         (rc.receive(commands.take(ev.slot)) ? result.downlink.delivered : result.downlink.stale)++;
         break;
+      case Kind::kStreamSend:
+        // the commander: the reference at its own clock, sent as a setpoint
+        reference.sample(ev.t, streamed);
+        setpoint.q = streamed.q;
+        setpoint.sent = ev.t;
+        transmit(command_link, result.command, ev.t, 0, Kind::kDeliverSetpoint,
+                 [&] { return setpoints.put(setpoint); });
+        schedule(ev.t + cfg.stream.period, Kind::kStreamSend);
+        break;
+      case Kind::kDeliverSetpoint: {
+        net::Goal g = setpoints.take(ev.slot);
+        g.age = ev.t - g.sent;  // one clock in virtual time
+        if (rc.tracker()) rc.goal(ev.t, g, stream_status);
+        else mc->goal(g, stream_status);
+        (stream_status.verdict == net::GoalVerdict::kAccepted ? result.command.delivered
+                                                              : result.command.stale)++;
+        break;
+      }
       case Kind::kLog: {
         robot.advance_to(ev.t);
         reference.sample(ev.t, ref);
@@ -181,7 +220,7 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
     }
   }
   // Messages still queued never arrived.
-  for (node::LinkStats* l : {&result.uplink, &result.downlink})
+  for (node::LinkStats* l : {&result.uplink, &result.downlink, &result.command})
     l->in_flight = l->sent - l->lost - l->delivered - l->stale;
   robot.advance_to(cfg.duration);
   recorder.finish(rc, mc, &robot.counters());

@@ -79,6 +79,16 @@ runtime::CommandPortConfig read_command(scenario::YamlReader& top, const std::st
   return c;
 }
 
+/// A scenario's `stream` block is the co-simulation's commander: real
+/// processes are streamed to by a real one.
+void refuse_stream(const scenario::Scenario& sc, const std::string& file) {
+  if (sc.stream.enabled)
+    throw Error(expected_found(cat(file, ": stream"),
+                               "no `stream` block for real processes (it streams in virtual time; "
+                               "to a running robot: splitloop stream)",
+                               "a stream block"));
+}
+
 std::vector<scenario::Override> read_overrides(scenario::YamlReader& r) {
   std::vector<scenario::Override> out;
   const std::string joined = r.string("scenario_set", "");
@@ -214,6 +224,7 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
     o.push_back({"seed", std::to_string(k + 1)});  // fleets: each robot its own seed unless set
     if (k == 0) o.pop_back();
     scenario::Scenario sc = scenario::load_scenario(scenario, o);
+    refuse_stream(sc, scenario);
     if (sc.placement == node::Placement::kLocal)
       throw Error(
           expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
@@ -272,6 +283,7 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
     const bool log = r.boolean("log", false);
     r.finish();
     const scenario::Scenario sc = scenario::load_scenario(scenario, overrides);
+    refuse_stream(sc, scenario);
     d.warnings.insert(d.warnings.end(), sc.warnings.begin(), sc.warnings.end());
     if (sc.placement == node::Placement::kLocal)
       throw Error(

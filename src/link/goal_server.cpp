@@ -82,6 +82,7 @@ GoalServer::Verdict GoalServer::on_datagram(std::span<const std::uint8_t> d, Tim
       break;
   }
   who->last = std::max(who->last, h.send_time);
+  goal.age = h.send_time < now ? now - h.send_time : 0;  // within the freshness window here
   ++c.accepted;
   ++counters_.goals;
   return Verdict::kGoal;

@@ -44,7 +44,7 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
       lower[i] = model.joint(i).limits.lower;
       upper[i] = model.joint(i).limits.upper;
     }
-    switch (tracker->stream(t, g.q, g.sent, lower, upper)) {
+    switch (tracker->stream(t, g.q, g.sent, g.age, lower, upper)) {
       case control::Tracker::StreamResult::kFollowed:
         break;
       case control::Tracker::StreamResult::kOld:

@@ -415,6 +415,18 @@ nlohmann::json summary_json(const RunOutcome& run) {
   j["safety_events"] = safety_events_json(run.result);
   j["dropped"] = {{"log_rows", run.result.dropped_rows},
                   {"safety_events", run.result.dropped_events}};
+  if (run.scenario.stream.enabled) {
+    // the commander's stream: followed = delivered, dropped = overtaken or refused
+    const node::LinkStats& c = run.result.command;
+    j["stream"] = {{"rate_hz", run.scenario.stream.rate_hz},
+                   {"link_t_max_ms", run.scenario.stream.link.t_max_ms},
+                   {"link_loss", run.scenario.stream.link.loss},
+                   {"sent", c.sent},
+                   {"lost", c.lost},
+                   {"followed", c.delivered},
+                   {"dropped", c.stale},
+                   {"in_flight", c.in_flight}};
+  }
   return j;
 }
 

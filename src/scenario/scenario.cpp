@@ -377,6 +377,20 @@ void read_channel_keys(YamlReader& r, net::ChannelSpec& c) {
   "base_latency_ms", "t_max_ms", "distribution", "loss", "reorder_probability",               \
       "reorder_extra_ms", "outage_start_ms", "outage_end_ms", "gilbert_elliott"
 
+/// `stream`: the reference sent as setpoints over the commander's link.
+void read_stream(YamlReader& top, Scenario& sc) {
+  if (!top.has("stream")) return;
+  YamlReader r = top.child("stream");
+  r.known({"rate_hz", "link"});
+  sc.stream.enabled = true;
+  sc.stream.rate_hz = r.number("rate_hz", 1000.0, positive(100000.0));
+  YamlReader l = r.child("link");
+  l.known({SPLITLOOP_CHANNEL_KEYS});
+  read_channel_keys(l, sc.stream.link);
+  l.finish();
+  r.finish();
+}
+
 // One spec for both directions, and optional per-direction overrides.
 void read_network(YamlReader r, Scenario& sc) {
   r.known({SPLITLOOP_CHANNEL_KEYS, "uplink", "downlink"});
@@ -534,7 +548,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
   YamlReader top(root, file, "", flags);
   top.known({"name", "robot", "plant", "uncertainty", "reference", "controller", "estimator",
              "safety", "placement", "timing", "network", "duration_s", "settling_s", "seed",
-             "log_rate_hz", "diagnose_model_term", "goals"});
+             "log_rate_hz", "diagnose_model_term", "goals", "stream"});
   Scenario sc;
   sc.file = file;
   const std::filesystem::path dir = folder_of(file);
@@ -551,6 +565,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
   read_goal_limits(top.child("goals"), sc);
   read_timing(top.child("timing"), sc);
   read_network(top.child("network"), sc);
+  read_stream(top, sc);
   sc.duration_s = top.number("duration_s", 12.0, positive(3600));
   sc.settling_s = top.number("settling_s", 2.0, at_least(0));
   if (sc.settling_s >= sc.duration_s)

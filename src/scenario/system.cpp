@@ -79,6 +79,9 @@ cosim::CosimConfig cosim_config(const Scenario& sc) {
   cfg.log_period = from_seconds(1.0 / sc.log_rate_hz);
   cfg.reference = sc.reference;
   cfg.diagnose_model_term = sc.diagnose_model_term;
+  cfg.stream.enabled = sc.stream.enabled;
+  cfg.stream.period = from_seconds(1.0 / sc.stream.rate_hz);
+  cfg.stream.link = sc.stream.link;
   return cfg;
 }
 

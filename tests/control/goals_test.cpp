@@ -261,7 +261,7 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
   for (int k = 0; k < 6000; ++k) {
     const TimeNs t = k * kNsPerMs;
     for (; next < in.size() && in[next].at <= t; ++next) {
-      const Tracker::StreamResult r = f.tracker.stream(t, in[next].q, in[next].sent, lower, upper);
+      const Tracker::StreamResult r = f.tracker.stream(t, in[next].q, in[next].sent, t - in[next].sent, lower, upper);
       (r == Tracker::StreamResult::kFollowed ? followed : old)++;
       last_arrival = t;
     }
@@ -271,7 +271,7 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
       ASSERT_LE(f.last.q[i], upper[i] + 1e-9) << "t " << to_seconds(t);
     }
     if (k > 1000 && k < 4000)
-      deviation = std::max(deviation, (f.last.q - setpoint(t - 15 * kNsPerMs)).cwiseAbs().maxCoeff());
+      deviation = std::max(deviation, (f.last.q - setpoint(t)).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(f.worst_excess, 1e-7);  // no limit on velocity, acceleration, jerk exceeded
   // newest wins: a setpoint overtaken by a later one is dropped
@@ -286,3 +286,46 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
 
 }  // namespace
 }  // namespace splitloop::control
+
+namespace splitloop::study {
+namespace {
+
+// The measurement of docs/motion.md, "Streaming", in virtual time: the
+// split sinusoid with the reference built in, against the same sinusoid
+// streamed at 1 kHz by the co-simulation's commander over a link of 0-30 ms
+// jitter and 10 % loss; and in every placement, the stream followed.
+TEST(StreamingCosim, ASinusoidStreamedThroughJitterAndLossTracksNearTheBuiltInOne) {
+  const auto run = [](const std::vector<scenario::Override>& extra) {
+    std::vector<scenario::Override> o = {{"network.t_max_ms", "0"}, {"duration_s", "8"}};
+    o.insert(o.end(), extra.begin(), extra.end());
+    return run_scenario(
+        scenario::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"), o),
+        false);
+  };
+  const results::RunOutcome built_in = run({});
+  const results::RunOutcome streamed = run({{"stream.link.t_max_ms", "30"}, {"stream.link.loss", "0.1"}});
+  ASSERT_TRUE(streamed.metrics.finite);
+  std::cout << "[ measured ] RMS after settling [deg], built in "
+            << built_in.metrics.rms_settled_deg.transpose() << ", streamed (30 ms jitter, 10 % loss) "
+            << streamed.metrics.rms_settled_deg.transpose() << "; setpoints followed "
+            << streamed.result.command.delivered << ", overtaken " << streamed.result.command.stale
+            << ", lost " << streamed.result.command.lost << " of " << streamed.result.command.sent
+            << "\n";
+  EXPECT_EQ(streamed.metrics.safety.trips, 0u);
+  EXPECT_GT(streamed.result.command.delivered, 1000u);
+  EXPECT_GT(streamed.result.command.lost, 500u);
+  for (int i = 0; i < 3; ++i) {
+    // the stream costs accuracy (it is extrapolated over its age), within bounds
+    EXPECT_LT(streamed.metrics.rms_settled_deg[i], 0.3) << "joint " << i + 1;
+    EXPECT_GE(streamed.metrics.rms_settled_deg[i], 0.5 * built_in.metrics.rms_settled_deg[i]);
+  }
+  for (const char* placement : {"local", "central"}) {
+    const results::RunOutcome p = run({{"placement", placement}, {"stream.link.t_max_ms", "5"}});
+    EXPECT_GT(p.result.command.delivered, 1000u) << placement;
+    EXPECT_EQ(p.metrics.safety.trips, 0u) << placement;
+    for (int i = 0; i < 3; ++i) EXPECT_LT(p.metrics.rms_settled_deg[i], 0.5) << placement;
+  }
+}
+
+}  // namespace
+}  // namespace splitloop::study

@@ -162,7 +162,10 @@ class Tracker {
   /// reference moves from its own state to (q_sp, v_sp), time-optimal, then
   /// on at v_sp until the next setpoint; no setpoint for the stream timeout
   /// and it stops (update() plans the stop).
-  StreamResult stream(TimeNs t, const Vec& q_sp, TimeNs sent, const Vec& lower,
+  /// `age`: how old the setpoint is when it arrives (the node's clock less
+  /// `sent`; 0 when unknown): the target is where the setpoint has moved on
+  /// to by now at its velocity, so the network's delay is not a lag.
+  StreamResult stream(TimeNs t, const Vec& q_sp, TimeNs sent, TimeNs age, const Vec& lower,
                       const Vec& upper) noexcept;
   /// No setpoint for this long [ns] and a stream's reference stops (default 100 ms).
   void set_stream_timeout(TimeNs timeout) noexcept { stream_timeout_ = timeout; }

@@ -46,6 +46,16 @@ struct CosimConfig {
   /// Split only: measure eq. 14's disturbance d each RC period (costs one
   /// n^ evaluation per period; off by default).
   bool diagnose_model_term = false;
+  /// A commander streams the reference as setpoints (docs/motion.md,
+  /// "Streaming") every `period` over `link` to the node that generates the
+  /// reference (the RC in local and split, the MC in central), which follows
+  /// them instead of evaluating the reference itself; the log keeps the
+  /// reference as the ground truth the error is measured against.
+  struct Stream {
+    bool enabled = false;
+    TimeNs period = kNsPerMs;
+    net::ChannelSpec link;
+  } stream;
 };
 
 /// Throws splitloop::Error naming the field if a timing or channel is out of range.

@@ -47,6 +47,7 @@ struct Goal {
   double min_duration_s = 0.0;  // kMove: 0 = time-optimal [s]
   Vec q;                        // kMove: the goal, kStream: the setpoint [rad or m]; otherwise zeros
   TimeNs sent = 0;              // not on the wire: the header's send time, set by the receiver
+  TimeNs age = 0;               // not on the wire: the receiver's clock - sent (>= 0) [ns]
 };
 
 /// The node's answer to a goal: accepted, or why not.

@@ -54,6 +54,9 @@ struct SafetyEvent {
 struct RunRecord {
   RunLog log;
   LinkStats uplink, downlink;
+  /// A stream of setpoints (co-simulation): delivered = followed, stale =
+  /// arrived but dropped (overtaken by a newer one, or refused).
+  LinkStats command;
   plant::PlantCounters plant;       // the simulated robot's (all 0 for a hardware robot)
   RcCounters rc;                    // the RC node's own
   SafetyCounters safety;            // the RC's guard

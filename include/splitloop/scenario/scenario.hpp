@@ -79,6 +79,13 @@ struct Scenario {
   /// `goals.stream_timeout_ms`: a stream of setpoints that went quiet this
   /// long brings the reference to rest.
   TimeNs stream_timeout = 100 * kNsPerMs;
+  /// `stream`: in virtual time, the reference streamed as setpoints by a
+  /// commander over its own link (docs/motion.md, "Streaming").
+  struct Stream {
+    bool enabled = false;
+    double rate_hz = 1000.0;
+    net::ChannelSpec link;
+  } stream;
 
   node::Placement placement = node::Placement::kSplit;
   cosim::Timing timing;        // networked placements
