@@ -4,6 +4,7 @@ add_executable(splitloop
   splitloop/cmd_model.cpp
   splitloop/cmd_plan.cpp
   splitloop/cmd_move.cpp
+  splitloop/cmd_stream.cpp
   splitloop/cmd_run.cpp
   splitloop/cmd_table2.cpp
   splitloop/cmd_sweep.cpp

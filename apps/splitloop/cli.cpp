@@ -225,6 +225,28 @@ Command add_move_command(CLI::App& app) {
   return [a] { return run_move(*a); };
 }
 
+Command add_stream_command(CLI::App& app) {
+  auto a = std::make_shared<StreamArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "stream", "Stream setpoints (a sinusoid about the reference) to a running robot (docs/motion.md)");
+  cmd->add_option("--at", a->at, "the command port of the node that generates the robot's reference")
+      ->required();
+  cmd->add_option("--key", a->key, "the commander key file")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--robot", a->robot, "the robot id")->capture_default_str()->check(CLI::Range(1u, 4000000000u));
+  cmd->add_option("--sin", a->amplitude, "the amplitude on every joint [rad or m]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  cmd->add_option("--hz", a->frequency, "its frequency [Hz]")->capture_default_str()->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--seconds", a->seconds, "how long to stream [s]")->capture_default_str()->check(CLI::Range(0.001, 86400.0));
+  cmd->add_option("--rate", a->rate, "setpoints per second")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
+  cmd->add_option("--jitter-ms", a->jitter_ms, "delay each setpoint by up to this (injected) [ms]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10000.0));
+  cmd->add_option("--loss", a->loss, "drop this share of setpoints (injected)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--seed", a->seed, "the impairment's random seed")->capture_default_str();
+  return [a] { return run_stream(*a); };
+}
+
 Command add_keygen_command(CLI::App& app) {
   auto path = std::make_shared<std::string>();
   CLI::App* cmd =
@@ -388,6 +410,7 @@ int main(int argc, char** argv) {
   add(&splitloop::app::add_mc_command);
   add(&splitloop::app::add_rc_command);
   add(&splitloop::app::add_move_command);
+  add(&splitloop::app::add_stream_command);
   add(&splitloop::app::add_keygen_command);
 
   try {

@@ -62,6 +62,15 @@ struct MoveArgs {
   double timeout = 60.0;    // [s]
 };
 
+struct StreamArgs {
+  std::string at, key;
+  std::uint32_t robot = 1;
+  double amplitude = 0.1, frequency = 0.5;  // [rad], [Hz]
+  double seconds = 5.0, rate = 1000.0;      // [s], [Hz]
+  double jitter_ms = 0.0, loss = 0.0;       // injected impairment
+  std::uint64_t seed = 1;
+};
+
 struct PlanArgs {
   std::vector<double> from_q, from_v, from_a, to_q, to_v, vmax, amax, jmax;
   std::string cases, out, profiles;
@@ -121,6 +130,7 @@ int run_init(const InitArgs& args);
 int run_model(const ModelArgs& args);
 int run_plan(const PlanArgs& args);
 int run_move(const MoveArgs& args);
+int run_stream(const StreamArgs& args);
 int run_run(const RunArgs& args);
 int run_table2(const Table2Args& args);
 int run_sweep(const SweepArgs& args);

@@ -81,6 +81,19 @@ net::GoalStatus Commander::request(net::GoalKind kind, const Vec& q, double min_
                   ignored_ > 0 ? cat(" (", ignored_, " answers did not verify)") : ""));
 }
 
+bool Commander::stream(const Vec& q, TimeNs sent) {
+  std::array<std::uint8_t, net::kMaxDatagram> out{};
+  net::Header h;
+  h.type = net::MsgType::kGoal;
+  h.joints = static_cast<std::uint8_t>(q.size());
+  h.robot_id = config_.robot_id;
+  h.session = id_;
+  h.seq = ++seq_;
+  h.send_time = sent;
+  const std::size_t len = net::encode_goal(h, {net::GoalKind::kStream, 0.0, q}, goal_key_, out);
+  return len > 0 && socket_.send_to({out.data(), len}, config_.node);
+}
+
 int Commander::joints() {
   if (joints_ > 0) return joints_;
   const net::GoalStatus s = request(net::GoalKind::kQuery, Vec::Zero(1), 0.0);

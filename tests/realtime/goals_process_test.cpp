@@ -236,6 +236,70 @@ TEST(GoalsProcess, TheCentralMcTakesGoalsForItsRobots) {
   EXPECT_EQ(j["commands"]["received"]["refused_total"].get<int>(), 0);
 }
 
+// A stream for real: `splitloop stream` sends a sinusoid at 1 kHz through
+// its own impairment (0-30 ms of delay, 10 % loss) to the split RC's port.
+TEST(GoalsProcess, AStreamThroughJitterAndLossIsFollowedWithinTheLimitsAndThenRests) {
+  test::Scratch s("goals_stream");
+  net::write_key_file(s.path("cmd.key"));
+  const int port = test::free_port(), cmd = test::free_port();
+  const std::string o = "duration_s=7;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
+  s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kSplit), o));
+  s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file(kSplit), o, 1, command_block(s, cmd)));
+  auto mc = test::start_mc(s, "mc.yaml", "mc.log");
+  auto rc = test::start_rc(s, "rc.log");
+  link::Commander c = commander(s, cmd);
+  ASSERT_TRUE(wait_running(c)) << test::read_text(s.path("rc.log"));
+  const test::ProcessResult streamed =
+      test::run(test::kBin + " stream --at 127.0.0.1:" + std::to_string(cmd) + " --key " +
+                s.path("cmd.key") + " --sin 0.1 --hz 0.5 --seconds 3 --jitter-ms 30 --loss 0.1");
+  EXPECT_EQ(streamed.exit_code, 0) << streamed.out;
+  EXPECT_NE(streamed.out.find("3000 setpoints"), std::string::npos) << streamed.out;
+  ASSERT_EQ(rc->wait(), 0) << test::read_text(s.path("rc.log"));
+  mc->signal(SIGTERM);
+  mc->wait();
+  const nlohmann::json j = test::read_json(s.path("rc/summary.json"));
+  const nlohmann::json& k = j["commands"];
+  std::cout << "[ measured ] streamed " << k["streamed"] << ", dropped " << k["stream_dropped"]
+            << "; RMS after settling [deg] " << j["metrics"]["rms_settled_deg"] << "\n";
+  EXPECT_GT(k["streamed"].get<int>(), 300) << k.dump(2);
+  EXPECT_EQ(j["metrics"]["safety"]["trips"].get<int>(), 0);
+  // the logged reference: a 0.2 rad swing on every joint while streamed,
+  // within the goal limits' velocity, and at rest once the stream ended
+  std::vector<scenario::Override> overrides = {scenario::parse_override("network.t_max_ms=0")};
+  const scenario::Scenario sc = scenario::load_scenario(test::scenario_file(kSplit), overrides);
+  const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
+  ASSERT_GT(log.rows(), 6000u);
+  // the stream began where the logged reference leaves the scenario's own
+  const control::Reference builtin(sc.reference);
+  control::ReferenceSample ref;
+  double t_stream = -1.0;
+  for (std::size_t r = 0; r < log.rows() && t_stream < 0; ++r) {
+    builtin.sample(from_seconds(log.t[r]), ref);
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(ref.q[i] - log.qd[r * 3 + static_cast<std::size_t>(i)]) > 1e-9) t_stream = log.t[r];
+  }
+  ASSERT_GT(t_stream, 0.0);
+  ASSERT_LT(t_stream, 3.0);
+  for (int i = 0; i < 3; ++i) {
+    double lo = HUGE_VAL, hi = -HUGE_VAL, worst_v = 0.0;
+    for (std::size_t r = 1; r < log.rows(); ++r) {
+      const double q = log.qd[r * 3 + static_cast<std::size_t>(i)];
+      const double dq = q - log.qd[(r - 1) * 3 + static_cast<std::size_t>(i)];
+      if (log.t[r] > t_stream + 0.3 && log.t[r] < t_stream + 2.6) {  // inside it, a period
+        lo = std::min(lo, q);
+        hi = std::max(hi, q);
+      }
+      if (log.t[r] > t_stream) worst_v = std::max(worst_v, std::abs(dq) / (log.t[r] - log.t[r - 1]));
+    }
+    EXPECT_NEAR(hi - lo, 0.2, 0.03) << "joint " << i + 1;
+    EXPECT_LE(worst_v, sc.goal_limits.velocity[i] * 1.001) << "joint " << i + 1;
+    const std::size_t last = log.rows() - 1;
+    EXPECT_DOUBLE_EQ(log.qd[last * 3 + static_cast<std::size_t>(i)],
+                     log.qd[(last - 500) * 3 + static_cast<std::size_t>(i)])
+        << "joint " << i + 1 << ": not at rest after the stream";
+  }
+}
+
 TEST(GoalsProcess, ACommandPortWithoutAKeyOrWithShardsIsRefusedAtStart) {
   test::Scratch s("goals_config");
   const int port = test::free_port();

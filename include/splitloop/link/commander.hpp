@@ -45,6 +45,10 @@ class Commander {
 
   /// Throws splitloop::Error naming the node and the attempts when no answer came.
   net::GoalStatus request(net::GoalKind kind, const Vec& q, double min_duration);
+  /// One setpoint of a stream, stamped `sent` (this machine's CLOCK_REALTIME
+  /// when it was made [ns]): sent at once, never answered. False if the
+  /// kernel did not take it.
+  bool stream(const Vec& q, TimeNs sent);
 
  private:
   CommanderConfig config_;
