@@ -63,9 +63,12 @@ void Trajectory::sample(double t, Vec& q, Vec& v, Vec& a, Vec& j) const noexcept
   j.resize(n_);
   for (int i = 0; i < n_; ++i) {
     const JointProfile& p = joints_[static_cast<std::size_t>(i)];
-    // from the common duration on, every joint is at (or on from) its end state,
-    // whatever rounding left between its arcs' sum and the duration
-    const double tj = t >= duration_ ? p.duration() + (t - duration_) : t;
+    // from the common duration on, a joint that ends with it is at (or on
+    // from) its end state, whatever rounding left between its arcs' sum and
+    // the duration; one that ended sooner (plan_each, plan_intercept, the
+    // stop) moves on from its own end, on its own clock
+    const bool with_it = std::abs(p.duration() - duration_) <= 1e-9 * (1.0 + duration_);
+    const double tj = t >= duration_ && with_it ? p.duration() + (t - duration_) : t;
     p.sample(tj, q[i], v[i], a[i], j[i]);
   }
 }

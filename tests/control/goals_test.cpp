@@ -274,6 +274,7 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
       deviation = std::max(deviation, (f.last.q - setpoint(t)).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(f.worst_excess, 1e-7);  // no limit on velocity, acceleration, jerk exceeded
+  EXPECT_LT(f.worst_jump, 1.0);      // and no jump in q_d, q_d', q_d'' from one period to the next
   // newest wins: a setpoint overtaken by a later one is dropped
   EXPECT_GT(followed, 500);
   EXPECT_GT(old, 1000);

@@ -263,6 +263,13 @@ TEST(Otg, PlanEachAndInterceptKeepTheLimitsAndMeetTheirTargets) {
       EXPECT_DOUBLE_EQ(p.v_at(p.arcs()), c.to.v[i]);
       EXPECT_LE(p.snap(), 1e-8);
     }
+    // a joint that meets its target before the slowest moves on with it,
+    // through the trajectory's end too (it once jumped back there)
+    Vec q0, v0, a0, j0, q1, v1, a1, j1;
+    t.sample(t.duration() - 1e-7, q0, v0, a0, j0);
+    t.sample(t.duration() + 1e-7, q1, v1, a1, j1);
+    for (int i = 0; i < 4; ++i)
+      EXPECT_NEAR(q1[i], q0[i], 2e-7 * (1 + std::abs(v0[i]))) << "case " << k << " joint " << i + 1;
     if (HasFailure()) FAIL() << "case " << k;
   }
 }

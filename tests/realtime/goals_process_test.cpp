@@ -75,15 +75,37 @@ std::uint64_t refused(const nlohmann::json& commands, const char* reason) {
   return commands["received"]["refused"][reason].get<std::uint64_t>();
 }
 
+/// An MC and a split RC with a command port, running `seconds`; the
+/// commander's key in the scratch folder.
+struct SplitRobot {
+  test::Scratch s;
+  int port = test::free_port(), cmd = test::free_port();
+  std::string overrides;
+  std::unique_ptr<test::Child> mc, rc;
+  SplitRobot(const std::string& name, int seconds)
+      : s(name),
+        overrides("duration_s=" + std::to_string(seconds) + ";settling_s=1;network.t_max_ms=0;" +
+                  test::kWideWatchdog) {
+    net::write_key_file(s.path("cmd.key"));
+    s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kSplit), overrides));
+    s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file(kSplit), overrides, 1,
+                                     command_block(s, cmd)));
+    mc = test::start_mc(s, "mc.yaml", "mc.log");
+    rc = test::start_rc(s, "rc.log");
+  }
+  /// Waits for the RC's run to end, stops the MC; the RC's exit code.
+  int finish() {
+    const int code = rc->wait();
+    mc->signal(SIGTERM);
+    mc->wait();
+    return code;
+  }
+};
+
 TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
-  test::Scratch s("goals_split");
-  net::write_key_file(s.path("cmd.key"));
-  const int port = test::free_port(), cmd = test::free_port();
-  const std::string o = "duration_s=10;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
-  s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kSplit), o));
-  s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file(kSplit), o, 1, command_block(s, cmd)));
-  auto mc = test::start_mc(s, "mc.yaml", "mc.log");
-  auto rc = test::start_rc(s, "rc.log");
+  SplitRobot robot("goals_split", 10);
+  const test::Scratch& s = robot.s;
+  const int cmd = robot.cmd;
   link::Commander c = commander(s, cmd);
   ASSERT_TRUE(wait_running(c)) << test::read_text(s.path("rc.log"));
   EXPECT_EQ(c.joints(), 3);
@@ -161,9 +183,7 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
   link::Commander seven = commander(s, cmd, 7);
   EXPECT_EQ(seven.request(net::GoalKind::kMove, g3, 0.0).verdict, net::GoalVerdict::kUnknownRobot);
 
-  ASSERT_EQ(rc->wait(), 0) << test::read_text(s.path("rc.log"));
-  mc->signal(SIGTERM);
-  mc->wait();
+  ASSERT_EQ(robot.finish(), 0) << test::read_text(s.path("rc.log"));
   const nlohmann::json j = test::read_json(s.path("rc/summary.json"));
   ASSERT_TRUE(j.contains("commands")) << j.dump(2);
   const nlohmann::json& k = j["commands"];
@@ -180,7 +200,6 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
     overrides.push_back(scenario::parse_override(kv));
   const scenario::Scenario sc = scenario::load_scenario(test::scenario_file(kSplit), overrides);
   const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
-  const double dt = 1e-3;
   ASSERT_GT(log.rows(), 9000u);
   bool at_g1 = false, at_g3 = false;
   double worst_v = 0, worst_a = 0;
@@ -193,12 +212,16 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
     }
     at_g1 |= (q2 - g1).cwiseAbs().maxCoeff() < 1e-6;
     at_g3 |= (q2 - g3).cwiseAbs().maxCoeff() < 1e-6;
+    // by the rows' own times (a VM stall may skip a period)
+    const double dt1 = log.t[r - 1] - log.t[r - 2], dt2 = log.t[r] - log.t[r - 1];
     for (int i = 0; i < 3; ++i) {
       // the sinusoid before the first goal moves faster than the goals' limits
       const double V = std::max(sc.goal_limits.velocity[i], sc.model->joint(i).limits.velocity);
       const double A = std::max(sc.goal_limits.acceleration[i], 50.0);
-      worst_v = std::max(worst_v, std::abs(q2[i] - q1[i]) / (V * dt));
-      worst_a = std::max(worst_a, std::abs(q2[i] - 2 * q1[i] + q0[i]) / (A * dt * dt));
+      const double va = (q1[i] - q0[i]) / dt1, vb = (q2[i] - q1[i]) / dt2;
+      worst_v = std::max(worst_v, std::abs(vb) / V);
+      // (plus the change a jerk-limited acceleration may make within two rows)
+      worst_a = std::max(worst_a, std::abs(vb - va) / (0.5 * (dt1 + dt2)) / (A * 1.05));
     }
   }
   EXPECT_TRUE(at_g1);
@@ -239,14 +262,9 @@ TEST(GoalsProcess, TheCentralMcTakesGoalsForItsRobots) {
 // A stream for real: `splitloop stream` sends a sinusoid at 1 kHz through
 // its own impairment (0-30 ms of delay, 10 % loss) to the split RC's port.
 TEST(GoalsProcess, AStreamThroughJitterAndLossIsFollowedWithinTheLimitsAndThenRests) {
-  test::Scratch s("goals_stream");
-  net::write_key_file(s.path("cmd.key"));
-  const int port = test::free_port(), cmd = test::free_port();
-  const std::string o = "duration_s=7;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
-  s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kSplit), o));
-  s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file(kSplit), o, 1, command_block(s, cmd)));
-  auto mc = test::start_mc(s, "mc.yaml", "mc.log");
-  auto rc = test::start_rc(s, "rc.log");
+  SplitRobot robot("goals_stream", 7);
+  const test::Scratch& s = robot.s;
+  const int cmd = robot.cmd;
   link::Commander c = commander(s, cmd);
   ASSERT_TRUE(wait_running(c)) << test::read_text(s.path("rc.log"));
   const test::ProcessResult streamed =
@@ -254,9 +272,7 @@ TEST(GoalsProcess, AStreamThroughJitterAndLossIsFollowedWithinTheLimitsAndThenRe
                 s.path("cmd.key") + " --sin 0.1 --hz 0.5 --seconds 3 --jitter-ms 30 --loss 0.1");
   EXPECT_EQ(streamed.exit_code, 0) << streamed.out;
   EXPECT_NE(streamed.out.find("3000 setpoints"), std::string::npos) << streamed.out;
-  ASSERT_EQ(rc->wait(), 0) << test::read_text(s.path("rc.log"));
-  mc->signal(SIGTERM);
-  mc->wait();
+  ASSERT_EQ(robot.finish(), 0) << test::read_text(s.path("rc.log"));
   const nlohmann::json j = test::read_json(s.path("rc/summary.json"));
   const nlohmann::json& k = j["commands"];
   std::cout << "[ measured ] streamed " << k["streamed"] << ", dropped " << k["stream_dropped"]
