@@ -8,7 +8,8 @@ set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
 pybind11_add_module(_splitloop MODULE module.cpp)
-target_link_libraries(_splitloop PRIVATE splitloop::dynamics splitloop::motion splitloop::study)
+target_link_libraries(_splitloop PRIVATE splitloop::dynamics splitloop::motion splitloop::study
+                                         splitloop::link)
 set(SPLITLOOP_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "")
 set_target_properties(_splitloop PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${SPLITLOOP_PYTHON_DIR}/splitloop)
 foreach(f __init__.py __init__.pyi py.typed)

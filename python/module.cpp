@@ -13,6 +13,8 @@
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/data.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/link/commander.hpp"
+#include "splitloop/rt/periodic.hpp"
 #include "splitloop/motion/otg.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/scenario.hpp"
@@ -257,4 +259,54 @@ PYBIND11_MODULE(_splitloop, mod) {
       py::arg("amax"), py::arg("jmax"),
       "The time-optimal jerk-limited motion from (q0, v0, a0) to (q1, v1, 0), every joint "
       "finishing together (docs/motion.md). ValueError with the status word when refused.");
+
+  // ------------------------------------------------------------ goals at run time
+  namespace lk = sl::link;
+  const auto status_dict = [](const lk::Commander& c, const sl::net::GoalStatus& s) {
+    py::dict d;
+    d["verdict"] = std::string(sl::name_of(sl::net::kGoalVerdictNames, s.verdict));
+    d["accepted"] = s.verdict == sl::net::GoalVerdict::kAccepted;
+    d["detail"] = s.detail;
+    d["duration_s"] = s.duration_s;
+    d["remaining_s"] = s.remaining_s;
+    d["safe"] = (s.state & sl::net::kGoalStateSafe) != 0;
+    d["moving"] = (s.state & sl::net::kGoalStateMoving) != 0;
+    d["commanded"] = (s.state & sl::net::kGoalStateCommanded) != 0;
+    d["q"] = array(s.q);
+    d["q_ref"] = array(s.q_ref);
+    d["explain"] = c.explain(s);
+    return d;
+  };
+  py::class_<lk::Commander>(mod, "Commander",
+                            "Goals for a running robot, to the command port of the node that "
+                            "generates its reference (docs/motion.md, \"Goals at run time\").")
+      .def(py::init([](const std::string& at, const std::string& key, std::uint32_t robot) {
+             lk::CommanderConfig c;
+             c.node = sl::net::resolve(at);
+             c.key = sl::net::load_key_file(key);
+             c.robot_id = robot;
+             return std::make_unique<lk::Commander>(c);
+           }),
+           py::arg("at"), py::arg("key"), py::arg("robot") = 1,
+           "at: 'host:port' of the command port; key: the commander key file")
+      .def("joints", &lk::Commander::joints, "the robot's joint count (asked)")
+      .def(
+          "move",
+          [status_dict](lk::Commander& c, const py::handle& q, double min_duration) {
+            return status_dict(c, c.move(vec(q, c.joints(), "q"), min_duration));
+          },
+          py::arg("q"), py::arg("min_duration") = 0.0,
+          "to rest at q, taking at least min_duration [s]; the answer as a dict")
+      .def(
+          "stop", [status_dict](lk::Commander& c) { return status_dict(c, c.stop()); },
+          "to rest now, as fast as the limits allow")
+      .def(
+          "query", [status_dict](lk::Commander& c) { return status_dict(c, c.query()); },
+          "the robot's state: q, q_ref, moving, safe, remaining_s")
+      .def(
+          "stream",
+          [](lk::Commander& c, const py::handle& q) {
+            return c.stream(vec(q, c.joints(), "q"), sl::rt::realtime_now());
+          },
+          py::arg("q"), "one setpoint of a stream, stamped now; never answered");
 }

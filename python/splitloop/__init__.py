@@ -13,6 +13,7 @@ import os as _os
 
 from . import _splitloop
 from ._splitloop import (  # noqa: F401
+    Commander,
     Data,
     Model,
     Trajectory,

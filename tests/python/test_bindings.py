@@ -140,3 +140,65 @@ def test_run_from_a_dict_and_its_errors():
         splitloop.run(SCENARIO, set={"network.t_max_ms": "fast"})
     with pytest.raises(RuntimeError):
         splitloop.run("/nonexistent/scenario.yaml")
+
+
+def test_commander_moves_a_running_robot(tmp_path):
+    """splitloop.Commander against real `splitloop mc` and `splitloop rc` processes (split: the
+    RC's command port): a goal accepted and reached, one outside the limits refused naming the
+    joint, a stop, and a commander with another key unanswered (RuntimeError)."""
+    import socket
+    import time
+
+    def free_port():
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+            s.bind(("127.0.0.1", 0))
+            return s.getsockname()[1]
+
+    for name in ("robot.key", "cmd.key", "other.key"):
+        subprocess.run([BIN, "keygen", str(tmp_path / name)], check=True, capture_output=True)
+    port, cmd = free_port(), free_port()
+    scenario = os.path.join(SOURCE, "config", "experiments", "split_sin_30ms.yaml")
+    over = "duration_s=6;network.t_max_ms=0;safety.stale_ms=200"
+    (tmp_path / "mc.yaml").write_text(
+        f"bind: 127.0.0.1:{port}\naddress_file: mc.address\nout: mc\nrobots:\n"
+        f"  - {{id: 1, key: robot.key, scenario: {scenario}, scenario_set: \"{over}\"}}\n")
+    (tmp_path / "rc.yaml").write_text(
+        f"scenario: {scenario}\nscenario_set: \"{over}\"\nmc: 127.0.0.1:{port}\nkey: robot.key\n"
+        f"out: rc\ncommand: {{listen: 127.0.0.1:{cmd}, key: cmd.key}}\n")
+    mc = subprocess.Popen([BIN, "mc", "--config", str(tmp_path / "mc.yaml")],
+                          stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    try:
+        for _ in range(100):
+            if (tmp_path / "mc.address").exists():
+                break
+            time.sleep(0.05)
+        rc = subprocess.Popen([BIN, "rc", "--config", str(tmp_path / "rc.yaml")],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+        c = splitloop.Commander(f"127.0.0.1:{cmd}", str(tmp_path / "cmd.key"))
+        for _ in range(50):
+            if c.query()["accepted"]:
+                break
+            time.sleep(0.1)
+        assert c.joints() == 3
+        goal = np.array([0.2, -0.3, 0.4])
+        a = c.move(goal)
+        assert a["accepted"] and a["duration_s"] > 0, a["explain"]
+        for _ in range(60):
+            s = c.query()
+            if not s["moving"] and np.max(np.abs(s["q"] - goal)) < 0.01:
+                break
+            time.sleep(0.05)
+        assert np.max(np.abs(s["q"] - goal)) < 0.01
+        assert np.allclose(s["q_ref"], goal)
+        r = c.move(np.array([0.2, 50.0, 0.4]))
+        assert r["verdict"] == "outside-limits" and r["detail"] == 2 and "joint 2" in r["explain"]
+        assert c.stop()["accepted"]
+        with pytest.raises(ValueError):
+            c.move(np.zeros(2))
+        stranger = splitloop.Commander(f"127.0.0.1:{cmd}", str(tmp_path / "other.key"))
+        with pytest.raises(RuntimeError, match="no answer"):
+            stranger.query()
+        assert rc.wait(timeout=30) == 0
+    finally:
+        mc.terminate()
+        mc.wait(timeout=10)
