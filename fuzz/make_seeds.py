@@ -47,6 +47,7 @@ os.makedirs(os.path.join(root, "goals_fuzz"), exist_ok=True)
 for name, recs in {"move_query_stop": [(3, goal(1, 1, (0.3, -0.2, 0.1))), (7, goal(2, 3, (0, 0, 0))),
                                        (3, goal(3, 2, (0, 0, 0)))],
                    "preempt": [(3, goal(1, 1, (1.0, 1.0, 1.0))), (3, goal(2, 1, (-1.0, 0.5, 0.0)))],
+                   "stream": [(3 | (1 << 2), goal(k, 4, (0.01 * k, -0.01 * k, 0.005 * k))) for k in range(1, 9)],
                    "replay_stale": [(3, goal(1, 1, (0.2, 0.2, 0.2))), (3, goal(1, 1, (0.2, 0.2, 0.2))),
                                     (1, goal(2, 1, (0.1, 0.1, 0.1)))]}.items():
     with open(os.path.join(root, "goals_fuzz", name), "wb") as f:
