@@ -183,7 +183,9 @@ int main(int argc, char** argv) {
     else return usage(("unknown flag " + flag).c_str());
   }
   std::mt19937_64 rng(seed);
-  std::vector<double> ours_us;
+  std::vector<double> ours_us, intercept_us;
+  int intercept_failed = 0, intercept_violations = 0;
+  mo::Trajectory intercepted;
   int failed = 0, limit_violations = 0, end_violations = 0;
   double worst_limit = 0.0, worst_end = 0.0;
   mo::Trajectory trajectory;
@@ -215,6 +217,18 @@ int main(int argc, char** argv) {
       std::printf("case %d: %s\n", k + 1, std::string(sl::name_of(mo::kStatusNames, status)).c_str());
       continue;
     }
+    // what a stream's setpoint costs: every joint on its own to meet the
+    // target moving on at its velocity (a hair below the limit)
+    {
+      Case m = c;
+      m.to.v *= 0.99;
+      const auto i0 = std::chrono::steady_clock::now();
+      const mo::Status si = mo::plan_intercept(m.from, m.to, m.limits, intercepted);
+      intercept_us.push_back(
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - i0).count());
+      if (si != mo::Status::kOk) ++intercept_failed;
+      else if (worst_excess(intercepted, m) > 1e-9) ++intercept_violations;
+    }
     const double excess = worst_excess(trajectory, c), end = end_error(trajectory, c);
     worst_limit = std::max(worst_limit, excess);
     worst_end = std::max(worst_end, end);
@@ -244,6 +258,10 @@ int main(int argc, char** argv) {
   const Distribution ours = distribution(ours_us);
   std::printf("  %-24s %10s %10s %10s\n", "compute per case [us]", "median", "p99", "max");
   std::printf("  %-24s %10.2f %10.2f %10.2f\n", "splitloop::motion::plan", ours.median, ours.p99, ours.max);
+  const Distribution inter = distribution(intercept_us);
+  std::printf("  %-24s %10.2f %10.2f %10.2f   (streaming: %d failed, %d beyond a limit)\n",
+              "motion::plan_intercept", inter.median, inter.p99, inter.max, intercept_failed,
+              intercept_violations);
 #ifdef SPLITLOOP_HAVE_RUCKIG
   if (!peer_us.empty()) {
     const Distribution theirs = distribution(peer_us);
@@ -261,5 +279,7 @@ int main(int argc, char** argv) {
 #else
   std::printf("  (Ruckig not found at build time: no peer; bench/README.md says how to add it)\n");
 #endif
-  return failed || limit_violations || end_violations ? 1 : 0;
+  return failed || limit_violations || end_violations || intercept_failed || intercept_violations
+             ? 1
+             : 0;
 }
