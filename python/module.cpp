@@ -20,6 +20,7 @@
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/study/runner.hpp"
+#include "splitloop/study/sweep.hpp"
 #include <yaml-cpp/yaml.h>
 #include <map>
 #include <memory>
@@ -222,6 +223,29 @@ PYBIND11_MODULE(_splitloop, mod) {
         return py::make_tuple(loads(sl::results::summary_json(*out).dump()), log, holder);
       },
       py::arg("path"), py::arg("json_text"), py::arg("set"), py::arg("keep_log"));
+
+  mod.def(
+      "_sweep",
+      [](const std::string& path, const std::vector<std::string>& sets, int seeds,
+         std::uint64_t first_seed, int threads) {
+        if (seeds < 1) throw py::value_error(sl::cat("seeds: expected >= 1, found ", seeds));
+        if (threads < 0) throw py::value_error(sl::cat("threads: expected >= 0, found ", threads));
+        sl::study::SweepOptions opt;
+        opt.seeds = seeds;
+        opt.first_seed = first_seed;
+        opt.batch.threads = threads;
+        const std::vector<sl::study::SweepAxis> axes = sl::study::sweep_axes(sets, opt);
+        std::string text;
+        {
+          py::gil_scoped_release unlocked;
+          nlohmann::json j = sl::study::sweep_json(sl::study::run_sweep(path, axes, opt));
+          j["scenario"] = path;
+          j["seeds"] = seeds;
+          text = j.dump();
+        }
+        return text;
+      },
+      py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"), py::arg("threads"));
 
   // ------------------------------------------------------------ motion
   namespace mo = sl::motion;

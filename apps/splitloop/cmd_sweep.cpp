@@ -21,21 +21,9 @@ namespace {
 }  // namespace
 
 int run_sweep(const SweepArgs& a) {
-  if (a.set.empty()) throw Error(expected_found("sweep", "at least one --set key=values", "none"));
   // Keys with one value are fixed overrides; the others are the sweep's axes.
-  std::vector<study::SweepAxis> axes;
   study::SweepOptions opt;
-  for (const auto& s : a.set) {
-    study::SweepAxis axis = study::parse_axis(s);
-    if (axis.values.size() == 1)
-      opt.fixed.push_back({axis.key, axis.values.front()});
-    else
-      axes.push_back(std::move(axis));
-  }
-  if (axes.empty())
-    throw Error(expected_found("sweep",
-                               "at least one --set with several values (a,b or from:step:to)",
-                               "only single values"));
+  const std::vector<study::SweepAxis> axes = study::sweep_axes(a.set, opt);
   opt.seeds = a.seeds;
   opt.first_seed = a.seed;
   opt.batch.threads = a.threads;

@@ -67,5 +67,21 @@ def run(scenario, set=None, seed=None, log=True):
     return RunResult(summary, columns, outcome)
 
 
-__all__ = ["Data", "Model", "RunResult", "Trajectory", "bias", "crba", "forward_dynamics",
-           "friction", "gravity", "load_urdf", "plan", "rnea", "run"]
+def sweep(scenario, set, seeds=5, first_seed=1, threads=0):
+    """Sweeps a scenario file as `splitloop sweep` does and returns sweep.json's
+    content as a dict (the same values, but the wall-clock time). `set` maps a
+    key to its values: a list ([0, 10, 20], ["central", "split"]), a range
+    text ("0:10:200": from, step, to) or a list text ("central,split"); a key
+    with one value is fixed for every run. Every point runs `seeds` seeds from
+    `first_seed`, on `threads` threads (0: every core). The GIL is released."""
+    def values(v):
+        if isinstance(v, (list, tuple)):
+            return ",".join(_yaml_value(x) for x in v)
+        return _yaml_value(v)
+    sets = [f"{k}={values(v)}" for k, v in set.items()]
+    return _json.loads(_splitloop._sweep(_os.fspath(scenario), sets, int(seeds), int(first_seed),
+                                         int(threads)))
+
+
+__all__ = ["Commander", "Data", "Model", "RunResult", "Trajectory", "bias", "crba",
+           "forward_dynamics", "friction", "gravity", "load_urdf", "plan", "rnea", "run", "sweep"]

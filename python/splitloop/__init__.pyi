@@ -66,3 +66,6 @@ class RunResult:
 
 def run(scenario: str | dict, set: dict | None = None, seed: int | None = None,
         log: bool = True) -> RunResult: ...
+
+def sweep(scenario: str, set: dict, seeds: int = 5, first_seed: int = 1,
+          threads: int = 0) -> dict: ...

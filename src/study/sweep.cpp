@@ -161,6 +161,23 @@ Vec mean_of(const std::vector<results::RunOutcome>& runs, Vec results::Metrics::
   return sum / count;
 }
 
+std::vector<SweepAxis> sweep_axes(const std::vector<std::string>& sets, SweepOptions& options) {
+  if (sets.empty()) throw Error(expected_found("sweep", "at least one --set key=values", "none"));
+  std::vector<SweepAxis> axes;
+  for (const auto& s : sets) {
+    SweepAxis axis = parse_axis(s);
+    if (axis.values.size() == 1)
+      options.fixed.push_back({axis.key, axis.values.front()});
+    else
+      axes.push_back(std::move(axis));
+  }
+  if (axes.empty())
+    throw Error(expected_found("sweep",
+                               "at least one --set with several values (a,b or from:step:to)",
+                               "only single values"));
+  return axes;
+}
+
 SweepResult run_sweep(const std::string& file, const std::vector<SweepAxis>& axes,
                       const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();

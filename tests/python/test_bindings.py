@@ -202,3 +202,23 @@ def test_commander_moves_a_running_robot(tmp_path):
     finally:
         mc.terminate()
         mc.wait(timeout=10)
+
+
+def test_sweep_equals_the_programs_value_for_value(tmp_path):
+    """splitloop.sweep against `splitloop sweep`'s sweep.json: the same axes, points, means and
+    per-seed figures (all but the wall-clock time); and its bad input."""
+    r = splitloop.sweep(SCENARIO, {"network.t_max_ms": [0, 30], "duration_s": 3}, seeds=2)
+    subprocess.run([BIN, "sweep", SCENARIO, "--set", "network.t_max_ms=0,30", "--set", "duration_s=3",
+                    "--seeds", "2", "--out", str(tmp_path), "--no-plot"], check=True,
+                   capture_output=True)
+    with open(tmp_path / "sweep.json") as f:
+        ref = json.load(f)
+    assert set(r) == set(ref)
+    for key in ref:
+        if key != "wall_s":
+            assert r[key] == ref[key], key
+    assert [p["values"] for p in r["points"]] == [["0"], ["30"]]
+    with pytest.raises(RuntimeError, match="several values"):
+        splitloop.sweep(SCENARIO, {"duration_s": 3})
+    with pytest.raises(ValueError):
+        splitloop.sweep(SCENARIO, {"network.t_max_ms": [0, 30]}, seeds=0)

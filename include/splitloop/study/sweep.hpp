@@ -45,6 +45,11 @@ struct SweepOptions {
   BatchOptions batch;
 };
 
+/// `--set key=values` texts as a sweep: keys with several values are its
+/// axes, keys with one value fixed overrides (into options.fixed). Throws
+/// splitloop::Error when there is no axis.
+std::vector<SweepAxis> sweep_axes(const std::vector<std::string>& sets, SweepOptions& options);
+
 /// The scenarios of a sweep of the scenario file `base`, in point-major,
 /// seed-minor order.
 std::vector<scenario::Scenario> sweep_scenarios(const std::string& base, const std::vector<SweepAxis>& axes,
