@@ -21,6 +21,7 @@
 #include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/study/runner.hpp"
 #include "splitloop/study/sweep.hpp"
+#include "splitloop/study/table2.hpp"
 #include <yaml-cpp/yaml.h>
 #include <map>
 #include <memory>
@@ -246,6 +247,28 @@ PYBIND11_MODULE(_splitloop, mod) {
         return text;
       },
       py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"), py::arg("threads"));
+
+  mod.def(
+      "_table2",
+      [](const std::string& path, const std::vector<std::string>& sets, int seeds,
+         std::uint64_t first_seed, bool studies, int threads) {
+        if (seeds < 1) throw py::value_error(sl::cat("seeds: expected >= 1, found ", seeds));
+        if (threads < 0) throw py::value_error(sl::cat("threads: expected >= 0, found ", threads));
+        sl::study::Table2Options opt;
+        opt.seeds = seeds;
+        opt.first_seed = first_seed;
+        opt.studies = studies;
+        opt.batch.threads = threads;
+        for (const std::string& kv : sets) opt.overrides.push_back(sl::scenario::parse_override(kv));
+        std::string text;
+        {
+          py::gil_scoped_release unlocked;
+          text = sl::study::results_json(sl::study::run_table2(path, opt)).dump();
+        }
+        return text;
+      },
+      py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"),
+      py::arg("studies"), py::arg("threads"));
 
   // ------------------------------------------------------------ motion
   namespace mo = sl::motion;

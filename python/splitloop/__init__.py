@@ -83,5 +83,32 @@ def sweep(scenario, set, seeds=5, first_seed=1, threads=0):
                                          int(threads)))
 
 
+def table2(scenario=None, set=None, seeds=5, first_seed=1, studies=True, threads=0):
+    """Reproduces the paper's Table 2 as `splitloop table2` does and returns
+    results.json's content as a dict (the same values, but the wall-clock
+    timings and the trace files, which only the program writes). `scenario`:
+    the base file (default: the package's config/experiments/table2.yaml);
+    `set`: overrides for every run, as run()'s; `studies=False` skips the
+    studies beyond the table. The GIL is released."""
+    if scenario is None:
+        scenario = _data_file("config/experiments/table2.yaml")
+    sets = [f"{k}={_yaml_value(v)}" for k, v in (set or {}).items()]
+    return _json.loads(_splitloop._table2(_os.fspath(scenario), sets, int(seeds), int(first_seed),
+                                          bool(studies), int(threads)))
+
+
+def _data_file(relative):
+    """A file of the package's data: PREFIX/share/splitloop's (this package installed in
+    PREFIX/lib/python3/dist-packages), or $SPLITLOOP_DATA_DIR's."""
+    here = _os.path.dirname(_os.path.abspath(__file__))
+    for root in (_os.path.join(here, "..", "..", "..", "..", "share", "splitloop"),
+                 _os.environ.get("SPLITLOOP_DATA_DIR", "")):
+        path = _os.path.join(root, relative)
+        if root and _os.path.exists(path):
+            return _os.path.normpath(path)
+    raise RuntimeError(f"{relative}: expected it in the installed share/splitloop or in "
+                       f"$SPLITLOOP_DATA_DIR, found neither (or pass the scenario's path)")
+
+
 __all__ = ["Commander", "Data", "Model", "RunResult", "Trajectory", "bias", "crba",
-           "forward_dynamics", "friction", "gravity", "load_urdf", "plan", "rnea", "run", "sweep"]
+           "forward_dynamics", "friction", "gravity", "load_urdf", "plan", "rnea", "run", "sweep", "table2"]

@@ -222,3 +222,27 @@ def test_sweep_equals_the_programs_value_for_value(tmp_path):
         splitloop.sweep(SCENARIO, {"duration_s": 3})
     with pytest.raises(ValueError):
         splitloop.sweep(SCENARIO, {"network.t_max_ms": [0, 30]}, seeds=0)
+
+
+def test_table2_equals_the_programs_value_for_value(tmp_path):
+    """splitloop.table2 against `splitloop table2`'s results.json (one seed, no studies): every
+    case's figures equal; only the program's wall-clock timings and trace files are not there."""
+    table = os.path.join(SOURCE, "config", "experiments", "table2.yaml")
+    r = splitloop.table2(table, seeds=1, studies=False)
+    subprocess.run([BIN, "table2", "--scenario", table, "--seeds", "1", "--no-studies", "--no-plots",
+                    "--out", str(tmp_path)], check=True, capture_output=True)
+    with open(tmp_path / "results.json") as f:
+        ref = json.load(f)
+    assert set(r) == set(ref)
+    for key in ref:
+        if key == "timing":
+            continue
+        if key == "cases":
+            for mine, theirs in zip(r["cases"], ref["cases"], strict=True):
+                theirs = dict(theirs)
+                theirs.pop("trace")
+                assert mine == theirs
+        else:
+            assert r[key] == ref[key], key
+    with pytest.raises(ValueError):
+        splitloop.table2(table, seeds=0)
