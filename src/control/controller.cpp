@@ -81,7 +81,7 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
   goal_from_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   goal_to_ = goal_next_ = {Vec::Zero(n), Vec::Zero(n)};
   goal_t0_ = 0;
-  streaming_ = false;
+  streaming_ = stream_seen_ = false;
   stream_arrived_ = stream_sent_ = 0;
   stream_q_ = Vec::Zero(n);
   stream_end_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
@@ -185,7 +185,9 @@ Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, Ti
   const int n = static_cast<int>(goal_to_.q.size());
   if (q_sp.size() != n || lower.size() != n || upper.size() != n || !q_sp.allFinite())
     return StreamResult::kRefused;
-  if (streaming_ && sent <= stream_sent_) return StreamResult::kOld;
+  // (also once the stream went quiet: a setpoint that comes later than that
+  // is no newer for it)
+  if (stream_seen_ && sent <= stream_sent_) return StreamResult::kOld;
   // the setpoint's velocity, from the last one's by the commander's clock
   goal_next_.q = q_sp;
   goal_next_.v.setZero();
@@ -229,7 +231,7 @@ Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, Ti
     if (inside) {
       have_planned_ = true;
       take_planned(t);
-      streaming_ = true;
+      streaming_ = stream_seen_ = true;
       stream_arrived_ = t;
       stream_sent_ = sent;
       stream_q_ = q_sp;

@@ -283,6 +283,10 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
   EXPECT_FALSE(f.tracker.streaming());
   EXPECT_LT(to_seconds(last_arrival), 4.3);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.last.v[i], 0.0, 1e-12);
+  // a setpoint older than the last followed, arriving after the stream went quiet, is no newer
+  EXPECT_EQ(f.tracker.stream(6000 * kNsPerMs, Vec3(0.1, 0.1, 0.1), 4000 * kNsPerMs, 0, lower, upper),
+            Tracker::StreamResult::kOld);
+  EXPECT_FALSE(f.tracker.streaming());
 }
 
 }  // namespace

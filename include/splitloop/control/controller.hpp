@@ -203,7 +203,7 @@ class Tracker {
   motion::Trajectory planned_;  // a goal's motion before it is taken
   bool have_planned_ = false;
   // the stream: the last setpoint followed (its send time), when it arrived
-  bool streaming_ = false;
+  bool streaming_ = false, stream_seen_ = false;
   TimeNs stream_timeout_ = 100 * kNsPerMs, stream_arrived_ = 0, stream_sent_ = 0;
   Vec stream_q_;
   motion::State stream_end_;  // scratch: the state a stream stop would start from
