@@ -116,7 +116,7 @@ void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept {
 
 void Tracker::reference_at(TimeNs t, ReferenceSample& out) noexcept {
   if (commanded_) {
-    goal_.sample(to_seconds(t - goal_t0_), out.q, out.v, out.a, out.j);
+    commanded_reference(t, out);
     return;
   }
   reference_->sample(t, out);

@@ -212,9 +212,10 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
       ++r.result.run.uplink.sent;
     }
   }
-  // the scenario's reference; once a goal was sent, the goal's motion
+  // the scenario's reference; once a goal was sent, the goal's motion (at
+  // this period's time, also when the law did not run: a refused reading)
   const control::Tracker* tracker = r.node.tracker();
-  if (tracker && tracker->commanded()) r.ref = tracker->reference();
+  if (tracker && tracker->commanded()) tracker->commanded_reference(t, r.ref);
   else r.reference.sample(t, r.ref);
   const plant::SimulatedRobot* truth = r.setup.truth;
   {

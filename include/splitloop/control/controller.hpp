@@ -177,6 +177,11 @@ class Tracker {
   double goal_remaining(TimeNs t) const noexcept;
   /// The reference (with the rejoin offset, or the goal's motion) at t.
   void reference_at(TimeNs t, ReferenceSample& out) noexcept;
+  /// Once commanded(): the goal's motion (or the stream's) at t, for a log
+  /// row of a period whose law did not run (a refused reading). Const.
+  void commanded_reference(TimeNs t, ReferenceSample& out) const noexcept {
+    goal_.sample(to_seconds(t - goal_t0_), out.q, out.v, out.a, out.j);
+  }
   const ReferenceSample& reference() const noexcept { return ref_sample_; }
   const TrackingError& error() const noexcept { return error_; }
   const AccelerationLaw& law() const noexcept { return *law_; }
