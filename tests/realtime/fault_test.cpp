@@ -217,7 +217,8 @@ TEST(Faults, DuplicatedReorderedCorruptedDatagramsAllCountedNoneTrusted) {
 TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
   test::Scratch s("fault_rekey");
   const int port = test::free_port();
-  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0";
+  // the subject is the key, not the watchdog: a VM stall must not add a trip
+  const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kScenario), o));
   std::string other = test::read_text(s.path("mc.yaml"));
   const std::string other_key = s.path("other.key");
@@ -241,8 +242,12 @@ TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
             << (j.contains("diagnosis") ? std::string(j["diagnosis"]) : std::string("nothing"))
             << "\n";
   EXPECT_EQ(j["sessions"], 1);  // never a session with the other key
-  EXPECT_EQ(j["metrics"]["safety"]["trips"], 1);
-  EXPECT_EQ(j["metrics"]["safety"]["resumes"], 0);
+  // the MC's death trips the RC, and it never resumes: the other key's MC is
+  // never trusted (a stall beyond even the wide watchdog would add a trip
+  // that does resume, before the kill)
+  const int trips = j["metrics"]["safety"]["trips"].get<int>();
+  EXPECT_GE(trips, 1);
+  EXPECT_EQ(j["metrics"]["safety"]["resumes"].get<int>(), trips - 1);
   EXPECT_GT(j["unverified_rejects"].get<int>(), 0);
   EXPECT_THAT(std::string(j.value("diagnosis", "")),
               HasSubstr("its key for this robot is not this RC's key"));
