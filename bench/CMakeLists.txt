@@ -39,6 +39,8 @@ if(SPLITLOOP_BUILD_TESTS)
   add_test(NAME bench_smoke.realtime_bench COMMAND realtime_bench --quick)
   set_tests_properties(bench_smoke.realtime_bench PROPERTIES
     PASS_REGULAR_EXPRESSION "round trip: splitloop .* raw UDP .* ratio")
+  set_tests_properties(bench_smoke.net_bench bench_smoke.admission_bench bench_smoke.hostile_bench
+                       bench_smoke.realtime_bench PROPERTIES LABELS bench)
 endif()
 
 if(SPLITLOOP_HAVE_MUJOCO)
@@ -58,6 +60,7 @@ if(SPLITLOOP_HAVE_MUJOCO)
              COMMAND control_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
     set_tests_properties(bench_smoke.control_bench PROPERTIES
       PASS_REGULAR_EXPRESSION "central_step/smart3s2 +[0-9.]+ +[0-9.]+ +[0-9.]+x")
+    set_tests_properties(bench_smoke.dynamics_bench bench_smoke.control_bench PROPERTIES LABELS bench)
   endif()
 endif()
 
@@ -73,5 +76,6 @@ endif()
 if(SPLITLOOP_BUILD_TESTS)
   add_test(NAME bench_smoke.motion_bench COMMAND motion_bench --quick)
   set_tests_properties(bench_smoke.motion_bench PROPERTIES
-    PASS_REGULAR_EXPRESSION "solved: 300 of 300; end state off by > 1e-8: 0 .*limits exceeded: 0")
+    PASS_REGULAR_EXPRESSION "solved: 300 of 300; end state off by > 1e-8: 0 .*limits exceeded: 0"
+    LABELS bench)
 endif()

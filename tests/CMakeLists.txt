@@ -17,15 +17,20 @@ else()
 endif()
 
 # splitloop_test(<name> SOURCES ... LIBS ...): one gtest binary, tests discovered by CTest.
+# Labels (ctest -L / the test presets): `process` for the SERIAL binaries (real
+# processes in real time, seconds each), `unit` for the others; the Python
+# tests are `python`, the model check `model`, the benchmarks' smoke runs `bench`.
 function(splitloop_test name)
   cmake_parse_arguments(ARG "SERIAL" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE splitloop_test_support splitloop_warnings ${ARG_LIBS})
+  set(label unit)
   if(ARG_SERIAL)
     set(serial RUN_SERIAL TRUE)
+    set(label process)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${splitloop_test_timeout}
-                       ${serial})
+                       LABELS ${label} ${serial})
 endfunction()
 
 # its own binary: otg_test counts allocations (replaces the global operator new)
@@ -151,12 +156,12 @@ add_test(NAME python.plan_lp
          COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
                  ${CMAKE_CURRENT_SOURCE_DIR}/motion/test_plan_lp.py)
 set_tests_properties(python.plan_lp PROPERTIES
-  ENVIRONMENT "SPLITLOOP_BIN=$<TARGET_FILE:splitloop>" TIMEOUT 600)
+  ENVIRONMENT "SPLITLOOP_BIN=$<TARGET_FILE:splitloop>" TIMEOUT 600 LABELS python)
 
 # The RC's handshake, session and hand-over, model-checked exhaustively (spin)
 add_test(NAME model.handover COMMAND ${PROJECT_SOURCE_DIR}/scripts/model-check
                                      ${PROJECT_SOURCE_DIR}/docs/handover.pml)
-set_tests_properties(model.handover PROPERTIES TIMEOUT 600
+set_tests_properties(model.handover PROPERTIES TIMEOUT 600 LABELS model
   PASS_REGULAR_EXPRESSION "states explored, 0 errors")
 
 # the Python bindings against the C++ they wrap (through the program)
@@ -164,6 +169,6 @@ if(SPLITLOOP_WITH_PYTHON AND NOT SPLITLOOP_SANITIZE)
   add_test(NAME python.bindings
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/python/test_bindings.py)
-  set_tests_properties(python.bindings PROPERTIES TIMEOUT 600
+  set_tests_properties(python.bindings PROPERTIES TIMEOUT 600 LABELS python
     ENVIRONMENT "PYTHONPATH=${SPLITLOOP_PYTHON_DIR};SPLITLOOP_BIN=$<TARGET_FILE:splitloop>;SPLITLOOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
