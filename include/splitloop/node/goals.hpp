@@ -15,7 +15,9 @@ namespace splitloop::node {
 /// measurement). Refused: a goal of another joint count (kJoints), outside
 /// the model's position limits (kOutsideLimits, detail = the joint from 1),
 /// a minimum duration out of [0, 10^6] s (kBadDuration), while `safe`
-/// (kSafe; a query is always answered). A refused goal changes nothing.
+/// (kSafe; a query is always answered), and a move whose motion would pass a
+/// position limit on its way (kPassesLimits). A stream setpoint goes to
+/// Tracker::stream (kStale when overtaken). A refused goal changes nothing.
 void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool safe, TimeNs t,
                 const net::Goal& g, net::GoalStatus& out) noexcept;
 
