@@ -61,6 +61,36 @@ class Pool {
   std::vector<std::uint32_t> free_;
 };
 
+/// The co-simulation's commander (CosimConfig::stream): the reference at its
+/// own clock as a setpoint, and its delivery to the node that generates the
+/// reference (the RC in local and split, the MC in central), counted in
+/// `link` as followed (delivered) or dropped (stale).
+class StreamCommander {
+ public:
+  explicit StreamCommander(const control::Reference& reference) : reference_(reference) {
+    setpoint_.kind = net::GoalKind::kStream;
+  }
+  const net::Goal& setpoint(TimeNs t) noexcept {
+    reference_.sample(t, sample_);
+    setpoint_.q = sample_.q;
+    setpoint_.sent = t;
+    return setpoint_;
+  }
+  void deliver(net::Goal g, TimeNs t, node::RcNode& rc, node::McNode* mc,
+               node::LinkStats& link) noexcept {
+    g.age = t - g.sent;  // one clock in virtual time
+    if (rc.tracker()) rc.goal(t, g, status_);
+    else mc->goal(g, status_);
+    (status_.verdict == net::GoalVerdict::kAccepted ? link.delivered : link.stale)++;
+  }
+
+ private:
+  const control::Reference& reference_;
+  control::ReferenceSample sample_;
+  net::Goal setpoint_;
+  net::GoalStatus status_;
+};
+
 }  // namespace
 
 void validate(const CosimConfig& c) {
@@ -131,10 +161,7 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
   const bool on_arrival = node::mc_serves_on_arrival(cfg.placement);
   if (networked && !on_arrival) schedule(tm.mc_phase, Kind::kMcTick);
   if (cfg.stream.enabled) schedule(0, Kind::kStreamSend);
-  net::Goal setpoint;
-  setpoint.kind = net::GoalKind::kStream;
-  net::GoalStatus stream_status;
-  control::ReferenceSample streamed;
+  StreamCommander commander(reference);
 
   robot::JointMeasurement meas;
   meas.q = Vec::Zero(n);
@@ -191,23 +218,13 @@ node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, 
         (rc.receive(commands.take(ev.slot)) ? result.downlink.delivered : result.downlink.stale)++;
         break;
       case Kind::kStreamSend:
-        // the commander: the reference at its own clock, sent as a setpoint
-        reference.sample(ev.t, streamed);
-        setpoint.q = streamed.q;
-        setpoint.sent = ev.t;
         transmit(command_link, result.command, ev.t, 0, Kind::kDeliverSetpoint,
-                 [&] { return setpoints.put(setpoint); });
+                 [&] { return setpoints.put(commander.setpoint(ev.t)); });
         schedule(ev.t + cfg.stream.period, Kind::kStreamSend);
         break;
-      case Kind::kDeliverSetpoint: {
-        net::Goal g = setpoints.take(ev.slot);
-        g.age = ev.t - g.sent;  // one clock in virtual time
-        if (rc.tracker()) rc.goal(ev.t, g, stream_status);
-        else mc->goal(g, stream_status);
-        (stream_status.verdict == net::GoalVerdict::kAccepted ? result.command.delivered
-                                                              : result.command.stale)++;
+      case Kind::kDeliverSetpoint:
+        commander.deliver(setpoints.take(ev.slot), ev.t, rc, mc, result.command);
         break;
-      }
       case Kind::kLog: {
         robot.advance_to(ev.t);
         reference.sample(ev.t, ref);
