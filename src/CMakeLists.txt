@@ -24,7 +24,7 @@ splitloop_module_package(robot "splitloop::core" "" "" "")
 
 # online trajectory generation: time-optimal jerk-limited motion to a target
 splitloop_module(motion
-  SOURCES motion/joint_profile.cpp motion/otg.cpp motion/cases.cpp
+  SOURCES motion/joint_profile.cpp motion/otg.cpp motion/cases.cpp motion/path.cpp
   DEPS splitloop::core)
 
 splitloop_module(dynamics
@@ -91,7 +91,7 @@ splitloop_module(link
 # the real-time MC and RC: their loops, transport and live figures
 splitloop_module(runtime
   SOURCES runtime/transport.cpp runtime/rc_runtime.cpp runtime/mc_runtime.cpp
-          runtime/mc_server.cpp runtime/telemetry.cpp runtime/goal_port.cpp
+          runtime/mc_server.cpp runtime/telemetry.cpp runtime/goal_port.cpp runtime/path_inbox.cpp
   DEPS splitloop::link splitloop::rt)
 
 # the virtual-time co-simulation of robot, RC, MC and network

@@ -50,7 +50,7 @@ splitloop_test(plant_tests
 
 splitloop_test(control_tests
   SOURCES control/reference_test.cpp control/trajectory_test.cpp control/sosm_test.cpp control/estimator_test.cpp
-          control/controllers_test.cpp control/goals_test.cpp
+          control/controllers_test.cpp control/goals_test.cpp control/path_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 splitloop_test(identification_tests

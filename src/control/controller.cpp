@@ -85,13 +85,20 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
   stream_arrived_ = stream_sent_ = 0;
   stream_q_ = Vec::Zero(n);
   stream_end_ = {Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
+  if (!path_) path_ = std::make_unique<motion::TimedPath>();
+  path_->reset(n);
+  on_path_ = false;
+  path_next_ = 0;
+  path_start_ = 0;
   now_ = ref_sample_;
 }
 
 void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept {
   started_ = false;
   if (commanded_) {
-    // the goal stays: the arm, held, goes there from where it is
+    // the goal stays: the arm, held, goes there from where it is (a path's
+    // schedule is lost: it rests at the point it was heading for)
+    on_path_ = false;
     goal_from_.q = q;
     goal_from_.v = v;
     goal_from_.a.setZero();
@@ -166,6 +173,7 @@ void Tracker::take_planned(TimeNs t) noexcept {
   commanded_ = true;
   offset_until_ = 0;
   have_planned_ = false;
+  on_path_ = false;  // a goal, a stop or a stream ends a path (follow() sets it again)
 }
 
 motion::Status Tracker::move_to(TimeNs t, const Vec& goal, double min_duration) noexcept {
@@ -243,8 +251,72 @@ Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, Ti
   return StreamResult::kPassesLimits;
 }
 
+Tracker::PathResult Tracker::follow(TimeNs t, const motion::TimedPath& path, TimeNs start,
+                                    const Vec& lower, const Vec& upper) noexcept {
+  const int n = static_cast<int>(goal_to_.q.size());
+  if (path.joints() != n || path.size() == 0 || lower.size() != n || upper.size() != n)
+    return PathResult::kRefused;
+  const auto due = [&](int k) { return start + from_seconds(path.point(k).t); };
+  int k = 0;
+  while (k + 1 < path.size() && due(k) <= t) ++k;
+  reference_at(t, now_);
+  goal_from_ = {now_.q, now_.v, now_.a};
+  path.target(k, goal_next_);
+  if (k + 1 == path.size()) goal_next_.v.setZero();
+  const double left = std::max(0.0, to_seconds(due(k) - t));
+  if (motion::plan(goal_from_, goal_next_, goal_limits_, planned_, left) != motion::Status::kOk)
+    return PathResult::kRefused;
+  for (int i = 0; i < n; ++i) {
+    double lo = 0.0, hi = 0.0;
+    planned_.joint(i).position_range(lo, hi);
+    if (lo < lower[i] || hi > upper[i]) return PathResult::kPassesLimits;
+  }
+  have_planned_ = true;
+  take_planned(t);
+  path_->assign(path);
+  path_start_ = start;
+  path_next_ = k + 1;
+  on_path_ = true;
+  return PathResult::kFollowed;
+}
+
+void Tracker::advance_path(TimeNs t) noexcept {
+  // (a stall may have passed several points: each is planned in turn, from
+  // where the one before ends, so that the schedule stays the path's)
+  while (on_path_) {
+    const TimeNs end = goal_t0_ + from_seconds(goal_.duration());
+    if (t < end) return;
+    if (path_next_ >= path_->size()) {
+      on_path_ = false;  // at rest at the last point
+      return;
+    }
+    path_->target(path_next_ - 1, goal_next_);
+    goal_from_.q = goal_next_.q;
+    goal_from_.v = goal_next_.v;
+    goal_from_.a.setZero();
+    path_->target(path_next_, goal_next_);
+    if (path_next_ + 1 == path_->size()) goal_next_.v.setZero();
+    const double left =
+        std::max(0.0, to_seconds(path_start_ + from_seconds(path_->point(path_next_).t) - end));
+    if (motion::plan(goal_from_, goal_next_, goal_limits_, planned_, left) != motion::Status::kOk) {
+      // (checked before it was taken: not expected) the reference comes to rest
+      if (plan_stop(t) == motion::Status::kOk) take_planned(t);
+      on_path_ = false;
+      return;
+    }
+    goal_ = planned_;
+    goal_to_.q = goal_next_.q;
+    goal_t0_ = end;
+    ++path_next_;
+  }
+}
+
 double Tracker::goal_remaining(TimeNs t) const noexcept {
-  return commanded_ ? std::max(0.0, goal_.duration() - to_seconds(t - goal_t0_)) : 0.0;
+  if (!commanded_) return 0.0;
+  double left = goal_.duration() - to_seconds(t - goal_t0_);
+  if (on_path_)  // to the last point's time, at least
+    left = std::max(left, to_seconds(path_start_ - t) + path_->point(path_->size() - 1).t);
+  return std::max(0.0, left);
 }
 
 Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
@@ -253,6 +325,7 @@ Status Tracker::update(TimeNs t, const Vec& q, const Vec& v, Vec& y) noexcept {
     if (plan_stop(t) == motion::Status::kOk) take_planned(t);
     streaming_ = false;
   }
+  if (on_path_) advance_path(t);
   reference_at(t, ref_sample_);
   error_.x1 = ref_sample_.q - q;
   error_.x2 = ref_sample_.v - v;

@@ -91,4 +91,31 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
   out.q_ref = tracker->reference().q;
 }
 
+net::GoalVerdict apply_path(control::Tracker* tracker, const dynamics::Model& model, bool safe,
+                            TimeNs t, const motion::TimedPath& path, TimeNs start) noexcept {
+  if (!tracker) return net::GoalVerdict::kUnknownRobot;
+  const int n = model.nv();
+  if (path.joints() != n || path.size() == 0) return net::GoalVerdict::kJoints;
+  if (safe) return net::GoalVerdict::kSafe;
+  Vec lower(n), upper(n);
+  for (int i = 0; i < n; ++i) {
+    lower[i] = model.joint(i).limits.lower;
+    upper[i] = model.joint(i).limits.upper;
+  }
+  for (int k = 0; k < path.size(); ++k)
+    for (int i = 0; i < n; ++i) {
+      const double q = path.point(k).q[static_cast<std::size_t>(i)];
+      if (!(q >= lower[i] && q <= upper[i])) return net::GoalVerdict::kOutsideLimits;
+    }
+  switch (tracker->follow(t, path, start, lower, upper)) {
+    case control::Tracker::PathResult::kFollowed:
+      return net::GoalVerdict::kAccepted;
+    case control::Tracker::PathResult::kPassesLimits:
+      return net::GoalVerdict::kPassesLimits;
+    case control::Tracker::PathResult::kRefused:
+      break;
+  }
+  return net::GoalVerdict::kNoSolution;
+}
+
 }  // namespace splitloop::node

@@ -1,5 +1,7 @@
 #include "splitloop/node/nodes.hpp"
 
+#include <utility>
+
 #include "splitloop/node/goals.hpp"
 
 #include <algorithm>
@@ -140,10 +142,15 @@ void RcNode::wrote(Status s) noexcept {
 }
 
 void RcNode::goal(TimeNs t, const net::Goal& g, net::GoalStatus& out) noexcept {
-  control::Tracker* law = config_.placement == Placement::kLocal   ? &full_.tracker()
-                          : config_.placement == Placement::kSplit ? &lw_.tracker()
-                                                                   : nullptr;
-  apply_goal(law, *config_.control.identified, safe(), t, g, out);
+  apply_goal(own_tracker(), *config_.control.identified, safe(), t, g, out);
+}
+
+net::GoalVerdict RcNode::follow(TimeNs t, const motion::TimedPath& path, TimeNs start) noexcept {
+  return apply_path(own_tracker(), *config_.control.identified, safe(), t, path, start);
+}
+
+control::Tracker* RcNode::own_tracker() noexcept {
+  return const_cast<control::Tracker*>(std::as_const(*this).tracker());
 }
 
 const control::Tracker* RcNode::tracker() const noexcept {
@@ -324,6 +331,17 @@ void McNode::goal(const net::Goal& g, net::GoalStatus& out) noexcept {
   apply_goal(config_.placement == Placement::kCentral ? &full_.tracker() : nullptr,
              *config_.control.identified, newest && newest->safe, newest ? newest->t_sample : 0, g,
              out);
+}
+
+net::GoalVerdict McNode::follow(const motion::TimedPath& path, TimeNs start_realtime,
+                                TimeNs realtime_now) noexcept {
+  const net::Sample* newest = inbox_.has() ? &inbox_.get() : nullptr;
+  const bool central = config_.placement == Placement::kCentral;
+  if (central && !newest) return net::GoalVerdict::kNotRunning;
+  const TimeNs t = newest ? newest->t_sample : 0;
+  const TimeNs start = start_realtime == 0 ? t : t + (start_realtime - realtime_now);
+  return apply_path(central ? &full_.tracker() : nullptr, *config_.control.identified,
+                    newest && newest->safe, t, path, start);
 }
 
 const control::Tracker* McNode::tracker() const noexcept {

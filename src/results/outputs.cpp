@@ -274,6 +274,19 @@ nlohmann::json to_json(const link::GoalCounters& c) {
           {"stream_dropped", c.stream_dropped}};
 }
 
+nlohmann::json to_json(const runtime::PathCounters& c) {
+  nlohmann::json verdicts = nlohmann::json::object();
+  for (int i = 0; i < net::kGoalVerdictCount; ++i) {
+    const auto v = static_cast<net::GoalVerdict>(i);
+    verdicts[std::string(name_of(net::kGoalVerdictNames, v))] = c.verdicts[static_cast<std::size_t>(i)];
+  }
+  return {{"received", c.received},
+          {"invalid", c.invalid},
+          {"replaced", c.replaced},
+          {"followed", c.verdicts[static_cast<std::size_t>(net::GoalVerdict::kAccepted)]},
+          {"verdicts", verdicts}};
+}
+
 nlohmann::json to_json(const link::ReceiveCounters& c) {
   nlohmann::json refused = nlohmann::json::object();
   for (int i = 1; i < net::kWireErrorCount; ++i)

@@ -62,10 +62,28 @@ nlohmann::json rc_summary(const scenario::Scenario& sc, const runtime::RcRobotRe
   j["cycles"] = to_json(run.cycles);
   j["realtime"] = to_json(run.rt);
   if (run.commands) j["commands"] = to_json(run.goals);  // the RC process's command port
+  if (r.paths) j["trajectories"] = to_json(r.path_counters);  // ROS 2 JointTrajectory
   if (!r.failure.empty()) j["failure"] = r.failure;
   if (!r.diagnosis.empty()) j["diagnosis"] = r.diagnosis;
   return j;
 }
+
+namespace {
+
+// "joint trajectories: received 3, followed 2, invalid 1, ..." and the loop's refusals
+std::string paths_text(const runtime::PathCounters& p) {
+  std::ostringstream os;
+  os << "joint trajectories: received " << p.received << ", followed "
+     << p.verdicts[static_cast<std::size_t>(net::GoalVerdict::kAccepted)] << ", invalid "
+     << p.invalid << ", replaced before taken " << p.replaced;
+  for (int i = 1; i < net::kGoalVerdictCount; ++i)
+    if (const std::uint64_t n = p.verdicts[static_cast<std::size_t>(i)])
+      os << ", " << name_of(net::kGoalVerdictNames, static_cast<net::GoalVerdict>(i)) << " " << n;
+  os << "\n";
+  return os.str();
+}
+
+}  // namespace
 
 std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& r, const Metrics& m) {
   std::ostringstream os;
@@ -97,6 +115,7 @@ std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& 
       os << "its session after " << ms(h.session) << ", its first command after "
          << (h.first_command < 0 ? std::string("(none)") : ms(h.first_command)) << "\n";
   }
+  if (r.paths) os << "  " << paths_text(r.path_counters);
   if (!r.diagnosis.empty() && r.failure.find(r.diagnosis) == std::string::npos)
     os << "  note: " << r.diagnosis << "\n";
   return os.str();
@@ -120,6 +139,8 @@ nlohmann::json mc_summary(const runtime::McRunResult& r) {
                       {"hellos_repeated", x.link.hellos_repeated},
                       {"injected_losses", x.injected_losses},
                       {"service_time", to_json(x.service)}});
+  for (std::size_t i = 0; i < r.robots.size(); ++i)
+    if (r.robots[i].paths) robots[i]["trajectories"] = to_json(r.robots[i].path_counters);
   nlohmann::json j = {{"bound", r.bound.text()},         {"robots", robots},
                       {"unrouted", to_json(r.unrouted)}, {"send_failures", r.send_failures},
                       {"cycles", to_json(r.cycles)},     {"realtime", to_json(r.rt)}};
@@ -135,8 +156,11 @@ std::string mc_text(const runtime::McRunResult& r) {
     refused += x.link.received.refused_total();
     sessions += x.link.sessions;
   }
-  return cat("MC stopped: ", samples, " samples accepted, ", sent, " commands sent, ", refused,
-             " datagrams refused, ", sessions, " sessions\n");
+  std::string out = cat("MC stopped: ", samples, " samples accepted, ", sent, " commands sent, ",
+                        refused, " datagrams refused, ", sessions, " sessions\n");
+  for (const auto& x : r.robots)
+    if (x.paths) out += cat("  robot ", x.robot_id, ": ", paths_text(x.path_counters));
+  return out;
 }
 
 nlohmann::json merge_loopback(nlohmann::json rc, const nlohmann::json& mc) {

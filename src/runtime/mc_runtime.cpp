@@ -17,6 +17,7 @@ struct McRuntime::Robot {
   node::McTick tick;
   std::size_t index = 0;  // in robots_ (and live_->robots)
   StateSnapshot state;    // what a watcher sees of it
+  std::unique_ptr<PathInbox> paths;  // timed paths (ROS 2), if asked for
 
   Robot(McRobotSetup s, const McRuntimeConfig& c, Sender& snd)
       : setup(std::move(s)),
@@ -71,6 +72,28 @@ void McRuntime::take_goals() noexcept {
     if (r.node.inbox().has() && st.q.size() == r.node.inbox().get().q.size())
       st.q = r.node.inbox().get().q;
   });
+}
+
+PathInbox* McRuntime::paths(std::uint32_t robot_id) {
+  const int i = route(robot_id);
+  if (i < 0) return nullptr;
+  Robot& r = *robots_[static_cast<std::size_t>(i)];
+  if (!r.paths) {
+    r.paths = std::make_unique<PathInbox>();
+    any_paths_ = true;
+  }
+  return r.paths.get();
+}
+
+void McRuntime::take_paths() noexcept {
+  for (auto& rp : robots_) {
+    Robot& r = *rp;
+    TimeNs start_realtime = 0;
+    const motion::TimedPath* path = r.paths ? r.paths->take(start_realtime) : nullptr;
+    if (!path) continue;
+    r.paths->verdict(r.link.active() ? r.node.follow(*path, start_realtime, rt::realtime_now())
+                                     : net::GoalVerdict::kNotRunning);
+  }
 }
 
 int McRuntime::route(std::uint32_t robot_id) const noexcept {
@@ -190,6 +213,7 @@ bool McRuntime::cycle() {
     // the periodic part: sessions that went silent end; central robots tick
     // on the newest sample they sent, while it is fresh enough to be used
     if (goals_) take_goals();
+    if (any_paths_) take_paths();
     for (auto& rp : robots_) {
       Robot& r = *rp;
       r.link.expire(now);
@@ -222,6 +246,10 @@ McRunResult McRuntime::finish() {
     r.result.link = r.link.counters();
     r.result.node = r.node.counters();
     r.result.injected_losses = r.sender->injected_losses();
+    if (r.paths) {
+      r.result.paths = true;
+      r.result.path_counters = r.paths->counters();
+    }
     out.send_failures += r.sender->send_failures();
     out.robots.push_back(std::move(r.result));
   }

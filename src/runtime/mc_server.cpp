@@ -51,6 +51,12 @@ McServer::McServer(McRuntimeConfig config, int shards) {
 
 McServer::~McServer() = default;
 
+PathInbox* McServer::paths(std::uint32_t robot_id) {
+  for (auto& s : shards_)
+    if (PathInbox* p = s->paths(robot_id)) return p;
+  return nullptr;
+}
+
 void McServer::stop() noexcept {
   for (auto& s : shards_) s->stop();
 }

@@ -39,6 +39,7 @@ struct RcRuntime::Robot {
   control::ReferenceSample ref;
   StateSnapshot state;
   std::size_t index = 0;  // in robots_ (and live_->robots)
+  std::unique_ptr<PathInbox> paths;  // timed paths (ROS 2), if asked for
   net::Command command_in;
   std::array<std::uint64_t, kRttRing> rtt_seq{};
   std::array<TimeNs, kRttRing> rtt_sent{};
@@ -176,6 +177,26 @@ void RcRuntime::take_goals(TimeNs deadline) noexcept {
   });
 }
 
+PathInbox& RcRuntime::paths(std::size_t i) {
+  Robot& r = *robots_.at(i);
+  if (!r.paths) r.paths = std::make_unique<PathInbox>();
+  return *r.paths;
+}
+
+void RcRuntime::take_path(Robot& r, TimeNs deadline) noexcept {
+  TimeNs start_realtime = 0;
+  const motion::TimedPath* path = r.paths->take(start_realtime);
+  if (!path) return;
+  if (r.phase != Phase::kRunning || deadline < r.t0) {
+    r.paths->verdict(net::GoalVerdict::kNotRunning);
+    return;
+  }
+  // the path's t = 0 on the experiment clock (CLOCK_REALTIME to it by now)
+  const TimeNs t = deadline - r.t0;
+  const TimeNs start = start_realtime == 0 ? t : t + (start_realtime - rt::realtime_now());
+  r.paths->verdict(r.node.follow(t, *path, start));
+}
+
 void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   const TimeNs mono = rt::now();
   handshake(r, mono, deadline);
@@ -279,6 +300,8 @@ bool RcRuntime::step(TimeNs deadline) {
         receive(*robots_[static_cast<std::size_t>(i)], d, h, e, from, arrival, deadline);
       });
   if (goals_) take_goals(deadline);
+  for (auto& rp : robots_)
+    if (rp->paths) take_path(*rp, deadline);
   bool any_active = false;
   for (auto& rp : robots_) {
     if (rp->phase == Phase::kDone || rp->phase == Phase::kFailed) continue;
@@ -314,6 +337,10 @@ RcRunResult RcRuntime::finish() {
     Robot& r = *rp;
     r.recorder.finish(r.node, nullptr, r.setup.truth ? &r.setup.truth->counters() : nullptr);
     r.result.link = r.conn.link().counters();
+    if (r.paths) {
+      r.result.paths = true;
+      r.result.path_counters = r.paths->counters();
+    }
     r.result.handovers = r.conn.handover().records();
     r.result.link.received.late = r.late;
     r.result.injected_losses = r.sender->injected_losses();

@@ -288,6 +288,32 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   EXPECT_EQ(mc_allocs, 0u);
 }
 
+/// Runs `mc` on a thread of its own and `rc` on this one to their end,
+/// counting each loop's allocations; `after_rc` runs once the RC is done,
+/// before the MC is stopped. Returns {the RC's, the MC's}.
+std::pair<std::size_t, std::size_t> run_counting(runtime::McRuntime& mc, runtime::RcRuntime& rc,
+                                                 const std::function<void()>& after_rc) {
+  std::size_t mc_allocs = 0, rc_allocs = 0;
+  std::thread mc_thread([&] {
+    mc.begin();
+    test::AllocCounter c;
+    while (mc.cycle()) {
+    }
+    mc_allocs = c.count();
+  });
+  rc.begin();
+  {
+    test::AllocCounter c;
+    while (rc.cycle()) {
+    }
+    rc_allocs = c.count();
+  }
+  after_rc();
+  mc.stop();
+  mc_thread.join();
+  return {rc_allocs, mc_allocs};
+}
+
 // Goals on both command ports while the loops run: the RC's for its split
 // robot, the MC's for its central one; moves, preemptions, stops, queries,
 // refusals (outside the limits, another robot, a replay) from a commander
@@ -351,26 +377,10 @@ TEST(NoAllocRuntime, GoalsOnTheCommandPortsAllocateNothing) {
       std::this_thread::sleep_for(std::chrono::milliseconds(150));
     }
   });
-  std::size_t mc_allocs = 0;
-  std::thread mc_thread([&] {
-    mc.begin();
-    test::AllocCounter c;
-    while (mc.cycle()) {
-    }
-    mc_allocs = c.count();
+  const auto [rc_allocs, mc_allocs] = run_counting(mc, rc, [&] {
+    done = true;
+    commander.join();
   });
-  rc.begin();
-  std::size_t rc_allocs = 0;
-  {
-    test::AllocCounter c;
-    while (rc.cycle()) {
-    }
-    rc_allocs = c.count();
-  }
-  done = true;
-  commander.join();
-  mc.stop();
-  mc_thread.join();
   const runtime::RcRunResult r = rc.finish();
   const runtime::McRunResult m = mc.finish();
   std::cout << "[ measured ] goals accepted " << accepted << ", refused " << refused << "; RC port "
@@ -379,6 +389,67 @@ TEST(NoAllocRuntime, GoalsOnTheCommandPortsAllocateNothing) {
   EXPECT_GT(m.goals.goals, 10u);
   EXPECT_GT(accepted, 20);
   EXPECT_GT(refused, 10);
+  EXPECT_EQ(rc_allocs, 0u);
+  EXPECT_EQ(mc_allocs, 0u);
+}
+
+// Timed paths (ROS 2 JointTrajectory, as the DDS bridge posts them) into a
+// running split RC from another thread: taken, followed segment by segment,
+// replaced mid-motion, one refused (outside the limits). The loop allocates
+// nothing.
+TEST(NoAllocRuntime, TimedPathsTakenAndFollowedAllocateNothing) {
+  net::crypto_init();
+  const scenario::Scenario sc = scenario::load_scenario(
+      test::source_path("config/experiments/split_sin_30ms.yaml"),
+      {{"duration_s", "3"}, {"settling_s", "1"}, {"network.t_max_ms", "5"}, {"safety.stale_ms", "200"}});
+  net::MacKey psk;
+  psk.bytes.fill(4);
+  psk.present = true;
+  runtime::McRuntimeConfig mcc;
+  mcc.bind = "127.0.0.1:0";
+  mcc.robots.push_back(scenario::mc_robot_setup(sc, 1));
+  mcc.robots[0].psk = psk;
+  mcc.period = sc.timing.mc_period;
+  runtime::McRuntime mc(mcc);
+  runtime::RcRuntimeConfig rcc;
+  rcc.robots.push_back(scenario::rc_robot_setup(sc, 1));
+  rcc.robots[0].psk = psk;
+  rcc.robots[0].mc = mc.local();
+  rcc.duration = from_seconds(sc.duration_s);
+  rcc.period = sc.timing.rc_period;
+  runtime::RcRuntime rc(std::move(rcc));
+  runtime::PathInbox& inbox = rc.paths(0);
+
+  std::thread planner([&] {
+    const auto path = [](double x, double t0) {
+      motion::TimedPath p;
+      p.reset(3);
+      for (int k = 0; k < 4; ++k) {
+        motion::TimedPath::Point pt;
+        pt.t = t0 + 0.3 * k;
+        pt.q = {x + 0.02 * k, -x, 0.5 * x - 0.01 * k};
+        (void)p.append(pt);
+      }
+      motion::fill_velocities(p, Vec3(1, 1, 1));
+      return p;
+    };
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    for (int k = 0; k < 6; ++k) {
+      inbox.post(path(0.04 * (k % 3), 0.4), 0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    inbox.post(path(40.0, 0.4), 0);  // outside the limits
+  });
+  const auto [rc_allocs, mc_allocs] = run_counting(mc, rc, [&] { planner.join(); });
+  const runtime::RcRunResult r = rc.finish();
+  (void)mc.finish();
+  const runtime::PathCounters& pc = r.robots[0].path_counters;
+  const auto verdict = [&](net::GoalVerdict v) { return pc.verdicts[static_cast<std::size_t>(v)]; };
+  std::cout << "[ measured ] paths followed " << verdict(net::GoalVerdict::kAccepted)
+            << ", outside the limits " << verdict(net::GoalVerdict::kOutsideLimits) << "\n";
+  EXPECT_TRUE(r.robots[0].paths);
+  EXPECT_GE(verdict(net::GoalVerdict::kAccepted), 5u);
+  EXPECT_EQ(verdict(net::GoalVerdict::kOutsideLimits), 1u);
   EXPECT_EQ(rc_allocs, 0u);
   EXPECT_EQ(mc_allocs, 0u);
 }

@@ -27,6 +27,7 @@
 #include "splitloop/dynamics/data.hpp"
 #include "splitloop/dynamics/model.hpp"
 #include "splitloop/motion/otg.hpp"
+#include "splitloop/motion/path.hpp"
 
 namespace splitloop::control {
 
@@ -167,6 +168,24 @@ class Tracker {
   /// to by now at its velocity, so the network's delay is not a lag.
   StreamResult stream(TimeNs t, const Vec& q_sp, TimeNs sent, TimeNs age, const Vec& lower,
                       const Vec& upper) noexcept;
+  // ---- timed paths (docs/motion.md, "ROS 2"): waypoints each reached at
+  // its time, as a JointTrajectory gives them.
+  enum class PathResult : std::uint8_t {
+    kFollowed,      // the reference now follows the path
+    kPassesLimits,  // the motion to its first point would pass a position limit
+    kRefused,       // wrong size, empty, or no motion found
+  };
+  /// Follows `path` (checked first by motion::check_path), whose t = 0 is
+  /// `start` on this clock [ns]: from the reference's own state (no jump,
+  /// preempting whatever it followed) to the first point not yet due,
+  /// arriving at its time (or as soon as the limits allow), then from point
+  /// to point, each planned as the one before ends and timed to arrive at
+  /// its own time; at rest at the last (its velocity taken as 0). Points
+  /// already due are skipped (all due: to the last).
+  PathResult follow(TimeNs t, const motion::TimedPath& path, TimeNs start, const Vec& lower,
+                    const Vec& upper) noexcept;
+  /// Whether a path is being followed (until its last segment ends).
+  bool on_path() const noexcept { return on_path_; }
   /// No setpoint for this long [ns] and a stream's reference stops (default 100 ms).
   void set_stream_timeout(TimeNs timeout) noexcept { stream_timeout_ = timeout; }
   bool streaming() const noexcept { return streaming_; }
@@ -213,6 +232,12 @@ class Tracker {
   Vec stream_q_;
   motion::State stream_end_;  // scratch: the state a stream stop would start from
   TimeNs goal_t0_ = 0;
+  // the path followed: goal_ is its segment to point path_next_ - 1
+  void advance_path(TimeNs t) noexcept;
+  std::unique_ptr<motion::TimedPath> path_;
+  bool on_path_ = false;
+  int path_next_ = 0;
+  TimeNs path_start_ = 0;
   ReferenceSample now_;  // scratch: the reference's state when a goal arrives
 };
 

@@ -5,6 +5,7 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/model.hpp"
+#include "splitloop/motion/path.hpp"
 #include "splitloop/net/messages.hpp"
 
 namespace splitloop::node {
@@ -20,5 +21,14 @@ namespace splitloop::node {
 /// Tracker::stream (kStale when overtaken). A refused goal changes nothing.
 void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool safe, TimeNs t,
                 const net::Goal& g, net::GoalStatus& out) noexcept;
+
+/// A timed path (a ROS 2 JointTrajectory, checked by motion::check_path
+/// where it was built) for `tracker`, its t = 0 at `start` on the node's
+/// clock: Tracker::follow. Refused: no tracker here (kUnknownRobot), another
+/// joint count (kJoints), while `safe` (kSafe), a point outside the model's
+/// position limits (kOutsideLimits), a first motion that would pass one
+/// (kPassesLimits), or none found (kNoSolution). A refused path changes nothing.
+net::GoalVerdict apply_path(control::Tracker* tracker, const dynamics::Model& model, bool safe,
+                            TimeNs t, const motion::TimedPath& path, TimeNs start) noexcept;
 
 }  // namespace splitloop::node

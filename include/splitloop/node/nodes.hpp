@@ -173,6 +173,8 @@ class RcNode {
   /// A goal for the reference at t (node/goals.hpp): local and split, where
   /// the law runs here; central answers kUnknownRobot (the MC's is the law).
   void goal(TimeNs t, const net::Goal& g, net::GoalStatus& out) noexcept;
+  /// A timed path for the reference from t (node/goals.hpp, apply_path).
+  net::GoalVerdict follow(TimeNs t, const motion::TimedPath& path, TimeNs start) noexcept;
   const Vec& velocity() const noexcept { return estimator_.velocity(); }
 
   bool safe() const noexcept { return safe_reason_ != SafeReason::kNone; }
@@ -187,6 +189,7 @@ class RcNode {
   bool model_term_error(Vec& d) noexcept;
 
  private:
+  control::Tracker* own_tracker() noexcept;  // the law's (nullptr: central)
   RcNodeConfig config_;
   control::VelocityEstimator estimator_;
   control::InverseDynamicsController full_;  // local
@@ -255,6 +258,11 @@ class McNode {
   /// kUnknownRobot: the RC's is the law), at the newest sample's time: the
   /// law's next update is at that time or later. No sample yet: kNotRunning.
   void goal(const net::Goal& g, net::GoalStatus& out) noexcept;
+  /// A timed path (node/goals.hpp, apply_path), central only, at the newest
+  /// sample's time; its t = 0 at `start_realtime` on CLOCK_REALTIME (0: now),
+  /// `realtime_now` this node's CLOCK_REALTIME now.
+  net::GoalVerdict follow(const motion::TimedPath& path, TimeNs start_realtime,
+                          TimeNs realtime_now) noexcept;
   const McCounters& counters() const noexcept { return counters_; }
 
  private:

@@ -9,6 +9,7 @@
 
 #include "splitloop/results/run_outcome.hpp"
 #include "splitloop/link/goal_server.hpp"
+#include "splitloop/runtime/path_inbox.hpp"
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/rt/periodic.hpp"
 
@@ -74,6 +75,9 @@ nlohmann::json to_json(const rt::RtReport& r);
 nlohmann::json to_json(const link::ReceiveCounters& c);
 /// A command port's counters (docs/motion.md): received by fate, goals, answers.
 nlohmann::json to_json(const link::GoalCounters& c);
+/// Timed paths' counters (ROS 2 JointTrajectory; docs/motion.md): received,
+/// invalid, replaced, followed, and the loop's verdicts by name.
+nlohmann::json to_json(const runtime::PathCounters& c);
 nlohmann::json to_json(const node::SafetyCounters& c);
 /// Each entry into the safe state and each exit: t_s, event (safe /
 /// resumed), reason (why it tripped; for an exit, the trip it ended).

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "splitloop/runtime/goal_port.hpp"
+#include "splitloop/runtime/path_inbox.hpp"
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/link/mc_link.hpp"
 #include "splitloop/node/nodes.hpp"
@@ -71,6 +72,8 @@ struct McRobotResult {
   std::uint64_t injected_losses = 0;
   rt::Histogram service;  // kernel arrival of a sample -> its command sent [ns] (split)
   McLawLog law;
+  bool paths = false;     // timed paths were taken (paths() was called for it)
+  PathCounters path_counters;
 };
 
 struct McRunResult {
@@ -101,6 +104,10 @@ class McRuntime {
   void stop() noexcept { stop_.store(true); }
   /// Live figures, for another thread to read while the loop runs.
   const McLive& live() const noexcept { return *live_; }
+  /// Timed paths for the robot `robot_id` (central; docs/motion.md, "ROS
+  /// 2"): its inbox, created on the first call (before run); nullptr when
+  /// this runtime does not serve it.
+  PathInbox* paths(std::uint32_t robot_id);
   /// The socket (an McServer steers its shards' datagrams through it).
   net::UdpSocket& socket() noexcept { return transport_.socket(); }
   /// The command port's address (invalid without one).
@@ -116,6 +123,8 @@ class McRuntime {
   void drain(TimeNs now) noexcept;
   /// The goals waiting on the command port (central robots).
   void take_goals() noexcept;
+  /// The newest timed path posted for each robot that takes them.
+  void take_paths() noexcept;
   /// What a watcher sees of a robot once it is answered: its sample (and central's torque).
   void publish_state(Robot& r) noexcept;
   /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
@@ -131,6 +140,7 @@ class McRuntime {
   std::unique_ptr<rt::PeriodicTask> task_;
   TimeNs end_ = 0;
   bool any_central_ = false;
+  bool any_paths_ = false;  // some robot takes timed paths
   std::unique_ptr<McLive> live_;
   std::unique_ptr<GoalPort> goals_;
   std::size_t publish_next_ = 0;  // the robot the next period publishes

@@ -26,6 +26,9 @@ class McServer {
   int shards() const noexcept { return static_cast<int>(shards_.size()); }
   /// Shard k's live figures (another thread may read them while it runs).
   const McLive& live(int k) const noexcept { return shards_[static_cast<std::size_t>(k)]->live(); }
+  /// Timed paths for a central robot (McRuntime::paths, in its shard);
+  /// nullptr when no shard serves it.
+  PathInbox* paths(std::uint32_t robot_id);
   /// Every shard until stop() or the duration; their results as one (robots
   /// by id, the refusals before a robot was known and the cycles summed).
   McRunResult run();

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "splitloop/runtime/goal_port.hpp"
+#include "splitloop/runtime/path_inbox.hpp"
 #include "splitloop/runtime/transport.hpp"
 #include "splitloop/node/nodes.hpp"
 #include "splitloop/link/rc_connection.hpp"
@@ -85,6 +86,8 @@ struct RcRobotResult {
   std::vector<Handover> handovers;  // in order (the first 64)
   std::string failure;              // set if the robot's run failed (rejected, no MC, ...)
   std::string diagnosis;  // what the handshake heard that it could not trust ("" if nothing)
+  bool paths = false;     // timed paths were taken (paths() was called for it)
+  PathCounters path_counters;
 };
 
 struct RcRunResult {
@@ -124,6 +127,10 @@ class RcRuntime {
   /// Live figures and each robot's state, for another thread to read while
   /// the loop runs.
   const RcLive& live() const noexcept { return *live_; }
+  /// Timed paths for robot `i` (in the order of RcRuntimeConfig::robots):
+  /// its inbox, created on the first call (before begin()); the loop takes
+  /// what is posted there at each period (docs/motion.md, "ROS 2").
+  PathInbox& paths(std::size_t i);
   /// The command port's address (invalid without one).
   net::Endpoint command_address() const { return goals_ ? goals_->local() : net::Endpoint{}; }
 
@@ -139,6 +146,8 @@ class RcRuntime {
   void period(Robot& r, TimeNs deadline) noexcept;
   /// The goals waiting on the command port, applied at this period's time.
   void take_goals(TimeNs deadline) noexcept;
+  /// The newest timed path posted for r, applied at this period's time.
+  void take_path(Robot& r, TimeNs deadline) noexcept;
   /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
   void publish(std::size_t i, bool loop) noexcept;
 
