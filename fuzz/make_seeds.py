@@ -54,3 +54,26 @@ for name, recs in {"move_query_stop": [(3, goal(1, 1, (0.3, -0.2, 0.1))), (7, go
         for how, d in recs:
             f.write(bytes([how, len(d)]) + d)
 
+
+# trajectories: records [step][picks][points][flags] then per point
+# [time hi (bit 7: absolute)][time lo][3 x position u16 (x 1e-4 rad, 32768 = 0)][3 x velocity u8 if flags & 1]
+def traj_point(t_ms, q, v=None):
+    rec = bytes([(t_ms >> 8) & 0x7f, t_ms & 0xff])
+    for x in q:
+        raw = int(round(x * 1e4)) + 32768
+        rec += bytes([raw >> 8, raw & 0xff])
+    if v is not None:
+        rec += bytes([int(round(x / 0.02)) + 128 for x in v])
+    return rec
+os.makedirs(os.path.join(root, "trajectory_fuzz"), exist_ok=True)
+for name, recs in {
+        "two_points": [(100, 0, [(1000, (0.1, -0.2, 0.15)), (1000, (0.25, -0.05, 0.0))], 0)],
+        "velocities_replace": [(40, 0, [(800, (0.2, 0.1, 0.0), (0.1, 0.0, -0.1)), (900, (0.3, 0.2, -0.1), (0, 0, 0))], 1),
+                               (150, 0, [(500, (-0.1, 0.0, 0.1))], 8)],
+        "unknown_joint": [(10, (3 << 6) | 3, [(1000, (0.0, 0.0, 0.0))], 0)],
+        "too_fast": [(50, 0, [(10, (1.5, -1.0, 1.0)), (10, (-1.5, 1.0, -1.0))], 0)]}.items():
+    with open(os.path.join(root, "trajectory_fuzz", name), "wb") as f:
+        for step, picks, points, flags in recs:
+            f.write(bytes([step, picks, len(points), flags]))
+            for p in points:
+                f.write(traj_point(*p) if flags & 1 else traj_point(p[0], p[1]))

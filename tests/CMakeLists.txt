@@ -93,7 +93,7 @@ splitloop_test(monitor_tests
 
 if(SPLITLOOP_WITH_DDS)
   splitloop_test(dds_tests
-    SOURCES dds/dds_bridge_test.cpp
+    SOURCES dds/dds_bridge_test.cpp dds/dds_trajectory_test.cpp
     LIBS splitloop::dds CycloneDDS::ddsc)
   target_include_directories(dds_tests PRIVATE ${SPLITLOOP_DDS_GENERATED})
 endif()

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <type_traits>
 
 #include "commands.hpp"
 #include "warnings.hpp"
@@ -19,6 +20,7 @@
 #include "splitloop/monitor/state_stream.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/runtime/mc_server.hpp"
+#include "splitloop/runtime/rc_runtime.hpp"
 #ifdef SPLITLOOP_WITH_DDS
 #include "splitloop/dds/bridge.hpp"
 #endif
@@ -45,6 +47,21 @@ class DdsOption {
       dds::RobotJoints& j = joints_.emplace_back();
       j.robot_id = r.robot_id;
       for (int i = 0; i < r.identified->nv(); ++i) j.names.push_back(r.identified->joint(i).name);
+      {
+        // JointTrajectory for the robots whose reference this node generates
+        // (the RC's split robots, the MC's central ones; docs/motion.md)
+        constexpr bool rc = std::is_same_v<std::decay_t<decltype(r)>, runtime::RcRobotSetup>;
+        if ((r.node.placement == node::Placement::kCentral) == rc) continue;
+        const int n = r.identified->nv();
+        j.lower.resize(n);
+        j.upper.resize(n);
+        for (int i = 0; i < n; ++i) {
+          j.lower[i] = r.identified->joint(i).limits.lower;
+          j.upper[i] = r.identified->joint(i).limits.upper;
+        }
+        const control::ControllerConfig& c = r.node.control;
+        j.limits = c.goals.velocity.size() != 0 ? c.goals : c.rejoin;
+      }
     }
 #else
     (void)robots;
@@ -54,26 +71,58 @@ class DdsOption {
 #endif
   }
 
-  /// The running bridge (null without --dds). `live`: the MC's shards or the
-  /// RC's figures; `address` names the process in its statuses.
-  template <typename Live>
-  std::shared_ptr<void> start(const Live& live, const std::string& address) const {
+  /// The running bridge (null without --dds): an MC's, over its shards,
+  /// with JointTrajectory for its central robots. `address` names the
+  /// process in its statuses.
+  std::shared_ptr<void> start(runtime::McServer& mc, const std::string& address) const {
     if (f_.dds_domain < 0) return nullptr;
 #ifdef SPLITLOOP_WITH_DDS
-    char host[256] = {};
-    gethostname(host, sizeof host - 1);
-    auto bridge = std::make_shared<dds::Bridge>(live, joints_, cat(host, " ", address), config_);
-    std::cout << "publishing on DDS domain " << config_.domain << " (ROS 2 topics under /"
-              << config_.ns << " and /diagnostics)" << std::endl;
-    return bridge;
+    std::vector<const runtime::McLive*> shards;
+    for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
+    std::vector<dds::RobotJoints> joints = joints_;
+    for (dds::RobotJoints& j : joints)
+      if (j.lower.size() != 0) j.paths = mc.paths(j.robot_id);
+    return launch(shards, joints, address);
 #else
-    (void)live;
+    (void)mc;
+    (void)address;
+    return nullptr;
+#endif
+  }
+
+  /// An RC's: also JointTrajectory into the loop, for each robot whose
+  /// reference it generates.
+  std::shared_ptr<void> start(runtime::RcRuntime& rc, const std::string& address) const {
+    if (f_.dds_domain < 0) return nullptr;
+#ifdef SPLITLOOP_WITH_DDS
+    std::vector<dds::RobotJoints> joints = joints_;
+    for (std::size_t i = 0; i < joints.size(); ++i)
+      if (joints[i].lower.size() != 0) joints[i].paths = &rc.paths(i);
+    return launch(rc.live(), joints, address);
+#else
+    (void)rc;
     (void)address;
     return nullptr;
 #endif
   }
 
  private:
+#ifdef SPLITLOOP_WITH_DDS
+  template <typename Live>
+  std::shared_ptr<void> launch(const Live& live, const std::vector<dds::RobotJoints>& joints,
+                               const std::string& address) const {
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    auto bridge = std::make_shared<dds::Bridge>(live, joints, cat(host, " ", address), config_);
+    std::cout << "publishing on DDS domain " << config_.domain << " (ROS 2 topics under /"
+              << config_.ns << " and /diagnostics)" << std::endl;
+    for (const dds::RobotJoints& j : joints)
+      if (j.paths)
+        std::cout << "taking trajectories on " << dds::joint_trajectory_topic(config_.ns, j.robot_id)
+                  << " (trajectory_msgs/msg/JointTrajectory; docs/motion.md)" << std::endl;
+    return bridge;
+  }
+#endif
   const RealtimeFlags& f_;
 #ifdef SPLITLOOP_WITH_DDS
   dds::BridgeConfig config_;
@@ -115,7 +164,7 @@ int run_mc(const RealtimeFlags& f) {
   for (int k = 0; k < mc.shards(); ++k) shards.push_back(&mc.live(k));
   const auto server =
       metrics_server(f.metrics, [shards] { return monitor::prometheus_text(shards); });
-  const auto bridge = dds.start(shards, mc.local().text());
+  const auto bridge = dds.start(mc, mc.local().text());
   on_stop_signal([&mc] { mc.stop(); });
   if (!d.address_file.empty()) {
     std::ofstream(d.address_file + ".tmp") << mc.local().text() << "\n";
@@ -155,7 +204,7 @@ int run_rc(const RealtimeFlags& f) {
               << " (splitloop move; docs/motion.md)" << std::endl;
   const auto server =
       metrics_server(f.metrics, [&rc] { return monitor::prometheus_text(rc.live()); });
-  const auto bridge = dds.start(rc.live(), cat("rc pid ", getpid()));
+  const auto bridge = dds.start(rc, cat("rc pid ", getpid()));
   std::unique_ptr<monitor::StateStream> stream;
   if (!f.plotjuggler.empty()) {
     stream = std::make_unique<monitor::StateStream>(rc.live(), f.plotjuggler, f.plotjuggler_hz);

@@ -11,6 +11,7 @@
 
 #include "splitloop/dds/bridge.hpp"
 #include "support/dds_subscriber.hpp"
+#include "support/ros2_cdr.hpp"
 
 namespace splitloop {
 namespace {
@@ -121,33 +122,7 @@ TEST_F(DdsBridge, DiscoveryAnnouncesRos2NamesTypesAndReliableQos) {
   EXPECT_EQ(dds::dds_topic_name("/" + ns + "/robot_4/joint_states"), joint);
 }
 
-// XCDR1, little endian, as the OMG CDR rules have it: a 4-byte
-// encapsulation header (CDR_LE), then each primitive aligned to its own size
-// counted from the end of that header; a string is its length with the NUL,
-// its bytes and the NUL; a sequence its count, then its elements.
-class Xcdr1 {
- public:
-  void u32(std::uint32_t v) { put(&v, 4); }
-  void i32(std::int32_t v) { put(&v, 4); }
-  void f64(double v) { put(&v, 8); }
-  void str(const std::string& s) {
-    u32(static_cast<std::uint32_t>(s.size() + 1));
-    bytes.insert(bytes.end(), s.begin(), s.end());
-    bytes.push_back(0);
-  }
-  void f64s(const std::vector<double>& v) {
-    u32(static_cast<std::uint32_t>(v.size()));
-    for (double x : v) f64(x);
-  }
-  std::vector<std::uint8_t> bytes{0x00, 0x01, 0x00, 0x00};
-
- private:
-  void put(const void* p, std::size_t n) {
-    while ((bytes.size() - 4) % n != 0) bytes.push_back(0);
-    const auto* c = static_cast<const std::uint8_t*>(p);
-    bytes.insert(bytes.end(), c, c + n);  // this machine is little-endian, as CDR_LE
-  }
-};
+using test::Xcdr1;
 
 TEST_F(DdsBridge, JointStateBytesAreTheXcdr1ThatRos2Decodes) {
   runtime::RcLive rc(1);

@@ -2,13 +2,18 @@
 // and `splitloop rc --dds` as real processes serving two robots, read by a
 // subscriber of the test's own in their domain: each robot's joint state as
 // the RC applies it and as the MC sees it, and both sides' health on
-// /diagnostics, while the control loop runs on its own UDP link.
+// /diagnostics, while the control loop runs on its own UDP link; and a
+// JointTrajectory published as a ROS 2 planner publishes it, followed by a
+// real split RC: through every waypoint at its time, a newer message
+// replacing the one before, an invalid one refused and said.
 
 #include <cmath>
 
 #include "realtime/fault_support.hpp"
+#include "splitloop/results/outputs.hpp"
 #include "splitloop/dds/bridge.hpp"
 #include "support/dds_subscriber.hpp"
+#include "support/ros2_cdr.hpp"
 
 namespace splitloop {
 namespace {
@@ -118,6 +123,155 @@ TEST(DdsFleet, JointStatesAndHealthOfBothSidesWhileTheyRun) {
   EXPECT_THAT(find(*rc_report, ns + "/rc")->hardware_id, ::testing::HasSubstr("rc pid"));
   EXPECT_THAT(find(*mc_report, ns + "/mc")->hardware_id,
               ::testing::HasSubstr(cat("127.0.0.1:", port)));
+}
+
+/// A JointTrajectory message, as a ROS 2 node writes it.
+test::JointTrajectoryC trajectory(const std::vector<std::string>& names,
+                                  const std::vector<std::pair<double, Vec3>>& points) {
+  dds::TrajectoryMessage m;
+  m.joint_names = names;
+  for (const auto& [t, q] : points) m.points.push_back(test::trajectory_point({q[0], q[1], q[2]}, t));
+  return test::JointTrajectoryC(std::move(m));
+}
+
+/// What a run that was sent JointTrajectory messages left.
+struct TrajectoryRun {
+  std::string node_log;    // the output of the node that generates the reference
+  nlohmann::json counts;   // its `trajectories` record
+  nlohmann::json summary;  // the RC's summary.json
+  node::RunLog log;        // the RC's log.csv
+};
+
+/// A split RC (or, `central`, an MC) that generates the reference, with DDS
+/// on, sent three messages 1.5 s into its run: an invalid one, a trajectory
+/// through (a, b), and 0.4 s later one through (c at 1.2 s, d at 2.0 s).
+TrajectoryRun run_with_trajectories(bool central, const Vec3& a, const Vec3& b, const Vec3& c,
+                                    const Vec3& d) {
+  test::keep_dds_on_loopback();
+  test::Scratch s(central ? "dds_trajectory_central" : "dds_trajectory_split");
+  const int domain = test::own_dds_domain(), port = test::free_port();
+  const std::string ns = "traj" + std::to_string(getpid());
+  const std::string o = "duration_s=8;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog +
+                        (central ? ";placement=central" : "");
+  const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
+  s.write("mc.yaml", test::mc_yaml(s, port, scenario, o));
+  s.write("rc.yaml", test::rc_yaml(s, port, 0, scenario, o));
+  test::DdsSubscriber sub(domain);
+  const dds_entity_t states = sub.joint_states("rt/" + ns + "/robot_1/joint_states");
+  const dds_entity_t w = sub.trajectory_writer("rt/" + ns + "/robot_1/joint_trajectory");
+  const std::vector<std::string> dds = {"--dds", std::to_string(domain), "--dds-namespace", ns};
+  std::vector<std::string> mc_args = {test::kBin, "mc", "--config", s.path("mc.yaml")};
+  std::vector<std::string> rc_args = {test::kBin, "rc", "--config", s.path("rc.yaml")};
+  // both publish joint states; the node that generates the reference takes trajectories
+  mc_args.insert(mc_args.end(), dds.begin(), dds.end());
+  rc_args.insert(rc_args.end(), dds.begin(), dds.end());
+  TrajectoryRun out;
+  auto mc = std::make_unique<test::Child>(mc_args, s.path("mc.log"));
+  EXPECT_TRUE(test::wait_for_file(s.path("mc.address"), 10)) << test::read_text(s.path("mc.log"));
+  auto rc = std::make_unique<test::Child>(rc_args, s.path("rc.log"));
+  EXPECT_TRUE(test::eventually(10, [&] { return test::DdsSubscriber::matched(w, 1); }));
+  // the run under way (its joint states flowing), 1.5 s into it
+  std::vector<test::JointStateMsg> seen;
+  EXPECT_TRUE(test::eventually(10, [&] {
+    for (auto& m : sub.take_joint_states(states)) seen.push_back(std::move(m));
+    return !seen.empty();
+  }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // an invalid one (a joint the arm lacks): refused, said, nothing changes
+  const auto bad = trajectory({"joint1", "joint2", "elbow"}, {{1.0, Vec3(0, 0, 0)}});
+  EXPECT_EQ(dds_write(w, &bad.msg), DDS_RETCODE_OK);
+  // the first, in another joint order, then after 0.4 s a second replacing it
+  const auto first = trajectory({"joint3", "joint1", "joint2"},
+                                {{1.0, Vec3(a[2], a[0], a[1])}, {2.0, Vec3(b[2], b[0], b[1])}});
+  EXPECT_EQ(dds_write(w, &first.msg), DDS_RETCODE_OK);
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  const auto second = trajectory({"joint1", "joint2", "joint3"}, {{1.2, c}, {2.0, d}});
+  EXPECT_EQ(dds_write(w, &second.msg), DDS_RETCODE_OK);
+  EXPECT_EQ(rc->wait(), 0) << test::read_text(s.path("rc.log"));
+  mc->signal(SIGTERM);
+  EXPECT_EQ(mc->wait(), 0) << test::read_text(s.path("mc.log"));
+  out.node_log = test::read_text(s.path(central ? "mc.log" : "rc.log"));
+  EXPECT_THAT(out.node_log, ::testing::HasSubstr("taking trajectories on /" + ns +
+                                                 "/robot_1/joint_trajectory"));
+  EXPECT_THAT(test::read_text(s.path(central ? "rc.log" : "mc.log")),
+              ::testing::Not(::testing::HasSubstr("taking trajectories")));
+  out.summary = test::read_json(s.path("rc/summary.json"));
+  out.counts = central ? test::read_json(s.path("mc/mc.json"))["robots"][0]["trajectories"]
+                       : out.summary["trajectories"];
+  out.log = results::read_csv(s.path("rc/log.csv"));
+  return out;
+}
+
+void expect_counted(const TrajectoryRun& r) {
+  EXPECT_THAT(r.node_log, ::testing::HasSubstr(
+                              "joint_trajectory for robot 1 refused: joint_names: 'elbow' is not a "
+                              "joint of robot 1 (joint1, joint2, joint3)"));
+  EXPECT_THAT(r.node_log, ::testing::HasSubstr("joint trajectories: received 3, followed 2, invalid 1"));
+  EXPECT_EQ(r.counts["received"].get<int>(), 3) << r.counts.dump(2);
+  EXPECT_EQ(r.counts["invalid"].get<int>(), 1) << r.counts.dump(2);
+  EXPECT_EQ(r.counts["followed"].get<int>(), 2) << r.counts.dump(2);
+  EXPECT_EQ(r.summary["metrics"]["safety"]["trips"].get<int>(), 0) << r.summary.dump(2);
+}
+
+/// Where the log's positions (`qd` or `q`, 3 per row) first come within
+/// `tol` of `target`: its time (-1: never).
+double first_time_at(const node::RunLog& log, const std::vector<double>& cols, const Vec3& target,
+                     double tol) {
+  for (std::size_t r = 0; r < log.rows(); ++r) {
+    double worst = 0;
+    for (std::size_t i = 0; i < 3; ++i)
+      worst = std::max(worst, std::abs(cols[r * 3 + i] - target[static_cast<int>(i)]));
+    if (worst < tol) return log.t[r];
+  }
+  return -1;
+}
+
+const Vec3 kA(0.10, -0.20, 0.15), kB(0.25, -0.05, 0.0), kC(-0.05, 0.10, 0.20), kD(0.05, 0.20, 0.05);
+
+TEST(DdsTrajectoryProcess, ASplitRcFollowsJointTrajectoriesThroughEveryWaypointOnTime) {
+  const TrajectoryRun r = run_with_trajectories(false, kA, kB, kC, kD);
+  expect_counted(r);
+  // the logged reference: c at some row, d exactly 0.8 s later, held there;
+  // the replaced message's last point never reached
+  const node::RunLog& log = r.log;
+  ASSERT_GT(log.rows(), 7000u);
+  const double t_c = first_time_at(log, log.qd, kC, 1e-9), t_d = first_time_at(log, log.qd, kD, 1e-9);
+  std::cout << "[ measured ] reference at c at t = " << t_c << " s, at d at t = " << t_d << " s\n";
+  ASSERT_GT(t_c, 1.5);
+  ASSERT_GT(t_d, t_c);
+  EXPECT_NEAR(t_d - t_c, 0.8, 1.5e-3);  // on time, to a period
+  EXPECT_LT(first_time_at(log, log.qd, kB, 1e-6), 0);
+  double held = 0;
+  for (std::size_t i = 0; i < 3; ++i)
+    held = std::max(held, std::abs(log.qd[(log.rows() - 1) * 3 + i] - kD[static_cast<int>(i)]));
+  EXPECT_LT(held, 1e-12);
+  // the arm followed it: within a degree of the reference after the first second
+  double worst = 0;
+  for (std::size_t k = 0; k < log.rows() * 3; ++k)
+    if (log.t[k / 3] > 1.0) worst = std::max(worst, std::abs(log.qd[k] - log.q[k]));
+  std::cout << "[ measured ] largest tracking error after 1 s: " << worst * 180 / M_PI << " deg\n";
+  EXPECT_LT(worst * 180 / M_PI, 1.0);
+}
+
+TEST(DdsTrajectoryProcess, ACentralMcFollowsThemForItsRobot) {
+  const TrajectoryRun r = run_with_trajectories(true, kA, kB, kC, kD);
+  expect_counted(r);
+  // the RC's log keeps the scenario's reference (the MC's is the law's): the
+  // arm itself passes c and then d, 0.8 s apart to its tracking lag
+  const node::RunLog& log = r.log;
+  ASSERT_GT(log.rows(), 7000u);
+  const double tol = 0.5 * M_PI / 180;
+  const double t_c = first_time_at(log, log.q, kC, tol), t_d = first_time_at(log, log.q, kD, tol);
+  std::cout << "[ measured ] the arm within 0.5 deg of c at t = " << t_c << " s, of d at t = " << t_d
+            << " s\n";
+  ASSERT_GT(t_c, 1.5);
+  ASSERT_GT(t_d, t_c);
+  EXPECT_NEAR(t_d - t_c, 0.8, 0.1);
+  EXPECT_LT(first_time_at(log, log.q, kB, tol), 0);
+  double last = 0;
+  for (std::size_t i = 0; i < 3; ++i)
+    last = std::max(last, std::abs(log.q[(log.rows() - 1) * 3 + i] - kD[static_cast<int>(i)]));
+  EXPECT_LT(last, tol);
 }
 
 TEST(DdsFleet, BadDdsFlagsAreRefusedBeforeAnythingRuns) {

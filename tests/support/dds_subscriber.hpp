@@ -1,9 +1,10 @@
 #pragma once
 // A DDS subscriber, the way a ROS 2 tool subscribes: a participant of its
 // own in the bridge's domain, readers of the ROS 2 types by topic name
-// (reliable, keep last), the samples copied out into plain structs; and the
+// (reliable, keep last), the samples copied out into plain structs; the
 // publications the domain's discovery announced (what `ros2 topic list -t`
-// shows). Tests keep DDS on the loopback interface, in a domain and a
+// shows); and a publisher of JointTrajectory, as a ROS 2 planner publishes
+// it, that can also send bytes of its own making. Tests keep DDS on the loopback interface, in a domain and a
 // namespace of their own, so that runs in parallel never see each other.
 
 #include <dds/dds.h>
@@ -130,6 +131,47 @@ class DdsSubscriber {
       }
     }
     return out;
+  }
+
+  /// A reader of trajectory_msgs/JointTrajectory on a DDS topic.
+  dds_entity_t joint_trajectories(const std::string& topic) {
+    return reader(&trajectory_msgs_msg_dds__JointTrajectory__desc, topic);
+  }
+  /// A writer of trajectory_msgs/JointTrajectory (reliable, keep last 1,
+  /// ROS 2's default publisher QoS).
+  dds_entity_t trajectory_writer(const std::string& topic) {
+    const dds_entity_t t = dds_create_topic(
+        participant_, &trajectory_msgs_msg_dds__JointTrajectory__desc, topic.c_str(), nullptr, nullptr);
+    if (t < 0) throw Error(cat("test publisher: topic ", topic, ": ", dds_strretcode(t)));
+    dds_qos_t* qos = dds_create_qos();
+    dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+    const dds_entity_t w = dds_create_writer(participant_, t, qos, nullptr);
+    dds_delete_qos(qos);
+    if (w < 0) throw Error(cat("test publisher: writer of ", topic, ": ", dds_strretcode(w)));
+    return w;
+  }
+  /// Whether `writer` has found `readers` readers (discovery is not instant).
+  static bool matched(dds_entity_t writer, std::uint32_t readers) {
+    dds_publication_matched_status_t st{};
+    return dds_get_publication_matched_status(writer, &st) == DDS_RETCODE_OK &&
+           st.current_count >= readers;
+  }
+  /// Writes serialized bytes (encapsulation header first) as one sample of
+  /// the type of `reader`'s last taken sample: what a ROS 2 node's bytes are.
+  /// `reader` must have a sample to take (its type is what is written).
+  static bool write_serialized(dds_entity_t writer, dds_entity_t reader,
+                               const std::vector<std::uint8_t>& bytes) {
+    ddsi_serdata* sd[1] = {};
+    dds_sample_info_t info[1];
+    if (dds_takecdr(reader, sd, 1, info, DDS_ANY_STATE) != 1) return false;
+    const ddsi_sertype* type = sd[0]->type;
+    ddsrt_iovec_t iov;
+    iov.iov_base = const_cast<std::uint8_t*>(bytes.data());
+    iov.iov_len = static_cast<ddsrt_iov_len_t>(bytes.size());
+    ddsi_serdata* out = ddsi_serdata_from_ser_iov(type, SDK_DATA, 1, &iov, bytes.size());
+    ddsi_serdata_unref(sd[0]);
+    return out && dds_writecdr(writer, out) == DDS_RETCODE_OK;  // (it takes `out`)
   }
 
   /// Every publication discovery has announced so far in the domain.
