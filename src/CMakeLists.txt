@@ -152,6 +152,7 @@ splitloop_module(results
 splitloop_module(study
   SOURCES study/runner.cpp study/sweep.cpp study/table2.cpp study/table2_results.cpp
           study/table2_report.cpp study/tuning_io.cpp study/identification_io.cpp study/init.cpp
+          study/identification_path.cpp
   DEPS splitloop::results splitloop::identification splitloop::tuning Threads::Threads
   PACKAGE Threads)
 

@@ -3,7 +3,6 @@
 // condition number of the base regressor within the robot's limits) and
 // the scenario that runs it (docs/identification.md).
 
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -13,40 +12,25 @@
 #include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/study/identification_io.hpp"
+#include "splitloop/study/identification_path.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/identification/excitation.hpp"
 
 namespace splitloop::app {
-namespace {
-
-
-}  // namespace
 
 int run_excite(const ExciteArgs& a) {
-  if (!(a.duration_s > 0.0) || !std::isfinite(a.duration_s))
-    throw Error(expected_found("--duration-s", "> 0 [s]", cat(a.duration_s)));
-  scenario::prepare_output_folder(a.out);  // before the search, not after it
-  const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::string> warnings;
-  const dynamics::Model model = dynamics::load_urdf(a.urdf, &warnings);
+  const study::ExciteOutcome out =
+      study::excite({a.urdf, a.out, a.base, a.duration_s, a.options}, &warnings);
   report_warnings(warnings);
-  identification::ExcitationOptions o = a.options;
-  // whole periods: the run repeats the period, so its log averages over them
-  const double periods = std::max(1.0, std::round(a.duration_s / o.period_s));
-  o.period_s = a.duration_s / periods;
-  const identification::Excitation e = identification::design_excitation(model, o);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  scenario::prepare_output_folder(a.out);
-  const std::string file = (std::filesystem::path(a.out) / "excitation.yaml").string();
-  results::write_file(
-      file, study::excitation_scenario(e.reference, a.urdf, a.base, a.duration_s, file));
-  const scenario::Scenario check = scenario::load_scenario(file);  // it must run as written
-
+  const dynamics::Model& model = out.model;
+  const identification::Excitation& e = out.excitation;
+  const identification::ExcitationOptions& o = out.options;
+  const double periods = out.periods, seconds = out.seconds;
+  const std::string& file = out.scenario_file;
+  const scenario::Scenario check = scenario::load_scenario(file);
   std::cout << "excitation for '" << model.name() << "': " << o.harmonics << " harmonics of "
             << 1.0 / o.period_s << " Hz (period " << o.period_s << " s, " << periods << " in "
             << a.duration_s << " s), at rest at the start and at each period's end\n"

@@ -22,51 +22,6 @@ std::string fixed(double x, int digits) {
   return s.str();
 }
 
-/// The error box the user stated: none (the scenario's profile), one
-/// percentage for every parameter, or an identification's per joint.
-std::vector<double> error_box(const TuneArgs& a, int n) {
-  if (!a.errors_from.empty())
-    return study::model_error_from_identification(a.errors_from, n, a.sigmas);
-  if (a.model_error_pct > 0) return std::vector<double>(static_cast<std::size_t>(n), a.model_error_pct);
-  return {};
-}
-
-std::string box_text(const TuneArgs& a, const std::vector<double>& box) {
-  if (box.empty()) return "the uncertainty profile and corners of its box";
-  if (a.errors_from.empty())
-    return cat("the model with every parameter off by up to ", a.model_error_pct, " %");
-  std::string s = cat("the model off by up to ", a.sigmas, " sigma of ", a.errors_from, " per joint (");
-  for (std::size_t i = 0; i < box.size(); ++i) s += cat(i ? ", " : "", fixed(box[i], 2), " %");
-  return s + ")";
-}
-
-/// A box too large for the arm: say so, for which link, and what would pass.
-[[noreturn]] void explain_coupling(const TuneArgs& a, const study::TuningInput& in,
-                                   const std::vector<double>& box, const tuning::CouplingError& e) {
-  const dynamics::Model& m = *in.scenario.model;
-  std::ostringstream os;
-  os << "tune: " << (box.empty() ? std::string("the scenario's uncertainty profile") : box_text(a, box))
-     << " is too large an error box for this arm at margin "
-     << a.options.margin << ": joint " << e.joint + 1 << " ('" << m.joint(e.joint).name
-     << "') feels joint " << e.by + 1 << "'s error through G = B^-1 B^ (|G_" << e.joint + 1
-     << e.by + 1 << "| up to " << fixed(e.coupling, 3) << "; spectral radius " << fixed(e.radius, 2)
-     << " of margin k C, which must be below 1): its link is light beside the others, so a "
-        "parameter error of that size elsewhere is a large acceleration error there";
-  if (!box.empty()) {
-    const double scale = study::largest_passing_scale(in, box, a.options);
-    if (scale > 0)
-      os << ". About " << fixed(100 * scale, 0) << " % of this box passes"
-         << (a.errors_from.empty() ? cat(" (--model-error-pct ", fixed(a.model_error_pct * scale, 2), ")")
-                                   : cat(" (--sigmas ", fixed(a.sigmas * scale, 2), ")"));
-    else
-      os << ". Not even 1 % of this box passes";
-  }
-  os << "; an identified model's own error box (identify --json, then tune --model-error-from) is "
-        "usually far smaller than a flat percentage; or lower --margin (docs/controller.md, "
-        "\"Choosing W_max\")";
-  throw Error(os.str());
-}
-
 void print_table(const study::TuneOutcome& t, const study::TuningInput& in) {
   const tuning::TuningResult& r = t.result;
   const int n = in.scenario.model->nv();
@@ -135,23 +90,16 @@ void write_tuned(const TuneArgs& a, const study::TuningInput& in,
 }  // namespace
 
 int run_tune(TuneArgs a) {
-  if (a.model_error_pct > 0 && !a.errors_from.empty())
-    throw Error(expected_found("tune", "one error box: --model-error-pct or --model-error-from",
-                               "both"));
   std::vector<scenario::Override> overrides;
   for (const auto& s : a.set) overrides.push_back(scenario::parse_override(s));
   const study::TuningInput in = study::load_for_tuning(a.scenario, overrides);
   report_warnings(in.scenario.warnings);
-  if (!a.out.empty()) scenario::prepare_output_file(a.out);  // before the work, not after
   const scenario::Scenario& sc = in.scenario;
+  const study::ErrorBox box = study::error_box(a.model_error_pct, a.errors_from, a.sigmas,
+                                                 sc.model->nv());
+  if (!a.out.empty()) scenario::prepare_output_file(a.out);  // before the work, not after
   a.options.step_s = a.step_ms * 1e-3;
-  const std::vector<double> box = error_box(a, sc.model->nv());
-  study::TuneOutcome t;
-  try {
-    t = study::tune_scenario(in, box, a.options);
-  } catch (const tuning::CouplingError& e) {
-    explain_coupling(a, in, box, e);
-  }
+  const study::TuneOutcome t = study::tune_with_box(in, box, a.options);
   const tuning::TuningResult& r = t.result;
   std::cout << "tune '" << sc.name << "': " << control::to_string(sc.reference.type)
             << " reference over " << sc.duration_s << " s (" << r.grid_points << " points, "
@@ -162,7 +110,7 @@ int run_tune(TuneArgs a) {
   if (sc.placement == node::Placement::kCentral)
     std::cout << " (its delay is inside the loop, which no bound on s'' covers: W_max as for a "
                  "fresh model)";
-  std::cout << "\n" << r.samples << " true robots: " << box_text(a, box) << "; alpha* "
+  std::cout << "\n" << r.samples << " true robots: " << box.text() << "; alpha* "
             << t.problem.alpha_star << ", beta " << t.problem.beta << " 1/s, "
             << control::to_string(t.problem.form) << " form, margin " << a.options.margin << "; "
             << fixed(t.seconds, 2) << " s\n\n";

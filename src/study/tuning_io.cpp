@@ -224,4 +224,109 @@ std::string tuned_scenario(const scenario::Scenario& sc, const std::string& path
   return text + emitter.c_str() + "\n";
 }
 
+namespace {
+
+std::string fixed(double x, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, x);
+  return buf;
+}
+
+}  // namespace
+
+std::string ErrorBox::text() const {
+  if (pct.empty()) return "the uncertainty profile and corners of its box";
+  if (from.empty()) return cat("the model with every parameter off by up to ", flat_pct, " %");
+  std::string s = cat("the model off by up to ", sigmas, " sigma of ", from, " per joint (");
+  for (std::size_t i = 0; i < pct.size(); ++i) s += cat(i ? ", " : "", fixed(pct[i], 2), " %");
+  return s + ")";
+}
+
+ErrorBox error_box(double model_error_pct, const std::string& from, double sigmas, int joints) {
+  if (model_error_pct > 0 && !from.empty())
+    throw Error(expected_found("tune", "one error box: --model-error-pct or --model-error-from",
+                               "both"));
+  ErrorBox b;
+  b.flat_pct = model_error_pct;
+  b.from = from;
+  b.sigmas = sigmas;
+  if (!from.empty()) b.pct = model_error_from_identification(from, joints, sigmas);
+  else if (model_error_pct > 0) b.pct.assign(static_cast<std::size_t>(joints), model_error_pct);
+  return b;
+}
+
+TuneOutcome tune_with_box(const TuningInput& in, const ErrorBox& box,
+                          const tuning::TuningOptions& options) {
+  try {
+    return tune_scenario(in, box.pct, options);
+  } catch (const tuning::CouplingError& e) {
+    // a box too large for the arm: say so, for which link, and what would pass
+    const dynamics::Model& m = *in.scenario.model;
+    std::string msg = cat(
+        "tune: ", box.pct.empty() ? std::string("the scenario's uncertainty profile") : box.text(),
+        " is too large an error box for this arm at margin ", options.margin, ": joint ",
+        e.joint + 1, " ('", m.joint(e.joint).name, "') feels joint ", e.by + 1,
+        "'s error through G = B^-1 B^ (|G_", e.joint + 1, e.by + 1, "| up to ",
+        fixed(e.coupling, 3), "; spectral radius ", fixed(e.radius, 2),
+        " of margin k C, which must be below 1): its link is light beside the others, so a "
+        "parameter error of that size elsewhere is a large acceleration error there");
+    if (!box.pct.empty()) {
+      const double scale = largest_passing_scale(in, box.pct, options);
+      if (scale > 0)
+        msg += cat(". About ", fixed(100 * scale, 0), " % of this box passes",
+                   box.from.empty() ? cat(" (--model-error-pct ", fixed(box.flat_pct * scale, 2), ")")
+                                    : cat(" (--sigmas ", fixed(box.sigmas * scale, 2), ")"));
+      else
+        msg += ". Not even 1 % of this box passes";
+    }
+    msg +=
+        "; an identified model's own error box (identify --json, then tune --model-error-from) is "
+        "usually far smaller than a flat percentage; or lower --margin (docs/controller.md, "
+        "\"Choosing W_max\")";
+    throw Error(msg);
+  }
+}
+
+nlohmann::json tune_json(const TuningInput& in, const ErrorBox& box, const TuneOutcome& t) {
+  const auto list = [](const Vec& v) {
+    nlohmann::json j = nlohmann::json::array();
+    for (int i = 0; i < v.size(); ++i) j.push_back(v[i]);
+    return j;
+  };
+  const tuning::TuningResult& r = t.result;
+  const scenario::Scenario& sc = in.scenario;
+  nlohmann::json coupling = nlohmann::json::array();
+  for (int i = 0; i < r.coupling.rows(); ++i) coupling.push_back(list(r.coupling.row(i).transpose()));
+  nlohmann::json j = {{"scenario", sc.name},
+                      {"reference", control::to_string(sc.reference.type)},
+                      {"placement", node::to_string(sc.placement)},
+                      {"model_term_age_s", t.problem.model_term_age_s},
+                      {"alpha_star", t.problem.alpha_star},
+                      {"beta", t.problem.beta},
+                      {"form", control::to_string(t.problem.form)},
+                      {"error_box", box.text()},
+                      {"error_box_pct", box.pct},
+                      {"samples", r.samples},
+                      {"grid_points", r.grid_points},
+                      {"excluded_points", r.excluded_points},
+                      {"w_max", list(t.w_max)},
+                      {"margin", list(t.margin)},
+                      {"w_required", list(r.w_required)},
+                      {"f", list(r.f)},
+                      {"f_fresh", list(r.f_model)},
+                      {"g_min", list(r.g_min)},
+                      {"g_max", list(r.g_max)},
+                      {"eta_jump", list(r.eta_jump)},
+                      {"age_jump", list(r.age_jump)},
+                      {"coupling", coupling},
+                      {"seconds", t.seconds}};
+  if (in.given_w_max.size() != 0) {
+    j["given_w_max"] = list(in.given_w_max);
+    j["given_margin"] = list(t.given_margin);
+  }
+  if (t.own_error.empty()) j["plant_margin"] = list(t.own_margin);
+  else j["plant_not_certified"] = t.own_error;
+  return j;
+}
+
 }  // namespace splitloop::study

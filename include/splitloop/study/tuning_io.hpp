@@ -3,6 +3,7 @@
 // W_max"): the tuning problem a scenario poses, and the scenario written
 // back with the gains.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,33 @@ TuneOutcome tune_scenario(const TuningInput& in, const std::vector<double>& erro
 /// found by bisection with 16 sampled robots; 0 if not even 1 % of it does.
 double largest_passing_scale(const TuningInput& in, const std::vector<double>& error_box,
                              const tuning::TuningOptions& options);
+
+/// The error box a designer states for the model: none (the scenario's
+/// uncertainty profile), one percentage for every parameter, or an
+/// identification's certainty per joint (`sigmas` times its relative
+/// standard deviations in `identify --json`'s file).
+struct ErrorBox {
+  double flat_pct = 0;   // > 0: every parameter off by up to this much [%]
+  std::string from;      // the identification's JSON ("": none)
+  double sigmas = 3;
+  std::vector<double> pct;  // per joint [%] (empty: the scenario's profile)
+  /// "the model with every parameter off by up to 5 %", ...
+  std::string text() const;
+};
+/// Throws splitloop::Error when both a percentage and a file are given, or
+/// the file lacks what is needed.
+ErrorBox error_box(double model_error_pct, const std::string& from, double sigmas, int joints);
+/// tune_scenario for the box; a box too large for the arm (CouplingError)
+/// becomes a splitloop::Error saying which link, why, and how much of the
+/// box would pass (the option to give: --model-error-pct or --sigmas).
+TuneOutcome tune_with_box(const TuningInput& in, const ErrorBox& box,
+                          const tuning::TuningOptions& options);
+
+/// What tune found, as data: W_max and the margin per joint, F, G's range,
+/// the required W_max, the jumps, the coupling, the scenario's own W_max and
+/// its margin, the run's plant's margin (or why it is not certified), the
+/// problem (placement, the model term's age, alpha*, beta, form) and the box.
+nlohmann::json tune_json(const TuningInput& in, const ErrorBox& box, const TuneOutcome& t);
 
 /// W_max rounded up to `digits` significant digits, each exactly as the text
 /// it is written as (814.3, not 814.3000000000001): the margins stay as chosen.
