@@ -97,6 +97,88 @@ def table2(scenario=None, set=None, seeds=5, first_seed=1, studies=True, threads
                                           bool(studies), int(threads)))
 
 
+def _path(p):
+    return "" if p is None else _os.fspath(p)
+
+
+def _arrays(d, keys):
+    import numpy as np
+    for k in keys:
+        if k in d and d[k] is not None:
+            d[k] = np.asarray(d[k], dtype=float)
+    return d
+
+
+def excite(urdf, out=None, base=None, duration_s=30.0, **options):
+    """Designs an excitation for identification as `splitloop excite` does: a
+    finite Fourier series per joint, optimised for the base regressor's
+    condition number within the URDF's limits, at rest at its ends. With
+    `out`, writes OUT/excitation.yaml (the scenario that runs it; `base`: a
+    scenario whose plant, sensors and network it runs on). Options, as the
+    CLI's: period_s, harmonics, position_margin, velocity_fraction,
+    acceleration_limit, torque_fraction, samples, random_starts,
+    evaluations, offset, seed. Returns a dict: condition, start_condition,
+    harmonics, period_s, periods, evaluations, seconds, joints (per joint),
+    `scenario` (the YAML text) and per-joint arrays position_min,
+    position_max, velocity_peak, acceleration_peak, torque_peak [SI]."""
+    text, scenario = _splitloop._excite(_os.fspath(urdf), _path(out), _path(base),
+                                        float(duration_s), options)
+    r = _json.loads(text)
+    r["scenario"] = scenario
+    for k in ("position_min", "position_max", "velocity_peak", "acceleration_peak", "torque_peak"):
+        r[k] = [j[k] for j in r["joints"]]
+    return _arrays(r, ("position_min", "position_max", "velocity_peak", "acceleration_peak",
+                       "torque_peak"))
+
+
+def identify(log, robot, out=None, json=None, residuals=None, validate=None, truth=None,
+             **options):
+    """Identifies the robot's base parameters from a logged run as `splitloop
+    identify` does (`robot`: the prior URDF; `out`, `json`, `residuals`: the
+    files the CLI writes, optional here; `validate`: a second log; `truth`: a
+    simulated run's scenario). Options, as the CLI's: positions ("auto", "qm",
+    "q"), torque ("u", "tau"), cutoff_hz, filter_order, rate_hz, trim_s,
+    reversal_window_s, min_speed_fraction, offset, seed. Returns `identify
+    --json`'s content as a dict, with `urdf` (the identified model's text),
+    arrays `estimate`, `std_dev`, `relative_std_pct` (per base parameter),
+    `joint_relative_std_pct` (per joint: what tune's model_error_from reads),
+    and `signals`: the samples used (t, and q, v, a, tau, predicted as rows x
+    joints arrays, views, not copies; `samples` is their count; `used`
+    (bool) says which entered the estimate, `predicted` is NaN where not)."""
+    text, urdf, signals = _splitloop._identify(_os.fspath(log), _os.fspath(robot), _path(out),
+                                               _path(json), _path(residuals), _path(validate),
+                                               _path(truth), options)
+    r = _json.loads(text)
+    r["urdf"] = urdf
+    r["signals"] = signals
+    for k in ("estimate", "std_dev", "relative_std_pct"):
+        r[k] = [p[k] for p in r["base_parameters"]]
+    r["joint_relative_std_pct"] = [j["relative_std_pct"] for j in r["joints"]]
+    return _arrays(r, ("estimate", "std_dev", "relative_std_pct", "joint_relative_std_pct",
+                       "sigma_nm"))
+
+
+def tune(scenario, set=None, margin=2.0, step_ms=1.0, samples=64, seed=1, model_error_pct=0.0,
+         model_error_from=None, sigmas=3.0, out=None):
+    """Chooses the SOSM's W_max for a scenario file as `splitloop tune` does
+    (docs/controller.md, "Choosing W_max"): for the scenario's uncertainty
+    profile, or the model off by `model_error_pct` % in every parameter, or
+    by `sigmas` times an identification's certainty per joint
+    (`model_error_from`: identify's JSON file). With `out`, writes the
+    scenario with those gains. Returns a dict: w_max, margin, w_required, f,
+    f_fresh, g_min, g_max, eta_jump, age_jump (arrays per joint), coupling
+    (joints x joints), given_w_max and given_margin (the scenario's own),
+    plant_margin (or plant_not_certified), the problem and the box. A box too
+    large for the arm raises RuntimeError saying which link and what passes."""
+    overrides = {str(k): _yaml_value(v) for k, v in (set or {}).items()}
+    r = _json.loads(_splitloop._tune(_os.fspath(scenario), overrides, float(margin), float(step_ms),
+                                     int(samples), int(seed), float(model_error_pct),
+                                     _path(model_error_from), float(sigmas), _path(out)))
+    return _arrays(r, ("w_max", "margin", "w_required", "f", "f_fresh", "g_min", "g_max",
+                       "eta_jump", "age_jump", "coupling", "given_w_max", "given_margin",
+                       "plant_margin", "error_box_pct"))
+
+
 def _data_file(relative):
     """A file of the package's data: PREFIX/share/splitloop's (this package installed in
     PREFIX/lib/python3/dist-packages), or $SPLITLOOP_DATA_DIR's."""
@@ -110,5 +192,6 @@ def _data_file(relative):
                        f"$SPLITLOOP_DATA_DIR, found neither (or pass the scenario's path)")
 
 
-__all__ = ["Commander", "Data", "Model", "RunResult", "Trajectory", "bias", "crba",
-           "forward_dynamics", "friction", "gravity", "load_urdf", "plan", "rnea", "run", "sweep", "table2"]
+__all__ = ["Commander", "Data", "Model", "RunResult", "Trajectory", "bias", "crba", "excite",
+           "forward_dynamics", "friction", "gravity", "identify", "load_urdf", "plan", "rnea", "run",
+           "sweep", "table2", "tune"]

@@ -246,3 +246,85 @@ def test_table2_equals_the_programs_value_for_value(tmp_path):
             assert r[key] == ref[key], key
     with pytest.raises(ValueError):
         splitloop.table2(table, seeds=0)
+
+
+# ---------------------------------------------------------------- identification and tuning
+
+
+def cli(*args):
+    return subprocess.run([BIN, *map(str, args)], check=True, capture_output=True, text=True).stdout
+
+
+def without(d, *keys):
+    return {k: v for k, v in d.items() if k not in keys}
+
+
+def test_excite_identify_tune_equal_the_programs(tmp_path):
+    urdf = robot("smart3s2_planar.urdf")
+    opts = dict(period_s=5.0, harmonics=3, evaluations=300, seed=4)
+    flags = ["--period-s", 5, "--harmonics", 3, "--evaluations", 300, "--seed", 4]
+    # excite: the same scenario, written by both
+    e = splitloop.excite(urdf, out=tmp_path / "py", duration_s=10, **opts)
+    cli("excite", urdf, "--out", tmp_path / "cli", "--duration-s", 10, *flags)
+    written = (tmp_path / "py" / "excitation.yaml").read_text()
+    assert written == (tmp_path / "cli" / "excitation.yaml").read_text()
+    assert e["scenario"] == written
+    assert e["harmonics"] == 3 and e["periods"] == 2 and e["condition"] > 1
+    assert e["position_min"].shape == (3,)
+    lim = splitloop.load_urdf(urdf).limits
+    assert np.all(e["position_min"] >= lim["lower"]) and np.all(e["position_max"] <= lim["upper"])
+    # run it (the CLI), then identify from its log: the same JSON and URDF
+    cli("run", tmp_path / "cli" / "excitation.yaml", "--out", tmp_path / "run")
+    log = tmp_path / "run" / "log.csv"
+    r = splitloop.identify(log, urdf, out=tmp_path / "py.urdf", json=tmp_path / "py.json",
+                           cutoff_hz=8.0)
+    cli("identify", log, "--robot", urdf, "--out", tmp_path / "cli.urdf", "--json",
+        tmp_path / "cli.json", "--cutoff-hz", 8)
+    theirs = json.loads((tmp_path / "cli.json").read_text())
+    ours = json.loads((tmp_path / "py.json").read_text())
+    assert without(ours, "seconds") == without(theirs, "seconds")
+    assert without(r, "seconds", "urdf", "signals", "warnings", "estimate", "std_dev",
+                   "relative_std_pct", "joint_relative_std_pct", "sigma_nm") == \
+        without(theirs, "seconds", "sigma_nm")
+    assert np.array_equal(r["sigma_nm"], theirs["sigma_nm"])
+    assert r["urdf"] == (tmp_path / "cli.urdf").read_text() == (tmp_path / "py.urdf").read_text()
+    assert r["estimate"].tolist() == [p["estimate"] for p in theirs["base_parameters"]]
+    s = r["signals"]
+    assert len(s["t"]) == theirs["samples"]
+    assert s["q"].shape == (len(s["t"]), 3) and s["predicted"].shape == s["tau"].shape
+    assert not s["tau"].flags.owndata  # a view into the C++ result
+    assert s["used"].dtype == bool and s["used"].shape == s["q"].shape
+    assert np.all(np.isnan(s["predicted"][~s["used"]]))
+    err = np.where(s["used"], s["predicted"] - s["tau"], 0.0)
+    rms = np.sqrt(np.sum(err ** 2, axis=0) / np.sum(s["used"], axis=0))
+    assert np.allclose(rms, theirs["self_validation"]["rms_error_nm"], rtol=1e-6)
+    # tune with the identification's certainty: the same gains as the program's
+    scenario = os.path.join(SOURCE, "config", "experiments", "table2.yaml")
+    t = splitloop.tune(scenario, model_error_from=tmp_path / "cli.json", out=tmp_path / "py.yaml")
+    out = cli("tune", scenario, "--model-error-from", tmp_path / "cli.json", "--out",
+              tmp_path / "cli.yaml")
+    body = lambda p: [l for l in p.read_text().splitlines() if not l.startswith("#")]
+    assert body(tmp_path / "py.yaml") == body(tmp_path / "cli.yaml")
+    row = {line.split()[0]: line.split() for line in out.splitlines() if line[:1].isdigit()}
+    for i, w in enumerate(t["w_max"]):
+        assert f"{w:.0f}" == row[str(i + 1)][6]  # the table's W_max column
+    assert t["w_max"].shape == (3,) and np.all(t["margin"] >= 2.0 - 1e-9)
+    assert t["coupling"].shape == (3, 3) and t["placement"] == "split"
+    assert t["given_w_max"].tolist() == [230, 1330, 10220]
+
+
+def test_identification_and_tuning_refuse_what_the_programs_refuse(tmp_path):
+    urdf = robot("smart3s2_planar.urdf")
+    scenario = os.path.join(SOURCE, "config", "experiments", "table2.yaml")
+    with pytest.raises(TypeError, match="unknown option 'harmonix'"):
+        splitloop.excite(urdf, harmonix=3)
+    with pytest.raises(RuntimeError, match="duration"):
+        splitloop.excite(urdf, duration_s=-1)
+    with pytest.raises(RuntimeError, match="cannot read"):
+        splitloop.identify(tmp_path / "none.csv", urdf)
+    with pytest.raises(TypeError, match="unknown option 'cutoff'"):
+        splitloop.identify(tmp_path / "none.csv", urdf, cutoff=3)
+    with pytest.raises(RuntimeError, match="one error box"):
+        splitloop.tune(scenario, model_error_pct=5, model_error_from=tmp_path / "x.json")
+    with pytest.raises(RuntimeError, match="error box is too large|too large an error box"):
+        splitloop.tune(scenario, model_error_pct=80)
