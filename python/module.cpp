@@ -230,8 +230,8 @@ PYBIND11_MODULE(_splitloop, mod) {
 
   mod.def(
       "_sweep",
-      [](const std::string& path, const std::vector<std::string>& sets, int seeds,
-         std::uint64_t first_seed, int threads) {
+      [](const std::string& path, const std::string& json_text, const std::vector<std::string>& sets,
+         int seeds, std::uint64_t first_seed, int threads) {
         if (seeds < 1) throw py::value_error(sl::cat("seeds: expected >= 1, found ", seeds));
         if (threads < 0) throw py::value_error(sl::cat("threads: expected >= 0, found ", threads));
         sl::study::SweepOptions opt;
@@ -242,14 +242,17 @@ PYBIND11_MODULE(_splitloop, mod) {
         std::string text;
         {
           py::gil_scoped_release unlocked;
-          nlohmann::json j = sl::study::sweep_json(sl::study::run_sweep(path, axes, opt));
-          j["scenario"] = path;
+          nlohmann::json j = sl::study::sweep_json(
+              path.empty() ? sl::study::run_sweep(YAML::Load(json_text), "", axes, opt)
+                           : sl::study::run_sweep(path, axes, opt));
+          if (!path.empty()) j["scenario"] = path;
           j["seeds"] = seeds;
           text = j.dump();
         }
         return text;
       },
-      py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"), py::arg("threads"));
+      py::arg("path"), py::arg("json_text"), py::arg("sets"), py::arg("seeds"),
+      py::arg("first_seed"), py::arg("threads"));
 
   mod.def(
       "_table2",

@@ -68,7 +68,8 @@ def run(scenario, set=None, seed=None, log=True):
 
 
 def sweep(scenario, set, seeds=5, first_seed=1, threads=0):
-    """Sweeps a scenario file as `splitloop sweep` does and returns sweep.json's
+    """Sweeps a scenario (a file's path, or the scenario as a dict, its
+    relative paths read from the current folder) as `splitloop sweep` does and returns sweep.json's
     content as a dict (the same values, but the wall-clock time). `set` maps a
     key to its values: a list ([0, 10, 20], ["central", "split"]), a range
     text ("0:10:200": from, step, to) or a list text ("central,split"); a key
@@ -79,8 +80,13 @@ def sweep(scenario, set, seeds=5, first_seed=1, threads=0):
             return ",".join(_yaml_value(x) for x in v)
         return _yaml_value(v)
     sets = [f"{k}={values(v)}" for k, v in set.items()]
-    return _json.loads(_splitloop._sweep(_os.fspath(scenario), sets, int(seeds), int(first_seed),
-                                         int(threads)))
+    if isinstance(scenario, dict):
+        text = _splitloop._sweep("", _json.dumps(scenario), sets, int(seeds), int(first_seed),
+                                 int(threads))
+    else:
+        text = _splitloop._sweep(_os.fspath(scenario), "", sets, int(seeds), int(first_seed),
+                                 int(threads))
+    return _json.loads(text)
 
 
 def table2(scenario=None, set=None, seeds=5, first_seed=1, studies=True, threads=0):

@@ -122,7 +122,13 @@ SweepAxis parse_axis(const std::string& text) {
 std::vector<scenario::Scenario> sweep_scenarios(const std::string& file, const std::vector<SweepAxis>& axes,
                                       const SweepOptions& options) {
   if (options.seeds < 1) throw Error(expected_found("--seeds", ">= 1", cat(options.seeds)));
-  const YAML::Node base = scenario::load_yaml(file);
+  return sweep_scenarios(scenario::load_yaml(file), file, axes, options);
+}
+
+std::vector<scenario::Scenario> sweep_scenarios(const YAML::Node& base, const std::string& file,
+                                                const std::vector<SweepAxis>& axes,
+                                                const SweepOptions& options) {
+  if (options.seeds < 1) throw Error(expected_found("--seeds", ">= 1", cat(options.seeds)));
   std::size_t points = 1;
   for (const auto& a : axes) points *= a.values.size();
   std::vector<scenario::Scenario> out;
@@ -180,8 +186,14 @@ std::vector<SweepAxis> sweep_axes(const std::vector<std::string>& sets, SweepOpt
 
 SweepResult run_sweep(const std::string& file, const std::vector<SweepAxis>& axes,
                       const SweepOptions& options) {
+  if (options.seeds < 1) throw Error(expected_found("--seeds", ">= 1", cat(options.seeds)));
+  return run_sweep(scenario::load_yaml(file), file, axes, options);
+}
+
+SweepResult run_sweep(const YAML::Node& base, const std::string& file,
+                      const std::vector<SweepAxis>& axes, const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<scenario::Scenario> scenarios = sweep_scenarios(file, axes, options);
+  const std::vector<scenario::Scenario> scenarios = sweep_scenarios(base, file, axes, options);
   std::vector<results::RunOutcome> outcomes = run_batch(scenarios, options.batch);
   SweepResult result;
   result.axes = axes;

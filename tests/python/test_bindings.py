@@ -218,6 +218,14 @@ def test_sweep_equals_the_programs_value_for_value(tmp_path):
         if key != "wall_s":
             assert r[key] == ref[key], key
     assert [p["values"] for p in r["points"]] == [["0"], ["30"]]
+    # a scenario as a dict sweeps as the same scenario written to a file (JSON is YAML)
+    cell = {"robot": {"urdf": robot("smart3s2_planar.urdf")}, "placement": "split",
+            "network": {"t_max_ms": 10}, "duration_s": 2, "settling_s": 1}
+    (tmp_path / "cell.yaml").write_text(json.dumps(cell))
+    from_file = splitloop.sweep(tmp_path / "cell.yaml", {"network.t_max_ms": [0, 20]}, seeds=2)
+    from_dict = splitloop.sweep(cell, {"network.t_max_ms": [0, 20]}, seeds=2)
+    assert without(from_file, "wall_s", "scenario") == without(from_dict, "wall_s", "scenario")
+    assert "scenario" not in from_dict
     with pytest.raises(RuntimeError, match="several values"):
         splitloop.sweep(SCENARIO, {"duration_s": 3})
     with pytest.raises(ValueError):

@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include <yaml-cpp/yaml.h>
 #include <vector>
 
 #include "splitloop/study/runner.hpp"
@@ -57,6 +59,14 @@ std::vector<scenario::Scenario> sweep_scenarios(const std::string& base, const s
 
 SweepResult run_sweep(const std::string& base, const std::vector<SweepAxis>& axes,
                       const SweepOptions& options);
+/// The same for a scenario given as YAML (a program's, e.g. Python's dict):
+/// `source` names it in errors, and its relative paths are read from the
+/// current folder when it is "".
+std::vector<scenario::Scenario> sweep_scenarios(const YAML::Node& base, const std::string& source,
+                                                const std::vector<SweepAxis>& axes,
+                                                const SweepOptions& options);
+SweepResult run_sweep(const YAML::Node& base, const std::string& source,
+                      const std::vector<SweepAxis>& axes, const SweepOptions& options);
 
 /// sweep.json: the axes, and per point its values, the mean RMS (whole run,
 /// settled, max |e|), the per-seed RMS, failures, stable seeds, safe
