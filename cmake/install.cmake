@@ -21,9 +21,7 @@ install(EXPORT splitloopTargets NAMESPACE splitloop:: DESTINATION ${SPLITLOOP_CM
 install(TARGETS splitloop RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/robots ${PROJECT_SOURCE_DIR}/config/experiments
         DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop/config)
-install(FILES ${PROJECT_SOURCE_DIR}/scripts/plot_table2.py ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py
-              ${PROJECT_SOURCE_DIR}/scripts/plot_profile.py
-        DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop/scripts)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/plots DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples DESTINATION ${CMAKE_INSTALL_DATADIR}/splitloop)
 
 # What each module needs, for the config's components and the .pc files:

@@ -135,6 +135,8 @@ splitloop_module(scenario
   DEPS splitloop::runtime splitloop::cosim yaml-cpp
   PACKAGE yaml-cpp
   PC_REQUIRES yaml-cpp)
+# data_path: the source tree's files, for a program run from the build tree
+target_compile_definitions(splitloop_scenario PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(SPLITLOOP_WITH_MUJOCO)
   target_link_libraries(splitloop_scenario PUBLIC splitloop::mujoco)
   set_property(GLOBAL APPEND PROPERTY SPLITLOOP_MODULE_scenario_MODULES mujoco)
@@ -143,7 +145,7 @@ endif()
 
 # what runs leave and what they measured: logs, summaries, metrics
 splitloop_module(results
-  SOURCES results/outputs.cpp results/metrics.cpp results/realtime_results.cpp
+  SOURCES results/outputs.cpp results/metrics.cpp results/realtime_results.cpp results/plots.cpp
   DEPS splitloop::scenario nlohmann_json::nlohmann_json
   PACKAGE "nlohmann_json 3"
   PC_REQUIRES nlohmann_json)

@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "splitloop/results/plots.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/motion/cases.hpp"
@@ -86,9 +87,7 @@ int plan_one(const PlanArgs& a) {
     std::string png = out;
     if (png.size() > 4 && png.compare(png.size() - 4, 4, ".csv") == 0) png.resize(png.size() - 4);
     png += ".png";
-    const std::string cmd = cat("/usr/bin/python3 '", data_path("scripts/plot_profile.py"), "' '", out,
-                                "' '", png, "'");
-    if (std::system(cmd.c_str()) == 0) std::printf("plot: %s\n", png.c_str());
+    if (results::run_plot("plot_profile.py", {out, png}).ok) std::printf("plot: %s\n", png.c_str());
     else std::fprintf(stderr, "splitloop plan: warning: no plot (needs /usr/bin/python3 with matplotlib)\n");
   }
   return 0;

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "splitloop/results/plots.hpp"
 #include "warnings.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
@@ -54,12 +55,11 @@ int run_sweep(const SweepArgs& a) {
   results::write_file(out + "/sweep.json", j.dump(1) + "\n");
   std::cout << "wrote " << out << "/sweep.json";
   if (!a.no_plot) {
-    const std::string cmd = "/usr/bin/python3 '" + data_path("scripts/plot_sweep.py") + "' '" +
-                            out + "/sweep.json' '" + out + "/sweep.png'";
-    if (std::system(cmd.c_str()) == 0)
+    const results::PlotOutcome p = results::run_plot("plot_sweep.py", {out + "/sweep.json", out + "/sweep.png"});
+    if (p.ok)
       std::cout << " and sweep.png";
     else
-      std::cout << " (the plot failed: " << cmd << ")";
+      std::cout << " (the plot failed: " << p.command << ": " << p.output << ")";
   }
   std::cout << "\n";
   return 0;

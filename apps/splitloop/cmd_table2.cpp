@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "warnings.hpp"
 #include "progress.hpp"
+#include "splitloop/results/plots.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
@@ -25,24 +26,14 @@ std::string trace_name(const study::Table2Case& c) {
   return s + ".csv";
 }
 
-/// Runs the plot script with the system python3 (Debian's matplotlib lives there).
+/// The figures, by plots/plot_table2.py; what the report says of them.
 std::string make_plots(const std::string& out, double& seconds) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::string script = data_path("scripts/plot_table2.py");
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + out + "' 2>&1";
-  std::string output;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  int status = -1;
-  if (p) {
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, p)) output += buf;
-    status = ::pclose(p);
-  }
-  seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (status != 0) return "Plots could not be made (`" + cmd + "`): " + output;
-  return "Plots made by `scripts/plot_table2.py` (system python3, matplotlib).";
+  const results::PlotOutcome p = results::run_plot("plot_table2.py", {out});
+  seconds = p.seconds;
+  if (!p.ok) return "Plots could not be made (`" + p.command + "`): " + p.output;
+  return "Plots made by `plots/plot_table2.py` (installed in share/splitloop/plots; system "
+         "python3, matplotlib).";
 }
-
 
 }  // namespace
 
@@ -55,7 +46,7 @@ int run_table2(const Table2Args& a) {
   for (const std::string& kv : a.set) opt.overrides.push_back(scenario::parse_override(kv));
   if (a.seeds < 1) throw Error(expected_found("--seeds", ">= 1", std::to_string(a.seeds)));
   // the file as given, once: its warnings, and its errors before the batch starts
-  report_warnings(scenario::load_scenario(data_path(a.scenario), opt.overrides).warnings);
+  report_warnings(scenario::load_scenario(scenario::data_path(a.scenario), opt.overrides).warnings);
   scenario::prepare_output_folder(a.out);  // before the runs, not after them
   ProgressBar bar("table2");
   std::size_t studies_total = 0;
@@ -63,7 +54,7 @@ int run_table2(const Table2Args& a) {
     bar.update(done, total);
     studies_total = total;
   };
-  const study::Table2Report report = study::run_table2(data_path(a.scenario), opt);
+  const study::Table2Report report = study::run_table2(scenario::data_path(a.scenario), opt);
   std::cout << study::console_table(report);
 
   results::make_dirs(a.out + "/traces");

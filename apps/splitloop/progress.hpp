@@ -1,6 +1,6 @@
 #pragma once
 // A progress bar on stderr (redrawn in place on a terminal, a line per 10 %
-// otherwise: CI logs), and where the program finds its own data files.
+// otherwise: CI logs).
 
 #include <unistd.h>
 
@@ -34,23 +34,5 @@ class ProgressBar {
   bool tty_;
   int last_decile_ = -1;
 };
-
-/// Finds one of splitloop's own files (a scenario, a robot, a plot script):
-/// as given; else in the installed tree (<prefix>/share/splitloop, beside
-/// the program's <prefix>/bin); else in the source tree it was built from.
-inline std::string data_path(const std::string& relative) {
-  if (::access(relative.c_str(), R_OK) == 0) return relative;
-  char exe[4096];
-  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
-  if (n > 0) {
-    std::string dir(exe, static_cast<std::size_t>(n));
-    dir = dir.substr(0, dir.rfind('/'));
-    const std::string installed = dir + "/../share/splitloop/" + relative;
-    if (::access(installed.c_str(), R_OK) == 0) return installed;
-  }
-  const std::string built = std::string(SPLITLOOP_SOURCE_DIR) + "/" + relative;
-  if (::access(built.c_str(), R_OK) == 0) return built;
-  return relative;
-}
 
 }  // namespace splitloop::app

@@ -80,4 +80,19 @@ void prepare_output_folder(const std::string& folder) {
   writable_folder(fs::path(resolve_path(folder, {})), cat("into '", folder, "'"));
 }
 
+std::string data_path(const std::string& relative) {
+  if (::access(relative.c_str(), R_OK) == 0) return relative;
+  char exe[4096];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    std::string dir(exe, static_cast<std::size_t>(n));
+    dir = dir.substr(0, dir.rfind('/'));
+    const std::string installed = dir + "/../share/splitloop/" + relative;
+    if (::access(installed.c_str(), R_OK) == 0) return installed;
+  }
+  const std::string built = std::string(SPLITLOOP_SOURCE_DIR) + "/" + relative;
+  if (::access(built.c_str(), R_OK) == 0) return built;
+  return relative;
+}
+
 }  // namespace splitloop::scenario

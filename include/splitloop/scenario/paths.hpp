@@ -26,4 +26,12 @@ void prepare_output_file(const std::string& file);
 /// The same for an output folder.
 void prepare_output_folder(const std::string& folder);
 
+/// One of splitloop's own data files ("config/experiments/table2.yaml",
+/// "plots/plot_table2.py"): `relative` itself when it can be read from the
+/// current folder; else the installed tree's (<prefix>/share/splitloop/,
+/// beside the running program's <prefix>/bin); else the source tree's the
+/// library was built from; else `relative` as given (its reader then says
+/// it cannot read it).
+std::string data_path(const std::string& relative);
+
 }  // namespace splitloop::scenario

@@ -102,8 +102,22 @@ CaseSet run_cases(const std::string& base_file, const Table2Options& options,
 nlohmann::json results_json(const Table2Report& report);
 /// Our table beside the paper's, for the terminal.
 std::string console_table(const Table2Report& report);
-/// report.md (figures are referenced by file name, made by the plot script).
+/// report.md: a list of sections, one function each (table2_report.cpp);
+/// figures are referenced by file name from the manifest below, made by the
+/// plot script (share/splitloop/plots/plot_table2.py).
 std::string report_markdown(const Table2Report& report, const std::string& plot_note);
+
+/// A figure of the report: the one manifest of names the report, results.json
+/// ("figures": id -> file) and the plot script read.
+struct ReportFigure {
+  std::string id;    // what the plot script knows it by
+  std::string file;  // in the output folder
+  std::string alt, caption;
+  enum class Section { kFigures, kStudies } section;  // studies: only when they ran
+};
+const std::vector<ReportFigure>& report_figures();
+/// Throws splitloop::Error for an id the manifest lacks.
+const ReportFigure& report_figure(const std::string& id);
 
 /// Along a split sweep (reference x value), per joint: the last swept value
 /// where mean RMS stays within 1.5 x central at 0 ms of the same reference,

@@ -2,7 +2,7 @@
 """Plot of `splitloop plan`: q, q', q'' and q''' of every joint against time,
 from the profile CSV the command wrote (columns t, q_i, v_i, a_i, j_i).
 
-    /usr/bin/python3 scripts/plot_profile.py plan.csv plan.png
+    /usr/bin/python3 plots/plot_profile.py plan.csv plan.png
 """
 import csv
 import sys

@@ -2,9 +2,10 @@
 """Figures of `splitloop table2`, from OUT/results.json and OUT/traces/*.csv.
 
 Run with the system python3 (Debian's matplotlib lives there):
-    /usr/bin/python3 scripts/plot_table2.py results/table2
-Writes fig7_step.png, fig8_sin.png, fig9_spline.png, fig10_error.png and,
-when the studies ran, sweep_t_max.png, sweep_loss.png, beta.png.
+    /usr/bin/python3 plots/plot_table2.py results/table2
+Writes each figure of results.json's "figures" (id -> file name: the
+report's manifest, study::report_figures): fig7, fig8, fig9, fig10 and, when
+the studies ran, sweep_t_max, sweep_loss, beta.
 """
 import csv
 import json
@@ -51,6 +52,7 @@ def tracking(ax_column, cols, n, title):
 def main(out):
     with open(os.path.join(out, "results.json")) as f:
         results = json.load(f)
+    files = results["figures"]
 
     # Figure 7: step, central with jitter (left) vs split (right)
     c12, n = trace(out, results, "step", "central", 12)
@@ -62,11 +64,11 @@ def main(out):
         axes[j][0].set_xlim(0, 3)
     fig.suptitle("Step reference (like the paper's Figure 7)")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig7_step.png"), dpi=110)
+    fig.savefig(os.path.join(out, files["fig7"]), dpi=110)
     plt.close(fig)
 
     # Figures 8, 9: sin and spline tracked by split
-    for ref, name, fig_no in (("sin", "fig8_sin.png", 8), ("spline", "fig9_spline.png", 9)):
+    for ref, name, fig_no in (("sin", files["fig8"], 8), ("spline", files["fig9"], 9)):
         cols, n = trace(out, results, ref, "split", 30)
         fig, axes = plt.subplots(n, 1, figsize=(9, 7), sharex=True)
         tracking(list(axes), cols, n, f"{ref} reference, split, jitter <= 30 ms (like Figure {fig_no})")
@@ -88,7 +90,7 @@ def main(out):
     axes[-1].set_xlabel("t [s]")
     fig.suptitle("Tracking error, sinusoidal reference (like Figure 10)")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "fig10_error.png"), dpi=110)
+    fig.savefig(os.path.join(out, files["fig10"]), dpi=110)
     plt.close(fig)
 
     studies = results.get("studies")
@@ -141,10 +143,10 @@ def main(out):
         plt.close(fig)
 
     ratio_panels(studies["t_max"], studies["t_max_unguarded"], 1.0, "T_max [ms]",
-                 "Split (and central) against central at 0 ms, vs T_max", "sweep_t_max.png",
+                 "Split (and central) against central at 0 ms, vs T_max", files["sweep_t_max"],
                  central=studies["t_max_central"])
     ratio_panels(studies["loss"], studies["loss_unguarded"], 100.0, "loss [%]",
-                 "Split at T_max 30 ms against central at 0 ms, vs loss", "sweep_loss.png")
+                 "Split at T_max 30 ms against central at 0 ms, vs loss", files["sweep_loss"])
 
     # beta
     fig, axes = plt.subplots(1, n, figsize=(13, 4))
@@ -164,7 +166,7 @@ def main(out):
     axes[0].legend(fontsize=8)
     fig.suptitle("Stability in beta of the two SOSM forms")
     fig.tight_layout()
-    fig.savefig(os.path.join(out, "beta.png"), dpi=110)
+    fig.savefig(os.path.join(out, files["beta"]), dpi=110)
     plt.close(fig)
 
 

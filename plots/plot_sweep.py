@@ -2,7 +2,7 @@
 """Plot of `splitloop sweep`: mean RMS per joint against the first swept key,
 one line per combination of the other keys.
 
-    /usr/bin/python3 scripts/plot_sweep.py results/sweep/sweep.json results/sweep/sweep.png
+    /usr/bin/python3 plots/plot_sweep.py results/sweep/sweep.json results/sweep/sweep.png
 """
 import json
 import sys
