@@ -75,16 +75,10 @@ void check_data(const sl::dynamics::Model& m, const sl::dynamics::Data& d) {
 
 }  // namespace
 
-PYBIND11_MODULE(_splitloop, mod) {
-  mod.doc() = "splitloop: robot dynamics and time-optimal motion (docs/python.md)";
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const sl::Error& e) {
-      PyErr_SetString(PyExc_RuntimeError, e.what());
-    }
-  });
+namespace {
 
+/// Model, Data and the algorithms (numpy in and out).
+void bind_dynamics(py::module_& mod) {
   namespace dyn = sl::dynamics;
   py::class_<dyn::Model, std::shared_ptr<dyn::Model>>(mod, "Model",
                                                       "A serial arm's dynamic model (from a URDF).")
@@ -190,7 +184,10 @@ PYBIND11_MODULE(_splitloop, mod) {
       },
       py::arg("model"), py::arg("data"), py::arg("q"), py::arg("v"), py::arg("u"),
       "Joint accelerations under torque u: B^-1 (u - n - friction) (writes data.qdd).");
+}
 
+/// run, sweep and table2 (their results as JSON text, dicts in __init__.py).
+void bind_runs(py::module_& mod) {
   // ------------------------------------------------------------ runs
   // a run's outcome stays alive as long as any of its log's arrays does
   using Outcome = std::shared_ptr<const sl::results::RunOutcome>;
@@ -275,7 +272,10 @@ PYBIND11_MODULE(_splitloop, mod) {
       },
       py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"),
       py::arg("studies"), py::arg("threads"));
+}
 
+/// excite (with identify and tune: the CLI's options as keyword arguments).
+void bind_excite(py::module_& mod) {
   // ------------------------------------------------------------ identification and tuning
   // (each returns its result as JSON text, made a dict in __init__.py; the
   // options are the CLI's, as keyword arguments there)
@@ -318,6 +318,10 @@ PYBIND11_MODULE(_splitloop, mod) {
       },
       py::arg("urdf"), py::arg("out"), py::arg("base"), py::arg("duration_s"), py::arg("options"));
 
+}
+
+/// identify: its JSON, the URDF, and the samples used as views.
+void bind_identify(py::module_& mod) {
   mod.def(
       "_identify",
       [](const std::string& log, const std::string& robot, const std::string& out,
@@ -388,6 +392,10 @@ PYBIND11_MODULE(_splitloop, mod) {
       py::arg("log"), py::arg("robot"), py::arg("out"), py::arg("json"), py::arg("residuals"),
       py::arg("validate"), py::arg("truth"), py::arg("options"));
 
+}
+
+/// tune.
+void bind_tune(py::module_& mod) {
   mod.def(
       "_tune",
       [](const std::string& path, const std::map<std::string, std::string>& set, double margin,
@@ -425,7 +433,10 @@ PYBIND11_MODULE(_splitloop, mod) {
       py::arg("path"), py::arg("set"), py::arg("margin"), py::arg("step_ms"), py::arg("samples"),
       py::arg("seed"), py::arg("model_error_pct"), py::arg("model_error_from"), py::arg("sigmas"),
       py::arg("out"));
+}
 
+/// plan and Trajectory.
+void bind_motion(py::module_& mod) {
   // ------------------------------------------------------------ motion
   namespace mo = sl::motion;
   py::class_<mo::Trajectory>(mod, "Trajectory", "A planned motion (splitloop.plan).")
@@ -462,7 +473,10 @@ PYBIND11_MODULE(_splitloop, mod) {
       py::arg("amax"), py::arg("jmax"),
       "The time-optimal jerk-limited motion from (q0, v0, a0) to (q1, v1, 0), every joint "
       "finishing together (docs/motion.md). ValueError with the status word when refused.");
+}
 
+/// Commander: goals and streams for a running robot.
+void bind_goals(py::module_& mod) {
   // ------------------------------------------------------------ goals at run time
   namespace lk = sl::link;
   const auto status_dict = [](const lk::Commander& c, const sl::net::GoalStatus& s) {
@@ -512,4 +526,24 @@ PYBIND11_MODULE(_splitloop, mod) {
             return c.stream(vec(q, c.joints(), "q"), sl::rt::realtime_now());
           },
           py::arg("q"), "one setpoint of a stream, stamped now; never answered");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_splitloop, mod) {
+  mod.doc() = "splitloop: robot dynamics and time-optimal motion (docs/python.md)";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const sl::Error& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+    }
+  });
+  bind_dynamics(mod);
+  bind_runs(mod);
+  bind_excite(mod);
+  bind_identify(mod);
+  bind_tune(mod);
+  bind_motion(mod);
+  bind_goals(mod);
 }

@@ -172,3 +172,10 @@ if(SPLITLOOP_WITH_PYTHON AND NOT SPLITLOOP_SANITIZE)
   set_tests_properties(python.bindings PROPERTIES TIMEOUT 600 LABELS python
     ENVIRONMENT "PYTHONPATH=${SPLITLOOP_PYTHON_DIR};SPLITLOOP_BIN=$<TARGET_FILE:splitloop>;SPLITLOOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# The house rule: no function in src/, apps/ or python/ longer than 120 lines
+# (docs/design.md, "Where to make a change")
+add_test(NAME house.function_lengths
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --max 120
+                 ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps ${PROJECT_SOURCE_DIR}/python)
+set_tests_properties(house.function_lengths PROPERTIES TIMEOUT 60 LABELS unit)

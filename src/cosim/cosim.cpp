@@ -115,133 +115,183 @@ void validate(const CosimConfig& c) {
   }
 }
 
-node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc, node::McNode* mc,
-                    robot::Robot* io) {
-  const bool networked = cfg.placement != node::Placement::kLocal;
-  if (networked && mc == nullptr) throw Error("co-simulation: the placement needs an MC node");
-  if (rc.placement() != cfg.placement)
-    throw Error(expected_found("co-simulation RC node placement", to_string(cfg.placement),
-                               to_string(rc.placement())));
-  validate(cfg);
-  robot::Robot& device = io ? *io : robot;
-  const Timing& tm = cfg.timing;
-  const int n = robot.dof();
-  const control::Reference reference(cfg.reference);
-  net::ChannelModel uplink(cfg.uplink, Rng::derive(cfg.seed, 1));
-  net::ChannelModel downlink(cfg.downlink, Rng::derive(cfg.seed, 2));
-  net::ChannelModel command_link(cfg.stream.link, Rng::derive(cfg.seed, 4));
+namespace {
 
-  node::RunRecord result;
-  node::RunRecorder recorder(result, n, static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
-                       static_cast<std::size_t>(cfg.duration / tm.rc_period) + 1);
+/// One co-simulation: the event queue, the channels, the payloads in
+/// flight, and a handler per kind of event.
+class Simulation {
+ public:
+  Simulation(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc,
+             node::McNode* mc, robot::Robot& device)
+      : cfg_(cfg),
+        tm_(cfg.timing),
+        n_(robot.dof()),
+        robot_(robot),
+        device_(device),
+        rc_(rc),
+        mc_(mc),
+        reference_(cfg.reference),
+        uplink_(cfg.uplink, Rng::derive(cfg.seed, 1)),
+        downlink_(cfg.downlink, Rng::derive(cfg.seed, 2)),
+        command_link_(cfg.stream.link, Rng::derive(cfg.seed, 4)),
+        recorder_(result_, n_, static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
+                  static_cast<std::size_t>(cfg.duration / cfg.timing.rc_period) + 1),
+        on_arrival_(node::mc_serves_on_arrival(cfg.placement)),
+        commander_(reference_),
+        last_y_(Vec::Zero(n_)),
+        d_err_(Vec::Zero(n_)),
+        measured_(Vec::Zero(n_)),
+        log_noise_(Rng::derive(cfg.seed, 3)),  // the log's sensor reading draws from its own stream
+        law_(rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr)) {
+    meas_.q = Vec::Zero(n_);
+  }
 
-  std::priority_queue<Event, std::vector<Event>, Later> queue;
-  std::uint64_t order = 0;
-  const auto schedule = [&](TimeNs t, Kind k, std::uint32_t slot = 0) {
-    if (t <= cfg.duration) queue.push({t, k, order++, slot});
-  };
-  Pool<net::Sample> samples;
-  Pool<net::Command> commands;
-  Pool<Vec> torques;
-  Pool<net::Goal> setpoints;
+  node::RunRecord run() {
+    schedule(0, Kind::kRcTick);
+    schedule(0, Kind::kLog);
+    if (cfg_.placement != node::Placement::kLocal && !on_arrival_)
+      schedule(tm_.mc_phase, Kind::kMcTick);
+    if (cfg_.stream.enabled) schedule(0, Kind::kStreamSend);
+    while (!queue_.empty()) {
+      const Event ev = queue_.top();
+      queue_.pop();
+      handle(ev);
+    }
+    // Messages still queued never arrived.
+    for (node::LinkStats* l : {&result_.uplink, &result_.downlink, &result_.command})
+      l->in_flight = l->sent - l->lost - l->delivered - l->stale;
+    robot_.advance_to(cfg_.duration);
+    recorder_.finish(rc_, mc_, &robot_.counters());
+    return std::move(result_);
+  }
+
+ private:
+  void schedule(TimeNs t, Kind k, std::uint32_t slot = 0) {
+    if (t <= cfg_.duration) queue_.push({t, k, order_++, slot});
+  }
   // One message into a channel at t: lost, or delivered after the sender's
   // latency plus the channel's delay (`put` stores it only then).
-  const auto transmit = [&](net::ChannelModel& channel, node::LinkStats& link, TimeNs t, TimeNs latency,
-                            Kind deliver, auto&& put) {
+  template <typename Put>
+  void transmit(net::ChannelModel& channel, node::LinkStats& link, TimeNs t, TimeNs latency,
+                Kind deliver, Put&& put) {
     ++link.sent;
     const net::ChannelModel::Fate f = channel.next(t);
     if (f.lost)
       ++link.lost;
     else
       schedule(t + latency + f.delay, deliver, put());
-  };
+  }
 
-  schedule(0, Kind::kRcTick);
-  schedule(0, Kind::kLog);
-  const bool on_arrival = node::mc_serves_on_arrival(cfg.placement);
-  if (networked && !on_arrival) schedule(tm.mc_phase, Kind::kMcTick);
-  if (cfg.stream.enabled) schedule(0, Kind::kStreamSend);
-  StreamCommander commander(reference);
-
-  robot::JointMeasurement meas;
-  meas.q = Vec::Zero(n);
-  node::RcTick rc_out;
-  node::McTick mc_out;
-  control::ReferenceSample ref;
-  Vec last_y = Vec::Zero(n);  // acceleration command of whichever node runs the law
-  Vec d_err = Vec::Zero(n);
-  Vec measured = Vec::Zero(n);
-  Rng log_noise(Rng::derive(cfg.seed, 3));  // the log's sensor reading draws from its own stream
-  const control::Tracker* law = rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr);
-
-  while (!queue.empty()) {
-    const Event ev = queue.top();
-    queue.pop();
+  void handle(const Event& ev) {
     switch (ev.kind) {
-      case Kind::kRcTick: {
-        const Status read = device.read(ev.t, meas);
-        (void)rc.tick(ev.t, meas, read, rc_out);  // the node counts what its status says
-        recorder.rc_period(ev.t, rc_out);
-        schedule(ev.t + tm.rc_exec, Kind::kActuate, torques.put(rc_out.u));
-        if (rc.tracker()) last_y = rc_out.y;
-        if (cfg.diagnose_model_term && rc.model_term_error(d_err))
-          for (int i = 0; i < n; ++i) result.model_term_error.push_back(std::abs(d_err[i]));
-        if (rc_out.send)
-          transmit(uplink, result.uplink, ev.t, tm.rc_send, Kind::kDeliverToMc,
-                   [&] { return samples.put(rc_out.sample); });
-        schedule(ev.t + tm.rc_period, Kind::kRcTick);
+      case Kind::kRcTick:
+        rc_tick(ev.t);
         break;
-      }
       case Kind::kActuate:
-        rc.wrote(device.write(ev.t, torques.take(ev.slot)));
+        rc_.wrote(device_.write(ev.t, torques_.take(ev.slot)));
         break;
-      case Kind::kMcTick: {
-        // periodic (central) or one per fresh sample (split)
-        (void)mc->tick(ev.t, mc_out);  // likewise; mc_out.send says whether to send
-        if (mc->tracker() && mc_out.send) last_y = mc_out.y;
-        if (mc_out.send)
-          transmit(downlink, result.downlink, ev.t, tm.mc_exec, Kind::kDeliverToRc,
-                   [&] { return commands.put(mc_out.command); });
-        if (!on_arrival) schedule(ev.t + tm.mc_period, Kind::kMcTick);
+      case Kind::kMcTick:
+        mc_tick(ev.t);
         break;
-      }
-      case Kind::kDeliverToMc: {
-        if (mc->receive(samples.take(ev.slot))) {
-          ++result.uplink.delivered;
-          if (on_arrival) schedule(ev.t, Kind::kMcTick);  // served now, sent after mc_exec
+      case Kind::kDeliverToMc:
+        if (mc_->receive(samples_.take(ev.slot))) {
+          ++result_.uplink.delivered;
+          if (on_arrival_) schedule(ev.t, Kind::kMcTick);  // served now, sent after mc_exec
         } else {
-          ++result.uplink.stale;
+          ++result_.uplink.stale;
         }
         break;
-      }
       case Kind::kDeliverToRc:
-        (rc.receive(commands.take(ev.slot)) ? result.downlink.delivered : result.downlink.stale)++;
+        (rc_.receive(commands_.take(ev.slot)) ? result_.downlink.delivered
+                                              : result_.downlink.stale)++;
         break;
       case Kind::kStreamSend:
-        transmit(command_link, result.command, ev.t, 0, Kind::kDeliverSetpoint,
-                 [&] { return setpoints.put(commander.setpoint(ev.t)); });
-        schedule(ev.t + cfg.stream.period, Kind::kStreamSend);
+        transmit(command_link_, result_.command, ev.t, 0, Kind::kDeliverSetpoint,
+                 [&] { return setpoints_.put(commander_.setpoint(ev.t)); });
+        schedule(ev.t + cfg_.stream.period, Kind::kStreamSend);
         break;
       case Kind::kDeliverSetpoint:
-        commander.deliver(setpoints.take(ev.slot), ev.t, rc, mc, result.command);
+        commander_.deliver(setpoints_.take(ev.slot), ev.t, rc_, mc_, result_.command);
         break;
-      case Kind::kLog: {
-        robot.advance_to(ev.t);
-        reference.sample(ev.t, ref);
-        robot.measure(measured, log_noise);
-        recorder.row(ev.t, {ref.q, robot.q(), &measured, robot.commanded_torque(),
-                            &robot.applied_torque(), law, &last_y});
-        schedule(ev.t + cfg.log_period, Kind::kLog);
+      case Kind::kLog:
+        log(ev.t);
         break;
-      }
     }
   }
-  // Messages still queued never arrived.
-  for (node::LinkStats* l : {&result.uplink, &result.downlink, &result.command})
-    l->in_flight = l->sent - l->lost - l->delivered - l->stale;
-  robot.advance_to(cfg.duration);
-  recorder.finish(rc, mc, &robot.counters());
-  return result;
+
+  void rc_tick(TimeNs t) {
+    const Status read = device_.read(t, meas_);
+    (void)rc_.tick(t, meas_, read, rc_out_);  // the node counts what its status says
+    recorder_.rc_period(t, rc_out_);
+    schedule(t + tm_.rc_exec, Kind::kActuate, torques_.put(rc_out_.u));
+    if (rc_.tracker()) last_y_ = rc_out_.y;
+    if (cfg_.diagnose_model_term && rc_.model_term_error(d_err_))
+      for (int i = 0; i < n_; ++i) result_.model_term_error.push_back(std::abs(d_err_[i]));
+    if (rc_out_.send)
+      transmit(uplink_, result_.uplink, t, tm_.rc_send, Kind::kDeliverToMc,
+               [&] { return samples_.put(rc_out_.sample); });
+    schedule(t + tm_.rc_period, Kind::kRcTick);
+  }
+
+  void mc_tick(TimeNs t) {
+    // periodic (central) or one per fresh sample (split)
+    (void)mc_->tick(t, mc_out_);  // likewise; mc_out.send says whether to send
+    if (mc_->tracker() && mc_out_.send) last_y_ = mc_out_.y;
+    if (mc_out_.send)
+      transmit(downlink_, result_.downlink, t, tm_.mc_exec, Kind::kDeliverToRc,
+               [&] { return commands_.put(mc_out_.command); });
+    if (!on_arrival_) schedule(t + tm_.mc_period, Kind::kMcTick);
+  }
+
+  void log(TimeNs t) {
+    robot_.advance_to(t);
+    reference_.sample(t, ref_);
+    robot_.measure(measured_, log_noise_);
+    recorder_.row(t, {ref_.q, robot_.q(), &measured_, robot_.commanded_torque(),
+                      &robot_.applied_torque(), law_, &last_y_});
+    schedule(t + cfg_.log_period, Kind::kLog);
+  }
+
+  const CosimConfig& cfg_;
+  const Timing& tm_;
+  const int n_;
+  plant::SimulatedRobot& robot_;
+  robot::Robot& device_;
+  node::RcNode& rc_;
+  node::McNode* mc_;
+  const control::Reference reference_;
+  net::ChannelModel uplink_, downlink_, command_link_;
+  node::RunRecord result_;
+  node::RunRecorder recorder_;
+  std::priority_queue<Event, std::vector<Event>, Later> queue_;
+  std::uint64_t order_ = 0;
+  Pool<net::Sample> samples_;
+  Pool<net::Command> commands_;
+  Pool<Vec> torques_;
+  Pool<net::Goal> setpoints_;
+  const bool on_arrival_;
+  StreamCommander commander_;
+  robot::JointMeasurement meas_;
+  node::RcTick rc_out_;
+  node::McTick mc_out_;
+  control::ReferenceSample ref_;
+  Vec last_y_;  // acceleration command of whichever node runs the law
+  Vec d_err_, measured_;
+  Rng log_noise_;
+  const control::Tracker* law_;
+};
+
+}  // namespace
+
+node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc,
+                          node::McNode* mc, robot::Robot* io) {
+  const bool networked = cfg.placement != node::Placement::kLocal;
+  if (networked && mc == nullptr) throw Error("co-simulation: the placement needs an MC node");
+  if (rc.placement() != cfg.placement)
+    throw Error(expected_found("co-simulation RC node placement", to_string(cfg.placement),
+                               to_string(rc.placement())));
+  validate(cfg);
+  return Simulation(cfg, robot, rc, mc, io ? *io : robot).run();
 }
 
 }  // namespace splitloop::cosim

@@ -182,58 +182,63 @@ bool RcNode::model_term_error(Vec& d) noexcept {
 
 Status RcNode::tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcTick& out) noexcept {
   ++counters_.ticks;
-  const bool networked = config_.placement != Placement::kLocal;
   const bool good = reading_ok(t, m, read);
   out.send = false;
   out.command_age = -1;
-  Status status = Status::kInvalid;  // a refused reading: the previous torque is held
-  const Vec* v = &zero_v_;
-  TimeNs now = t;
-  if (good) {
-    now = m.t;
-    const double dt = last_t_ >= 0 ? to_seconds(m.t - last_t_) : config_.control.dt;
-    v = &estimator_.update(m.q, dt);
-    last_q_ = m.q;
-    last_t_ = m.t;
-    have_position_ = true;
-    out.send = networked;
-    if (networked) {
-      out.sample.seq = next_seq_++;
-      out.sample.t_sample = m.t;
-      out.sample.q = m.q;
-      out.sample.v = *v;
-    }
-    control::ControllerInput in{m.t, m.q, *v, nullptr};
-    status = Status::kOk;
-    switch (config_.placement) {
-      case Placement::kLocal:
-        status = full_.update(in, out_);
-        if (ok(status)) u_ = out_.u;
-        out.command_age = 0;
-        break;
-      case Placement::kSplit:
-        if (inbox_.has()) {
-          in.remote_n = &inbox_.get().values;
-          out.command_age = m.t - inbox_.get().t_sample;
-        }
-        status = lw_.update(in, out_);
-        if (ok(status) || status == Status::kNoData) u_ = out_.u;
-        break;
-      case Placement::kCentral:
-        if (inbox_.has()) {
-          u_ = inbox_.get().values;
-          out.command_age = m.t - inbox_.get().t_sample;
-        } else {
-          u_ = hold_.gravity(m.q);
-          status = Status::kNoData;
-        }
-        break;
-    }
-    if (!ok(status) && status != Status::kNoData) ++counters_.law_faults;
-    if (networked && !inbox_.has()) ++counters_.without_command;
-  }
+  // a refused reading: the previous torque is held
+  const Status status = good ? compute(m, out) : Status::kInvalid;
+  const Vec& v = good ? estimator_.velocity() : zero_v_;
+  return finish_tick(guard(good, good ? m.t : t, m, v, status), out);
+}
 
-  // ---- the guard
+Status RcNode::compute(const robot::JointMeasurement& m, RcTick& out) noexcept {
+  const bool networked = config_.placement != Placement::kLocal;
+  const double dt = last_t_ >= 0 ? to_seconds(m.t - last_t_) : config_.control.dt;
+  const Vec& v = estimator_.update(m.q, dt);
+  last_q_ = m.q;
+  last_t_ = m.t;
+  have_position_ = true;
+  out.send = networked;
+  if (networked) {
+    out.sample.seq = next_seq_++;
+    out.sample.t_sample = m.t;
+    out.sample.q = m.q;
+    out.sample.v = v;
+  }
+  control::ControllerInput in{m.t, m.q, v, nullptr};
+  Status status = Status::kOk;
+  switch (config_.placement) {
+    case Placement::kLocal:
+      status = full_.update(in, out_);
+      if (ok(status)) u_ = out_.u;
+      out.command_age = 0;
+      break;
+    case Placement::kSplit:
+      if (inbox_.has()) {
+        in.remote_n = &inbox_.get().values;
+        out.command_age = m.t - inbox_.get().t_sample;
+      }
+      status = lw_.update(in, out_);
+      if (ok(status) || status == Status::kNoData) u_ = out_.u;
+      break;
+    case Placement::kCentral:
+      if (inbox_.has()) {
+        u_ = inbox_.get().values;
+        out.command_age = m.t - inbox_.get().t_sample;
+      } else {
+        u_ = hold_.gravity(m.q);
+        status = Status::kNoData;
+      }
+      break;
+  }
+  if (!ok(status) && status != Status::kNoData) ++counters_.law_faults;
+  if (networked && !inbox_.has()) ++counters_.without_command;
+  return status;
+}
+
+Status RcNode::guard(bool good, TimeNs now, const robot::JointMeasurement& m, const Vec& v,
+                     Status status) noexcept {
+  const bool networked = config_.placement != Placement::kLocal;
   const SafetyConfig& sc = config_.safety;
   if (sc.enabled) {
     bool progressing = good && !networked;  // local: a good reading is a healthy period
@@ -259,14 +264,14 @@ Status RcNode::tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcT
         safe_reason_ = SafeReason::kNone;
         ++safety_counters_.resumes;
         // the law restarts from the arm, and rejoins the reference smoothly
-        if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, *v);
-        if (config_.placement == Placement::kLocal) full_.rejoin(m.t, m.q, *v);
+        if (config_.placement == Placement::kSplit) lw_.rejoin(m.t, m.q, v);
+        if (config_.placement == Placement::kLocal) full_.rejoin(m.t, m.q, v);
       }
     }
     if (good) {
       bool fast = false, far = false;
       for (int i = 0; i < m.q.size(); ++i) {
-        fast |= std::abs((*v)[i]) > vel_limit_[i];
+        fast |= std::abs(v[i]) > vel_limit_[i];
         far |= m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i];
       }
       safety_counters_.velocity_violations += fast;
@@ -279,7 +284,7 @@ Status RcNode::tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcT
       }
     }
     if (safe_reason_ != SafeReason::kNone) {
-      safe_torque(last_q_, *v);
+      safe_torque(last_q_, v);
       ++safety_counters_.safe_ticks;
       status = Status::kStale;
     }
@@ -294,6 +299,10 @@ Status RcNode::tick(TimeNs t, const robot::JointMeasurement& m, Status read, RcT
     ++safety_counters_.nonfinite;
     u_.setZero();
   }
+  return status;
+}
+
+Status RcNode::finish_tick(Status status, RcTick& out) noexcept {
   last_u_ = u_;
   out.sample.safe = safe_reason_ != SafeReason::kNone;
   out.u = u_;

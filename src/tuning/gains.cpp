@@ -203,6 +203,126 @@ Vec TuningResult::margin_of(const Vec& w) const {
   return out;
 }
 
+namespace {
+
+/// One true robot along the reference: its G = B^-1 B^, the model's
+/// residual r and Coulomb difference d into `tt`; G's range and coupling,
+/// F (fresh and aged) and the jumps of eta into `res`. `first`: the
+/// profile itself, which counts the points left out of F.
+void add_true_robot(const TuningProblem& p, const ModelTrack& m, const dynamics::Model& truth,
+                    int points, double h, bool first, TrueTrack& tt, TuningResult& res,
+                    int& excluded) {
+  const int n = truth.nv();
+  const bool aged = p.model_term_age_s > 0.0;
+  dynamics::Data data(truth);
+  for (int k = 0; k < points; ++k) {
+    const auto K = static_cast<std::size_t>(k);
+    const auto& r = m.ref[K];
+    const Mat& B = dynamics::crba(truth, data, r.q);
+    Eigen::LLT<Mat> llt(B);
+    if (llt.info() != Eigen::Success)
+      throw Error(expected_found("tune: the true robot's inertia matrix", "positive definite",
+                                 cat("not, at t = ", k * h, " s of the reference")));
+    tt.g[K] = llt.solve(m.b_hat[K]);
+    Vec tau = B * r.a + dynamics::bias(truth, data, r.q, r.v);
+    Vec d(n);
+    for (int i = 0; i < n; ++i) {
+      const auto& f = truth.joint(i).friction;
+      tau[i] += f.viscous * r.v[i];
+      d[i] = dynamics::coulomb_magnitude(f, r.v[i]) - m.coulomb_hat[K][i];
+    }
+    tt.r[K] = tau - m.smooth_hat[K];
+    tt.d[K] = d;
+    for (int i = 0; i < n; ++i) {
+      res.g_min[i] = std::min(res.g_min[i], tt.g[K](i, i));
+      res.g_max[i] = std::max(res.g_max[i], tt.g[K](i, i));
+      for (int j = 0; j < n; ++j)
+        if (j != i) res.coupling(i, j) = std::max(res.coupling(i, j), std::abs(tt.g[K](i, j)));
+    }
+  }
+  for (int k = 1; k + 1 < points; ++k) {
+    const auto K = static_cast<std::size_t>(k);
+    const bool reversal = m.sign[K - 1] != m.sign[K] || m.sign[K] != m.sign[K + 1] ||
+                          m.sign_age[K - 1] != m.sign_age[K] ||
+                          m.sign_age[K] != m.sign_age[K + 1];
+    if (reversal || m.corner[K - 1] || m.corner[K]) {
+      if (first) ++excluded;
+      const Vec jump = eta(m, tt, K + 1, K + 1, false, p.friction_on_rc) -
+                       eta(m, tt, K, K, false, p.friction_on_rc);
+      res.eta_jump = res.eta_jump.cwiseMax(jump.cwiseAbs());
+      continue;
+    }
+    for (bool with_age : {false, true}) {
+      if (with_age && !aged) continue;
+      const Vec e = eta(m, tt, K, K, with_age, p.friction_on_rc);
+      const Vec de = (eta(m, tt, K + 1, K, with_age, p.friction_on_rc) -
+                      eta(m, tt, K - 1, K, with_age, p.friction_on_rc)) /
+                     (2.0 * h);
+      Vec w_eq = de + p.beta * e;
+      if (p.form == control::SosmForm::kPaper) w_eq -= p.beta * (e + m.ref[K].a);
+      const Vec f = (tt.g[K] * w_eq).cwiseAbs();
+      res.f = res.f.cwiseMax(f);
+      if (!with_age) res.f_model = res.f_model.cwiseMax(f);
+    }
+  }
+}
+
+/// k_i, W per unit of F on joint i, from G_ii's range; an error naming the
+/// joint whose range no W_max can dominate.
+Vec gains_per_unit_f(const TuningProblem& p, const TuningResult& res) {
+  const int n = static_cast<int>(res.f.size());
+  Vec k(n);
+  for (int i = 0; i < n; ++i) {
+    k[i] = gain_per_unit_f(res.g_min[i], res.g_max[i], p.alpha_star);
+    if (!std::isfinite(k[i]))
+      throw Error(
+          expected_found(cat("tune: joint ", i + 1, "'s range of G_ii = (B^-1 B^)_ii"),
+                         cat("G1 > 0 and alpha* < 3 G1 / G2 (alpha* = ", p.alpha_star, ")"),
+                         cat("G1 = ", res.g_min[i], ", G2 = ", res.g_max[i],
+                             ": the stated error box is too large for joint ", i + 1,
+                             "'s link (not necessarily the model: the box is what tune assumes); "
+                             "the spread of G_ii grows with the box, and the condition needs "
+                             "(G2 - G1) / (G2 + G1) < (3 - alpha*) / (3 + alpha*) = ",
+                             (3 - p.alpha_star) / (3 + p.alpha_star), ", here ",
+                             (res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i]),
+                             ": a box about ",
+                             (3 - p.alpha_star) / (3 + p.alpha_star) /
+                                 ((res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i])),
+                             " times this one would pass (identify the arm, then --model-error-from)")));
+  }
+  return k;
+}
+
+/// W = factor k (F + C W), solved; CouplingError when the coupling C is too
+/// strong for any W to dominate with that factor.
+Vec solve_w_max(const TuningResult& res, const Vec& k, double factor) {
+  const int n = static_cast<int>(k.size());
+
+  const Mat mkc = (factor * k).asDiagonal() * res.coupling;
+  const double radius = mkc.eigenvalues().cwiseAbs().maxCoeff();
+  if (!(radius < 1.0)) {
+    int worst_i = 0, worst_j = 1 % n;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        if (i != j && mkc(i, j) > mkc(worst_i, worst_j)) {
+          worst_i = i;
+          worst_j = j;
+        }
+    throw CouplingError(
+        expected_found("tune: the coupling between joints, max |G_ij| W_max,j",
+                       cat("weak enough that some W_max dominates it with margin ", factor,
+                           " (spectral radius of margin k C < 1)"),
+                       cat("radius ", radius, " (most: joint ", worst_i + 1, " by joint ",
+                           worst_j + 1, ", |G| up to ", res.coupling(worst_i, worst_j),
+                           "): the uncertainty box is too large for this arm")),
+        radius, worst_i, worst_j, res.coupling(worst_i, worst_j));
+  }
+  return Vec(
+      (Mat::Identity(n, n) - mkc).partialPivLu().solve(Vec(factor * k.cwiseProduct(res.f))));
+}
+
+}  // namespace
+
 TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
   check_problem(p, o);
   const dynamics::Model model(p.model);
@@ -240,58 +360,8 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
   for (int s = 0; s < o.samples; ++s) {
     const plant::UncertaintyProfile prof =
         s == 0 ? p.uncertainty : corner(p.uncertainty, n, rng, Rng::derive(o.seed, 1000 + s));
-    const dynamics::Model truth(plant::perturb(p.plant, prof));
-    dynamics::Data data(truth);
-    for (int k = 0; k < points; ++k) {
-      const auto K = static_cast<std::size_t>(k);
-      const auto& r = m.ref[K];
-      const Mat& B = dynamics::crba(truth, data, r.q);
-      Eigen::LLT<Mat> llt(B);
-      if (llt.info() != Eigen::Success)
-        throw Error(expected_found("tune: the true robot's inertia matrix", "positive definite",
-                                   cat("not, at t = ", k * h, " s of the reference")));
-      tt.g[K] = llt.solve(m.b_hat[K]);
-      Vec tau = B * r.a + dynamics::bias(truth, data, r.q, r.v);
-      Vec d(n);
-      for (int i = 0; i < n; ++i) {
-        const auto& f = truth.joint(i).friction;
-        tau[i] += f.viscous * r.v[i];
-        d[i] = dynamics::coulomb_magnitude(f, r.v[i]) - m.coulomb_hat[K][i];
-      }
-      tt.r[K] = tau - m.smooth_hat[K];
-      tt.d[K] = d;
-      for (int i = 0; i < n; ++i) {
-        res.g_min[i] = std::min(res.g_min[i], tt.g[K](i, i));
-        res.g_max[i] = std::max(res.g_max[i], tt.g[K](i, i));
-        for (int j = 0; j < n; ++j)
-          if (j != i) res.coupling(i, j) = std::max(res.coupling(i, j), std::abs(tt.g[K](i, j)));
-      }
-    }
-    for (int k = 1; k + 1 < points; ++k) {
-      const auto K = static_cast<std::size_t>(k);
-      const bool reversal = m.sign[K - 1] != m.sign[K] || m.sign[K] != m.sign[K + 1] ||
-                            m.sign_age[K - 1] != m.sign_age[K] ||
-                            m.sign_age[K] != m.sign_age[K + 1];
-      if (reversal || m.corner[K - 1] || m.corner[K]) {
-        if (s == 0) ++excluded;
-        const Vec jump = eta(m, tt, K + 1, K + 1, false, p.friction_on_rc) -
-                         eta(m, tt, K, K, false, p.friction_on_rc);
-        res.eta_jump = res.eta_jump.cwiseMax(jump.cwiseAbs());
-        continue;
-      }
-      for (bool with_age : {false, true}) {
-        if (with_age && !aged) continue;
-        const Vec e = eta(m, tt, K, K, with_age, p.friction_on_rc);
-        const Vec de = (eta(m, tt, K + 1, K, with_age, p.friction_on_rc) -
-                        eta(m, tt, K - 1, K, with_age, p.friction_on_rc)) /
-                       (2.0 * h);
-        Vec w_eq = de + p.beta * e;
-        if (p.form == control::SosmForm::kPaper) w_eq -= p.beta * (e + m.ref[K].a);
-        const Vec f = (tt.g[K] * w_eq).cwiseAbs();
-        res.f = res.f.cwiseMax(f);
-        if (!with_age) res.f_model = res.f_model.cwiseMax(f);
-      }
-    }
+    add_true_robot(p, m, dynamics::Model(plant::perturb(p.plant, prof)), points, h, s == 0, tt,
+                   res, excluded);
   }
   res.excluded_points = excluded;
   if (!all_finite(res.f) || !all_finite(res.coupling))
@@ -300,50 +370,9 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
 
   // W_i = margin k_i (F_i + sum_j C_ij W_j): every joint's margin over its
   // sufficient bound, with the others at their chosen W_max, is `margin`.
-  Vec k(n);
-  for (int i = 0; i < n; ++i) {
-    k[i] = gain_per_unit_f(res.g_min[i], res.g_max[i], p.alpha_star);
-    if (!std::isfinite(k[i]))
-      throw Error(
-          expected_found(cat("tune: joint ", i + 1, "'s range of G_ii = (B^-1 B^)_ii"),
-                         cat("G1 > 0 and alpha* < 3 G1 / G2 (alpha* = ", p.alpha_star, ")"),
-                         cat("G1 = ", res.g_min[i], ", G2 = ", res.g_max[i],
-                             ": the stated error box is too large for joint ", i + 1,
-                             "'s link (not necessarily the model: the box is what tune assumes); "
-                             "the spread of G_ii grows with the box, and the condition needs "
-                             "(G2 - G1) / (G2 + G1) < (3 - alpha*) / (3 + alpha*) = ",
-                             (3 - p.alpha_star) / (3 + p.alpha_star), ", here ",
-                             (res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i]),
-                             ": a box about ",
-                             (3 - p.alpha_star) / (3 + p.alpha_star) /
-                                 ((res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i])),
-                             " times this one would pass (identify the arm, then --model-error-from)")));
-  }
-  const auto solve = [&](double factor) {
-    const Mat mkc = (factor * k).asDiagonal() * res.coupling;
-    const double radius = mkc.eigenvalues().cwiseAbs().maxCoeff();
-    if (!(radius < 1.0)) {
-      int worst_i = 0, worst_j = 1 % n;
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j)
-          if (i != j && mkc(i, j) > mkc(worst_i, worst_j)) {
-            worst_i = i;
-            worst_j = j;
-          }
-      throw CouplingError(
-          expected_found("tune: the coupling between joints, max |G_ij| W_max,j",
-                         cat("weak enough that some W_max dominates it with margin ", factor,
-                             " (spectral radius of margin k C < 1)"),
-                         cat("radius ", radius, " (most: joint ", worst_i + 1, " by joint ",
-                             worst_j + 1, ", |G| up to ", res.coupling(worst_i, worst_j),
-                             "): the uncertainty box is too large for this arm")),
-          radius, worst_i, worst_j, res.coupling(worst_i, worst_j));
-    }
-    return Vec(
-        (Mat::Identity(n, n) - mkc).partialPivLu().solve(Vec(factor * k.cwiseProduct(res.f))));
-  };
-  res.w_required = solve(1.0);
-  res.w_max = solve(o.margin);
+  const Vec k = gains_per_unit_f(p, res);
+  res.w_required = solve_w_max(res, k, 1.0);
+  res.w_max = solve_w_max(res, k, o.margin);
   return res;
 }
 

@@ -190,6 +190,13 @@ class RcNode {
 
  private:
   control::Tracker* own_tracker() noexcept;  // the law's (nullptr: central)
+  // tick's parts: the law on a good reading (u_, the sample to send, the
+  // command's age); the guard (watchdog, resume, limits, safe torque,
+  // clamp); what goes out
+  Status compute(const robot::JointMeasurement& m, RcTick& out) noexcept;
+  Status guard(bool good, TimeNs now, const robot::JointMeasurement& m, const Vec& v,
+               Status status) noexcept;
+  Status finish_tick(Status status, RcTick& out) noexcept;
   RcNodeConfig config_;
   control::VelocityEstimator estimator_;
   control::InverseDynamicsController full_;  // local
