@@ -22,6 +22,8 @@
 #include <limits>
 #include <thread>
 
+#include "rc_example.hpp"
+
 namespace sl = splitloop;
 
 /// The newest value from one thread to another, without a lock or a data
@@ -120,35 +122,20 @@ class StandInArm final : public sl::robot::Robot {
 };
 
 int main(int argc, char** argv) {
-  std::string mc, key,
-      scenario = std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml";
-  double seconds = 3;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--mc")
-      mc = argv[i + 1];
-    else if (a == "--key")
-      key = argv[i + 1];
-    else if (a == "--scenario")
-      scenario = argv[i + 1];
-    else if (a == "--seconds")
-      seconds = std::atof(argv[i + 1]);
-  }
-  if (mc.empty() || key.empty()) {
-    std::cerr
-        << "usage: rc_with_driver --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]\n";
+  rc_example::Args args;
+  if (!rc_example::parse(argc, argv, "rc_with_driver",
+                         std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml",
+                         args))
     return 2;
-  }
+  const std::string &mc = args.mc, &key = args.key;
+  const double seconds = args.seconds;
   try {
     sl::net::crypto_init();
-    const sl::scenario::Scenario sc = sl::scenario::load_scenario(
-        scenario, {{"duration_s", std::to_string(seconds)},
-                   {"settling_s", "0.5"},
-                   {"network.t_max_ms", "0"}});  // the real network's delays are enough here
+    const sl::scenario::Scenario sc = rc_example::short_run(args);
     // the RC's part for robot 1 from the scenario, with your driver as the robot
-    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(sc, 1);
-    setup.robot = std::make_unique<StandInArm>(sl::scenario::make_plant(sc));
-    setup.truth = nullptr;  // a real arm's truth is not known: the log shows the readings
+    // (a real arm's truth is not known: the log shows the readings)
+    sl::runtime::RcRobotSetup setup =
+        sl::scenario::rc_robot_setup(sc, 1, std::make_unique<StandInArm>(sl::scenario::make_plant(sc)));
     setup.mc = sl::net::resolve(mc);
     setup.psk = sl::net::load_key_file(key);
     sl::runtime::RcRuntimeConfig cfg;

@@ -18,44 +18,29 @@
 #include <splitloop/robot/handoff_robot.hpp>
 #include <splitloop/rt/periodic.hpp>
 
+#include "rc_example.hpp"
+
 namespace sl = splitloop;
 
 int main(int argc, char** argv) {
-  std::string mc, key,
-      scenario = std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml";
-  double seconds = 3;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--mc")
-      mc = argv[i + 1];
-    else if (a == "--key")
-      key = argv[i + 1];
-    else if (a == "--scenario")
-      scenario = argv[i + 1];
-    else if (a == "--seconds")
-      seconds = std::atof(argv[i + 1]);
-  }
-  if (mc.empty() || key.empty()) {
-    std::cerr
-        << "usage: driver_owns_loop --mc HOST:PORT --key FILE [--scenario FILE] [--seconds S]\n";
+  rc_example::Args args;
+  if (!rc_example::parse(argc, argv, "driver_owns_loop",
+                         std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml",
+                         args))
     return 2;
-  }
+  const std::string &mc = args.mc, &key = args.key;
   try {
     sl::net::crypto_init();
-    const sl::scenario::Scenario sc = sl::scenario::load_scenario(
-        scenario, {{"duration_s", std::to_string(seconds)},
-                   {"settling_s", "0.5"},
-                   {"network.t_max_ms", "0"}});  // the real network's delays are enough here
+    const sl::scenario::Scenario sc = rc_example::short_run(args);
     const int n = sc.model->nv();
     // the "hardware" the driver talks to: a simulated arm
     std::unique_ptr<sl::plant::SimulatedRobot> arm = sl::scenario::make_plant(sc);
 
     // the RC, with a handoff robot between it and the driver
-    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(sc, 1);
+    // (simulated here, so the log can show the truth)
     auto handoff = std::make_unique<sl::robot::HandoffRobot>(n);
     sl::robot::HandoffRobot& port = *handoff;
-    setup.robot = std::move(handoff);
-    setup.truth = arm.get();  // simulated here, so the log can show the truth
+    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(sc, 1, std::move(handoff), arm.get());
     setup.mc = sl::net::resolve(mc);
     setup.psk = sl::net::load_key_file(key);
     sl::runtime::RcRuntimeConfig cfg;

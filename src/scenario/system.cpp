@@ -86,12 +86,20 @@ cosim::CosimConfig cosim_config(const Scenario& sc) {
 }
 
 runtime::RcRobotSetup rc_robot_setup(const Scenario& sc, std::uint32_t id) {
+  auto robot = make_plant(sc);
+  const plant::SimulatedRobot* truth = robot.get();
+  return rc_robot_setup(sc, id, std::move(robot), truth);
+}
+
+runtime::RcRobotSetup rc_robot_setup(const Scenario& sc, std::uint32_t id,
+                                     std::unique_ptr<robot::Robot> driver,
+                                     const plant::SimulatedRobot* truth) {
+  if (!driver) throw Error("rc_robot_setup: no driver given (a robot::Robot)");
   runtime::RcRobotSetup s;
   s.robot_id = id;
   s.identified = sc.model;
-  auto robot = make_plant(sc);
-  s.truth = robot.get();
-  s.robot = std::move(robot);
+  s.robot = std::move(driver);
+  s.truth = truth;
   s.node = rc_node_config(sc);
   s.reference = sc.reference;
   s.uplink = sc.uplink;

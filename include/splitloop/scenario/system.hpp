@@ -47,6 +47,13 @@ cosim::CosimConfig cosim_config(const Scenario& sc);
 /// One robot of an RC process running `sc` (plant, node, reference, uplink
 /// impairment); the caller sets its MC address and key.
 runtime::RcRobotSetup rc_robot_setup(const Scenario& sc, std::uint32_t robot_id);
+/// The same with `driver` as the robot the RC drives (a real arm's driver,
+/// robot::Robot): no simulated plant is made, and `truth` is null unless
+/// the caller knows one (a simulated stand-in: `truth` = it, so the log
+/// shows the true positions). Throws splitloop::Error on a null driver.
+runtime::RcRobotSetup rc_robot_setup(const Scenario& sc, std::uint32_t robot_id,
+                                     std::unique_ptr<robot::Robot> driver,
+                                     const plant::SimulatedRobot* truth = nullptr);
 /// One robot of an MC (model, node, downlink impairment, watchdog bound);
 /// the caller sets its key.
 runtime::McRobotSetup mc_robot_setup(const Scenario& sc, std::uint32_t robot_id);
