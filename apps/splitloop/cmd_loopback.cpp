@@ -118,12 +118,15 @@ int run_loopback(const LoopbackArgs& a) {
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  if (rc_status != 0 || !std::filesystem::exists(out + "/rc/summary.json")) {
+  // the one robot's files, where the RC and the MC leave them
+  const std::string rc_dir = results::robot_dir(out + "/rc", 1, 1);
+  const std::string mc_dir = results::robot_dir(out + "/mc", 1, 1);
+  if (rc_status != 0 || !std::filesystem::exists(rc_dir + "/summary.json")) {
     std::cerr << "the RC failed (exit " << rc_status << "); its log:\n"
               << std::ifstream(out + "/rc.log").rdbuf();
     return 1;
   }
-  nlohmann::json summary = read_json(out + "/rc/summary.json");
+  nlohmann::json summary = read_json(rc_dir + "/summary.json");
   // each side knows half of each link: the receiver's counts come from the other process
   if (std::filesystem::exists(out + "/mc/mc.json"))
     summary = results::merge_loopback(std::move(summary), read_json(out + "/mc/mc.json"));
@@ -131,9 +134,8 @@ int run_loopback(const LoopbackArgs& a) {
   summary["mode"] = "loopback (real time, MC and RC processes on 127.0.0.1)";
   results::write_file(out + "/summary.json", summary.dump(2) + "\n");
   // central: the law runs on the MC, which logged its s and y
-  node::RunLog log = results::read_csv(out + "/rc/log.csv");
-  if (sc.placement == node::Placement::kCentral)
-    results::merge_law_csv(log, out + "/mc/law.csv");
+  node::RunLog log = results::read_csv(rc_dir + "/log.csv");
+  if (sc.placement == node::Placement::kCentral) results::merge_law_csv(log, mc_dir + "/law.csv");
   results::write_csv(out + "/log.csv", log);
 
   std::cout << std::ifstream(out + "/rc.log").rdbuf() << std::ifstream(out + "/mc.log").rdbuf();

@@ -178,14 +178,7 @@ int run_mc(const RealtimeFlags& f) {
               << " (splitloop move; docs/motion.md)" << std::endl;
   const runtime::McRunResult r = mc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
-  results::make_dirs(d.out);
-  results::write_file(d.out + "/mc.json", results::mc_summary(r).dump(2) + "\n");
-  for (const auto& robot : r.robots)
-    if (!robot.law.t_sample.empty())
-      results::write_law_csv(
-          d.out + (r.robots.size() == 1 ? "" : "/robot_" + std::to_string(robot.robot_id)) +
-              "/law.csv",
-          robot.law);
+  results::write_mc_results(d.out, r);
   std::cout << results::mc_text(r) << "wrote " << d.out << "/mc.json\n";
   return 0;
 }
@@ -214,26 +207,12 @@ int run_rc(const RealtimeFlags& f) {
   on_stop_signal([&rc] { rc.stop(); });
   const runtime::RcRunResult r = rc.run();
   for (const auto& w : r.rt.warnings) std::cerr << "warning: " << w << "\n";
-  results::make_dirs(d.out);
-  nlohmann::json fleet = nlohmann::json::array();
+  const std::vector<results::Metrics> metrics = results::write_rc_results(d.out, d.scenarios, r);
   bool finite = true;
   for (std::size_t i = 0; i < r.robots.size(); ++i) {
-    results::Metrics m;
-    const nlohmann::json j = results::rc_summary(d.scenarios[i], r.robots[i], r, m);
-    finite = finite && m.finite;
-    const std::string dir =
-        r.robots.size() == 1 ? d.out : d.out + "/robot_" + std::to_string(r.robots[i].robot_id);
-    results::make_dirs(dir);
-    results::write_file(dir + "/summary.json", j.dump(2) + "\n");
-    if (i == 0 && !r.robots[i].run.log.t.empty())
-      results::write_csv(dir + "/log.csv", r.robots[i].run.log);
-    if (r.robots.size() <= 4) std::cout << results::rc_text(d.scenarios[i], r.robots[i], m);
-    fleet.push_back({{"robot_id", r.robots[i].robot_id},
-                     {"rms_deg", j["metrics"]["rms_deg"]},
-                     {"round_trip", j["round_trip"]},
-                     {"failure", r.robots[i].failure}});
+    finite = finite && metrics[i].finite;
+    if (r.robots.size() <= 4) std::cout << results::rc_text(d.scenarios[i], r.robots[i], metrics[i]);
   }
-  if (r.robots.size() > 1) results::write_file(d.out + "/fleet.json", fleet.dump(2) + "\n");
   std::cout << "RC loop: " << r.cycles.cycles << " cycles, wake-up latency [us] p50 "
             << r.cycles.wakeup.percentile(0.5) / 1000 << " p99 "
             << r.cycles.wakeup.percentile(0.99) / 1000 << " max " << r.cycles.wakeup.max() / 1000

@@ -233,4 +233,38 @@ std::size_t merge_law_csv(node::RunLog& log, const std::string& path) {
   return merge_law_log(log, law);
 }
 
+std::string robot_dir(const std::string& out, std::uint32_t robot_id, std::size_t robots) {
+  return robots == 1 ? out : out + "/robot_" + std::to_string(robot_id);
+}
+
+void write_mc_results(const std::string& out, const runtime::McRunResult& r) {
+  make_dirs(out);
+  write_file(out + "/mc.json", mc_summary(r).dump(2) + "\n");
+  for (const auto& robot : r.robots)
+    if (!robot.law.t_sample.empty())
+      write_law_csv(robot_dir(out, robot.robot_id, r.robots.size()) + "/law.csv", robot.law);
+}
+
+std::vector<Metrics> write_rc_results(const std::string& out,
+                                      const std::vector<scenario::Scenario>& scenarios,
+                                      const runtime::RcRunResult& r) {
+  make_dirs(out);
+  nlohmann::json fleet = nlohmann::json::array();
+  std::vector<Metrics> metrics(r.robots.size());
+  for (std::size_t i = 0; i < r.robots.size(); ++i) {
+    const runtime::RcRobotResult& robot = r.robots[i];
+    const nlohmann::json j = rc_summary(scenarios.at(i), robot, r, metrics[i]);
+    const std::string dir = robot_dir(out, robot.robot_id, r.robots.size());
+    make_dirs(dir);
+    write_file(dir + "/summary.json", j.dump(2) + "\n");
+    if (i == 0 && !robot.run.log.t.empty()) write_csv(dir + "/log.csv", robot.run.log);
+    fleet.push_back({{"robot_id", robot.robot_id},
+                     {"rms_deg", j["metrics"]["rms_deg"]},
+                     {"round_trip", j["round_trip"]},
+                     {"failure", robot.failure}});
+  }
+  if (r.robots.size() > 1) write_file(out + "/fleet.json", fleet.dump(2) + "\n");
+  return metrics;
+}
+
 }  // namespace splitloop::results

@@ -4,6 +4,7 @@
 // column name, and every malformed one is refused naming line and column.
 
 #include "splitloop/results/outputs.hpp"
+#include "splitloop/results/realtime_results.hpp"
 
 #include <unistd.h>
 
@@ -119,6 +120,39 @@ TEST(Describe, NamesTheFrictionCompensationChosen) {
       yaml + "{friction_velocity: reference, coulomb_fraction: 0.6}\n", "chosen"));
   EXPECT_EQ(chosen["friction_velocity"], "reference");
   EXPECT_EQ(chosen["coulomb_fraction"], 0.6);
+}
+
+// The folders a real run leaves, spelled once (results::robot_dir): one
+// robot's files in the node's folder, several robots' each in robot_<id>,
+// the fleet's summary beside them; an MC's law.csv per central robot.
+TEST(RealtimeResults, OneLayoutForOneRobotAndForAFleet) {
+  EXPECT_EQ(results::robot_dir("out/rc", 7, 1), "out/rc");
+  EXPECT_EQ(results::robot_dir("out/rc", 7, 3), "out/rc/robot_7");
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("splitloop_layout_" + std::to_string(::getpid())))
+          .string();
+  const scenario::Scenario sc = scenario::load_scenario(
+      test::source_path("config/experiments/split_sin_30ms.yaml"), {{"duration_s", "0.2"}, {"settling_s", "0.1"}});
+  runtime::RcRunResult r;
+  for (std::uint32_t id : {4u, 9u}) {
+    runtime::RcRobotResult& robot = r.robots.emplace_back();
+    robot.robot_id = id;
+  }
+  const std::vector<results::Metrics> m = results::write_rc_results(dir, {sc, sc}, r);
+  EXPECT_EQ(m.size(), 2u);
+  for (const char* f : {"/robot_4/summary.json", "/robot_9/summary.json", "/fleet.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir + f)) << f;
+  runtime::McRunResult mc;
+  runtime::McRobotResult& central = mc.robots.emplace_back();
+  central.robot_id = 4;
+  central.law.n = 1;
+  central.law.t_sample = {0.0};
+  central.law.s = {0.0};
+  central.law.y = {0.0};
+  results::write_mc_results(dir + "/mc", mc);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/mc/mc.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/mc/law.csv"));  // one robot: in the MC's folder
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

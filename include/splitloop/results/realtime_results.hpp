@@ -36,4 +36,18 @@ std::size_t merge_law_log(node::RunLog& rc_log, const runtime::McLawLog& mc_law)
 std::size_t merge_law_csv(node::RunLog& rc_log, const std::string& law_csv);
 void write_law_csv(const std::string& path, const runtime::McLawLog& law);
 
+// ---- the folders a real run leaves (docs/realtime.md, "What a run leaves")
+
+/// Where a robot's files go in a node's output folder `out`: `out` itself
+/// when the node serves one robot, else out/robot_<id>.
+std::string robot_dir(const std::string& out, std::uint32_t robot_id, std::size_t robots);
+/// An MC's: mc.json, and each central robot's law.csv (s and y of its law).
+void write_mc_results(const std::string& out, const runtime::McRunResult& r);
+/// An RC's: each robot's summary.json (the first's log.csv beside it) and,
+/// with several robots, fleet.json. `scenarios`: each robot's, in order.
+/// Returns each robot's metrics (what the summaries say), in order.
+std::vector<Metrics> write_rc_results(const std::string& out,
+                                      const std::vector<scenario::Scenario>& scenarios,
+                                      const runtime::RcRunResult& r);
+
 }  // namespace splitloop::results
