@@ -110,7 +110,6 @@ function(splitloop_module_package name deps package pc_requires pc_libs)
 endfunction()
 
 add_subdirectory(src)
-add_subdirectory(peers)
 add_subdirectory(apps)
 # (not under the sanitizers: /usr/bin/python3 cannot load an instrumented module
 # without their runtime preloaded)

@@ -43,12 +43,12 @@ if(SPLITLOOP_BUILD_TESTS)
                        bench_smoke.realtime_bench PROPERTIES LABELS bench)
 endif()
 
-if(SPLITLOOP_HAVE_MUJOCO)
+if(SPLITLOOP_WITH_MUJOCO)
   add_executable(dynamics_bench dynamics_bench.cpp)
-  target_link_libraries(dynamics_bench PRIVATE splitloop::plant splitloop_mujoco_peer
+  target_link_libraries(dynamics_bench PRIVATE splitloop::plant splitloop::mujoco mujoco::mujoco
                                                splitloop_bench_support splitloop_warnings)
   add_executable(control_bench control_bench.cpp)
-  target_link_libraries(control_bench PRIVATE splitloop::study splitloop::deploy splitloop_mujoco_peer
+  target_link_libraries(control_bench PRIVATE splitloop::study splitloop::deploy splitloop::mujoco mujoco::mujoco
                                               splitloop_bench_support splitloop_warnings)
   if(SPLITLOOP_BUILD_TESTS)
     # Smoke tests: each benchmark runs and prints its ratio table (no timing asserted).

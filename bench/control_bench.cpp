@@ -12,7 +12,9 @@
 
 #include <array>
 
-#include "mujoco/mujoco_peer.hpp"
+#include <mujoco/mujoco.h>
+
+#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/scenario/scenario.hpp"
@@ -25,7 +27,7 @@ constexpr int kStates = 1024;
 
 struct Fixture {
   dynamics::Model model;
-  peers::MujocoPeer mj;
+  mujoco::Oracle mj;
   control::ControllerConfig config;
   std::vector<Vec> q, v, y;
 

@@ -12,7 +12,9 @@
 #include <array>
 #include <string>
 
-#include "mujoco/mujoco_peer.hpp"
+#include <mujoco/mujoco.h>
+
+#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
@@ -31,7 +33,7 @@ struct Fixture {
   std::string name;
   dynamics::Model model;
   std::vector<State> states;
-  peers::MujocoPeer mj;
+  mujoco::Oracle mj;
 
   Fixture(std::string n, const std::string& file)
       : name(std::move(n)),

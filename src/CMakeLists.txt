@@ -41,7 +41,7 @@ splitloop_module(plant
 
 if(SPLITLOOP_WITH_MUJOCO)
   splitloop_module(mujoco
-    SOURCES mujoco/mujoco_physics.cpp
+    SOURCES mujoco/mujoco_physics.cpp mujoco/oracle.cpp
     DEPS splitloop::plant
     PRIVATE_DEPS mujoco::mujoco
     PACKAGE mujoco

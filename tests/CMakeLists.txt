@@ -109,10 +109,10 @@ if(SPLITLOOP_WITH_MUJOCO)
     LIBS splitloop::study splitloop::deploy)
 endif()
 
-if(SPLITLOOP_HAVE_MUJOCO)
+if(SPLITLOOP_WITH_MUJOCO)
   splitloop_test(mujoco_oracle_tests
     SOURCES oracle/mujoco_oracle_test.cpp
-    LIBS splitloop::dynamics splitloop_mujoco_peer)
+    LIBS splitloop::dynamics splitloop::mujoco)
 endif()
 
 splitloop_test(cli_tests

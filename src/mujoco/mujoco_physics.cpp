@@ -8,16 +8,10 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "load.hpp"
 
 namespace splitloop::mujoco {
 namespace {
-
-/// MuJoCo's XML loader keeps global state (its error and warning handlers,
-/// the parser's): one model loads at a time. Stepping is per mjData, free.
-std::mutex& load_mutex() {
-  static std::mutex m;
-  return m;
-}
 
 class MujocoPhysics final : public plant::ExternalPhysics {
  public:
@@ -70,24 +64,31 @@ class MujocoPhysics final : public plant::ExternalPhysics {
 
 }  // namespace
 
-std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& spec,
-                                                     plant::Integrator integrator) {
-  const std::string urdf = dynamics::to_urdf(spec);
-  const char* file = "plant.urdf";
-  mjModel* model = nullptr;
+mjModel* load_model(const std::string& path, const std::string& text, const std::string& what) {
+  static std::mutex load_mutex;
+  const std::lock_guard<std::mutex> lock(load_mutex);
   char error[1000] = {0};
-  {
-    const std::lock_guard<std::mutex> lock(load_mutex());
+  mjModel* model = nullptr;
+  if (text.empty()) {
+    model = mj_loadXML(path.c_str(), nullptr, error, sizeof error);
+  } else {
     mjVFS vfs;
     mj_defaultVFS(&vfs);
-    if (mj_makeEmptyFileVFS(&vfs, file, static_cast<int>(urdf.size())) != 0)
-      throw Error("MuJoCo: could not make its in-memory file for the plant");
-    const int at = mj_findFileVFS(&vfs, file);
-    std::memcpy(vfs.filedata[at], urdf.data(), urdf.size());
-    model = mj_loadXML(file, &vfs, error, sizeof error);
+    if (mj_makeEmptyFileVFS(&vfs, path.c_str(), static_cast<int>(text.size())) != 0)
+      throw Error(cat("MuJoCo: could not make its in-memory file for ", what));
+    const int at = mj_findFileVFS(&vfs, path.c_str());
+    std::memcpy(vfs.filedata[at], text.data(), text.size());
+    model = mj_loadXML(path.c_str(), &vfs, error, sizeof error);
     mj_deleteVFS(&vfs);
   }
-  if (!model) throw Error(cat("MuJoCo refused the true plant '", spec.name, "': ", error));
+  if (!model) throw Error(cat("MuJoCo refused ", what, ": ", error));
+  return model;
+}
+
+std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& spec,
+                                                     plant::Integrator integrator) {
+  mjModel* model = load_model("plant.urdf", dynamics::to_urdf(spec),
+                              cat("the true plant '", spec.name, "'"));
   const auto refuse = [&](const std::string& what) {
     mj_deleteModel(model);
     throw Error(cat("MuJoCo's copy of '", spec.name, "': ", what));

@@ -9,7 +9,9 @@
 // agreement with a full-tensor engine to ~1e-8 (measured <= 1e-8 on the Panda),
 // so models with off-diagonal inertias are held to 1e-7.
 
-#include "mujoco/mujoco_peer.hpp"
+#include <mujoco/mujoco.h>
+
+#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "support/test_support.hpp"
@@ -33,7 +35,7 @@ class MujocoOracle : public ::testing::TestWithParam<OracleCase> {
   double tolerance = GetParam().tolerance;
   dynamics::Model model = dynamics::load_urdf(path);
   dynamics::Data data{model};
-  peers::MujocoPeer mj{path};
+  mujoco::Oracle mj{path};
   Rng rng{test::test_seed()};
 };
 

@@ -1,23 +1,23 @@
-#include "mujoco/mujoco_peer.hpp"
+#include "splitloop/mujoco/oracle.hpp"
 
-#include <stdexcept>
+#include "load.hpp"
 
-namespace splitloop::peers {
+namespace splitloop::mujoco {
 
-MujocoPeer::MujocoPeer(const std::string& path) {
-  char error[1024] = {0};
-  model_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  if (model_ == nullptr) throw std::runtime_error("MuJoCo could not load '" + path + "': " + error);
+Oracle::Oracle(const std::string& path) {
+  model_ = load_model(path, "", "'" + path + "'");
   model_->opt.disableflags |= mjDSBL_CONSTRAINT;
   data_ = mj_makeData(model_);
 }
 
-MujocoPeer::~MujocoPeer() {
+Oracle::~Oracle() {
   mj_deleteData(data_);
   mj_deleteModel(model_);
 }
 
-void MujocoPeer::set_state(const Vec& q, const Vec& v, const Vec& a) {
+int Oracle::nv() const noexcept { return model_->nv; }
+
+void Oracle::set_state(const Vec& q, const Vec& v, const Vec& a) {
   for (int i = 0; i < model_->nv; ++i) {
     data_->qpos[i] = q[i];
     data_->qvel[i] = v[i];
@@ -25,7 +25,7 @@ void MujocoPeer::set_state(const Vec& q, const Vec& v, const Vec& a) {
   }
 }
 
-Vec MujocoPeer::inverse_dynamics(const Vec& q, const Vec& v, const Vec& a) {
+Vec Oracle::inverse_dynamics(const Vec& q, const Vec& v, const Vec& a) {
   set_state(q, v, a);
   mj_kinematics(model_, data_);
   mj_comPos(model_, data_);
@@ -35,7 +35,7 @@ Vec MujocoPeer::inverse_dynamics(const Vec& q, const Vec& v, const Vec& a) {
   return out;
 }
 
-Mat MujocoPeer::mass_matrix(const Vec& q) {
+Mat Oracle::mass_matrix(const Vec& q) {
   set_state(q, Vec::Zero(model_->nv), Vec::Zero(model_->nv));
   mj_kinematics(model_, data_);
   mj_comPos(model_, data_);
@@ -49,4 +49,4 @@ Mat MujocoPeer::mass_matrix(const Vec& q) {
   return out;
 }
 
-}  // namespace splitloop::peers
+}  // namespace splitloop::mujoco
