@@ -99,8 +99,8 @@ if(SPLITLOOP_WITH_DDS)
 endif()
 
 # Its own binary: it replaces the global operator new to count allocations.
-splitloop_test(realtime_noalloc_tests
-  SOURCES realtime/noalloc_test.cpp
+splitloop_test(runtime_noalloc_tests
+  SOURCES runtime/noalloc_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 if(SPLITLOOP_WITH_MUJOCO)
@@ -127,23 +127,23 @@ add_dependencies(cli_tests splitloop)
 # Real processes over real sockets on 127.0.0.1 (slow: seconds each, run in
 # real time). SERIAL: alone, so that no other test competes for the two cores
 # while they measure timing.
-splitloop_test(realtime_process_tests SERIAL
-  SOURCES realtime/loopback_test.cpp realtime/hostile_test.cpp realtime/protocol_test.cpp realtime/rc_protocol_test.cpp
-          realtime/fault_test.cpp realtime/standby_test.cpp realtime/monitor_process_test.cpp
-          realtime/first_hour_test.cpp realtime/goals_process_test.cpp
+splitloop_test(process_tests SERIAL
+  SOURCES process/loopback_test.cpp process/hostile_test.cpp process/protocol_test.cpp process/rc_protocol_test.cpp
+          process/fault_test.cpp process/standby_test.cpp process/monitor_process_test.cpp
+          process/first_hour_test.cpp process/goals_process_test.cpp
   LIBS splitloop::study splitloop::deploy nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
-target_compile_definitions(realtime_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
-add_dependencies(realtime_process_tests splitloop)
+target_compile_definitions(process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
+add_dependencies(process_tests splitloop)
 # GCC 12 under the sanitizers at -O2 reports libstdc++'s own std::regex
 # internals as maybe-uninitialized (a false positive in <bits/std_function.h>);
 # the Prometheus text checker (support/prometheus_text.hpp) uses std::regex.
 if(SPLITLOOP_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(monitor_tests PRIVATE -Wno-maybe-uninitialized)
-  target_compile_options(realtime_process_tests PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(process_tests PRIVATE -Wno-maybe-uninitialized)
 endif()
 if(SPLITLOOP_WITH_DDS)
   splitloop_test(dds_process_tests SERIAL
-    SOURCES realtime/dds_process_test.cpp
+    SOURCES process/dds_process_test.cpp
     LIBS splitloop::study splitloop::deploy splitloop::dds CycloneDDS::ddsc nlohmann_json::nlohmann_json)
   target_include_directories(dds_process_tests PRIVATE ${SPLITLOOP_DDS_GENERATED})
   target_compile_definitions(dds_process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")

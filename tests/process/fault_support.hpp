@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "realtime/realtime_support.hpp"
+#include "process/realtime_support.hpp"
 #include "splitloop/node/run_record.hpp"
 
 namespace splitloop::test {

@@ -9,9 +9,9 @@
 #include <atomic>
 #include <cmath>
 
-#include "realtime/peer.hpp"
-#include "realtime/real_mc.hpp"
-#include "realtime/realtime_support.hpp"
+#include "process/peer.hpp"
+#include "process/real_mc.hpp"
+#include "process/realtime_support.hpp"
 #include "splitloop/link/rc_link.hpp"
 #include "splitloop/rt/periodic.hpp"
 

@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "realtime/fault_support.hpp"
+#include "process/fault_support.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/dds/bridge.hpp"
 #include "support/dds_subscriber.hpp"

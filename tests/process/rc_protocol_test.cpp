@@ -4,9 +4,9 @@
 // own HELLO about itself believed, both sides of a real refusal named, and an
 // RC with another key told why it cannot connect.
 
-#include "realtime/peer.hpp"
-#include "realtime/real_mc.hpp"
-#include "realtime/realtime_support.hpp"
+#include "process/peer.hpp"
+#include "process/real_mc.hpp"
+#include "process/realtime_support.hpp"
 #include "splitloop/link/rc_link.hpp"
 
 namespace splitloop {

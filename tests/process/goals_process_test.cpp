@@ -7,8 +7,8 @@
 #include <cmath>
 #include <thread>
 
-#include "realtime/fault_support.hpp"
-#include "realtime/peer.hpp"
+#include "process/fault_support.hpp"
+#include "process/peer.hpp"
 #include "splitloop/link/commander.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/rt/periodic.hpp"

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "realtime/fault_support.hpp"
+#include "process/fault_support.hpp"
 #include "splitloop/rt/periodic.hpp"
 #include "support/prometheus_text.hpp"
 

@@ -8,7 +8,7 @@
 #include <memory>
 #include <vector>
 
-#include "realtime/realtime_support.hpp"
+#include "process/realtime_support.hpp"
 #include "splitloop/net/wire.hpp"
 
 namespace splitloop {

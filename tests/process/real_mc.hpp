@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "realtime/peer.hpp"
-#include "realtime/realtime_support.hpp"
+#include "process/peer.hpp"
+#include "process/realtime_support.hpp"
 
 namespace splitloop::test {
 

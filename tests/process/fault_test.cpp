@@ -12,8 +12,8 @@
 
 #include <memory>
 
-#include "realtime/fault_support.hpp"
-#include "realtime/proxy.hpp"
+#include "process/fault_support.hpp"
+#include "process/proxy.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/scenario/system.hpp"

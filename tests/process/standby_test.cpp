@@ -6,7 +6,7 @@
 
 #include <algorithm>
 
-#include "realtime/fault_support.hpp"
+#include "process/fault_support.hpp"
 #include "splitloop/results/outputs.hpp"
 
 namespace splitloop {

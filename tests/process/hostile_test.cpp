@@ -11,7 +11,7 @@
 #include <atomic>
 #include <deque>
 
-#include "realtime/realtime_support.hpp"
+#include "process/realtime_support.hpp"
 #include "splitloop/core/random.hpp"
 #include "splitloop/net/wire.hpp"
 
