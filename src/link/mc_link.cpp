@@ -104,8 +104,8 @@ McLink::Result McLink::on_hello(std::span<const std::uint8_t> d, const net::Head
                     h.joints);
   if (hello.placement != placement8_)
     return mismatch(net::RejectReason::kPlacement, placement8_, hello.placement);
-  if (hello.period_us != config_.rc_period_us)
-    return mismatch(net::RejectReason::kPeriod, config_.rc_period_us, hello.period_us);
+  if (hello.period_us != config_.period_us)
+    return mismatch(net::RejectReason::kPeriod, config_.period_us, hello.period_us);
 
   // No valid cookie for this nonce from this address: ask for one, keep nothing.
   if (!admission.cookies.valid(hello.cookie, config_.robot_id, hello.nonce, from, now)) {

@@ -26,7 +26,7 @@ struct McLinkConfig {
   std::uint32_t robot_id = 1;
   int joints = 0;
   node::Placement placement = node::Placement::kSplit;
-  std::uint32_t rc_period_us = 1000;  // the RC period this robot's scenario runs
+  std::uint32_t period_us = 1000;  // the RC period its HELLO must name (HELLO period_us, RcLinkConfig::period_us)
   net::MacKey psk;                    // absent: no authentication (lab only)
   TimeNs session_timeout = 5 * kNsPerS;
 };
