@@ -209,19 +209,49 @@ void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc
   (void)control::Reference(ref);  // validates
 }
 
+// Each law's own block under `controller` (its name in control::kLaws):
+// its reader. A new law: its row there and its reader here.
+using LawBlockReader = void (*)(YamlReader& block, int n, double beta, const Vec& w_max,
+                                control::LawSpec& law);
+void read_pd_block(YamlReader& b, int n, double, const Vec&, control::LawSpec& law) {
+  b.known({"kp", "kd"});
+  law.pd.kp = b.per_joint("kp", n, constant(n, 900.0), at_least(0));
+  law.pd.kd = b.per_joint("kd", n, constant(n, 60.0), at_least(0));
+}
+void read_smc_block(YamlReader& b, int n, double beta, const Vec&, control::LawSpec& law) {
+  b.known({"k", "boundary_layer"});
+  law.smc.beta = beta;
+  law.smc.k = b.per_joint("k", n, constant(n, 20.0), positive());
+  law.smc.boundary_layer = b.number("boundary_layer", 0.0, at_least(0));
+}
+void read_super_twisting_block(YamlReader& b, int n, double beta, const Vec& w_max,
+                               control::LawSpec& law) {
+  b.known({"k1", "k2"});
+  const control::SuperTwistingSpec gains = control::SuperTwistingSpec::from_w_max(beta, w_max);
+  law.super_twisting.beta = beta;
+  law.super_twisting.k1 = b.per_joint("k1", n, gains.k1, positive());
+  law.super_twisting.k2 = b.per_joint("k2", n, gains.k2, positive());
+}
+constexpr std::pair<control::LawSpec::Type, LawBlockReader> kLawBlocks[] = {
+    {control::LawSpec::Type::kPd, &read_pd_block},
+    {control::LawSpec::Type::kSmc, &read_smc_block},
+    {control::LawSpec::Type::kSuperTwisting, &read_super_twisting_block},
+};
+
 void read_controller(YamlReader r, Scenario& sc) {
+  std::vector<std::string> blocks;
+  for (const control::LawInfo& l : control::kLaws)
+    if (!l.block.empty()) blocks.emplace_back(l.block);
   r.known({"law", "beta", "alpha_star", "w_max", "form", "hysteresis", "sign_smoothing",
-           "friction_on_rc", "coulomb_fraction", "friction_velocity", "pd", "smc",
-           "super_twisting"});
+           "friction_on_rc", "coulomb_fraction", "friction_velocity"},
+          blocks);
   const int n = sc.model->nv();
   sc.law.type = r.option("law", control::LawSpec::Type::kSosm, control::kLawNames);
-  const bool needs_w = sc.law.type == control::LawSpec::Type::kSosm ||
-                       sc.law.type == control::LawSpec::Type::kSuperTwisting;
   const double beta = r.number("beta", 10.0, positive());
   // Table 1's W_max fits the paper's arm only: any other must say its own
   const Vec w_default = is_paper_arm(*sc.model) ? Vec(Vec3(230.0, 1330.0, 10220.0)) : Vec();
   const Vec w_max = r.per_joint("w_max", n, w_default, positive());
-  if (w_max.size() == 0 && needs_w)
+  if (w_max.size() == 0 && control::law_info(sc.law.type).needs_w_max)
     throw Error(expected_found(
         r.where("w_max"), cat(n, " values of W_max [rad/s^3] (splitloop tune computes them)"),
         cat("nothing (Table 1's values fit only the paper's SMART3-S2, not '", sc.model->name(),
@@ -242,24 +272,12 @@ void read_controller(YamlReader r, Scenario& sc) {
                                "`estimated` in split unless controller.friction_on_rc is true "
                                "(the MC's H block has no reference)",
                                "`reference`"));
-  YamlReader pd = r.child("pd");
-  pd.known({"kp", "kd"});
-  sc.law.pd.kp = pd.per_joint("kp", n, constant(n, 900.0), at_least(0));
-  sc.law.pd.kd = pd.per_joint("kd", n, constant(n, 60.0), at_least(0));
-  pd.finish();
-  YamlReader smc = r.child("smc");
-  smc.known({"k", "boundary_layer"});
-  sc.law.smc.beta = beta;
-  sc.law.smc.k = smc.per_joint("k", n, constant(n, 20.0), positive());
-  sc.law.smc.boundary_layer = smc.number("boundary_layer", 0.0, at_least(0));
-  smc.finish();
-  YamlReader st = r.child("super_twisting");
-  st.known({"k1", "k2"});
-  const control::SuperTwistingSpec gains = control::SuperTwistingSpec::from_w_max(beta, w_max);
-  sc.law.super_twisting.beta = beta;
-  sc.law.super_twisting.k1 = st.per_joint("k1", n, gains.k1, positive());
-  sc.law.super_twisting.k2 = st.per_joint("k2", n, gains.k2, positive());
-  st.finish();
+  // every law's block is read (and checked), whichever law runs
+  for (const auto& [type, read] : kLawBlocks) {
+    YamlReader block = r.child(std::string(control::law_info(type).block));
+    read(block, n, beta, w_max, sc.law);
+    block.finish();
+  }
   r.finish();
 }
 

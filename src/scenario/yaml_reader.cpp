@@ -98,8 +98,12 @@ std::string nearest_key(const std::string& key, const std::vector<std::string>& 
   return best;
 }
 
-void YamlReader::known(std::initializer_list<const char*> keys) {
+void YamlReader::known(std::initializer_list<const char*> keys) { known(keys, {}); }
+
+void YamlReader::known(std::initializer_list<const char*> keys,
+                       const std::vector<std::string>& more) {
   for (const char* k : keys) known_.insert(k);
+  for (const std::string& k : more) known_.insert(k);
   if (!node_ || !node_.IsMap()) return;
   const std::vector<std::string> list(known_.begin(), known_.end());
   for (auto it = node_.begin(); it != node_.end(); ++it) {

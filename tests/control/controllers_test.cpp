@@ -4,6 +4,7 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/study/runner.hpp"
 #include "support/test_support.hpp"
 
@@ -252,6 +253,28 @@ TEST(FrictionVelocity, ReferenceCutsJoint3sErrorOnTable2sSinusoid) {
             << ", on the reference " << ref.transpose() << "\n";
   EXPECT_LT(ref[2], 0.7 * est[2]);
   for (int j = 0; j < 2; ++j) EXPECT_LT(ref[j], 1.1 * est[j]) << "joint " << j + 1;
+}
+
+// The law registry (control::kLaws): every law type has its row, the row
+// makes that law, names match the name table, and every law loads from a
+// scenario by its name (its block read by the scenario's reader).
+TEST(LawRegistry, EveryLawHasItsRowAndLoadsByName) {
+  ASSERT_EQ(control::kLaws.size(), control::kLawNames.size());
+  for (std::size_t i = 0; i < control::kLaws.size(); ++i) {
+    const control::LawInfo& row = control::kLaws[i];
+    EXPECT_EQ(&control::law_info(row.type), &row);
+    control::LawSpec spec;
+    spec.type = row.type;
+    spec.sosm.w_max = Vec3(230, 1330, 10220);
+    spec.super_twisting = control::SuperTwistingSpec::from_w_max(10, spec.sosm.w_max);
+    spec.pd.kp = spec.pd.kd = spec.smc.k = Vec3(1, 1, 1);
+    EXPECT_EQ(control::make_law(spec)->name(), row.name);
+    EXPECT_EQ(name_of(control::kLawNames, row.type), row.name);
+    const scenario::Scenario sc = scenario::load_scenario(
+        test::source_path("config/experiments/table2.yaml"),
+        {{"controller.law", std::string(row.name)}});
+    EXPECT_EQ(sc.law.type, row.type) << row.name;
+  }
 }
 
 }  // namespace

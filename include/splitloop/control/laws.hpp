@@ -161,10 +161,34 @@ struct LawSpec {
   SuperTwistingSpec super_twisting;
 };
 
-inline constexpr Names<LawSpec::Type, 4> kLawNames{{{LawSpec::Type::kSosm, "sosm"},
-                                                   {LawSpec::Type::kPd, "pd"},
-                                                   {LawSpec::Type::kSmc, "smc"},
-                                                   {LawSpec::Type::kSuperTwisting, "super_twisting"}}};
+/// The laws, one row each: a new law is its class and spec (above, or a
+/// header of its own), its member of LawSpec, a row here, and its block's
+/// reader in the scenario (docs/design.md, "Where to make a change").
+struct LawInfo {
+  LawSpec::Type type;
+  std::string_view name;   // controller.law
+  std::string_view block;  // its gains' block under controller ("": none of its own)
+  bool needs_w_max;        // controller.w_max must be given (or Table 1's, on the paper's arm)
+  std::unique_ptr<AccelerationLaw> (*make)(const LawSpec&);
+};
+std::unique_ptr<AccelerationLaw> make_sosm(const LawSpec& spec);
+std::unique_ptr<AccelerationLaw> make_pd(const LawSpec& spec);
+std::unique_ptr<AccelerationLaw> make_smc(const LawSpec& spec);
+std::unique_ptr<AccelerationLaw> make_super_twisting(const LawSpec& spec);
+inline constexpr std::array<LawInfo, 4> kLaws{{
+    {LawSpec::Type::kSosm, "sosm", "", true, &make_sosm},
+    {LawSpec::Type::kPd, "pd", "pd", false, &make_pd},
+    {LawSpec::Type::kSmc, "smc", "smc", false, &make_smc},
+    {LawSpec::Type::kSuperTwisting, "super_twisting", "super_twisting", true, &make_super_twisting},
+}};
+/// The law names as a name table (parsing, messages, summaries), from kLaws.
+inline constexpr Names<LawSpec::Type, kLaws.size()> kLawNames = [] {
+  Names<LawSpec::Type, kLaws.size()> t{};
+  for (std::size_t i = 0; i < kLaws.size(); ++i) t[i] = {kLaws[i].type, kLaws[i].name};
+  return t;
+}();
+/// The row of a law type (every type has one: a test checks).
+const LawInfo& law_info(LawSpec::Type t);
 
 std::unique_ptr<AccelerationLaw> make_law(const LawSpec& spec);
 std::string to_string(LawSpec::Type t);

@@ -68,6 +68,8 @@ class YamlReader {
   /// the default it failed to replace. finish() then also refuses reading a
   /// key missing from this list (a reader and its list kept together).
   void known(std::initializer_list<const char*> keys);
+  /// The same with keys made at run time (e.g. one per registered law).
+  void known(std::initializer_list<const char*> keys, const std::vector<std::string>& more);
 
   bool has(const std::string& key) const;
   /// Reads a number (int or float). Missing: `fallback`.
