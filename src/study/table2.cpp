@@ -243,7 +243,11 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
       fixed({{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}});
   report.beta_sweep = run_sweep(
       base_file,
-      {{"controller.form", {"paper", "compensated"}}, {"controller.beta", texts(kBetaValues)}}, so);
+      {{"controller.form",
+        {std::string(name_of(control::kSosmFormNames, control::SosmForm::kPaper)),
+         std::string(name_of(control::kSosmFormNames, control::SosmForm::kCompensated))}},
+       {"controller.beta", texts(kBetaValues)}},
+      so);
   if (scenario::mujoco_available()) {
     const char* other = report.engine == "mujoco" ? "splitloop" : "mujoco";
     Table2Options eo = options;

@@ -150,7 +150,7 @@ void what_drives(std::ostream& md, const Context& ctx) {
      << base.uncertainty.stribeck_ratio << ") the model lacks, actuator lag "
      << fmt(base.plant.actuator_time_constant[0] * 1e3, 1) << " ms (see the scenario file).\n"
      << "- **beta** = " << base.law.sosm.beta << " 1/s (not given in the paper), "
-     << (base.law.sosm.form == control::SosmForm::kPaper ? "paper" : "compensated") << " form.\n"
+     << name_of(control::kSosmFormNames, base.law.sosm.form) << " form.\n"
      << "- **Timing**: RC and MC at " << fmt(1e9 / static_cast<double>(tm.rc_period), 0)
      << " Hz, the MC's phase " << fmt(static_cast<double>(tm.mc_phase) * 1e-6, 2)
      << " ms after the RC's; local at " << fmt(1e9 / static_cast<double>(lt.rc_period), 0)
@@ -371,15 +371,17 @@ void beta_tolerance(std::ostream& md, const Context& ctx) {
      << "Central at 0 ms, sinusoid, " << std::min(r.options.seeds, 3)
      << " seeds; stable = finite and max |e| < 5 deg on every seed. "
      << figure_md("beta") << "\n\n";
-  md << md_row({"beta [1/s]", "paper form RMS", "compensated RMS"});
+  const std::string paper(name_of(control::kSosmFormNames, control::SosmForm::kPaper));
+  const std::string compensated(name_of(control::kSosmFormNames, control::SosmForm::kCompensated));
+  md << md_row({"beta [1/s]", paper + " form RMS", compensated + " RMS"});
   md << md_row({"---", "---", "---"});
   for (const std::string& bs : r.beta_sweep.axes.back().values) {
-    const SweepPoint* pp = point(r.beta_sweep, {"paper", bs});
-    const SweepPoint* pc = point(r.beta_sweep, {"compensated", bs});
+    const SweepPoint* pp = point(r.beta_sweep, {paper, bs});
+    const SweepPoint* pc = point(r.beta_sweep, {compensated, bs});
     if (!pp || !pc) continue;
     md << md_row({bs, vec_cells(pp->mean_rms_deg), vec_cells(pc->mean_rms_deg)});
   }
-  for (const char* form : {"paper", "compensated"}) {
+  for (const std::string& form : {paper, compensated}) {
     const auto b = stable_betas(r.beta_sweep, form);
     md << "\n- " << form << " form stable for beta in {";
     for (std::size_t i = 0; i < b.size(); ++i) md << (i ? ", " : "") << b[i];

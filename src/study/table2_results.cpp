@@ -97,9 +97,8 @@ nlohmann::json results_json(const Table2Report& r) {
       th[ref_name(ref)]["central_0ms_rms_deg"] = results::to_json(c0->mean_rms_deg);
     }
     j["studies"]["split_limits"] = th;
-    j["studies"]["beta"]["stable_betas"] = {
-        {"paper", stable_betas(r.beta_sweep, "paper")},
-        {"compensated", stable_betas(r.beta_sweep, "compensated")}};
+    for (const std::string& form : names(control::kSosmFormNames))
+      j["studies"]["beta"]["stable_betas"][form] = stable_betas(r.beta_sweep, form);
     if (r.engine_study) {
       nlohmann::json cases = nlohmann::json::array();
       for (const CaseResult& c : r.engine_study->cases) cases.push_back(case_json(c));
