@@ -65,7 +65,7 @@ TEST(Sender, ReleasesEachDatagramAtItsDueTimeInDueOrder) {
   EXPECT_EQ(second, 2);
   EXPECT_GE(t1 - t0, 20 * kNsPerMs);
   EXPECT_GE(t2 - t0, 25 * kNsPerMs);
-  // late only by scheduling: a bound with room for this VM's stalls
+  // late only by scheduling: a bound with room for a non-real-time kernel's stalls
   EXPECT_LT(t1 - t0, 200 * kNsPerMs);
   EXPECT_EQ(s.sent(), 2u);
 }

@@ -71,9 +71,8 @@ inline Gap longest_gap(const node::RunLog& log, double from, double to) {
   return g;
 }
 
-/// This VM gives no real-time guarantee: now and then it does not run a loop
-/// for tens of milliseconds (37 ms seen in CI), and the watchdog then trips,
-/// as it must. A test that injects one fault accepts the trips after it
+/// A kernel without real-time guarantees may not run a loop for tens of
+/// milliseconds, and the watchdog then trips, as it must. A test that injects one fault accepts the trips after it
 /// (from index `first`) only as that, each checked here: stale commands,
 /// resumed within 0.5 s, and a stall of at least 10 ms that explains it:
 /// the RC's log skipping periods within the watchdog's window before the

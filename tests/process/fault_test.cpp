@@ -217,7 +217,7 @@ TEST(Faults, DuplicatedReorderedCorruptedDatagramsAllCountedNoneTrusted) {
 TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
   test::Scratch s("fault_rekey");
   const int port = test::free_port();
-  // the subject is the key, not the watchdog: a VM stall must not add a trip
+  // the subject is the key, not the watchdog: a scheduling stall must not add a trip
   const std::string o = "duration_s=5;settling_s=1;network.t_max_ms=0;" + test::kWideWatchdog;
   s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kScenario), o));
   std::string other = test::read_text(s.path("mc.yaml"));

@@ -78,7 +78,7 @@ TEST(FirstHour, TheDocumentedFlowOnAnArmTheProjectNeverShipped) {
             << "; tuned on the identified model " << after.transpose() << "; the same for real "
             << real.transpose() << "\n";
   EXPECT_LT(after.maxCoeff(), before.maxCoeff());
-  // for real as in virtual time (the VM's stalls: 1.5x and a floor)
+  // for real as in virtual time (scheduling stalls: 1.5x and a floor)
   for (int i = 0; i < real.size(); ++i) EXPECT_LT(real[i], 1.5 * after[i] + 0.01) << "joint " << i + 1;
   EXPECT_EQ(read_json(dir / "real/summary.json")["metrics"]["safety"]["trips"], 0);
 }

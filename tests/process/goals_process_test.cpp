@@ -212,7 +212,7 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
     }
     at_g1 |= (q2 - g1).cwiseAbs().maxCoeff() < 1e-6;
     at_g3 |= (q2 - g3).cwiseAbs().maxCoeff() < 1e-6;
-    // by the rows' own times (a VM stall may skip a period)
+    // by the rows' own times (a scheduling stall may skip a period)
     const double dt1 = log.t[r - 1] - log.t[r - 2], dt2 = log.t[r] - log.t[r - 1];
     for (int i = 0; i < 3; ++i) {
       // the sinusoid before the first goal moves faster than the goals' limits

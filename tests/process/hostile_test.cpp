@@ -204,11 +204,10 @@ nlohmann::json run_fleet(const std::string& name, int fleet, const std::string& 
   std::cout << "[ measured ] " << fleet << " robots: worst joint's RMS [deg] min " << rms.front()
             << ", median " << median_rms << ", max " << rms.back() << "\n";
   // Tracking is the release build's property: under a sanitizer the RC that
-  // simulates every plant overruns its periods. Judged as statistics: this
-  // one RC thread simulating 50 plants is at the edge of a core here
-  // (compute p99 1.2-1.5 ms per 1 ms period; 3.3 ms in CI's slow phases),
-  // and the robots it serves last see the oldest commands (measured: median
-  // 0.044, max 0.097 deg; in a slow phase median 0.17, max 0.28 deg). So the
+  // simulates every plant overruns its periods. Judged as statistics: one RC
+  // thread simulating 50 plants may be at the edge of a core (its compute
+  // above the period in slow phases), and the robots it serves last see the
+  // oldest commands. So the
   // fleet's median must track, and no robot be served much worse than its
   // fleet (4x its median; 2.2x measured): one the MC neglects stands out.
   if (!test::kSanitized) {

@@ -71,10 +71,10 @@ TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
 // processes spinning on two cores, the RC still wakes within a millisecond at
 // p99 and the split sinusoid still tracks within 1.5x of virtual time. (On the
 // normal scheduler the same load costs ~500 missed periods in 10 s and 4x the
-// error: docs/realtime.md.) This VM has slow phases in which even an idle
-// loop wakes 2-3 ms late at p99, so the same run without the load is the
-// baseline too: the load may not cost more than twice what the idle machine
-// does at the same moment.
+// error: docs/realtime.md.) A machine without real-time guarantees has slow
+// phases in which even an idle loop wakes milliseconds late at p99, so the
+// same run without the load is the baseline too: the load may not cost more
+// than twice what the idle machine does at the same moment.
 TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
   if (test::rt_priority() == 0) GTEST_SKIP() << "SCHED_FIFO is not permitted on this machine";
   if (test::kSanitized) GTEST_SKIP() << "timing under load is a property of the release build";

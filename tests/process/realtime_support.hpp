@@ -99,12 +99,12 @@ inline int free_port() {
   return std::stoi(t.substr(t.rfind(':') + 1));
 }
 
-/// The watchdog for runs whose subject is not the watchdog. This VM gives no
-/// real-time guarantee: now and then it does not run a loop for tens of ms
-/// (37 ms seen in CI), and with the paper's 50 ms a stall on top of a few ms
-/// of command age trips the safe state, as it must. 200 ms keeps such a stall
-/// from turning a test of something else into a test of the VM; the tests of
-/// the watchdog itself keep 50 ms (fault_test.cpp, standby_test.cpp).
+/// The watchdog for runs whose subject is not the watchdog. A kernel without
+/// real-time guarantees may not run a loop for tens of ms, and with the
+/// paper's 50 ms such a stall on top of a few ms of command age trips the
+/// safe state, as it must. 200 ms keeps a stall from turning a test of
+/// something else into a test of the machine; the tests of the watchdog
+/// itself keep 50 ms (fault_test.cpp, standby_test.cpp).
 inline const std::string kWideWatchdog = "safety.stale_ms=200";
 
 inline std::string scenario_file(const std::string& name) {

@@ -75,7 +75,7 @@ double oldest_command_ms(const node::RunLog& log, double from, double to) {
 /// state lived on the primary; split: none, the law runs on the RC).
 void expect_one_clean_handover(const HandoverRun& r, const char* fault,
                                double law_restart_deg = 0) {
-  // one hand-over to the standby; a VM stall of the standby's loop beyond
+  // one hand-over to the standby; a scheduling stall of the standby's loop beyond
   // handover_after may start another later, which its answer cancels: the
   // session never moves then (the property of docs/safety.md), so it is
   // accepted, cancelled, and said

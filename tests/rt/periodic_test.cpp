@@ -43,7 +43,7 @@ TEST(Histogram, WiderBucketsAndTheOverflowUseTheMaximum) {
 }
 
 TEST(PeriodicTask, WakesOnAbsoluteDeadlinesAndSkipsThoseMissed) {
-  // The VM (and the other tests running beside this one) may stall the
+  // The kernel (and the other tests running beside this one) may stall the
   // thread by milliseconds at any point: what is checked holds whatever
   // stalls come on top of the one injected.
   const TimeNs period = 2 * kNsPerMs;

@@ -278,7 +278,7 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
             << " commands\n";
   // while safe the RC said HELLO again (the MC's WELCOMEs were lost in the
   // same outage, so it resumed in its first session once commands came back).
-  // The outage's trip at least: a stall of this VM beyond the watchdog adds
+  // The outage's trip at least: a scheduling stall beyond the watchdog adds
   // one, and its resume is counted too.
   EXPECT_GE(r.robots[0].link.hellos_sent, 2u);
   EXPECT_GE(r.robots[0].run.safety.trips, 1u);
