@@ -36,7 +36,7 @@ struct Fixture {
         mj(std::string(SPLITLOOP_SOURCE_DIR) + "/config/robots/" + file) {
     const int n = model.nv();
     config.identified = &model;
-    config.reference = scenario::paper_reference(control::ReferenceType::kSin, n);
+    config.reference = control::paper_reference(control::ReferenceType::kSin, n);
     config.law.sosm.w_max = n == 3 ? Vec(Vec3(230, 1330, 10220)) : Vec(Vec::Constant(n, 500.0));
     Rng rng(5);
     for (int k = 0; k < kStates; ++k) {

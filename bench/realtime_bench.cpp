@@ -61,7 +61,7 @@ struct PaperController {
   sl::control::ControllerConfig config;
   PaperController() {
     config.identified = &model;
-    config.reference = sl::scenario::paper_reference(sl::control::ReferenceType::kSin, 3);
+    config.reference = sl::control::paper_reference(sl::control::ReferenceType::kSin, 3);
     config.law.sosm.w_max = sl::Vec3(230, 1330, 10220);
   }
   PaperController(const PaperController&) = delete;

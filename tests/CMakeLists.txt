@@ -50,7 +50,12 @@ splitloop_test(plant_tests
 
 splitloop_test(control_tests
   SOURCES control/reference_test.cpp control/trajectory_test.cpp control/sosm_test.cpp control/estimator_test.cpp
-          control/controllers_test.cpp control/goals_test.cpp control/path_test.cpp
+          control/path_test.cpp
+  LIBS splitloop::control)
+# the controller in the system it runs in: placements side by side, goals
+# through the nodes, a stream in the co-simulation
+splitloop_test(control_system_tests
+  SOURCES control/controllers_test.cpp control/goals_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 splitloop_test(identification_tests
@@ -75,7 +80,11 @@ splitloop_test(rt_tests
   LIBS splitloop::rt)
 
 splitloop_test(node_tests
-  SOURCES node/nodes_test.cpp node/cosim_test.cpp node/safety_test.cpp node/sender_test.cpp
+  SOURCES node/nodes_test.cpp node/sender_test.cpp
+  LIBS splitloop::runtime)
+# the nodes in a whole run: the co-simulation and the guard, from scenarios
+splitloop_test(node_system_tests
+  SOURCES node/cosim_test.cpp node/safety_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 splitloop_test(experiment_tests

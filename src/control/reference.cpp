@@ -209,4 +209,38 @@ void Reference::sample(TimeNs t_ns, ReferenceSample& out) const noexcept {
   }
 }
 
+ReferenceSpec paper_reference(ReferenceType type, int n) {
+  ReferenceSpec r;
+  r.type = type;
+  r.base = Vec::Zero(n);
+  r.amplitude = Vec::Zero(n);
+  const auto fill = [&](Vec& v, std::initializer_list<double> xs, double fallback) {
+    int i = 0;
+    for (double x : xs)
+      if (i < n) v[i++] = x * (M_PI / 180.0);
+    for (; i < n; ++i) v[i] = fallback * (M_PI / 180.0);
+  };
+  switch (type) {
+    case ReferenceType::kStep:
+      fill(r.amplitude, {2, 2, 2}, 2);
+      r.step_time_s = 0.5;
+      break;
+    case ReferenceType::kSin:
+      fill(r.amplitude, {30, 30, 40}, 30);
+      r.frequency_hz = 0.25;
+      break;
+    case ReferenceType::kSpline:
+      fill(r.amplitude, {70, 40, 60}, 40);
+      fill(r.base, {-20, 0, 0}, 0);
+      r.period_s = 6.0;
+      break;
+    case ReferenceType::kFourier:  // no paper values: the coefficients are required
+      r.frequency_hz = 0.1;
+      break;
+    case ReferenceType::kTrajectory:  // from its file
+      break;
+  }
+  return r;
+}
+
 }  // namespace splitloop::control

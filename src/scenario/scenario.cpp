@@ -163,7 +163,7 @@ void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc
   const control::ReferenceType type =
       r.option("type", control::ReferenceType::kSin, control::kReferenceTypeNames);
   control::ReferenceSpec& ref = sc.reference;
-  ref = paper_reference(type, n);
+  ref = control::paper_reference(type, n);
   if (type == control::ReferenceType::kTrajectory) {
     read_trajectory(r, dir, *sc.model, ref);
     r.finish();
@@ -509,39 +509,6 @@ Override parse_override(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
-control::ReferenceSpec paper_reference(control::ReferenceType type, int n) {
-  control::ReferenceSpec r;
-  r.type = type;
-  r.base = Vec::Zero(n);
-  r.amplitude = Vec::Zero(n);
-  const auto fill = [&](Vec& v, std::initializer_list<double> xs, double fallback) {
-    int i = 0;
-    for (double x : xs)
-      if (i < n) v[i++] = x * kDeg;
-    for (; i < n; ++i) v[i] = fallback * kDeg;
-  };
-  switch (type) {
-    case control::ReferenceType::kStep:
-      fill(r.amplitude, {2, 2, 2}, 2);
-      r.step_time_s = 0.5;
-      break;
-    case control::ReferenceType::kSin:
-      fill(r.amplitude, {30, 30, 40}, 30);
-      r.frequency_hz = 0.25;
-      break;
-    case control::ReferenceType::kSpline:
-      fill(r.amplitude, {70, 40, 60}, 40);
-      fill(r.base, {-20, 0, 0}, 0);
-      r.period_s = 6.0;
-      break;
-    case control::ReferenceType::kFourier:  // no paper values: the coefficients are required
-      r.frequency_hz = 0.1;
-      break;
-    case control::ReferenceType::kTrajectory:  // from its file
-      break;
-  }
-  return r;
-}
 
 /// `goals`: the limits of the motions to goals sent at run time.
 void read_goal_limits(YamlReader r, Scenario& sc) {

@@ -31,7 +31,7 @@ scenario::Scenario nominal(const std::string& law, node::Placement p) {
 control::ControllerConfig paper_sin(const dynamics::Model& model) {
   control::ControllerConfig cfg;
   cfg.identified = &model;
-  cfg.reference = scenario::paper_reference(control::ReferenceType::kSin, 3);
+  cfg.reference = control::paper_reference(control::ReferenceType::kSin, 3);
   cfg.law.sosm.w_max = Vec3(230, 1330, 10220);
   return cfg;
 }
@@ -172,7 +172,7 @@ TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
 TEST(FrictionVelocity, WhereTheReferenceRestsTheEstimateIsUsed) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
   control::ControllerConfig cfg = paper_sin(model);
-  cfg.reference = scenario::paper_reference(control::ReferenceType::kStep, 3);
+  cfg.reference = control::paper_reference(control::ReferenceType::kStep, 3);
   control::ControllerConfig ref_cfg = cfg;
   ref_cfg.friction_velocity = control::FrictionVelocity::kReference;
   side_by_side(cfg, ref_cfg, [](const Vec&, const auto& oe, const auto& orf, const auto& ref) {

@@ -33,7 +33,7 @@ struct Fixture {
   Fixture() {
     LawSpec law;
     law.sosm.w_max = Vec3(230, 1330, 10220);
-    tracker.configure(scenario::paper_reference(ReferenceType::kSin, 3), law, 3, kDt, limits);
+    tracker.configure(control::paper_reference(ReferenceType::kSin, 3), law, 3, kDt, limits);
   }
   /// One controller period at step k; the arm on the reference (the reference is under test).
   void step(int k, bool within_limits = true) {
@@ -176,7 +176,7 @@ TEST(ApplyGoal, RefusalsLeaveTheReferenceAsItWas) {
   const dynamics::Model model(dynamics::load_urdf_spec(test::robot_path("smart3s2_planar.urdf")));
   const double upper = model.joint(0).limits.upper;
   ASSERT_TRUE(std::isfinite(upper));
-  control::ReferenceSpec sin = scenario::paper_reference(control::ReferenceType::kSin, 3);
+  control::ReferenceSpec sin = control::paper_reference(control::ReferenceType::kSin, 3);
   sin.base[0] = upper - 0.21;
   sin.amplitude[0] = 0.2;
   sin.frequency_hz = 0.5;

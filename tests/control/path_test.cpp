@@ -14,7 +14,7 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/motion/path.hpp"
-#include "splitloop/study/runner.hpp"
+#include "splitloop/control/reference.hpp"
 
 namespace splitloop::control {
 namespace {
@@ -91,7 +91,7 @@ struct Follower {
   Follower() {
     LawSpec law;
     law.sosm.w_max = Vec3(230, 1330, 10220);
-    tracker.configure(scenario::paper_reference(ReferenceType::kSin, 3), law, 3, kDt, kLimits);
+    tracker.configure(control::paper_reference(ReferenceType::kSin, 3), law, 3, kDt, kLimits);
   }
   void step(int k, bool within_limits = true) {
     ASSERT_EQ(tracker.update(k * kNsPerMs, q, v, y), Status::kOk);

@@ -4,7 +4,7 @@
 #include "splitloop/control/reference.hpp"
 
 #include "splitloop/core/error.hpp"
-#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/control/reference.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::control {
@@ -32,21 +32,21 @@ void expect_consistent(const Reference& r, double t, double tol) {
 }
 
 TEST(Reference, PaperStep) {
-  const Reference r(scenario::paper_reference(ReferenceType::kStep, 3));
+  const Reference r(control::paper_reference(ReferenceType::kStep, 3));
   EXPECT_DOUBLE_EQ(at(r, 0.49).q[0], 0.0);
   EXPECT_DOUBLE_EQ(at(r, 0.5).q[2], 2 * kDeg);
   EXPECT_DOUBLE_EQ(at(r, 3.0).v[1], 0.0);  // the jump's derivative is dropped
 }
 
 TEST(Reference, PaperSinusoidAndItsDerivatives) {
-  const Reference r(scenario::paper_reference(ReferenceType::kSin, 3));
+  const Reference r(control::paper_reference(ReferenceType::kSin, 3));
   EXPECT_NEAR(at(r, 1.0).q[2], 40 * kDeg, 1e-12);  // quarter period of 0.25 Hz
   EXPECT_NEAR(at(r, 0.0).v[0], 30 * kDeg * 2 * M_PI * 0.25, 1e-12);
   for (double t : {0.1, 0.7, 2.3, 3.9}) expect_consistent(r, t, 1e-6);
 }
 
 TEST(Reference, PaperSplineIsEquation19) {
-  const Reference r(scenario::paper_reference(ReferenceType::kSpline, 3));
+  const Reference r(control::paper_reference(ReferenceType::kSpline, 3));
   EXPECT_NEAR(at(r, 0.0).q[0], -20 * kDeg, 1e-12);
   EXPECT_NEAR(at(r, 0.5).v[0], 70 * kDeg, 1e-12);
   EXPECT_NEAR(at(r, 2.0).v[1], 0.0, 1e-12);
@@ -61,7 +61,7 @@ TEST(Reference, PaperSplineIsEquation19) {
 
 TEST(Reference, SmoothedVariantsAreContinuousAndConsistent) {
   for (ReferenceType type : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
-    ReferenceSpec spec = scenario::paper_reference(type, 3);
+    ReferenceSpec spec = control::paper_reference(type, 3);
     spec.smooth_s = 0.2;
     const Reference r(spec);
     for (double t = 0.013; t < 7.0; t += 0.0517) expect_consistent(r, t, 1e-5);
@@ -69,7 +69,7 @@ TEST(Reference, SmoothedVariantsAreContinuousAndConsistent) {
 }
 
 TEST(Reference, SmoothedSinusoidStartsAtRest) {
-  ReferenceSpec spec = scenario::paper_reference(ReferenceType::kSin, 3);
+  ReferenceSpec spec = control::paper_reference(ReferenceType::kSin, 3);
   spec.smooth_s = 1.0;
   const Reference r(spec);
   const ReferenceSample s = at(r, 0.0);
@@ -79,7 +79,7 @@ TEST(Reference, SmoothedSinusoidStartsAtRest) {
 }
 
 TEST(Reference, SmoothedSplineKeepsItsPeriod) {
-  ReferenceSpec spec = scenario::paper_reference(ReferenceType::kSpline, 3);
+  ReferenceSpec spec = control::paper_reference(ReferenceType::kSpline, 3);
   spec.smooth_s = 0.3;
   const Reference r(spec);
   EXPECT_NEAR(at(r, 6.0).q[0], at(r, 0.0).q[0], 1e-12);
@@ -139,13 +139,13 @@ TEST(Reference, BadFourierSpecsAreRefused) {
 }
 
 TEST(Reference, BadSpecs) {
-  ReferenceSpec s = scenario::paper_reference(ReferenceType::kSpline, 3);
+  ReferenceSpec s = control::paper_reference(ReferenceType::kSpline, 3);
   s.amplitude = Vec::Zero(2);
   EXPECT_THROW(Reference{s}, Error);
-  s = scenario::paper_reference(ReferenceType::kSpline, 3);
+  s = control::paper_reference(ReferenceType::kSpline, 3);
   s.smooth_s = 2.0;  // blends would overlap
   EXPECT_THROW(Reference{s}, Error);
-  s = scenario::paper_reference(ReferenceType::kSin, 3);
+  s = control::paper_reference(ReferenceType::kSin, 3);
   s.frequency_hz = 0.0;
   EXPECT_THROW(Reference{s}, Error);
 }

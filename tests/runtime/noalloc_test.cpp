@@ -95,7 +95,7 @@ TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
                           control::LawSpec::Type::kSmc, control::LawSpec::Type::kSuperTwisting}) {
     control::ControllerConfig cfg;
     cfg.identified = &model;
-    cfg.reference = scenario::paper_reference(control::ReferenceType::kSpline, n);
+    cfg.reference = control::paper_reference(control::ReferenceType::kSpline, n);
     cfg.reference.smooth_s = 0.1;
     cfg.law.type = type;
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
@@ -130,7 +130,7 @@ TEST_P(NoAlloc, EstimatorsReferencesChannels) {
   control::VelocityEstimator fd({control::EstimatorType::kFilteredDifference, 100, {}, 1}, n, 1e-3);
   control::VelocityEstimator lev({control::EstimatorType::kLevant, 0, Vec::Constant(n, 10), 10}, n,
                                  1e-3);
-  const control::Reference ref(scenario::paper_reference(control::ReferenceType::kSin, n));
+  const control::Reference ref(control::paper_reference(control::ReferenceType::kSin, n));
   control::ReferenceSample rs{Vec::Zero(n), Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
   net::ChannelSpec spec;
   spec.t_max_ms = 10;
@@ -157,7 +157,7 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
        {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
     control::ControllerConfig cfg;
     cfg.identified = &model;
-    cfg.reference = scenario::paper_reference(control::ReferenceType::kSin, n);
+    cfg.reference = control::paper_reference(control::ReferenceType::kSin, n);
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
     node::RcNode rc({p, cfg, {}, {}});
     std::unique_ptr<node::McNode> mc;

@@ -71,6 +71,12 @@ struct ReferenceSpec {
 };
 
 /// Evaluates a reference at any time: noexcept and allocation-free.
+/// The paper's reference of this type for an n = 3 arm (docs/design.md, the
+/// references): step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline
+/// +-(70, 40, 60) deg/s, period 6 s, q_d(0) = (-20, 0, 0) deg; further
+/// joints get the last joint's kind of value.
+ReferenceSpec paper_reference(ReferenceType type, int n);
+
 class Reference {
  public:
   /// Validates the spec (sizes, finite values, positive period). Throws splitloop::Error.

@@ -119,10 +119,6 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
 Scenario scenario_from_text(const std::string& yaml, const std::string& file,
                             const std::vector<Override>& overrides = {});
 
-/// The paper's reference of this type for an n = 3 arm (docs/design.md, the
-/// references): step 2 deg at 0.5 s; sin (30, 30, 40) deg at 0.25 Hz; spline
-/// +-(70, 40, 60) deg/s, period 6 s, q_d(0) = (-20, 0, 0) deg.
-control::ReferenceSpec paper_reference(control::ReferenceType type, int n);
 
 /// The paper's arm (the SMART3-S2 as shipped, by its URDF's robot name):
 /// the only one the paper's defaults (Table 1's W_max, its reference
