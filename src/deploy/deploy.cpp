@@ -30,19 +30,20 @@ net::MacKey read_key(scenario::YamlReader& r, const std::string& file, bool& aut
 }
 
 /// An address key, resolved now so that a bad one is reported at its line.
-net::Endpoint read_endpoint(scenario::YamlReader& r, const char* key, const std::string& fallback) {
+net::Endpoint read_endpoint(scenario::YamlReader& r, const char* key, const std::string& fallback,
+                            bool names) {
   const std::string text = r.string(key, fallback);
   try {
-    return net::resolve(text);
+    return net::resolve(text, names);
   } catch (const Error& e) {
     throw Error(cat(r.where(key), ": ", e.what()));
   }
 }
 
 /// The optional `mirror` key (a copy of every datagram, for tests and taps).
-std::optional<net::Endpoint> read_mirror(scenario::YamlReader& r) {
+std::optional<net::Endpoint> read_mirror(scenario::YamlReader& r, bool names) {
   if (r.string("mirror", "").empty()) return std::nullopt;
-  return read_endpoint(r, "mirror", "");
+  return read_endpoint(r, "mirror", "", names);
 }
 
 rt::RtSettings read_rt(scenario::YamlReader r) {
@@ -58,14 +59,15 @@ rt::RtSettings read_rt(scenario::YamlReader r) {
 
 /// The optional `command` block: the command port for goals at run time
 /// (docs/motion.md). Its key is required: goals are never unauthenticated.
-runtime::CommandPortConfig read_command(scenario::YamlReader& top, const std::string& file) {
+runtime::CommandPortConfig read_command(scenario::YamlReader& top, const std::string& file,
+                                        bool names) {
   runtime::CommandPortConfig c;
   if (!top.has("command")) return c;
   scenario::YamlReader r = top.child("command");
   r.known({"listen", "key", "freshness_s"});
   if (r.string("listen", "").empty())
     throw Error(expected_found(r.where("listen"), "the command port's address, host:port", "nothing"));
-  (void)read_endpoint(r, "listen", "");
+  (void)read_endpoint(r, "listen", "", names);
   c.listen = r.string("listen", "");
   const std::string key = r.string("key", "");
   if (key.empty() || key == "none")
@@ -174,23 +176,27 @@ std::string to_yaml(const RcFile& f) {
 
 namespace {
 
-RcDeployment rc_config(const YAML::Node& root, const std::string& path);
-McDeployment mc_config(const YAML::Node& root, const std::string& path);
+RcDeployment rc_config(const YAML::Node& root, const std::string& path, bool names);
+McDeployment mc_config(const YAML::Node& root, const std::string& path, bool names);
 
 }  // namespace
 
-RcDeployment load_rc_config(const std::string& path) { return rc_config(scenario::load_yaml(path), path); }
-McDeployment load_mc_config(const std::string& path) { return mc_config(scenario::load_yaml(path), path); }
-RcDeployment rc_config_from_text(const std::string& yaml, const std::string& path) {
-  return rc_config(scenario::parse_yaml(yaml, path), path);
+RcDeployment load_rc_config(const std::string& path) {
+  return rc_config(scenario::load_yaml(path), path, true);
 }
-McDeployment mc_config_from_text(const std::string& yaml, const std::string& path) {
-  return mc_config(scenario::parse_yaml(yaml, path), path);
+McDeployment load_mc_config(const std::string& path) {
+  return mc_config(scenario::load_yaml(path), path, true);
+}
+RcDeployment rc_config_from_text(const std::string& yaml, const std::string& path, bool names) {
+  return rc_config(scenario::parse_yaml(yaml, path), path, names);
+}
+McDeployment mc_config_from_text(const std::string& yaml, const std::string& path, bool names) {
+  return mc_config(scenario::parse_yaml(yaml, path), path, names);
 }
 
 namespace {
 
-RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
+RcDeployment rc_config(const YAML::Node& root, const std::string& path, bool names) {
   scenario::YamlReader top(root, path);
   top.known({"scenario", "scenario_set", "robot_id", "robots", "mc", "standby",
              "handover_after_ms", "bind", "key", "realtime", "handshake_timeout_s", "log",
@@ -202,21 +208,21 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
   const std::vector<scenario::Override> overrides = read_overrides(top);
   const auto first_id = static_cast<std::uint32_t>(top.integer("robot_id", 1, scenario::between(1, 4e9)));
   const int count = static_cast<int>(top.integer("robots", 1, scenario::between(1, 1000)));
-  const net::Endpoint mc = read_endpoint(top, "mc", "127.0.0.1:47000");
+  const net::Endpoint mc = read_endpoint(top, "mc", "127.0.0.1:47000", names);
   const net::Endpoint standby =
-      top.string("standby", "").empty() ? net::Endpoint{} : read_endpoint(top, "standby", "");
+      top.string("standby", "").empty() ? net::Endpoint{} : read_endpoint(top, "standby", "", names);
   if (standby.valid() && standby == mc)
     throw Error(expected_found(top.where("standby"), "another MC than `mc`", standby.text()));
   d.runtime.handover_after = from_seconds(top.number("handover_after_ms", 20.0, scenario::positive(scenario::kMaxMs)) * 1e-3);
-  read_endpoint(top, "bind", "127.0.0.1:0");
+  read_endpoint(top, "bind", "127.0.0.1:0", names);
   const std::string bind = top.string("bind", "127.0.0.1:0");
   const net::MacKey psk = read_key(top, path, d.authenticated);
   d.runtime.bind = bind;
   d.runtime.rt = read_rt(top.child("realtime"));
   d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
   d.runtime.log = top.boolean("log", true);
-  if (auto m = read_mirror(top)) d.runtime.mirror = *m;
-  d.runtime.command = read_command(top, path);
+  if (auto m = read_mirror(top, names)) d.runtime.mirror = *m;
+  d.runtime.command = read_command(top, path, names);
   d.out = relative_to(path, top.string("out", "results/rc"));
   top.finish();
   for (int k = 0; k < count; ++k) {
@@ -246,12 +252,12 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path) {
   return d;
 }
 
-McDeployment mc_config(const YAML::Node& root, const std::string& path) {
+McDeployment mc_config(const YAML::Node& root, const std::string& path, bool names) {
   scenario::YamlReader top(root, path);
   top.known({"bind", "duration_s", "session_timeout_s", "shards", "busy_poll", "realtime", "out",
              "address_file", "mirror", "robots", "command"});
   McDeployment d;
-  read_endpoint(top, "bind", "127.0.0.1:47000");
+  read_endpoint(top, "bind", "127.0.0.1:47000", names);
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
   d.runtime.duration = from_seconds(top.number("duration_s", 0.0, scenario::between(0, scenario::kMaxSeconds)));
   d.runtime.session_timeout = from_seconds(top.number("session_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
@@ -260,8 +266,8 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path) {
   d.runtime.rt = read_rt(top.child("realtime"));
   d.out = relative_to(path, top.string("out", "results/mc"));
   d.address_file = relative_to(path, top.string("address_file", ""));
-  if (auto m = read_mirror(top)) d.runtime.mirror = *m;
-  d.runtime.command = read_command(top, path);
+  if (auto m = read_mirror(top, names)) d.runtime.mirror = *m;
+  d.runtime.command = read_command(top, path, names);
   if (!d.runtime.command.listen.empty() && d.shards > 1)
     throw Error(expected_found(top.where("shards"), "1 with a command port (`command`)",
                                cat(d.shards)));

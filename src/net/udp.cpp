@@ -65,7 +65,7 @@ std::size_t Endpoint::bytes(std::span<std::uint8_t, kMaxBytes> out) const noexce
   return 0;
 }
 
-Endpoint resolve(const std::string& text) {
+Endpoint resolve(const std::string& text, bool names) {
   std::string host, port;
   if (!text.empty() && text.front() == '[') {
     const auto close = text.find(']');
@@ -84,14 +84,24 @@ Endpoint resolve(const std::string& text) {
       port.size() > 5 || std::stoul(port) > 65535)
     throw Error(
         expected_found(cat("address '", text, "' port"), "a number 0..65535", cat("'", port, "'")));
+  // digits and dots are an IPv4 address or nothing: never a name to look up
+  const bool dotted = !host.empty() && host.find_first_not_of("0123456789.") == std::string::npos;
+  in_addr v4{};
+  if (dotted && ::inet_pton(AF_INET, host.c_str(), &v4) != 1)
+    throw Error(expected_found(cat("address '", text, "' host"),
+                               "an IPv4 address (four numbers 0..255, no leading zeros) or a host name",
+                               cat("'", host, "'")));
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_DGRAM;
-  hints.ai_flags = AI_NUMERICSERV;
+  hints.ai_flags = AI_NUMERICSERV | (names ? 0 : AI_NUMERICHOST);
   addrinfo* res = nullptr;
   const int rc = ::getaddrinfo(host.empty() ? nullptr : host.c_str(), port.c_str(), &hints, &res);
   if (rc != 0 || res == nullptr)
-    throw Error(cat("cannot resolve '", text, "': ", ::gai_strerror(rc)));
+    throw Error(names ? cat("cannot resolve '", text, "': ", ::gai_strerror(rc))
+                      : expected_found(cat("address '", text, "' host"),
+                                       "a numeric address (host names are not looked up here)",
+                                       cat("'", host, "'")));
   Endpoint e;
   std::memcpy(&e.addr, res->ai_addr, res->ai_addrlen);
   e.len = static_cast<socklen_t>(res->ai_addrlen);

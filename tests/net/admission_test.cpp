@@ -7,6 +7,7 @@
 
 #include <random>
 
+#include "splitloop/core/error.hpp"
 #include "splitloop/net/admission.hpp"
 #include "support/alloc_counter.hpp"
 
@@ -95,4 +96,29 @@ TEST(SourceLimiter, AllowAllocatesNothing) {
 }
 
 }  // namespace
+// Addresses in configuration files: digits and dots are an IPv4 address or
+// an error (never a name to look up, which can wait on a name server for
+// seconds); numeric-only mode refuses every name; both say what they expected.
+TEST(Resolve, DottedNumbersAreAnAddressOrAnErrorAndNumericModeLooksNothingUp) {
+  EXPECT_NO_THROW((void)resolve("127.0.0.1:47000"));
+  EXPECT_NO_THROW((void)resolve("[::1]:47000", false));
+  EXPECT_NO_THROW((void)resolve("10.1.2.3:0", false));
+  for (const char* bad : {"2.2.070.1:47000", "1.2.3:5", "256.1.1.1:1", "1..2.3:4", "1.2.3.4.5:6"}) {
+    try {
+      (void)resolve(bad);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("an IPv4 address (four numbers 0..255"), std::string::npos)
+          << e.what();
+    }
+  }
+  try {
+    (void)resolve("localhost:1", false);
+    ADD_FAILURE() << "a name taken in numeric mode";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("host names are not looked up here"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace splitloop::net

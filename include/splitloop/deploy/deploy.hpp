@@ -76,10 +76,14 @@ std::string to_yaml(const RcFile& file);
 /// Reads an RC configuration file (and the scenario, model and key it names).
 RcDeployment load_rc_config(const std::string& path);
 /// The same from YAML text; `path` names it and is where relative paths start.
-RcDeployment rc_config_from_text(const std::string& yaml, const std::string& path);
+/// `names` false: addresses must be numeric (no name server is asked; the
+/// fuzzers, which must never wait on a network).
+RcDeployment rc_config_from_text(const std::string& yaml, const std::string& path,
+                                 bool names = true);
 
 /// Reads an MC configuration file (and every scenario, model and key it names).
 McDeployment load_mc_config(const std::string& path);
-McDeployment mc_config_from_text(const std::string& yaml, const std::string& path);
+McDeployment mc_config_from_text(const std::string& yaml, const std::string& path,
+                                 bool names = true);
 
 }  // namespace splitloop::deploy

@@ -32,8 +32,12 @@ struct Endpoint {
 };
 
 /// Resolves "host:port" ("127.0.0.1:47000", "[::1]:47000", "localhost:0").
-/// Throws splitloop::Error naming the text and what was expected.
-Endpoint resolve(const std::string& host_port);
+/// A host of digits and dots must be an IPv4 address (four numbers 0..255,
+/// no leading zeros): it is never looked up as a name. With `names` false
+/// only numeric addresses are taken (nothing asks a name server: a loader
+/// that must answer at once). Throws splitloop::Error naming the text and
+/// what was expected.
+Endpoint resolve(const std::string& host_port, bool names = true);
 
 /// Datagrams received in one call, with their sources.
 class RecvBatch {

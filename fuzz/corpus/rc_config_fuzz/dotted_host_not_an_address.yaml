@@ -1,0 +1,10 @@
+scenario: scenario.yaml
+robot_id: 1
+mc: 2.2.070.1:47000
+bind: 12fals0.1:0
+key: robot.key
+out: 'rc
+realtime: {pre}
+handshake_timeout_s: 5
+robots: 2
+scenario_set: "network.t_max_mÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿÿs=30o
