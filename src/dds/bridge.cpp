@@ -349,11 +349,25 @@ void Bridge::take(Input& in) {
       if (!info[s].valid_data) continue;
       const auto& c = *static_cast<const trajectory_msgs_msg_dds__JointTrajectory_*>(samples[s]);
       TrajectoryMessage& m = in.message;
+      trajectories_.fetch_add(1);
+      in.robot.paths->received();
+      const auto refuse = [&](const std::string& why) {
+        refused_.fetch_add(1);
+        in.robot.paths->refused();
+        std::cerr << "joint_trajectory for robot " << in.robot.robot_id << " refused: " << why
+                  << std::endl;
+      };
+      // (a message beyond what a path holds is refused before it is copied)
+      const std::uint32_t points = c.points._length;
+      if (points > static_cast<std::uint32_t>(motion::TimedPath::kCapacity)) {
+        refuse(cat("points: expected 1 to ", motion::TimedPath::kCapacity, ", found ", points));
+        continue;
+      }
       m.stamp_sec = c.header.stamp.sec;
       m.stamp_nanosec = c.header.stamp.nanosec;
       m.joint_names.assign(c.joint_names._buffer, c.joint_names._buffer + c.joint_names._length);
-      m.points.resize(c.points._length);
-      for (std::uint32_t k = 0; k < c.points._length; ++k) {
+      m.points.resize(points);
+      for (std::uint32_t k = 0; k < points; ++k) {
         const auto& p = c.points._buffer[k];
         m.points[k].positions.assign(p.positions._buffer, p.positions._buffer + p.positions._length);
         m.points[k].velocities.assign(p.velocities._buffer,
@@ -361,17 +375,12 @@ void Bridge::take(Input& in) {
         m.points[k].sec = p.time_from_start.sec;
         m.points[k].nanosec = p.time_from_start.nanosec;
       }
-      trajectories_.fetch_add(1);
-      in.robot.paths->received();
       TimeNs start = 0;
       const std::string why = to_path(m, in.robot, in.path, start);
       if (why.empty()) {
         in.robot.paths->post(in.path, start);
       } else {
-        refused_.fetch_add(1);
-        in.robot.paths->refused();
-        std::cerr << "joint_trajectory for robot " << in.robot.robot_id << " refused: " << why
-                  << std::endl;
+        refuse(why);
       }
     }
     dds_return_loan(in.reader, samples, n);

@@ -130,10 +130,17 @@ TEST_F(DdsTrajectory, ARefusedMessageIsCountedAndPostsNothing) {
   test::JointTrajectoryC c(m);
   ASSERT_EQ(dds_write(w, &c.msg), DDS_RETCODE_OK);
   ASSERT_TRUE(test::eventually(10, [&] { return bridge.trajectories_refused() == 1; }));
+  // more points than a path holds: refused before the bridge copies them
+  dds::TrajectoryMessage many;
+  many.joint_names = {"a", "bc", "def"};
+  for (int k = 0; k < 300; ++k) many.points.push_back(trajectory_point({0.0, 0.0, 0.0}, 1.0 + k));
+  test::JointTrajectoryC big(many);
+  ASSERT_EQ(dds_write(w, &big.msg), DDS_RETCODE_OK);
+  ASSERT_TRUE(test::eventually(10, [&] { return bridge.trajectories_refused() == 2; }));
   TimeNs start = 0;
   EXPECT_EQ(inbox.take(start), nullptr);
-  EXPECT_EQ(inbox.counters().invalid, 1u);
-  EXPECT_EQ(inbox.counters().received, 1u);
+  EXPECT_EQ(inbox.counters().invalid, 2u);
+  EXPECT_EQ(inbox.counters().received, 2u);
 }
 
 TEST(TrajectoryMessage, EveryRefusalNamesWhatIsWrong) {
