@@ -326,15 +326,24 @@ Status plan(const State& from, const Target& to, const Limits& limits, Trajector
   if (!(min_duration >= 0.0 && min_duration < HUGE_VAL)) return Status::kNotFinite;
   const int n = static_cast<int>(from.q.size());
   std::array<JointPlan, kMaxJoints> joints;
-  double T = common_duration(from, to, limits, n, min_duration, kSamples, joints);
-  if (T < 0) T = common_duration(from, to, limits, n, min_duration, kManySamples, joints);
-  if (T < 0) return Status::kNoSolution;
-  for (int i = 0; i < n; ++i)
-    if (!joints[static_cast<std::size_t>(i)].build(T, out.joints_[static_cast<std::size_t>(i)]))
-      return Status::kNoSolution;
-  out.n_ = n;
-  out.duration_ = T;
-  return Status::kOk;
+  // every joint's profile must last the common duration (a joint that ended
+  // sooner would move on at its target velocity, away from its target):
+  // with the finer search when the coarse one's is not so, else no solution
+  for (const int samples : {kSamples, kManySamples}) {
+    const double T = common_duration(from, to, limits, n, min_duration, samples, joints);
+    if (T < 0) continue;
+    bool built = true;
+    for (int i = 0; i < n && built; ++i) {
+      JointProfile& p = out.joints_[static_cast<std::size_t>(i)];
+      built = joints[static_cast<std::size_t>(i)].build(T, p) &&
+              std::abs(p.duration() - T) <= 1e-9 * std::max(1.0, T);
+    }
+    if (!built) continue;
+    out.n_ = n;
+    out.duration_ = T;
+    return Status::kOk;
+  }
+  return Status::kNoSolution;
 }
 
 Status plan_each(const State& from, const Target& to, const Limits& limits,

@@ -410,4 +410,24 @@ TEST(Otg, PlanningAndSamplingAllocateNothing) {
 }
 
 }  // namespace
+// plan() never returns a motion one of whose joints ends before the common
+// duration (it would move on at its target velocity, away from its target):
+// the fuzzer's case, limits far beyond any arm's, is planned consistently or
+// refused as no solution.
+TEST(Plan, EveryJointLastsTheCommonDurationOrThereIsNoSolution) {
+  const State from{Vec(Eigen::Vector2d(0, 2.2222222222e11)), Vec(Eigen::Vector2d(3, 0)),
+                   Vec(Eigen::Vector2d(9, 4))};
+  const Target to{Vec(Eigen::Vector2d(0.16, 0)), Vec(Eigen::Vector2d(1, 0))};
+  const Limits lim{Vec(Eigen::Vector2d(6.67e88, 1999999)), Vec(Eigen::Vector2d(0.1, 39992)),
+                   Vec(Eigen::Vector2d(1, 3.67e30))};
+  Trajectory t;
+  const Status s = plan(from, to, lim, t);
+  if (s == Status::kOk) {
+    for (int i = 0; i < 2; ++i)
+      EXPECT_NEAR(t.joint(i).duration(), t.duration(), 1e-9 * t.duration()) << "joint " << i + 1;
+  } else {
+    EXPECT_EQ(s, Status::kNoSolution);
+  }
+}
+
 }  // namespace splitloop::motion
