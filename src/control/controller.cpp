@@ -52,6 +52,20 @@ const Vec& ModelTerms::inertia_times(const Vec& q, const Vec& y) noexcept {
 
 // ---------------------------------------------------------------- Tracker
 
+namespace {
+
+/// Whether every joint of `t` stays inside [lower, upper] on its way.
+bool stays_within(const motion::Trajectory& t, const Vec& lower, const Vec& upper) noexcept {
+  for (int i = 0; i < t.size(); ++i) {
+    double lo = 0.0, hi = 0.0;
+    t.joint(i).position_range(lo, hi);
+    if (lo < lower[i] || hi > upper[i]) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
 void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, double dt,
                         const motion::Limits& rejoin, const motion::Limits& goals) {
   if (ref.base.size() != n)
@@ -209,12 +223,8 @@ Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, Ti
   stream_end_.q = q_sp + goal_next_.v * to_seconds(stream_timeout_);
   stream_end_.v = goal_next_.v;
   stream_end_.a.setZero();
-  bool keep = motion::plan_stop(stream_end_, goal_limits_, planned_) == motion::Status::kOk;
-  for (int i = 0; i < n && keep; ++i) {
-    double lo = 0.0, hi = 0.0;
-    planned_.joint(i).position_range(lo, hi);
-    keep = lo >= lower[i] && hi <= upper[i];
-  }
+  const bool keep = motion::plan_stop(stream_end_, goal_limits_, planned_) == motion::Status::kOk &&
+                    stays_within(planned_, lower, upper);
   if (!keep) goal_next_.v.setZero();
   // where the setpoint has moved on to by now (its age at its velocity,
   // within the range: never aimed beyond a limit)
@@ -230,13 +240,7 @@ Tracker::StreamResult Tracker::stream(TimeNs t, const Vec& q_sp, TimeNs sent, Ti
     if (motion::plan_intercept(goal_from_, goal_next_, goal_limits_, planned_) !=
         motion::Status::kOk)
       return StreamResult::kRefused;
-    bool inside = true;
-    for (int i = 0; i < n && inside; ++i) {
-      double lo = 0.0, hi = 0.0;
-      planned_.joint(i).position_range(lo, hi);
-      inside = lo >= lower[i] && hi <= upper[i];
-    }
-    if (inside) {
+    if (stays_within(planned_, lower, upper)) {
       have_planned_ = true;
       take_planned(t);
       streaming_ = stream_seen_ = true;
@@ -266,11 +270,7 @@ Tracker::PathResult Tracker::follow(TimeNs t, const motion::TimedPath& path, Tim
   const double left = std::max(0.0, to_seconds(due(k) - t));
   if (motion::plan(goal_from_, goal_next_, goal_limits_, planned_, left) != motion::Status::kOk)
     return PathResult::kRefused;
-  for (int i = 0; i < n; ++i) {
-    double lo = 0.0, hi = 0.0;
-    planned_.joint(i).position_range(lo, hi);
-    if (lo < lower[i] || hi > upper[i]) return PathResult::kPassesLimits;
-  }
+  if (!stays_within(planned_, lower, upper)) return PathResult::kPassesLimits;
   have_planned_ = true;
   take_planned(t);
   path_->assign(path);
