@@ -1,5 +1,20 @@
 find_package(benchmark REQUIRED)
 
+# splitloop_smoke(<name> EXPECT <regex> COMMAND <program> [args...]): the
+# benchmark runs briefly and must exit 0 (its own checks: every counter it
+# prints that says something went wrong fails it) and print EXPECT. Nothing
+# about time is asserted. (Arguments may not contain ';'.)
+function(splitloop_smoke name)
+  cmake_parse_arguments(ARG "SERIAL" "EXPECT" "COMMAND" ${ARGN})
+  add_test(NAME bench_smoke.${name}
+           COMMAND ${CMAKE_COMMAND} -DEXPECT=${ARG_EXPECT} -P ${PROJECT_SOURCE_DIR}/cmake/smoke_test.cmake
+                   -- ${ARG_COMMAND})
+  set_tests_properties(bench_smoke.${name} PROPERTIES LABELS bench)
+  if(ARG_SERIAL)
+    set_tests_properties(bench_smoke.${name} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endfunction()
+
 add_library(splitloop_bench_support STATIC support/bench_main.cpp)
 target_include_directories(splitloop_bench_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(splitloop_bench_support PUBLIC benchmark::benchmark PRIVATE splitloop_warnings)
@@ -27,20 +42,17 @@ target_include_directories(hostile_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(hostile_bench PRIVATE SPLITLOOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(SPLITLOOP_BUILD_TESTS)
-  add_test(NAME bench_smoke.net_bench COMMAND net_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
-  set_tests_properties(bench_smoke.net_bench PROPERTIES
-    PASS_REGULAR_EXPRESSION "codec_mac/sample +[0-9.]+ +[0-9.]+ +[0-9.]+x")
-  add_test(NAME bench_smoke.admission_bench COMMAND admission_bench --quick)
-  set_tests_properties(bench_smoke.admission_bench PROPERTIES
-    PASS_REGULAR_EXPRESSION "now: exact keys, 8-way LRU +300 / 300")
-  add_test(NAME bench_smoke.hostile_bench COMMAND hostile_bench --quick)
-  set_tests_properties(bench_smoke.hostile_bench PROPERTIES RUN_SERIAL TRUE
-    PASS_REGULAR_EXPRESSION "accepted beyond them: 0;")
-  add_test(NAME bench_smoke.realtime_bench COMMAND realtime_bench --quick)
-  set_tests_properties(bench_smoke.realtime_bench PROPERTIES
-    PASS_REGULAR_EXPRESSION "round trip: splitloop .* raw UDP .* ratio")
-  set_tests_properties(bench_smoke.net_bench bench_smoke.admission_bench bench_smoke.hostile_bench
-                       bench_smoke.realtime_bench PROPERTIES LABELS bench)
+  splitloop_smoke(net_bench EXPECT "codec_mac/sample +[0-9.]+ +[0-9.]+ +[0-9.]+x"
+                  COMMAND $<TARGET_FILE:net_bench> --benchmark_repetitions=3 --benchmark_min_time=0.0005)
+  splitloop_smoke(admission_bench EXPECT "now: exact keys, 8-way LRU +300 / 300"
+                  COMMAND $<TARGET_FILE:admission_bench> --quick)
+  splitloop_smoke(hostile_bench SERIAL EXPECT "accepted beyond them: 0[^0-9]"
+                  COMMAND $<TARGET_FILE:hostile_bench> --quick)
+  splitloop_smoke(realtime_bench EXPECT "round trip: splitloop .* raw UDP .* ratio"
+                  COMMAND $<TARGET_FILE:realtime_bench> --quick)
+  splitloop_smoke(identification_bench EXPECT "identify_30s_log/smart3s2/budget"
+                  COMMAND $<TARGET_FILE:identification_bench> --benchmark_repetitions=1
+                          --benchmark_filter=smart3s2)
 endif()
 
 if(SPLITLOOP_WITH_MUJOCO)
@@ -51,16 +63,12 @@ if(SPLITLOOP_WITH_MUJOCO)
   target_link_libraries(control_bench PRIVATE splitloop::study splitloop::deploy splitloop::mujoco mujoco::mujoco
                                               splitloop_bench_support splitloop_warnings)
   if(SPLITLOOP_BUILD_TESTS)
-    # Smoke tests: each benchmark runs and prints its ratio table (no timing asserted).
-    add_test(NAME bench_smoke.dynamics_bench
-             COMMAND dynamics_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
-    set_tests_properties(bench_smoke.dynamics_bench PROPERTIES
-      PASS_REGULAR_EXPRESSION "rnea/panda +[0-9.]+ +[0-9.]+ +[0-9.]+x")
-    add_test(NAME bench_smoke.control_bench
-             COMMAND control_bench --benchmark_repetitions=3 --benchmark_min_time=0.0005)
-    set_tests_properties(bench_smoke.control_bench PROPERTIES
-      PASS_REGULAR_EXPRESSION "central_step/smart3s2 +[0-9.]+ +[0-9.]+ +[0-9.]+x")
-    set_tests_properties(bench_smoke.dynamics_bench bench_smoke.control_bench PROPERTIES LABELS bench)
+    splitloop_smoke(dynamics_bench EXPECT "rnea/panda +[0-9.]+ +[0-9.]+ +[0-9.]+x"
+                    COMMAND $<TARGET_FILE:dynamics_bench> --benchmark_repetitions=3
+                            --benchmark_min_time=0.0005)
+    splitloop_smoke(control_bench EXPECT "central_step/smart3s2 +[0-9.]+ +[0-9.]+ +[0-9.]+x"
+                    COMMAND $<TARGET_FILE:control_bench> --benchmark_repetitions=3
+                            --benchmark_min_time=0.0005)
   endif()
 endif()
 
@@ -74,8 +82,12 @@ if(ruckig_FOUND)
   target_compile_definitions(motion_bench PRIVATE SPLITLOOP_HAVE_RUCKIG)
 endif()
 if(SPLITLOOP_BUILD_TESTS)
-  add_test(NAME bench_smoke.motion_bench COMMAND motion_bench --quick)
-  set_tests_properties(bench_smoke.motion_bench PROPERTIES
-    PASS_REGULAR_EXPRESSION "solved: 300 of 300; end state off by > 1e-8: 0 .*limits exceeded: 0"
-    LABELS bench)
+  splitloop_smoke(motion_bench EXPECT "solved: 300 of 300. end state off by > 1e-8: 0 .*limits exceeded: 0"
+                  COMMAND $<TARGET_FILE:motion_bench> --quick)
+  # the binding's cost beside numpy's (the system python3, the built package)
+  if(SPLITLOOP_WITH_PYTHON AND NOT SPLITLOOP_SANITIZE)
+    splitloop_smoke(python_bench EXPECT "ratio rnea / add: [0-9.]+x"
+                    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${SPLITLOOP_PYTHON_DIR}
+                            /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_bench.py --quick)
+  endif()
 endif()

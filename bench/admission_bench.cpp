@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
                             {"10^5 spoofed x 2/s", 100000, 2.0, false}};
   std::printf("admission_bench: 300 legitimate RCs reconnecting (a HELLO every 100 ms, 1 s at most)\n");
   std::printf("  %-24s %-28s %-10s %-26s\n", "flood", "budget", "answered", "time to answer med/p99/max");
+  int unanswered = 0;  // legitimate RCs the design in use left unanswered: a failure
   for (const Attack& a : attacks) {
     if (quick && a.sources > 10000) continue;
     const Outcome before = attack<sl::bench::HashedBucketLimiter>(a.sources, a.hz, a.ports);
@@ -140,6 +141,7 @@ int main(int argc, char** argv) {
                 before.clients, summary(before.ms_to_answer).c_str());
     std::printf("  %-24s %-28s %3d / %-4d %s\n", "", "now: exact keys, 8-way LRU", after.answered,
                 after.clients, summary(after.ms_to_answer).c_str());
+    unanswered += after.clients - after.answered;
   }
   const int batches = quick ? 200 : 5000;
   const auto b = cost_ns<sl::bench::HashedBucketLimiter>(batches), n = cost_ns<sl::net::SourceLimiter>(batches);
@@ -148,5 +150,6 @@ int main(int argc, char** argv) {
   std::printf("  %-36s %7.1f  %7.1f  %7.1f\n", "before: 4096 hashed buckets", at(b, 0.5), at(b, 0.99), b.back());
   std::printf("  %-36s %7.1f  %7.1f  %7.1f\n", "now: exact keys, 8-way LRU", at(n, 0.5), at(n, 0.99), n.back());
   std::printf("  ratio (before / now)                 %6.2fx  %6.2fx\n", at(b, 0.5) / at(n, 0.5), at(b, 0.99) / at(n, 0.99));
-  return 0;
+  if (unanswered > 0) std::printf("FAILED: %d legitimate RCs left unanswered\n", unanswered);
+  return unanswered > 0 ? 1 : 0;
 }

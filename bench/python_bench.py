@@ -5,9 +5,12 @@ repetitions of 10^5 calls each, per-call time median / p99 / max over the
 repetitions, and the ratio of medians (rnea / add: the binding's cost in
 units of the cheapest numpy call).
 
-    PYTHONPATH=build/release/python /usr/bin/python3 bench/python_bench.py
+    PYTHONPATH=build/release/python /usr/bin/python3 bench/python_bench.py [--quick]
+
+--quick (the smoke test): 3 repetitions of 2000 calls.
 """
 import os
+import sys
 import timeit
 
 import numpy as np
@@ -19,7 +22,7 @@ m = splitloop.load_urdf(os.path.join(here, "..", "config", "robots", "smart3s2_p
 d = splitloop.Data(m)
 q, v, a = np.array([0.1, 0.2, 0.3]), np.array([0.5, -0.4, 0.3]), np.array([1.0, 2.0, 3.0])
 out = np.empty(3)
-calls, reps = 100000, 30
+calls, reps = (2000, 3) if "--quick" in sys.argv[1:] else (100000, 30)
 rows = {}
 for name, stmt in (("splitloop.rnea (smart3s2)", lambda: splitloop.rnea(m, d, q, v, a)),
                    ("numpy.add(x, y, out=z)", lambda: np.add(q, a, out=out))):

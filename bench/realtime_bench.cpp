@@ -72,6 +72,7 @@ struct PaperController {
 
 struct RoundTrip {
   Dist splitloop, raw;
+  int refused = 0;  // replies that were not the command answering the sample sent: a failure
 };
 
 RoundTrip round_trip(int rounds) {
@@ -145,9 +146,11 @@ RoundTrip round_trip(int rounds) {
       if (mode == 0) {
         sl::net::Header hd;
         const std::span<const std::uint8_t> d{in.data(), static_cast<std::size_t>(n)};
-        if (sl::net::decode_header(d, hd) == sl::net::WireError::kNone &&
-            sl::net::verify(d, hd, key) == sl::net::WireError::kNone)
-          sl::net::decode_command(d, hd, c);
+        const bool taken = sl::net::decode_header(d, hd) == sl::net::WireError::kNone &&
+                           sl::net::verify(d, hd, key) == sl::net::WireError::kNone &&
+                           sl::net::decode_command(d, hd, c) == sl::net::WireError::kNone &&
+                           c.sample_seq == s.seq;
+        out.refused += !taken;
         command_len = static_cast<std::size_t>(n);
       }
       if (k >= 200) hist.add(sl::rt::now() - t0);  // the first 200 warm up
@@ -350,6 +353,8 @@ int main(int argc, char** argv) {
             << text(rtt.raw) << "\n            ratio (splitloop / raw UDP): median "
             << rtt.splitloop.p50_us / rtt.raw.p50_us << "x, p99 "
             << rtt.splitloop.p99_us / rtt.raw.p99_us << "x\n";
+  if (rtt.refused > 0)
+    std::cout << "FAILED: " << rtt.refused << " replies were not the command for the sample sent\n";
   j["round_trip"] = {{"splitloop", to_json(rtt.splitloop)},
                      {"raw_udp", to_json(rtt.raw)},
                      {"ratio_median", rtt.splitloop.p50_us / rtt.raw.p50_us},
@@ -433,5 +438,5 @@ int main(int argc, char** argv) {
         echo > 0 ? nlohmann::json(static_cast<double>(mc) / echo) : nlohmann::json(nullptr);
   }
   if (!json_path.empty()) std::ofstream(json_path) << j.dump(2) << "\n";
-  return 0;
+  return rtt.refused > 0 ? 1 : 0;
 }

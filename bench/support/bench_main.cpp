@@ -32,6 +32,7 @@ class TableReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
+      if (r.error_occurred) errors_.push_back(r.benchmark_name() + ": " + r.error_message);
       if (r.run_type != Run::RT_Aggregate) continue;
       const std::string name = r.run_name.function_name;
       Row& row = rows_[name];
@@ -42,16 +43,21 @@ class TableReporter : public benchmark::ConsoleReporter {
     }
   }
 
+  /// The runs that ended with an error (SkipWithError): each a failure.
+  const std::vector<std::string>& errors() const { return errors_; }
+
   void print_table(const char* peer) const {
+    // p99 and max are over the repetitions' means (each repetition times a
+    // batch of calls): the spread of the mean, not a single call's tail
     std::printf("\n%-34s %12s %12s %9s %12s %12s   (%s / splitloop)\n", "algorithm/model",
-                "splitloop", peer, "ratio", "p99", "max", peer);
+                "splitloop", peer, "ratio", "p99 of reps", "max of reps", peer);
     for (const auto& [name, row] : rows_) {
       const auto slash = name.rfind('/');
       if (slash == std::string::npos || name.substr(slash + 1) != "splitloop") continue;
       const std::string key = name.substr(0, slash);
       const auto it = rows_.find(key + "/" + peer);
       if (it == rows_.end()) continue;
-      std::printf("%-34s %12.1f %12.1f %8.2fx %12.1f %12.1f   ns, medians; p99/max of splitloop\n",
+      std::printf("%-34s %12.1f %12.1f %8.2fx %12.1f %12.1f   ns, medians; splitloop's spread\n",
                   key.c_str(), row.median, it->second.median, it->second.median / row.median,
                   row.p99, row.max);
     }
@@ -66,6 +72,7 @@ class TableReporter : public benchmark::ConsoleReporter {
 
  private:
   std::map<std::string, Row> rows_;
+  std::vector<std::string> errors_;
 };
 
 }  // namespace
@@ -92,7 +99,8 @@ int run_benchmarks(int argc, char** argv, const char* peer) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
   reporter.print_table(peer);
   benchmark::Shutdown();
-  return 0;
+  for (const std::string& e : reporter.errors()) std::printf("FAILED: %s\n", e.c_str());
+  return reporter.errors().empty() ? 0 : 1;
 }
 
 /// Statistics added to every benchmark: median (built in), p99, max.

@@ -1,0 +1,26 @@
+# A smoke test that fails on what the program says as well as on how it ends:
+#   cmake -DEXPECT=<regex> -P smoke_test.cmake -- <program> [args...]
+# runs the program, prints its output, and fails if it exits non-zero or its
+# output does not match EXPECT. (CTest's PASS_REGULAR_EXPRESSION alone
+# ignores the exit code, so a program's own checks could never fail a test.)
+set(command "")
+set(after_dashes FALSE)
+math(EXPR last "${CMAKE_ARGC} - 1")
+foreach(i RANGE 1 ${last})
+  if(after_dashes)
+    list(APPEND command "${CMAKE_ARGV${i}}")
+  elseif("${CMAKE_ARGV${i}}" STREQUAL "--")
+    set(after_dashes TRUE)
+  endif()
+endforeach()
+if(NOT command)
+  message(FATAL_ERROR "smoke_test.cmake: expected a command after --, found none")
+endif()
+execute_process(COMMAND ${command} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE out)
+message("${out}")
+if(NOT code STREQUAL "0")
+  message(FATAL_ERROR "smoke test: ${command} exited with ${code}")
+endif()
+if(DEFINED EXPECT AND NOT out MATCHES "${EXPECT}")
+  message(FATAL_ERROR "smoke test: the output does not match '${EXPECT}'")
+endif()
