@@ -217,6 +217,11 @@ int main(int argc, char** argv) {
   }
   for (const auto& rb : g.robots) samples_sent += rb.seq;
   const double flood_rate = static_cast<double>(2 * per_kind) / sl::to_seconds(flood_time);
+  // what the load generator managed: 1 kHz per robot is its aim, and a
+  // single-threaded generator on a 2-core VM falls short of it (said, so that
+  // the sample count adds up)
+  const double measured_s = quiet.seconds + flooded.seconds;
+  const double aimed = kRobots * 1000.0 * measured_s;
   const double extra_cpu = flooded.mc_cpu_s - quiet.mc_cpu_s * flooded.seconds / quiet.seconds;
   const double in_run_ns = 1e9 * extra_cpu / static_cast<double>(2 * per_kind);
   const double forged_ns = refusal_ns(true);
@@ -231,6 +236,10 @@ int main(int argc, char** argv) {
             << "; theirs not accepted, lost at a full socket or late: "
             << (samples_sent > accepted ? samples_sent - accepted : 0) << ")\n  refused: " << unauth << " unauthenticated, " << replays
             << " replayed or too old, " << other << " other\n"
+            << "  the load generator sent " << samples_sent << " samples in " << measured_s
+            << " s measured, " << 100.0 * static_cast<double>(samples_sent) / aimed << " % of the "
+            << aimed << " that " << kRobots << " robots at 1 kHz would (the handshakes and the "
+            << "pause between the phases not counted)\n"
             << "  round-trip p99 per robot, median / worst [us]: without the flood "
             << quiet.median_p99.p99_us << " / " << quiet.worst_p99.p99_us << ", with it "
             << flooded.median_p99.p99_us << " / " << flooded.worst_p99.p99_us << " (ratio "
@@ -247,6 +256,7 @@ int main(int argc, char** argv) {
                         {"robots", kRobots},
                         {"accepted", accepted},
                         {"samples_sent", samples_sent},
+                        {"generator_share_of_1khz", static_cast<double>(samples_sent) / aimed},
                         {"refused_unauthenticated", unauth},
                         {"refused_replayed_or_too_old", replays},
                         {"refused_other", other},

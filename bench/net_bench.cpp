@@ -17,18 +17,42 @@
 namespace splitloop::bench {
 namespace {
 
+/// HMAC-SHA-256 with its key prepared once, as splitloop prepares its
+/// BLAKE2b key (net::prepare_mac): the keyed state (inner and outer pads
+/// hashed) is made at setup, and each message costs a copy of it, one update
+/// and the final. The fair peer; the unprepared call is a row of its own.
+class PreparedHmac {
+ public:
+  PreparedHmac(const std::uint8_t* key, std::size_t len) {
+    crypto_auth_hmacsha256_init(&keyed_, key, len);
+  }
+  void tag(std::uint8_t* out, const std::uint8_t* msg, std::size_t len) const {
+    crypto_auth_hmacsha256_state s = keyed_;
+    crypto_auth_hmacsha256_update(&s, msg, len);
+    crypto_auth_hmacsha256_final(&s, out);
+  }
+
+ private:
+  crypto_auth_hmacsha256_state keyed_;
+};
+
 struct Fixture {
   net::MacKey key;
   net::Header h;
   net::Sample sample{1, 12345, Vec3(0.1, -0.2, 0.3), Vec3(1.0, 2.0, -3.0)};
   net::Command command{net::CommandKind::kModelTerm, 1, 1, 12345, Vec3(100.0, -20.0, 3.0)};
-  std::array<std::uint8_t, crypto_auth_hmacsha256_KEYBYTES> hmac_key{};
-  Fixture() {
+  std::array<std::uint8_t, crypto_auth_hmacsha256_KEYBYTES> hmac_key = random_key();
+  PreparedHmac hmac{hmac_key.data(), hmac_key.size()};
+  static std::array<std::uint8_t, crypto_auth_hmacsha256_KEYBYTES> random_key() {
     net::crypto_init();
+    std::array<std::uint8_t, crypto_auth_hmacsha256_KEYBYTES> k{};
+    randombytes_buf(k.data(), k.size());
+    return k;
+  }
+  Fixture() {
     net::random_bytes(key.bytes);
     key.present = true;
     net::prepare_mac(key);  // as session keys are
-    randombytes_buf(hmac_key.data(), hmac_key.size());
     h.joints = 3;
     h.robot_id = 1;
     h.session = 77;
@@ -76,12 +100,12 @@ void codec_hmac_sha256(benchmark::State& st) {
     h.seq = ++seq;
     std::size_t n = kSample ? net::encode_sample(h, f.sample, {}, buf)
                             : net::encode_command(h, f.command, {}, buf);
-    crypto_auth_hmacsha256(tag.data(), buf.data(), n, f.hmac_key.data());
+    f.hmac.tag(tag.data(), buf.data(), n);
     std::memcpy(buf.data() + n, tag.data(), 16);  // truncated to the same 16 bytes
     n += 16;
     net::Header d;
     net::decode_header({buf.data(), n - 16}, d);
-    crypto_auth_hmacsha256(tag.data(), buf.data(), n - 16, f.hmac_key.data());
+    f.hmac.tag(tag.data(), buf.data(), n - 16);
     benchmark::DoNotOptimize(sodium_memcmp(tag.data(), buf.data() + n - 16, 16));
     if constexpr (kSample)
       net::decode_sample({buf.data(), n - 16}, d, s);
@@ -213,8 +237,19 @@ void mac_siphash128(benchmark::State& st) {
     benchmark::DoNotOptimize(tag.data());
   }
 }
-/// HMAC-SHA-256 (truncated to 16 bytes where used), the common choice.
+/// HMAC-SHA-256 (truncated to 16 bytes where used), the common choice, its
+/// key prepared once as splitloop's is.
 void mac_hmac_sha256(benchmark::State& st) {
+  MacFixture& f = mfx();
+  const PreparedHmac hmac(f.key.data(), f.key.size());
+  std::array<std::uint8_t, crypto_auth_hmacsha256_BYTES> tag;
+  for (auto _ : st) {
+    hmac.tag(tag.data(), f.msg.data(), f.msg.size());
+    benchmark::DoNotOptimize(tag.data());
+  }
+}
+/// The same, keyed at every call (the pads hashed again each time).
+void mac_hmac_sha256_unprepared(benchmark::State& st) {
   MacFixture& f = mfx();
   std::array<std::uint8_t, crypto_auth_hmacsha256_BYTES> tag;
   for (auto _ : st) {
@@ -232,6 +267,9 @@ BENCHMARK(mac_chacha20poly1305_aead)
 BENCHMARK(mac_aes256gcm_aead)->Name("mac/93_bytes/aes256gcm_aead")->Apply(add_statistics);
 BENCHMARK(mac_siphash128)->Name("mac/93_bytes/siphash128")->Apply(add_statistics);
 BENCHMARK(mac_hmac_sha256)->Name("mac/93_bytes/hmac_sha256")->Apply(add_statistics);
+BENCHMARK(mac_hmac_sha256_unprepared)
+    ->Name("mac/93_bytes/hmac_sha256_unprepared")
+    ->Apply(add_statistics);
 
 BENCHMARK(codec_splitloop<true>)->Name("codec_mac/sample/splitloop")->Apply(add_statistics);
 BENCHMARK(codec_hmac_sha256<true>)->Name("codec_mac/sample/hmac_sha256")->Apply(add_statistics);
