@@ -11,6 +11,7 @@
 
 #include "process/realtime_support.hpp"
 #include "splitloop/node/run_record.hpp"
+#include "splitloop/results/outputs.hpp"
 
 namespace splitloop::test {
 
@@ -29,6 +30,12 @@ inline std::unique_ptr<Child> start_mc(const Scratch& s, const std::string& yaml
 inline std::unique_ptr<Child> start_rc(const Scratch& s, const std::string& log) {
   return std::make_unique<Child>(
       std::vector<std::string>{kBin, "rc", "--config", s.path("rc.yaml")}, s.path(log));
+}
+
+/// The RC's log.csv, or an empty log where the run kept none (a fleet
+/// logs its first robot only, unless told otherwise).
+inline node::RunLog log_of(const std::string& path) {
+  return std::filesystem::exists(path) ? results::read_csv(path) : node::RunLog{};
 }
 
 /// A safe-state trip and its resume (-1: none), as the RC's summary lists them.
@@ -72,17 +79,21 @@ inline Gap longest_gap(const node::RunLog& log, double from, double to) {
 }
 
 /// A kernel without real-time guarantees may not run a loop for tens of
-/// milliseconds, and the watchdog then trips, as it must. A test that injects one fault accepts the trips after it
-/// (from index `first`) only as that, each checked here: stale commands,
-/// resumed within 0.5 s, and a stall of at least 10 ms that explains it:
-/// the RC's log skipping periods within the watchdog's window before the
-/// trip, or the MC's loop waking that late (`mc`: its mc.json; null where the
-/// test froze the MC itself, whose latency then says nothing). Returns them,
-/// to be left out of what the test judges after its fault.
+/// milliseconds, and the watchdog then trips, as it must. A process test
+/// accepts the trips it did not cause itself (from index `first`) only as
+/// that, each checked here: stale commands, resumed within 0.5 s (or the run
+/// ended first), and a stall of at least 10 ms that explains it: the RC's log
+/// skipping periods within the watchdog's window before the trip, or the
+/// MC's loop waking that late (`mc`: its mc.json; null where the test froze
+/// the MC itself, whose latency then says nothing). 10 ms, not the whole
+/// bound: a stall of the process shows in its loop, a stall of a sender
+/// thread or of the other side's socket only as the commands' age. Returns
+/// them, to be left out of what the test judges.
 inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t first,
                                      const node::RunLog& rc_log, const nlohmann::json* mc,
                                      double stale_ms) {
   constexpr double kStallMs = 10.0;
+  const double end = rc_log.rows() > 0 ? rc_log.t.back() : HUGE_VAL;  // no log: no end known
   std::vector<Trip> later;
   for (std::size_t k = first; k < all.size(); ++k) {
     Trip t = all[k];
@@ -93,11 +104,14 @@ inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t f
     const double rc_gap = gap.ms;
     t.spoiled_from = std::min(t.safe - stale_ms * 1e-3 - 0.002, gap.ms > 0 ? gap.from : t.safe);
     const double mc_stall = mc ? longest_stall_ms(*mc) : 0.0;
-    std::cout << "[ noticed  ] a later trip at " << t.safe << " s (" << t.reason << "), resumed at "
-              << t.resumed << " s; the RC's log skipped " << rc_gap << " ms before it";
+    const bool ended = t.resumed < 0 && t.safe >= end - 0.5;  // no time left to resume in
+    std::cout << "[ noticed  ] a trip the test did not cause at " << t.safe << " s (" << t.reason
+              << "), resumed at " << t.resumed << " s" << (ended ? " (the run ended first)" : "")
+              << "; the RC's log skipped " << rc_gap << " ms before it";
     if (mc) std::cout << ", the MC's loop woke up to " << mc_stall << " ms late";
     std::cout << "\n";
     EXPECT_EQ(t.reason, "stale-commands") << "at " << t.safe << " s";
+    if (ended) t.resumed = end;
     EXPECT_GT(t.resumed, t.safe) << "at " << t.safe << " s";
     EXPECT_LT(t.resumed - t.safe, 0.5) << "at " << t.safe << " s";
     EXPECT_TRUE(rc_gap >= kStallMs || mc_stall >= kStallMs)
@@ -105,6 +119,24 @@ inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t f
     later.push_back(t);
   }
   return later;
+}
+
+/// Every trip of a run whose subject is not the watchdog: each a stall's
+/// (stall_trips). Asserting "no trip" instead fails whenever the machine
+/// stalls, which says nothing of splitloop.
+inline std::vector<Trip> machine_trips(const nlohmann::json& rc_summary, const node::RunLog& rc_log,
+                                       const nlohmann::json* mc, double stale_ms) {
+  return stall_trips(trips(rc_summary), 0, rc_log, mc, stale_ms);
+}
+
+/// A session count that each stall trip may have raised by one: the RC
+/// sends HELLO again while safe, and the MC's answer opens a new session
+/// unless the old session's commands resumed it first.
+inline void expect_sessions(const nlohmann::json& count, std::size_t expected,
+                            const std::vector<Trip>& stalls, const std::string& whose) {
+  EXPECT_GE(count.get<std::size_t>(), expected) << whose;
+  EXPECT_LE(count.get<std::size_t>(), expected + stalls.size())
+      << whose << ": more sessions than the stalls explain";
 }
 
 /// Whether t falls in a later trip's window: from where its stall may have
@@ -136,6 +168,33 @@ inline double worst_error_deg(const node::RunLog& log, double from, double to,
     }
   }
   return worst;
+}
+
+/// Each joint's RMS tracking error over the rows from `from` on, in
+/// degrees, outside what stalls of the machine spoiled: the windows of
+/// `later` trips (each until 1.2 s after its resume) and the half second
+/// after each gap of 5 ms or more in the RC's log (its loop did not run, and
+/// the robot kept the torque of the period before: a real robot's fate too,
+/// but the machine's doing, not splitloop's). The summary's RMS counts it all.
+inline std::vector<double> rms_deg_outside(const node::RunLog& log, double from,
+                                           const std::vector<Trip>& later) {
+  std::vector<double> sum(static_cast<std::size_t>(log.n), 0.0);
+  std::size_t rows = 0;
+  double spoiled_until = -1;
+  for (std::size_t k = 0; k < log.rows(); ++k) {
+    if (k > 0 && log.t[k] - log.t[k - 1] >= 0.005) spoiled_until = log.t[k] + 0.5;
+    if (log.t[k] < from || log.t[k] <= spoiled_until || in_trip(later, log.t[k], 1.2)) continue;
+    ++rows;
+    for (int i = 0; i < log.n; ++i) {
+      const std::size_t at = k * static_cast<std::size_t>(log.n) + static_cast<std::size_t>(i);
+      const double e = (log.qd[at] - log.q[at]) * 180.0 / M_PI;
+      sum[static_cast<std::size_t>(i)] += e * e;
+    }
+  }
+  for (double& x : sum) x = rows > 1 ? std::sqrt(x / static_cast<double>(rows - 1)) : 0.0;
+  std::cout << "[ judged   ] RMS over " << rows << " of " << log.rows()
+            << " log rows (the rest a stall's)\n";
+  return sum;
 }
 
 inline double position_range(const node::RunLog& log, double from, double to) {

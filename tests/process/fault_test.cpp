@@ -102,10 +102,14 @@ TEST(Faults, RcKilledMidSessionTheMcServesItsSuccessor) {
   std::cout << "[ measured ] the restarted RC: RMS " << j["metrics"]["rms_deg"].dump()
             << " deg, trips " << j["metrics"]["safety"]["trips"] << "; MC sessions "
             << m["sessions"] << "\n";
-  EXPECT_EQ(m["sessions"], 2);  // the killed RC's, then its successor's
-  EXPECT_EQ(j["sessions"], 1);
-  EXPECT_EQ(j["metrics"]["safety"]["trips"], 0);
-  for (int i = 0; i < 3; ++i) EXPECT_LT(j["metrics"]["rms_deg"][i].get<double>(), 0.1);
+  const nlohmann::json mc_run = test::read_json(s.path("mc/mc.json"));
+  const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
+  const std::vector<Trip> stalls = test::machine_trips(j, log, &mc_run, test::kWideStaleMs);
+  // the killed RC's, then its successor's (and one more per stall trip)
+  test::expect_sessions(m["sessions"], 2, stalls, "the MC");
+  test::expect_sessions(j["sessions"], 1, stalls, "the RC");
+  const std::vector<double> rms = test::rms_deg_outside(log, 0.0, stalls);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(rms[static_cast<std::size_t>(i)], 0.1);
 }
 
 TEST(Faults, TenSecondPartitionSafeWithinTheBoundThenANewSession) {
@@ -150,8 +154,8 @@ TEST(Faults, TenSecondPartitionSafeWithinTheBoundThenANewSession) {
   // the MC ended the silent session; the healed link brought a new one (and
   // each trip a stall made after it, one more)
   EXPECT_EQ(m["sessions_expired"], 1);
-  EXPECT_EQ(m["sessions"], 2 + later.size());
-  EXPECT_EQ(j["sessions"], 2 + later.size());
+  test::expect_sessions(m["sessions"], 2, later, "the MC");
+  test::expect_sessions(j["sessions"], 2, later, "the RC");
   EXPECT_GT(e.resumed - e.safe, 9.5);
   EXPECT_LT(e.resumed - e.safe, 11.0);
   EXPECT_LT(worst_error_deg(log, e.resumed + 1.2, 16, later), 1.0);
@@ -209,9 +213,11 @@ TEST(Faults, DuplicatedReorderedCorruptedDatagramsAllCountedNoneTrusted) {
   EXPECT_LE(taken + refused + total(rr, "late"), arrived);
   EXPECT_GE(taken + refused + total(rr, "late") + 3, arrived);
   EXPECT_LE(total(rr, "accepted"), total(m, "commands_sent"));  // only the MC's own
-  // and control never noticed
-  EXPECT_EQ(j["metrics"]["safety"]["trips"], 0);
-  for (int i = 0; i < 3; ++i) EXPECT_LT(j["metrics"]["rms_deg"][i].get<double>(), 0.1);
+  // and control never noticed (but for what a stall of the machine did)
+  const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
+  const std::vector<Trip> stalls = test::machine_trips(j, log, &mj, test::kWideStaleMs);
+  const std::vector<double> rms = test::rms_deg_outside(log, 0.0, stalls);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(rms[static_cast<std::size_t>(i)], 0.1);
 }
 
 TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
@@ -241,13 +247,17 @@ TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
   std::cout << "[ measured ] the RC said: "
             << (j.contains("diagnosis") ? std::string(j["diagnosis"]) : std::string("nothing"))
             << "\n";
-  EXPECT_EQ(j["sessions"], 1);  // never a session with the other key
   // the MC's death trips the RC, and it never resumes: the other key's MC is
   // never trusted (a stall beyond even the wide watchdog would add a trip
-  // that does resume, before the kill)
-  const int trips = j["metrics"]["safety"]["trips"].get<int>();
-  EXPECT_GE(trips, 1);
-  EXPECT_EQ(j["metrics"]["safety"]["resumes"].get<int>(), trips - 1);
+  // that does resume, before the kill, and maybe a session with the first MC)
+  const std::vector<Trip> all = trips(j);
+  ASSERT_GE(all.size(), 1u) << j.dump(2);
+  EXPECT_LT(all.back().resumed, 0) << "resumed with the other key's MC";
+  const std::vector<Trip> before_kill(all.begin(), all.end() - 1);
+  const std::vector<Trip> stalls = stall_trips(before_kill, 0, results::read_csv(s.path("rc/log.csv")),
+                                               nullptr, test::kWideStaleMs);
+  test::expect_sessions(j["sessions"], 1, stalls, "the RC");  // never one with the other key
+  EXPECT_EQ(j["metrics"]["safety"]["resumes"].get<std::size_t>(), stalls.size());
   EXPECT_GT(j["unverified_rejects"].get<int>(), 0);
   EXPECT_THAT(std::string(j.value("diagnosis", "")),
               HasSubstr("its key for this robot is not this RC's key"));

@@ -191,7 +191,8 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
   EXPECT_EQ(refused(k, "unauthenticated"), 1u) << k.dump(2);
   EXPECT_EQ(refused(k, "not-finite"), 1u) << k.dump(2);
   EXPECT_EQ(k["stale"].get<int>(), 1) << k.dump(2);
-  EXPECT_EQ(j["metrics"]["safety"]["trips"].get<int>(), 0) << j.dump(2);
+  const nlohmann::json mc_run = test::read_json(s.path("mc/mc.json"));
+  test::machine_trips(j, results::read_csv(s.path("rc/log.csv")), &mc_run, test::kWideStaleMs);
 
   // the logged reference: through g1 and g3 (held there), never a jump in
   // position, velocity or acceleration beyond what the limits allow in 1 ms
@@ -278,7 +279,8 @@ TEST(GoalsProcess, AStreamThroughJitterAndLossIsFollowedWithinTheLimitsAndThenRe
   std::cout << "[ measured ] streamed " << k["streamed"] << ", dropped " << k["stream_dropped"]
             << "; RMS after settling [deg] " << j["metrics"]["rms_settled_deg"] << "\n";
   EXPECT_GT(k["streamed"].get<int>(), 300) << k.dump(2);
-  EXPECT_EQ(j["metrics"]["safety"]["trips"].get<int>(), 0);
+  const nlohmann::json mc_run = test::read_json(s.path("mc/mc.json"));
+  test::machine_trips(j, results::read_csv(s.path("rc/log.csv")), &mc_run, test::kWideStaleMs);
   // the logged reference: a 0.2 rad swing on every joint while streamed,
   // within the goal limits' velocity, and at rest once the stream ended
   std::vector<scenario::Override> overrides = {scenario::parse_override("network.t_max_ms=0")};

@@ -11,7 +11,8 @@
 #include <atomic>
 #include <deque>
 
-#include "process/realtime_support.hpp"
+#include "process/fault_support.hpp"
+#include "splitloop/results/outputs.hpp"
 #include "splitloop/core/random.hpp"
 #include "splitloop/net/wire.hpp"
 
@@ -164,10 +165,12 @@ TEST(Hostile, TenToTheFiveDatagramsNoneAcceptedAllCounted) {
                                    mr["received"]["handshakes"].get<std::uint64_t>() -
                                    r["hellos_sent"].get<std::uint64_t>();
   EXPECT_EQ(mc_counted, fuzz.sent_to_mc);
-  // control unaffected
-  EXPECT_EQ(r["metrics"]["safety"]["trips"], 0);
-  EXPECT_EQ(r["sessions"], 1);
-  for (int j = 0; j < 3; ++j) EXPECT_LT(r["metrics"]["rms_deg"][j].get<double>(), 0.1);
+  // control unaffected (but for what a stall of the machine did)
+  const node::RunLog log = results::read_csv(s.path("rc/log.csv"));
+  const std::vector<test::Trip> stalls = test::machine_trips(r, log, &m, test::kWideStaleMs);
+  test::expect_sessions(r["sessions"], 1, stalls, "the RC");
+  const std::vector<double> rms = test::rms_deg_outside(log, 0.0, stalls);
+  for (std::size_t j = 0; j < 3; ++j) EXPECT_LT(rms[j], 0.1);
 }
 
 /// A fleet of `fleet` robots in one RC process against one MC (mc.yaml with
@@ -232,10 +235,24 @@ nlohmann::json run_fleet(const std::string& name, int fleet, const std::string& 
     sent += robot["commands_sent"].get<std::uint64_t>();
     samples += robot["samples"].get<std::uint64_t>();
     refused += robot["received"]["refused_total"].get<std::uint64_t>();
-    if (test::kSanitized) {
-      EXPECT_GE(robot["sessions"], 1) << robot["robot_id"];
-    } else {
-      EXPECT_EQ(robot["sessions"], 1) << robot["robot_id"];
+    EXPECT_GE(robot["sessions"], 1) << robot["robot_id"];
+  }
+  // in the release build one session each, but for the trips a stall of the
+  // machine made (each robot's own summary says; only robot 1 has a log, so
+  // the loops' wake-up latency is the evidence for the rest)
+  const nlohmann::json rc_loop = test::read_json(s.path("rc/robot_1/summary.json"));
+  const double stall_ms = std::max(test::longest_stall_ms(m), test::longest_stall_ms(rc_loop));
+  for (const auto& robot : m["robots"]) {
+    const int id = robot["robot_id"];
+    const auto mine = test::read_json(s.path("rc/robot_" + std::to_string(id) + "/summary.json"));
+    const std::vector<test::Trip> all = test::trips(mine);
+    if (!test::kSanitized) {
+      test::expect_sessions(robot["sessions"], 1, all, "the MC, robot " + std::to_string(id));
+      for (const test::Trip& t : all) {
+        EXPECT_EQ(t.reason, "stale-commands") << "robot " << id << " at " << t.safe << " s";
+        EXPECT_GE(stall_ms, 10.0) << "robot " << id << ": a trip at " << t.safe
+                                  << " s that no stall explains";
+      }
     }
   }
   std::uint64_t accepted = 0, samples_sent = 0;

@@ -105,6 +105,7 @@ inline int free_port() {
 /// safe state, as it must. 200 ms keeps a stall from turning a test of
 /// something else into a test of the machine; the tests of the watchdog
 /// itself keep 50 ms (fault_test.cpp, standby_test.cpp).
+inline constexpr double kWideStaleMs = 200.0;
 inline const std::string kWideWatchdog = "safety.stale_ms=200";
 
 inline std::string scenario_file(const std::string& name) {

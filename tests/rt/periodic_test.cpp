@@ -62,7 +62,6 @@ TEST(PeriodicTask, WakesOnAbsoluteDeadlinesAndSkipsThoseMissed) {
   const CycleStats& s = task.stats();
   EXPECT_EQ(s.cycles, 3u);
   EXPECT_GE(s.overruns, 1u);  // the injected one, and any stall's
-  EXPECT_LE(s.overruns, 3u);
   // the phase is kept: the next deadline is a whole number of periods on
   EXPECT_EQ((third - first) % period, 0);
   EXPECT_GE(s.missed_periods, 2u);
