@@ -167,11 +167,20 @@ add_test(NAME python.plan_lp
 set_tests_properties(python.plan_lp PROPERTIES
   ENVIRONMENT "SPLITLOOP_BIN=$<TARGET_FILE:splitloop>" TIMEOUT 600 LABELS python)
 
+# the wire codec's golden bytes are the independent encoder's (tools/wire_golden.py)
+add_test(NAME python.wire_golden
+         COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                 ${CMAKE_CURRENT_SOURCE_DIR}/net/test_wire_golden.py)
+set_tests_properties(python.wire_golden PROPERTIES
+  ENVIRONMENT "SPLITLOOP_SOURCE_DIR=${PROJECT_SOURCE_DIR}" TIMEOUT 60 LABELS python)
+
 # The RC's handshake, session and hand-over, model-checked exhaustively (spin)
-add_test(NAME model.handover COMMAND ${PROJECT_SOURCE_DIR}/scripts/model-check
-                                     ${PROJECT_SOURCE_DIR}/docs/handover.pml)
-set_tests_properties(model.handover PROPERTIES TIMEOUT 600 LABELS model
-  PASS_REGULAR_EXPRESSION "states explored, 0 errors")
+# (its exit code and its verdict both count: cmake/smoke_test.cmake)
+add_test(NAME model.handover
+         COMMAND ${CMAKE_COMMAND} "-DEXPECT=states explored, 0 errors"
+                 -P ${PROJECT_SOURCE_DIR}/cmake/smoke_test.cmake
+                 -- ${PROJECT_SOURCE_DIR}/scripts/model-check ${PROJECT_SOURCE_DIR}/docs/handover.pml)
+set_tests_properties(model.handover PROPERTIES TIMEOUT 600 LABELS model)
 
 # the Python bindings against the C++ they wrap (through the program)
 if(SPLITLOOP_WITH_PYTHON AND NOT SPLITLOOP_SANITIZE)

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -37,8 +38,11 @@ TEST(IdentifyCommands, ExciteRunIdentifyWritesAModelThatLoadsAndValidates) {
   EXPECT_THAT(r.out, HasSubstr("condition number of the base regressor"));
   r = test::run(kBin + " run " + dir + "/excitation.yaml --out " + dir + "/run");
   ASSERT_EQ(r.exit_code, 0) << r.out;
+  // validated on a run it never saw: Table 2's sinusoid on the same true arm
+  r = test::run(kBin + " run " + kTable2 + " --set duration_s=4 --out " + dir + "/sin");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
   r = test::run(kBin + " identify " + dir + "/run/log.csv --robot " + kRobot + " --out " + dir +
-                "/identified.urdf --validate " + dir + "/run/log.csv --truth " + dir +
+                "/identified.urdf --validate " + dir + "/sin/log.csv --truth " + dir +
                 "/excitation.yaml --json " + dir + "/identify.json");
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("15 base parameters of 36 standard ones"));
@@ -47,7 +51,17 @@ TEST(IdentifyCommands, ExciteRunIdentifyWritesAModelThatLoadsAndValidates) {
   const auto j = nlohmann::json::parse(f);
   ASSERT_EQ(j["base_parameters"].size(), 15u);
   ASSERT_EQ(j["truth"]["base_parameters"].size(), 15u);
-  for (int i = 0; i < 3; ++i) EXPECT_LT(j["validation"]["relative"][i].get<double>(), 0.03);
+  EXPECT_EQ(j["validation"]["log"], dir + "/sin/log.csv");
+  for (int i = 0; i < 3; ++i) EXPECT_LT(j["validation"]["relative"][i].get<double>(), 0.01);
+  // each base parameter is the true arm's: within 0.5 % of it and 5 of its
+  // standard deviations (the true arm's friction is not the model's form:
+  // a small bias; noise alone would stay within the sigmas)
+  for (std::size_t k = 0; k < 15; ++k) {
+    const auto& e = j["base_parameters"][k];
+    const double truth = j["truth"]["base_parameters"][k], est = e["estimate"];
+    EXPECT_LE(std::abs(est - truth), 0.005 * std::abs(truth) + 5.0 * e["std_dev"].get<double>())
+        << e["combination"] << ": " << est << " against the true " << truth;
+  }
   // the written URDF loads, and is another model than the prior
   r = test::run(kBin + " model " + dir + "/identified.urdf --json");
   ASSERT_EQ(r.exit_code, 0) << r.out;

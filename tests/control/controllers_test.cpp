@@ -3,6 +3,7 @@
 // code; the split blocks add up to the full controller when n^ is fresh.
 
 #include "splitloop/control/controller.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/study/runner.hpp"
@@ -104,7 +105,13 @@ TEST(Blocks, LwHoldsAgainstGravityBeforeTheFirstModelTerm) {
   control::ControllerOutput out;
   const Vec q = Vec3(0.3, -0.2, 0.1), v = Vec::Zero(3);
   EXPECT_EQ(lw.update({0, q, v, nullptr}, out), Status::kNoData);
-  EXPECT_TRUE(all_finite(out.u));
+  // at rest its own model's gravity stands in for n^ (friction at v = 0 is
+  // none), on top of B^ y: the value is known
+  dynamics::Data d(model);
+  const Vec g = dynamics::gravity(model, d, q);
+  const Vec expected = dynamics::crba(model, d, q) * out.y + g;
+  EXPECT_LE((out.u - expected).cwiseAbs().maxCoeff(), 1e-9 * g.cwiseAbs().maxCoeff())
+      << "u " << out.u.transpose() << ", B^ y + g^ " << expected.transpose();
 }
 
 TEST(Blocks, RefuseNonFiniteInputsAndKeepTheirOutput) {

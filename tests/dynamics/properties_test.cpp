@@ -116,7 +116,7 @@ TEST_P(DynamicsProperties, KineticEnergyIsHalfVBV) {
 }
 
 INSTANTIATE_TEST_SUITE_P(ShippedRobots, DynamicsProperties,
-                         ::testing::Values("smart3s2_planar.urdf", "panda.urdf"),
+                         ::testing::Values("smart3s2_planar.urdf", "panda.urdf", "ur5e.urdf"),
                          test::FileStemName{});
 
 TEST(Friction, ViscousCoulombStribeckAndSmoothing) {

@@ -235,18 +235,34 @@ TEST(Estimate, RecoversTheTrueBaseParametersFromAnExactLog) {
   }
 }
 
-TEST(Estimate, ItsStandardDeviationsCoverTheErrorUnderNoise) {
+// The standard deviations are the estimate's own claim of its error: over
+// logs of independent noise the errors normalised by them have an RMS near
+// 1 (too small a sigma gives more, one 100x too large 0.01), and nearly
+// every estimate lies within 4 of them.
+TEST(Estimate, ItsStandardDeviationsAreTheSizeOfItsErrorUnderNoise) {
   Rng rng(test::test_seed() + 1);
   const dynamics::Model truth(test::random_arm(rng, 3, false));
   const IdentifyOptions o;
-  const Estimate e = estimate(truth, prepare(synthetic_log(truth, 30.0, 0.5, 9), o), o);
-  const Eigen::VectorXd expected = e.base.of(dynamics::model_parameters(truth, e.base.layout));
-  int within = 0;
-  for (int i = 0; i < e.base.rank; ++i)
-    within += std::abs(e.value[i] - expected[i]) < 4 * e.std_dev[i];
-  // white noise, filtered: nearly every estimate within 4 of its sigmas
-  EXPECT_GE(within, e.base.rank - 1);
-  for (int i = 0; i < 3; ++i) EXPECT_GT(e.sigma[i], 0.0);
+  double sum_z2 = 0.0;
+  int count = 0, within = 0;
+  for (std::uint64_t seed = 9; seed < 15; ++seed) {
+    const Estimate e = estimate(truth, prepare(synthetic_log(truth, 30.0, 0.5, seed), o), o);
+    const Eigen::VectorXd expected = e.base.of(dynamics::model_parameters(truth, e.base.layout));
+    for (int i = 0; i < e.base.rank; ++i) {
+      ASSERT_GT(e.std_dev[i], 0.0) << e.base.describe(i);
+      const double z = (e.value[i] - expected[i]) / e.std_dev[i];
+      sum_z2 += z * z;
+      within += std::abs(z) < 4.0;
+      ++count;
+    }
+    for (int i = 0; i < 3; ++i) EXPECT_GT(e.sigma[i], 0.0);
+  }
+  const double rms_z = std::sqrt(sum_z2 / count);
+  std::cout << "[ measured ] " << count << " estimates: RMS of (estimate - truth) / sigma "
+            << rms_z << ", " << within << " within 4 sigma\n";
+  EXPECT_GT(rms_z, 0.5);
+  EXPECT_LT(rms_z, 2.0);
+  EXPECT_GE(within, count - count / 50 - 1);
 }
 
 TEST(Prepare, RefusesLogsItCannotUse) {

@@ -275,5 +275,34 @@ TEST(Handover, TheReportedCaseCookieLateCommandsResumeWelcomeComesTheSessionStay
   EXPECT_LT(w.rc.handover().records().back().session, 0);
 }
 
+// An RC whose primary is down when it starts: its HELLOs go unanswered, so
+// they alternate between the two MCs, and the standby's answer opens the
+// session (docs/safety.md, "A standby MC").
+TEST(Handover, APrimaryDownAtStartTheHellosAlternateAndTheStandbyAnswers) {
+  World w(psk());
+  int hellos[2] = {0, 0};
+  for (int k = 0; k < 2000 && !w.rc.link().connected(); ++k) {
+    w.now += kMs;
+    w.rc_period();
+    // the primary is down: what is sent to it is lost; the standby answers
+    for (int step = 0; step < 4 && !w.in_flight.empty(); ++step) {
+      std::vector<Datagram> flight;
+      flight.swap(w.in_flight);
+      for (const Datagram& d : flight) {
+        net::Header h;
+        if (d.to != Node::kRc && net::decode_header(d.bytes, h) == net::WireError::kNone &&
+            h.type == net::MsgType::kHello)
+          ++hellos[d.to == Node::kPrimary ? 0 : 1];
+        if (d.to != Node::kPrimary) w.deliver(d);
+      }
+    }
+  }
+  EXPECT_TRUE(w.rc.link().connected());
+  EXPECT_EQ(w.rc.handover().session_mc(), 1);
+  EXPECT_GE(hellos[0], 1);  // it tried the primary first
+  EXPECT_GE(hellos[1], 2);  // the standby: a HELLO for its cookie, one with it
+  EXPECT_EQ(w.primary.active(), false);
+}
+
 }  // namespace
 }  // namespace splitloop::link

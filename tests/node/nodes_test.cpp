@@ -5,6 +5,8 @@
 
 #include "splitloop/node/nodes.hpp"
 
+#include <limits>
+
 #include "splitloop/control/reference.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "support/test_support.hpp"
@@ -92,6 +94,60 @@ TEST_F(Nodes, TheWatchdogTripsOnAStaleCommandAndResumesOnAFreshStream) {
   EXPECT_EQ(node.tick(at(t), out), Status::kOk);
   EXPECT_EQ(node.safety().trips, 1u);
   EXPECT_EQ(node.safety().resumes, 1u);
+}
+
+// The guard's latched trips, each by its own reason, counted, never resumed
+// from however fresh the commands that follow.
+TEST_F(Nodes, APositionBeyondItsLimitAndTheMarginTripsAndLatches) {
+  SafetyConfig safety;
+  safety.velocity_limit = Vec3(1e6, 1e6, 1e6);  // the position alone: its jump is fast
+  RcNode node({Placement::kCentral, control(), {}, safety});
+  const double upper = model.joint(0).limits.upper;
+  RcTick out;
+  std::uint64_t seq = 0;
+  const auto period = [&](TimeNs t, double q0) {
+    EXPECT_TRUE(node.receive(command(CommandKind::kTorque, ++seq, t)));
+    return node.tick({t, Vec3(q0, 0.02, 0.03)}, out);
+  };
+  TimeNs t = 0;
+  for (; t < 5 * kNsPerMs; t += kNsPerMs) ASSERT_EQ(period(t, 0.01), Status::kOk);
+  // beyond the limit, inside the margin (0.05 rad): neither counted nor tripped
+  EXPECT_EQ(period(t, upper + 0.04), Status::kOk);
+  EXPECT_EQ(node.safety().position_violations, 0u);
+  t += kNsPerMs;
+  EXPECT_EQ(period(t, upper + 0.06), Status::kStale);
+  EXPECT_EQ(out.reason, SafeReason::kPosition);
+  EXPECT_EQ(node.safety().position_violations, 1u);
+  // back inside, fresh commands: latched all the same, holding where it tripped
+  for (int k = 0; k < 50; ++k) {
+    t += kNsPerMs;
+    EXPECT_EQ(period(t, 0.01), Status::kStale);
+    EXPECT_EQ(out.reason, SafeReason::kPosition);
+  }
+  EXPECT_EQ(node.safety().trips, 1u);
+  EXPECT_EQ(node.safety().resumes, 0u);
+  EXPECT_EQ(node.safety().position_violations, 1u);
+}
+
+TEST_F(Nodes, ANonFiniteTorqueNeverReachesTheRobotAndLatches) {
+  RcNode node(rc(Placement::kCentral));
+  RcTick out;
+  ASSERT_TRUE(node.receive(command(CommandKind::kTorque, 1, 0)));
+  ASSERT_EQ(node.tick(at(0), out), Status::kOk);
+  net::Command bad = command(CommandKind::kTorque, 2, kNsPerMs);
+  bad.values[1] = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(node.receive(bad));
+  EXPECT_EQ(node.tick(at(kNsPerMs), out), Status::kStale);
+  EXPECT_EQ(out.reason, SafeReason::kNotFinite);
+  EXPECT_TRUE(all_finite(out.u));
+  EXPECT_EQ(node.safety().nonfinite, 1u);
+  for (std::uint64_t seq = 3; seq < 30; ++seq) {
+    ASSERT_TRUE(node.receive(command(CommandKind::kTorque, seq, seq * kNsPerMs)));
+    EXPECT_EQ(node.tick(at(seq * kNsPerMs), out), Status::kStale);
+    EXPECT_EQ(out.reason, SafeReason::kNotFinite);
+  }
+  EXPECT_EQ(node.safety().trips, 1u);
+  EXPECT_EQ(node.safety().resumes, 0u);
 }
 
 TEST_F(Nodes, TheMcAnswersTheNewestSampleAndEchoesIt) {

@@ -39,18 +39,29 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
                                            {"network.downlink.outage_end_ms", "2000"}}));
     const node::RunLog& log = r.result.log;
     const int n = log.n;
-    // the command applied ages from 1 s on; the guard trips when it passes 50 ms
-    double tripped_at = -1, resumed_at = -1;
-    for (std::size_t k = 0; k < log.rows(); ++k) {
-      const double age = log.age_ms[k];
-      if (tripped_at < 0 && log.t[k] >= 1.0 && age > 50.0) tripped_at = log.t[k];
-      if (tripped_at > 0 && resumed_at < 0 && log.t[k] > 2.0 && age >= 0 && age < 10)
-        resumed_at = log.t[k];
-    }
-    ASSERT_GT(tripped_at, 0.0);
-    EXPECT_LE(tripped_at, 1.0 + 0.050 + 0.005 + 0.002);  // the bound, its max delay, a period
+    // the guard's own events: one trip, for stale commands, one resume
+    const std::vector<node::SafetyEvent>& ev = r.result.events;
+    ASSERT_EQ(ev.size(), 2u);
+    ASSERT_TRUE(ev[0].entered);
+    EXPECT_EQ(ev[0].reason, node::SafeReason::kStale);
+    EXPECT_FALSE(ev[1].entered);
     EXPECT_EQ(r.result.safety.trips, 1u);
     EXPECT_EQ(r.result.safety.resumes, 1u);
+    const double tripped_at = to_seconds(ev[0].t), resumed_at = to_seconds(ev[1].t);
+    // the last command delivered answers a sample of the last few ms before
+    // the outage (uplink delay <= 5.1 ms, the central MC's period): the guard
+    // trips in the first period after that sample's age passes 50 ms
+    double last_fresh = -1;  // the sample time of the last command applied before the trip
+    for (std::size_t k = 0; k < log.rows() && log.t[k] < tripped_at; ++k)
+      if (log.age_ms[k] >= 0) last_fresh = std::max(last_fresh, log.t[k] - log.age_ms[k] * 1e-3);
+    const double period = to_seconds(scenario({}).active_timing().rc_period);
+    std::cout << "[ measured ] last command's sample at " << last_fresh << " s, tripped at "
+              << tripped_at << " s\n";
+    EXPECT_GE(last_fresh, 1.0 - 0.0051 - 0.001 - 1e-9);
+    EXPECT_LE(last_fresh, 1.0);
+    EXPECT_GE(tripped_at, last_fresh + 0.050 - 1e-6);  // (the log's age is rounded)
+    EXPECT_LE(tripped_at, last_fresh + 0.050 + period + 1e-9);
+    EXPECT_GT(resumed_at, 2.0);  // only once the stream is fresh again
     // in the safe state the arm moves little: it holds (or brakes to a stop)
     const std::size_t a = row_at(log, 1.1), b = row_at(log, 1.95);
     for (int i = 0; i < n; ++i) {
@@ -177,6 +188,9 @@ TEST(Safety, VelocityLimitLatches) {
   EXPECT_EQ(r.result.safety.trips, 1u);
   EXPECT_EQ(r.result.safety.resumes, 0u);
   EXPECT_GT(r.result.safety.safe_ticks, 3000u);
+  ASSERT_EQ(r.result.events.size(), 1u);
+  EXPECT_EQ(r.result.events[0].reason, node::SafeReason::kVelocity);
+  EXPECT_GT(r.result.safety.velocity_violations, 0u);
   // counted only, when the scenario says so
   const results::RunOutcome counted = study::run_scenario(
       scenario({{"safety.velocity_limit", "0.1"}, {"safety.trip_on_limits", "false"}}));

@@ -69,6 +69,7 @@ TEST_P(MujocoOracle, InverseDynamicsAgrees) {
 INSTANTIATE_TEST_SUITE_P(Robots, MujocoOracle,
                          ::testing::Values(OracleCase{"config/robots/smart3s2_planar.urdf", 1e-9},
                                            OracleCase{"config/robots/panda.urdf", 1e-7},
+                                           OracleCase{"config/robots/ur5e.urdf", 1e-7},
                                            OracleCase{"tests/data/urdf/fixed_merge_split.urdf",
                                                       1e-7}),
                          [](const ::testing::TestParamInfo<OracleCase>& param_info) {

@@ -6,6 +6,7 @@ the built package and SPLITLOOP_BIN at the program."""
 import csv
 import json
 import os
+import re
 import subprocess
 
 import numpy as np
@@ -40,12 +41,11 @@ def test_dynamics_equal_the_programs(name):
     assert np.array_equal(splitloop.crba(m, d, q), np.array(ref["B"]))
     assert np.array_equal(splitloop.gravity(m, d, q), ref["g"])
     assert np.array_equal(splitloop.friction(m, d, v), ref["friction"])
-    n = splitloop.bias(m, d, q, v)
+    assert np.array_equal(splitloop.bias(m, d, q, v), ref["n"])
     # forward dynamics inverts rnea: B qdd + n + friction = u
     u = splitloop.rnea(m, d, q, v, a) + splitloop.friction(m, d, v)
     qdd = splitloop.forward_dynamics(m, d, q, v, u)
     assert np.allclose(qdd, a, atol=1e-9)
-    assert n.shape == (m.nv,)
     assert m.joint_names == [j["name"] for j in ref["model"]["joint_list"]]
     assert m.nv == ref["model"]["joints"]
 
@@ -95,12 +95,44 @@ def test_bad_input_raises_never_crashes():
         splitloop.gravity(m, other, z)
     with pytest.raises(RuntimeError, match="cannot|URDF|expected"):
         splitloop.load_urdf("/nonexistent/robot.urdf")
-    bad = os.path.join(SOURCE, "tests", "data", "urdf")
-    for f in sorted(os.listdir(bad))[:20]:
-        try:
-            splitloop.load_urdf(os.path.join(bad, f))
-        except RuntimeError as e:
-            assert str(e)
+
+
+# Each malformed file of tests/data/urdf and what its error must say (as
+# tests/dynamics/urdf_test.cpp asks of the C++); the folder's valid files
+# (load tests of their own) load.
+BAD_URDFS = {
+    "empty.urdf": "malformed XML",
+    "malformed.urdf": "malformed XML",
+    "not_a_robot.urdf": "expected a <robot> root element",
+    "missing_inertial.urdf": "expected an <inertial>",
+    "floating_joint.urdf": "found 'floating'",
+    "planar_joint.urdf": "found 'planar'",
+    "unknown_joint_type.urdf": "found 'spherical'",
+    "branching.urdf": "expected a serial chain",
+    "revolute_without_limit.urdf": "not a valid URDF",
+    "bad_inertia.urdf": "triangle inequality",
+    "negative_mass.urdf": "found -2",
+    "zero_axis.urdf": "expected a non-zero vector",
+    "no_moving_joint.urdf": "expected at least one moving joint",
+    "mimic_joint.urdf": "mimic",
+    "massless_tip.urdf": "mass or inertia",
+}
+GOOD_URDFS = {"fixed_merge_split.urdf"}
+BAD_DIR = os.path.join(SOURCE, "tests", "data", "urdf")
+
+
+@pytest.mark.parametrize("name", sorted(BAD_URDFS))
+def test_a_malformed_urdf_raises_naming_the_file_and_the_fault(name):
+    path = os.path.join(BAD_DIR, name)
+    with pytest.raises(RuntimeError, match=re.escape(BAD_URDFS[name])) as raised:
+        splitloop.load_urdf(path)
+    assert path in str(raised.value)
+
+
+def test_every_file_of_the_folder_is_judged():
+    assert set(os.listdir(BAD_DIR)) == set(BAD_URDFS) | GOOD_URDFS
+    for name in GOOD_URDFS:
+        assert splitloop.load_urdf(os.path.join(BAD_DIR, name)).nv > 0
 
 
 SCENARIO = os.path.join(SOURCE, "config", "experiments", "split_sin_30ms.yaml")

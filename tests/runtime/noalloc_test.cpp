@@ -50,14 +50,15 @@ TEST_P(NoAlloc, DynamicsAlgorithms) {
             a = test::random_vec(rng, n, -1, 1);
   AllocCounter c;
   double sink = 0.0;
+  int solved = 0;  // the solves succeeded (an early error allocates nothing)
   for (int k = 0; k < 10; ++k) {
     sink += dynamics::rnea(model, data, q, v, a)[0];
     sink += dynamics::bias(model, data, q, v)[0];
     sink += dynamics::gravity(model, data, q)[0];
     sink += dynamics::crba(model, data, q)(0, 0);
     sink += dynamics::friction_torque(model, data, v)[0];
-    sink += static_cast<double>(dynamics::forward_dynamics(model, data, q, v, a));
-    sink += static_cast<double>(dynamics::friction_implicit_step(model, data, q, v, a, 1e-4));
+    solved += ok(dynamics::forward_dynamics(model, data, q, v, a));
+    solved += ok(dynamics::friction_implicit_step(model, data, q, v, a, 1e-4));
     sink += dynamics::friction_slope(model.joint(0).friction, v[0]);
     dynamics::forward_kinematics(model, data, q);
     sink += dynamics::kinetic_energy(model, data, q, v);
@@ -65,6 +66,7 @@ TEST_P(NoAlloc, DynamicsAlgorithms) {
   }
   EXPECT_EQ(c.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_EQ(solved, 20);
 }
 
 TEST_P(NoAlloc, SimulatedRobotReadWriteAdvance) {
@@ -112,17 +114,21 @@ TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
     lw.configure(cfg);
     control::ControllerOutput out{Vec::Zero(n), Vec::Zero(n), Vec::Zero(n)};
     const Vec v = test::random_vec(rng, n, -1, 1);
+    // the calls did their work (an early error allocates nothing): each
+    // full, H and LW update with n^ is ok, LW without one says so
+    int ok_calls = 0, no_data = 0;
     AllocCounter c;
     for (int k = 0; k < 20; ++k) {
       const Vec q = test::random_vec(rng, n, -1, 1);
       const TimeNs t = k * kNsPerMs;
-      // (any status: the point is what they allocate)
-      (void)full.update({t, q, v, nullptr}, out);
-      (void)h.update({t, q, v, nullptr}, out);
-      (void)lw.update({t, q, v, &out.n_hat}, out);
-      (void)lw.update({t, q, v, nullptr}, out);
+      ok_calls += ok(full.update({t, q, v, nullptr}, out));
+      ok_calls += ok(h.update({t, q, v, nullptr}, out));
+      ok_calls += ok(lw.update({t, q, v, &out.n_hat}, out));
+      no_data += lw.update({t, q, v, nullptr}, out) == Status::kNoData;
     }
     EXPECT_EQ(c.count(), 0u) << control::to_string(type);
+    EXPECT_EQ(ok_calls, 60) << control::to_string(type);
+    EXPECT_EQ(no_data, 20) << control::to_string(type);
   }
 }
 
@@ -167,18 +173,31 @@ TEST_P(NoAlloc, NodeTicksAndReceives) {
     node::RcTick rt;
     node::McTick mt;
     rt.u = Vec::Zero(n);
+    // inside every joint's limits (q = 0 is beyond the Panda's fourth), so
+    // that the law runs, not the guard's safe state
+    Vec inside(n);
+    for (int i = 0; i < n; ++i) {
+      const auto& l = model.joint(i).limits;
+      inside[i] = std::isfinite(l.lower) ? 0.5 * (l.lower + l.upper) : 0.0;
+    }
+    // statuses counted: the ticks did their work (only the first RC period
+    // of a networked placement has no command yet)
+    int rc_ok = 0, mc_ok = 0, taken = 0;
     AllocCounter c;
     for (int k = 0; k < 30; ++k) {
       m.t = k * kNsPerMs;
-      m.q = Vec::Constant(n, 0.001 * k);
-      (void)rc.tick(m, rt);
+      m.q = inside + Vec::Constant(n, 0.001 * k);
+      rc_ok += ok(rc.tick(m, rt));
       if (mc) {
         mc->receive(rt.sample);
-        (void)mc->tick(m.t, mt);
-        if (mt.send) rc.receive(mt.command);
+        mc_ok += ok(mc->tick(m.t, mt));
+        if (mt.send) taken += rc.receive(mt.command);
       }
     }
     EXPECT_EQ(c.count(), 0u) << node::to_string(p);
+    EXPECT_EQ(rc_ok, p == node::Placement::kLocal ? 30 : 29) << node::to_string(p);
+    EXPECT_EQ(mc_ok, mc ? 30 : 0) << node::to_string(p);
+    EXPECT_EQ(taken, mc ? 30 : 0) << node::to_string(p);
   }
 }
 
@@ -198,17 +217,18 @@ TEST(NoAllocNet, CodecMacReplayWindowAndBatches) {
   const net::Endpoint to = c4.local();
   net::RecvBatch rb;
   net::SendBatch sb;
+  int decoded = 0;  // every decode and check passed: the work was done
   test::AllocCounter count;
   for (int k = 0; k < 100; ++k) {
     h.seq = static_cast<std::uint64_t>(k);
     std::size_t n = net::encode_sample(h, s, key, buf);
     net::Header d;
-    net::decode_header({buf.data(), n}, d);
-    net::verify({buf.data(), n}, d, key);
-    net::decode_sample({buf.data(), n}, d, sd);
+    decoded += net::decode_header({buf.data(), n}, d) == net::WireError::kNone;
+    decoded += net::verify({buf.data(), n}, d, key) == net::WireError::kNone;
+    decoded += net::decode_sample({buf.data(), n}, d, sd) == net::WireError::kNone;
     n = net::encode_command(h, c, key, buf);
-    net::decode_header({buf.data(), n}, d);
-    net::decode_command({buf.data(), n}, d, cd);
+    decoded += net::decode_header({buf.data(), n}, d) == net::WireError::kNone;
+    decoded += net::decode_command({buf.data(), n}, d, cd) == net::WireError::kNone;
     window.check_and_mark(static_cast<std::uint64_t>(k % 70));
     a.send_to({buf.data(), n}, to);
     std::span<std::uint8_t> slot = sb.next();
@@ -218,6 +238,9 @@ TEST(NoAllocNet, CodecMacReplayWindowAndBatches) {
     c4.receive_batch(rb);
   }
   EXPECT_EQ(count.count(), 0u);
+  EXPECT_EQ(decoded, 500);
+  EXPECT_EQ(sd.q, s.q);
+  EXPECT_EQ(cd.values, c.values);
   EXPECT_GT(rb.size(), 0);  // the datagrams did go through
 }
 
