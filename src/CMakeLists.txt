@@ -29,7 +29,7 @@ splitloop_module(motion
 
 splitloop_module(dynamics
   SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
-          dynamics/urdf_write.cpp dynamics/regressor.cpp
+          dynamics/urdf_write.cpp dynamics/regressor.cpp dynamics/units.cpp
   DEPS splitloop::core
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml
   PACKAGE urdfdom console_bridge

@@ -41,7 +41,7 @@ splitloop_test(motion_tests
 splitloop_test(dynamics_tests
   SOURCES dynamics/smart3s2_closed_form_test.cpp dynamics/properties_test.cpp
           dynamics/urdf_test.cpp dynamics/urdf_hostile_test.cpp
-          dynamics/urdf_write_test.cpp dynamics/regressor_test.cpp
+          dynamics/urdf_write_test.cpp dynamics/regressor_test.cpp dynamics/units_test.cpp
   LIBS splitloop::dynamics)
 
 splitloop_test(plant_tests
@@ -91,7 +91,8 @@ splitloop_test(experiment_tests
   SOURCES experiment/scenario_test.cpp experiment/scenario_input_test.cpp experiment/deploy_test.cpp experiment/yaml_reader_test.cpp
           experiment/metrics_test.cpp experiment/sweep_test.cpp experiment/outputs_test.cpp
           experiment/identification_path_test.cpp experiment/tuning_claims_test.cpp
-          experiment/trajectory_scenario_test.cpp
+          experiment/trajectory_scenario_test.cpp experiment/prismatic_test.cpp
+          experiment/rest_test.cpp
   LIBS splitloop::study splitloop::deploy)
 # the YAML reader is private to the module: its test reads its header from src/
 target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/study)

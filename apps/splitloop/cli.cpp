@@ -142,6 +142,14 @@ Command add_loopback_command(CLI::App& app) {
       ->check(CLI::Range(0, 99));
   cmd->add_flag("--strict", a->strict, "fail if the real-time settings cannot be applied");
   cmd->add_flag("--no-key", a->no_key, "run without authentication (lab only: warned loudly)");
+  cmd->add_option("--command-port", a->command_port,
+                  "take goals at run time on this address (host:port) at the node that "
+                  "generates the reference (split: the RC, central: the MC): splitloop move, "
+                  "splitloop stream, docs/motion.md");
+  cmd->add_option("--command-key", a->command_key,
+                  "the commander key for --command-port (default: a fresh one, "
+                  "OUT/commander.key)")
+      ->check(CLI::ExistingFile);
   return [a] { return run_loopback(*a); };
 }
 
@@ -151,16 +159,20 @@ Command add_model_command(CLI::App& app) {
       app.add_subcommand("model", "Print a robot model (URDF) and B, g, n, tau at a joint state");
   cmd->add_option("file", args->file, "URDF file of a serial arm")->required();
   // one value per joint, as "--q 0.3 -0.7 1.1" or "--q 0.3,-0.7,1.1"
-  cmd->add_option("--q", args->q, "joint positions, one per joint [rad] (default 0)")
+  cmd->add_option("--q", args->q,
+                  "joint positions, one per joint [rad or m], or with units: 30deg -80mm "
+                  "(default 0)")
       ->expected(1, kMaxJoints)
       ->delimiter(',');
-  cmd->add_option("--v", args->v, "joint velocities [rad/s] (default 0)")
+  cmd->add_option("--v", args->v, "joint velocities [rad/s or m/s] (default 0)")
       ->expected(1, kMaxJoints)
       ->delimiter(',');
-  cmd->add_option("--a", args->a, "joint accelerations [rad/s^2] (default 0)")
+  cmd->add_option("--a", args->a, "joint accelerations [rad/s^2 or m/s^2] (default 0)")
       ->expected(1, kMaxJoints)
       ->delimiter(',');
-  cmd->add_flag("--deg", args->degrees, "read --q/--v/--a of revolute joints in degrees");
+  cmd->add_flag("--deg", args->degrees,
+                "bare numbers of --q/--v/--a in degrees (a prismatic joint's then needs its "
+                "unit: -80mm); the output in deg and mm");
   cmd->add_flag("--json", args->json, "print JSON instead of text");
   return [args] { return run_model(*args); };
 }
@@ -187,7 +199,8 @@ Command add_plan_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out,
                   "one case: the profile CSV (default plan.csv; the PNG beside it); --cases: the "
-                  "results CSV (duration_s, status, compute_us)");
+                  "results CSV (duration_s, status, compute_us; default DIR/results.csv with "
+                  "--profiles DIR)");
   cmd->add_option("--profiles", a->profiles, "with --cases: write DIR/case_K.csv for row K");
   cmd->add_option("--dt", a->dt, "sample time of the profiles [s]")
       ->capture_default_str()
@@ -208,15 +221,23 @@ Command add_move_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--robot", a->robot, "the robot id")->capture_default_str()->check(CLI::Range(1u, 4000000000u));
-  cmd->add_option("--to", a->to, "the goal, one position per joint [rad or m]")
+  cmd->add_option("--to", a->to,
+                  "the goal, one position per joint [rad or m], or with units: 30deg -80mm")
       ->expected(1, kMaxJoints)
       ->delimiter(',');
-  cmd->add_flag("--deg", a->degrees, "--to in degrees");
+  cmd->add_flag("--deg", a->degrees,
+                "bare numbers of --to in degrees (a prismatic joint's then needs its unit: "
+                "-80mm); progress in deg and mm");
+  cmd->add_option("--urdf", a->urdf,
+                  "the robot's URDF (optional): the goal checked against its limits before it is "
+                  "sent, and every refusal naming the joint, its value and its limits")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--duration", a->duration, "take at least this long [s] (default: as fast as the limits allow)")
       ->check(CLI::Range(0.0, 1e6));
   cmd->add_flag("--stop", a->stop, "bring the arm to rest now, as fast as its limits allow");
-  cmd->add_option("--tolerance", a->tolerance, "done when every joint is within this of the goal [rad or m]")
-      ->capture_default_str()
+  cmd->add_option("--tolerance", a->tolerance,
+                  "done when every joint is within this of the goal [rad or m] (default: 0.01 "
+                  "rad, 1 mm)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--timeout", a->timeout, "give up after this long [s]")
       ->capture_default_str()

@@ -17,6 +17,7 @@
 #include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/deploy/deploy.hpp"
+#include "splitloop/dynamics/units.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/results/realtime_results.hpp"
@@ -52,13 +53,6 @@ std::string start_mc(rt::ChildProcess& mc, const std::string& out) {
   return address;
 }
 
-std::string vec_text(const nlohmann::json& v) {
-  std::ostringstream os;
-  os << std::fixed << std::setprecision(4);
-  for (std::size_t i = 0; i < v.size(); ++i) os << (i ? " / " : "") << v[i].get<double>();
-  return os.str();
-}
-
 std::string link_text(const nlohmann::json& l) {
   return cat("sent ", l["sent"].get<std::uint64_t>(), ", delivered ",
              l["delivered"].get<std::uint64_t>(), ", stale ", l["stale"].get<std::uint64_t>(),
@@ -87,6 +81,20 @@ int run_loopback(const LoopbackArgs& a) {
     std::filesystem::remove(key);  // a fresh key per run (keygen never overwrites)
     net::write_key_file(key);
   }
+  // goals at run time: a command port at the node that generates the reference
+  std::string command_key;
+  if (!a.command_port.empty()) {
+    (void)net::resolve(a.command_port);  // a mistake named before anything starts
+    command_key = a.command_key.empty() ? out + "/commander.key"
+                                        : scenario::resolve_path(a.command_key, {});
+    if (a.command_key.empty()) {
+      std::filesystem::remove(command_key);
+      net::write_key_file(command_key);
+    }
+  } else if (!a.command_key.empty()) {
+    throw Error(expected_found("--command-key", "--command-port beside it", "none"));
+  }
+  const bool central = sc.placement == node::Placement::kCentral;
   rt::RtSettings realtime;
   realtime.priority = a.priority;
   realtime.strict = a.strict;
@@ -96,6 +104,10 @@ int run_loopback(const LoopbackArgs& a) {
   mcf.out = "mc";
   mcf.realtime = realtime;
   mcf.robots.push_back({1, 1, key, scenario, overrides, true});  // central: the law's log
+  if (central && !a.command_port.empty()) {
+    mcf.command_listen = a.command_port;
+    mcf.command_key = command_key;
+  }
   results::write_file(out + "/mc.yaml", deploy::to_yaml(mcf));
   rt::ChildProcess mc({"splitloop", "mc", "--config", out + "/mc.yaml"}, out + "/mc.log",
                       "/proc/self/exe");
@@ -108,7 +120,16 @@ int run_loopback(const LoopbackArgs& a) {
   rcf.key = key;
   rcf.out = "rc";
   rcf.realtime = realtime;
+  if (!central && !a.command_port.empty()) {
+    rcf.command_listen = a.command_port;
+    rcf.command_key = command_key;
+  }
   results::write_file(out + "/rc.yaml", deploy::to_yaml(rcf));
+  if (!a.command_port.empty())
+    std::cout << "goals at " << a.command_port << " (the " << (central ? "MC" : "RC")
+              << "): splitloop move --at " << a.command_port << " --key " << command_key
+              << " --to ...\n"
+              << std::flush;
   const auto started = std::chrono::steady_clock::now();
   const int rc_status = rt::ChildProcess({"splitloop", "rc", "--config", out + "/rc.yaml"},
                                          out + "/rc.log", "/proc/self/exe")
@@ -140,10 +161,13 @@ int run_loopback(const LoopbackArgs& a) {
 
   std::cout << std::ifstream(out + "/rc.log").rdbuf() << std::ifstream(out + "/mc.log").rdbuf();
   const auto& m = summary["metrics"];
+  const std::vector<dynamics::JointType> types = dynamics::joint_types(*sc.model);
   std::cout << "loopback '" << sc.name << "': " << sc.duration_s << " s in real time ("
             << (a.no_key ? "NOT authenticated" : "authenticated") << ")\n"
-            << "  RMS [deg] " << vec_text(m["rms_deg"]) << ", after " << sc.settling_s << " s "
-            << vec_text(m["rms_settled_deg"]) << "\n  uplink " << link_text(m["uplink"])
+            << "  RMS " << results::errors_text(results::get_per_kind(m, "rms_deg", "rms_mm", types), types)
+            << ", after " << sc.settling_s << " s "
+            << results::errors_text(results::get_per_kind(m, "rms_settled_deg", "rms_settled_mm", types), types)
+            << "\n  uplink " << link_text(m["uplink"])
             << "\n  downlink " << link_text(m["downlink"]) << "\n"
             << "wrote " << out << "/summary.json and log.csv\n";
   const bool ok =

@@ -1,12 +1,14 @@
 // `splitloop model FILE`: prints a robot model and its dynamics at a state,
 // so a user can inspect a robot and compare splitloop with any other engine.
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "joint_args.hpp"
 #include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
@@ -15,20 +17,14 @@
 namespace splitloop::app {
 namespace {
 
-Vec state_vector(const std::vector<double>& values, int n, const char* flag, bool degrees,
-                 const dynamics::Model& model) {
-  if (values.empty()) return Vec::Zero(n);
-  if (static_cast<int>(values.size()) != n)
-    throw Error(expected_found(flag, cat(n, " values (one per joint of '", model.name(), "')"),
-                               cat(values.size())));
-  Vec out(n);
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(values[i]))
-      throw Error(expected_found(flag, "finite numbers", cat(values[i])));
-    const bool angular = model.joint(i).type == dynamics::JointType::kRevolute;
-    out[i] = degrees && angular ? values[i] * M_PI / 180.0 : values[i];
-  }
-  return out;
+/// One of --q/--v/--a: the values in SI (none given: zero).
+Vec state_vector(const std::vector<std::string>& values, const char* flag, bool degrees,
+                 const dynamics::Model& model, dynamics::Dim dim) {
+  if (values.empty()) return Vec::Zero(model.nv());
+  std::vector<std::string> names;
+  for (int i = 0; i < model.nv(); ++i) names.push_back(model.joint(i).name);
+  return joint_arguments(values, dynamics::joint_types(model), dim, degrees, flag, names,
+                         cat(" of '", model.name(), "'"));
 }
 
 nlohmann::json to_json(const Vec& v) {
@@ -53,9 +49,17 @@ nlohmann::json limit_json(double x) {
 }
 
 void print_vector(std::ostream& os, const char* label, const Vec& v) {
-  os << std::setw(26) << std::left << label << std::right;
+  os << std::setw(30) << std::left << label << std::right;
   for (int i = 0; i < v.size(); ++i) os << std::setw(15) << v[i];
   os << "\n";
+}
+
+/// Per joint, SI to the display unit (deg, mm).
+Vec display_scales(const std::vector<dynamics::JointType>& types) {
+  Vec s(static_cast<int>(types.size()));
+  for (std::size_t i = 0; i < types.size(); ++i)
+    s[static_cast<int>(i)] = dynamics::display_unit(types[i], dynamics::Dim::kPosition).per_si;
+  return s;
 }
 
 std::string limit_text(double x, double scale) {
@@ -73,9 +77,9 @@ int run_model(const ModelArgs& args) {
   const dynamics::Model model = dynamics::load_urdf(args.file, &warnings);
   report_warnings(warnings);
   const int n = model.nv();
-  const Vec q = state_vector(args.q, n, "--q", args.degrees, model);
-  const Vec v = state_vector(args.v, n, "--v", args.degrees, model);
-  const Vec a = state_vector(args.a, n, "--a", args.degrees, model);
+  const Vec q = state_vector(args.q, "--q", args.degrees, model, dynamics::Dim::kPosition);
+  const Vec v = state_vector(args.v, "--v", args.degrees, model, dynamics::Dim::kVelocity);
+  const Vec a = state_vector(args.a, "--a", args.degrees, model, dynamics::Dim::kAcceleration);
 
   dynamics::Data data(model);
   const Mat B = dynamics::crba(model, data, q);
@@ -133,7 +137,7 @@ int run_model(const ModelArgs& args) {
   for (int i = 0; i < n; ++i) {
     const dynamics::JointSpec& js = model.joint(i);
     const bool rev = js.type == dynamics::JointType::kRevolute;
-    const double scale = rev ? 180.0 / M_PI : 1.0;
+    const double scale = dynamics::display_unit(js.type, dynamics::Dim::kPosition).per_si;
     std::ostringstream axis;
     axis << std::setprecision(3) << "(" << js.axis.x() << " " << js.axis.y() << " " << js.axis.z()
          << ")";
@@ -145,24 +149,39 @@ int run_model(const ModelArgs& args) {
               << limit_text(js.limits.effort, 1.0) << std::setw(10) << js.friction.viscous
               << std::setw(10) << js.friction.coulomb << std::setw(10) << js.inertial.mass << "\n";
   }
-  std::cout << "units: limits in deg (revolute) or m, vel in rad/s or m/s, effort in N m or N,\n"
-               "       Fv viscous [N m s/rad], Fd Coulomb [N m], mass of the moving body [kg]\n\n";
+  std::cout << "units: limits in deg (revolute) or mm (prismatic), vel in rad/s or m/s, effort in\n"
+               "       N m or N, Fv viscous [N m s/rad or N s/m], Fd Coulomb [N m or N], mass of\n"
+               "       the moving body [kg]\n\n";
+  // the state in SI, each joint in its own unit
+  const std::vector<dynamics::JointType> types = dynamics::joint_types(model);
+  const auto unit = [&](const char* what, dynamics::Dim d) {
+    std::vector<std::string> units;
+    for (const dynamics::JointType t : types)
+      if (std::find(units.begin(), units.end(), dynamics::si_unit(t, d).name) == units.end())
+        units.emplace_back(dynamics::si_unit(t, d).name);
+    return cat(what, " [", units.front(), units.size() > 1 ? " or " + units.back() : "", "]");
+  };
   std::cout << std::setprecision(8);
-  print_vector(std::cout, "q [rad]", q);
-  print_vector(std::cout, "v [rad/s]", v);
-  print_vector(std::cout, "a [rad/s^2]", a);
-  std::cout << "\nB(q) [kg m^2]\n";
+  print_vector(std::cout, unit("q", dynamics::Dim::kPosition).c_str(), q);
+  print_vector(std::cout, unit("v", dynamics::Dim::kVelocity).c_str(), v);
+  print_vector(std::cout, unit("a", dynamics::Dim::kAcceleration).c_str(), a);
+  if (args.degrees)
+    print_vector(std::cout, cat("q [", dynamics::mixed_kinds(types) ? "deg or mm" :
+                                dynamics::display_name(types.front()), "]").c_str(),
+                 q.cwiseProduct(display_scales(types)));
+  const bool any_prismatic = dynamics::mixed_kinds(types) || types.front() == dynamics::JointType::kPrismatic;
+  std::cout << (any_prismatic ? "\nB(q) [kg m^2, kg m or kg]\n" : "\nB(q) [kg m^2]\n");
   for (int r = 0; r < n; ++r) {
-    std::cout << std::setw(26) << "";
+    std::cout << std::setw(30) << "";
     for (int c = 0; c < n; ++c) std::cout << std::setw(15) << B(r, c);
     std::cout << "\n";
   }
   std::cout << "\n";
-  print_vector(std::cout, "g(q) [N m]", g);
-  print_vector(std::cout, "n(q,v) = C v + g [N m]", nb);
-  print_vector(std::cout, "tau = B a + n [N m]", tau);
-  print_vector(std::cout, "friction(v) [N m]", fr);
-  print_vector(std::cout, "u = tau + friction [N m]", u);
+  print_vector(std::cout, unit("g(q)", dynamics::Dim::kEffort).c_str(), g);
+  print_vector(std::cout, unit("n(q,v) = C v + g", dynamics::Dim::kEffort).c_str(), nb);
+  print_vector(std::cout, unit("tau = B a + n", dynamics::Dim::kEffort).c_str(), tau);
+  print_vector(std::cout, unit("friction(v)", dynamics::Dim::kEffort).c_str(), fr);
+  print_vector(std::cout, unit("u = tau + friction", dynamics::Dim::kEffort).c_str(), u);
   return 0;
 }
 

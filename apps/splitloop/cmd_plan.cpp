@@ -96,12 +96,17 @@ int plan_one(const PlanArgs& a) {
 int plan_cases(const PlanArgs& a) {
   if (!a.from_q.empty() || !a.to_q.empty() || !a.vmax.empty())
     throw Error("--cases FILE takes every case from the file: leave out --from-*, --to-* and the limits");
-  if (a.out.empty()) throw Error(expected_found("--out", "the results file (OUT.csv) for --cases", "none"));
+  // the results go to --out, or into the profiles' folder (results.csv) when only it is given
+  const std::string results =
+      !a.out.empty() ? a.out : !a.profiles.empty() ? a.profiles + "/results.csv" : std::string();
+  if (results.empty())
+    throw Error(expected_found("--out", "the results file (OUT.csv) for --cases, or --profiles DIR",
+                               "neither"));
   const std::vector<motion::Case> cases = motion::read_cases(a.cases);
-  scenario::prepare_output_file(a.out);
   if (!a.profiles.empty()) scenario::prepare_output_folder(a.profiles);
-  std::ofstream out(a.out);
-  if (!out) throw Error(cat("cannot write '", a.out, "'"));
+  scenario::prepare_output_file(results);
+  std::ofstream out(results);
+  if (!out) throw Error(cat("cannot write '", results, "'"));
   out << "duration_s,status,compute_us\n";
   motion::Trajectory t;
   int ok = 0;
@@ -119,9 +124,9 @@ int plan_cases(const PlanArgs& a) {
       out << "nan," << status_word(s) << ',' << shortest(us) << '\n';
     }
   }
-  if (!out.flush()) throw Error(cat("cannot write '", a.out, "' (disk full?)"));
+  if (!out.flush()) throw Error(cat("cannot write '", results, "' (disk full?)"));
   std::printf("%zu cases: %d solved, %zu refused (status in %s)\n", cases.size(), ok,
-              cases.size() - static_cast<std::size_t>(ok), a.out.c_str());
+              cases.size() - static_cast<std::size_t>(ok), results.c_str());
   return 0;
 }
 

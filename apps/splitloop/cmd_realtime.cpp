@@ -146,8 +146,10 @@ int run_keygen(const std::string& path) {
   scenario::prepare_output_file(path);
   net::write_key_file(path);
   std::cout << "wrote a new 32-byte key to " << path
-            << " (mode 0600); give the same file to the RC "
-            << "and to the MC entry of that robot\n";
+            << " (mode 0600); give the same file to both sides that share it: a robot's key\n"
+               "  to its RC (rc.yaml `key:`) and to that robot's entry of the MC (mc.yaml "
+               "`robots: [{key: ...}]`);\n  a commander key to the node that takes its goals "
+               "(`command: {key: ...}`) and to `splitloop move --key` (docs/realtime.md)\n";
   return 0;
 }
 

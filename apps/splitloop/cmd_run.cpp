@@ -6,6 +6,8 @@
 
 #include "commands.hpp"
 #include "warnings.hpp"
+#include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/units.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/study/runner.hpp"
@@ -46,13 +48,30 @@ int run_run(const RunArgs& args) {
             << sc.seed << ", " << sc.duration_s << " s simulated in " << std::setprecision(3)
             << r.wall_s * 1e3 << " ms\n";
   if (!r.plant_note.empty()) std::cout << "  plant: " << r.plant_note << "\n";
-  print_vec(std::cout, "RMS error (eq. 20) [deg]", m.rms_deg);
+  // each joint in its own unit: one row of them where the arm has both kinds
+  const std::vector<dynamics::JointType> types = dynamics::joint_types(*sc.model);
+  const bool mixed = dynamics::mixed_kinds(types);
+  const auto unit = [&](dynamics::Dim d) {
+    return mixed ? std::string() : cat(" [", dynamics::display_unit(types.front(), d).name, "]");
+  };
+  if (mixed) {
+    for (const dynamics::Dim d : {dynamics::Dim::kPosition, dynamics::Dim::kEffort}) {
+      std::cout << "  " << std::left << std::setw(30)
+                << (d == dynamics::Dim::kPosition ? "unit of the errors" : "unit of the efforts")
+                << std::right;
+      for (const dynamics::JointType t : types)
+        std::cout << std::setw(11) << dynamics::display_unit(t, d).name;
+      std::cout << "\n";
+    }
+  }
+  const std::string position = unit(dynamics::Dim::kPosition), effort = unit(dynamics::Dim::kEffort);
+  print_vec(std::cout, ("RMS error (eq. 20)" + position).c_str(), m.rms_deg);
   print_vec(std::cout,
-            ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s [deg]").c_str(),
+            ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s" + position).c_str(),
             m.rms_settled_deg);
-  print_vec(std::cout, "max |error| [deg]", m.max_abs_deg);
-  print_vec(std::cout, "chattering index [N m]", m.chattering_nm, 3);
-  print_vec(std::cout, "RMS torque [N m]", m.rms_torque_nm, 2);
+  print_vec(std::cout, ("max |error|" + position).c_str(), m.max_abs_deg);
+  print_vec(std::cout, ("chattering index" + effort).c_str(), m.chattering_nm, 3);
+  print_vec(std::cout, ("RMS " + std::string(types.front() == dynamics::JointType::kPrismatic && !mixed ? "force" : "torque") + effort).c_str(), m.rms_torque_nm, 2);
   if (sc.placement != node::Placement::kLocal) {
     print_link(std::cout, "uplink (samples)", m.uplink);
     print_link(std::cout, "downlink (commands)", m.downlink);
@@ -63,6 +82,10 @@ int run_run(const RunArgs& args) {
   std::cout << "  saturated writes " << m.saturated_writes << ", controller faults "
             << m.controller_faults << ", RC periods before the first command "
             << m.rc_without_command << "\n";
+  if (m.end_stop_hits > 0)
+    std::cout << "  END STOPS: the arm hit its joints' end stops " << m.end_stop_hits
+              << " times, first joint '" << sc.model->joint(m.first_end_stop_joint).name
+              << "' at t = " << m.first_end_stop_s << " s\n";
   std::cout << results::safety_text(r.result, sc.safety);
   if (!sc.safety.trip_on_limits &&
       (m.safety.velocity_violations > 0 || m.safety.position_violations > 0))

@@ -10,6 +10,7 @@
 #include "warnings.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/units.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
@@ -36,10 +37,15 @@ int run_sweep(const SweepArgs& a) {
   opt.batch.progress = [&](std::size_t d, std::size_t t) { bar.update(d, t); };
   const study::SweepResult r = study::run_sweep(a.scenario, axes, opt);
 
-  std::cout << "mean over " << a.seeds << " seeds of eq. 20 RMS [deg]\n";
+  std::cout << "mean over " << a.seeds << " seeds of eq. 20 RMS, each joint in its unit\n";
   for (const auto& ax : axes) std::cout << std::left << std::setw(22) << ax.key;
   const int n = r.points.empty() ? 0 : static_cast<int>(r.points.front().mean_rms_deg.size());
-  for (int j = 1; j <= n; ++j) std::cout << std::setw(12) << ("joint " + std::to_string(j));
+  for (int j = 1; j <= n; ++j)
+    std::cout << std::setw(12)
+              << ("joint " + std::to_string(j) + " [" +
+                  dynamics::display_name(r.types.empty() ? dynamics::JointType::kRevolute
+                                                         : r.types[static_cast<std::size_t>(j - 1)]) +
+                  "]");
   std::cout << std::setw(8) << "failed" << "tripped\n";
   for (const auto& p : r.points) {
     for (const auto& v : p.values) std::cout << std::left << std::setw(22) << v;

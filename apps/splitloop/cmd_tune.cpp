@@ -62,6 +62,19 @@ void print_table(const study::TuneOutcome& t, const study::TuningInput& in) {
             << ", solved as coupling); margin: W_max over the sufficient bound with the other "
                "joints at their W_max (< 1: not certified); run's plant: the margin on the one "
                "robot the scenario simulates\n";
+  // at rest: each joint pulled free of its breakaway friction, or too light to be
+  for (int i = 0; i < n; ++i) {
+    if (!(r.w_hold[i] > 0.0)) continue;
+    const std::string name = in.scenario.model->joint(i).name;
+    if (r.held[static_cast<std::size_t>(i)])
+      std::cout << "at rest: joint " << i + 1 << " ('" << name << "') pulled free of its breakaway "
+                << "friction from W_max " << fixed(r.w_hold[i], 0) << " on (its floor)\n";
+    else
+      std::cout << "at rest: joint " << i + 1 << " ('" << name << "') is too light to be pulled free"
+                << " of its breakaway friction (W_max " << fixed(r.w_hold[i], 0)
+                << ", whose limit cycle would pass a rest's 0.1 deg / 1 mm): it sticks where its "
+                << "motion leaves it, within its tracking error\n";
+  }
   if (!t.own_error.empty()) std::cout << "the run's plant is not certified: " << t.own_error << "\n";
 }
 

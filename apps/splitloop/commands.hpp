@@ -37,6 +37,8 @@ struct InitArgs {
 struct LoopbackArgs {
   std::string scenario;
   std::string out;
+  std::string command_port;  // host:port for goals ("": none)
+  std::string command_key;   // the commander key ("": a fresh one in the output folder)
   std::vector<std::string> set;
   int priority = 0;
   bool strict = false;
@@ -45,7 +47,7 @@ struct LoopbackArgs {
 
 struct ModelArgs {
   std::string file;
-  std::vector<double> q, v, a;
+  std::vector<std::string> q, v, a;  // each a number or a value with its unit
   bool degrees = false;
   bool json = false;
 };
@@ -53,12 +55,13 @@ struct ModelArgs {
 struct MoveArgs {
   std::string at, key;
   std::uint32_t robot = 1;
-  std::vector<double> to;
+  std::vector<std::string> to;  // each a number or a value with its unit
+  std::string urdf;             // optional: the robot's model (names, limits)
   double duration = 0.0;   // minimum [s]
   bool stop = false;
   bool degrees = false;
   bool no_wait = false;
-  double tolerance = 0.01;  // [rad or m]
+  double tolerance = 0;  // [rad or m] for every joint; 0: 0.01 rad, 1 mm
   double timeout = 60.0;    // [s]
 };
 

@@ -18,9 +18,10 @@ uncertainty:
 controller:
   law: sosm
   friction_on_rc: true
-  w_max: [943.1, 353.3, 1362, 906.7, 3514, 3643, 5919]
+  w_max: [772.6, 283.6, 1114, 754.8, 2909, 2963, 5299]
   beta: 10
   alpha_star: 0.9
+  tuned_for: sin reference, split placement (digest ca90d49ee12f3fa9)
 placement: split
 timing:
   local_hz: 1000

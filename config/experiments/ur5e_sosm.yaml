@@ -18,9 +18,10 @@ uncertainty:
 controller:
   law: sosm
   friction_on_rc: true
-  w_max: [460, 232.7, 713.5, 3064, 3839, 3928]
+  w_max: [531.4, 328.9, 1156, 3838, 4464, 4420]
   beta: 10
   alpha_star: 0.9
+  tuned_for: sin reference, split placement (digest bea41c9df1ba043b)
 placement: split
 timing:
   local_hz: 1000

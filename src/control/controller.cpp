@@ -1,6 +1,7 @@
 #include "splitloop/control/controller.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
@@ -9,22 +10,29 @@ namespace splitloop::control {
 
 // ---------------------------------------------------------------- ModelTerms
 
-dynamics::ModelSpec compensated_model(dynamics::ModelSpec spec, double sign_smoothing,
+dynamics::ModelSpec compensated_model(dynamics::ModelSpec spec, const Vec& sign_smoothing,
                                       double coulomb_fraction) {
-  if (!(sign_smoothing >= 0.0))
-    throw Error(expected_found("controller sign_smoothing", ">= 0 [rad/s]", cat(sign_smoothing)));
+  const std::size_t n = spec.joints.size();
+  if (sign_smoothing.size() != 0 && static_cast<std::size_t>(sign_smoothing.size()) != n)
+    throw Error(expected_found("controller sign_smoothing", cat(n, " values (one per joint)"),
+                               cat(sign_smoothing.size())));
   if (!(coulomb_fraction >= 0.0 && coulomb_fraction <= 1.0))
     throw Error(
         expected_found("controller coulomb_fraction", "between 0 and 1", cat(coulomb_fraction)));
-  for (auto& j : spec.joints) {
-    j.friction.sign_smoothing = sign_smoothing;
+  for (std::size_t i = 0; i < n; ++i) {
+    dynamics::JointSpec& j = spec.joints[i];
+    const double eps = sign_smoothing.size() ? sign_smoothing[static_cast<int>(i)] : 0.0;
+    if (!(eps >= 0.0 && std::isfinite(eps)))
+      throw Error(expected_found(cat("controller sign_smoothing of joint '", j.name, "'"),
+                                 ">= 0 [rad/s or m/s]", cat(eps)));
+    j.friction.sign_smoothing = eps;
     j.friction.coulomb *= coulomb_fraction;
     j.friction.stribeck_static *= coulomb_fraction;
   }
   return spec;
 }
 
-void ModelTerms::configure(const dynamics::Model& identified, double sign_smoothing,
+void ModelTerms::configure(const dynamics::Model& identified, const Vec& sign_smoothing,
                            double coulomb_fraction) {
   dynamics::ModelSpec spec = compensated_model(identified.spec(), sign_smoothing, coulomb_fraction);
   model_ = std::make_unique<dynamics::Model>(std::move(spec));
@@ -343,13 +351,19 @@ void check_common(const ControllerConfig& c) {
   if (!(c.dt > 0.0)) throw Error(expected_found("controller dt", "> 0 [s]", cat(c.dt)));
 }
 
-// friction_velocity: reference. The reference's velocity while it moves; the
-// estimate where it rests (q_d' = 0 exactly: a step's hold), so that the arm
-// at rest keeps the paper's compensation of its breakaway friction.
-Vec friction_velocity(const Vec& v_ref, const Vec& v) noexcept {
+// friction_velocity: reference. The reference's velocity while it moves;
+// where it rests (q_d' = 0 exactly: a goal reached, a step's hold) the
+// velocity the law asks for, its sliding variable s = x2 + beta x1 = beta
+// (q_d - q) - q' there: the compensation then pushes the joint toward the
+// reference, never away, and fades as it arrives (the estimate's sign at
+// rest is noise, and following it crept a SCARA 2 rad in 38 s; waiting for
+// the law to wind up the breakaway torque instead overshot a light wrist
+// past its velocity limit). A law without s (PD): the estimate.
+Vec friction_velocity(const Vec& v_ref, const Vec& v, const Vec& s) noexcept {
   Vec out = v_ref;
+  const bool has_s = s.size() == v.size() && s.cwiseAbs().maxCoeff() > 0.0;
   for (int i = 0; i < out.size(); ++i)
-    if (v_ref[i] == 0.0) out[i] = v[i];
+    if (v_ref[i] == 0.0) out[i] = has_s ? s[i] : v[i];
   return out;
 }
 
@@ -381,7 +395,8 @@ Status InverseDynamicsController::update(const ControllerInput& in,
   u_ = terms_.inertia_times(in.q, y_);
   u_ += terms_.n_hat(in.q, in.v, !friction_on_reference_);
   if (friction_on_reference_)
-    u_ += terms_.friction(friction_velocity(tracker_.reference().v, in.v));
+    u_ += terms_.friction(
+        friction_velocity(tracker_.reference().v, in.v, tracker_.law().sliding()));
   if (!all_finite(u_)) return Status::kNotFinite;
   out.u = u_;
   out.y = y_;
@@ -432,8 +447,10 @@ Status LwBlock::update(const ControllerInput& in, ControllerOutput& out) noexcep
   if (have_remote) {
     u_ += *in.remote_n;
     if (friction_on_rc_)
-      u_ += terms_.friction(friction_on_reference_ ? friction_velocity(tracker_.reference().v, in.v)
-                                                   : in.v);
+      u_ += terms_.friction(friction_on_reference_
+                                ? friction_velocity(tracker_.reference().v, in.v,
+                                                    tracker_.law().sliding())
+                                : in.v);
   } else {
     u_ += terms_.gravity(in.q);  // nothing from the MC yet: hold against gravity
   }

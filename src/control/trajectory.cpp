@@ -176,22 +176,25 @@ struct RestSpline {
 
 void JerkTable::check_segment_limits(const Joint& jt, int i, const std::vector<double>& times,
                                      const std::vector<double>& knots, const WaypointLimits& lim,
-                                     const std::string& source) {
+                                     const std::string& source, int first) {
   const int count = static_cast<int>(times.size());
   for (std::size_t k = 0; k < jt.jerk.size(); ++k) {
     // the user's segment of each interval (the extra knots lie in the first and the last)
-    const int segment = std::clamp(k == 0 ? 1 : static_cast<int>(k), 1, count - 1);
+    const int local = std::clamp(k == 0 ? 1 : static_cast<int>(k), 1, count - 1);
+    const int segment = first + local;
     const double v0 = jt.v[k], a0 = jt.a[k], j = jt.jerk[k], dur = knots[k + 1] - knots[k];
     double vmax = std::max(std::abs(v0), std::abs(jt.v[k + 1]));
     if (j != 0.0 && -a0 / j > 0 && -a0 / j < dur) vmax = std::max(vmax, std::abs(v0 - a0 * a0 / (2 * j)));
     const double amax = std::max(std::abs(a0), std::abs(jt.a[k + 1]));
-    const auto last = static_cast<std::size_t>(segment);
+    const auto last = static_cast<std::size_t>(local);
     const auto refuse = [&](const char* what, double need, double limit, const char* key) {
-      char found[32];
+      char found[32], from[32], to[32];
       std::snprintf(found, sizeof found, "%.4g", need);
+      std::snprintf(from, sizeof from, "%.6g", times[last - 1]);
+      std::snprintf(to, sizeof to, "%.6g", times[last]);
       throw Error(expected_found(
           cat(source, ": segment ", segment, " (waypoints ", segment, " to ", segment + 1, ", t = ",
-              times[last - 1], " to ", times[last], " s), joint ", i + 1),
+              from, " to ", to, " s), joint ", i + 1),
           cat(what, " <= ", limit, " (reference.limits.", key, ")"),
           cat(found, ": give the segment more time")));
     };
@@ -202,33 +205,72 @@ void JerkTable::check_segment_limits(const Joint& jt, int i, const std::vector<d
   }
 }
 
+void JerkTable::append_spline(Joint& jt, int i, const std::vector<double>& q,
+                              const std::vector<double>& times, int first,
+                              const WaypointLimits& lim, const std::string& source) {
+  const std::size_t count = q.size();
+  const RestSpline spline(spline_knots(times), source);
+  const int K = spline.K;
+  // the waypoint at a knot: the first, the interior ones, the last
+  const auto waypoint = [&](int knot) {
+    return q[knot == 0 ? 0 : knot == K ? count - 1 : static_cast<std::size_t>(knot - 1)];
+  };
+  const Eigen::VectorXd x = spline.solve(waypoint);
+  Joint piece;
+  piece.q = {waypoint(0)};
+  piece.v = {0.0};
+  piece.a = {0.0};
+  for (int k = 0; k < K; ++k) piece.append(spline.h(k), (x[k + 1] - x[k]) / spline.h(k));
+  check_segment_limits(piece, i, times, spline.s, lim, source, first);
+  const double start = jt.t_end.empty() ? 0.0 : jt.t_end.back();
+  for (std::size_t k = 0; k < piece.jerk.size(); ++k) {
+    jt.t_end.push_back(start + piece.t_end[k]);
+    jt.jerk.push_back(piece.jerk[k]);
+    jt.q.push_back(piece.q[k + 1]);
+    jt.v.push_back(piece.v[k + 1]);
+    jt.a.push_back(piece.a[k + 1]);
+  }
+  jt.q.back() = waypoint(K);  // the last waypoint at rest, exactly (not the sum's rounding)
+  jt.v.back() = 0.0;
+  jt.a.back() = 0.0;
+}
+
 JerkTable JerkTable::spline(const std::vector<double>& w, const std::vector<double>& times, int n,
                             const WaypointLimits& lim, const std::string& source) {
   check_waypoints(w, n, 2, lim, source);
   const std::size_t count = w.size() / static_cast<std::size_t>(n);
   check_times(times, count, source);
-  const RestSpline spline(spline_knots(times), source);
-  const int K = spline.K;
   JerkTable table;
   table.n_ = n;
   table.t0_ = times[0];
   table.joints_.resize(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    // joint i's waypoint at a knot: the first, the interior ones, the last
-    const auto waypoint = [&](int knot) {
-      const std::size_t row = knot == 0 ? 0 : knot == K ? count - 1 : static_cast<std::size_t>(knot - 1);
-      return w[row * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
+    const auto at = [&](std::size_t k) {
+      return w[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
     };
-    const Eigen::VectorXd x = spline.solve(waypoint);
     Joint& jt = table.joints_[static_cast<std::size_t>(i)];
-    jt.q = {waypoint(0)};
+    jt.q = {at(0)};
     jt.v = {0.0};
     jt.a = {0.0};
-    for (int k = 0; k < K; ++k) jt.append(spline.h(k), (x[k + 1] - x[k]) / spline.h(k));
-    jt.q.back() = waypoint(K);  // the last waypoint at rest, exactly (not the sum's rounding)
-    jt.v.back() = 0.0;
-    jt.a.back() = 0.0;
-    check_segment_limits(jt, i, times, spline.s, lim, source);
+    // pieces between holds (equal waypoints in a row), each at rest at its ends
+    std::size_t start = 0;
+    const auto piece = [&](std::size_t end) {  // waypoints start..end
+      if (end == start) return;
+      std::vector<double> q, t;
+      for (std::size_t k = start; k <= end; ++k) {
+        q.push_back(at(k));
+        t.push_back(times[k]);
+      }
+      append_spline(jt, i, q, t, static_cast<int>(start), lim, source);
+    };
+    for (std::size_t k = 0; k + 1 < count; ++k)
+      if (at(k + 1) == at(k)) {
+        piece(k);
+        jt.append(times[k + 1] - times[k], 0.0);  // the hold: at rest
+        jt.q.back() = at(k + 1);
+        start = k + 1;
+      }
+    piece(count - 1);
   }
   return table;
 }

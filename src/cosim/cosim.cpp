@@ -134,7 +134,7 @@ class Simulation {
         uplink_(cfg.uplink, Rng::derive(cfg.seed, 1)),
         downlink_(cfg.downlink, Rng::derive(cfg.seed, 2)),
         command_link_(cfg.stream.link, Rng::derive(cfg.seed, 4)),
-        recorder_(result_, n_, static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
+        recorder_(result_, robot.model(), static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
                   static_cast<std::size_t>(cfg.duration / cfg.timing.rc_period) + 1),
         on_arrival_(node::mc_serves_on_arrival(cfg.placement)),
         commander_(reference_),

@@ -140,6 +140,10 @@ std::string to_yaml(const McFile& f) {
   if (f.busy_poll) root["busy_poll"] = true;
   root["realtime"] = realtime_node(f.realtime);
   if (!f.mirror.empty()) root["mirror"] = f.mirror;
+  if (!f.command_listen.empty()) {
+    root["command"]["listen"] = f.command_listen;
+    root["command"]["key"] = f.command_key;
+  }
   for (const McFile::Robot& r : f.robots) {
     YAML::Node n;
     n["id"] = r.id;
@@ -171,6 +175,10 @@ std::string to_yaml(const RcFile& f) {
   root["handshake_timeout_s"] = f.handshake_timeout_s;
   root["log"] = f.log;
   if (!f.mirror.empty()) root["mirror"] = f.mirror;
+  if (!f.command_listen.empty()) {
+    root["command"]["listen"] = f.command_listen;
+    root["command"]["key"] = f.command_key;
+  }
   return emit(root, "RC");
 }
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/units.hpp"
 #include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::link {
@@ -103,6 +104,17 @@ int Commander::joints() {
   return joints_;
 }
 
+std::vector<dynamics::JointType> Commander::joint_types() {
+  if (!types_.empty()) return types_;
+  const net::GoalStatus s = query();
+  if (s.verdict != net::GoalVerdict::kAccepted)
+    throw Error(cat("robot ", config_.robot_id, ": ", explain(s)));
+  for (int i = 0; i < joints(); ++i)
+    types_.push_back((s.detail >> i) & 1u ? dynamics::JointType::kPrismatic
+                                          : dynamics::JointType::kRevolute);
+  return types_;
+}
+
 net::GoalStatus Commander::move(const Vec& q, double min_duration) {
   return request(net::GoalKind::kMove, q, min_duration);
 }
@@ -113,14 +125,34 @@ net::GoalStatus Commander::query() {
   return request(net::GoalKind::kQuery, Vec::Zero(joints()), 0.0);
 }
 
-std::string Commander::explain(const net::GoalStatus& s) const {
+std::string Commander::explain(const net::GoalStatus& s, const Vec& goal,
+                               const dynamics::Model* model) const {
   const std::uint32_t r = config_.robot_id;
+  // the joint a refusal names: its name, the goal's value and its limits, as far as known
+  const auto joint = [&](std::uint32_t j) {
+    const int i = static_cast<int>(j) - 1;
+    if (i < 0 || (goal.size() != 0 && i >= goal.size())) return cat("joint ", j);
+    const dynamics::JointType type = model ? model->joint(i).type
+                                     : (i < static_cast<int>(types_.size()) ? types_[static_cast<std::size_t>(i)]
+                                                                            : dynamics::JointType::kRevolute);
+    std::string text = cat("joint ", j);
+    if (model) text += cat(" ('", model->joint(i).name, "')");
+    if (goal.size() != 0)
+      text += cat(" at ", dynamics::format_value(goal[i], type, dynamics::Dim::kPosition, 6));
+    if (model)
+      text += cat(", its limits ",
+                  dynamics::format_value(model->joint(i).limits.lower, type, dynamics::Dim::kPosition, 6),
+                  " to ",
+                  dynamics::format_value(model->joint(i).limits.upper, type, dynamics::Dim::kPosition, 6));
+    return text;
+  };
   switch (s.verdict) {
     case net::GoalVerdict::kAccepted:
       return cat("accepted, the motion takes ", seconds_text(s.duration_s));
     case net::GoalVerdict::kOutsideLimits:
-      return cat("refused: the goal of joint ", s.detail,
-                 " is outside its position limits (the robot's URDF)");
+      return cat("refused: the goal of ", joint(s.detail),
+                 " is outside its position limits (the robot's URDF",
+                 model ? "" : "; `splitloop move --urdf ROBOT.urdf` names them", ")");
     case net::GoalVerdict::kSafe:
       return cat("refused: robot ", r, " is in its safe state (it resumes by itself once its "
                  "commands are fresh again; docs/safety.md)");
@@ -140,7 +172,7 @@ std::string Commander::explain(const net::GoalStatus& s) const {
     case net::GoalVerdict::kBadDuration:
       return "refused: the minimum duration must lie in [0, 10^6] s";
     case net::GoalVerdict::kPassesLimits:
-      return cat("refused: on its way to the goal joint ", s.detail,
+      return cat("refused: on its way to the goal ", joint(s.detail),
                  " would pass its position limit (it moves too fast towards it to stop before); "
                  "send a stop, or a goal further from the limit");
     case net::GoalVerdict::kBusy:

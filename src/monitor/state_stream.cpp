@@ -23,27 +23,30 @@ StateStream::~StateStream() {
   if (thread_.joinable()) thread_.join();
 }
 
-std::string StateStream::json(std::uint32_t robot_id, const runtime::StateSnapshot& s) {
+std::string StateStream::json(const runtime::RcRobotLive& robot, const runtime::StateSnapshot& s) {
   nlohmann::json q = nlohmann::json::array(), v = nlohmann::json::array(),
                  ref = nlohmann::json::array(), err = nlohmann::json::array(),
-                 u = nlohmann::json::array();
+                 err_mm = nlohmann::json::array(), u = nlohmann::json::array();
+  bool any_prismatic = false;
   for (int i = 0; i < s.n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     q.push_back(s.q[k]);
     v.push_back(s.v[k]);
     ref.push_back(s.q_ref[k]);
-    err.push_back((s.q_ref[k] - s.q[k]) * 180.0 / M_PI);
+    // each joint's error in its own unit: degrees, or mm for a prismatic joint
+    const bool prismatic = robot.prismatic[k];
+    any_prismatic |= prismatic;
+    const double e = s.q_ref[k] - s.q[k];
+    err.push_back(prismatic ? nlohmann::json(nullptr) : nlohmann::json(e * 180.0 / M_PI));
+    err_mm.push_back(prismatic ? nlohmann::json(e * 1e3) : nlohmann::json(nullptr));
     u.push_back(s.u[k]);
   }
   nlohmann::json j;
   j["timestamp"] = s.t;
-  j["robot_" + std::to_string(robot_id)] = {{"q", q},
-                                            {"v", v},
-                                            {"q_ref", ref},
-                                            {"error_deg", err},
-                                            {"u", u},
-                                            {"command_age_ms", s.command_age_ms},
-                                            {"safe", s.safe ? 1 : 0}};
+  nlohmann::json& r = j["robot_" + std::to_string(robot.robot_id)];
+  r = {{"q", q},   {"v", v}, {"q_ref", ref}, {"error_deg", err}, {"u", u},
+       {"command_age_ms", s.command_age_ms}, {"safe", s.safe ? 1 : 0}};
+  if (any_prismatic) r["error_mm"] = err_mm;
   return j.dump();
 }
 
@@ -52,7 +55,7 @@ void StateStream::run() {
   runtime::StateSnapshot s;
   const auto send = [&](std::size_t i) {
     last[i] = s.t;
-    const std::string text = json(live_.robots[i].robot_id, s);
+    const std::string text = json(live_.robots[i], s);
     if (socket_.send_to({reinterpret_cast<const std::uint8_t*>(text.data()), text.size()}, to_))
       sent_.fetch_add(1, std::memory_order_relaxed);
   };

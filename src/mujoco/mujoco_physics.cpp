@@ -86,7 +86,8 @@ mjModel* load_model(const std::string& path, const std::string& text, const std:
 }
 
 std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& spec,
-                                                     plant::Integrator integrator) {
+                                                     plant::Integrator integrator,
+                                                     bool end_stops) {
   mjModel* model = load_model("plant.urdf", dynamics::to_urdf(spec),
                               cat("the true plant '", spec.name, "'"));
   const auto refuse = [&](const std::string& what) {
@@ -103,6 +104,16 @@ std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& 
                             cat("'", name ? name : "", "'")));
   }
   model->opt.disableflags |= mjDSBL_CONTACT;
+  // the limits as stops, or not at all (whatever the URDF import chose)
+  for (int i = 0; i < model->njnt; ++i) {
+    const dynamics::JointLimits& l = spec.joints[static_cast<std::size_t>(i)].limits;
+    const bool bounded = std::isfinite(l.lower) && std::isfinite(l.upper);
+    model->jnt_limited[i] = end_stops && bounded ? 1 : 0;
+    if (bounded) {
+      model->jnt_range[2 * i] = l.lower;
+      model->jnt_range[2 * i + 1] = l.upper;
+    }
+  }
   model->opt.integrator = integrator == plant::Integrator::kRk4 ? mjINT_RK4 : mjINT_EULER;
   for (int k = 0; k < 3; ++k) model->opt.gravity[k] = spec.gravity[k];
   mjData* data = mj_makeData(model);

@@ -38,6 +38,11 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
     return;
   }
   out.verdict = check(model, safe, g, out.detail);
+  // an answered query says which joints are prismatic (bit i: joint i + 1),
+  // so that a commander reads each joint's value in its own unit
+  if (out.verdict == net::GoalVerdict::kAccepted && g.kind == net::GoalKind::kQuery)
+    for (int i = 0; i < n; ++i)
+      if (model.joint(i).type == dynamics::JointType::kPrismatic) out.detail |= 1u << i;
   if (out.verdict == net::GoalVerdict::kAccepted && g.kind == net::GoalKind::kStream) {
     Vec lower(n), upper(n);
     for (int i = 0; i < n; ++i) {

@@ -47,7 +47,7 @@ RcNode::RcNode(const RcNodeConfig& config)
   // The guard: its own copy of the model, gains and limits fixed here.
   const dynamics::Model& model = *config_.control.identified;
   const SafetyConfig& sc = config_.safety;
-  guard_.configure(model, 0.01);
+  guard_.configure(model, config_.control.sign_smoothing);
   dynamics::Data data(model);
   const Mat B = dynamics::crba(model, data, Vec::Zero(n));
   const auto per_joint = [&](const Vec& given, const char* name, auto fallback) {
@@ -70,11 +70,20 @@ RcNode::RcNode(const RcNodeConfig& config)
                          [&](int i) { return model.joint(i).limits.effort; });
   vel_limit_ = per_joint(sc.velocity_limit, "velocity_limit",
                          [&](int i) { return model.joint(i).limits.velocity; });
+  Vec margin = sc.position_margin;
+  if (margin.size() == 0) {
+    margin = Vec(n);
+    for (int i = 0; i < n; ++i)
+      margin[i] = model.joint(i).type == dynamics::JointType::kPrismatic ? 0.005 : 0.05;
+  }
+  if (margin.size() != n || !(margin.minCoeff() >= 0.0))
+    throw Error(expected_found("safety position_margin", cat(n, " values >= 0 [rad or m]"),
+                               cat(margin.size(), " values, the least ", margin.minCoeff())));
   pos_lo_ = Vec(n);
   pos_hi_ = Vec(n);
   for (int i = 0; i < n; ++i) {
-    pos_lo_[i] = model.joint(i).limits.lower - sc.position_margin;
-    pos_hi_[i] = model.joint(i).limits.upper + sc.position_margin;
+    pos_lo_[i] = model.joint(i).limits.lower - margin[i];
+    pos_hi_[i] = model.joint(i).limits.upper + margin[i];
   }
   if (sc.stale_after <= 0)
     throw Error(expected_found("safety stale_after", "> 0 ms", cat(sc.stale_after)));

@@ -2,6 +2,8 @@
 
 #include <limits>
 
+#include "splitloop/dynamics/units.hpp"
+
 namespace splitloop::node {
 namespace {
 
@@ -11,10 +13,13 @@ void append(std::vector<double>& dst, const Vec& v) noexcept {
 
 }  // namespace
 
-RunRecorder::RunRecorder(RunRecord& record, int n, std::size_t rows, std::size_t periods)
-    : rec_(record), nan_(Vec::Constant(n, std::numeric_limits<double>::quiet_NaN())) {
+RunRecorder::RunRecorder(RunRecord& record, const dynamics::Model& model, std::size_t rows,
+                         std::size_t periods)
+    : rec_(record), nan_(Vec::Constant(model.nv(), std::numeric_limits<double>::quiet_NaN())) {
   RunLog& log = rec_.log;
+  const int n = model.nv();
   log.n = n;
+  log.types = dynamics::joint_types(model);
   const std::size_t cells = rows * static_cast<std::size_t>(n);
   log.t.reserve(rows);
   for (auto* v : {&log.qd, &log.q, &log.qm, &log.u, &log.tau, &log.s, &log.y}) v->reserve(cells);

@@ -203,6 +203,27 @@ void SimulatedRobot::step(double h) noexcept {
     step_euler(h);
   else
     step_implicit(h);
+  if (config_.end_stops) end_stops();
+}
+
+void SimulatedRobot::end_stops() noexcept {
+  for (int i = 0; i < model_.nv(); ++i) {
+    const dynamics::JointLimits& l = model_.joint(i).limits;
+    const bool below = q_[i] <= l.lower, above = q_[i] >= l.upper;
+    if (!physics_ && (below || above)) {  // MuJoCo's constraint stops its own joints
+      q_[i] = below ? l.lower : l.upper;
+      if ((below && v_[i] < 0) || (above && v_[i] > 0)) v_[i] = 0.0;
+    }
+    const std::uint64_t bit = std::uint64_t{1} << i;
+    if ((below || above) && !(at_stop_ & bit)) {
+      ++counters_.end_stop_hits;
+      if (counters_.first_end_stop_joint < 0) {
+        counters_.first_end_stop_joint = i;
+        counters_.first_end_stop_t = time_;
+      }
+    }
+    at_stop_ = below || above ? at_stop_ | bit : at_stop_ & ~bit;
+  }
 }
 
 void SimulatedRobot::step_euler(double h) noexcept {

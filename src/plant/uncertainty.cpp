@@ -9,7 +9,7 @@
 namespace splitloop::plant {
 namespace {
 
-/// Percent error of joint i from a per-joint list (empty, one value, or n).
+/// Joint i's value from a per-joint list (empty: 0, one value, or n).
 double pct(const std::vector<double>& list, std::size_t i, std::size_t n, const char* name) {
   if (list.empty()) return 0.0;
   if (list.size() == 1) return list[0];
@@ -32,6 +32,29 @@ bool physical(const dynamics::BodyParameters& b) {
              .eigenvalues()[0] > 0.0;
 }
 
+/// A draw inside the box that is physical: the draw itself, or else the
+/// point of the segment from the model's body (physical) toward it where
+/// physicality ends, pulled 1 % back inside. A slender body's ten parameters
+/// drawn independently are almost never physical (its pseudo-inertia is
+/// nearly singular), so rejection would never end; this keeps every draw
+/// inside the box, on the physical bodies nearest to it.
+dynamics::BodyParameters physical_toward(const dynamics::BodyParameters& model,
+                                         const dynamics::BodyParameters& drawn,
+                                         const std::string& joint) {
+  if (physical(drawn)) return drawn;
+  if (!physical(model))
+    throw Error(expected_found(cat("joint '", joint, "' of the model"),
+                               "a physical body to draw the true one around", "none"));
+  const auto at = [&](double t) {
+    dynamics::BodyParameters p = model;
+    for (std::size_t k = 0; k < p.size(); ++k) p[k] = model[k] + t * (drawn[k] - model[k]);
+    return p;
+  };
+  double lo = 0.0, hi = 1.0;  // physical at lo, not at hi
+  for (int i = 0; i < 40; ++i) (physical(at(0.5 * (lo + hi))) ? lo : hi) = 0.5 * (lo + hi);
+  return at(0.99 * lo);
+}
+
 void perturb_parameters(dynamics::ModelSpec& spec, const std::vector<double>& per_joint,
                         std::uint64_t seed) {
   for (double pct : per_joint)
@@ -45,15 +68,8 @@ void perturb_parameters(dynamics::ModelSpec& spec, const std::vector<double>& pe
     pct = per_joint[joint];
     const dynamics::BodyParameters b = dynamics::body_parameters(j.inertial);
     dynamics::BodyParameters drawn = b;
-    int tries = 0;
-    do {
-      if (++tries > 1000)
-        throw Error(expected_found(cat("true plant joint '", j.name, "' random parameters"),
-                                   cat("a physical body within +-", pct, "% in 1000 draws"),
-                                   "none (lower random_parameter_pct)"));
-      for (std::size_t k = 0; k < b.size(); ++k) drawn[k] = b[k] * factor();
-    } while (!physical(drawn));
-    j.inertial = dynamics::inertial_of(drawn);
+    for (std::size_t k = 0; k < b.size(); ++k) drawn[k] = b[k] * factor();
+    j.inertial = dynamics::inertial_of(physical_toward(b, drawn, j.name));
     j.friction.viscous *= factor();
     const double coulomb = factor();  // the breakaway torque keeps its ratio to it
     j.friction.coulomb *= coulomb;
@@ -68,12 +84,12 @@ dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified, const Uncerta
     throw Error(expected_found("uncertainty random_pct", ">= 0", cat(p.random_pct)));
   if (!(p.stribeck_ratio >= 1.0))
     throw Error(expected_found("uncertainty stribeck_ratio", ">= 1", cat(p.stribeck_ratio)));
-  if (!(p.stribeck_velocity >= 0.0))
-    throw Error(
-        expected_found("uncertainty stribeck_velocity", ">= 0 [rad/s]", cat(p.stribeck_velocity)));
-  if (!(p.sign_smoothing >= 0.0))
-    throw Error(
-        expected_found("uncertainty sign_smoothing", ">= 0 [rad/s]", cat(p.sign_smoothing)));
+  for (const auto* list : {&p.stribeck_velocity, &p.sign_smoothing})
+    for (double x : *list)
+      if (!(x >= 0.0))
+        throw Error(expected_found(list == &p.sign_smoothing ? "uncertainty sign_smoothing"
+                                                             : "uncertainty stribeck_velocity",
+                                   ">= 0 [rad/s or m/s]", cat(x)));
 
   dynamics::ModelSpec spec = identified;
   const std::size_t n = spec.joints.size();
@@ -102,9 +118,11 @@ dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified, const Uncerta
     if (!(f.viscous >= 0.0) || !(f.coulomb >= 0.0))
       throw Error(expected_found(where + "friction added", "values >= 0",
                                  cat("viscous ", f.viscous, ", Coulomb ", f.coulomb)));
-    f.stribeck_velocity = p.stribeck_velocity;
+    f.stribeck_velocity = pct(p.stribeck_velocity, i, n, "stribeck_velocity");
     f.stribeck_static = p.stribeck_ratio * f.coulomb;
-    f.sign_smoothing = p.sign_smoothing;
+    f.sign_smoothing = p.sign_smoothing.empty()
+                           ? (j.type == dynamics::JointType::kPrismatic ? 0.001 : 0.01)
+                           : pct(p.sign_smoothing, i, n, "sign_smoothing");
   }
   if (!p.random_parameter_pct_per_joint.empty()) {
     if (p.random_parameter_pct_per_joint.size() != n)

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "splitloop/dynamics/units.hpp"
+
 namespace splitloop::results {
 
 Distribution distribution(std::vector<double> v) {
@@ -25,13 +27,21 @@ Distribution distribution(std::vector<double> v) {
   return d;
 }
 
+Vec display_scale(const node::RunLog& log) {
+  Vec s(log.n);
+  for (int i = 0; i < log.n; ++i)
+    s[i] = dynamics::display_unit(joint_type(log, i), dynamics::Dim::kPosition).per_si;
+  return s;
+}
+
 Metrics compute_metrics(const node::RunRecord& r, double settling_s) {
   const node::RunLog& log = r.log;
   const int n = log.n;
   const std::size_t N = log.rows();
-  constexpr double kDeg = 180.0 / M_PI;
   Metrics m;
   m.samples = N;
+  m.types = log.types;
+  const Vec scale = display_scale(log);
   Vec sum2 = Vec::Zero(n), sum2_settled = Vec::Zero(n), max_abs = Vec::Zero(n);
   Vec chatter = Vec::Zero(n), torque2 = Vec::Zero(n);
   std::size_t settled = 0;
@@ -40,7 +50,7 @@ Metrics compute_metrics(const node::RunRecord& r, double settling_s) {
     settled += after;
     for (int i = 0; i < n; ++i) {
       const std::size_t at = k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i);
-      const double e = (log.qd[at] - log.q[at]) * kDeg;
+      const double e = (log.qd[at] - log.q[at]) * scale[i];
       if (!std::isfinite(e) || !std::isfinite(log.u[at])) m.finite = false;
       sum2[i] += e * e;
       if (after) sum2_settled[i] += e * e;
@@ -66,6 +76,9 @@ Metrics compute_metrics(const node::RunRecord& r, double settling_s) {
   m.uplink = r.uplink;
   m.downlink = r.downlink;
   m.saturated_writes = r.plant.saturated_writes;
+  m.end_stop_hits = r.plant.end_stop_hits;
+  m.first_end_stop_s = r.plant.first_end_stop_t >= 0 ? to_seconds(r.plant.first_end_stop_t) : -1;
+  m.first_end_stop_joint = r.plant.first_end_stop_joint;
   m.rejected_writes = r.plant.rejected_writes;
   m.controller_faults = r.controller_faults();
   m.rc_without_command = r.rc.without_command;

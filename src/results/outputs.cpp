@@ -14,6 +14,7 @@
 #include <unordered_set>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/units.hpp"
 #include "splitloop/scenario/paths.hpp"
 
 namespace splitloop::results {
@@ -40,10 +41,13 @@ std::vector<LogColumn> log_columns(const node::RunLog& log) {
   block("qd", log.qd);
   block("q", log.q);
   if (log.qm.size() == cells) block("qm", log.qm);  // the optional blocks only when held
+  // the error in the joint's display unit, which its name says: e_deg_i, e_mm_i
+  const Vec scale = display_scale(log);
   for (int i = 0; i < n; ++i) {
-    LogColumn c{cat("e_deg_", i + 1), nullptr, 1, std::vector<double>(rows), false};
+    LogColumn c{cat("e_", dynamics::display_name(joint_type(log, i)), "_", i + 1), nullptr, 1,
+                std::vector<double>(rows), false};
     for (std::size_t k = 0; k < rows; ++k)
-      c.computed[k] = (log.qd[k * n + i] - log.q[k * n + i]) * 180.0 / M_PI;
+      c.computed[k] = (log.qd[k * n + i] - log.q[k * n + i]) * scale[i];
     out.push_back(std::move(c));
   }
   block("u", log.u);
@@ -188,6 +192,16 @@ node::RunLog read_csv(const std::string& path) {
   for (auto* v : {&log.s, &log.y})
     if (!table.block(v == &log.s ? "s" : "y", log.n, *v))
       v->assign(cells, std::numeric_limits<double>::quiet_NaN());
+  // a prismatic joint's error column is in mm (e_mm_i): its type
+  for (int i = 1; i <= log.n; ++i)
+    if (table.find(cat("e_mm_", i)) >= 0) {
+      log.types.assign(static_cast<std::size_t>(log.n), dynamics::JointType::kRevolute);
+      break;
+    }
+  if (!log.types.empty())
+    for (int i = 1; i <= log.n; ++i)
+      if (table.find(cat("e_mm_", i)) >= 0)
+        log.types[static_cast<std::size_t>(i - 1)] = dynamics::JointType::kPrismatic;
   const int age = table.find("age_ms");
   if (age >= 0)
     log.age_ms = table.columns[static_cast<std::size_t>(age)];
@@ -218,17 +232,58 @@ nlohmann::json dist_json(const Distribution& d) {
 
 }  // namespace
 
+void put_per_kind(nlohmann::json& j, const std::string& revolute_key,
+                  const std::string& prismatic_key, const Vec& v,
+                  const std::vector<dynamics::JointType>& types) {
+  const bool any_prismatic = std::find(types.begin(), types.end(),
+                                       dynamics::JointType::kPrismatic) != types.end();
+  if (!any_prismatic) {
+    j[revolute_key] = to_json(v);
+    return;
+  }
+  nlohmann::json a = nlohmann::json::array(), b = nlohmann::json::array();
+  for (int i = 0; i < v.size(); ++i) {
+    const bool prismatic = types[static_cast<std::size_t>(i)] == dynamics::JointType::kPrismatic;
+    (prismatic ? b : a).push_back(v[i]);
+    (prismatic ? a : b).push_back(nullptr);
+  }
+  j[revolute_key] = a;
+  j[prismatic_key] = b;
+}
+
+Vec get_per_kind(const nlohmann::json& j, const std::string& revolute_key,
+                 const std::string& prismatic_key, const std::vector<dynamics::JointType>& types) {
+  Vec v(static_cast<int>(types.size()));
+  for (std::size_t i = 0; i < types.size(); ++i) {
+    const bool prismatic = types[i] == dynamics::JointType::kPrismatic;
+    v[static_cast<int>(i)] = j.at(prismatic ? prismatic_key : revolute_key).at(i).get<double>();
+  }
+  return v;
+}
+
+std::string errors_text(const Vec& v, const std::vector<dynamics::JointType>& types,
+                        int precision) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(precision);
+  const bool mixed = dynamics::mixed_kinds(types);
+  if (!mixed)
+    os << "[" << dynamics::display_name(types.empty() ? dynamics::JointType::kRevolute
+                                                       : types.front())
+       << "] ";
+  for (int i = 0; i < v.size(); ++i) {
+    os << (i ? " / " : "") << v[i];
+    if (mixed) os << " " << dynamics::display_name(types[static_cast<std::size_t>(i)]);
+  }
+  return os.str();
+}
+
 nlohmann::json to_json(const Metrics& m) {
-  nlohmann::json j = {{"rms_deg", to_json(m.rms_deg)},
-                      {"rms_settled_deg", to_json(m.rms_settled_deg)},
-                      {"max_abs_deg", to_json(m.max_abs_deg)},
-                      {"chattering_nm", to_json(m.chattering_nm)},
-                      {"rms_torque_nm", to_json(m.rms_torque_nm)},
-                      {"samples", m.samples},
+  nlohmann::json j = {{"samples", m.samples},
                       {"command_age_ms", dist_json(m.command_age_ms)},
                       {"uplink", link_json(m.uplink)},
                       {"downlink", link_json(m.downlink)},
                       {"saturated_writes", m.saturated_writes},
+                      {"end_stop_hits", m.end_stop_hits},
                       {"rejected_writes", m.rejected_writes},
                       {"controller_faults", m.controller_faults},
                       {"rc_ticks_without_command", m.rc_without_command},
@@ -236,6 +291,11 @@ nlohmann::json to_json(const Metrics& m) {
                       {"writes_refused", m.writes_refused},
                       {"safety", to_json(m.safety)},
                       {"finite", m.finite}};
+  put_per_kind(j, "rms_deg", "rms_mm", m.rms_deg, m.types);
+  put_per_kind(j, "rms_settled_deg", "rms_settled_mm", m.rms_settled_deg, m.types);
+  put_per_kind(j, "max_abs_deg", "max_abs_mm", m.max_abs_deg, m.types);
+  put_per_kind(j, "chattering_nm", "chattering_n", m.chattering_nm, m.types);
+  put_per_kind(j, "rms_torque_nm", "rms_force_n", m.rms_torque_nm, m.types);
   if (m.model_term_error_rms_nm.size()) {
     j["model_term_error_rms_nm"] = to_json(m.model_term_error_rms_nm);
     j["model_term_error_p99_nm"] = to_json(m.model_term_error_p99_nm);

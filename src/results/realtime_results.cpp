@@ -17,12 +17,6 @@ std::string fixed_text(double x, int precision) {
   return os.str();
 }
 
-std::string vec_text(const Vec& v, int precision = 4) {
-  std::ostringstream os;
-  os << std::fixed << std::setprecision(precision);
-  for (int i = 0; i < v.size(); ++i) os << (i ? " / " : "") << v[i];
-  return os.str();
-}
 
 }  // namespace
 
@@ -90,8 +84,9 @@ std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& 
   os << "robot " << r.robot_id << " (" << node::to_string(sc.placement) << ", "
      << control::to_string(sc.reference.type) << "): ";
   if (!r.failure.empty()) os << "FAILED: " << r.failure << "\n";
-  os << "  RMS [deg] " << vec_text(m.rms_deg) << ", after " << sc.settling_s << " s "
-     << vec_text(m.rms_settled_deg) << ", max |e| " << vec_text(m.max_abs_deg, 3) << "\n";
+  os << "  RMS " << errors_text(m.rms_deg, m.types) << ", after " << sc.settling_s << " s "
+     << errors_text(m.rms_settled_deg, m.types) << ", max |e| "
+     << errors_text(m.max_abs_deg, m.types, 3) << "\n";
   os << "  samples sent " << r.samples_sent << "; commands accepted " << r.link.received.accepted
      << ", refused " << r.link.received.refused_total() << ", injected losses " << r.injected_losses
      << "; sessions " << r.link.sessions << "\n";

@@ -52,7 +52,7 @@ struct RcRuntime::Robot {
              setup.standby.valid(), c.handover_after),
         sender(&snd),
         reference(setup.reference),
-        recorder(result.run, setup.identified->nv(),
+        recorder(result.run, *setup.identified,
                  c.log ? static_cast<std::size_t>(c.duration / c.period) + 2 : 0,
                  static_cast<std::size_t>(c.duration / c.period) + 2) {
     result.robot_id = setup.robot_id;
@@ -78,8 +78,13 @@ RcRuntime::RcRuntime(RcRuntimeConfig config)
   }
   if (!config_.command.listen.empty()) goals_ = std::make_unique<GoalPort>(config_.command);
   live_ = std::make_unique<RcLive>(robots_.size());
-  for (std::size_t i = 0; i < robots_.size(); ++i)
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
     live_->robots[i].robot_id = robots_[i]->setup.robot_id;
+    const dynamics::Model& m = *robots_[i]->setup.identified;
+    for (int j = 0; j < m.nv(); ++j)
+      live_->robots[i].prismatic[static_cast<std::size_t>(j)] =
+          m.joint(j).type == dynamics::JointType::kPrismatic;
+  }
 }
 
 void RcRuntime::publish(std::size_t i, bool loop) noexcept {

@@ -23,6 +23,30 @@ TimeNs ms(double x) { return from_ms(x); }
 
 Vec constant(int n, double x) { return Vec::Constant(n, x); }
 
+using dynamics::Dim;
+using dynamics::Plain;
+
+/// controller.sign_smoothing: auto: 1 % of each joint's velocity limit, or
+/// where the URDF gives none 0.01 rad/s (0.001 m/s).
+Vec auto_sign_smoothing(const dynamics::Model& m) {
+  Vec v(m.nv());
+  for (int i = 0; i < m.nv(); ++i) {
+    const double limit = m.joint(i).limits.velocity;
+    v[i] = std::isfinite(limit) && limit > 0
+               ? 0.01 * limit
+               : (m.joint(i).type == dynamics::JointType::kPrismatic ? 0.001 : 0.01);
+  }
+  return v;
+}
+
+/// A default per joint by its kind: `revolute` [rad, rad/s, ...] or `prismatic` [m, m/s, ...].
+Vec by_kind(const dynamics::Model& m, double revolute, double prismatic) {
+  Vec v(m.nv());
+  for (int i = 0; i < m.nv(); ++i)
+    v[i] = m.joint(i).type == dynamics::JointType::kPrismatic ? prismatic : revolute;
+  return v;
+}
+
 // One reader per section of the file (docs/scenarios.md lists every key).
 // Each declares its keys first, so that a misspelt key is refused before a
 // default it failed to replace is; defaults that depend on other values are
@@ -37,9 +61,8 @@ void read_robot(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   std::vector<std::string> warnings;
   sc.model = std::make_shared<const dynamics::Model>(dynamics::load_urdf(sc.urdf, &warnings));
   sc.warnings.insert(sc.warnings.end(), warnings.begin(), warnings.end());
-  const int n = sc.model->nv();
   sc.start = r.option("start", Start::kOnReference, kStartNames);
-  sc.q0 = r.per_joint("q0_deg", n, Vec(), {}, kDeg);
+  sc.q0 = r.joint_values("q0_deg", *sc.model, Dim::kPosition, Plain::kDegrees, Vec());
   if (sc.start == Start::kExplicit && sc.q0.size() == 0)
     throw Error(expected_found(r.where("q0_deg"), "joint positions for start: q0", "nothing"));
   r.finish();
@@ -47,7 +70,7 @@ void read_robot(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
 
 void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   r.known({"urdf", "engine", "integrator", "substep_ms", "quantisation_rad", "quantisation_offset",
-           "noise_std_rad", "actuator_lag_ms", "torque_limit"});
+           "noise_std_rad", "actuator_lag_ms", "torque_limit", "end_stops"});
   const int n = sc.model->nv();
   const std::string plant_urdf = r.string("urdf", "");
   if (plant_urdf.empty()) {
@@ -74,8 +97,10 @@ void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
                                "mujoco"));
   sc.plant.integrator = r.option("integrator", plant::Integrator::kRk4, plant::kIntegratorNames);
   sc.plant.substep = ms(r.number("substep_ms", 0.1, positive(kMaxMs)));
-  sc.plant.quantisation =
-      r.per_joint("quantisation_rad", n, constant(n, 2.0 * M_PI / 1048576.0), at_least(0));
+  // a 20-bit resolver; a linear encoder of 1 um
+  sc.plant.quantisation = r.joint_values("quantisation_rad", *sc.model, Dim::kPosition, Plain::kSi,
+                                         by_kind(*sc.model, 2.0 * M_PI / 1048576.0, 1e-6),
+                                         at_least(0));
   if (r.has("quantisation_offset") && r.string("quantisation_offset", "") == "random") {
     sc.random_quantisation_offset = true;
   } else if (r.has("quantisation_offset")) {
@@ -85,10 +110,16 @@ void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   } else {
     r.string("quantisation_offset", "random");
   }
-  sc.plant.noise_std = r.per_joint("noise_std_rad", n, constant(n, 0.0), at_least(0));
+  sc.plant.noise_std =
+      r.joint_values("noise_std_rad", *sc.model, Dim::kPosition, Plain::kSi, constant(n, 0.0),
+                     at_least(0));
   sc.plant.actuator_time_constant =
       r.per_joint("actuator_lag_ms", n, constant(n, 0.0), at_least(0), 1e-3);
-  sc.plant.torque_limit = r.per_joint("torque_limit", n, Vec(), positive());
+  sc.plant.torque_limit =
+      r.joint_values("torque_limit", *sc.model, Dim::kEffort, Plain::kSi, Vec(), positive());
+  // the true arm's limits as its end stops: on by default for an arm of its
+  // own (plant.urdf), off for the model's perturbed copy (the paper's set-up)
+  sc.plant.end_stops = r.boolean("end_stops", !sc.plant_urdf.empty());
   r.finish();
 }
 
@@ -112,8 +143,12 @@ void read_uncertainty(YamlReader r, Scenario& sc) {
   u.coulomb_add = list("coulomb_add", at_least(0));
   u.random_parameter_pct = r.number("random_parameter_pct", 0.0, between(0, 99));
   u.stribeck_ratio = r.number("stribeck_ratio", 1.0, at_least(1));
-  u.stribeck_velocity = r.number("stribeck_velocity", 0.0, at_least(0));
-  u.sign_smoothing = r.number("sign_smoothing", 0.01, positive());
+  const auto joint_list = [&](const char* key, Range range) {
+    const Vec v = r.joint_values(key, *sc.model, Dim::kVelocity, Plain::kSi, Vec(), range);
+    return std::vector<double>(v.data(), v.data() + v.size());
+  };
+  u.stribeck_velocity = joint_list("stribeck_velocity", at_least(0));
+  u.sign_smoothing = joint_list("sign_smoothing", positive());  // none: 0.01 rad/s, 0.001 m/s
   const std::int64_t plant_seed = r.integer("seed", -1, at_least(0));
   if (plant_seed >= 0) sc.plant_seed = static_cast<std::uint64_t>(plant_seed);
   r.finish();
@@ -133,26 +168,58 @@ void read_trajectory(YamlReader& r, const std::filesystem::path& dir, const dyna
   std::vector<std::string> names;
   for (int i = 0; i < n; ++i) names.push_back(m.joint(i).name);
   const Waypoints w = read_waypoints(ref.source, names);
+  // every waypoint inside its joint's limits, before any segment is judged:
+  // a file in the wrong unit (mm, degrees) is that, not a segment too short
+  for (std::size_t row = 0; row < w.rows(); ++row)
+    for (int i = 0; i < n; ++i) {
+      const double q = w.q[row * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
+      const dynamics::JointLimits& l = m.joint(i).limits;
+      if (q < l.lower || q > l.upper)
+        throw Error(expected_found(
+            cat(ref.source, ":", w.lines[row], ": waypoint ", row + 1, ", joint ", i + 1, " ('",
+                m.joint(i).name, "')"),
+            cat(dynamics::format_value(l.lower, m.joint(i).type, Dim::kPosition), " to ",
+                dynamics::format_value(l.upper, m.joint(i).type, Dim::kPosition),
+                " (its URDF limits; the file's values are in rad or m)"),
+            cat(q, " (", dynamics::format_value(q, m.joint(i).type, Dim::kPosition), ")")));
+    }
   ref.waypoints = w.q;
   ref.waypoint_times = w.t;
   ref.base = Vec(n);
   for (int i = 0; i < n; ++i) ref.base[i] = w.q[static_cast<std::size_t>(i)];
   YamlReader lim = r.child("limits");
   lim.known({"velocity", "acceleration", "jerk"});
+  // half the URDF's velocity, as goals: a motion at the limit itself trips
+  // the guard at the first bit of tracking error
   Vec urdf_v(n);
-  for (int i = 0; i < n; ++i) urdf_v[i] = m.joint(i).limits.velocity;
+  for (int i = 0; i < n; ++i) urdf_v[i] = 0.5 * m.joint(i).limits.velocity;
   if (!urdf_v.allFinite()) urdf_v.resize(0);  // a joint without one: the key is needed
-  const auto required = [&](const char* key, const Vec& fallback, const char* unit) {
-    const Vec v = lim.per_joint(key, n, fallback, positive());
+  const auto required = [&](const char* key, const Vec& fallback, Dim dim, const char* unit) {
+    const Vec v = lim.joint_values(key, m, dim, Plain::kSi, fallback, positive());
     if (v.size() == 0)
       throw Error(expected_found(lim.where(key),
                                  cat(n, " limits (one per joint, or one for all) [", unit, "]"),
                                  "nothing"));
     return v;
   };
-  ref.limits.velocity = required("velocity", urdf_v, "rad/s or m/s; default: the URDF's");
-  ref.limits.acceleration = required("acceleration", Vec(), "rad/s^2 or m/s^2");
-  ref.limits.jerk = required("jerk", Vec(), "rad/s^3 or m/s^3");
+  ref.limits.velocity =
+      required("velocity", urdf_v, Dim::kVelocity, "rad/s or m/s; default: half the URDF's");
+  // by default what the arm does with torque to spare, as goals: half its
+  // effort over its inertia at the first waypoint, the velocity reached in
+  // no less than 0.2 s, that acceleration in 50 ms
+  Vec a(n);
+  dynamics::Data data(m);
+  Vec first(n);
+  for (int i = 0; i < n; ++i) first[i] = w.q[static_cast<std::size_t>(i)];
+  const Mat B = dynamics::crba(m, data, first);
+  for (int i = 0; i < n; ++i) {
+    const double effort = m.joint(i).limits.effort;
+    const double v = ref.limits.velocity[i] / 0.2;
+    a[i] = std::isfinite(effort) && B(i, i) > 0 ? std::min(0.5 * effort / B(i, i), v) : v;
+  }
+  ref.limits.acceleration = required("acceleration", a, Dim::kAcceleration, "rad/s^2 or m/s^2");
+  ref.limits.jerk =
+      required("jerk", Vec(ref.limits.acceleration / 0.05), Dim::kJerk, "rad/s^3 or m/s^3");
   lim.finish();
 }
 
@@ -166,6 +233,8 @@ void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc
   ref = control::paper_reference(type, n);
   if (type == control::ReferenceType::kTrajectory) {
     read_trajectory(r, dir, *sc.model, ref);
+    for (const std::string& key : r.take_unused_known())
+      sc.warnings.push_back(cat(key, ": not used by a trajectory reference"));
     r.finish();
     (void)control::Reference(ref);  // validates: the spline within the limits
     return;
@@ -180,9 +249,10 @@ void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc
           r.where(key), cat(n, " amplitudes for this arm (", spline ? "[deg/s]" : "[deg]", ")"),
           cat("nothing (the paper's defaults fit only its SMART3-S2, not '", sc.model->name(),
               "')")));
-    ref.amplitude = r.per_joint(key, n, ref.amplitude, {}, kDeg);
+    ref.amplitude = r.joint_values(key, *sc.model, spline ? Dim::kVelocity : Dim::kPosition,
+                                   Plain::kDegrees, ref.amplitude);
   }
-  ref.base = r.per_joint("base_deg", n, ref.base, {}, kDeg);
+  ref.base = r.joint_values("base_deg", *sc.model, Dim::kPosition, Plain::kDegrees, ref.base);
   if (type == control::ReferenceType::kSin || fourier)
     ref.frequency_hz = r.number("frequency_hz", ref.frequency_hz, positive());
   if (fourier) {
@@ -205,6 +275,10 @@ void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc
     ref.step_time_s = r.number("step_time_s", ref.step_time_s, at_least(0));
   if (spline) ref.period_s = r.number("period_s", ref.period_s, positive());
   ref.smooth_s = r.number("smooth_s", 0.0, at_least(0));
+  // a key of another reference type (left in the file when --set changed
+  // the type): said, not refused
+  for (const std::string& key : r.take_unused_known())
+    sc.warnings.push_back(cat(key, ": not used by a ", control::to_string(type), " reference"));
   r.finish();
   (void)control::Reference(ref);  // validates
 }
@@ -243,14 +317,16 @@ void read_controller(YamlReader r, Scenario& sc) {
   for (const control::LawInfo& l : control::kLaws)
     if (!l.block.empty()) blocks.emplace_back(l.block);
   r.known({"law", "beta", "alpha_star", "w_max", "form", "hysteresis", "sign_smoothing",
-           "friction_on_rc", "coulomb_fraction", "friction_velocity"},
+           "friction_on_rc", "coulomb_fraction", "friction_velocity", "tuned_for"},
           blocks);
+  sc.tuned_for = r.string("tuned_for", "");
   const int n = sc.model->nv();
   sc.law.type = r.option("law", control::LawSpec::Type::kSosm, control::kLawNames);
   const double beta = r.number("beta", 10.0, positive());
   // Table 1's W_max fits the paper's arm only: any other must say its own
   const Vec w_default = is_paper_arm(*sc.model) ? Vec(Vec3(230.0, 1330.0, 10220.0)) : Vec();
-  const Vec w_max = r.per_joint("w_max", n, w_default, positive());
+  const Vec w_max =
+      r.joint_values("w_max", *sc.model, Dim::kJerk, Plain::kSi, w_default, positive());
   if (w_max.size() == 0 && control::law_info(sc.law.type).needs_w_max)
     throw Error(expected_found(
         r.where("w_max"), cat(n, " values of W_max [rad/s^3] (splitloop tune computes them)"),
@@ -261,7 +337,17 @@ void read_controller(YamlReader r, Scenario& sc) {
   sc.law.sosm.w_max = w_max;
   sc.law.sosm.form = r.option("form", control::SosmForm::kCompensated, control::kSosmFormNames);
   sc.law.sosm.hysteresis = r.number("hysteresis", 0.0, at_least(0));
-  sc.sign_smoothing = r.number("sign_smoothing", 0.0, at_least(0));
+  // the compensated Coulomb sign: `auto` (the default) fades the
+  // compensation out below 1 % of each joint's velocity limit (industrial
+  // drives' friction feed-forward does this), so that at rest, where the
+  // estimate's sign is noise, it cannot push the arm; 0: the exact sign
+  if (r.holds("sign_smoothing", "auto") || !r.has("sign_smoothing")) {
+    r.string("sign_smoothing", "auto");
+    sc.sign_smoothing = auto_sign_smoothing(*sc.model);
+  } else {
+    sc.sign_smoothing = r.joint_values("sign_smoothing", *sc.model, Dim::kVelocity, Plain::kSi,
+                                       Vec(), at_least(0));
+  }
   sc.friction_on_rc = r.boolean("friction_on_rc", false);
   sc.coulomb_fraction = r.number("coulomb_fraction", 1.0, between(0.0, 1.0));
   sc.friction_velocity = r.option("friction_velocity", control::FrictionVelocity::kEstimated,
@@ -287,7 +373,8 @@ void read_estimator(YamlReader r, Scenario& sc) {
   sc.estimator.type =
       r.option("type", control::EstimatorType::kFilteredDifference, control::kEstimatorNames);
   sc.estimator.cutoff_hz = r.number("cutoff_hz", 200.0, at_least(0));
-  sc.estimator.lipschitz = r.per_joint("lipschitz", n, constant(n, 50.0), positive());
+  sc.estimator.lipschitz = r.joint_values("lipschitz", *sc.model, Dim::kAcceleration, Plain::kSi,
+                                          constant(n, 50.0), positive());
   sc.estimator.substeps = static_cast<int>(r.integer("substeps", 10, between(1, 1000)));
   r.finish();
 }
@@ -306,7 +393,7 @@ void read_rejoin_limits(YamlReader r, Scenario& sc) {
   if (!trajectory)
     for (int i = 0; i < n; ++i) v[i] = sc.model->joint(i).limits.velocity;
   if (!v.allFinite()) v.resize(0);  // a joint without a URDF velocity limit: the key is needed
-  v = r.per_joint("velocity", n, v, positive());
+  v = r.joint_values("velocity", *sc.model, Dim::kVelocity, Plain::kSi, v, positive());
   if (v.size() == 0)
     throw Error(expected_found(r.where("velocity"),
                                cat(n, " velocity limits [rad/s or m/s] (the URDF gives none for "
@@ -322,16 +409,19 @@ void read_rejoin_limits(YamlReader r, Scenario& sc) {
                                                           : 4.0 * v[i] / sc.safety.rejoin_s;
     }
   }
-  const Vec a = r.per_joint("acceleration", n, a_default, positive());
-  const Vec j = r.per_joint("jerk", n, trajectory ? sc.reference.limits.jerk : Vec(a / 0.05),
-                            positive());
+  const Vec a =
+      r.joint_values("acceleration", *sc.model, Dim::kAcceleration, Plain::kSi, a_default,
+                     positive());
+  const Vec j = r.joint_values("jerk", *sc.model, Dim::kJerk, Plain::kSi,
+                               trajectory ? sc.reference.limits.jerk : Vec(a / 0.05), positive());
   sc.rejoin_limits = {v, a, j};
   r.finish();
 }
 
 void read_safety(YamlReader r, Scenario& sc) {
   r.known({"enabled", "stale_ms", "sensor_stale_ms", "mode", "hold_kp", "hold_kd", "torque_rate",
-           "torque_limit", "velocity_limit", "position_margin_rad", "trip_on_limits",
+           "torque_limit", "velocity_limit", "position_margin", "position_margin_rad",
+           "trip_on_limits",
            "resume_after", "rejoin_s", "rejoin_limits"});
   const int n = sc.model->nv();
   node::SafetyConfig& s = sc.safety;
@@ -342,9 +432,20 @@ void read_safety(YamlReader r, Scenario& sc) {
   s.hold_kp = r.per_joint("hold_kp", n, Vec(), positive());
   s.hold_kd = r.per_joint("hold_kd", n, Vec(), positive());
   s.torque_rate = r.number("torque_rate", 2000.0, positive());
-  s.torque_limit = r.per_joint("torque_limit", n, Vec(), positive());
-  s.velocity_limit = r.per_joint("velocity_limit", n, Vec(), positive());
-  s.position_margin = r.number("position_margin_rad", 0.05, at_least(0));
+  s.torque_limit =
+      r.joint_values("torque_limit", *sc.model, Dim::kEffort, Plain::kSi, Vec(), positive());
+  s.velocity_limit =
+      r.joint_values("velocity_limit", *sc.model, Dim::kVelocity, Plain::kSi, Vec(), positive());
+  // beyond a limit by this much trips: 0.05 rad (2.9 deg) or 5 mm by default
+  s.position_margin = r.joint_values(r.has("position_margin_rad") ? "position_margin_rad"
+                                                                  : "position_margin",
+                                     *sc.model, Dim::kPosition, Plain::kSi,
+                                     by_kind(*sc.model, 0.05, 0.005), at_least(0));
+  if (r.has("position_margin_rad") && r.has("position_margin"))
+    throw Error(expected_found(r.where("position_margin_rad"),
+                               "one of safety.position_margin and its old name "
+                               "position_margin_rad",
+                               "both"));
   s.trip_on_limits = r.boolean("trip_on_limits", true);
   s.resume_after = static_cast<int>(r.integer("resume_after", 10, between(1, 100000)));
   s.rejoin_s = r.number("rejoin_s", 1.0, positive());
@@ -447,43 +548,109 @@ void check_reference_limits(const Scenario& sc, const YamlReader& top) {
           : amplitude;
   // in the joint's unit, to 4 significant digits (the limit is the URDF's, converted)
   const auto in_unit = [&](int i, double x, bool rate) {
-    const bool revolute = m.joint(i).type == dynamics::JointType::kRevolute;
-    char text[48];
-    std::snprintf(text, sizeof text, "%.4g %s", revolute ? x / kDeg : x,
-                  revolute ? (rate ? "deg/s" : "deg") : (rate ? "m/s" : "m"));
+    return dynamics::format_value(x, m.joint(i).type, rate ? Dim::kVelocity : Dim::kPosition);
+  };
+  const auto seconds = [](double t) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.4g", t);
     return std::string(text);
   };
-  const auto refuse = [&](int i, const char* what, double found, TimeNs t, bool rate,
-                          const std::string& where, const std::string& keys) {
+  struct Worst {
+    int joint = -1;
+    double value = 0, beyond = 0;  // the value at the worst, and how far beyond the limit
+    TimeNs t = -1, first = -1, last = -1;  // its time, and the span its joint is beyond
+  };
+  const auto refuse = [&](const Worst& w, const char* what, bool rate, const std::string& where,
+                          const std::string& keys) {
+    const int i = w.joint;
     const dynamics::JointLimits& l = m.joint(i).limits;
     const std::string range =
         rate ? cat("|", what, "| <= ", in_unit(i, l.velocity, true))
              : cat(in_unit(i, l.lower, false), " <= ", what, " <= ", in_unit(i, l.upper, false));
-    throw Error(expected_found(
-        where, cat(range, " (joint '", m.joint(i).name, "': its URDF limit)"),
-        cat(in_unit(i, found, rate), t >= 0 ? cat(" at t = ", to_seconds(t), " s") : "",
-            ": change ", keys)));
+    const std::string when =
+        w.t < 0 ? ""
+                : cat(" at t = ", seconds(to_seconds(w.t)), " s, the worst of the run (beyond from ",
+                      seconds(to_seconds(w.first)), " to ", seconds(to_seconds(w.last)), " s)");
+    throw Error(expected_found(where, cat(range, " (joint '", m.joint(i).name, "': its URDF limit)"),
+                               cat(in_unit(i, w.value, rate), when, ": change ", keys)));
   };
   if (sc.start == Start::kExplicit)
     for (int i = 0; i < n; ++i)
       if (sc.q0[i] < m.joint(i).limits.lower || sc.q0[i] > m.joint(i).limits.upper)
-        refuse(i, "q0", sc.q0[i], -1, false, top.where("robot"), "robot.q0_deg");
+        refuse({i, sc.q0[i], 0, -1, -1, -1}, "q0", false, top.where("robot"), "robot.q0_deg");
+  // the worst excursion beyond a limit over the whole run, not the first:
+  // the first may be a rounding's 1e-11 where a spline overshoots by mm later
   const control::Reference ref(sc.reference);
   control::ReferenceSample s;
   const TimeNs end = from_seconds(sc.duration_s);
+  std::vector<Worst> pos(static_cast<std::size_t>(n)), vel(static_cast<std::size_t>(n));
+  const auto note = [](Worst& w, int i, double value, double beyond, TimeNs t) {
+    if (beyond <= 0) return;
+    if (w.first < 0) w.first = t;
+    w.last = t;
+    if (w.joint < 0 || beyond > w.beyond) {
+      w.joint = i;
+      w.value = value;
+      w.beyond = beyond;
+      w.t = t;
+    }
+  };
   for (TimeNs t = 0; t <= end; t += kNsPerMs) {
     ref.sample(t, s);
     for (int i = 0; i < n; ++i) {
       const dynamics::JointLimits& l = m.joint(i).limits;
-      if (s.q[i] < l.lower || s.q[i] > l.upper)
-        refuse(i, "q_d", s.q[i], t, false, top.where("reference"), position_keys);
-      if (std::abs(s.v[i]) > l.velocity)
-        refuse(i, "q_d'", std::abs(s.v[i]), t, true, top.where("reference"), velocity_keys);
+      const auto k = static_cast<std::size_t>(i);
+      note(pos[k], i, s.q[i], std::max(l.lower - s.q[i], s.q[i] - l.upper), t);
+      note(vel[k], i, std::abs(s.v[i]), std::abs(s.v[i]) - l.velocity, t);
     }
   }
+  // the joint that goes furthest beyond, in its own unit's terms: by the share of its range
+  const auto worst_of = [&](const std::vector<Worst>& all, bool rate) {
+    Worst w;
+    double share = 0;
+    for (int i = 0; i < n; ++i) {
+      const Worst& x = all[static_cast<std::size_t>(i)];
+      const dynamics::JointLimits& l = m.joint(i).limits;
+      const double scale = rate ? l.velocity : std::max(l.upper - l.lower, 1e-9);
+      if (x.joint >= 0 && x.beyond / scale > share) {
+        share = x.beyond / scale;
+        w = x;
+      }
+    }
+    return w;
+  };
+  const Worst position = worst_of(pos, false), velocity = worst_of(vel, true);
+  if (position.joint >= 0) refuse(position, "q_d", false, top.where("reference"), position_keys);
+  if (velocity.joint >= 0) refuse(velocity, "q_d'", true, top.where("reference"), velocity_keys);
 }
 
 }  // namespace
+
+std::string tuning_key(const Scenario& sc) {
+  // FNV-1a over every value of the reference (and the placement)
+  std::uint64_t h = 1469598103934665603ULL;
+  const auto mix = [&](const std::string& text) {
+    for (const unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
+  };
+  const control::ReferenceSpec& r = sc.reference;
+  const auto values = [&](const auto& xs) {
+    for (const double x : xs) mix(shortest(x) + ",");
+    mix(";");
+  };
+  mix(control::to_string(r.type) + node::to_string(sc.placement));
+  values(std::vector<double>(r.base.data(), r.base.data() + r.base.size()));
+  values(std::vector<double>(r.amplitude.data(), r.amplitude.data() + r.amplitude.size()));
+  values(std::vector<double>{r.frequency_hz, r.step_time_s, r.period_s, r.smooth_s,
+                             static_cast<double>(r.harmonics)});
+  values(r.fourier_a);
+  values(r.fourier_b);
+  values(r.waypoints);
+  values(r.waypoint_times);
+  char digest[17];
+  std::snprintf(digest, sizeof digest, "%016llx", static_cast<unsigned long long>(h));
+  return cat(control::to_string(r.type), " reference, ", node::to_string(sc.placement),
+             " placement (digest ", digest, ")");
+}
 
 std::string to_string(Start s) { return std::string(name_of(kStartNames, s)); }
 
@@ -521,9 +688,17 @@ void read_goal_limits(YamlReader r, Scenario& sc) {
     for (int i = 0; i < n && i < sc.safety.velocity_limit.size(); ++i)
       if (std::isfinite(sc.safety.velocity_limit[i]))
         v[i] = std::min(v[i], 0.5 * sc.safety.velocity_limit[i]);
-  const Vec vel = r.per_joint("velocity", n, v, positive());
-  const Vec acc = r.per_joint("acceleration", n, sc.rejoin_limits.acceleration, positive());
-  const Vec jerk = r.per_joint("jerk", n, sc.rejoin_limits.jerk, positive());
+  const Vec vel = r.joint_values("velocity", *sc.model, Dim::kVelocity, Plain::kSi, v, positive());
+  // a goal is a motion someone asked for, not a recovery: at most the
+  // rejoin's acceleration, and its velocity reached in no less than 0.2 s
+  // (half the effort over a light wrist's inertia is thousands of rad/s^2)
+  Vec a = trajectory ? sc.reference.limits.acceleration : sc.rejoin_limits.acceleration;
+  if (!trajectory) a = a.cwiseMin(Vec(vel / 0.2));
+  const Vec acc = r.joint_values("acceleration", *sc.model, Dim::kAcceleration, Plain::kSi, a,
+                                 positive());
+  const Vec jerk = r.joint_values("jerk", *sc.model, Dim::kJerk, Plain::kSi,
+                                  trajectory ? sc.reference.limits.jerk : Vec(acc / 0.05),
+                                  positive());
   sc.goal_limits = {vel, acc, jerk};
   r.finish();
 }
@@ -568,6 +743,11 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
     throw Error(cat(file, ": ", e.what()));
   }
   check_reference_limits(sc, top);
+  if (!sc.tuned_for.empty() && sc.tuned_for != tuning_key(sc))
+    sc.warnings.push_back(cat(top.where("controller"), ": controller.w_max was tuned for a ",
+                              sc.tuned_for, ", this run is a ", tuning_key(sc),
+                              ": the gains may not dominate its uncertainty (tune again: "
+                              "splitloop tune, docs/controller.md)"));
   return sc;
 }
 

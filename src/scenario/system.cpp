@@ -37,7 +37,8 @@ std::unique_ptr<plant::SimulatedRobot> make_plant(const Scenario& sc) {
   dynamics::ModelSpec spec = plant::perturb(truth.spec(), unc);
   std::unique_ptr<plant::ExternalPhysics> physics;
 #ifdef SPLITLOOP_WITH_MUJOCO
-  if (sc.engine == Scenario::Engine::kMujoco) physics = mujoco::make_physics(spec, pc.integrator);
+  if (sc.engine == Scenario::Engine::kMujoco)
+    physics = mujoco::make_physics(spec, pc.integrator, pc.end_stops);
 #endif
   return std::make_unique<plant::SimulatedRobot>(dynamics::Model(std::move(spec)), pc, q0, v0,
                                                  std::move(physics));

@@ -81,6 +81,7 @@ Waypoints parse_waypoints(std::string_view text, const std::string& where,
                                  cat(fields.size())));
     const std::size_t row = w.rows();
     w.q.resize(w.q.size() + static_cast<std::size_t>(n));
+    w.lines.push_back(line_no);
     for (std::size_t k = 0; k < fields.size(); ++k) {
       double x = 0.0;
       const std::string column = columns[k] < 0 ? std::string("t") : cat("q_", columns[k] + 1);

@@ -124,6 +124,11 @@ YAML::Node YamlReader::find(const std::string& key) const {
 
 bool YamlReader::has(const std::string& key) const { return static_cast<bool>(find(key)); }
 
+bool YamlReader::holds(const std::string& key, const std::string& word) const {
+  const YAML::Node v = find(key);
+  return v && v.IsScalar() && v.Scalar() == word;
+}
+
 double YamlReader::to_number(const YAML::Node& v, const std::string& key) const {
   if (!v.IsScalar()) throw Error(expected_found(where(key), "a number", describe(v)));
   const std::string& text = v.Scalar();
@@ -218,6 +223,48 @@ Vec YamlReader::per_joint(const std::string& key, int n, const Vec& fallback, Ra
   return out;
 }
 
+Vec YamlReader::joint_values(const std::string& key, const dynamics::Model& model,
+                             dynamics::Dim dim, dynamics::Plain plain, const Vec& fallback,
+                             Range range) {
+  read_.insert(key);
+  const YAML::Node v = find(key);
+  if (!v) return fallback;
+  const int n = model.nv();
+  const std::vector<dynamics::JointType> types = dynamics::joint_types(model);
+  const auto one = [&](const YAML::Node& x, int i, const std::string& at) {
+    const std::string joint = cat(" (joint ", i + 1, ", '", model.joint(i).name, "')");
+    if (!x.IsScalar())
+      throw Error(expected_found(where(at) + joint, "a number or a value with its unit",
+                                 describe(x)));
+    std::string error;
+    const std::optional<double> si =
+        dynamics::parse_value(x.Scalar(), types[static_cast<std::size_t>(i)], dim, plain, error);
+    if (!si) throw Error(cat(where(at), joint, ": ", error));
+    check_range(*si, at, range);
+    return *si;
+  };
+  Vec out(n);
+  if (v.IsScalar()) {
+    // one value for all: only where it means the same for every joint
+    std::string error;
+    const auto zero =
+        dynamics::parse_value(v.Scalar(), types.front(), dim, dynamics::Plain::kSi, error);
+    if (dynamics::mixed_kinds(types) && (!zero || *zero != 0.0))
+      throw Error(expected_found(
+          where(key),
+          cat("a list of ", n, " values, one per joint in its own unit (this arm has revolute ",
+              "and prismatic joints: one value cannot serve both)"),
+          describe(v)));
+    for (int i = 0; i < n; ++i) out[i] = one(v, i, key);
+    return out;
+  }
+  if (!v.IsSequence() || static_cast<int>(v.size()) != n)
+    throw Error(expected_found(where(key), cat("one value or a list of ", n, " (one per joint)"),
+                               describe(v)));
+  for (int i = 0; i < n; ++i) out[i] = one(v[static_cast<std::size_t>(i)], i, cat(key, "[", i, "]"));
+  return out;
+}
+
 std::vector<std::vector<double>> YamlReader::per_joint_lists(const std::string& key, int n,
                                                              int max_length) {
   read_.insert(key);
@@ -246,6 +293,18 @@ YamlReader YamlReader::child(const std::string& key) {
   read_.insert(key);
   const YAML::Node v = find(key);
   return YamlReader(v ? v : YAML::Node(), file_, full_key(key), flags_);
+}
+
+std::vector<std::string> YamlReader::take_unused_known() {
+  std::vector<std::string> out;
+  if (!node_ || !node_.IsMap()) return out;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.Scalar();
+    if (read_.count(key) || !known_.count(key)) continue;
+    out.push_back(where(key));
+    read_.insert(key);
+  }
+  return out;
 }
 
 void YamlReader::finish() const {
@@ -410,6 +469,22 @@ void set_path(YAML::Node& root, const std::string& dotted_key, const std::string
     chain.push_back(next);
   }
   chain.back()[parts.back()] = value;
+}
+
+std::string yaml_deg_list(const dynamics::Model& model, const Vec& si, int digits) {
+  const auto number = [&](double x) {
+    if (digits <= 0) return yaml_number(x);
+    char text[32];
+    std::snprintf(text, sizeof text, "%.*g", digits, x);
+    return std::string(text);
+  };
+  std::string s = "[";
+  for (int i = 0; i < model.nv() && i < si.size(); ++i) {
+    const bool prismatic = model.joint(i).type == dynamics::JointType::kPrismatic;
+    s += (i ? ", " : "") +
+         (prismatic ? number(si[i] * 1e3) + " mm" : number(si[i] * 180.0 / M_PI));
+  }
+  return s + "]";
 }
 
 std::string yaml_number(double x) { return shortest(x); }

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/paths.hpp"
@@ -81,9 +82,8 @@ std::string excitation_scenario(const control::ReferenceSpec& r, const std::stri
   const std::filesystem::path to = scenario::folder_of(out);
   if (!base.empty()) scenario::rebase_scenario_paths(root, scenario::folder_of(base), to);
   const int n = static_cast<int>(r.base.size());
-  std::string base_deg = "[";
-  for (int i = 0; i < n; ++i) base_deg += (i ? ", " : "") + scenario::yaml_number(r.base[i] * 180.0 / M_PI);
-  base_deg += "]";
+  // each joint in its own unit (a prismatic joint's base in mm)
+  const std::string base_deg = scenario::yaml_deg_list(dynamics::load_urdf(urdf), r.base);
   const std::vector<std::pair<std::string, std::string>> keys = {
       {"name", "excitation"},
       {"robot.urdf", scenario::relative_path(scenario::resolve_path(urdf, {}), to)},
@@ -99,8 +99,11 @@ std::string excitation_scenario(const control::ReferenceSpec& r, const std::stri
       {"timing.local_exec_ms", "0.1"},
       {"duration_s", scenario::yaml_number(duration_s)},
       {"settling_s", scenario::yaml_number(std::min(1.0, duration_s / 2))}};
-  // a base scenario's reference keys of another type would not apply
+  // a base scenario's reference keys of another type would not apply, nor
+  // what its gains were tuned for
   if (root["reference"]) root.remove("reference");
+  if (root["controller"] && root["controller"].IsMap() && root["controller"]["tuned_for"])
+    root["controller"].remove("tuned_for");
   for (const auto& [k, v] : keys) scenario::set_path(root, k, v);
   YAML::Emitter text;
   text << root;

@@ -29,11 +29,9 @@ std::string list(const std::vector<double>& xs, int digits = 4) {
 }
 
 /// The reference init chooses: per joint base (mid-range), amplitude, and
-/// one frequency for all, in the scenario's units (the _deg keys scale by
-/// pi/180 for any joint, so a prismatic joint's metres are written as
-/// metres * 180/pi).
+/// one frequency for all, in SI (rad or m).
 struct Motion {
-  std::vector<double> base_deg, amplitude_deg;
+  std::vector<double> base, amplitude;
   double frequency_hz = 0.25;
 };
 
@@ -47,8 +45,8 @@ Motion choose_motion(const dynamics::Model& m) {
     const double mid = bounded ? 0.5 * (l.lower + l.upper) : 0.0;
     const double cap = revolute ? 30.0 * kDeg : 0.1;  // [rad] or [m]
     const double amplitude = bounded ? std::min(cap, 0.25 * 0.5 * (l.upper - l.lower)) : cap;
-    out.base_deg.push_back(mid / kDeg);
-    out.amplitude_deg.push_back(amplitude / kDeg);
+    out.base.push_back(mid);
+    out.amplitude.push_back(amplitude);
     if (std::isfinite(l.velocity) && amplitude > 0)
       f = std::min(f, 0.5 * l.velocity / (2.0 * M_PI * amplitude));
   }
@@ -56,9 +54,30 @@ Motion choose_motion(const dynamics::Model& m) {
   return out;
 }
 
+Vec as_vec(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+/// Per joint: `revolute` for a revolute joint, `prismatic` for a prismatic one.
+std::vector<double> by_kind(const dynamics::Model& m, double revolute, double prismatic) {
+  std::vector<double> v;
+  for (int i = 0; i < m.nv(); ++i)
+    v.push_back(m.joint(i).type == dynamics::JointType::kPrismatic ? prismatic : revolute);
+  return v;
+}
+
+/// The tune command that reproduces init's W_max, exactly as init ran it.
+std::string tune_command(const std::string& out, double pct, const InitOptions& o) {
+  std::string c = cat("splitloop tune ", std::filesystem::path(out).filename().string(),
+                      " --model-error-pct ", scenario::yaml_number(pct));
+  if (o.tune_samples != tuning::TuningOptions().samples) c += cat(" --samples ", o.tune_samples);
+  return c;
+}
+
 std::string scenario_text(const std::string& urdf, const std::string& out,
                           const InitOptions& o, const dynamics::Model& m, const Motion& motion,
-                          double pct, const std::vector<double>& w_max) {
+                          double pct, const std::vector<double>& w_max,
+                          const std::string& tuned_for = "") {
   const std::filesystem::path dir = scenario::folder_of(out);
   const int n = m.nv();
   std::ostringstream y;
@@ -90,12 +109,14 @@ std::string scenario_text(const std::string& urdf, const std::string& out,
          "  seed: 1               # the same true arm for every run seed\n";
   else
     y << "  random_parameter_pct: 0   # the true arm is plant.urdf as it is\n";
-  y << "  sign_smoothing: 0.01  # rad/s: the true arm's Coulomb sign, tanh(v / 0.01)\n\n"
+  y << "  sign_smoothing: " << list(by_kind(m, 0.01, 0.001))
+    << "  # rad/s or m/s: the true arm's Coulomb sign, tanh(v / v_eps)\n\n"
        "reference:              # REQUIRED for this arm: its amplitudes (and base)\n"
        "  type: sin\n"
-    << "  base_deg: " << list(motion.base_deg) << "        # the middle of each joint's range\n"
-    << "  amplitude_deg: " << list(motion.amplitude_deg)
-    << "   # a quarter of the half-range, at most 30 deg (0.1 m)\n"
+    << "  base_deg: " << scenario::yaml_deg_list(m, as_vec(motion.base), 4)
+    << "        # the middle of each joint's range (deg; a prismatic joint's in mm)\n"
+    << "  amplitude_deg: " << scenario::yaml_deg_list(m, as_vec(motion.amplitude), 4)
+    << "   # a quarter of the half-range, at most 30 deg (100 mm)\n"
     << "  frequency_hz: " << scenario::yaml_number(motion.frequency_hz)
     << "   # peak speed at most half of each joint's velocity limit\n\n"
        "controller:\n"
@@ -103,11 +124,16 @@ std::string scenario_text(const std::string& urdf, const std::string& out,
        "  beta: 10\n"
        "  alpha_star: 0.9\n"
     << "  w_max: " << list(w_max, 5)
-    << "   # REQUIRED for this arm: `splitloop tune --model-error-pct "
-    << scenario::yaml_number(pct) << "`\n"
+    << "   # REQUIRED for this arm [rad/s^3 or m/s^3]: `" << tune_command(out, pct, o) << "`\n"
        "                        # (the model off by up to that much), margin 2; tune again\n"
        "                        # for the identified model (--model-error-from)\n"
-       "  # The friction compensation is what a real arm's tracking depends on most:\n"
+    << (tuned_for.empty() ? std::string()
+                          : "  tuned_for: " + scenario::yaml_quoted(tuned_for) +
+                                "   # what W_max is for: another reference is warned about\n")
+    << "  # The friction compensation is what a real arm's tracking depends on most:\n"
+       "  sign_smoothing: auto  # its Coulomb sign fades out below 1 % of each joint's velocity\n"
+       "                        # limit: at rest the estimate's sign is noise, and a full\n"
+       "                        # compensation of it would push the arm (docs/controller.md)\n"
        "  friction_on_rc: true  # split: the friction terms of n^ from the RC's fresh sample\n"
        "                        # (a stale Coulomb sign is the first thing that hurts split)\n"
        "  friction_velocity: reference  # friction feed-forward on q_d' while the reference\n"
@@ -145,7 +171,7 @@ InitResult init_scenario(const std::string& urdf, const std::string& out, const 
     try {  // for the model off by the box: the true arm is what a user does not have
       t = tune_scenario(in, std::vector<double>(static_cast<std::size_t>(m.nv()), pct), options);
       return true;
-    } catch (const tuning::CouplingError&) {
+    } catch (const tuning::BoxTooLarge&) {
       return false;
     }
   };
@@ -167,7 +193,9 @@ InitResult init_scenario(const std::string& urdf, const std::string& out, const 
   }
   r.model_error_pct = pct;
   r.w_max.assign(t.w_max.data(), t.w_max.data() + t.w_max.size());
-  r.yaml = scenario_text(urdf, out, o, m, motion, pct, r.w_max);
+  const scenario::Scenario tuned =
+      scenario::scenario_from_text(scenario_text(urdf, out, o, m, motion, pct, r.w_max), out);
+  r.yaml = scenario_text(urdf, out, o, m, motion, pct, r.w_max, scenario::tuning_key(tuned));
   const scenario::Scenario check = scenario::scenario_from_text(r.yaml, out);  // it must load as written
   r.warnings = check.warnings;
   return r;

@@ -44,19 +44,24 @@ nlohmann::json sweep_json(const SweepResult& s) {
   j["points"] = nlohmann::json::array();
   for (const auto& p : s.points) {
     nlohmann::json pj = {{"values", p.values},
-                         {"rms_deg", results::to_json(p.mean_rms_deg)},
-                         {"rms_settled_deg", results::to_json(p.mean_rms_settled_deg)},
-                         {"max_abs_deg", results::to_json(p.mean_max_abs_deg)},
                          {"failed", p.failed},
                          {"tripped", p.tripped},
                          {"stable_seeds", 0}};
-    nlohmann::json per_seed = nlohmann::json::array();
+    // each joint's errors under its kind's key (deg, mm: results::put_per_kind)
+    results::put_per_kind(pj, "rms_deg", "rms_mm", p.mean_rms_deg, s.types);
+    results::put_per_kind(pj, "rms_settled_deg", "rms_settled_mm", p.mean_rms_settled_deg, s.types);
+    results::put_per_kind(pj, "max_abs_deg", "max_abs_mm", p.mean_max_abs_deg, s.types);
+    nlohmann::json per_seed = nlohmann::json::array(), per_seed_mm = nlohmann::json::array();
     int stable_seeds = 0;
     for (const auto& r : p.runs) {
-      per_seed.push_back(r.error.empty() ? results::to_json(r.metrics.rms_deg) : nlohmann::json(r.error));
+      nlohmann::json seed;
+      if (r.error.empty()) results::put_per_kind(seed, "deg", "mm", r.metrics.rms_deg, s.types);
+      per_seed.push_back(r.error.empty() ? seed["deg"] : nlohmann::json(r.error));
+      if (seed.contains("mm")) per_seed_mm.push_back(seed["mm"]);
       stable_seeds += stable(r);
     }
     pj["rms_deg_per_seed"] = per_seed;
+    if (!per_seed_mm.empty()) pj["rms_mm_per_seed"] = per_seed_mm;
     pj["stable_seeds"] = stable_seeds;
     pj["safe_periods_mean"] = mean_safe_periods(p);
     pj["oldest_command_ms"] = oldest_command_ms(p);
@@ -196,6 +201,7 @@ SweepResult run_sweep(const YAML::Node& base, const std::string& file,
   const std::vector<scenario::Scenario> scenarios = sweep_scenarios(base, file, axes, options);
   std::vector<results::RunOutcome> outcomes = run_batch(scenarios, options.batch);
   SweepResult result;
+  if (!scenarios.empty()) result.types = dynamics::joint_types(*scenarios.front().model);
   result.axes = axes;
   result.runs = outcomes.size();
   const auto seeds = static_cast<std::size_t>(options.seeds);

@@ -138,11 +138,12 @@ tuning::TuningProblem tuning_problem(const scenario::Scenario& sc,
   p.form = sc.law.sosm.form;
   p.model_term_age_s = model_term_age_bound_s(sc);
   p.friction_on_rc = sc.friction_on_rc;
-  // the model as the controller compensates with it, but its Coulomb sign
-  // taken exact, as the true robot's (the controller's own sign smoothing is
-  // not modelled: docs/controller.md); the share of the Coulomb friction it
-  // leaves is uncertainty the gains must dominate (the plant keeps it all)
-  p.model = control::compensated_model(std::move(p.model), 0.0, sc.coulomb_fraction);
+  p.period_s = to_seconds(sc.active_timing().rc_period);
+  // the model as the controller compensates with it: its Coulomb sign
+  // smoothed as the controller's is, and the share of the Coulomb friction it
+  // leaves, both uncertainty the gains must dominate (the plant keeps it all;
+  // docs/controller.md)
+  p.model = control::compensated_model(std::move(p.model), sc.sign_smoothing, sc.coulomb_fraction);
   return p;
 }
 
@@ -180,25 +181,27 @@ TuneOutcome tune_scenario(const TuningInput& in, const std::vector<double>& erro
   return out;
 }
 
+bool box_passes(const TuningInput& in, const std::vector<double>& error_box, double scale,
+                const tuning::TuningOptions& options) {
+  std::vector<double> box = error_box;
+  for (double& x : box) x *= scale;
+  try {
+    (void)tuning::tune(tuning_problem(in.scenario, box), options);
+    return true;
+  } catch (const tuning::BoxTooLarge&) {
+    return false;
+  }
+}
+
 double largest_passing_scale(const TuningInput& in, const std::vector<double>& error_box,
                              const tuning::TuningOptions& options) {
-  tuning::TuningOptions quick = options;
-  quick.samples = std::min(options.samples, 16);
-  const auto passes = [&](double scale) {
-    std::vector<double> box = error_box;
-    for (double& x : box) x *= scale;
-    try {
-      (void)tuning::tune(tuning_problem(in.scenario, box), quick);
-      return true;
-    } catch (const tuning::CouplingError&) {
-      return false;
-    }
-  };
+  // the very test of the verdict (the same samples and seed): an advice
+  // computed with another would recede as the user follows it
   double lo = 0.01, hi = 1.0;
-  if (!passes(lo)) return 0.0;
+  if (!box_passes(in, error_box, lo, options)) return 0.0;
   while (hi - lo > 0.02 * hi) {
     const double mid = std::sqrt(lo * hi);  // the coupling grows like the box: bisect its log
-    (passes(mid) ? lo : hi) = mid;
+    (box_passes(in, error_box, mid, options) ? lo : hi) = mid;
   }
   return lo;
 }
@@ -217,6 +220,8 @@ std::string tuned_scenario(const scenario::Scenario& sc, const std::string& path
   scenario::set_path(root, "controller.w_max", list + "]");
   scenario::set_path(root, "controller.beta", scenario::yaml_number(sc.law.sosm.beta));
   scenario::set_path(root, "controller.alpha_star", scenario::yaml_number(sc.law.sosm.alpha_star));
+  // what the gains are for: a run of another reference is warned about
+  scenario::set_path(root, "controller.tuned_for", scenario::yaml_quoted(scenario::tuning_key(sc)));
   YAML::Emitter emitter;
   emitter << root;
   std::string text;
@@ -259,23 +264,35 @@ TuneOutcome tune_with_box(const TuningInput& in, const ErrorBox& box,
                           const tuning::TuningOptions& options) {
   try {
     return tune_scenario(in, box.pct, options);
-  } catch (const tuning::CouplingError& e) {
+  } catch (const tuning::BoxTooLarge& too_large) {
     // a box too large for the arm: say so, for which link, and what would pass
     const dynamics::Model& m = *in.scenario.model;
+    const std::string name = cat("joint ", too_large.joint + 1, " ('",
+                                 m.joint(too_large.joint).name, "')");
     std::string msg = cat(
         "tune: ", box.pct.empty() ? std::string("the scenario's uncertainty profile") : box.text(),
-        " is too large an error box for this arm at margin ", options.margin, ": joint ",
-        e.joint + 1, " ('", m.joint(e.joint).name, "') feels joint ", e.by + 1,
-        "'s error through G = B^-1 B^ (|G_", e.joint + 1, e.by + 1, "| up to ",
-        fixed(e.coupling, 3), "; spectral radius ", fixed(e.radius, 2),
-        " of margin k C, which must be below 1): its link is light beside the others, so a "
-        "parameter error of that size elsewhere is a large acceleration error there");
+        " is too large an error box for this arm at margin ", options.margin, ": ");
+    if (const auto* e = dynamic_cast<const tuning::CouplingError*>(&too_large))
+      msg += cat(name, " feels joint ", e->by + 1, "'s error through G = B^-1 B^ (|G_",
+                 e->joint + 1, e->by + 1, "| up to ", fixed(e->coupling, 3), "; spectral radius ",
+                 fixed(e->radius, 2),
+                 " of margin k C, which must be below 1): its link is light beside the others, "
+                 "so a parameter error of that size elsewhere is a large acceleration error "
+                 "there");
+    else  // its own message without its "tune: "
+      msg += std::string(too_large.what()).substr(std::string(too_large.what()).rfind("tune: ", 0) == 0 ? 6 : 0);
     if (!box.pct.empty()) {
       const double scale = largest_passing_scale(in, box.pct, options);
-      if (scale > 0)
-        msg += cat(". About ", fixed(100 * scale, 0), " % of this box passes",
-                   box.from.empty() ? cat(" (--model-error-pct ", fixed(box.flat_pct * scale, 2), ")")
-                                    : cat(" (--sigmas ", fixed(box.sigmas * scale, 2), ")"));
+      // the advice, rounded down to what is printed, and checked as tune will
+      // check it when rerun: it passes
+      const double given = box.from.empty() ? box.flat_pct : box.sigmas;
+      double advice = std::floor(given * scale * 100.0) / 100.0;
+      while (advice > 0 && !box_passes(in, box.pct, advice / given, options))
+        advice = std::floor((advice * 0.98) * 100.0) / 100.0;
+      if (advice > 0)
+        msg += cat(". About ", fixed(100 * advice / given, 0), " % of this box passes",
+                   box.from.empty() ? cat(" (--model-error-pct ", fixed(advice, 2), ")")
+                                    : cat(" (--sigmas ", fixed(advice, 2), ")"));
       else
         msg += ". Not even 1 % of this box passes";
     }

@@ -54,6 +54,7 @@ struct ModelTrack {
   std::vector<Vec> coulomb_age;  // Coulomb magnitude at t - age (MC friction only)
   std::vector<Vec> sign_age;     // sgn(q_d'(t - age))
   std::vector<bool> corner;      // the interval (k, k+1) holds a jump of the reference
+  std::vector<double> width;     // per joint: the compensated Coulomb sign's width [rad/s or m/s]
 };
 
 /// Whether x moved from x0 to x1 over one step h by more than its
@@ -78,6 +79,7 @@ ModelTrack track_model(const TuningProblem& p, const dynamics::Model& model, int
   m.b_hat.resize(static_cast<std::size_t>(points));
   m.b_hat_inv.resize(static_cast<std::size_t>(points));
   m.corner.assign(static_cast<std::size_t>(points), false);
+  for (int i = 0; i < n; ++i) m.width.push_back(model.joint(i).friction.sign_smoothing);
   const double age = p.model_term_age_s;
   std::vector<control::ReferenceSample> olds(static_cast<std::size_t>(points));
   for (int k = 0; k < points; ++k) {
@@ -197,7 +199,9 @@ Vec TuningResult::margin_of(const Vec& w) const {
     double load = f[i];
     for (int j = 0; j < n; ++j)
       if (j != i) load += coupling(i, j) * w[j];
-    const double need = sufficient_w_max(load, g_min[i], g_max[i], alpha_star);
+    const bool hold = w_hold.size() && held.size() && held[static_cast<std::size_t>(i)];
+    const double need = std::max(sufficient_w_max(load, g_min[i], g_max[i], alpha_star),
+                                 hold ? w_hold[i] : 0.0);
     out[i] = need > 0.0 ? w[i] / need : std::numeric_limits<double>::infinity();
   }
   return out;
@@ -240,6 +244,31 @@ void add_true_robot(const TuningProblem& p, const ModelTrack& m, const dynamics:
         if (j != i) res.coupling(i, j) = std::max(res.coupling(i, j), std::abs(tt.g[K](i, j)));
     }
   }
+  // Rest: where a joint's reference rests or reverses (|q_d'| within the
+  // compensation's width, where its Coulomb term fades out), the joint may
+  // stick, its friction then anything up to its breakaway torque, and its
+  // law must pull it free. While it sticks s stays near its extremum, so
+  // alpha = alpha*, and the compensated form's y settles at most alpha*
+  // W_max / beta beyond q_d'': W_max must reach beta a / alpha*, a = the
+  // acceleration the breakaway torque is worth (B^-1)_ii (the paper's form
+  // integrates y without bound: no such floor). A quill whose W_max fell
+  // short stayed stuck millimetres from its goal. Each joint's own friction:
+  // the others' reaches it as a passing disturbance through the coupling.
+  if (p.form == control::SosmForm::kCompensated)
+    for (int k = 0; k < points; ++k) {
+      const auto K = static_cast<std::size_t>(k);
+      const Mat b_inv = tt.g[K] * m.b_hat_inv[K];
+      for (int j = 0; j < n; ++j) {
+        // an exact sign does not fade: at rest it flips with the estimate's noise
+        const double width = m.width[static_cast<std::size_t>(j)];
+        if (!(width > 0.0) || std::abs(m.ref[K].v[j]) > width) continue;
+        const auto& f = truth.joint(j).friction;
+        const double breakaway =
+            std::max(f.coulomb, f.stribeck_velocity > 0.0 ? f.stribeck_static : 0.0);
+        const double a = std::abs(b_inv(j, j)) * (breakaway + m.coulomb_hat[K][j]);
+        res.w_hold[j] = std::max(res.w_hold[j], p.beta * a / p.alpha_star);
+      }
+    }
   for (int k = 1; k + 1 < points; ++k) {
     const auto K = static_cast<std::size_t>(k);
     const bool reversal = m.sign[K - 1] != m.sign[K] || m.sign[K] != m.sign[K + 1] ||
@@ -275,7 +304,7 @@ Vec gains_per_unit_f(const TuningProblem& p, const TuningResult& res) {
   for (int i = 0; i < n; ++i) {
     k[i] = gain_per_unit_f(res.g_min[i], res.g_max[i], p.alpha_star);
     if (!std::isfinite(k[i]))
-      throw Error(
+      throw GainRangeError(
           expected_found(cat("tune: joint ", i + 1, "'s range of G_ii = (B^-1 B^)_ii"),
                          cat("G1 > 0 and alpha* < 3 G1 / G2 (alpha* = ", p.alpha_star, ")"),
                          cat("G1 = ", res.g_min[i], ", G2 = ", res.g_max[i],
@@ -284,11 +313,8 @@ Vec gains_per_unit_f(const TuningProblem& p, const TuningResult& res) {
                              "the spread of G_ii grows with the box, and the condition needs "
                              "(G2 - G1) / (G2 + G1) < (3 - alpha*) / (3 + alpha*) = ",
                              (3 - p.alpha_star) / (3 + p.alpha_star), ", here ",
-                             (res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i]),
-                             ": a box about ",
-                             (3 - p.alpha_star) / (3 + p.alpha_star) /
-                                 ((res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i])),
-                             " times this one would pass (identify the arm, then --model-error-from)")));
+                             (res.g_max[i] - res.g_min[i]) / (res.g_max[i] + res.g_min[i]))),
+          i);
   }
   return k;
 }
@@ -321,6 +347,22 @@ Vec solve_w_max(const TuningResult& res, const Vec& k, double factor) {
       (Mat::Identity(n, n) - mkc).partialPivLu().solve(Vec(factor * k.cwiseProduct(res.f))));
 }
 
+/// The coupled solution w raised to each joint's hold floor (factor x
+/// w_hold) where it falls short, and the others raised with it by the
+/// coupling (W = max(factor w_hold, factor k (F + C W)), iterated: it
+/// converges, the coupling's radius being below 1).
+Vec with_hold(const TuningResult& res, const Vec& k, double factor, Vec w) {
+  Vec floor = factor * res.w_hold;
+  for (int i = 0; i < floor.size(); ++i)
+    if (!res.held[static_cast<std::size_t>(i)]) floor[i] = 0.0;
+  for (int it = 0; it < 200; ++it) {
+    const Vec next = floor.cwiseMax(factor * k.cwiseProduct(res.f + res.coupling * w));
+    if ((next - w).cwiseAbs().maxCoeff() <= 1e-9 * std::max(1.0, next.cwiseAbs().maxCoeff())) break;
+    w = next;
+  }
+  return w;
+}
+
 }  // namespace
 
 TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
@@ -339,7 +381,7 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
   res.alpha_star = p.alpha_star;
   res.samples = o.samples;
   res.grid_points = points;
-  res.f = res.f_model = res.eta_jump = res.age_jump = Vec::Zero(n);
+  res.f = res.f_model = res.w_hold = res.eta_jump = res.age_jump = Vec::Zero(n);
   res.g_min = Vec::Constant(n, std::numeric_limits<double>::infinity());
   res.g_max = Vec::Constant(n, -std::numeric_limits<double>::infinity());
   res.coupling = Mat::Zero(n, n);
@@ -370,9 +412,17 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
 
   // W_i = margin k_i (F_i + sum_j C_ij W_j): every joint's margin over its
   // sufficient bound, with the others at their chosen W_max, is `margin`.
+  // a joint is held by the floor where its limit cycle at that gain stays
+  // inside a rest's tolerance (0.1 deg; 1 mm)
+  for (int i = 0; i < n; ++i) {
+    const bool prismatic = model.joint(i).type == dynamics::JointType::kPrismatic;
+    const double tolerance = prismatic ? 1e-3 : 0.1 * M_PI / 180.0;
+    res.held.push_back(2.0 * o.margin * res.w_hold[i] * p.period_s * p.period_s / p.beta <=
+                       tolerance);
+  }
   const Vec k = gains_per_unit_f(p, res);
-  res.w_required = solve_w_max(res, k, 1.0);
-  res.w_max = solve_w_max(res, k, o.margin);
+  res.w_required = with_hold(res, k, 1.0, solve_w_max(res, k, 1.0));
+  res.w_max = with_hold(res, k, o.margin, solve_w_max(res, k, o.margin));
   return res;
 }
 

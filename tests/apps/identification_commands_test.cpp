@@ -128,7 +128,7 @@ TEST(TuneCommand, PrintsTheMarginsAndWritesAScenarioThatRuns) {
                 " --samples 4");
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr("uncertainty profile is too large an error box for this arm"));
-  EXPECT_THAT(r.out, HasSubstr("joint 7 ('panda_joint7') feels joint"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("joint [0-9] \\('panda_joint[0-9]'\\) feels joint"));
   // a stated box that is too large: what would pass, computed
   r = test::run(kBin + " tune " + test::source_path("config/experiments/panda_true_plant.yaml") +
                 " --samples 4 --set plant.urdf=" + test::robot_path("panda.urdf") +
@@ -136,6 +136,15 @@ TEST(TuneCommand, PrintsTheMarginsAndWritesAScenarioThatRuns) {
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_THAT(r.out, AllOf(HasSubstr("every parameter off by up to 40 % is too large"),
                            HasSubstr("% of this box passes (--model-error-pct ")));
+  // the advice, followed: it passes (one criterion for the verdict and the
+  // advice, rounded toward the safe side)
+  const std::string mark = "(--model-error-pct ";
+  const std::string advised = r.out.substr(r.out.find(mark) + mark.size());
+  const std::string pct = advised.substr(0, advised.find(')'));
+  r = test::run(kBin + " tune " + test::source_path("config/experiments/panda_true_plant.yaml") +
+                " --samples 4 --set plant.urdf=" + test::robot_path("panda.urdf") +
+                " --model-error-pct " + pct);
+  EXPECT_EQ(r.exit_code, 0) << "the advice --model-error-pct " << pct << " refused:\n" << r.out;
 }
 
 TEST(TuneCommand, BadInputIsNamed) {

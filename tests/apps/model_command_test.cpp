@@ -80,8 +80,8 @@ TEST(ModelCommand, WrongNumberOfValues) {
 TEST(ModelCommand, NotANumber) {
   const auto r = test::run(kBin + " model " + kSmart3 + " --q 0.1 abc 0.3");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.out, HasSubstr("splitloop model: error: "));
-  EXPECT_THAT(r.out, HasSubstr("abc"));
+  EXPECT_THAT(r.out, HasSubstr("error: --q[2] (joint 2, 'joint2'): expected a number, with or "
+                               "without its unit, found 'abc'"));
 }
 
 TEST(ModelCommand, BadUrdfNamesTheProblem) {

@@ -148,7 +148,7 @@ TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
     lw_ref.configure(ref_cfg);
     h.configure(ref_cfg);  // friction on the RC: the H block leaves it out, allowed
     control::ModelTerms terms;
-    terms.configure(model, 0.0);
+    terms.configure(model, Vec());
     Rng rng(test::test_seed());
     control::ControllerOutput oe, orf, oh;
     for (int k = 0; k < 50; ++k) {
@@ -176,15 +176,26 @@ TEST(FrictionVelocity, ReferenceTakesTheFrictionAtTheReferencesVelocity) {
 
 // Where the reference rests (q_d' = 0 exactly, a step's hold) the estimate
 // decides which way the friction acts: the same torque as the paper's.
-TEST(FrictionVelocity, WhereTheReferenceRestsTheEstimateIsUsed) {
+// Where the reference rests, the friction is compensated at the velocity the
+// law asks for, its sliding variable s = beta (q_d - q) - q': toward the
+// reference, never away (the estimate's sign at rest is noise).
+TEST(FrictionVelocity, WhereTheReferenceRestsTheLawsSlidingVariableIsUsed) {
   const dynamics::Model model = dynamics::load_urdf(test::robot_path("smart3s2_planar.urdf"));
   control::ControllerConfig cfg = paper_sin(model);
   cfg.reference = control::paper_reference(control::ReferenceType::kStep, 3);
+  cfg.sign_smoothing = Vec3(0.02, 0.02, 0.05);
   control::ControllerConfig ref_cfg = cfg;
   ref_cfg.friction_velocity = control::FrictionVelocity::kReference;
-  side_by_side(cfg, ref_cfg, [](const Vec&, const auto& oe, const auto& orf, const auto& ref) {
+  control::ModelTerms terms;
+  terms.configure(model, cfg.sign_smoothing, cfg.coulomb_fraction);
+  side_by_side(cfg, ref_cfg, [&](const Vec& v, const auto& oe, const auto& orf, const auto& ref) {
     ASSERT_EQ(ref.tracker().reference().v, Vec::Zero(3));
-    EXPECT_LE(test::rel_error(orf.u, oe.u), 1e-12);  // the same terms, summed in another order
+    const Vec s = ref.tracker().law().sliding();
+    const Vec at_v = terms.friction(v);
+    const Vec at_s = terms.friction(s);
+    EXPECT_LE(test::rel_error(Vec(orf.u - oe.u), Vec(at_s - at_v)), 1e-9);
+    for (int i = 0; i < 3; ++i)  // its Coulomb part pushes the way s points
+      EXPECT_GE((at_s[i] - model.joint(i).friction.viscous * s[i]) * s[i], 0.0);
   });
 }
 

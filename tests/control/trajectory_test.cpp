@@ -44,6 +44,27 @@ TEST(TrajectorySpline, PassesThroughEveryWaypointAtItsTimeAndRestsAtBothEnds) {
   EXPECT_DOUBLE_EQ(t.end(), 7.5);
 }
 
+// Two equal waypoints in a row of a joint are a hold: it rests there
+// exactly (a spline through them overshot a quill's limit by 10-30 mm), and
+// its splines on either side are at rest there.
+TEST(TrajectorySpline, EqualWaypointsInARowAreAHold) {
+  const JerkTable t = JerkTable::spline(kWaypoints, kTimes, 2, limits(2, 5, 50, 500), "test");
+  ReferenceSample s;
+  double highest = -1e9;
+  for (double at = 0.0; at <= 7.5; at += 1e-3) {
+    t.sample(at, s);
+    highest = std::max(highest, s.q[0]);
+    if (at >= 1.5 + 1e-9 && at <= 3.5 - 1e-9) {  // joint 1 holds 0.6 from 1.5 to 3.5 s
+      EXPECT_EQ(s.q[0], 0.6) << at;
+      EXPECT_EQ(s.v[0], 0.0) << at;
+    }
+  }
+  EXPECT_LE(highest, 0.6 + 1e-12);  // never past the held waypoint
+  // joint 2 (-0.4, -0.7, -0.4) still passes through its waypoints smoothly
+  t.sample(2.5, s);
+  EXPECT_NEAR(s.q[1], -0.7, 1e-12);
+}
+
 TEST(TrajectorySpline, PositionVelocityAndAccelerationAreContinuousJerkBounded) {
   const JerkTable t = JerkTable::spline(kWaypoints, kTimes, 2, limits(2, 5, 50, 500), "test");
   ReferenceSample a, b;

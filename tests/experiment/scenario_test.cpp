@@ -13,6 +13,7 @@
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/study/sweep.hpp"
 #include "splitloop/scenario/system.hpp"
+#include "splitloop/scenario/yaml_reader.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::study {
@@ -70,6 +71,32 @@ TEST(Scenario, Table2Defaults) {
   EXPECT_EQ(s.law.sosm.form, control::SosmForm::kCompensated);
   EXPECT_EQ(s.timing.rc_period, kNsPerMs);
   EXPECT_EQ(s.local_timing.rc_period, 2 * kNsPerMs);
+}
+
+// W_max says what it was tuned for (tune and init write controller.tuned_for);
+// a run of another reference or placement is warned about, and a key of
+// another reference type left behind by --set is said, not refused.
+TEST(Scenario, GainsTunedForAnotherReferenceAreWarnedAbout) {
+  const std::string file = test::source_path("config/experiments/split_sin_30ms.yaml");
+  const scenario::Scenario sin = scenario::load_scenario(file);
+  const std::string key = scenario::tuning_key(sin);
+  EXPECT_THAT(key, ::testing::StartsWith("sin reference, split placement (digest "));
+  const auto warnings_of = [&](std::vector<scenario::Override> o) {
+    o.push_back({"controller.tuned_for", scenario::yaml_quoted(key)});
+    return scenario::load_scenario(file, o).warnings;
+  };
+  EXPECT_TRUE(warnings_of({}).empty());
+  for (const auto& other : std::vector<scenario::Override>{
+           {"reference.amplitude_deg", "[10, 10, 10]"}, {"placement", "central"}}) {
+    const std::vector<std::string> w = warnings_of({other});
+    ASSERT_EQ(w.size(), 1u) << other.first;
+    EXPECT_THAT(w[0], ::testing::HasSubstr("controller.w_max was tuned for a " + key)) << other.first;
+  }
+  const std::vector<std::string> step =
+      warnings_of({{"reference.type", "step"}, {"reference.frequency_hz", "0.5"}});
+  ASSERT_EQ(step.size(), 2u);
+  EXPECT_THAT(step[0], ::testing::HasSubstr("reference.frequency_hz=0.5: not used by a step reference"));
+  EXPECT_THAT(step[1], ::testing::HasSubstr("this run is a step reference"));
 }
 
 TEST(Scenario, OverridesApply) {

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/scenario/waypoints.hpp"
 #include "splitloop/study/runner.hpp"
@@ -71,6 +72,30 @@ struct Cell {
   }
 };
 
+// A waypoint beyond its joint's limits is that, named with its line, before
+// any segment is judged (a file in mm read as m once said "give the segment
+// more time"); and the reference checked over the whole run names its worst
+// excursion beyond a limit, not its first (a rounding's 2e-11 m).
+TEST(TrajectoryScenario, AWaypointBeyondItsLimitsIsNamedAndTheWorstExcursionReported) {
+  const Cell cell;
+  std::ofstream(cell.dir / "cell" / "paths" / "mm.csv") << "t,q_1,q_2,q_3\n0,0,0,0\n1.5,0,0,300\n3,0,0,0\n";
+  EXPECT_THAT(test::error_of([&] { load_scenario(cell.scenario("", "paths/mm.csv"), {}); }),
+              AllOf(HasSubstr("mm.csv:3: waypoint 2, joint 3 ('joint3')"),
+                    HasSubstr("(its URDF limits; the file's values are in rad or m)"),
+                    HasSubstr("found 300")));
+  // a spline within every waypoint's limits that overshoots one between
+  // them: refused at the worst of it, with its span
+  const double upper = load_scenario(cell.scenario(""), {}).model->joint(0).limits.upper;
+  std::ofstream(cell.dir / "cell" / "paths" / "over.csv")
+      << "t,q_1,q_2,q_3\n0,0,0,0\n1," << upper << ",0,0\n2," << upper - 0.05 << ",0,0\n3,0,0,0\n";
+  const std::string over = test::error_of([&] {
+    load_scenario(cell.scenario("  limits: {velocity: 5, acceleration: 100, jerk: 1000}\n",
+                                "paths/over.csv"),
+                  {});
+  });
+  EXPECT_THAT(over, AllOf(HasSubstr("the worst of the run (beyond from"), HasSubstr("joint 'joint1'")));
+}
+
 TEST(TrajectoryScenario, TheFileIsFoundBesideTheScenarioFromAnyFolder) {
   const Cell cell;
   const std::string path = cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n");
@@ -81,16 +106,32 @@ TEST(TrajectoryScenario, TheFileIsFoundBesideTheScenarioFromAnyFolder) {
   EXPECT_EQ(sc.reference.type, control::ReferenceType::kTrajectory);
   EXPECT_EQ(sc.reference.source, (cell.dir / "cell" / "paths" / "wp.csv").string());
   EXPECT_EQ(sc.reference.waypoint_times.size(), 3u);
-  EXPECT_EQ(sc.reference.limits.velocity[0], 2.5);  // the URDF's
+  EXPECT_EQ(sc.reference.limits.velocity[0], 0.5 * 2.5);  // half the URDF's
   EXPECT_EQ(sc.reference.limits.acceleration[2], 5.0);
 }
 
-TEST(TrajectoryScenario, TheLimitsKeysAreRequiredAndChecked) {
+TEST(TrajectoryScenario, TheLimitsDefaultFromTheUrdfAndAreChecked) {
   const Cell cell;
-  EXPECT_THAT(test::error_of([&] { load_scenario(cell.scenario(""), {}); }),
-              HasSubstr("reference.limits.acceleration: expected 3 limits"));
-  EXPECT_THAT(test::error_of([&] { load_scenario(cell.scenario("  limits:\n    acceleration: 5\n"), {}); }),
-              HasSubstr("reference.limits.jerk"));
+  // without limits: half the URDF's velocity, what the arm does with torque
+  // to spare (half its effort over its inertia at the first waypoint, that
+  // velocity in 0.2 s at most), that acceleration in 50 ms
+  const Scenario sc = load_scenario(cell.scenario(""), {});
+  const dynamics::Model& m = *sc.model;
+  dynamics::Data d(m);
+  Vec first(3);
+  for (int i = 0; i < 3; ++i) first[i] = sc.reference.waypoints[static_cast<std::size_t>(i)];
+  const Mat B = dynamics::crba(m, d, first);
+  for (int i = 0; i < 3; ++i) {
+    const double v = 0.5 * m.joint(i).limits.velocity;
+    EXPECT_DOUBLE_EQ(sc.reference.limits.velocity[i], v);
+    EXPECT_DOUBLE_EQ(sc.reference.limits.acceleration[i],
+                     std::min(0.5 * m.joint(i).limits.effort / B(i, i), v / 0.2));
+    EXPECT_DOUBLE_EQ(sc.reference.limits.jerk[i], sc.reference.limits.acceleration[i] / 0.05);
+  }
+  // given, one kept and the others default
+  const Scenario a = load_scenario(cell.scenario("  limits:\n    acceleration: 5\n"), {});
+  EXPECT_EQ(a.reference.limits.acceleration[0], 5.0);
+  EXPECT_DOUBLE_EQ(a.reference.limits.jerk[0], 5.0 / 0.05);
   EXPECT_THAT(test::error_of([&] {
                 load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 0.5\n"), {});
               }),
@@ -99,10 +140,11 @@ TEST(TrajectoryScenario, TheLimitsKeysAreRequiredAndChecked) {
                 load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n    snap: 1\n"), {});
               }),
               HasSubstr("snap"));
-  EXPECT_THAT(test::error_of([&] {
-                load_scenario(cell.scenario("  amplitude_deg: 3\n  limits:\n    acceleration: 5\n    jerk: 50\n"), {});
-              }),
-              HasSubstr("amplitude_deg"));
+  // a key of another reference type: said, not refused
+  const Scenario other =
+      load_scenario(cell.scenario("  amplitude_deg: 3\n  limits:\n    acceleration: 5\n    jerk: 50\n"), {});
+  ASSERT_EQ(other.warnings.size(), 1u);
+  EXPECT_THAT(other.warnings[0], HasSubstr("reference.amplitude_deg: not used by a trajectory reference"));
   EXPECT_THAT(test::error_of([&] {
                 load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n", "nowhere.csv"), {});
               }),

@@ -113,10 +113,39 @@ TEST(Uncertainty, EveryInertialParameterDrawnWithinItsBoundAndPhysical) {
   EXPECT_EQ(changed, nonzero);
 }
 
+// A slender body (its pseudo-inertia nearly singular) is almost never
+// physical when its ten parameters are drawn independently: each draw is
+// moved toward the model's body until it is, so that every true arm of the
+// box is physical and inside it (rejection found none in 1000 draws).
+TEST(Uncertainty, ASlenderBodyIsDrawnPhysicalInsideTheBox) {
+  dynamics::ModelSpec slender = identified();
+  for (auto& j : slender.joints) {
+    j.inertial.inertia = Mat3::Zero();
+    j.inertial.inertia(0, 0) = j.inertial.inertia(1, 1) = 1e-6 * j.inertial.mass;
+    j.inertial.inertia(2, 2) = 1e-9 * j.inertial.mass;
+  }
+  UncertaintyProfile p;
+  p.random_parameter_pct = 6.0;
+  for (std::uint64_t seed = 1; seed <= 50; ++seed) {
+    p.seed = seed;
+    const dynamics::ModelSpec t = perturb(slender, p);
+    for (std::size_t i = 0; i < t.joints.size(); ++i) {
+      const dynamics::BodyParameters a = dynamics::body_parameters(slender.joints[i].inertial);
+      const dynamics::BodyParameters b = dynamics::body_parameters(t.joints[i].inertial);
+      EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(dynamics::pseudo_inertia(b))
+                    .eigenvalues()[0],
+                0.0)
+          << "seed " << seed << ", joint " << i + 1;
+      for (std::size_t k = 0; k < a.size(); ++k)
+        EXPECT_LE(std::abs(b[k] - a[k]), 0.06 * std::abs(a[k]) + 1e-15) << "parameter " << k;
+    }
+  }
+}
+
 TEST(Uncertainty, StribeckBreakaway) {
   UncertaintyProfile p;
   p.stribeck_ratio = 1.4;
-  p.stribeck_velocity = 0.05;
+  p.stribeck_velocity = {0.05};
   const dynamics::ModelSpec t = perturb(identified(), p);
   EXPECT_DOUBLE_EQ(t.joints[1].friction.stribeck_static, 1.4 * 14.705);
   EXPECT_DOUBLE_EQ(t.joints[1].friction.stribeck_velocity, 0.05);

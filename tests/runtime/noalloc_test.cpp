@@ -105,7 +105,7 @@ TEST_P(NoAlloc, EveryLawAndBlockUpdate) {
     cfg.law.smc.k = Vec::Constant(n, 10.0);
     cfg.law.super_twisting.k1 = Vec::Constant(n, 5.0);
     cfg.law.super_twisting.k2 = Vec::Constant(n, 50.0);
-    cfg.sign_smoothing = 0.01;
+    cfg.sign_smoothing = Vec::Constant(n, 0.01);
     control::InverseDynamicsController full;
     control::HBlock h;
     control::LwBlock lw;

@@ -4,9 +4,11 @@
 // joint states, relative errors.
 
 #include <gmock/gmock.h>
+#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 #include "splitloop/core/error.hpp"
@@ -30,6 +32,16 @@ std::string error_of(Call&& call) {
 
 inline std::string source_path(const std::string& relative) {
   return std::string(SPLITLOOP_SOURCE_DIR) + "/" + relative;
+}
+
+/// A fresh folder under the temporary directory, named after `name` and
+/// this process (removed and made again).
+inline std::string temp_dir(const std::string& name) {
+  const auto p = std::filesystem::temp_directory_path() /
+                 ("splitloop_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
 }
 
 inline std::string robot_path(const std::string& name) {

@@ -113,7 +113,7 @@ TEST(Tune, ACoulombReversalIsAJumpNotPartOfF) {
   EXPECT_GT(r.excluded_points, 0);
   // the Stribeck peak is smooth: it is in F, and F grows with it
   pr.uncertainty.stribeck_ratio = 1.5;
-  pr.uncertainty.stribeck_velocity = 0.05;
+  pr.uncertainty.stribeck_velocity = {0.05};
   EXPECT_GT(tune(pr, {.samples = 16}).f[0], r.f[0] * 1.5);
 }
 

@@ -45,7 +45,11 @@ struct ControllerConfig {
   ReferenceSpec reference;
   LawSpec law;
   double dt = 1e-3;             // control period [s]
-  double sign_smoothing = 0.0;  // v_eps of the identified Coulomb sign; 0 = exact sign (paper)
+  /// v_eps of the compensated Coulomb sign tanh(v / v_eps), per joint
+  /// [rad/s or m/s]; empty or 0: the exact sign (the paper). Below v_eps the
+  /// compensation fades to zero, so that at rest, where the estimate's sign
+  /// is noise, it cannot push the arm (docs/controller.md).
+  Vec sign_smoothing;
   bool friction_on_rc = false;  // split: friction terms computed on the RC
   /// kReference needs the reference where the friction is computed: local,
   /// central, or split with friction_on_rc (the MC's H block has no reference).
@@ -79,10 +83,10 @@ struct ControllerOutput {
 };
 
 /// The model as the controller compensates with it: its Coulomb sign
-/// smoothed over `sign_smoothing` [rad/s] (0: exact) and `coulomb_fraction`
-/// of its Coulomb and Stribeck friction. Throws splitloop::Error on values
-/// out of range.
-dynamics::ModelSpec compensated_model(dynamics::ModelSpec spec, double sign_smoothing,
+/// smoothed over `sign_smoothing` per joint [rad/s or m/s] (empty or 0:
+/// exact) and `coulomb_fraction` of its Coulomb and Stribeck friction.
+/// Throws splitloop::Error on values out of range.
+dynamics::ModelSpec compensated_model(dynamics::ModelSpec spec, const Vec& sign_smoothing,
                                       double coulomb_fraction);
 
 /// The identified model's terms, with the controller's Coulomb sign.
@@ -90,7 +94,7 @@ class ModelTerms {
  public:
   ModelTerms() = default;
   /// `coulomb_fraction` of the model's Coulomb (and Stribeck) friction is compensated.
-  void configure(const dynamics::Model& identified, double sign_smoothing,
+  void configure(const dynamics::Model& identified, const Vec& sign_smoothing,
                  double coulomb_fraction = 1.0);
   int nv() const noexcept { return model_ ? model_->nv() : 0; }
   /// n^ = C^ v + g^ (+ Fv^ v + Fd^ sgn v if with_friction).

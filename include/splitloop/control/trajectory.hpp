@@ -7,8 +7,12 @@
 //   with times:    the C2 cubic spline through every waypoint at its time,
 //                  at rest (q' = q'' = 0) at the first and the last: one
 //                  extra free knot in the first and in the last segment gives
-//                  the two extra conditions. Refused, naming the segment,
-//                  when it would need more than the limits.
+//                  the two extra conditions. Two equal waypoints in a row of
+//                  a joint are a hold: the joint rests between them, and its
+//                  spline on either side is at rest there as at the ends (a
+//                  spline through them would overshoot the held position).
+//                  Refused, naming the segment, when it would need more than
+//                  the limits.
 //   without times: the time-optimal motion (splitloop::motion) from each
 //                  waypoint to the next, at rest at each, under the limits.
 //
@@ -53,10 +57,16 @@ class JerkTable {
     std::vector<double> q, v, a;      // the state at each arc's start (and one past the last)
     void append(double duration, double jerk);
   };
-  /// Refuses, naming the segment, a spline joint beyond a limit.
+  /// Refuses, naming the segment, a spline joint beyond a limit; `times`
+  /// are its piece's waypoint times, the first being waypoint `first` + 1.
   static void check_segment_limits(const Joint& jt, int i, const std::vector<double>& times,
                                    const std::vector<double>& knots, const WaypointLimits& lim,
-                                   const std::string& source);
+                                   const std::string& source, int first);
+  /// Joint i's rest-to-rest spline through q at times (waypoints first ..),
+  /// appended to jt.
+  static void append_spline(Joint& jt, int i, const std::vector<double>& q,
+                            const std::vector<double>& times, int first,
+                            const WaypointLimits& lim, const std::string& source);
   int n_ = 0;
   double t0_ = 0.0;
   std::vector<Joint> joints_;

@@ -41,6 +41,9 @@ struct McFile {
   bool busy_poll = false;
   rt::RtSettings realtime;
   std::string mirror;  // "" = none
+  /// The command port for goals at run time (docs/motion.md): its address
+  /// and the commander key file ("": none). Central robots take goals here.
+  std::string command_listen, command_key;
   struct Robot {
     std::uint32_t id = 1;
     int count = 1;
@@ -68,6 +71,8 @@ struct RcFile {
   double handshake_timeout_s = 5;
   bool log = true;
   std::string mirror;
+  /// The command port (split robots take goals here); "": none.
+  std::string command_listen, command_key;
 };
 
 std::string to_yaml(const McFile& file);

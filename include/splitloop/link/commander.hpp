@@ -11,8 +11,10 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "splitloop/net/auth.hpp"
+#include "splitloop/dynamics/model.hpp"
 #include "splitloop/net/udp.hpp"
 
 namespace splitloop::link {
@@ -38,8 +40,13 @@ class Commander {
   net::GoalStatus stop();
   /// Only the state (q, q_ref, moving, safe).
   net::GoalStatus query();
-  /// The last answer's verdict in words (for a refusal: why, and what to do).
-  std::string explain(const net::GoalStatus& s) const;
+  /// Each joint's type, as the node's answer to a query says (asked once).
+  std::vector<dynamics::JointType> joint_types();
+  /// The last answer's verdict in words (for a refusal: why, and what to
+  /// do); with the goal sent, a refusal of a joint names its value in its
+  /// unit, and with the robot's model (optional) its name and limits too.
+  std::string explain(const net::GoalStatus& s, const Vec& goal = Vec(),
+                      const dynamics::Model* model = nullptr) const;
   /// Answers that did not count (not verified, not ours, not the number asked).
   std::uint64_t ignored() const noexcept { return ignored_; }
 
@@ -56,6 +63,7 @@ class Commander {
   net::UdpSocket socket_;
   std::uint64_t id_ = 0, seq_ = 0, ignored_ = 0;
   int joints_ = 0;
+  std::vector<dynamics::JointType> types_;
 };
 
 }  // namespace splitloop::link

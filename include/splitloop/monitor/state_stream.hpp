@@ -7,6 +7,9 @@
 //   {"timestamp": 2.345, "robot_1": {"q": [...], "q_ref": [...],
 //    "error_deg": [...], "u": [...], "command_age_ms": 0.4, "safe": 0}}
 //
+// (an arm with prismatic joints adds "error_mm": each joint's error is in
+// its own key, null in the other's).
+//
 // In PlotJuggler: tick "use field [timestamp] if available" (the RC's
 // experiment clock, seconds). docs/monitoring.md.
 
@@ -32,7 +35,7 @@ class StateStream {
   std::uint64_t sent() const noexcept { return sent_.load(std::memory_order_relaxed); }
 
   /// The datagram for one state (the stream's format; for tests and tools).
-  static std::string json(std::uint32_t robot_id, const runtime::StateSnapshot& s);
+  static std::string json(const runtime::RcRobotLive& robot, const runtime::StateSnapshot& s);
 
  private:
   void run();

@@ -23,7 +23,10 @@ namespace splitloop::mujoco {
 /// (kSemiImplicitEuler) or RK4 (kRk4) integrator. Throws splitloop::Error
 /// with MuJoCo's message when it refuses the model (e.g. an inertia that
 /// violates the triangle inequality) or when its joints do not match the spec's.
+/// `end_stops`: the joints' position limits as MuJoCo's limit constraints
+/// (off: free).
 std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& spec,
-                                                     plant::Integrator integrator);
+                                                     plant::Integrator integrator,
+                                                     bool end_stops = false);
 
 }  // namespace splitloop::mujoco

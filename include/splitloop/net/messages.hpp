@@ -89,7 +89,9 @@ inline constexpr std::uint8_t kGoalStateCommanded = 0x04;  // the reference is a
 struct GoalStatus {
   GoalVerdict verdict = GoalVerdict::kAccepted;
   std::uint8_t state = 0;      // kGoalState* bits
-  std::uint32_t detail = 0;    // see GoalVerdict
+  /// see GoalVerdict; an accepted query: the prismatic joints, bit i for
+  /// joint i + 1 (their values in m, the others' in rad)
+  std::uint32_t detail = 0;
   double duration_s = 0.0;     // accepted kMove / kStop: the planned motion's duration [s]
   double remaining_s = 0.0;    // what is left of the current motion [s]
   Vec q;                       // the robot's measured positions (newest)

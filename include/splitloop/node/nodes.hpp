@@ -76,7 +76,9 @@ struct SafetyConfig {
   double torque_rate = 2000.0;    // brake: |du/dt| bound [N m/s]
   Vec torque_limit;               // |u| clamp [N m]; empty: the model's effort limits
   Vec velocity_limit;             // |q'| trip [rad/s]; empty: the model's velocity limits
-  double position_margin = 0.05;  // trip this far beyond the model's joint limits [rad]
+  /// Trip this far beyond the model's joint limits, per joint [rad or m];
+  /// empty: 0.05 rad for a revolute joint, 5 mm for a prismatic one.
+  Vec position_margin;
   /// Velocity / position limits trip the safe state (true), or are only
   /// counted (false: for experiments that measure a controller past them).
   bool trip_on_limits = true;

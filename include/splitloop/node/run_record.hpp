@@ -25,6 +25,9 @@ struct LinkStats {
 /// Time series at the log period; joint quantities row-major (n per row).
 struct RunLog {
   int n = 0;
+  /// Each joint's type, size n (empty: all revolute): a prismatic joint's
+  /// positions are in m, and its errors are reported in mm, not degrees.
+  std::vector<dynamics::JointType> types;
   std::vector<double> t;      // [s]
   std::vector<double> qd, q;  // reference and true position [rad] (a hardware robot: measured)
   /// The sensors' reading at the row's time [rad] (a simulated robot's
@@ -74,9 +77,10 @@ struct RunRecord {
 class RunRecorder {
  public:
   /// Records into `record` (which must outlive the recorder), with room for
-  /// `rows` log rows of n joints and `periods` RC periods: nothing allocates
-  /// after this (rows beyond the room are dropped, and counted as dropped).
-  RunRecorder(RunRecord& record, int n, std::size_t rows, std::size_t periods);
+  /// `rows` log rows of the model's joints and `periods` RC periods: nothing
+  /// allocates after this (rows beyond the room are dropped, and counted).
+  RunRecorder(RunRecord& record, const dynamics::Model& model, std::size_t rows,
+              std::size_t periods);
   /// After every RC period: the applied command's age, safe-state entries and exits.
   void rc_period(TimeNs t, const RcTick& tick) noexcept;
   /// What one log row holds; the pointers may be null (the value is then

@@ -40,6 +40,10 @@ struct PlantConfig {
   Vec noise_std;               // Gaussian position noise [rad]; 0 = none
   Vec actuator_time_constant;  // first-order torque lag [s]; 0 = instantaneous
   Vec torque_limit;            // |u| limit [N m]; empty = the model's effort limits
+  /// The joints' position limits are hard stops: a joint that reaches one
+  /// stays there, its velocity into it taken away (an inelastic stop), as a
+  /// real arm's end stop does; each arrival counted. Off: it passes freely.
+  bool end_stops = false;
   std::uint64_t seed = 0;      // sensor noise stream
 };
 
@@ -65,6 +69,11 @@ struct PlantCounters {
   std::uint64_t saturated_writes = 0;   // a write clipped by the torque limit
   std::uint64_t rejected_writes = 0;    // NaN/Inf or wrong size: previous command kept
   std::uint64_t dynamics_failures = 0;  // forward dynamics failed: step skipped
+  /// Arrivals at an end stop (PlantConfig::end_stops), all joints, and the
+  /// first one's time [ns] and joint (-1: none).
+  std::uint64_t end_stop_hits = 0;
+  TimeNs first_end_stop_t = -1;
+  int first_end_stop_joint = -1;
 };
 
 class SimulatedRobot final : public robot::Robot {
@@ -122,6 +131,9 @@ class SimulatedRobot final : public robot::Robot {
   void step_implicit(double h) noexcept;
   void step_external(double h) noexcept;
   void lag_step(double h) noexcept;  // the exact first-order actuator response over h
+  /// After a substep: a joint beyond its limit is stopped there (ours; an
+  /// external physics has its own stops) and each arrival counted.
+  void end_stops() noexcept;
   /// Acceleration at (q, v) with actuator torque tau; false if dynamics failed.
   bool accel(const Vec& q, const Vec& v, const Vec& tau, Vec& out) noexcept;
 
@@ -136,6 +148,7 @@ class SimulatedRobot final : public robot::Robot {
   Vec lag_rate_;  // 1/T per joint, 0 where there is no lag
   bool has_lag_ = false;
   PlantCounters counters_;
+  std::uint64_t at_stop_ = 0;  // bit i: joint i at one of its stops
   std::unique_ptr<ExternalPhysics> physics_;
   Integrator integrator_;
   std::string integrator_note_;

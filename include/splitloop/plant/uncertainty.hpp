@@ -31,7 +31,9 @@ struct UncertaintyProfile {
   /// (dynamics/regressor.hpp: XX..ZZ about the joint origin, MX, MY, MZ, M)
   /// and both friction coefficients times its own uniform factor in
   /// [1 - p/100, 1 + p/100], drawn from `seed`; a body whose draw is not
-  /// physical (pseudo-inertia not positive definite) is drawn again.
+  /// physical (pseudo-inertia not positive definite) is moved from the draw
+  /// toward the model's body until it is (inside the box, the physical body
+  /// nearest the draw on that segment).
   double random_parameter_pct = 0.0;
   /// The same bound per joint (its body and its friction), size n, in place
   /// of the one above when given: an identification's per-joint certainty.
@@ -41,16 +43,20 @@ struct UncertaintyProfile {
   // Effects the identified model lacks.
   /// Stribeck breakaway: static friction = ratio x Coulomb (>= 1; 1 = none).
   double stribeck_ratio = 1.0;
-  double stribeck_velocity = 0.0;  // [rad/s]; 0 = no Stribeck peak
-  /// Smoothing of the plant's Coulomb sign, v_eps [rad/s]: the true plant
-  /// needs it > 0 for a non-stiff integration (see docs/plant.md).
-  double sign_smoothing = 0.01;
+  /// Stribeck velocity per joint [rad/s or m/s] (none, one or n values;
+  /// none or 0: no Stribeck peak).
+  std::vector<double> stribeck_velocity;
+  /// Smoothing of the plant's Coulomb sign, v_eps per joint [rad/s or m/s]
+  /// (none, one or n values; none: 0.01 rad/s for a revolute joint, 0.001
+  /// m/s for a prismatic one): the true plant needs it > 0 for a non-stiff
+  /// integration (see docs/plant.md).
+  std::vector<double> sign_smoothing;
 };
 
 /// The true plant's spec: identified spec with the profile applied. Throws
 /// splitloop::Error if a per-joint list has neither 0, 1 nor n entries, if
-/// an error drives a mass, inertia or friction negative, or if 1000 draws
-/// of random_parameter_pct found no physical body.
+/// an error drives a mass, inertia or friction negative, or if the model's
+/// own body is not physical.
 dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified,
                             const UncertaintyProfile& profile);
 

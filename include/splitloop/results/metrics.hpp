@@ -23,16 +23,26 @@ struct Distribution {
 };
 Distribution distribution(std::vector<double> values);
 
+/// The tracking errors are in each joint's display unit: degrees for a
+/// revolute joint, millimetres for a prismatic one (`types`; the _deg names
+/// are the common case's, and summary.json reports each kind under its own
+/// key: results/outputs.hpp).
 struct Metrics {
-  Vec rms_deg;          // eq. 20 over the whole run
-  Vec rms_settled_deg;  // eq. 20 after the settling time
-  Vec max_abs_deg;      // max |e| over the whole run
+  std::vector<dynamics::JointType> types;  // size n (empty: all revolute)
+  Vec rms_deg;          // eq. 20 over the whole run [deg or mm]
+  Vec rms_settled_deg;  // eq. 20 after the settling time [deg or mm]
+  Vec max_abs_deg;      // max |e| over the whole run [deg or mm]
   Vec chattering_nm;    // RMS of the second difference of u
   Vec rms_torque_nm;    // RMS of u
   std::size_t samples = 0;
   Distribution command_age_ms;
   node::LinkStats uplink, downlink;
   std::uint64_t saturated_writes = 0, rejected_writes = 0, controller_faults = 0;
+  /// The simulated arm's arrivals at its end stops, and the first one's
+  /// time [s] and joint (0-based; -1: none).
+  std::uint64_t end_stop_hits = 0;
+  double first_end_stop_s = -1;
+  int first_end_stop_joint = -1;
   std::uint64_t rc_without_command = 0;
   std::uint64_t sensor_faults = 0;   // RC periods whose reading was refused
   std::uint64_t writes_refused = 0;  // torques the robot refused
@@ -43,5 +53,13 @@ struct Metrics {
 };
 
 Metrics compute_metrics(const node::RunRecord& result, double settling_s);
+
+/// Joint i's type in a log (revolute where the log does not say).
+inline dynamics::JointType joint_type(const node::RunLog& log, int i) {
+  return log.types.empty() ? dynamics::JointType::kRevolute
+                           : log.types[static_cast<std::size_t>(i)];
+}
+/// Per joint, the factor from SI to the display unit: 180/pi (deg) or 1000 (mm).
+Vec display_scale(const node::RunLog& log);
 
 }  // namespace splitloop::results

@@ -62,6 +62,21 @@ node::RunLog read_csv(const std::string& path);
 
 nlohmann::json to_json(const Vec& v);
 nlohmann::json to_json(const Metrics& m);
+/// Per-joint values under the key of each joint's kind: all of `v` under
+/// `revolute_key` for an arm of revolute joints only; otherwise each kind's
+/// joints under its own key (`prismatic_key` for the prismatic ones: their
+/// mm, N, ...) and null at the other kind's places, so that every key says
+/// its unit and the indices stay the joints'.
+void put_per_kind(nlohmann::json& j, const std::string& revolute_key,
+                  const std::string& prismatic_key, const Vec& v,
+                  const std::vector<dynamics::JointType>& types);
+/// The values put_per_kind wrote, back in one vector.
+Vec get_per_kind(const nlohmann::json& j, const std::string& revolute_key,
+                 const std::string& prismatic_key, const std::vector<dynamics::JointType>& types);
+/// Tracking errors for people: "[deg] 0.0081 / 0.0139 / 0.0163" for an arm
+/// of one kind, "0.0081 deg / 0.0139 deg / 0.28 mm / 0.018 deg" otherwise.
+std::string errors_text(const Vec& v, const std::vector<dynamics::JointType>& types,
+                        int precision = 4);
 /// The scenario's identity: what a results table needs to tell runs apart.
 nlohmann::json describe(const scenario::Scenario& s);
 /// describe() + metrics + run facts.

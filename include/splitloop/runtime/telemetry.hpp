@@ -124,6 +124,9 @@ struct McLive {
 
 struct RcRobotLive {
   std::uint32_t robot_id = 0;
+  /// Which joints are prismatic (set before the run): their errors are
+  /// shown in mm, the others' in degrees.
+  std::array<bool, kMaxJoints> prismatic{};
   LiveReceive received;
   LiveValue samples_sent, hellos_sent, sessions, handovers;
   LiveValue safe_entries, resumes, safe, sensor_faults;

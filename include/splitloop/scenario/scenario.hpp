@@ -61,7 +61,13 @@ struct Scenario {
 
   control::ReferenceSpec reference;
   control::LawSpec law;
-  double sign_smoothing = 0.0;  // controller's Coulomb sign (0 = exact, as the paper)
+  /// `controller.tuned_for`: what `splitloop tune` wrote beside the W_max it
+  /// chose (tuning_key()); a run of another reference is warned about.
+  std::string tuned_for;
+  /// The controller's Coulomb sign tanh(v / v_eps), v_eps per joint [rad/s
+  /// or m/s]: `controller.sign_smoothing`, by default 1 % of each joint's
+  /// velocity limit (0: the exact sign, as the paper).
+  Vec sign_smoothing;
   bool friction_on_rc = false;
   control::FrictionVelocity friction_velocity = control::FrictionVelocity::kEstimated;
   double coulomb_fraction = 1.0;
@@ -105,6 +111,11 @@ struct Scenario {
   /// Network T_max of the downlink (the one the tables quote) [ms].
   double t_max_ms() const { return downlink.t_max_ms; }
 };
+
+/// What W_max is tuned for, as `controller.tuned_for` records it: the
+/// reference's type and the placement in words, and a digest of every value
+/// of the reference ("sin reference, split placement (digest 3f2a9c1b0e4d7a65)").
+std::string tuning_key(const Scenario& sc);
 
 /// A --set override: dotted key and YAML value text.
 using Override = std::pair<std::string, std::string>;

@@ -19,6 +19,7 @@
 
 #include "splitloop/core/names.hpp"
 #include "splitloop/core/types.hpp"
+#include "splitloop/dynamics/units.hpp"
 
 namespace splitloop::scenario {
 
@@ -72,6 +73,9 @@ class YamlReader {
   void known(std::initializer_list<const char*> keys, const std::vector<std::string>& more);
 
   bool has(const std::string& key) const;
+  /// Whether the key holds exactly this word (e.g. `auto` where a number or
+  /// a list may stand); reads nothing.
+  bool holds(const std::string& key, const std::string& word) const;
   /// Reads a number (int or float). Missing: `fallback`.
   double number(const std::string& key, double fallback, Range range = {});
   std::int64_t integer(const std::string& key, std::int64_t fallback, Range range = {});
@@ -89,6 +93,13 @@ class YamlReader {
   /// (which may be empty, meaning "not given": returns size 0).
   Vec per_joint(const std::string& key, int n, const Vec& fallback, Range range = {},
                 double scale = 1.0);
+  /// A value per joint of `model`, in SI: a list of one per joint, or one
+  /// value for every joint when they are all of one kind (or it is 0); each
+  /// a bare number read by `plain` or a value with its unit ("-80 mm",
+  /// "30 deg": dynamics/units.hpp). `range` applies to the SI values; a
+  /// message names the joint. Missing: `fallback` (empty: "not given").
+  Vec joint_values(const std::string& key, const dynamics::Model& model, dynamics::Dim dim,
+                   dynamics::Plain plain, const Vec& fallback, Range range = {});
   /// n lists of numbers of one common length in [1, max_length] (e.g. a
   /// Fourier series' coefficients per joint). Missing: empty.
   std::vector<std::vector<double>> per_joint_lists(const std::string& key, int n, int max_length);
@@ -99,6 +110,10 @@ class YamlReader {
 
   /// The error text for this reader's key: "<file>:<line>: <path.key>: ...".
   std::string where(const std::string& key) const;
+  /// The keys of the map that known() lists but nothing read (a key of
+  /// another variant: a sine's frequency in a step reference), each as
+  /// "<where>", marked read: the caller warns of them rather than refuse.
+  std::vector<std::string> take_unused_known();
   /// Throws if any key of the map was never read.
   void finish() const;
 
@@ -138,6 +153,10 @@ void set_path(YAML::Node& root, const std::string& dotted_key, const std::string
 
 /// A number as YAML text that reads back exactly (shortest round trip).
 std::string yaml_number(double x);
+/// Positions `si` [rad or m] as a _deg key's list: degrees for a revolute
+/// joint, a length with its unit for a prismatic one ("-100 mm"); exactly,
+/// or to `digits` significant digits.
+std::string yaml_deg_list(const dynamics::Model& model, const Vec& si, int digits = 0);
 /// A string as a double-quoted YAML scalar (reads back as exactly `s`).
 std::string yaml_quoted(const std::string& s);
 

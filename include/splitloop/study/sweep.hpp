@@ -34,6 +34,7 @@ struct SweepPoint {
 };
 
 struct SweepResult {
+  std::vector<dynamics::JointType> types;  // the arm's joints (their errors' units)
   std::vector<SweepAxis> axes;
   std::vector<SweepPoint> points;
   double wall_s = 0.0;

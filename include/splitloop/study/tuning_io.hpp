@@ -64,9 +64,13 @@ struct TuneOutcome {
 /// Throws as tuning::tune (tuning::CouplingError: the box is too large).
 TuneOutcome tune_scenario(const TuningInput& in, const std::vector<double>& error_box,
                           const tuning::TuningOptions& options);
+/// Whether `scale` x error_box passes tune with `options` (no CouplingError).
+bool box_passes(const TuningInput& in, const std::vector<double>& error_box, double scale,
+                const tuning::TuningOptions& options);
 /// When `error_box` is too large for the arm (CouplingError): the largest
-/// factor s < 1 (to 2 %) such that s x error_box passes with `options`' margin,
-/// found by bisection with 16 sampled robots; 0 if not even 1 % of it does.
+/// factor s < 1 (to 2 %) such that s x error_box passes with `options` (the
+/// same samples and seed as the verdict, so that the advice holds when
+/// followed), found by bisection; 0 if not even 1 % of it does.
 double largest_passing_scale(const TuningInput& in, const std::vector<double>& error_box,
                              const tuning::TuningOptions& options);
 

@@ -18,7 +18,10 @@
 // What is not smooth is not in F: a Coulomb sign reversal and a corner of
 // the reference are jumps of eta (a new reaching phase of the SOSM, no
 // bound on s''), and so is a change of the model term's age from packet to
-// packet. tune() reports their size separately.
+// packet. tune() reports their size separately. Where the reference rests
+// or reverses, though, the arm may stick, and W_max must be able to pull
+// each joint free of its whole breakaway friction there (w_hold, a floor):
+// an arm that cannot hold still is not certified.
 
 #include <cstdint>
 #include <string>
@@ -46,6 +49,7 @@ struct TuningProblem {
   /// local placement, the round trip's bound for split.
   double model_term_age_s = 0.0;
   bool friction_on_rc = false;  // split: the RC adds the friction from its own sample
+  double period_s = 1e-3;       // the law's period delta [s] (its limit cycle: W delta^2)
 };
 
 struct TuningOptions {
@@ -61,6 +65,18 @@ struct TuningOptions {
 struct TuningResult {
   Vec f;             // F: bound of |(G w_eq)_i| along the reference [rad/s^3]
   Vec f_model;       // the part of F with a fresh model term (age 0)
+  /// The W_max that holds each joint against its own breakaway friction
+  /// where the reference rests or reverses (the joint may stick there while
+  /// the compensation fades: controller.sign_smoothing): beta a / alpha*, a
+  /// the acceleration that friction is worth (compensated form; 0 for the
+  /// paper's) [rad/s^3 or m/s^3]. A floor of w_required and w_max where
+  /// `held` says so.
+  Vec w_hold;
+  /// Per joint: whether w_hold is a floor. Not for a joint so light that
+  /// the SOSM's own limit cycle at that gain (about 2 W delta^2 / beta in
+  /// position) would pass the tolerance of a rest (0.1 deg, 1 mm): such a
+  /// joint sticks where its motion left it, which its tracking bounds.
+  std::vector<bool> held;
   Vec g_min, g_max;  // G1, G2: range of G_ii
   Mat coupling;      // max |G_ij|, i != j (zero diagonal)
   Vec w_required;    // the sufficient W_max (margin 1) with the coupling solved
@@ -76,23 +92,40 @@ struct TuningResult {
   Vec margin_of(const Vec& w) const;
 };
 
+/// The uncertainty box is too large for the arm: no W_max can be certified
+/// for it (a smaller box may pass). Its two kinds below; joint: 0-based, the
+/// one that fails.
+class BoxTooLarge : public splitloop::Error {
+ public:
+  BoxTooLarge(const std::string& what, int joint_) : splitloop::Error(what), joint(joint_) {}
+  int joint;
+};
+
+/// G_ii's range over the box is too wide for the SOSM's condition on joint
+/// `joint` (alpha* < 3 G1 / G2 fails): the spread grows with the box.
+class GainRangeError : public BoxTooLarge {
+ public:
+  using BoxTooLarge::BoxTooLarge;
+};
+
 /// The joints' coupling through G = B^-1 B^ is too strong for any W_max to
 /// dominate with the margin asked for: the uncertainty box is too large for
 /// the arm (a light link, whose column of B^-1 is large, feels every other
 /// link's error). Which pair couples most, for the message a user needs.
-class CouplingError : public splitloop::Error {
+class CouplingError : public BoxTooLarge {
  public:
   CouplingError(const std::string& what, double radius_, int joint_, int by_, double coupling_)
-      : splitloop::Error(what), radius(radius_), joint(joint_), by(by_), coupling(coupling_) {}
+      : BoxTooLarge(what, joint_), radius(radius_), by(by_), coupling(coupling_) {}
   double radius;    // spectral radius of margin k C (>= 1)
-  int joint, by;    // 0-based: joint `joint` is coupled most by joint `by`
+  int by;           // 0-based: joint `joint` is coupled most by joint `by`
   double coupling;  // max |G_joint,by| over the box
 };
 
 /// Samples the uncertainty box and the reference, and chooses W_max. Throws
-/// splitloop::Error when the problem is malformed (sizes, non-finite values)
-/// or the condition cannot be met (alpha* >= 3 G1 / G2 on a joint), and
-/// CouplingError when the coupling is too strong for any W_max.
+/// splitloop::Error when the problem is malformed (sizes, non-finite
+/// values), GainRangeError when the condition cannot be met (alpha* >= 3 G1
+/// / G2 on a joint), and CouplingError when the coupling is too strong for
+/// any W_max (both BoxTooLarge).
 TuningResult tune(const TuningProblem& problem, const TuningOptions& options = {});
 
 /// The sufficient W_max for F, G1, G2 and alpha* on one joint, without coupling.
