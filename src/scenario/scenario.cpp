@@ -17,7 +17,6 @@
 namespace splitloop::scenario {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
 
 TimeNs ms(double x) { return from_ms(x); }
 
