@@ -103,14 +103,18 @@ template <typename Limiter>
 std::vector<double> cost_ns(int batches) {
   Limiter l(20.0, 20.0);
   std::vector<sl::net::Endpoint> sources;
-  for (int k = 0; k < 50000; ++k) sources.push_back(v4(0x0b000000u + static_cast<std::uint32_t>(k), 1));
+  for (int k = 0; k < 50000; ++k)
+    sources.push_back(v4(0x0b000000u + static_cast<std::uint32_t>(k), 1));
   std::vector<double> per_call;
   TimeNs now = sl::kNsPerS;
   int sink = 0;
   for (int b = 0; b < batches; ++b) {
     const auto t0 = std::chrono::steady_clock::now();
-    for (int k = 0; k < 1000; ++k) sink += l.allow(sources[static_cast<std::size_t>((b * 1000 + k) % 50000)], 1, now += 1000);
-    per_call.push_back(std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / 1000);
+    for (int k = 0; k < 1000; ++k)
+      sink += l.allow(sources[static_cast<std::size_t>((b * 1000 + k) % 50000)], 1, now += 1000);
+    per_call.push_back(
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() /
+        1000);
   }
   asm volatile("" : : "r"(sink));
   std::sort(per_call.begin(), per_call.end());
@@ -130,26 +134,34 @@ int main(int argc, char** argv) {
   const Attack attacks[] = {{"120 ports x 100/s", 120, 100.0, true},
                             {"10^4 addresses x 20/s", 10000, 20.0, false},
                             {"10^5 spoofed x 2/s", 100000, 2.0, false}};
-  std::printf("admission_bench: 300 legitimate RCs reconnecting (a HELLO every 100 ms, 1 s at most)\n");
-  std::printf("  %-24s %-28s %-10s %-26s\n", "flood", "budget", "answered", "time to answer med/p99/max");
+  std::printf(
+      "admission_bench: 300 legitimate RCs reconnecting (a HELLO every 100 ms, 1 s at most)\n");
+  std::printf("  %-24s %-28s %-10s %-26s\n", "flood", "budget", "answered",
+              "time to answer med/p99/max");
   int unanswered = 0;  // legitimate RCs the design in use left unanswered: a failure
   for (const Attack& a : attacks) {
     if (quick && a.sources > 10000) continue;
     const Outcome before = attack<sl::bench::HashedBucketLimiter>(a.sources, a.hz, a.ports);
     const Outcome after = attack<sl::net::SourceLimiter>(a.sources, a.hz, a.ports);
-    std::printf("  %-24s %-28s %3d / %-4d %s\n", a.name, "before: 4096 hashed buckets", before.answered,
-                before.clients, summary(before.ms_to_answer).c_str());
+    std::printf("  %-24s %-28s %3d / %-4d %s\n", a.name, "before: 4096 hashed buckets",
+                before.answered, before.clients, summary(before.ms_to_answer).c_str());
     std::printf("  %-24s %-28s %3d / %-4d %s\n", "", "now: exact keys, 8-way LRU", after.answered,
                 after.clients, summary(after.ms_to_answer).c_str());
     unanswered += after.clients - after.answered;
   }
   const int batches = quick ? 200 : 5000;
-  const auto b = cost_ns<sl::bench::HashedBucketLimiter>(batches), n = cost_ns<sl::net::SourceLimiter>(batches);
-  auto at = [](const std::vector<double>& x, double q) { return x[static_cast<std::size_t>(q * static_cast<double>(x.size() - 1))]; };
+  const auto b = cost_ns<sl::bench::HashedBucketLimiter>(batches),
+             n = cost_ns<sl::net::SourceLimiter>(batches);
+  auto at = [](const std::vector<double>& x, double q) {
+    return x[static_cast<std::size_t>(q * static_cast<double>(x.size() - 1))];
+  };
   std::printf("  allow() [ns per call, 50000 sources]  median      p99      max\n");
-  std::printf("  %-36s %7.1f  %7.1f  %7.1f\n", "before: 4096 hashed buckets", at(b, 0.5), at(b, 0.99), b.back());
-  std::printf("  %-36s %7.1f  %7.1f  %7.1f\n", "now: exact keys, 8-way LRU", at(n, 0.5), at(n, 0.99), n.back());
-  std::printf("  ratio (before / now)                 %6.2fx  %6.2fx\n", at(b, 0.5) / at(n, 0.5), at(b, 0.99) / at(n, 0.99));
+  std::printf("  %-36s %7.1f  %7.1f  %7.1f\n", "before: 4096 hashed buckets", at(b, 0.5),
+              at(b, 0.99), b.back());
+  std::printf("  %-36s %7.1f  %7.1f  %7.1f\n", "now: exact keys, 8-way LRU", at(n, 0.5),
+              at(n, 0.99), n.back());
+  std::printf("  ratio (before / now)                 %6.2fx  %6.2fx\n", at(b, 0.5) / at(n, 0.5),
+              at(b, 0.99) / at(n, 0.99));
   if (unanswered > 0) std::printf("FAILED: %d legitimate RCs left unanswered\n", unanswered);
   return unanswered > 0 ? 1 : 0;
 }

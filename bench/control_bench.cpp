@@ -14,9 +14,9 @@
 
 #include <mujoco/mujoco.h>
 
-#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "support/bench_main.hpp"
 

@@ -14,9 +14,9 @@
 
 #include <mujoco/mujoco.h>
 
-#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "support/bench_main.hpp"
 

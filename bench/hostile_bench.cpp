@@ -17,11 +17,11 @@
 #include <iostream>
 #include <random>
 
+#include "splitloop/link/mc_link.hpp"
+#include "splitloop/net/auth.hpp"
+#include "splitloop/runtime/mc_runtime.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/scenario/system.hpp"
-#include "splitloop/net/auth.hpp"
-#include "splitloop/link/mc_link.hpp"
-#include "splitloop/runtime/mc_runtime.hpp"
 #include "support/load.hpp"
 
 namespace sl = splitloop;
@@ -231,11 +231,10 @@ int main(int argc, char** argv) {
             << " replayed datagrams in " << sl::to_seconds(flood_time) << " s (" << flood_rate
             << "/s) from another address, while " << kRobots << " robots ran at 1 kHz\n"
             << "  the MC accepted " << accepted << " samples; the robots sent " << samples_sent
-            << " (accepted beyond them: "
-            << (accepted > samples_sent ? accepted - samples_sent : 0)
+            << " (accepted beyond them: " << (accepted > samples_sent ? accepted - samples_sent : 0)
             << "; theirs not accepted, lost at a full socket or late: "
-            << (samples_sent > accepted ? samples_sent - accepted : 0) << ")\n  refused: " << unauth << " unauthenticated, " << replays
-            << " replayed or too old, " << other << " other\n"
+            << (samples_sent > accepted ? samples_sent - accepted : 0) << ")\n  refused: " << unauth
+            << " unauthenticated, " << replays << " replayed or too old, " << other << " other\n"
             << "  the load generator sent " << samples_sent << " samples in " << measured_s
             << " s measured, " << 100.0 * static_cast<double>(samples_sent) / aimed << " % of the "
             << aimed << " that " << kRobots << " robots at 1 kHz would (the handshakes and the "

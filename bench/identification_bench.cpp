@@ -12,12 +12,12 @@
 #include <vector>
 
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/study/identification_io.hpp"
-#include "splitloop/results/outputs.hpp"
-#include "splitloop/study/runner.hpp"
-#include "splitloop/study/tuning_io.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/identify.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/study/tuning_io.hpp"
 #include "support/bench_main.hpp"
 
 namespace splitloop::bench {

@@ -47,7 +47,9 @@ struct Case {
 };
 
 Case random_case(std::mt19937_64& rng, int n, bool moving_target, bool near) {
-  auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto u = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
   Case c;
   for (auto* v : {&c.from.q, &c.from.v, &c.from.a, &c.to.q, &c.to.v, &c.limits.velocity,
                   &c.limits.acceleration, &c.limits.jerk})
@@ -78,14 +80,18 @@ struct Distribution {
 
 Distribution distribution(std::vector<double> x) {
   std::sort(x.begin(), x.end());
-  auto at = [&](double q) { return x[static_cast<std::size_t>(q * static_cast<double>(x.size() - 1))]; };
+  auto at = [&](double q) {
+    return x[static_cast<std::size_t>(q * static_cast<double>(x.size() - 1))];
+  };
   return {at(0.5), at(0.99), x.back()};
 }
 
 /// The largest excess over a limit anywhere on the trajectory, relative to the limit.
 double worst_excess(const mo::Trajectory& t, const Case& c) {
   double worst = 0.0;
-  auto note = [&](double value, double limit) { worst = std::max(worst, std::abs(value) / limit - 1.0); };
+  auto note = [&](double value, double limit) {
+    worst = std::max(worst, std::abs(value) / limit - 1.0);
+  };
   for (int i = 0; i < t.size(); ++i) {
     const mo::JointProfile& p = t.joint(i);
     const double V = c.limits.velocity[i], A = c.limits.acceleration[i], J = c.limits.jerk[i];
@@ -124,8 +130,10 @@ double end_error(const mo::Trajectory& t, const Case& c) {
 #ifdef SPLITLOOP_HAVE_RUCKIG
 /// Ruckig's duration and compute time for the same case (dynamic DOFs).
 struct RuckigPeer {
-  explicit RuckigPeer(int n) : otg(static_cast<std::size_t>(n)), input(static_cast<std::size_t>(n)),
-                               trajectory(static_cast<std::size_t>(n)) {}
+  explicit RuckigPeer(int n)
+      : otg(static_cast<std::size_t>(n)),
+        input(static_cast<std::size_t>(n)),
+        trajectory(static_cast<std::size_t>(n)) {}
   ruckig::Ruckig<ruckig::DynamicDOFs> otg;
   ruckig::InputParameter<ruckig::DynamicDOFs> input;
   ruckig::Trajectory<ruckig::DynamicDOFs> trajectory;
@@ -153,7 +161,9 @@ struct RuckigPeer {
 #endif
 
 int usage(const char* why) {
-  std::fprintf(stderr, "motion_bench: %s\nusage: motion_bench [--cases N] [--joints N] [--seed S] [--near] [--quick] [--dump K]\n",
+  std::fprintf(stderr,
+               "motion_bench: %s\nusage: motion_bench [--cases N] [--joints N] [--seed S] [--near] "
+               "[--quick] [--dump K]\n",
                why);
   return 2;
 }
@@ -174,13 +184,24 @@ int main(int argc, char** argv) {
       return *end == '\0' && out >= lo && out <= hi;
     };
     long v = 0;
-    if (flag == "--quick") cases = 300;
-    else if (flag == "--near") near = true;
-    else if (flag == "--dump") { if (!value(1, 10000000, v)) return usage("--dump expects a case number"); dump = v; }
-    else if (flag == "--cases") { if (!value(1, 10000000, v)) return usage("--cases expects 1..10^7"); cases = static_cast<int>(v); }
-    else if (flag == "--joints") { if (!value(1, sl::kMaxJoints, v)) return usage("--joints expects 1..12"); joints = static_cast<int>(v); }
-    else if (flag == "--seed") { if (!value(0, 1L << 40, v)) return usage("--seed expects a number >= 0"); seed = static_cast<unsigned long>(v); }
-    else return usage(("unknown flag " + flag).c_str());
+    if (flag == "--quick")
+      cases = 300;
+    else if (flag == "--near")
+      near = true;
+    else if (flag == "--dump") {
+      if (!value(1, 10000000, v)) return usage("--dump expects a case number");
+      dump = v;
+    } else if (flag == "--cases") {
+      if (!value(1, 10000000, v)) return usage("--cases expects 1..10^7");
+      cases = static_cast<int>(v);
+    } else if (flag == "--joints") {
+      if (!value(1, sl::kMaxJoints, v)) return usage("--joints expects 1..12");
+      joints = static_cast<int>(v);
+    } else if (flag == "--seed") {
+      if (!value(0, 1L << 40, v)) return usage("--seed expects a number >= 0");
+      seed = static_cast<unsigned long>(v);
+    } else
+      return usage(("unknown flag " + flag).c_str());
   }
   std::mt19937_64 rng(seed);
   std::vector<double> ours_us, intercept_us;
@@ -200,21 +221,24 @@ int main(int argc, char** argv) {
     const Case c = random_case(rng, joints, k % 2 == 1, near);
     if (k + 1 == dump) {
       for (int i = 1; i <= joints; ++i)
-        std::printf("%sq0_%d,v0_%d,a0_%d,q1_%d,v1_%d,vmax_%d,amax_%d,jmax_%d", i > 1 ? "," : "", i, i, i, i, i, i, i, i);
+        std::printf("%sq0_%d,v0_%d,a0_%d,q1_%d,v1_%d,vmax_%d,amax_%d,jmax_%d", i > 1 ? "," : "", i,
+                    i, i, i, i, i, i, i);
       std::printf("\n");
       for (int i = 0; i < joints; ++i)
-        std::printf("%s%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", i ? "," : "", c.from.q[i], c.from.v[i],
-                    c.from.a[i], c.to.q[i], c.to.v[i], c.limits.velocity[i], c.limits.acceleration[i],
-                    c.limits.jerk[i]);
+        std::printf("%s%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", i ? "," : "", c.from.q[i],
+                    c.from.v[i], c.from.a[i], c.to.q[i], c.to.v[i], c.limits.velocity[i],
+                    c.limits.acceleration[i], c.limits.jerk[i]);
       std::printf("\n");
       return 0;
     }
     const auto t0 = std::chrono::steady_clock::now();
     const mo::Status status = mo::plan(c.from, c.to, c.limits, trajectory);
-    ours_us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    ours_us.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
     if (status != mo::Status::kOk) {
       ++failed;
-      std::printf("case %d: %s\n", k + 1, std::string(sl::name_of(mo::kStatusNames, status)).c_str());
+      std::printf("case %d: %s\n", k + 1,
+                  std::string(sl::name_of(mo::kStatusNames, status)).c_str());
       continue;
     }
     // what a stream's setpoint costs: every joint on its own to meet the
@@ -226,8 +250,10 @@ int main(int argc, char** argv) {
       const mo::Status si = mo::plan_intercept(m.from, m.to, m.limits, intercepted);
       intercept_us.push_back(
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - i0).count());
-      if (si != mo::Status::kOk) ++intercept_failed;
-      else if (worst_excess(intercepted, m) > 1e-9) ++intercept_violations;
+      if (si != mo::Status::kOk)
+        ++intercept_failed;
+      else if (worst_excess(intercepted, m) > 1e-9)
+        ++intercept_violations;
     }
     const double excess = worst_excess(trajectory, c), end = end_error(trajectory, c);
     worst_limit = std::max(worst_limit, excess);
@@ -246,18 +272,22 @@ int main(int argc, char** argv) {
     worst_rel = std::max(worst_rel, std::abs(rel));
     if (rel > 1e-3) {
       ++slower;
-      if (slower <= 5) std::printf("case %d: %.9g s, Ruckig %.9g s\n", k + 1, trajectory.duration(), duration);
+      if (slower <= 5)
+        std::printf("case %d: %.9g s, Ruckig %.9g s\n", k + 1, trajectory.duration(), duration);
     }
     if (rel < -1e-3) ++faster;
 #endif
   }
-  std::printf("motion_bench: %d random %d-joint cases (seed %lu%s), half with a moving target\n", cases,
-              joints, seed, near ? ", near targets" : "");
-  std::printf("  solved: %d of %d; end state off by > 1e-8: %d (worst %.2g); limits exceeded: %d (worst %.2g relative)\n",
-              cases - failed, cases, end_violations, worst_end, limit_violations, worst_limit);
+  std::printf("motion_bench: %d random %d-joint cases (seed %lu%s), half with a moving target\n",
+              cases, joints, seed, near ? ", near targets" : "");
+  std::printf(
+      "  solved: %d of %d; end state off by > 1e-8: %d (worst %.2g); limits exceeded: %d (worst "
+      "%.2g relative)\n",
+      cases - failed, cases, end_violations, worst_end, limit_violations, worst_limit);
   const Distribution ours = distribution(ours_us);
   std::printf("  %-24s %10s %10s %10s\n", "compute per case [us]", "median", "p99", "max");
-  std::printf("  %-24s %10.2f %10.2f %10.2f\n", "splitloop::motion::plan", ours.median, ours.p99, ours.max);
+  std::printf("  %-24s %10.2f %10.2f %10.2f\n", "splitloop::motion::plan", ours.median, ours.p99,
+              ours.max);
   const Distribution inter = distribution(intercept_us);
   std::printf("  %-24s %10.2f %10.2f %10.2f   (streaming: %d failed, %d beyond a limit)\n",
               "motion::plan_intercept", inter.median, inter.p99, inter.max, intercept_failed,
@@ -265,16 +295,19 @@ int main(int argc, char** argv) {
 #ifdef SPLITLOOP_HAVE_RUCKIG
   if (!peer_us.empty()) {
     const Distribution theirs = distribution(peer_us);
-    std::printf("  %-24s %10.2f %10.2f %10.2f\n", "ruckig calculate", theirs.median, theirs.p99, theirs.max);
+    std::printf("  %-24s %10.2f %10.2f %10.2f\n", "ruckig calculate", theirs.median, theirs.p99,
+                theirs.max);
     // as every benchmark here: peer / splitloop, > 1 when splitloop is faster
-    std::printf("  %-24s %9.2fx %9.2fx %9.2fx\n", "ratio (Ruckig / ours)", theirs.median / ours.median,
-                theirs.p99 / ours.p99, theirs.max / ours.max);
+    std::printf("  %-24s %9.2fx %9.2fx %9.2fx\n", "ratio (Ruckig / ours)",
+                theirs.median / ours.median, theirs.p99 / ours.p99, theirs.max / ours.max);
     std::vector<double> abs_rel(rel_diff.size());
-    std::transform(rel_diff.begin(), rel_diff.end(), abs_rel.begin(), [](double x) { return std::abs(x); });
+    std::transform(rel_diff.begin(), rel_diff.end(), abs_rel.begin(),
+                   [](double x) { return std::abs(x); });
     const Distribution d = distribution(abs_rel);
-    std::printf("  duration vs Ruckig's: |relative difference| median %.2g, p99 %.2g, max %.2g; "
-                "longer by > 0.1 %%: %d; shorter by > 0.1 %%: %d; Ruckig failed: %d\n",
-                d.median, d.p99, worst_rel, slower, faster, peer_failed);
+    std::printf(
+        "  duration vs Ruckig's: |relative difference| median %.2g, p99 %.2g, max %.2g; "
+        "longer by > 0.1 %%: %d; shorter by > 0.1 %%: %d; Ruckig failed: %d\n",
+        d.median, d.p99, worst_rel, slower, faster, peer_failed);
   }
 #else
   std::printf("  (Ruckig not found at build time: no peer; bench/README.md says how to add it)\n");

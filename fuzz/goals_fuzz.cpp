@@ -24,8 +24,8 @@ using namespace splitloop;
 constexpr TimeNs kStart = 1'766'000'000 * kNsPerS;
 
 struct World {
-  dynamics::Model model{dynamics::load_urdf_spec(SPLITLOOP_SOURCE_DIR
-                                                 "/config/robots/smart3s2_planar.urdf")};
+  dynamics::Model model{
+      dynamics::load_urdf_spec(SPLITLOOP_SOURCE_DIR "/config/robots/smart3s2_planar.urdf")};
   net::MacKey key = [] {
     net::crypto_init();
     net::MacKey k;
@@ -64,7 +64,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     at += 2 + len;
     now += ((how >> 2) & 7) * 100 * kNsPerMs;
     if ((how & 2) && d.size() >= net::kHeaderSize) {
-      for (int i = 0; i < 8; ++i) d[28 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(now >> (8 * i));
+      for (int i = 0; i < 8; ++i)
+        d[28 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(now >> (8 * i));
     }
     if ((how & 1) && d.size() >= net::kHeaderSize + net::kTagSize) {
       std::array<std::uint8_t, net::kTagSize> tag;
@@ -76,8 +77,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const TimeNs t = now - kStart;
     if (verdict == link::GoalServer::Verdict::kGoal) {
       if (!goal.q.allFinite() || !std::isfinite(goal.min_duration_s)) std::abort();
-      if (h.robot_id == 1) node::apply_goal(&tracker, w.model, (how & 32) != 0, t, goal, status);
-      else status.verdict = net::GoalVerdict::kUnknownRobot;
+      if (h.robot_id == 1)
+        node::apply_goal(&tracker, w.model, (how & 32) != 0, t, goal, status);
+      else
+        status.verdict = net::GoalVerdict::kUnknownRobot;
     }
     if (verdict != link::GoalServer::Verdict::kDrop) (void)server.answer(h, status, now, out);
     // the law follows: the reference must stay sane whatever was accepted

@@ -5,8 +5,8 @@
 #include <fstream>
 
 #include "fuzz_support.hpp"
-#include "splitloop/study/identification_io.hpp"
 #include "splitloop/results/outputs.hpp"
+#include "splitloop/study/identification_io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace splitloop;

@@ -6,6 +6,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace splitloop;
   static const std::string path = fuzz::scratch() + "/mc.yaml";
-  fuzz::refusals_only([&] { (void)deploy::mc_config_from_text(fuzz::text(data, size), path, false); });
+  fuzz::refusals_only(
+      [&] { (void)deploy::mc_config_from_text(fuzz::text(data, size), path, false); });
   return 0;
 }

@@ -7,7 +7,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace splitloop;
   fuzz::refusals_only([&] {
     (void)scenario::scenario_from_text(fuzz::text(data, size),
-                                         SPLITLOOP_SOURCE_DIR "/config/experiments/fuzz.yaml");
+                                       SPLITLOOP_SOURCE_DIR "/config/experiments/fuzz.yaml");
   });
   return 0;
 }

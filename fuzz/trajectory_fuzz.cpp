@@ -21,8 +21,8 @@ namespace {
 using namespace splitloop;
 
 struct World {
-  dynamics::Model model{dynamics::load_urdf_spec(SPLITLOOP_SOURCE_DIR
-                                                 "/config/robots/smart3s2_planar.urdf")};
+  dynamics::Model model{
+      dynamics::load_urdf_spec(SPLITLOOP_SOURCE_DIR "/config/robots/smart3s2_planar.urdf")};
   motion::Limits limits{Vec3(1, 1.5, 2), Vec3(5, 6, 7), Vec3(50, 60, 70)};
   dds::RobotJoints robot = [this] {
     dds::RobotJoints j;
@@ -60,7 +60,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const TimeNs step = byte() * 10 * kNsPerMs;
     const std::uint8_t picks = byte(), points = byte() & 15, flags = byte();
     dds::TrajectoryMessage m;
-    for (int k = 0; k < 3 && (picks >> 6) != 0; ++k) m.joint_names.push_back(kPool[(picks >> (2 * k)) & 3]);
+    for (int k = 0; k < 3 && (picks >> 6) != 0; ++k)
+      m.joint_names.push_back(kPool[(picks >> (2 * k)) & 3]);
     if ((picks >> 6) == 0)
       for (const char* n : {"joint3", "joint1", "joint2"}) m.joint_names.push_back(n);
     double time = 0;
@@ -82,9 +83,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     TimeNs start_realtime = 0;
     const std::string why = dds::to_path(m, w.robot, path, start_realtime);
     if (why.empty()) {
-      const net::GoalVerdict verdict = node::apply_path(&tracker, w.model, (flags & 4) != 0, t, path,
-                                                  t - (flags & 8 ? kNsPerS / 2 : 0));
-      if (verdict == net::GoalVerdict::kNoSolution && (flags & 4) == 0) std::abort();  // checked: must plan
+      const net::GoalVerdict verdict = node::apply_path(&tracker, w.model, (flags & 4) != 0, t,
+                                                        path, t - (flags & 8 ? kNsPerS / 2 : 0));
+      if (verdict == net::GoalVerdict::kNoSolution && (flags & 4) == 0)
+        std::abort();  // checked: must plan
     }
     // the law follows, between messages: the reference must stay sane
     for (TimeNs until = t + step; t <= until; t += 5 * kNsPerMs) {

@@ -24,7 +24,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     control::ReferenceSample s;
     for (int k = 0; k <= 16; ++k) {
       t.sample(t.start() + (t.end() - t.start()) * k / 16.0, s);
-      if (!s.q.allFinite() || !s.v.allFinite() || !s.a.allFinite() || !s.j.allFinite()) std::abort();
+      if (!s.q.allFinite() || !s.v.allFinite() || !s.a.allFinite() || !s.j.allFinite())
+        std::abort();
     }
   });
   return 0;

@@ -9,25 +9,25 @@
 
 #include <string>
 
+#include <yaml-cpp/yaml.h>
+#include <map>
+#include <memory>
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/data.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/link/commander.hpp"
-#include "splitloop/rt/periodic.hpp"
 #include "splitloop/motion/otg.hpp"
 #include "splitloop/results/outputs.hpp"
+#include "splitloop/rt/periodic.hpp"
+#include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/scenario/scenario_yaml.hpp"
+#include "splitloop/study/identification_path.hpp"
 #include "splitloop/study/runner.hpp"
 #include "splitloop/study/sweep.hpp"
 #include "splitloop/study/table2.hpp"
-#include "splitloop/study/identification_path.hpp"
 #include "splitloop/study/tuning_io.hpp"
-#include "splitloop/scenario/paths.hpp"
-#include <yaml-cpp/yaml.h>
-#include <map>
-#include <memory>
 
 namespace py = pybind11;
 namespace sl = splitloop;
@@ -41,12 +41,12 @@ sl::Vec vec(const py::handle& obj, int n, const char* what) {
                                   " values, found ", std::string(py::str(py::type::of(obj)))));
   const py::array a = py::reinterpret_borrow<py::array>(obj);
   if (!a.dtype().is(py::dtype::of<double>()))
-    throw py::value_error(sl::cat(what, ": expected dtype float64, found ",
-                                  std::string(py::str(a.dtype()))));
+    throw py::value_error(
+        sl::cat(what, ": expected dtype float64, found ", std::string(py::str(a.dtype()))));
   if (a.ndim() != 1 || a.shape(0) != n)
-    throw py::value_error(sl::cat(what, ": expected shape (", n, ",), found ",
-                                  std::string(py::str(py::cast(std::vector<py::ssize_t>(
-                                      a.shape(), a.shape() + a.ndim()))))));
+    throw py::value_error(sl::cat(
+        what, ": expected shape (", n, ",), found ",
+        std::string(py::str(py::cast(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))));
   sl::Vec out(n);
   const auto r = a.unchecked<double, 1>();
   for (int i = 0; i < n; ++i) out[i] = r(i);
@@ -69,8 +69,8 @@ py::array_t<double> array(const sl::Mat& m) {
 
 void check_data(const sl::dynamics::Model& m, const sl::dynamics::Data& d) {
   if (d.nv != m.nv())
-    throw py::value_error(sl::cat("data: expected a Data of this model (", m.nv(),
-                                  " joints), found one of ", d.nv));
+    throw py::value_error(
+        sl::cat("data: expected a Data of this model (", m.nv(), " joints), found one of ", d.nv));
 }
 
 }  // namespace
@@ -177,7 +177,8 @@ void bind_dynamics(py::module_& mod) {
          const py::handle& u) {
         check_data(m, d);
         const int n = m.nv();
-        const sl::Status s = dyn::forward_dynamics(m, d, vec(q, n, "q"), vec(v, n, "v"), vec(u, n, "u"));
+        const sl::Status s =
+            dyn::forward_dynamics(m, d, vec(q, n, "q"), vec(v, n, "v"), vec(u, n, "u"));
         if (s != sl::Status::kOk)
           throw std::runtime_error(sl::cat("forward_dynamics: ", sl::to_string(s)));
         return array(d.qdd);
@@ -212,11 +213,14 @@ void bind_runs(py::module_& mod) {
           const std::size_t rows = out->result.log.rows();
           for (sl::results::LogColumn& c : sl::results::log_columns(out->result.log)) {
             if (c.computed.empty()) {  // a view into the log: no copy
-              log[py::str(c.name)] = py::array_t<double>({rows}, {c.stride * sizeof(double)}, c.data, holder);
+              log[py::str(c.name)] =
+                  py::array_t<double>({rows}, {c.stride * sizeof(double)}, c.data, holder);
             } else {
               auto* values = new std::vector<double>(std::move(c.computed));
-              const py::capsule owner(values, [](void* p) { delete static_cast<std::vector<double>*>(p); });
-              log[py::str(c.name)] = py::array_t<double>({rows}, {sizeof(double)}, values->data(), owner);
+              const py::capsule owner(values,
+                                      [](void* p) { delete static_cast<std::vector<double>*>(p); });
+              log[py::str(c.name)] =
+                  py::array_t<double>({rows}, {sizeof(double)}, values->data(), owner);
             }
           }
         }
@@ -227,8 +231,8 @@ void bind_runs(py::module_& mod) {
 
   mod.def(
       "_sweep",
-      [](const std::string& path, const std::string& json_text, const std::vector<std::string>& sets,
-         int seeds, std::uint64_t first_seed, int threads) {
+      [](const std::string& path, const std::string& json_text,
+         const std::vector<std::string>& sets, int seeds, std::uint64_t first_seed, int threads) {
         if (seeds < 1) throw py::value_error(sl::cat("seeds: expected >= 1, found ", seeds));
         if (threads < 0) throw py::value_error(sl::cat("threads: expected >= 0, found ", threads));
         sl::study::SweepOptions opt;
@@ -262,7 +266,8 @@ void bind_runs(py::module_& mod) {
         opt.first_seed = first_seed;
         opt.studies = studies;
         opt.batch.threads = threads;
-        for (const std::string& kv : sets) opt.overrides.push_back(sl::scenario::parse_override(kv));
+        for (const std::string& kv : sets)
+          opt.overrides.push_back(sl::scenario::parse_override(kv));
         std::string text;
         {
           py::gil_scoped_release unlocked;
@@ -270,8 +275,8 @@ void bind_runs(py::module_& mod) {
         }
         return text;
       },
-      py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"),
-      py::arg("studies"), py::arg("threads"));
+      py::arg("path"), py::arg("sets"), py::arg("seeds"), py::arg("first_seed"), py::arg("studies"),
+      py::arg("threads"));
 }
 
 /// excite (with identify and tune: the CLI's options as keyword arguments).
@@ -287,17 +292,28 @@ void bind_excite(py::module_& mod) {
         sl::identification::ExcitationOptions& o = r.options;
         for (const auto& [k, v] : kw) {
           const std::string key = py::str(k);
-          if (key == "period_s") o.period_s = v.cast<double>();
-          else if (key == "harmonics") o.harmonics = v.cast<int>();
-          else if (key == "position_margin") o.position_margin = v.cast<double>();
-          else if (key == "velocity_fraction") o.velocity_fraction = v.cast<double>();
-          else if (key == "acceleration_limit") o.acceleration_limit = v.cast<double>();
-          else if (key == "torque_fraction") o.torque_fraction = v.cast<double>();
-          else if (key == "samples") o.samples = v.cast<int>();
-          else if (key == "random_starts") o.random_starts = v.cast<int>();
-          else if (key == "evaluations") o.evaluations = v.cast<int>();
-          else if (key == "offset") o.offset = v.cast<bool>();
-          else if (key == "seed") o.seed = v.cast<std::uint64_t>();
+          if (key == "period_s")
+            o.period_s = v.cast<double>();
+          else if (key == "harmonics")
+            o.harmonics = v.cast<int>();
+          else if (key == "position_margin")
+            o.position_margin = v.cast<double>();
+          else if (key == "velocity_fraction")
+            o.velocity_fraction = v.cast<double>();
+          else if (key == "acceleration_limit")
+            o.acceleration_limit = v.cast<double>();
+          else if (key == "torque_fraction")
+            o.torque_fraction = v.cast<double>();
+          else if (key == "samples")
+            o.samples = v.cast<int>();
+          else if (key == "random_starts")
+            o.random_starts = v.cast<int>();
+          else if (key == "evaluations")
+            o.evaluations = v.cast<int>();
+          else if (key == "offset")
+            o.offset = v.cast<bool>();
+          else if (key == "seed")
+            o.seed = v.cast<std::uint64_t>();
           else
             throw py::type_error(sl::cat("excite: unknown option '", key,
                                          "' (expected period_s, harmonics, position_margin, "
@@ -317,7 +333,6 @@ void bind_excite(py::module_& mod) {
         return py::make_tuple(text, scenario);
       },
       py::arg("urdf"), py::arg("out"), py::arg("base"), py::arg("duration_s"), py::arg("options"));
-
 }
 
 /// identify: its JSON, the URDF, and the samples used as views.
@@ -331,16 +346,26 @@ void bind_identify(py::module_& mod) {
         sl::identification::IdentifyOptions& o = r.options;
         for (const auto& [k, v] : kw) {
           const std::string key = py::str(k);
-          if (key == "positions") r.columns.positions = v.cast<std::string>();
-          else if (key == "torque") r.columns.torque = v.cast<std::string>();
-          else if (key == "cutoff_hz") o.cutoff_hz = v.cast<double>();
-          else if (key == "filter_order") o.filter_order = v.cast<int>();
-          else if (key == "rate_hz") o.rate_hz = v.cast<double>();
-          else if (key == "trim_s") o.trim_s = v.cast<double>();
-          else if (key == "reversal_window_s") o.reversal_window_s = v.cast<double>();
-          else if (key == "min_speed_fraction") o.min_speed_fraction = v.cast<double>();
-          else if (key == "offset") o.offset = v.cast<bool>();
-          else if (key == "seed") o.seed = v.cast<std::uint64_t>();
+          if (key == "positions")
+            r.columns.positions = v.cast<std::string>();
+          else if (key == "torque")
+            r.columns.torque = v.cast<std::string>();
+          else if (key == "cutoff_hz")
+            o.cutoff_hz = v.cast<double>();
+          else if (key == "filter_order")
+            o.filter_order = v.cast<int>();
+          else if (key == "rate_hz")
+            o.rate_hz = v.cast<double>();
+          else if (key == "trim_s")
+            o.trim_s = v.cast<double>();
+          else if (key == "reversal_window_s")
+            o.reversal_window_s = v.cast<double>();
+          else if (key == "min_speed_fraction")
+            o.min_speed_fraction = v.cast<double>();
+          else if (key == "offset")
+            o.offset = v.cast<bool>();
+          else if (key == "seed")
+            o.seed = v.cast<std::uint64_t>();
           else
             throw py::type_error(sl::cat("identify: unknown option '", key,
                                          "' (expected positions, torque, cutoff_hz, filter_order, "
@@ -359,7 +384,8 @@ void bind_identify(py::module_& mod) {
           urdf = sl::study::identified_urdf(r, *o_ptr);
           if (!out.empty()) sl::results::write_file(out, urdf);
           if (!json.empty()) sl::results::write_file(json, j.dump(1) + "\n");
-          if (!residuals.empty()) sl::results::write_file(residuals, sl::study::residuals_csv(*o_ptr));
+          if (!residuals.empty())
+            sl::results::write_file(residuals, sl::study::residuals_csv(*o_ptr));
           j["warnings"] = warnings;
           text = j.dump();
         }
@@ -368,10 +394,9 @@ void bind_identify(py::module_& mod) {
         const auto rows = static_cast<py::ssize_t>(d.rows());
         const auto n = static_cast<py::ssize_t>(d.n);
         constexpr auto kSize = static_cast<py::ssize_t>(sizeof(double));
-        const py::object holder = py::capsule(new std::shared_ptr<sl::study::IdentifyOutcome>(o_ptr),
-                                              [](void* p) {
-                                                delete static_cast<std::shared_ptr<sl::study::IdentifyOutcome>*>(p);
-                                              });
+        const py::object holder = py::capsule(
+            new std::shared_ptr<sl::study::IdentifyOutcome>(o_ptr),
+            [](void* p) { delete static_cast<std::shared_ptr<sl::study::IdentifyOutcome>*>(p); });
         const auto matrix = [&](const std::vector<double>& v) {
           return py::array_t<double>(std::vector<py::ssize_t>{rows, n},
                                      std::vector<py::ssize_t>{n * kSize, kSize}, v.data(), holder);
@@ -391,7 +416,6 @@ void bind_identify(py::module_& mod) {
       },
       py::arg("log"), py::arg("robot"), py::arg("out"), py::arg("json"), py::arg("residuals"),
       py::arg("validate"), py::arg("truth"), py::arg("options"));
-
 }
 
 /// tune.
@@ -420,9 +444,10 @@ void bind_tune(py::module_& mod) {
           j["warnings"] = in.scenario.warnings;
           if (!out.empty()) {
             sl::results::write_file(
-                out, sl::study::tuned_scenario(in.scenario, path, overrides, t.w_max, out,
-                                               {sl::cat("W_max written by splitloop.tune from ", path,
-                                                        " (docs/controller.md, \"Choosing W_max\")")}));
+                out,
+                sl::study::tuned_scenario(in.scenario, path, overrides, t.w_max, out,
+                                          {sl::cat("W_max written by splitloop.tune from ", path,
+                                                   " (docs/controller.md, \"Choosing W_max\")")}));
             (void)sl::scenario::load_scenario(out);  // it must load as written
             j["written"] = out;
           }
@@ -459,7 +484,8 @@ void bind_motion(py::module_& mod) {
           throw py::value_error("q0: expected a numpy float64 array, one value per joint");
         const int n = static_cast<int>(py::reinterpret_borrow<py::array>(q0).size());
         if (n < 1 || n > sl::kMaxJoints)
-          throw py::value_error(sl::cat("q0: expected 1 to ", sl::kMaxJoints, " joints, found ", n));
+          throw py::value_error(
+              sl::cat("q0: expected 1 to ", sl::kMaxJoints, " joints, found ", n));
         const mo::State from{vec(q0, n, "q0"), vec(v0, n, "v0"), vec(a0, n, "a0")};
         const mo::Target to{vec(q1, n, "q1"), vec(v1, n, "v1")};
         const mo::Limits lim{vec(vmax, n, "vmax"), vec(amax, n, "amax"), vec(jmax, n, "jmax")};

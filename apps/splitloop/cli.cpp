@@ -106,17 +106,19 @@ Command add_identify_command(CLI::App& app) {
 
 Command add_init_command(CLI::App& app) {
   auto a = std::make_shared<InitArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("init", "Write a first scenario for an arm, commented, that runs as written");
+  CLI::App* cmd = app.add_subcommand(
+      "init", "Write a first scenario for an arm, commented, that runs as written");
   cmd->add_option("robot", a->urdf, "the arm's URDF (the controller's model)")
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "the scenario to write (e.g. my_cell.yaml)")->required();
-  cmd->add_option("--plant", a->options.plant_urdf,
-                  "the true arm's URDF for the simulation (default: the model, off by the error box)")
+  cmd->add_option(
+         "--plant", a->options.plant_urdf,
+         "the true arm's URDF for the simulation (default: the model, off by the error box)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--model-error-pct", a->options.model_error_pct,
-                  "how far the true arm's parameters are from the model's (the box W_max is tuned for)")
+  cmd->add_option(
+         "--model-error-pct", a->options.model_error_pct,
+         "how far the true arm's parameters are from the model's (the box W_max is tuned for)")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 99.0));
   cmd->add_option("--duration-s", a->options.duration_s, "the run's length")
@@ -180,7 +182,8 @@ Command add_model_command(CLI::App& app) {
 Command add_plan_command(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "plan", "Plan the time-optimal jerk-limited motion from a state to a target (docs/motion.md)");
+      "plan",
+      "Plan the time-optimal jerk-limited motion from a state to a target (docs/motion.md)");
   // one value per joint, as "--from-q 0 0.5 1" or "--from-q 0,0.5,1"
   const auto list = [&](const char* flag, std::vector<double>& v, const char* what) {
     cmd->add_option(flag, v, what)->expected(1, kMaxJoints)->delimiter(',');
@@ -220,7 +223,9 @@ Command add_move_command(CLI::App& app) {
   cmd->add_option("--key", a->key, "the commander key file (the node's `command.key`)")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_option("--robot", a->robot, "the robot id")->capture_default_str()->check(CLI::Range(1u, 4000000000u));
+  cmd->add_option("--robot", a->robot, "the robot id")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 4000000000u));
   cmd->add_option("--to", a->to,
                   "the goal, one position per joint [rad or m], or with units: 30deg -80mm")
       ->expected(1, kMaxJoints)
@@ -232,7 +237,8 @@ Command add_move_command(CLI::App& app) {
                   "the robot's URDF (optional): the goal checked against its limits before it is "
                   "sent, and every refusal naming the joint, its value and its limits")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--duration", a->duration, "take at least this long [s] (default: as fast as the limits allow)")
+  cmd->add_option("--duration", a->duration,
+                  "take at least this long [s] (default: as fast as the limits allow)")
       ->check(CLI::Range(0.0, 1e6));
   cmd->add_flag("--stop", a->stop, "bring the arm to rest now, as fast as its limits allow");
   cmd->add_option("--tolerance", a->tolerance,
@@ -249,21 +255,33 @@ Command add_move_command(CLI::App& app) {
 Command add_stream_command(CLI::App& app) {
   auto a = std::make_shared<StreamArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "stream", "Stream setpoints (a sinusoid about the reference) to a running robot (docs/motion.md)");
-  cmd->add_option("--at", a->at, "the command port of the node that generates the robot's reference")
+      "stream",
+      "Stream setpoints (a sinusoid about the reference) to a running robot (docs/motion.md)");
+  cmd->add_option("--at", a->at,
+                  "the command port of the node that generates the robot's reference")
       ->required();
   cmd->add_option("--key", a->key, "the commander key file")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--robot", a->robot, "the robot id")->capture_default_str()->check(CLI::Range(1u, 4000000000u));
+  cmd->add_option("--robot", a->robot, "the robot id")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 4000000000u));
   cmd->add_option("--sin", a->amplitude, "the amplitude on every joint [rad or m]")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10.0));
-  cmd->add_option("--hz", a->frequency, "its frequency [Hz]")->capture_default_str()->check(CLI::Range(0.0, 100.0));
-  cmd->add_option("--seconds", a->seconds, "how long to stream [s]")->capture_default_str()->check(CLI::Range(0.001, 86400.0));
-  cmd->add_option("--rate", a->rate, "setpoints per second")->capture_default_str()->check(CLI::Range(1.0, 10000.0));
+  cmd->add_option("--hz", a->frequency, "its frequency [Hz]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--seconds", a->seconds, "how long to stream [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 86400.0));
+  cmd->add_option("--rate", a->rate, "setpoints per second")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 10000.0));
   cmd->add_option("--jitter-ms", a->jitter_ms, "delay each setpoint by up to this (injected) [ms]")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 10000.0));
-  cmd->add_option("--loss", a->loss, "drop this share of setpoints (injected)")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--loss", a->loss, "drop this share of setpoints (injected)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--seed", a->seed, "the impairment's random seed")->capture_default_str();
   return [a] { return run_stream(*a); };
 }

@@ -9,14 +9,14 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/study/identification_path.hpp"
+#include "splitloop/identification/excitation.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
-#include "splitloop/identification/excitation.hpp"
+#include "splitloop/study/identification_path.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
 

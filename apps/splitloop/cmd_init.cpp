@@ -6,16 +6,13 @@
 
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
-#include "splitloop/study/init.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
+#include "splitloop/study/init.hpp"
 #include "warnings.hpp"
 
 namespace splitloop::app {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 int run_init(const InitArgs& a) {
   if (std::filesystem::exists(a.out) && !a.force)
@@ -25,10 +22,11 @@ int run_init(const InitArgs& a) {
   report_warnings(r.warnings);
   results::write_file(a.out, r.yaml);
   std::cout << "wrote " << a.out << ": a sinusoid inside every joint's limits, the true arm "
-            << (a.options.plant_urdf.empty() ? cat("the model off by up to ", r.model_error_pct, " %")
-                                             : a.options.plant_urdf)
-            << ", split placement, W_max from tune for the model off by up to "
-            << r.model_error_pct << " %";
+            << (a.options.plant_urdf.empty()
+                    ? cat("the model off by up to ", r.model_error_pct, " %")
+                    : a.options.plant_urdf)
+            << ", split placement, W_max from tune for the model off by up to " << r.model_error_pct
+            << " %";
   if (r.model_error_pct < a.options.model_error_pct)
     std::cout << " (not " << a.options.model_error_pct
               << " %: the arm's coupling through B^-1 cannot take it)";

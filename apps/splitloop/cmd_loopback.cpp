@@ -14,16 +14,16 @@
 #include <thread>
 
 #include "commands.hpp"
-#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/deploy/deploy.hpp"
 #include "splitloop/dynamics/units.hpp"
-#include "splitloop/results/outputs.hpp"
-#include "splitloop/scenario/paths.hpp"
-#include "splitloop/results/realtime_results.hpp"
-#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/net/auth.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/results/realtime_results.hpp"
 #include "splitloop/rt/child_process.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -59,7 +59,6 @@ std::string link_text(const nlohmann::json& l) {
              ", lost ", l["lost"].get<std::uint64_t>());
 }
 
-
 }  // namespace
 
 int run_loopback(const LoopbackArgs& a) {
@@ -85,8 +84,8 @@ int run_loopback(const LoopbackArgs& a) {
   std::string command_key;
   if (!a.command_port.empty()) {
     (void)net::resolve(a.command_port);  // a mistake named before anything starts
-    command_key = a.command_key.empty() ? out + "/commander.key"
-                                        : scenario::resolve_path(a.command_key, {});
+    command_key =
+        a.command_key.empty() ? out + "/commander.key" : scenario::resolve_path(a.command_key, {});
     if (a.command_key.empty()) {
       std::filesystem::remove(command_key);
       net::write_key_file(command_key);
@@ -164,11 +163,13 @@ int run_loopback(const LoopbackArgs& a) {
   const std::vector<dynamics::JointType> types = dynamics::joint_types(*sc.model);
   std::cout << "loopback '" << sc.name << "': " << sc.duration_s << " s in real time ("
             << (a.no_key ? "NOT authenticated" : "authenticated") << ")\n"
-            << "  RMS " << results::errors_text(results::get_per_kind(m, "rms_deg", "rms_mm", types), types)
+            << "  RMS "
+            << results::errors_text(results::get_per_kind(m, "rms_deg", "rms_mm", types), types)
             << ", after " << sc.settling_s << " s "
-            << results::errors_text(results::get_per_kind(m, "rms_settled_deg", "rms_settled_mm", types), types)
-            << "\n  uplink " << link_text(m["uplink"])
-            << "\n  downlink " << link_text(m["downlink"]) << "\n"
+            << results::errors_text(
+                   results::get_per_kind(m, "rms_settled_deg", "rms_settled_mm", types), types)
+            << "\n  uplink " << link_text(m["uplink"]) << "\n  downlink "
+            << link_text(m["downlink"]) << "\n"
             << "wrote " << out << "/summary.json and log.csv\n";
   const bool ok =
       rc_status == 0 && mc_status == 0 && m["finite"].get<bool>() && m["controller_faults"] == 0;

@@ -9,10 +9,10 @@
 
 #include "commands.hpp"
 #include "joint_args.hpp"
-#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -68,7 +68,6 @@ std::string limit_text(double x, double scale) {
   os << std::setprecision(5) << x * scale;
   return os.str();
 }
-
 
 }  // namespace
 
@@ -166,10 +165,14 @@ int run_model(const ModelArgs& args) {
   print_vector(std::cout, unit("v", dynamics::Dim::kVelocity).c_str(), v);
   print_vector(std::cout, unit("a", dynamics::Dim::kAcceleration).c_str(), a);
   if (args.degrees)
-    print_vector(std::cout, cat("q [", dynamics::mixed_kinds(types) ? "deg or mm" :
-                                dynamics::display_name(types.front()), "]").c_str(),
-                 q.cwiseProduct(display_scales(types)));
-  const bool any_prismatic = dynamics::mixed_kinds(types) || types.front() == dynamics::JointType::kPrismatic;
+    print_vector(
+        std::cout,
+        cat("q [",
+            dynamics::mixed_kinds(types) ? "deg or mm" : dynamics::display_name(types.front()), "]")
+            .c_str(),
+        q.cwiseProduct(display_scales(types)));
+  const bool any_prismatic =
+      dynamics::mixed_kinds(types) || types.front() == dynamics::JointType::kPrismatic;
   std::cout << (any_prismatic ? "\nB(q) [kg m^2, kg m or kg]\n" : "\nB(q) [kg m^2]\n");
   for (int r = 0; r < n; ++r) {
     std::cout << std::setw(30) << "";

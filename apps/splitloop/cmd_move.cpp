@@ -52,8 +52,9 @@ int run_move(const MoveArgs& a) {
   if (!a.urdf.empty()) {
     model = dynamics::load_urdf(a.urdf);
     if (model->nv() != n || dynamics::joint_types(*model) != types)
-      throw Error(expected_found("--urdf", cat("robot ", a.robot, "'s joints (", n, ", of the kinds its node says)"),
-                                 cat("'", a.urdf, "' with ", model->nv(), " joints")));
+      throw Error(expected_found(
+          "--urdf", cat("robot ", a.robot, "'s joints (", n, ", of the kinds its node says)"),
+          cat("'", a.urdf, "' with ", model->nv(), " joints")));
   }
   Vec goal;
   if (!a.stop) {
@@ -78,8 +79,8 @@ int run_move(const MoveArgs& a) {
               << "\n";
     return 1;
   }
-  std::cout << "robot " << a.robot << ": " << (a.stop ? "stop " : "goal ") << commander.explain(answer)
-            << std::endl;
+  std::cout << "robot " << a.robot << ": " << (a.stop ? "stop " : "goal ")
+            << commander.explain(answer) << std::endl;
   if (a.no_wait) return 0;
   // done within the tolerance: --tolerance for every joint [rad or m], or by
   // default 0.01 rad and 1 mm
@@ -87,7 +88,7 @@ int run_move(const MoveArgs& a) {
   for (int i = 0; i < n; ++i)
     tolerance[i] = a.tolerance > 0 ? a.tolerance
                    : types[static_cast<std::size_t>(i)] == dynamics::JointType::kPrismatic ? 0.001
-                                                                                          : 0.01;
+                                                                                           : 0.01;
   const auto error_text = [&](const Vec& q, const Vec& target, int joint) {
     const auto k = static_cast<std::size_t>(joint - 1);
     return cat("max |q - goal| ",
@@ -131,8 +132,10 @@ int run_move(const MoveArgs& a) {
     }
     if (rt::now() >= next_print) {
       std::cout << "  t = " << elapsed << " s: ";
-      if (moving) std::cout << "moving, " << s.remaining_s << " s left";
-      else std::cout << "at rest";
+      if (moving)
+        std::cout << "moving, " << s.remaining_s << " s left";
+      else
+        std::cout << "at rest";
       std::cout << ", " << error_text(s.q, target, joint) << std::endl;
       next_print += 500 * kNsPerMs;
     }

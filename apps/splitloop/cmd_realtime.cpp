@@ -8,19 +8,19 @@
 #include <type_traits>
 
 #include "commands.hpp"
-#include "warnings.hpp"
 #include "process.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/deploy/deploy.hpp"
-#include "splitloop/results/outputs.hpp"
-#include "splitloop/scenario/paths.hpp"
-#include "splitloop/results/realtime_results.hpp"
 #include "splitloop/monitor/metrics_server.hpp"
 #include "splitloop/monitor/prometheus.hpp"
 #include "splitloop/monitor/state_stream.hpp"
 #include "splitloop/net/auth.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/results/realtime_results.hpp"
 #include "splitloop/runtime/mc_server.hpp"
 #include "splitloop/runtime/rc_runtime.hpp"
+#include "splitloop/scenario/paths.hpp"
+#include "warnings.hpp"
 #ifdef SPLITLOOP_WITH_DDS
 #include "splitloop/dds/bridge.hpp"
 #endif
@@ -118,7 +118,8 @@ class DdsOption {
               << config_.ns << " and /diagnostics)" << std::endl;
     for (const dds::RobotJoints& j : joints)
       if (j.paths)
-        std::cout << "taking trajectories on " << dds::joint_trajectory_topic(config_.ns, j.robot_id)
+        std::cout << "taking trajectories on "
+                  << dds::joint_trajectory_topic(config_.ns, j.robot_id)
                   << " (trajectory_msgs/msg/JointTrajectory; docs/motion.md)" << std::endl;
     return bridge;
   }
@@ -213,7 +214,8 @@ int run_rc(const RealtimeFlags& f) {
   bool finite = true;
   for (std::size_t i = 0; i < r.robots.size(); ++i) {
     finite = finite && metrics[i].finite;
-    if (r.robots.size() <= 4) std::cout << results::rc_text(d.scenarios[i], r.robots[i], metrics[i]);
+    if (r.robots.size() <= 4)
+      std::cout << results::rc_text(d.scenarios[i], r.robots[i], metrics[i]);
   }
   std::cout << "RC loop: " << r.cycles.cycles << " cycles, wake-up latency [us] p50 "
             << r.cycles.wakeup.percentile(0.5) / 1000 << " p99 "

@@ -5,12 +5,12 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "warnings.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/units.hpp"
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/study/runner.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
 namespace {
@@ -28,7 +28,6 @@ void print_link(std::ostream& os, const char* label, const node::LinkStats& l) {
      << ", delivered " << l.delivered << ", stale " << l.stale << ", lost " << l.lost
      << ", in flight at the end " << l.in_flight << "\n";
 }
-
 
 }  // namespace
 
@@ -64,14 +63,21 @@ int run_run(const RunArgs& args) {
       std::cout << "\n";
     }
   }
-  const std::string position = unit(dynamics::Dim::kPosition), effort = unit(dynamics::Dim::kEffort);
+  const std::string position = unit(dynamics::Dim::kPosition),
+                    effort = unit(dynamics::Dim::kEffort);
   print_vec(std::cout, ("RMS error (eq. 20)" + position).c_str(), m.rms_deg);
   print_vec(std::cout,
             ("RMS after " + std::to_string(sc.settling_s).substr(0, 4) + " s" + position).c_str(),
             m.rms_settled_deg);
   print_vec(std::cout, ("max |error|" + position).c_str(), m.max_abs_deg);
   print_vec(std::cout, ("chattering index" + effort).c_str(), m.chattering_nm, 3);
-  print_vec(std::cout, ("RMS " + std::string(types.front() == dynamics::JointType::kPrismatic && !mixed ? "force" : "torque") + effort).c_str(), m.rms_torque_nm, 2);
+  print_vec(std::cout,
+            ("RMS " +
+             std::string(types.front() == dynamics::JointType::kPrismatic && !mixed ? "force"
+                                                                                    : "torque") +
+             effort)
+                .c_str(),
+            m.rms_torque_nm, 2);
   if (sc.placement != node::Placement::kLocal) {
     print_link(std::cout, "uplink (samples)", m.uplink);
     print_link(std::cout, "downlink (commands)", m.downlink);

@@ -53,8 +53,10 @@ int run_stream(const StreamArgs& a) {
       const TimeNs made_at = real0 + (next - t0);  // the stream's own clock
       const net::ChannelModel::Fate f = channel.next(next - t0);
       ++made;
-      if (f.lost) ++lost;
-      else due.push({now + f.delay, made_at});
+      if (f.lost)
+        ++lost;
+      else
+        due.push({now + f.delay, made_at});
       next += period;
     }
     while (!due.empty() && due.top().first <= rt::now()) {

@@ -6,21 +6,18 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "splitloop/results/plots.hpp"
-#include "warnings.hpp"
 #include "progress.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/units.hpp"
 #include "splitloop/results/outputs.hpp"
+#include "splitloop/results/plots.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/study/sweep.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
-namespace {
-
-
-}  // namespace
+namespace {}  // namespace
 
 int run_sweep(const SweepArgs& a) {
   // Keys with one value are fixed overrides; the others are the sweep's axes.
@@ -43,10 +40,12 @@ int run_sweep(const SweepArgs& a) {
   for (int j = 1; j <= n; ++j)
     std::cout << std::setw(12)
               << ("joint " + std::to_string(j) + " [" +
-                  dynamics::display_name(r.types.empty() ? dynamics::JointType::kRevolute
-                                                         : r.types[static_cast<std::size_t>(j - 1)]) +
+                  dynamics::display_name(r.types.empty()
+                                             ? dynamics::JointType::kRevolute
+                                             : r.types[static_cast<std::size_t>(j - 1)]) +
                   "]");
-  std::cout << std::setw(8) << "failed" << "tripped\n";
+  std::cout << std::setw(8) << "failed"
+            << "tripped\n";
   for (const auto& p : r.points) {
     for (const auto& v : p.values) std::cout << std::left << std::setw(22) << v;
     for (int i = 0; i < n; ++i)
@@ -61,7 +60,8 @@ int run_sweep(const SweepArgs& a) {
   results::write_file(out + "/sweep.json", j.dump(1) + "\n");
   std::cout << "wrote " << out << "/sweep.json";
   if (!a.no_plot) {
-    const results::PlotOutcome p = results::run_plot("plot_sweep.py", {out + "/sweep.json", out + "/sweep.png"});
+    const results::PlotOutcome p =
+        results::run_plot("plot_sweep.py", {out + "/sweep.json", out + "/sweep.png"});
     if (p.ok)
       std::cout << " and sweep.png";
     else

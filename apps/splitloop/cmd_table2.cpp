@@ -7,14 +7,14 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "warnings.hpp"
 #include "progress.hpp"
-#include "splitloop/results/plots.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/results/outputs.hpp"
+#include "splitloop/results/plots.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/study/table2.hpp"
+#include "warnings.hpp"
 
 namespace splitloop::app {
 namespace {

@@ -41,10 +41,15 @@ void print_table(const study::TuneOutcome& t, const study::TuningInput& in) {
   std::cout << "\n";
   for (int i = 0; i < n; ++i) {
     std::cout << std::left << std::setw(8) << i + 1 << std::right;
-    for (const auto& [x, digits] :
-         {std::pair{r.f_model[i], 1}, {r.f[i], 1}, {r.g_min[i], 3}, {r.g_max[i], 3},
-          {r.w_required[i], 0}, {t.w_max[i], 0}, {t.margin[i], 2}, {r.eta_jump[i], 2},
-          {r.age_jump[i], 2}})
+    for (const auto& [x, digits] : {std::pair{r.f_model[i], 1},
+                                    {r.f[i], 1},
+                                    {r.g_min[i], 3},
+                                    {r.g_max[i], 3},
+                                    {r.w_required[i], 0},
+                                    {t.w_max[i], 0},
+                                    {t.margin[i], 2},
+                                    {r.eta_jump[i], 2},
+                                    {r.age_jump[i], 2}})
       col(std::cout, 11) << fixed(x, digits);
     col(std::cout, 13) << (t.own_error.empty() ? fixed(t.own_margin[i], 2) : std::string("-"));
     if (given) {
@@ -70,35 +75,37 @@ void print_table(const study::TuneOutcome& t, const study::TuningInput& in) {
       std::cout << "at rest: joint " << i + 1 << " ('" << name << "') pulled free of its breakaway "
                 << "friction from W_max " << fixed(r.w_hold[i], 0) << " on (its floor)\n";
     else
-      std::cout << "at rest: joint " << i + 1 << " ('" << name << "') is too light to be pulled free"
+      std::cout << "at rest: joint " << i + 1 << " ('" << name
+                << "') is too light to be pulled free"
                 << " of its breakaway friction (W_max " << fixed(r.w_hold[i], 0)
                 << ", whose limit cycle would pass a rest's 0.1 deg / 1 mm): it sticks where its "
                 << "motion leaves it, within its tracking error\n";
   }
-  if (!t.own_error.empty()) std::cout << "the run's plant is not certified: " << t.own_error << "\n";
+  if (!t.own_error.empty())
+    std::cout << "the run's plant is not certified: " << t.own_error << "\n";
 }
 
 void write_tuned(const TuneArgs& a, const study::TuningInput& in,
-                 const std::vector<scenario::Override>& overrides,
-                 const study::TuneOutcome& t) {
+                 const std::vector<scenario::Override>& overrides, const study::TuneOutcome& t) {
   std::ostringstream cmd;
   cmd << "splitloop tune " << a.scenario;
   for (const auto& s : a.set) cmd << " --set " << s;
   if (a.options.margin != tuning::TuningOptions{}.margin) cmd << " --margin " << a.options.margin;
   if (a.model_error_pct > 0) cmd << " --model-error-pct " << a.model_error_pct;
-  if (!a.errors_from.empty()) cmd << " --model-error-from " << a.errors_from << " --sigmas " << a.sigmas;
+  if (!a.errors_from.empty())
+    cmd << " --model-error-from " << a.errors_from << " --sigmas " << a.sigmas;
   std::vector<std::string> comment = {
       cat("W_max written by `", cmd.str(), "` (docs/controller.md, \"Choosing W_max\")."),
       cat("Margin per joint over the sufficient bound:")};
-  for (int i = 0; i < t.margin.size(); ++i) comment.back() += cat(i ? ", " : " ", fixed(t.margin[i], 2));
+  for (int i = 0; i < t.margin.size(); ++i)
+    comment.back() += cat(i ? ", " : " ", fixed(t.margin[i], 2));
   scenario::prepare_output_file(a.out);
-  results::write_file(a.out, study::tuned_scenario(in.scenario, a.scenario, overrides,
-                                                           t.w_max, a.out, comment));
+  results::write_file(
+      a.out, study::tuned_scenario(in.scenario, a.scenario, overrides, t.w_max, a.out, comment));
   const scenario::Scenario check = scenario::load_scenario(a.out);  // it must load as written
   std::cout << "wrote " << a.out << " (" << check.name << ", law sosm, W_max for "
             << check.model->nv() << " joints)\n";
 }
-
 
 }  // namespace
 
@@ -108,8 +115,8 @@ int run_tune(TuneArgs a) {
   const study::TuningInput in = study::load_for_tuning(a.scenario, overrides);
   report_warnings(in.scenario.warnings);
   const scenario::Scenario& sc = in.scenario;
-  const study::ErrorBox box = study::error_box(a.model_error_pct, a.errors_from, a.sigmas,
-                                                 sc.model->nv());
+  const study::ErrorBox box =
+      study::error_box(a.model_error_pct, a.errors_from, a.sigmas, sc.model->nv());
   if (!a.out.empty()) scenario::prepare_output_file(a.out);  // before the work, not after
   a.options.step_s = a.step_ms * 1e-3;
   const study::TuneOutcome t = study::tune_with_box(in, box, a.options);
@@ -123,10 +130,10 @@ int run_tune(TuneArgs a) {
   if (sc.placement == node::Placement::kCentral)
     std::cout << " (its delay is inside the loop, which no bound on s'' covers: W_max as for a "
                  "fresh model)";
-  std::cout << "\n" << r.samples << " true robots: " << box.text() << "; alpha* "
-            << t.problem.alpha_star << ", beta " << t.problem.beta << " 1/s, "
-            << control::to_string(t.problem.form) << " form, margin " << a.options.margin << "; "
-            << fixed(t.seconds, 2) << " s\n\n";
+  std::cout << "\n"
+            << r.samples << " true robots: " << box.text() << "; alpha* " << t.problem.alpha_star
+            << ", beta " << t.problem.beta << " 1/s, " << control::to_string(t.problem.form)
+            << " form, margin " << a.options.margin << "; " << fixed(t.seconds, 2) << " s\n\n";
   print_table(t, in);
   if (!a.out.empty()) write_tuned(a, in, overrides, t);
   return 0;

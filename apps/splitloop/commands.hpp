@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "splitloop/study/identification_io.hpp"
-#include "splitloop/study/init.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/identify.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/study/init.hpp"
 #include "splitloop/tuning/gains.hpp"
 
 namespace splitloop::app {
@@ -57,12 +57,12 @@ struct MoveArgs {
   std::uint32_t robot = 1;
   std::vector<std::string> to;  // each a number or a value with its unit
   std::string urdf;             // optional: the robot's model (names, limits)
-  double duration = 0.0;   // minimum [s]
+  double duration = 0.0;        // minimum [s]
   bool stop = false;
   bool degrees = false;
   bool no_wait = false;
-  double tolerance = 0;  // [rad or m] for every joint; 0: 0.01 rad, 1 mm
-  double timeout = 60.0;    // [s]
+  double tolerance = 0;   // [rad or m] for every joint; 0: 0.01 rad, 1 mm
+  double timeout = 60.0;  // [s]
 };
 
 struct StreamArgs {

@@ -22,14 +22,15 @@ inline Vec joint_arguments(const std::vector<std::string>& values,
                            const std::string& whose = "") {
   const int n = static_cast<int>(types.size());
   if (static_cast<int>(values.size()) != n)
-    throw Error(expected_found(flag, cat(n, " values (one per joint", whose, ")"),
-                               cat(values.size())));
+    throw Error(
+        expected_found(flag, cat(n, " values (one per joint", whose, ")"), cat(values.size())));
   Vec out(n);
   for (int i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     std::string error;
-    const auto si = dynamics::parse_value(
-        values[k], types[k], dim, degrees ? dynamics::Plain::kDegrees : dynamics::Plain::kSi, error);
+    const auto si =
+        dynamics::parse_value(values[k], types[k], dim,
+                              degrees ? dynamics::Plain::kDegrees : dynamics::Plain::kSi, error);
     if (!si)
       throw Error(cat(flag, "[", i + 1, "] (joint ", i + 1,
                       names.empty() ? std::string() : cat(", '", names[k], "'"), "): ", error));

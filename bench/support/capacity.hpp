@@ -16,9 +16,9 @@
 #include <thread>
 #include <vector>
 
+#include "splitloop/runtime/mc_runtime.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "splitloop/scenario/system.hpp"
-#include "splitloop/runtime/mc_runtime.hpp"
 #include "support/load.hpp"
 
 namespace splitloop::bench {

@@ -30,7 +30,8 @@ class HashedBucketLimiter {
     std::uint64_t h = 0;
     crypto_shorthash(reinterpret_cast<unsigned char*>(&h), key.data(), len + 4, hash_key_.data());
     Bucket& b = buckets_[h % kBuckets];
-    if (!b.used) b = {burst_, now, true};
+    if (!b.used)
+      b = {burst_, now, true};
     else {
       b.tokens = std::min(burst_, b.tokens + rate_ * to_seconds(std::max<TimeNs>(0, now - b.last)));
       b.last = now;

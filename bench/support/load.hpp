@@ -17,10 +17,10 @@
 #include <thread>
 #include <vector>
 
-#include "splitloop/net/udp.hpp"
-#include "splitloop/runtime/transport.hpp"
 #include "splitloop/link/rc_link.hpp"
+#include "splitloop/net/udp.hpp"
 #include "splitloop/rt/periodic.hpp"
+#include "splitloop/runtime/transport.hpp"
 
 namespace splitloop::bench {
 

@@ -13,13 +13,13 @@
 #include <atomic>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <splitloop/core/error.hpp>
+#include <splitloop/net/auth.hpp>
+#include <splitloop/rt/periodic.hpp>
+#include <splitloop/runtime/rc_runtime.hpp>
 #include <splitloop/scenario/scenario.hpp>
 #include <splitloop/scenario/system.hpp>
-#include <splitloop/net/auth.hpp>
-#include <splitloop/runtime/rc_runtime.hpp>
-#include <splitloop/rt/periodic.hpp>
-#include <limits>
 #include <thread>
 
 #include "rc_example.hpp"
@@ -115,17 +115,17 @@ class StandInArm final : public sl::robot::Robot {
   }
   std::unique_ptr<sl::plant::SimulatedRobot> arm_;
   sl::TimeNs offset_ = std::numeric_limits<sl::TimeNs>::max();  // rt::now() - the RC's t
-  Latest<Reading> readings_;  // hardware -> RC
-  Latest<Command> commands_;  // RC -> hardware
+  Latest<Reading> readings_;                                    // hardware -> RC
+  Latest<Command> commands_;                                    // RC -> hardware
   std::atomic<bool> stop_{false};
   std::thread hardware_;
 };
 
 int main(int argc, char** argv) {
   rc_example::Args args;
-  if (!rc_example::parse(argc, argv, "rc_with_driver",
-                         std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml",
-                         args))
+  if (!rc_example::parse(
+          argc, argv, "rc_with_driver",
+          std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml", args))
     return 2;
   const std::string &mc = args.mc, &key = args.key;
   const double seconds = args.seconds;
@@ -134,8 +134,8 @@ int main(int argc, char** argv) {
     const sl::scenario::Scenario sc = rc_example::short_run(args);
     // the RC's part for robot 1 from the scenario, with your driver as the robot
     // (a real arm's truth is not known: the log shows the readings)
-    sl::runtime::RcRobotSetup setup =
-        sl::scenario::rc_robot_setup(sc, 1, std::make_unique<StandInArm>(sl::scenario::make_plant(sc)));
+    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(
+        sc, 1, std::make_unique<StandInArm>(sl::scenario::make_plant(sc)));
     setup.mc = sl::net::resolve(mc);
     setup.psk = sl::net::load_key_file(key);
     sl::runtime::RcRuntimeConfig cfg;

@@ -11,12 +11,12 @@
 // torque it produced. Run `splitloop mc` with the same scenario and key first.
 #include <iostream>
 #include <splitloop/core/error.hpp>
-#include <splitloop/scenario/scenario.hpp>
-#include <splitloop/scenario/system.hpp>
 #include <splitloop/net/auth.hpp>
-#include <splitloop/runtime/rc_runtime.hpp>
 #include <splitloop/robot/handoff_robot.hpp>
 #include <splitloop/rt/periodic.hpp>
+#include <splitloop/runtime/rc_runtime.hpp>
+#include <splitloop/scenario/scenario.hpp>
+#include <splitloop/scenario/system.hpp>
 
 #include "rc_example.hpp"
 
@@ -24,9 +24,9 @@ namespace sl = splitloop;
 
 int main(int argc, char** argv) {
   rc_example::Args args;
-  if (!rc_example::parse(argc, argv, "driver_owns_loop",
-                         std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml",
-                         args))
+  if (!rc_example::parse(
+          argc, argv, "driver_owns_loop",
+          std::string(SPLITLOOP_DATA_DIR) + "/config/experiments/split_sin_30ms.yaml", args))
     return 2;
   const std::string &mc = args.mc, &key = args.key;
   try {
@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
     // (simulated here, so the log can show the truth)
     auto handoff = std::make_unique<sl::robot::HandoffRobot>(n);
     sl::robot::HandoffRobot& port = *handoff;
-    sl::runtime::RcRobotSetup setup = sl::scenario::rc_robot_setup(sc, 1, std::move(handoff), arm.get());
+    sl::runtime::RcRobotSetup setup =
+        sl::scenario::rc_robot_setup(sc, 1, std::move(handoff), arm.get());
     setup.mc = sl::net::resolve(mc);
     setup.psk = sl::net::load_key_file(key);
     sl::runtime::RcRuntimeConfig cfg;

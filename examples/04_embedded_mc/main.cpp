@@ -8,10 +8,10 @@
 // `splitloop rc` (or example 02 or 03) at it with the same key.
 #include <iostream>
 #include <splitloop/core/error.hpp>
-#include <splitloop/scenario/scenario.hpp>
-#include <splitloop/scenario/system.hpp>
 #include <splitloop/net/auth.hpp>
 #include <splitloop/runtime/mc_runtime.hpp>
+#include <splitloop/scenario/scenario.hpp>
+#include <splitloop/scenario/system.hpp>
 #include <thread>
 
 namespace sl = splitloop;

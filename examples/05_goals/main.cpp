@@ -41,9 +41,12 @@ int main(int argc, char** argv) {
   std::uint32_t robot = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--at") at = argv[i + 1];
-    else if (a == "--key") key = argv[i + 1];
-    else if (a == "--robot") robot = static_cast<std::uint32_t>(std::atoi(argv[i + 1]));
+    if (a == "--at")
+      at = argv[i + 1];
+    else if (a == "--key")
+      key = argv[i + 1];
+    else if (a == "--robot")
+      robot = static_cast<std::uint32_t>(std::atoi(argv[i + 1]));
   }
   if (at.empty() || key.empty()) {
     std::cerr << "usage: goals --at HOST:PORT --key FILE [--robot ID]\n";

@@ -88,7 +88,8 @@ void Tracker::configure(const ReferenceSpec& ref, const LawSpec& law, int n, dou
   if (rejoin.velocity.size() != 0) {
     for (const Vec* l : {&rejoin.velocity, &rejoin.acceleration, &rejoin.jerk})
       if (l->size() != n || !l->allFinite() || (l->array() <= 0).any())
-        throw Error(expected_found("the rejoin limits", cat(n, " finite values > 0 each"), "others"));
+        throw Error(
+            expected_found("the rejoin limits", cat(n, " finite values > 0 each"), "others"));
   }
   goal_limits_ = goals.velocity.size() != 0 ? goals : rejoin;
   if (goals.velocity.size() != 0)
@@ -138,7 +139,8 @@ void Tracker::rejoin(TimeNs t, const Vec& q, const Vec& v) noexcept {
   offset_from_.q = q - ref_sample_.q;
   offset_from_.v = v - ref_sample_.v;
   offset_from_.a = -ref_sample_.a;  // the arm, held, at rest in acceleration
-  if (motion::plan(offset_from_, offset_to_, rejoin_limits_, offset_) != motion::Status::kOk) return;
+  if (motion::plan(offset_from_, offset_to_, rejoin_limits_, offset_) != motion::Status::kOk)
+    return;
   offset_t0_ = t;
   offset_until_ = t + from_seconds(offset_.duration());
 }
@@ -167,7 +169,8 @@ motion::Status Tracker::plan_move(TimeNs t, const Vec& goal, double min_duration
   goal_from_.a = now_.a;
   goal_next_.q = goal;
   goal_next_.v.setZero();
-  const motion::Status s = motion::plan(goal_from_, goal_next_, goal_limits_, planned_, min_duration);
+  const motion::Status s =
+      motion::plan(goal_from_, goal_next_, goal_limits_, planned_, min_duration);
   have_planned_ = s == motion::Status::kOk;
   return s;
 }
@@ -395,8 +398,8 @@ Status InverseDynamicsController::update(const ControllerInput& in,
   u_ = terms_.inertia_times(in.q, y_);
   u_ += terms_.n_hat(in.q, in.v, !friction_on_reference_);
   if (friction_on_reference_)
-    u_ += terms_.friction(
-        friction_velocity(tracker_.reference().v, in.v, tracker_.law().sliding()));
+    u_ +=
+        terms_.friction(friction_velocity(tracker_.reference().v, in.v, tracker_.law().sliding()));
   if (!all_finite(u_)) return Status::kNotFinite;
   out.u = u_;
   out.y = y_;
@@ -447,10 +450,9 @@ Status LwBlock::update(const ControllerInput& in, ControllerOutput& out) noexcep
   if (have_remote) {
     u_ += *in.remote_n;
     if (friction_on_rc_)
-      u_ += terms_.friction(friction_on_reference_
-                                ? friction_velocity(tracker_.reference().v, in.v,
-                                                    tracker_.law().sliding())
-                                : in.v);
+      u_ += terms_.friction(friction_on_reference_ ? friction_velocity(tracker_.reference().v, in.v,
+                                                                       tracker_.law().sliding())
+                                                   : in.v);
   } else {
     u_ += terms_.gravity(in.q);  // nothing from the MC yet: hold against gravity
   }

@@ -186,9 +186,13 @@ Status SuperTwistingLaw::update(const TrackingError& e, const ReferenceSample& r
 
 // ---------------------------------------------------------------- factory
 
-std::unique_ptr<AccelerationLaw> make_sosm(const LawSpec& s) { return std::make_unique<SosmLaw>(s.sosm); }
+std::unique_ptr<AccelerationLaw> make_sosm(const LawSpec& s) {
+  return std::make_unique<SosmLaw>(s.sosm);
+}
 std::unique_ptr<AccelerationLaw> make_pd(const LawSpec& s) { return std::make_unique<PdLaw>(s.pd); }
-std::unique_ptr<AccelerationLaw> make_smc(const LawSpec& s) { return std::make_unique<SmcLaw>(s.smc); }
+std::unique_ptr<AccelerationLaw> make_smc(const LawSpec& s) {
+  return std::make_unique<SmcLaw>(s.smc);
+}
 std::unique_ptr<AccelerationLaw> make_super_twisting(const LawSpec& s) {
   return std::make_unique<SuperTwistingLaw>(s.super_twisting);
 }
@@ -199,7 +203,9 @@ const LawInfo& law_info(LawSpec::Type t) {
   throw Error(cat("law type ", static_cast<int>(t), ": not in the registry (kLaws)"));
 }
 
-std::unique_ptr<AccelerationLaw> make_law(const LawSpec& spec) { return law_info(spec.type).make(spec); }
+std::unique_ptr<AccelerationLaw> make_law(const LawSpec& spec) {
+  return law_info(spec.type).make(spec);
+}
 
 SuperTwistingSpec SuperTwistingSpec::from_w_max(double beta, const Vec& w_max) {
   SuperTwistingSpec s;

@@ -67,7 +67,8 @@ namespace {
 void check_waypoints(const std::vector<double>& w, int n, std::size_t min_rows,
                      const WaypointLimits& lim, const std::string& source) {
   if (n <= 0 || n > kMaxJoints || w.size() % static_cast<std::size_t>(n) != 0)
-    throw Error(expected_found(source, cat("rows of ", n, " joint values"), cat(w.size(), " values")));
+    throw Error(
+        expected_found(source, cat("rows of ", n, " joint values"), cat(w.size(), " values")));
   if (w.size() / static_cast<std::size_t>(n) < min_rows)
     throw Error(expected_found(source, cat("at least ", min_rows, " waypoints"),
                                cat(w.size() / static_cast<std::size_t>(n))));
@@ -88,7 +89,8 @@ void check_times(const std::vector<double>& times, std::size_t count, const std:
     throw Error(expected_found(source, cat(count, " times (one per waypoint)"), cat(times.size())));
   for (std::size_t k = 0; k < count; ++k) {
     if (!std::isfinite(times[k]))
-      throw Error(expected_found(cat(source, ": waypoint ", k + 1), "a finite time", cat(times[k])));
+      throw Error(
+          expected_found(cat(source, ": waypoint ", k + 1), "a finite time", cat(times[k])));
     if (k > 0 && !(times[k] > times[k - 1]))
       throw Error(expected_found(cat(source, ": waypoint ", k + 1),
                                  cat("a time after the previous one (", times[k - 1], " s)"),
@@ -123,15 +125,19 @@ struct RestSpline {
   int K, ya, yb;
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
 
-  double h(int k) const { return s[static_cast<std::size_t>(k + 1)] - s[static_cast<std::size_t>(k)]; }
+  double h(int k) const {
+    return s[static_cast<std::size_t>(k + 1)] - s[static_cast<std::size_t>(k)];
+  }
   bool free(int knot) const { return knot == 1 || knot == K - 1; }
 
   RestSpline(std::vector<double> knots, const std::string& source)
       : s(std::move(knots)), K(static_cast<int>(s.size()) - 1), ya(K + 1), yb(K + 2) {
     std::vector<Eigen::Triplet<double>> e;
     const auto y_coefficient = [&](int row, int knot, double c) {
-      if (knot == 1) e.emplace_back(row, ya, c);
-      else if (knot == K - 1) e.emplace_back(row, yb, c);
+      if (knot == 1)
+        e.emplace_back(row, ya, c);
+      else if (knot == K - 1)
+        e.emplace_back(row, yb, c);
     };
     for (int k = 1; k < K; ++k) {
       const int row = k - 1;
@@ -145,7 +151,8 @@ struct RestSpline {
     }
     e.emplace_back(K - 1, 0, 1.0);
     e.emplace_back(K, K, 1.0);
-    // v(s_0) = -M_0 h0/3 - M_1 h0/6 + (y_1 - y_0)/h0; v(s_K) = M_K h/3 + M_(K-1) h/6 + (y_K - y_(K-1))/h
+    // v(s_0) = -M_0 h0/3 - M_1 h0/6 + (y_1 - y_0)/h0; v(s_K) = M_K h/3 + M_(K-1) h/6 + (y_K -
+    // y_(K-1))/h
     e.emplace_back(K + 1, 0, -h(0) / 3);
     e.emplace_back(K + 1, 1, -h(0) / 6);
     e.emplace_back(K + 1, ya, 1.0 / h(0));
@@ -156,7 +163,8 @@ struct RestSpline {
     A.setFromTriplets(e.begin(), e.end());
     lu.compute(A);
     if (lu.info() != Eigen::Success)
-      throw Error(cat(source, ": the spline through the waypoints has no solution (times too close?)"));
+      throw Error(
+          cat(source, ": the spline through the waypoints has no solution (times too close?)"));
   }
 
   /// The moments (and free values) for one joint whose known values are y(knot).
@@ -165,7 +173,8 @@ struct RestSpline {
     const auto known = [&](int knot) { return free(knot) ? 0.0 : y(knot); };
     Eigen::VectorXd b = Eigen::VectorXd::Zero(K + 3);
     for (int k = 1; k < K; ++k)
-      b[k - 1] = known(k + 1) / h(k) - known(k) * (1.0 / h(k) + 1.0 / h(k - 1)) + known(k - 1) / h(k - 1);
+      b[k - 1] =
+          known(k + 1) / h(k) - known(k) * (1.0 / h(k) + 1.0 / h(k - 1)) + known(k - 1) / h(k - 1);
     b[K + 1] = known(0) / h(0);
     b[K + 2] = -known(K) / h(K - 1);
     return lu.solve(b);
@@ -184,7 +193,8 @@ void JerkTable::check_segment_limits(const Joint& jt, int i, const std::vector<d
     const int segment = first + local;
     const double v0 = jt.v[k], a0 = jt.a[k], j = jt.jerk[k], dur = knots[k + 1] - knots[k];
     double vmax = std::max(std::abs(v0), std::abs(jt.v[k + 1]));
-    if (j != 0.0 && -a0 / j > 0 && -a0 / j < dur) vmax = std::max(vmax, std::abs(v0 - a0 * a0 / (2 * j)));
+    if (j != 0.0 && -a0 / j > 0 && -a0 / j < dur)
+      vmax = std::max(vmax, std::abs(v0 - a0 * a0 / (2 * j)));
     const double amax = std::max(std::abs(a0), std::abs(jt.a[k + 1]));
     const auto last = static_cast<std::size_t>(local);
     const auto refuse = [&](const char* what, double need, double limit, const char* key) {
@@ -192,16 +202,16 @@ void JerkTable::check_segment_limits(const Joint& jt, int i, const std::vector<d
       std::snprintf(found, sizeof found, "%.4g", need);
       std::snprintf(from, sizeof from, "%.6g", times[last - 1]);
       std::snprintf(to, sizeof to, "%.6g", times[last]);
-      throw Error(expected_found(
-          cat(source, ": segment ", segment, " (waypoints ", segment, " to ", segment + 1, ", t = ",
-              from, " to ", to, " s), joint ", i + 1),
-          cat(what, " <= ", limit, " (reference.limits.", key, ")"),
-          cat(found, ": give the segment more time")));
+      throw Error(expected_found(cat(source, ": segment ", segment, " (waypoints ", segment, " to ",
+                                     segment + 1, ", t = ", from, " to ", to, " s), joint ", i + 1),
+                                 cat(what, " <= ", limit, " (reference.limits.", key, ")"),
+                                 cat(found, ": give the segment more time")));
     };
     if (vmax > lim.velocity[i] * (1 + 1e-12)) refuse("|q_d'|", vmax, lim.velocity[i], "velocity");
     if (amax > lim.acceleration[i] * (1 + 1e-12))
       refuse("|q_d''|", amax, lim.acceleration[i], "acceleration");
-    if (std::abs(j) > lim.jerk[i] * (1 + 1e-12)) refuse("|q_d'''|", std::abs(j), lim.jerk[i], "jerk");
+    if (std::abs(j) > lim.jerk[i] * (1 + 1e-12))
+      refuse("|q_d'''|", std::abs(j), lim.jerk[i], "jerk");
   }
 }
 
@@ -295,7 +305,8 @@ JerkTable JerkTable::rest_to_rest(const std::vector<double>& w, int n, const Way
   auto motion_storage = std::make_unique<motion::Trajectory>();
   motion::Trajectory& t = *motion_storage;
   for (std::size_t k = 1; k < count; ++k) {
-    for (int i = 0; i < n; ++i) to.q[i] = w[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
+    for (int i = 0; i < n; ++i)
+      to.q[i] = w[k * static_cast<std::size_t>(n) + static_cast<std::size_t>(i)];
     const motion::Status s = motion::plan(from, to, limits, t);
     if (s != motion::Status::kOk)
       throw Error(expected_found(cat(source, ": from waypoint ", k, " to ", k + 1), "a motion",

@@ -79,8 +79,10 @@ class StreamCommander {
   void deliver(net::Goal g, TimeNs t, node::RcNode& rc, node::McNode* mc,
                node::LinkStats& link) noexcept {
     g.age = t - g.sent;  // one clock in virtual time
-    if (rc.tracker()) rc.goal(t, g, status_);
-    else mc->goal(g, status_);
+    if (rc.tracker())
+      rc.goal(t, g, status_);
+    else
+      mc->goal(g, status_);
     (status_.verdict == net::GoalVerdict::kAccepted ? link.delivered : link.stale)++;
   }
 
@@ -134,7 +136,8 @@ class Simulation {
         uplink_(cfg.uplink, Rng::derive(cfg.seed, 1)),
         downlink_(cfg.downlink, Rng::derive(cfg.seed, 2)),
         command_link_(cfg.stream.link, Rng::derive(cfg.seed, 4)),
-        recorder_(result_, robot.model(), static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
+        recorder_(result_, robot.model(),
+                  static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
                   static_cast<std::size_t>(cfg.duration / cfg.timing.rc_period) + 1),
         on_arrival_(node::mc_serves_on_arrival(cfg.placement)),
         commander_(reference_),

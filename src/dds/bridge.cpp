@@ -114,8 +114,7 @@ std::string to_path(const TrajectoryMessage& m, const RobotJoints& robot, motion
       return cat("joint_names: expected every joint of robot ", robot.robot_id, " (",
                  listed(robot.names), "), found no '", robot.names[j], "'");
   if (m.points.empty() || m.points.size() > static_cast<std::size_t>(motion::TimedPath::kCapacity))
-    return cat("points: expected 1 to ", motion::TimedPath::kCapacity, ", found ",
-               m.points.size());
+    return cat("points: expected 1 to ", motion::TimedPath::kCapacity, ", found ", m.points.size());
   std::size_t with_velocities = 0;
   for (const TrajectoryMessage::Point& p : m.points) with_velocities += !p.velocities.empty();
   if (with_velocities != 0 && with_velocities != m.points.size())
@@ -145,7 +144,8 @@ std::string to_path(const TrajectoryMessage& m, const RobotJoints& robot, motion
   if (m.stamp_sec < 0 || m.stamp_nanosec >= 1'000'000'000u)
     return cat("header.stamp ", m.stamp_sec, " s ", m.stamp_nanosec,
                " ns: expected sec >= 0 and nanosec < 10^9");
-  start_realtime = static_cast<TimeNs>(m.stamp_sec) * kNsPerS + static_cast<TimeNs>(m.stamp_nanosec);
+  start_realtime =
+      static_cast<TimeNs>(m.stamp_sec) * kNsPerS + static_cast<TimeNs>(m.stamp_nanosec);
   return motion::check_path(out, robot.limits, robot.lower, robot.upper);
 }
 
@@ -201,7 +201,8 @@ Bridge::Bridge(std::vector<const runtime::McLive*> shards, std::vector<RobotJoin
   validate(config_);
   source_->mc = true;
   for (const runtime::McLive* s : shards)
-    for (const runtime::McRobotLive& r : s->robots) source_->robots.push_back({r.robot_id, &r.state});
+    for (const runtime::McRobotLive& r : s->robots)
+      source_->robots.push_back({r.robot_id, &r.state});
   auto health = std::make_shared<monitor::McHealth>(std::move(shards), config_.ns, hardware_id);
   source_->health = [health] { return health->report(); };
   start(std::move(joints));
@@ -369,7 +370,8 @@ void Bridge::take(Input& in) {
       m.points.resize(points);
       for (std::uint32_t k = 0; k < points; ++k) {
         const auto& p = c.points._buffer[k];
-        m.points[k].positions.assign(p.positions._buffer, p.positions._buffer + p.positions._length);
+        m.points[k].positions.assign(p.positions._buffer,
+                                     p.positions._buffer + p.positions._length);
         m.points[k].velocities.assign(p.velocities._buffer,
                                       p.velocities._buffer + p.velocities._length);
         m.points[k].sec = p.time_from_start.sec;

@@ -4,9 +4,9 @@
 #include <optional>
 
 #include "splitloop/core/error.hpp"
+#include "splitloop/net/auth.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/system.hpp"
-#include "splitloop/net/auth.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
 
 namespace splitloop::deploy {
@@ -66,7 +66,8 @@ runtime::CommandPortConfig read_command(scenario::YamlReader& top, const std::st
   scenario::YamlReader r = top.child("command");
   r.known({"listen", "key", "freshness_s"});
   if (r.string("listen", "").empty())
-    throw Error(expected_found(r.where("listen"), "the command port's address, host:port", "nothing"));
+    throw Error(
+        expected_found(r.where("listen"), "the command port's address, host:port", "nothing"));
   (void)read_endpoint(r, "listen", "", names);
   c.listen = r.string("listen", "");
   const std::string key = r.string("key", "");
@@ -206,28 +207,31 @@ namespace {
 
 RcDeployment rc_config(const YAML::Node& root, const std::string& path, bool names) {
   scenario::YamlReader top(root, path);
-  top.known({"scenario", "scenario_set", "robot_id", "robots", "mc", "standby",
-             "handover_after_ms", "bind", "key", "realtime", "handshake_timeout_s", "log",
-             "mirror", "out", "command"});
+  top.known({"scenario", "scenario_set", "robot_id", "robots", "mc", "standby", "handover_after_ms",
+             "bind", "key", "realtime", "handshake_timeout_s", "log", "mirror", "out", "command"});
   RcDeployment d;
   const std::string scenario = relative_to(path, top.string("scenario", ""));
   if (scenario.empty())
     throw Error(expected_found(top.where("scenario"), "a scenario file", "nothing"));
   const std::vector<scenario::Override> overrides = read_overrides(top);
-  const auto first_id = static_cast<std::uint32_t>(top.integer("robot_id", 1, scenario::between(1, 4e9)));
+  const auto first_id =
+      static_cast<std::uint32_t>(top.integer("robot_id", 1, scenario::between(1, 4e9)));
   const int count = static_cast<int>(top.integer("robots", 1, scenario::between(1, 1000)));
   const net::Endpoint mc = read_endpoint(top, "mc", "127.0.0.1:47000", names);
-  const net::Endpoint standby =
-      top.string("standby", "").empty() ? net::Endpoint{} : read_endpoint(top, "standby", "", names);
+  const net::Endpoint standby = top.string("standby", "").empty()
+                                    ? net::Endpoint{}
+                                    : read_endpoint(top, "standby", "", names);
   if (standby.valid() && standby == mc)
     throw Error(expected_found(top.where("standby"), "another MC than `mc`", standby.text()));
-  d.runtime.handover_after = from_seconds(top.number("handover_after_ms", 20.0, scenario::positive(scenario::kMaxMs)) * 1e-3);
+  d.runtime.handover_after = from_seconds(
+      top.number("handover_after_ms", 20.0, scenario::positive(scenario::kMaxMs)) * 1e-3);
   read_endpoint(top, "bind", "127.0.0.1:0", names);
   const std::string bind = top.string("bind", "127.0.0.1:0");
   const net::MacKey psk = read_key(top, path, d.authenticated);
   d.runtime.bind = bind;
   d.runtime.rt = read_rt(top.child("realtime"));
-  d.runtime.handshake_timeout = from_seconds(top.number("handshake_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
+  d.runtime.handshake_timeout = from_seconds(
+      top.number("handshake_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
   d.runtime.log = top.boolean("log", true);
   if (auto m = read_mirror(top, names)) d.runtime.mirror = *m;
   d.runtime.command = read_command(top, path, names);
@@ -242,7 +246,8 @@ RcDeployment rc_config(const YAML::Node& root, const std::string& path, bool nam
     if (sc.placement == node::Placement::kLocal)
       throw Error(
           expected_found(cat(scenario, ": placement"), "central or split for an RC", "local"));
-    runtime::RcRobotSetup s = scenario::rc_robot_setup(sc, first_id + static_cast<std::uint32_t>(k));
+    runtime::RcRobotSetup s =
+        scenario::rc_robot_setup(sc, first_id + static_cast<std::uint32_t>(k));
     if (standby.valid() && d.runtime.handover_after >= sc.safety.stale_after)
       throw Error(expected_found(
           top.where("handover_after_ms"),
@@ -267,8 +272,10 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path, bool nam
   McDeployment d;
   read_endpoint(top, "bind", "127.0.0.1:47000", names);
   d.runtime.bind = top.string("bind", "127.0.0.1:47000");
-  d.runtime.duration = from_seconds(top.number("duration_s", 0.0, scenario::between(0, scenario::kMaxSeconds)));
-  d.runtime.session_timeout = from_seconds(top.number("session_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
+  d.runtime.duration =
+      from_seconds(top.number("duration_s", 0.0, scenario::between(0, scenario::kMaxSeconds)));
+  d.runtime.session_timeout =
+      from_seconds(top.number("session_timeout_s", 5.0, scenario::positive(scenario::kMaxSeconds)));
   d.shards = static_cast<int>(top.integer("shards", 1, scenario::between(1, 64)));
   d.runtime.busy_poll = top.boolean("busy_poll", false);
   d.runtime.rt = read_rt(top.child("realtime"));
@@ -277,8 +284,8 @@ McDeployment mc_config(const YAML::Node& root, const std::string& path, bool nam
   if (auto m = read_mirror(top, names)) d.runtime.mirror = *m;
   d.runtime.command = read_command(top, path, names);
   if (!d.runtime.command.listen.empty() && d.shards > 1)
-    throw Error(expected_found(top.where("shards"), "1 with a command port (`command`)",
-                               cat(d.shards)));
+    throw Error(
+        expected_found(top.where("shards"), "1 with a command port (`command`)", cat(d.shards)));
   const YAML::Node robots = root["robots"];
   top.mark_read("robots");  // a list, read below
   if (!robots || !robots.IsSequence() || robots.size() == 0)

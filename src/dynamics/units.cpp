@@ -102,10 +102,10 @@ std::optional<double> parse_value(std::string_view text, JointType type, Dim dim
   }
   for (const Accepted& a : kUnits)
     if (a.type == type && a.dim == dim && unit == a.unit.name) return x / a.unit.per_si;
-  error = expected(cat("a unit of a ", kind_word(type), " joint's ",
-                       dim == Dim::kEffort ? "effort" : "motion", " (", accepted_list(type, dim),
-                       ")"),
-                   cat("'", unit, "'"));
+  error =
+      expected(cat("a unit of a ", kind_word(type), " joint's ",
+                   dim == Dim::kEffort ? "effort" : "motion", " (", accepted_list(type, dim), ")"),
+               cat("'", unit, "'"));
   return std::nullopt;
 }
 

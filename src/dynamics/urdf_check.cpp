@@ -218,8 +218,7 @@ class Checker {
     // counted first: the checks below cost a hash lookup per element
     for (const char* what : {"link", "joint"}) {
       std::size_t count = 0;
-      for (const TiXmlElement* e = root.FirstChildElement(what); e;
-           e = e->NextSiblingElement(what))
+      for (const TiXmlElement* e = root.FirstChildElement(what); e; e = e->NextSiblingElement(what))
         if (++count > kMaxUrdfElements)
           throw Error(expected_found(at(*e, label(*e)),
                                      cat("at most ", kMaxUrdfElements, " ", what, "s"), "more"));
@@ -240,8 +239,8 @@ class Checker {
          j = j->NextSiblingElement("joint")) {
       const std::string name = j->Attribute("name");
       if (!joints.insert(name).second)
-        throw Error(expected_found(at(*j, label(*j)), "joint names given once",
-                                   cat("'", name, "' again")));
+        throw Error(
+            expected_found(at(*j, label(*j)), "joint names given once", cat("'", name, "' again")));
       const std::string parent = j->FirstChildElement("parent")->Attribute("link");
       const std::string child = j->FirstChildElement("child")->Attribute("link");
       const int p = find_link(parent), c = find_link(child);
@@ -462,7 +461,8 @@ class Plausibility {
     if (type == "revolute" && std::isfinite(lower) && std::isfinite(upper) &&
         (std::abs(lower) > turn || std::abs(upper) > turn))
       warn(*l, name + " <limit lower upper>",
-           cat("a range of ", approx(lower), " .. ", approx(upper), " rad (", approx((upper - lower) * 180.0 / M_PI),
+           cat("a range of ", approx(lower), " .. ", approx(upper), " rad (",
+               approx((upper - lower) * 180.0 / M_PI),
                " deg of travel): degrees? URDF limits are radians (", approx(lower), " .. ",
                approx(upper), " deg is ", approx(lower * M_PI / 180.0), " .. ",
                approx(upper * M_PI / 180.0), " rad)"));
@@ -476,8 +476,8 @@ class Plausibility {
                approx(velocity * 1e-3), " m/s)"));
     if (type == "prismatic" && std::isfinite(lower) && std::isfinite(upper) && upper - lower > 10.0)
       warn(*l, name + " <limit lower upper>",
-           cat("a travel of ", approx(upper - lower), " m: mm? (", approx(upper - lower),
-               " mm is ", approx((upper - lower) * 1e-3), " m)"));
+           cat("a travel of ", approx(upper - lower), " m: mm? (", approx(upper - lower), " mm is ",
+               approx((upper - lower) * 1e-3), " m)"));
   }
 
   void link(const TiXmlElement& l) {
@@ -541,9 +541,11 @@ std::vector<std::string> plausibility(const TiXmlDocument& doc, const std::strin
   Plausibility p(origin);
   const TiXmlElement* root = doc.RootElement();
   if (!root) return {};
-  for (const TiXmlElement* j = root->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
+  for (const TiXmlElement* j = root->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint"))
     p.joint(*j);
-  for (const TiXmlElement* l = root->FirstChildElement("link"); l; l = l->NextSiblingElement("link"))
+  for (const TiXmlElement* l = root->FirstChildElement("link"); l;
+       l = l->NextSiblingElement("link"))
     p.link(*l);
   return p.warnings;
 }

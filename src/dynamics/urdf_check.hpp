@@ -25,7 +25,7 @@ class TiXmlDocument;
 namespace splitloop::dynamics::detail {
 
 inline constexpr std::size_t kMaxUrdfBytes = 16u << 20;  // 16 MiB: far beyond any arm
-inline constexpr int kMaxUrdfDepth = 32;  // robot/link/visual/geometry/mesh is 5 deep
+inline constexpr int kMaxUrdfDepth = 32;               // robot/link/visual/geometry/mesh is 5 deep
 inline constexpr std::size_t kMaxUrdfElements = 4096;  // links, joints: far beyond any arm
 
 void check_urdf_text(const std::string& xml, const std::string& origin);

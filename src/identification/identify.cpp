@@ -122,7 +122,7 @@ JointUncertainty joint_uncertainty(const Estimate& e, int joints) {
   const dynamics::ParameterLayout& L = e.base.layout;
   for (int i = 0; i < e.base.rank; ++i) {
     const int k = e.base.independent[static_cast<std::size_t>(i)];
-    const int joint = k < L.viscous(0)    ? k / dynamics::kInertialParams
+    const int joint = k < L.viscous(0)     ? k / dynamics::kInertialParams
                       : k < L.offset_of(0) ? (k - L.viscous(0)) / dynamics::kFrictionParams
                                            : k - L.offset_of(0);
     if (joint < 0 || joint >= joints) continue;
@@ -132,7 +132,8 @@ JointUncertainty joint_uncertainty(const Estimate& e, int joints) {
     double share = 0.0;
     for (int t = 0; t < e.torque_rms.size(); ++t)
       if (e.torque_rms[t] > 0.0)
-        share = std::max(share, 100.0 * std::abs(e.value[i]) * e.column_rms(t, i) / e.torque_rms[t]);
+        share =
+            std::max(share, 100.0 * std::abs(e.value[i]) * e.column_rms(t, i) / e.torque_rms[t]);
     char text[32];
     if (share < 0.1) {
       std::snprintf(text, sizeof text, "%.2g", share);

@@ -75,9 +75,8 @@ double min_eigen(const double* x) {
 struct Sets {
   Sets(const Eigen::MatrixXd& m, const Eigen::VectorXd& pi_b, const dynamics::ParameterLayout& l)
       : M(m),
-        G(m.transpose() * (m * m.transpose())
-                              .ldlt()
-                              .solve(Eigen::MatrixXd::Identity(m.rows(), m.rows()))),
+        G(m.transpose() *
+          (m * m.transpose()).ldlt().solve(Eigen::MatrixXd::Identity(m.rows(), m.rows()))),
         target(pi_b),
         layout(l),
         n(l.joints) {}

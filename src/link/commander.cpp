@@ -22,9 +22,8 @@ std::string seconds_text(double s) {
 }  // namespace
 
 Commander::Commander(CommanderConfig config)
-    : config_(std::move(config)), socket_(net::UdpSocket::bind(config_.node.text().front() == '['
-                                                                    ? "[::]:0"
-                                                                    : "0.0.0.0:0")) {
+    : config_(std::move(config)),
+      socket_(net::UdpSocket::bind(config_.node.text().front() == '[' ? "[::]:0" : "0.0.0.0:0")) {
   net::crypto_init();
   if (!config_.key.present) throw Error("commander: no commander key");
   if (!config_.node.valid()) throw Error("commander: no node address");
@@ -64,8 +63,9 @@ net::GoalStatus Commander::request(net::GoalKind kind, const Vec& q, double min_
       const std::span<const std::uint8_t> d{in.data(), static_cast<std::size_t>(got)};
       net::Header a;
       net::GoalStatus s;
-      if (net::decode_header(d, a) != net::WireError::kNone || a.type != net::MsgType::kGoalStatus ||
-          a.robot_id != config_.robot_id || a.session != id_ || a.seq != h.seq ||
+      if (net::decode_header(d, a) != net::WireError::kNone ||
+          a.type != net::MsgType::kGoalStatus || a.robot_id != config_.robot_id ||
+          a.session != id_ || a.seq != h.seq ||
           net::verify(d, a, goal_key_) != net::WireError::kNone ||
           net::decode_goal_status(d, a, s) != net::WireError::kNone) {
         ++ignored_;
@@ -98,9 +98,12 @@ bool Commander::stream(const Vec& q, TimeNs sent) {
 int Commander::joints() {
   if (joints_ > 0) return joints_;
   const net::GoalStatus s = request(net::GoalKind::kQuery, Vec::Zero(1), 0.0);
-  if (s.verdict == net::GoalVerdict::kJoints) joints_ = static_cast<int>(s.detail);
-  else if (s.verdict == net::GoalVerdict::kAccepted) joints_ = static_cast<int>(s.q.size());
-  else throw Error(cat("robot ", config_.robot_id, ": ", explain(s)));
+  if (s.verdict == net::GoalVerdict::kJoints)
+    joints_ = static_cast<int>(s.detail);
+  else if (s.verdict == net::GoalVerdict::kAccepted)
+    joints_ = static_cast<int>(s.q.size());
+  else
+    throw Error(cat("robot ", config_.robot_id, ": ", explain(s)));
   return joints_;
 }
 
@@ -119,7 +122,9 @@ net::GoalStatus Commander::move(const Vec& q, double min_duration) {
   return request(net::GoalKind::kMove, q, min_duration);
 }
 
-net::GoalStatus Commander::stop() { return request(net::GoalKind::kStop, Vec::Zero(joints()), 0.0); }
+net::GoalStatus Commander::stop() {
+  return request(net::GoalKind::kStop, Vec::Zero(joints()), 0.0);
+}
 
 net::GoalStatus Commander::query() {
   return request(net::GoalKind::kQuery, Vec::Zero(joints()), 0.0);
@@ -132,18 +137,20 @@ std::string Commander::explain(const net::GoalStatus& s, const Vec& goal,
   const auto joint = [&](std::uint32_t j) {
     const int i = static_cast<int>(j) - 1;
     if (i < 0 || (goal.size() != 0 && i >= goal.size())) return cat("joint ", j);
-    const dynamics::JointType type = model ? model->joint(i).type
-                                     : (i < static_cast<int>(types_.size()) ? types_[static_cast<std::size_t>(i)]
-                                                                            : dynamics::JointType::kRevolute);
+    const dynamics::JointType type =
+        model ? model->joint(i).type
+              : (i < static_cast<int>(types_.size()) ? types_[static_cast<std::size_t>(i)]
+                                                     : dynamics::JointType::kRevolute);
     std::string text = cat("joint ", j);
     if (model) text += cat(" ('", model->joint(i).name, "')");
     if (goal.size() != 0)
       text += cat(" at ", dynamics::format_value(goal[i], type, dynamics::Dim::kPosition, 6));
     if (model)
-      text += cat(", its limits ",
-                  dynamics::format_value(model->joint(i).limits.lower, type, dynamics::Dim::kPosition, 6),
-                  " to ",
-                  dynamics::format_value(model->joint(i).limits.upper, type, dynamics::Dim::kPosition, 6));
+      text += cat(
+          ", its limits ",
+          dynamics::format_value(model->joint(i).limits.lower, type, dynamics::Dim::kPosition, 6),
+          " to ",
+          dynamics::format_value(model->joint(i).limits.upper, type, dynamics::Dim::kPosition, 6));
     return text;
   };
   switch (s.verdict) {
@@ -154,7 +161,8 @@ std::string Commander::explain(const net::GoalStatus& s, const Vec& goal,
                  " is outside its position limits (the robot's URDF",
                  model ? "" : "; `splitloop move --urdf ROBOT.urdf` names them", ")");
     case net::GoalVerdict::kSafe:
-      return cat("refused: robot ", r, " is in its safe state (it resumes by itself once its "
+      return cat("refused: robot ", r,
+                 " is in its safe state (it resumes by itself once its "
                  "commands are fresh again; docs/safety.md)");
     case net::GoalVerdict::kUnknownRobot:
       return cat("refused: the node at ", config_.node.text(), " does not generate robot ", r,
@@ -166,7 +174,8 @@ std::string Commander::explain(const net::GoalStatus& s, const Vec& goal,
                  " ms, more than its `command.freshness_s`, or the goal was sent before the node "
                  "started (synchronise the clocks, e.g. with NTP)");
     case net::GoalVerdict::kNotRunning:
-      return cat("refused: robot ", r, " is not running (its session has not begun, or its run ended)");
+      return cat("refused: robot ", r,
+                 " is not running (its session has not begun, or its run ended)");
     case net::GoalVerdict::kNoSolution:
       return "refused: the motion generator found no motion to the goal";
     case net::GoalVerdict::kBadDuration:

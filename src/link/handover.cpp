@@ -41,8 +41,10 @@ void HandoverMachine::session(TimeNs now, int mc) noexcept {
   const bool moved = mc != session_mc_;
   if (handing_over_ && !records_.empty()) {
     HandoverRecord& last = records_.back();
-    if (moved) last.session = now - started_;
-    else last.cancelled = true;  // the same MC again (it restarted): no hand-over happened
+    if (moved)
+      last.session = now - started_;
+    else
+      last.cancelled = true;  // the same MC again (it restarted): no hand-over happened
   }
   handing_over_ = false;
   session_mc_ = hello_mc_ = mc;

@@ -9,7 +9,7 @@ std::uint8_t wire_placement(node::Placement p, const char* who, std::uint32_t ro
     throw Error(expected_found(cat(who, " robot ", robot_id, " placement"), "central or split",
                                "local (nothing to talk to an MC about)"));
   return static_cast<std::uint8_t>(p == node::Placement::kCentral ? net::Placement8::kCentral
-                                                            : net::Placement8::kSplit);
+                                                                  : net::Placement8::kSplit);
 }
 
 net::Header header_for(net::MsgType type, int joints, std::uint32_t robot_id, std::uint64_t session,

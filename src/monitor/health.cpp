@@ -38,7 +38,8 @@ void put_received(Health& h, const runtime::LiveReceive& r) {
 
 }  // namespace
 
-McHealth::McHealth(std::vector<const runtime::McLive*> shards, std::string ns, std::string hardware_id)
+McHealth::McHealth(std::vector<const runtime::McLive*> shards, std::string ns,
+                   std::string hardware_id)
     : shards_(std::move(shards)), ns_(std::move(ns)), hardware_id_(std::move(hardware_id)) {
   std::size_t robots = 0;
   for (const runtime::McLive* s : shards_) robots += s->robots.size();

@@ -44,8 +44,13 @@ std::string StateStream::json(const runtime::RcRobotLive& robot, const runtime::
   nlohmann::json j;
   j["timestamp"] = s.t;
   nlohmann::json& r = j["robot_" + std::to_string(robot.robot_id)];
-  r = {{"q", q},   {"v", v}, {"q_ref", ref}, {"error_deg", err}, {"u", u},
-       {"command_age_ms", s.command_age_ms}, {"safe", s.safe ? 1 : 0}};
+  r = {{"q", q},
+       {"v", v},
+       {"q_ref", ref},
+       {"error_deg", err},
+       {"u", u},
+       {"command_age_ms", s.command_age_ms},
+       {"safe", s.safe ? 1 : 0}};
   if (any_prismatic) r["error_mm"] = err_mm;
   return j.dump();
 }

@@ -14,7 +14,7 @@
 namespace splitloop::motion {
 namespace {
 
-constexpr std::array<std::string_view, 8> kFamilies = {"q0", "v0", "a0", "q1",
+constexpr std::array<std::string_view, 8> kFamilies = {"q0", "v0",   "a0",   "q1",
                                                        "v1", "vmax", "amax", "jmax"};
 
 /// "q0_3" -> family 0, joint 3 (1-based); false for anything else.
@@ -55,8 +55,8 @@ std::vector<Case> parse_cases(std::string_view text, std::string_view where) {
                                      cat("one of ", columns_expected(), " (i = 1, 2, ...)"),
                                      "another name"));
         if (joint > kMaxJoints)
-          throw Error(expected_found(cat(at, ": column '", f, "'"),
-                                     cat("joints 1..", kMaxJoints), cat("joint ", joint)));
+          throw Error(expected_found(cat(at, ": column '", f, "'"), cat("joints 1..", kMaxJoints),
+                                     cat("joint ", joint)));
         if (!seen.emplace(std::pair{family, joint - 1}, std::string(f)).second)
           throw Error(cat(at, ": column '", f, "' appears twice"));
         columns.emplace_back(family, joint - 1);
@@ -81,8 +81,13 @@ std::vector<Case> parse_cases(std::string_view text, std::string_view where) {
     for (Vec* v : {&c.from.q, &c.from.v, &c.from.a, &c.to.q, &c.to.v, &c.limits.velocity,
                    &c.limits.acceleration, &c.limits.jerk})
       v->setZero(n);
-    std::array<Vec*, 8> family_vec = {&c.from.q, &c.from.v, &c.from.a, &c.to.q,
-                                      &c.to.v, &c.limits.velocity, &c.limits.acceleration,
+    std::array<Vec*, 8> family_vec = {&c.from.q,
+                                      &c.from.v,
+                                      &c.from.a,
+                                      &c.to.q,
+                                      &c.to.v,
+                                      &c.limits.velocity,
+                                      &c.limits.acceleration,
                                       &c.limits.jerk};
     for (std::size_t k = 0; k < fields.size(); ++k) {
       double x = 0.0;

@@ -116,8 +116,10 @@ inline void brake(Kin& k, double V, double A, double J, Arcs& arcs) noexcept {
     const double vs = stop_velocity(k.v, k.a, J);
     // s = +1: too fast upwards (brake with jerk -J); -1: downwards
     double s = 0.0;
-    if (vs > V || k.v > V) s = 1.0;
-    else if (vs < -V || k.v < -V) s = -1.0;
+    if (vs > V || k.v > V)
+      s = 1.0;
+    else if (vs < -V || k.v < -V)
+      s = -1.0;
     if (s == 0.0) return;
     const double a = s * k.a, v = s * k.v;  // the brake upwards, mirrored if need be
     const double r = std::sqrt(std::max(a * a + 2 * J * (v - V), 0.0));
@@ -175,9 +177,9 @@ double solve_bracketed(F&& f, double a, double b, double fa, double fb, double f
 struct Side {
   double sign;
   double v0, a0, vf, V, A, J;
-  bool junction;   // the free-junction arc exists
-  double tau_end;  // its length: |a0| / J
-  double vc0;      // where the rise-fall part starts
+  bool junction;      // the free-junction arc exists
+  double tau_end;     // its length: |a0| / J
+  double vc0;         // where the rise-fall part starts
   double D0, D1, Dc;  // D at the direct pulse, at vc0, at vc = V
   double P0, P1, Pc;  // P there
 
@@ -232,9 +234,9 @@ struct Side {
 
   /// Where on the side the motion of duration T >= D0 lies.
   struct Located {
-    int part;      // 0: free junction (param tau), 1: rise-fall (param x), 2: cruise (param t_c)
+    int part;  // 0: free junction (param tau), 1: rise-fall (param x), 2: cruise (param t_c)
     double param;
-    double P;      // the displacement (side coordinates)
+    double P;  // the displacement (side coordinates)
   };
   Located locate(double T) const noexcept {
     const double dtol = 1e-13 * (1.0 + T);

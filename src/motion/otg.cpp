@@ -20,8 +20,8 @@
 #include <array>
 #include <cmath>
 
-#include "splitloop/motion/otg.hpp"
 #include "extremal.hpp"
+#include "splitloop/motion/otg.hpp"
 
 namespace splitloop::motion {
 namespace {
@@ -60,8 +60,11 @@ void part_roots(PointOf&& point, double p_first, double p_last, double target, d
   const int last = samples + 2;  // 0, kEndSample, 1/samples, ..., 1 - kEndSample, 1
   for (int k = 0; k <= last; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    u[i] = k == 0 ? 0.0 : k == 1 ? kEndSample : k == last - 1 ? 1.0 - kEndSample : k == last ? 1.0
-                                                : static_cast<double>(k - 1) / samples;
+    u[i] = k == 0          ? 0.0
+           : k == 1        ? kEndSample
+           : k == last - 1 ? 1.0 - kEndSample
+           : k == last     ? 1.0
+                           : static_cast<double>(k - 1) / samples;
     g[i] = k == 0 ? p_first - target : k == last ? p_last - target : point(u[i]).P - target;
   }
   // monotone pieces: the part's ends and every extremum between samples
@@ -95,7 +98,8 @@ void part_roots(PointOf&& point, double p_first, double p_last, double target, d
       }
     }
     const double ue = 0.5 * (lo + hi);
-    if (ue <= bu[static_cast<std::size_t>(m - 1)] || ue >= u[static_cast<std::size_t>(last)]) continue;
+    if (ue <= bu[static_cast<std::size_t>(m - 1)] || ue >= u[static_cast<std::size_t>(last)])
+      continue;
     bu[static_cast<std::size_t>(m)] = ue;
     bg[static_cast<std::size_t>(m)] = point(ue).P - target;
     ++m;
@@ -124,11 +128,11 @@ struct JointPlan {
   double target_q = 0, target_v = 0;
   double ptol = 0;
   Side up, low;
-  Roots roots;     // every duration (after the brake) at which a side reaches dp
+  Roots roots;         // every duration (after the brake) at which a side reaches dp
   double optimum = 0;  // the joint's own shortest duration (absolute, with the brake)
 
-  void init(double q0, double v0, double a0, double q1, double v1, double V, double A,
-            double J, int samples) noexcept {
+  void init(double q0, double v0, double a0, double q1, double v1, double V, double A, double J,
+            int samples) noexcept {
     start = {q0, v0, a0};
     target_q = q1;
     target_v = v1;
@@ -160,14 +164,18 @@ struct JointPlan {
     // the free junction decelerates all along: from v0 down to vf
     if (s.junction && !outside(target, s.vf, s.v0, s.D0, s.D1, ptol))
       part_roots([&](double x) { return s.junction_point(x * s.tau_end); }, s.P0, s.P1, target,
-                 ptol, samples, [&](double x, Side::Point p) {
+                 ptol, samples,
+                 [&](double x, Side::Point p) {
                    roots.add({p.D, side, {0, x * s.tau_end, p.P}});
                  });
     // rise (dipping to the stop velocity first when decelerating) to vc <= V, fall to vf
     const double v_lo = std::min({s.v0, stop_velocity(s.v0, s.a0, s.J), s.vf});
     if (!outside(target, v_lo, s.V, s.D1, s.Dc, ptol))
       part_roots([&](double x) { return s.rise_fall_point(s.vc_of(x)); }, s.P1, s.Pc, target, ptol,
-                 samples, [&](double x, Side::Point p) { roots.add({p.D, side, {1, x, p.P}}); });
+                 samples,
+                 [&](double x, Side::Point p) {
+                   roots.add({p.D, side, {1, x, p.P}});
+                 });
     if (target > s.Pc + ptol) {  // while cruising
       const double tc = (target - s.Pc) / s.V;
       roots.add({s.Dc + tc, side, {2, tc, target}});
@@ -218,7 +226,8 @@ struct JointPlan {
     }
     out.reset(start.p, start.v, start.a);
     for (int i = 0; i < braking.n; ++i)
-      if (!out.append(braking.t[static_cast<std::size_t>(i)], braking.j[static_cast<std::size_t>(i)]))
+      if (!out.append(braking.t[static_cast<std::size_t>(i)],
+                      braking.j[static_cast<std::size_t>(i)]))
         return false;
     // the blend of two piecewise-constant jerk functions: cut at both's switches
     const double eps = 1e-15 * (1.0 + T);
@@ -228,8 +237,10 @@ struct JointPlan {
       const double ju = iu < au.n ? au.j[static_cast<std::size_t>(iu)] : 0.0;
       const double jl = il < al.n ? al.j[static_cast<std::size_t>(il)] : 0.0;
       double dt;
-      if (iu < au.n && il < al.n) dt = std::min(ru, rl);
-      else dt = iu < au.n ? ru : rl;
+      if (iu < au.n && il < al.n)
+        dt = std::min(ru, rl);
+      else
+        dt = iu < au.n ? ru : rl;
       if (!out.append(dt, lambda * ju + (1.0 - lambda) * jl)) return false;
       if (iu < au.n) {
         ru -= dt;
@@ -307,8 +318,10 @@ double common_duration(const State& from, const Target& to, const Limits& limits
     bool all = true;
     for (int i = 0; i < n && all; ++i) {
       JointPlan& jp = joints[static_cast<std::size_t>(i)];
-      if (i == cand.joint) jp.on_root(cand.root);
-      else all = jp.reaches(cand.T);
+      if (i == cand.joint)
+        jp.on_root(cand.root);
+      else
+        all = jp.reaches(cand.T);
     }
     if (all) return cand.T;
   }

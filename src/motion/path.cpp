@@ -59,8 +59,8 @@ std::string check_path(const TimedPath& path, const Limits& limits, const Vec& l
         return cat("point ", k + 1, ", joint ", i + 1, ": position ", p.q[j],
                    " outside the joint's limits [", lower[i], ", ", upper[i], "]");
       if (std::abs(p.v[j]) > limits.velocity[i])
-        return cat("point ", k + 1, ", joint ", i + 1, ": velocity ", p.v[j],
-                   " beyond the limit ", limits.velocity[i]);
+        return cat("point ", k + 1, ", joint ", i + 1, ": velocity ", p.v[j], " beyond the limit ",
+                   limits.velocity[i]);
     }
   }
   // one Trajectory (kMaxJoints profiles) is too large for a small stack

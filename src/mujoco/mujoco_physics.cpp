@@ -6,9 +6,9 @@
 #include <cstring>
 #include <mutex>
 
+#include "load.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "load.hpp"
 
 namespace splitloop::mujoco {
 namespace {
@@ -86,10 +86,9 @@ mjModel* load_model(const std::string& path, const std::string& text, const std:
 }
 
 std::unique_ptr<plant::ExternalPhysics> make_physics(const dynamics::ModelSpec& spec,
-                                                     plant::Integrator integrator,
-                                                     bool end_stops) {
-  mjModel* model = load_model("plant.urdf", dynamics::to_urdf(spec),
-                              cat("the true plant '", spec.name, "'"));
+                                                     plant::Integrator integrator, bool end_stops) {
+  mjModel* model =
+      load_model("plant.urdf", dynamics::to_urdf(spec), cat("the true plant '", spec.name, "'"));
   const auto refuse = [&](const std::string& what) {
     mj_deleteModel(model);
     throw Error(cat("MuJoCo's copy of '", spec.name, "': ", what));

@@ -67,8 +67,8 @@ bool SourceLimiter::allow(const Endpoint& from, std::uint32_t robot_id, TimeNs n
   for (std::size_t w = 0; w < kWays && !entry; ++w)
     if (set[w].len == len && std::memcmp(set[w].key.data(), key.data(), len) == 0) entry = &set[w];
   if (entry) {
-    entry->tokens =
-        std::min(burst_, entry->tokens + rate_ * to_seconds(std::max<TimeNs>(0, now - entry->last)));
+    entry->tokens = std::min(
+        burst_, entry->tokens + rate_ * to_seconds(std::max<TimeNs>(0, now - entry->last)));
   } else {  // a free place, else the least recently used source's: with a full budget
     entry = set;
     for (std::size_t w = 0; w < kWays; ++w) {

@@ -88,9 +88,10 @@ Endpoint resolve(const std::string& text, bool names) {
   const bool dotted = !host.empty() && host.find_first_not_of("0123456789.") == std::string::npos;
   in_addr v4{};
   if (dotted && ::inet_pton(AF_INET, host.c_str(), &v4) != 1)
-    throw Error(expected_found(cat("address '", text, "' host"),
-                               "an IPv4 address (four numbers 0..255, no leading zeros) or a host name",
-                               cat("'", host, "'")));
+    throw Error(
+        expected_found(cat("address '", text, "' host"),
+                       "an IPv4 address (four numbers 0..255, no leading zeros) or a host name",
+                       cat("'", host, "'")));
   addrinfo hints{};
   hints.ai_family = AF_UNSPEC;
   hints.ai_socktype = SOCK_DGRAM;

@@ -469,15 +469,18 @@ std::size_t encode_payload(const Header& h, const Payload& p, const MacKey& key,
       return std::holds_alternative<Welcome>(p) ? encode_welcome(h, std::get<Welcome>(p), key, out)
                                                 : 0;
     case MsgType::kReject:
-      return std::holds_alternative<Reject>(p) ? encode_reject(h, std::get<Reject>(p), key, out) : 0;
+      return std::holds_alternative<Reject>(p) ? encode_reject(h, std::get<Reject>(p), key, out)
+                                               : 0;
     case MsgType::kSample:
-      return std::holds_alternative<Sample>(p) ? encode_sample(h, std::get<Sample>(p), key, out) : 0;
+      return std::holds_alternative<Sample>(p) ? encode_sample(h, std::get<Sample>(p), key, out)
+                                               : 0;
     case MsgType::kModelTerm:
     case MsgType::kTorque:
       return std::holds_alternative<Command>(p) ? encode_command(h, std::get<Command>(p), key, out)
                                                 : 0;
     case MsgType::kCookie:
-      return std::holds_alternative<Cookie>(p) ? encode_cookie(h, std::get<Cookie>(p), key, out) : 0;
+      return std::holds_alternative<Cookie>(p) ? encode_cookie(h, std::get<Cookie>(p), key, out)
+                                               : 0;
     case MsgType::kGoal:
       return std::holds_alternative<Goal>(p) ? encode_goal(h, std::get<Goal>(p), key, out) : 0;
     case MsgType::kGoalStatus:

@@ -90,9 +90,10 @@ void apply_goal(control::Tracker* tracker, const dynamics::Model& model, bool sa
   }
   const double remaining = tracker->goal_remaining(t);
   out.remaining_s = remaining;
-  out.state = static_cast<std::uint8_t>((safe ? net::kGoalStateSafe : 0) |
-                                        (remaining > 0.0 || tracker->streaming() ? net::kGoalStateMoving : 0) |
-                                        (tracker->commanded() ? net::kGoalStateCommanded : 0));
+  out.state = static_cast<std::uint8_t>(
+      (safe ? net::kGoalStateSafe : 0) |
+      (remaining > 0.0 || tracker->streaming() ? net::kGoalStateMoving : 0) |
+      (tracker->commanded() ? net::kGoalStateCommanded : 0));
   out.q_ref = tracker->reference().q;
 }
 

@@ -104,10 +104,11 @@ SimulatedRobot::SimulatedRobot(dynamics::Model model, PlantConfig config, const 
     }
   }
   if (worst > 1.0 && integrator_ != Integrator::kImplicitFriction) {
-    integrator_note_ = cat("joint '", model_.joint(worst_joint).name, "': its friction is too stiff for ",
-                           name_of(kIntegratorNames, integrator_), " at a ",
-                           to_seconds(config_.substep) * 1e3, " ms substep (h (Fv + Fd / v_eps) (B^-1)_ii = ",
-                           std::round(worst * 100.0) / 100.0, " > 1): integrated implicitly");
+    integrator_note_ =
+        cat("joint '", model_.joint(worst_joint).name, "': its friction is too stiff for ",
+            name_of(kIntegratorNames, integrator_), " at a ", to_seconds(config_.substep) * 1e3,
+            " ms substep (h (Fv + Fd / v_eps) (B^-1)_ii = ", std::round(worst * 100.0) / 100.0,
+            " > 1): integrated implicitly");
     integrator_ = Integrator::kImplicitFriction;
   }
 }

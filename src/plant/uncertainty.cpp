@@ -126,8 +126,8 @@ dynamics::ModelSpec perturb(const dynamics::ModelSpec& identified, const Uncerta
   }
   if (!p.random_parameter_pct_per_joint.empty()) {
     if (p.random_parameter_pct_per_joint.size() != n)
-      throw Error(expected_found("uncertainty random_parameter_pct per joint",
-                                 cat(n, " values"), cat(p.random_parameter_pct_per_joint.size())));
+      throw Error(expected_found("uncertainty random_parameter_pct per joint", cat(n, " values"),
+                                 cat(p.random_parameter_pct_per_joint.size())));
     perturb_parameters(spec, p.random_parameter_pct_per_joint, p.seed);
   } else if (p.random_parameter_pct > 0.0) {
     perturb_parameters(spec, std::vector<double>(n, p.random_parameter_pct), p.seed);

@@ -102,7 +102,8 @@ Table read_table(const std::string& path) {
     std::string name = line.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
     if (name.empty()) throw Error(expected_found(path + ":1", "column names", "an empty name"));
     if (table.names.size() == kMaxTableColumns)
-      throw Error(expected_found(path + ":1", cat("at most ", kMaxTableColumns, " columns"), "more"));
+      throw Error(
+          expected_found(path + ":1", cat("at most ", kMaxTableColumns, " columns"), "more"));
     if (!seen.insert(name).second)
       throw Error(expected_found(path + ":1", "unique column names", cat("'", name, "' twice")));
     table.names.push_back(std::move(name));
@@ -235,8 +236,8 @@ nlohmann::json dist_json(const Distribution& d) {
 void put_per_kind(nlohmann::json& j, const std::string& revolute_key,
                   const std::string& prismatic_key, const Vec& v,
                   const std::vector<dynamics::JointType>& types) {
-  const bool any_prismatic = std::find(types.begin(), types.end(),
-                                       dynamics::JointType::kPrismatic) != types.end();
+  const bool any_prismatic =
+      std::find(types.begin(), types.end(), dynamics::JointType::kPrismatic) != types.end();
   if (!any_prismatic) {
     j[revolute_key] = to_json(v);
     return;
@@ -267,8 +268,8 @@ std::string errors_text(const Vec& v, const std::vector<dynamics::JointType>& ty
   os << std::fixed << std::setprecision(precision);
   const bool mixed = dynamics::mixed_kinds(types);
   if (!mixed)
-    os << "[" << dynamics::display_name(types.empty() ? dynamics::JointType::kRevolute
-                                                       : types.front())
+    os << "["
+       << dynamics::display_name(types.empty() ? dynamics::JointType::kRevolute : types.front())
        << "] ";
   for (int i = 0; i < v.size(); ++i) {
     os << (i ? " / " : "") << v[i];
@@ -329,8 +330,12 @@ nlohmann::json to_json(const rt::RtReport& r) {
 }
 
 nlohmann::json to_json(const link::GoalCounters& c) {
-  return {{"received", to_json(c.received)}, {"goals", c.goals},     {"stale", c.stale},
-          {"busy", c.busy},                  {"answers", c.answers}, {"streamed", c.streamed},
+  return {{"received", to_json(c.received)},
+          {"goals", c.goals},
+          {"stale", c.stale},
+          {"busy", c.busy},
+          {"answers", c.answers},
+          {"streamed", c.streamed},
           {"stream_dropped", c.stream_dropped}};
 }
 
@@ -338,7 +343,8 @@ nlohmann::json to_json(const runtime::PathCounters& c) {
   nlohmann::json verdicts = nlohmann::json::object();
   for (int i = 0; i < net::kGoalVerdictCount; ++i) {
     const auto v = static_cast<net::GoalVerdict>(i);
-    verdicts[std::string(name_of(net::kGoalVerdictNames, v))] = c.verdicts[static_cast<std::size_t>(i)];
+    verdicts[std::string(name_of(net::kGoalVerdictNames, v))] =
+        c.verdicts[static_cast<std::size_t>(i)];
   }
   return {{"received", c.received},
           {"invalid", c.invalid},
@@ -448,28 +454,27 @@ std::string safety_text(const node::RunRecord& r, const node::SafetyConfig& s,
 }
 
 nlohmann::json describe(const scenario::Scenario& s) {
-  return {
-      {"name", s.name},
-      {"file", s.file},
-      {"robot", s.urdf},
-      {"plant_robot", s.plant_urdf.empty() ? s.urdf : s.plant_urdf},
-      {"engine", to_string(s.engine)},
-      {"reference", control::to_string(s.reference.type)},
-      {"placement", node::to_string(s.placement)},
-      {"t_max_ms", s.downlink.t_max_ms},
-      {"uplink_t_max_ms", s.uplink.t_max_ms},
-      {"loss", s.downlink.loss},
-      {"law", control::to_string(s.law.type)},
-      {"beta", s.law.sosm.beta},
-      {"form", control::to_string(s.law.sosm.form)},
-      {"friction_on_rc", s.friction_on_rc},
-      {"friction_velocity", name_of(control::kFrictionVelocityNames, s.friction_velocity)},
-      {"coulomb_fraction", s.coulomb_fraction},
-      {"integrator", name_of(plant::kIntegratorNames, s.plant.integrator)},
-      {"start", to_string(s.start)},
-      {"duration_s", s.duration_s},
-      {"settling_s", s.settling_s},
-      {"seed", s.seed}};
+  return {{"name", s.name},
+          {"file", s.file},
+          {"robot", s.urdf},
+          {"plant_robot", s.plant_urdf.empty() ? s.urdf : s.plant_urdf},
+          {"engine", to_string(s.engine)},
+          {"reference", control::to_string(s.reference.type)},
+          {"placement", node::to_string(s.placement)},
+          {"t_max_ms", s.downlink.t_max_ms},
+          {"uplink_t_max_ms", s.uplink.t_max_ms},
+          {"loss", s.downlink.loss},
+          {"law", control::to_string(s.law.type)},
+          {"beta", s.law.sosm.beta},
+          {"form", control::to_string(s.law.sosm.form)},
+          {"friction_on_rc", s.friction_on_rc},
+          {"friction_velocity", name_of(control::kFrictionVelocityNames, s.friction_velocity)},
+          {"coulomb_fraction", s.coulomb_fraction},
+          {"integrator", name_of(plant::kIntegratorNames, s.plant.integrator)},
+          {"start", to_string(s.start)},
+          {"duration_s", s.duration_s},
+          {"settling_s", s.settling_s},
+          {"seed", s.seed}};
 }
 
 nlohmann::json summary_json(const RunOutcome& run) {

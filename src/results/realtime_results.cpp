@@ -17,7 +17,6 @@ std::string fixed_text(double x, int precision) {
   return os.str();
 }
 
-
 }  // namespace
 
 nlohmann::json rc_summary(const scenario::Scenario& sc, const runtime::RcRobotResult& r,
@@ -55,7 +54,7 @@ nlohmann::json rc_summary(const scenario::Scenario& sc, const runtime::RcRobotRe
   j["handovers"] = handovers;
   j["cycles"] = to_json(run.cycles);
   j["realtime"] = to_json(run.rt);
-  if (run.commands) j["commands"] = to_json(run.goals);  // the RC process's command port
+  if (run.commands) j["commands"] = to_json(run.goals);       // the RC process's command port
   if (r.paths) j["trajectories"] = to_json(r.path_counters);  // ROS 2 JointTrajectory
   if (!r.failure.empty()) j["failure"] = r.failure;
   if (!r.diagnosis.empty()) j["diagnosis"] = r.diagnosis;
@@ -79,7 +78,8 @@ std::string paths_text(const runtime::PathCounters& p) {
 
 }  // namespace
 
-std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& r, const Metrics& m) {
+std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& r,
+                    const Metrics& m) {
   std::ostringstream os;
   os << "robot " << r.robot_id << " (" << node::to_string(sc.placement) << ", "
      << control::to_string(sc.reference.type) << "): ";

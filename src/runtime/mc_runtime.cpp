@@ -15,8 +15,8 @@ struct McRuntime::Robot {
   std::array<std::uint8_t, net::kMaxDatagram> out{};
   net::Sample sample;
   node::McTick tick;
-  std::size_t index = 0;  // in robots_ (and live_->robots)
-  StateSnapshot state;    // what a watcher sees of it
+  std::size_t index = 0;             // in robots_ (and live_->robots)
+  StateSnapshot state;               // what a watcher sees of it
   std::unique_ptr<PathInbox> paths;  // timed paths (ROS 2), if asked for
 
   Robot(McRobotSetup s, const McRuntimeConfig& c, Sender& snd)
@@ -140,7 +140,8 @@ void McRuntime::publish_state(Robot& r) noexcept {
 void McRuntime::handle(Robot& r, std::span<const std::uint8_t> d, const net::Header& h,
                        net::WireError e, const net::Endpoint& from, TimeNs arrival,
                        TimeNs now) noexcept {
-  const link::McLink::Result res = r.link.on_datagram(d, h, e, from, now, admission_, r.sample, r.out);
+  const link::McLink::Result res =
+      r.link.on_datagram(d, h, e, from, now, admission_, r.sample, r.out);
   if (res.answer > 0) transport_.send(*r.sender, {r.out.data(), res.answer}, from, now);
   if (!res.sample) return;
   if (res.new_session) r.node.begin_session();
@@ -193,7 +194,8 @@ void McRuntime::begin() {
   transport_.raise_senders(config_.rt.priority, result_.rt);
   task_ = std::make_unique<rt::PeriodicTask>(config_.period);
   end_ = config_.duration > 0 ? rt::now() + config_.duration : 0;
-  for (const auto& r : robots_) any_central_ |= !node::mc_serves_on_arrival(r->setup.node.placement);
+  for (const auto& r : robots_)
+    any_central_ |= !node::mc_serves_on_arrival(r->setup.node.placement);
 }
 
 bool McRuntime::cycle() {

@@ -16,7 +16,7 @@ struct RcRuntime::Robot {
   RcRobotSetup setup;
   node::RcNode node;
   link::RcConnection conn;  // the link and the hand-over between the MCs
-  Sender* sender;  // the uplink (direct, or through its impairment)
+  Sender* sender;           // the uplink (direct, or through its impairment)
   control::Reference reference;
   RcRobotResult result;
   node::RunRecorder recorder;
@@ -38,7 +38,7 @@ struct RcRuntime::Robot {
   node::RcTick tick;
   control::ReferenceSample ref;
   StateSnapshot state;
-  std::size_t index = 0;  // in robots_ (and live_->robots)
+  std::size_t index = 0;             // in robots_ (and live_->robots)
   std::unique_ptr<PathInbox> paths;  // timed paths (ROS 2), if asked for
   net::Command command_in;
   std::array<std::uint64_t, kRttRing> rtt_seq{};
@@ -152,7 +152,8 @@ void RcRuntime::receive(Robot& r, std::span<const std::uint8_t> d, const net::He
     case link::RcLink::Event::kNone:
       break;
   }
-  if (got.reply > 0) transport_.send(*r.sender, {r.reply.data(), got.reply}, r.mcs[got.reply_to], now);
+  if (got.reply > 0)
+    transport_.send(*r.sender, {r.reply.data(), got.reply}, r.mcs[got.reply_to], now);
 }
 
 void RcRuntime::handshake(Robot& r, TimeNs mono, TimeNs deadline) noexcept {
@@ -241,8 +242,10 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   // the scenario's reference; once a goal was sent, the goal's motion (at
   // this period's time, also when the law did not run: a refused reading)
   const control::Tracker* tracker = r.node.tracker();
-  if (tracker && tracker->commanded()) tracker->commanded_reference(t, r.ref);
-  else r.reference.sample(t, r.ref);
+  if (tracker && tracker->commanded())
+    tracker->commanded_reference(t, r.ref);
+  else
+    r.reference.sample(t, r.ref);
   const plant::SimulatedRobot* truth = r.setup.truth;
   {
     // what a watcher plots: the robot's state this period
@@ -267,9 +270,9 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
   }
   if (config_.log) {
     // central: the law runs on the MC (tracker is nullptr)
-    r.recorder.row(t, {r.ref.q, truth ? truth->q() : r.meas.q, &r.meas.q, r.tick.u,
-                       truth ? &truth->applied_torque() : nullptr, tracker,
-                       tracker ? &r.tick.y : nullptr});
+    r.recorder.row(
+        t, {r.ref.q, truth ? truth->q() : r.meas.q, &r.meas.q, r.tick.u,
+            truth ? &truth->applied_torque() : nullptr, tracker, tracker ? &r.tick.y : nullptr});
   }
   if (t >= config_.duration) r.phase = Phase::kDone;
 }

@@ -33,8 +33,9 @@ void writable_folder(const fs::path& dir, const std::string& what) {
     if (p == p.parent_path()) break;
   }
   fs::create_directories(dir, ec);
-  if (ec) throw Error(cat("cannot write ", what, ": cannot create the folder '", dir.string(),
-                          "': ", ec.message()));
+  if (ec)
+    throw Error(cat("cannot write ", what, ": cannot create the folder '", dir.string(),
+                    "': ", ec.message()));
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
     throw Error(cat("cannot write ", what, ": the folder '", dir.string(), "' is not writable (",
                     std::strerror(errno), ")"));
@@ -52,7 +53,9 @@ fs::path folder_of(const std::string& file) {
 std::string resolve_path(const std::string& path, const fs::path& dir) {
   const fs::path p(path);
   if (p.is_absolute()) return p.lexically_normal().string();
-  const fs::path base = dir.empty() ? current_folder() : dir.is_absolute() ? dir : current_folder() / dir;
+  const fs::path base = dir.empty()         ? current_folder()
+                        : dir.is_absolute() ? dir
+                                            : current_folder() / dir;
   return (base / p).lexically_normal().string();
 }
 

@@ -5,18 +5,17 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/scenario/waypoints.hpp"
 #include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/system.hpp"
+#include "splitloop/scenario/waypoints.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
 
 namespace splitloop::scenario {
 namespace {
-
 
 TimeNs ms(double x) { return from_ms(x); }
 
@@ -97,9 +96,9 @@ void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   sc.plant.integrator = r.option("integrator", plant::Integrator::kRk4, plant::kIntegratorNames);
   sc.plant.substep = ms(r.number("substep_ms", 0.1, positive(kMaxMs)));
   // a 20-bit resolver; a linear encoder of 1 um
-  sc.plant.quantisation = r.joint_values("quantisation_rad", *sc.model, Dim::kPosition, Plain::kSi,
-                                         by_kind(*sc.model, 2.0 * M_PI / 1048576.0, 1e-6),
-                                         at_least(0));
+  sc.plant.quantisation =
+      r.joint_values("quantisation_rad", *sc.model, Dim::kPosition, Plain::kSi,
+                     by_kind(*sc.model, 2.0 * M_PI / 1048576.0, 1e-6), at_least(0));
   if (r.has("quantisation_offset") && r.string("quantisation_offset", "") == "random") {
     sc.random_quantisation_offset = true;
   } else if (r.has("quantisation_offset")) {
@@ -109,9 +108,8 @@ void read_plant(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
   } else {
     r.string("quantisation_offset", "random");
   }
-  sc.plant.noise_std =
-      r.joint_values("noise_std_rad", *sc.model, Dim::kPosition, Plain::kSi, constant(n, 0.0),
-                     at_least(0));
+  sc.plant.noise_std = r.joint_values("noise_std_rad", *sc.model, Dim::kPosition, Plain::kSi,
+                                      constant(n, 0.0), at_least(0));
   sc.plant.actuator_time_constant =
       r.per_joint("actuator_lag_ms", n, constant(n, 0.0), at_least(0), 1e-3);
   sc.plant.torque_limit =
@@ -223,8 +221,8 @@ void read_trajectory(YamlReader& r, const std::filesystem::path& dir, const dyna
 }
 
 void read_reference(YamlReader r, const std::filesystem::path& dir, Scenario& sc) {
-  r.known({"type", "amplitude_deg", "amplitude_deg_per_s", "base_deg", "frequency_hz",
-           "fourier_a", "fourier_b", "step_time_s", "period_s", "smooth_s", "file", "limits"});
+  r.known({"type", "amplitude_deg", "amplitude_deg_per_s", "base_deg", "frequency_hz", "fourier_a",
+           "fourier_b", "step_time_s", "period_s", "smooth_s", "file", "limits"});
   const int n = sc.model->nv();
   const control::ReferenceType type =
       r.option("type", control::ReferenceType::kSin, control::kReferenceTypeNames);
@@ -344,8 +342,8 @@ void read_controller(YamlReader r, Scenario& sc) {
     r.string("sign_smoothing", "auto");
     sc.sign_smoothing = auto_sign_smoothing(*sc.model);
   } else {
-    sc.sign_smoothing = r.joint_values("sign_smoothing", *sc.model, Dim::kVelocity, Plain::kSi,
-                                       Vec(), at_least(0));
+    sc.sign_smoothing =
+        r.joint_values("sign_smoothing", *sc.model, Dim::kVelocity, Plain::kSi, Vec(), at_least(0));
   }
   sc.friction_on_rc = r.boolean("friction_on_rc", false);
   sc.coulomb_fraction = r.number("coulomb_fraction", 1.0, between(0.0, 1.0));
@@ -395,8 +393,9 @@ void read_rejoin_limits(YamlReader r, Scenario& sc) {
   v = r.joint_values("velocity", *sc.model, Dim::kVelocity, Plain::kSi, v, positive());
   if (v.size() == 0)
     throw Error(expected_found(r.where("velocity"),
-                               cat(n, " velocity limits [rad/s or m/s] (the URDF gives none for "
-                                      "every joint)"),
+                               cat(n,
+                                   " velocity limits [rad/s or m/s] (the URDF gives none for "
+                                   "every joint)"),
                                "nothing"));
   Vec a_default = trajectory ? sc.reference.limits.acceleration : Vec(n);
   if (!trajectory) {
@@ -408,9 +407,8 @@ void read_rejoin_limits(YamlReader r, Scenario& sc) {
                                                           : 4.0 * v[i] / sc.safety.rejoin_s;
     }
   }
-  const Vec a =
-      r.joint_values("acceleration", *sc.model, Dim::kAcceleration, Plain::kSi, a_default,
-                     positive());
+  const Vec a = r.joint_values("acceleration", *sc.model, Dim::kAcceleration, Plain::kSi, a_default,
+                               positive());
   const Vec j = r.joint_values("jerk", *sc.model, Dim::kJerk, Plain::kSi,
                                trajectory ? sc.reference.limits.jerk : Vec(a / 0.05), positive());
   sc.rejoin_limits = {v, a, j};
@@ -420,8 +418,7 @@ void read_rejoin_limits(YamlReader r, Scenario& sc) {
 void read_safety(YamlReader r, Scenario& sc) {
   r.known({"enabled", "stale_ms", "sensor_stale_ms", "mode", "hold_kp", "hold_kd", "torque_rate",
            "torque_limit", "velocity_limit", "position_margin", "position_margin_rad",
-           "trip_on_limits",
-           "resume_after", "rejoin_s", "rejoin_limits"});
+           "trip_on_limits", "resume_after", "rejoin_s", "rejoin_limits"});
   const int n = sc.model->nv();
   node::SafetyConfig& s = sc.safety;
   s.enabled = r.boolean("enabled", true);
@@ -436,10 +433,9 @@ void read_safety(YamlReader r, Scenario& sc) {
   s.velocity_limit =
       r.joint_values("velocity_limit", *sc.model, Dim::kVelocity, Plain::kSi, Vec(), positive());
   // beyond a limit by this much trips: 0.05 rad (2.9 deg) or 5 mm by default
-  s.position_margin = r.joint_values(r.has("position_margin_rad") ? "position_margin_rad"
-                                                                  : "position_margin",
-                                     *sc.model, Dim::kPosition, Plain::kSi,
-                                     by_kind(*sc.model, 0.05, 0.005), at_least(0));
+  s.position_margin = r.joint_values(
+      r.has("position_margin_rad") ? "position_margin_rad" : "position_margin", *sc.model,
+      Dim::kPosition, Plain::kSi, by_kind(*sc.model, 0.05, 0.005), at_least(0));
   if (r.has("position_margin_rad") && r.has("position_margin"))
     throw Error(expected_found(r.where("position_margin_rad"),
                                "one of safety.position_margin and its old name "
@@ -491,8 +487,8 @@ void read_channel_keys(YamlReader& r, net::ChannelSpec& c) {
   g.finish();
 }
 
-#define SPLITLOOP_CHANNEL_KEYS                                                               \
-  "base_latency_ms", "t_max_ms", "distribution", "loss", "reorder_probability",               \
+#define SPLITLOOP_CHANNEL_KEYS                                                  \
+  "base_latency_ms", "t_max_ms", "distribution", "loss", "reorder_probability", \
       "reorder_extra_ms", "outage_start_ms", "outage_end_ms", "gilbert_elliott"
 
 /// `stream`: the reference sent as setpoints over the commander's link.
@@ -556,7 +552,7 @@ void check_reference_limits(const Scenario& sc, const YamlReader& top) {
   };
   struct Worst {
     int joint = -1;
-    double value = 0, beyond = 0;  // the value at the worst, and how far beyond the limit
+    double value = 0, beyond = 0;          // the value at the worst, and how far beyond the limit
     TimeNs t = -1, first = -1, last = -1;  // its time, and the span its joint is beyond
   };
   const auto refuse = [&](const Worst& w, const char* what, bool rate, const std::string& where,
@@ -567,10 +563,12 @@ void check_reference_limits(const Scenario& sc, const YamlReader& top) {
         rate ? cat("|", what, "| <= ", in_unit(i, l.velocity, true))
              : cat(in_unit(i, l.lower, false), " <= ", what, " <= ", in_unit(i, l.upper, false));
     const std::string when =
-        w.t < 0 ? ""
-                : cat(" at t = ", seconds(to_seconds(w.t)), " s, the worst of the run (beyond from ",
-                      seconds(to_seconds(w.first)), " to ", seconds(to_seconds(w.last)), " s)");
-    throw Error(expected_found(where, cat(range, " (joint '", m.joint(i).name, "': its URDF limit)"),
+        w.t < 0
+            ? ""
+            : cat(" at t = ", seconds(to_seconds(w.t)), " s, the worst of the run (beyond from ",
+                  seconds(to_seconds(w.first)), " to ", seconds(to_seconds(w.last)), " s)");
+    throw Error(expected_found(where,
+                               cat(range, " (joint '", m.joint(i).name, "': its URDF limit)"),
                                cat(in_unit(i, w.value, rate), when, ": change ", keys)));
   };
   if (sc.start == Start::kExplicit)
@@ -675,7 +673,6 @@ Override parse_override(const std::string& text) {
   return {text.substr(0, eq), text.substr(eq + 1)};
 }
 
-
 /// `goals`: the limits of the motions to goals sent at run time.
 void read_goal_limits(YamlReader r, Scenario& sc) {
   r.known({"velocity", "acceleration", "jerk", "stream_timeout_ms"});
@@ -693,11 +690,11 @@ void read_goal_limits(YamlReader r, Scenario& sc) {
   // (half the effort over a light wrist's inertia is thousands of rad/s^2)
   Vec a = trajectory ? sc.reference.limits.acceleration : sc.rejoin_limits.acceleration;
   if (!trajectory) a = a.cwiseMin(Vec(vel / 0.2));
-  const Vec acc = r.joint_values("acceleration", *sc.model, Dim::kAcceleration, Plain::kSi, a,
-                                 positive());
-  const Vec jerk = r.joint_values("jerk", *sc.model, Dim::kJerk, Plain::kSi,
-                                  trajectory ? sc.reference.limits.jerk : Vec(acc / 0.05),
-                                  positive());
+  const Vec acc =
+      r.joint_values("acceleration", *sc.model, Dim::kAcceleration, Plain::kSi, a, positive());
+  const Vec jerk =
+      r.joint_values("jerk", *sc.model, Dim::kJerk, Plain::kSi,
+                     trajectory ? sc.reference.limits.jerk : Vec(acc / 0.05), positive());
   sc.goal_limits = {vel, acc, jerk};
   r.finish();
 }
@@ -756,8 +753,8 @@ std::shared_ptr<const FlagOrigins> apply_overrides(YAML::Node& root,
   const auto& paths = scenario_path_keys();
   for (const auto& [key, value] : overrides) {
     // a path typed on the command line is the shell's: relative to the folder run from
-    const bool path = std::find(paths.begin(), paths.end(), key) != paths.end() &&
-                      !value.empty() && !std::filesystem::path(value).is_absolute();
+    const bool path = std::find(paths.begin(), paths.end(), key) != paths.end() && !value.empty() &&
+                      !std::filesystem::path(value).is_absolute();
     set_path(root, key, path ? yaml_quoted(resolve_path(value, {})) : value);
     (*flags)[key] = cat("--set ", key, "=", value);
   }

@@ -69,9 +69,11 @@ Waypoints parse_waypoints(std::string_view text, const std::string& where,
       std::string missing;
       for (int i = 0; i < n; ++i)
         if (!seen[static_cast<std::size_t>(i)])
-          missing += cat(missing.empty() ? "" : ", ", "q_", i + 1, " ('", joints[static_cast<std::size_t>(i)], "')");
+          missing += cat(missing.empty() ? "" : ", ", "q_", i + 1, " ('",
+                         joints[static_cast<std::size_t>(i)], "')");
       if (!missing.empty())
-        throw Error(expected_found(cat(at, ": the header"), cat("a column for every joint (", names, ")"),
+        throw Error(expected_found(cat(at, ": the header"),
+                                   cat("a column for every joint (", names, ")"),
                                    cat("none for ", missing)));
       header = true;
       return;
@@ -86,15 +88,20 @@ Waypoints parse_waypoints(std::string_view text, const std::string& where,
       double x = 0.0;
       const std::string column = columns[k] < 0 ? std::string("t") : cat("q_", columns[k] + 1);
       if (!number(fields[k], x))
-        throw Error(expected_found(cat(at, ": column ", column), "a finite number",
-                                   fields[k].empty() ? std::string("nothing") : cat("'", fields[k], "'")));
-      if (columns[k] < 0) w.t.push_back(x);
-      else w.q[row * static_cast<std::size_t>(n) + static_cast<std::size_t>(columns[k])] = x;
+        throw Error(
+            expected_found(cat(at, ": column ", column), "a finite number",
+                           fields[k].empty() ? std::string("nothing") : cat("'", fields[k], "'")));
+      if (columns[k] < 0)
+        w.t.push_back(x);
+      else
+        w.q[row * static_cast<std::size_t>(n) + static_cast<std::size_t>(columns[k])] = x;
     }
   });
   if (!header)
-    throw Error(expected_found(where, cat("a header row: t (optional) and ", names), "an empty file"));
-  if (w.rows() == 0) throw Error(expected_found(where, "at least one waypoint after the header", "none"));
+    throw Error(
+        expected_found(where, cat("a header row: t (optional) and ", names), "an empty file"));
+  if (w.rows() == 0)
+    throw Error(expected_found(where, "at least one waypoint after the header", "none"));
   return w;
 }
 

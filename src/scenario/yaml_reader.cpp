@@ -2,8 +2,8 @@
 
 #include <yaml-cpp/depthguard.h>
 
-#include <charconv>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -110,9 +110,9 @@ void YamlReader::known(std::initializer_list<const char*> keys,
     const std::string key = it->first.Scalar();
     if (known_.count(key)) continue;
     const std::string near = nearest_key(key, list);
-    throw Error(expected_found(where(key), cat("one of the keys ", join(list)),
-                               cat("unknown key '", key, "'",
-                                   near.empty() ? "" : cat(" (did you mean '", near, "'?)"))));
+    throw Error(expected_found(
+        where(key), cat("one of the keys ", join(list)),
+        cat("unknown key '", key, "'", near.empty() ? "" : cat(" (did you mean '", near, "'?)"))));
   }
 }
 
@@ -234,8 +234,8 @@ Vec YamlReader::joint_values(const std::string& key, const dynamics::Model& mode
   const auto one = [&](const YAML::Node& x, int i, const std::string& at) {
     const std::string joint = cat(" (joint ", i + 1, ", '", model.joint(i).name, "')");
     if (!x.IsScalar())
-      throw Error(expected_found(where(at) + joint, "a number or a value with its unit",
-                                 describe(x)));
+      throw Error(
+          expected_found(where(at) + joint, "a number or a value with its unit", describe(x)));
     std::string error;
     const std::optional<double> si =
         dynamics::parse_value(x.Scalar(), types[static_cast<std::size_t>(i)], dim, plain, error);
@@ -261,7 +261,8 @@ Vec YamlReader::joint_values(const std::string& key, const dynamics::Model& mode
   if (!v.IsSequence() || static_cast<int>(v.size()) != n)
     throw Error(expected_found(where(key), cat("one value or a list of ", n, " (one per joint)"),
                                describe(v)));
-  for (int i = 0; i < n; ++i) out[i] = one(v[static_cast<std::size_t>(i)], i, cat(key, "[", i, "]"));
+  for (int i = 0; i < n; ++i)
+    out[i] = one(v[static_cast<std::size_t>(i)], i, cat(key, "[", i, "]"));
   return out;
 }
 
@@ -367,16 +368,18 @@ void check_tree(const YAML::Node& root, const std::string& file) {
       for (std::ptrdiff_t a = static_cast<std::ptrdiff_t>(at); a >= 0;
            a = frames[static_cast<std::size_t>(a)].parent)
         if (child.is(frames[static_cast<std::size_t>(a)].node))
-          throw Error(expected_found(cat(line_of(file, child), ": ", path_of(static_cast<std::ptrdiff_t>(at)), label.front() == '[' ? "" : ".", label),
-                                     "a value that does not contain itself",
-                                     "an alias of a node around it (an endless tree)"));
+          throw Error(expected_found(
+              cat(line_of(file, child), ": ", path_of(static_cast<std::ptrdiff_t>(at)),
+                  label.front() == '[' ? "" : ".", label),
+              "a value that does not contain itself",
+              "an alias of a node around it (an endless tree)"));
       if (frames.size() >= kMaxNodes)
         throw Error(expected_found(file, cat("at most ", kMaxNodes, " YAML nodes"),
                                    "more (aliases that repeat a large part of the file?)"));
       if (depth + 1 > kMaxDepth)
-        throw Error(expected_found(cat(line_of(file, child), ": ", path_of(static_cast<std::ptrdiff_t>(at))),
-                                   cat("YAML nested at most ", kMaxDepth, " levels deep"),
-                                   "a deeper nesting"));
+        throw Error(expected_found(
+            cat(line_of(file, child), ": ", path_of(static_cast<std::ptrdiff_t>(at))),
+            cat("YAML nested at most ", kMaxDepth, " levels deep"), "a deeper nesting"));
       frames.push_back({child, static_cast<std::ptrdiff_t>(at), std::move(label), depth + 1});
       todo.push_back(frames.size() - 1);
     };
@@ -481,8 +484,7 @@ std::string yaml_deg_list(const dynamics::Model& model, const Vec& si, int digit
   std::string s = "[";
   for (int i = 0; i < model.nv() && i < si.size(); ++i) {
     const bool prismatic = model.joint(i).type == dynamics::JointType::kPrismatic;
-    s += (i ? ", " : "") +
-         (prismatic ? number(si[i] * 1e3) + " mm" : number(si[i] * 180.0 / M_PI));
+    s += (i ? ", " : "") + (prismatic ? number(si[i] * 1e3) + " mm" : number(si[i] * 180.0 / M_PI));
   }
   return s + "]";
 }

@@ -5,8 +5,8 @@
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/results/outputs.hpp"
-#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
 
 namespace splitloop::study {

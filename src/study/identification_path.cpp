@@ -56,9 +56,9 @@ ExciteOutcome excite(const ExciteRequest& r, std::vector<std::string>* warnings)
   e.options.period_s = r.duration_s / e.periods;
   e.excitation = identification::design_excitation(e.model, e.options);
   e.seconds = since(t0);
-  const std::string file =
-      r.out.empty() ? std::string("excitation.yaml")
-                    : (std::filesystem::path(r.out) / "excitation.yaml").string();
+  const std::string file = r.out.empty()
+                               ? std::string("excitation.yaml")
+                               : (std::filesystem::path(r.out) / "excitation.yaml").string();
   e.scenario_text = excitation_scenario(e.excitation.reference, r.urdf, r.base, r.duration_s, file);
   if (!r.out.empty()) {
     results::write_file(file, e.scenario_text);
@@ -83,16 +83,11 @@ nlohmann::json excite_json(const ExciteOutcome& e) {
                       {"torque_peak", x.torque_peak[i]},
                       {"effort", l.effort}});
   }
-  return {{"robot", e.model.name()},
-          {"harmonics", e.options.harmonics},
-          {"period_s", e.options.period_s},
-          {"periods", e.periods},
-          {"condition", x.condition},
-          {"start_condition", x.start_condition},
-          {"evaluations", x.evaluations},
-          {"seconds", e.seconds},
-          {"scenario_file", e.scenario_file},
-          {"joints", joints}};
+  return {{"robot", e.model.name()},          {"harmonics", e.options.harmonics},
+          {"period_s", e.options.period_s},   {"periods", e.periods},
+          {"condition", x.condition},         {"start_condition", x.start_condition},
+          {"evaluations", x.evaluations},     {"seconds", e.seconds},
+          {"scenario_file", e.scenario_file}, {"joints", joints}};
 }
 
 IdentifyOutcome identify(const IdentifyRequest& r, std::vector<std::string>* warnings) {

@@ -9,8 +9,8 @@
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario.hpp"
-#include "splitloop/study/tuning_io.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
+#include "splitloop/study/tuning_io.hpp"
 
 namespace splitloop::study {
 namespace {
@@ -74,28 +74,31 @@ std::string tune_command(const std::string& out, double pct, const InitOptions& 
   return c;
 }
 
-std::string scenario_text(const std::string& urdf, const std::string& out,
-                          const InitOptions& o, const dynamics::Model& m, const Motion& motion,
-                          double pct, const std::vector<double>& w_max,
-                          const std::string& tuned_for = "") {
+std::string scenario_text(const std::string& urdf, const std::string& out, const InitOptions& o,
+                          const dynamics::Model& m, const Motion& motion, double pct,
+                          const std::vector<double>& w_max, const std::string& tuned_for = "") {
   const std::filesystem::path dir = scenario::folder_of(out);
   const int n = m.nv();
   std::ostringstream y;
   y << "# A first scenario for '" << m.name() << "' (" << n << " joints), written by `splitloop "
     << "init`.\n"
-       "# It runs as written (`splitloop run " << std::filesystem::path(out).filename().string()
+       "# It runs as written (`splitloop run "
+    << std::filesystem::path(out).filename().string()
     << "`); every key: docs/scenarios.md.\n"
        "# REQUIRED marks what this arm must state (the paper's defaults fit only its\n"
        "# SMART3-S2); every other value is the default or init's choice, explained.\n"
        "# Next: excite --base this file, run, identify, tune (docs/identification.md).\n"
     << "name: " << std::filesystem::path(out).stem().string() << "\n\n"
     << "robot:\n"
-    << "  urdf: " << scenario::yaml_quoted(scenario::relative_path(scenario::resolve_path(urdf, {}), dir))
+    << "  urdf: "
+    << scenario::yaml_quoted(scenario::relative_path(scenario::resolve_path(urdf, {}), dir))
     << "   # the controller's model\n"
     << "  start: on_reference   # the arm placed on its reference at t = 0\n\n"
     << "plant:                  # the simulated \"true\" arm\n";
   if (!o.plant_urdf.empty())
-    y << "  urdf: " << scenario::yaml_quoted(scenario::relative_path(scenario::resolve_path(o.plant_urdf, {}), dir))
+    y << "  urdf: "
+      << scenario::yaml_quoted(
+             scenario::relative_path(scenario::resolve_path(o.plant_urdf, {}), dir))
       << "   # the true arm (the uncertainty below applies on top)\n";
   y << "  integrator: rk4       # a friction too stiff for it (a light link) is integrated\n"
        "                        # implicitly, and the run says so (docs/plant.md)\n"
@@ -105,7 +108,8 @@ std::string scenario_text(const std::string& urdf, const std::string& out,
   if (o.plant_urdf.empty())
     y << "  random_parameter_pct: " << scenario::yaml_number(pct)
       << "   # every inertial parameter and friction coefficient within +-"
-      << scenario::yaml_number(pct) << " %\n"
+      << scenario::yaml_number(pct)
+      << " %\n"
          "  seed: 1               # the same true arm for every run seed\n";
   else
     y << "  random_parameter_pct: 0   # the true arm is plant.urdf as it is\n";
@@ -123,8 +127,9 @@ std::string scenario_text(const std::string& urdf, const std::string& out,
        "  law: sosm\n"
        "  beta: 10\n"
        "  alpha_star: 0.9\n"
-    << "  w_max: " << list(w_max, 5)
-    << "   # REQUIRED for this arm [rad/s^3 or m/s^3]: `" << tune_command(out, pct, o) << "`\n"
+    << "  w_max: " << list(w_max, 5) << "   # REQUIRED for this arm [rad/s^3 or m/s^3]: `"
+    << tune_command(out, pct, o)
+    << "`\n"
        "                        # (the model off by up to that much), margin 2; tune again\n"
        "                        # for the identified model (--model-error-from)\n"
     << (tuned_for.empty() ? std::string()
@@ -145,7 +150,8 @@ std::string scenario_text(const std::string& urdf, const std::string& out,
        "network:\n"
        "  t_max_ms: 0           # the random delay's bound each way; the paper's split case: 30\n\n"
        "safety:                 # the RC's guard (docs/safety.md)\n"
-       "  stale_ms: 50          # no fresh command for this long: hold, resume on a fresh stream\n\n"
+       "  stale_ms: 50          # no fresh command for this long: hold, resume on a fresh "
+       "stream\n\n"
     << "duration_s: " << scenario::yaml_number(o.duration_s) << "\n"
     << "settling_s: 2\n"
        "seed: 1\n";
@@ -156,7 +162,8 @@ std::string scenario_text(const std::string& urdf, const std::string& out,
 
 InitResult init_scenario(const std::string& urdf, const std::string& out, const InitOptions& o) {
   if (!(o.model_error_pct > 0.0 && o.model_error_pct < 100.0))
-    throw Error(expected_found("init: model error", "a percentage in (0, 100)", cat(o.model_error_pct)));
+    throw Error(
+        expected_found("init: model error", "a percentage in (0, 100)", cat(o.model_error_pct)));
   const dynamics::Model m = dynamics::load_urdf(urdf);
   const Motion motion = choose_motion(m);
   const std::vector<double> placeholder(static_cast<std::size_t>(m.nv()), 1.0);
@@ -182,7 +189,8 @@ InitResult init_scenario(const std::string& urdf, const std::string& out, const 
     double lo = o.model_error_pct / 10, hi = o.model_error_pct;
     if (!attempt(lo, t))
       throw Error(cat("init: no W_max can be certified for '", m.name(), "' even with its model ",
-                      lo, " % off: its joints' coupling through B^-1 is too strong for the SOSM's "
+                      lo,
+                      " % off: its joints' coupling through B^-1 is too strong for the SOSM's "
                       "condition (docs/controller.md, \"Choosing W_max\")"));
     while (hi - lo > 0.1 * lo) {
       const double mid = std::sqrt(lo * hi);
@@ -196,7 +204,8 @@ InitResult init_scenario(const std::string& urdf, const std::string& out, const 
   const scenario::Scenario tuned =
       scenario::scenario_from_text(scenario_text(urdf, out, o, m, motion, pct, r.w_max), out);
   r.yaml = scenario_text(urdf, out, o, m, motion, pct, r.w_max, scenario::tuning_key(tuned));
-  const scenario::Scenario check = scenario::scenario_from_text(r.yaml, out);  // it must load as written
+  const scenario::Scenario check =
+      scenario::scenario_from_text(r.yaml, out);  // it must load as written
   r.warnings = check.warnings;
   return r;
 }

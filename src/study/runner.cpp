@@ -32,7 +32,7 @@ results::RunOutcome run_scenario(const scenario::Scenario& sc, bool keep_log) {
 }
 
 std::vector<results::RunOutcome> run_batch(const std::vector<scenario::Scenario>& scenarios,
-                                  const BatchOptions& options) {
+                                           const BatchOptions& options) {
   std::vector<results::RunOutcome> outcomes(scenarios.size());
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <sstream>
 
-#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/core/error.hpp"
 #include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
 
 namespace splitloop::study {
@@ -43,10 +43,8 @@ nlohmann::json sweep_json(const SweepResult& s) {
   for (const auto& a : s.axes) j["axes"].push_back({{"key", a.key}, {"values", a.values}});
   j["points"] = nlohmann::json::array();
   for (const auto& p : s.points) {
-    nlohmann::json pj = {{"values", p.values},
-                         {"failed", p.failed},
-                         {"tripped", p.tripped},
-                         {"stable_seeds", 0}};
+    nlohmann::json pj = {
+        {"values", p.values}, {"failed", p.failed}, {"tripped", p.tripped}, {"stable_seeds", 0}};
     // each joint's errors under its kind's key (deg, mm: results::put_per_kind)
     results::put_per_kind(pj, "rms_deg", "rms_mm", p.mean_rms_deg, s.types);
     results::put_per_kind(pj, "rms_settled_deg", "rms_settled_mm", p.mean_rms_settled_deg, s.types);
@@ -124,8 +122,9 @@ SweepAxis parse_axis(const std::string& text) {
   return axis;
 }
 
-std::vector<scenario::Scenario> sweep_scenarios(const std::string& file, const std::vector<SweepAxis>& axes,
-                                      const SweepOptions& options) {
+std::vector<scenario::Scenario> sweep_scenarios(const std::string& file,
+                                                const std::vector<SweepAxis>& axes,
+                                                const SweepOptions& options) {
   if (options.seeds < 1) throw Error(expected_found("--seeds", ">= 1", cat(options.seeds)));
   return sweep_scenarios(scenario::load_yaml(file), file, axes, options);
 }

@@ -142,7 +142,8 @@ CaseSet run_cases(const std::string& base_file, const Table2Options& options,
     so.fixed.insert(so.fixed.end(), {{"reference.type", ref_name(c.reference)},
                                      {"placement", node::to_string(c.placement)},
                                      {"network.t_max_ms", texts({c.t_max_ms})[0]}});
-    for (scenario::Scenario& s : sweep_scenarios(base_file, {}, so)) scenarios.push_back(std::move(s));
+    for (scenario::Scenario& s : sweep_scenarios(base_file, {}, so))
+      scenarios.push_back(std::move(s));
   }
   set.engine = to_string(scenarios.front().engine);
   BatchOptions batch = options.batch;
@@ -241,13 +242,13 @@ Table2Report run_table2(const std::string& base_file, const Table2Options& optio
   so.seeds = std::min(options.seeds, 3);
   so.fixed =
       fixed({{"reference.type", "sin"}, {"placement", "central"}, {"network.t_max_ms", "0"}});
-  report.beta_sweep = run_sweep(
-      base_file,
-      {{"controller.form",
-        {std::string(name_of(control::kSosmFormNames, control::SosmForm::kPaper)),
-         std::string(name_of(control::kSosmFormNames, control::SosmForm::kCompensated))}},
-       {"controller.beta", texts(kBetaValues)}},
-      so);
+  report.beta_sweep =
+      run_sweep(base_file,
+                {{"controller.form",
+                  {std::string(name_of(control::kSosmFormNames, control::SosmForm::kPaper)),
+                   std::string(name_of(control::kSosmFormNames, control::SosmForm::kCompensated))}},
+                 {"controller.beta", texts(kBetaValues)}},
+                so);
   if (scenario::mujoco_available()) {
     const char* other = report.engine == "mujoco" ? "splitloop" : "mujoco";
     Table2Options eo = options;

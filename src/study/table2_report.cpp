@@ -43,7 +43,6 @@ std::string threshold_text(const std::vector<Threshold>& ts, const SweepResult& 
   return out;
 }
 
-
 /// What every section reads: the report, the scenario its cases ran, and
 /// what several sections derive from them.
 struct Context {
@@ -105,7 +104,6 @@ void beside_the_paper(std::ostream& md, const Context& ctx) {
 }
 
 void claims(std::ostream& md, const Context& ctx) {
-
   md << "## The paper's claims\n\n";
   for (const Check& c : ctx.r.checks)
     md << "- **" << (c.passed ? "holds" : "does not hold") << "**: " << c.name << " (" << c.detail
@@ -165,7 +163,6 @@ void figures(std::ostream& md, const Context& ctx) {
       md << figure_md(f.id) << "\n\n*" << f.caption << "*\n\n";
 }
 
-
 void split_limits(std::ostream& md, const Context& ctx) {
   const Table2Report& r = ctx.r;
   const std::string& guard = ctx.guard;
@@ -174,26 +171,25 @@ void split_limits(std::ostream& md, const Context& ctx) {
      << "Split swept in T_max (" << r.t_max_sweep.axes.back().values.front() << " to "
      << r.t_max_sweep.axes.back().values.back() << " ms) and, at 30 ms, in loss ("
      << fmt(100 * std::stod(r.loss_sweep.axes.back().values.front()), 0) << " to "
-     << fmt(100 * std::stod(r.loss_sweep.axes.back().values.back()), 0)
-     << " %), every reference, " << r.options.seeds
+     << fmt(100 * std::stod(r.loss_sweep.axes.back().values.back()), 0) << " %), every reference, "
+     << r.options.seeds
      << " seeds per point, twice: with the scenario's watchdog (the RC enters its safe state, "
         "holding its position, when the newest n^ is older than safety.stale_ms = "
      << fmt(stale_ms, 0)
      << " ms: docs/safety.md) and with that bound lifted to 100 s, which measures the control "
         "law alone. Holding means: mean RMS within 1.5x of central at 0 ms of the same "
-        "reference (the table's case), on that joint. " << figure_md("sweep_t_max") << " "
-     << figure_md("sweep_loss") << "\n\n";
+        "reference (the table's case), on that joint. "
+     << figure_md("sweep_t_max") << " " << figure_md("sweep_loss") << "\n\n";
   for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
     const CaseResult* c0 = find_case(r, ref, node::Placement::kCentral, 0);
     md << "### " << ref_name(ref) << "\n\n"
        << "With the " << guard << ": T_max: "
        << threshold_text(split_thresholds(r, r.t_max_sweep, ref), r.t_max_sweep, 1, " ms")
        << ". Loss at 30 ms: "
-       << threshold_text(split_thresholds(r, r.loss_sweep, ref), r.loss_sweep, 100, " %")
-       << ".\n\n"
+       << threshold_text(split_thresholds(r, r.loss_sweep, ref), r.loss_sweep, 100, " %") << ".\n\n"
        << "Watchdog lifted: T_max: "
-       << threshold_text(split_thresholds(r, r.t_max_unguarded_sweep, ref),
-                         r.t_max_unguarded_sweep, 1, " ms")
+       << threshold_text(split_thresholds(r, r.t_max_unguarded_sweep, ref), r.t_max_unguarded_sweep,
+                         1, " ms")
        << ". Loss at 30 ms: "
        << threshold_text(split_thresholds(r, r.loss_unguarded_sweep, ref), r.loss_unguarded_sweep,
                          100, " %")
@@ -229,8 +225,7 @@ void split_limits(std::ostream& md, const Context& ctx) {
       const SweepPoint* pg = point(r.loss_sweep, at);
       const SweepPoint* pu = point(r.loss_unguarded_sweep, at);
       if (!pg || !pu) continue;
-      md << md_row({fmt(l * 100, 0),
-                    vec_cells(pg->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
+      md << md_row({fmt(l * 100, 0), vec_cells(pg->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2),
                     fmt(mean_safe_periods(*pg), 0), fmt(oldest_command_ms(*pg), 0),
                     vec_cells(pu->mean_rms_deg.cwiseQuotient(c0->mean_rms_deg), 2)});
     }
@@ -244,7 +239,6 @@ void split_limits(std::ostream& md, const Context& ctx) {
   md << "it degrades from the first millisecond of jitter.\n\n";
 }
 
-
 // What the sweeps say, from the sweeps: where each form of the sweep first
 // fails, and whether the RC was in its safe state there.
 void sweeps_say(std::ostream& md, const Context& ctx) {
@@ -257,8 +251,7 @@ void sweeps_say(std::ostream& md, const Context& ctx) {
   const auto first_failures = [&](const SweepResult& sw, const char* axis, double scale,
                                   const char* unit) {
     std::vector<FirstFailure> out;
-    for (ReferenceType ref :
-         {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
+    for (ReferenceType ref : {ReferenceType::kStep, ReferenceType::kSin, ReferenceType::kSpline}) {
       std::optional<double> first;
       for (const Threshold& t : split_thresholds(r, sw, ref))
         if (t.fails_from && (!first || *t.fails_from < *first)) first = t.fails_from;
@@ -289,9 +282,9 @@ void sweeps_say(std::ostream& md, const Context& ctx) {
     std::vector<std::string> safe, not_safe;
     for (const auto& f : guarded)
       (f.point && mean_safe_periods(*f.point) > 0 ? safe : not_safe)
-          .push_back(cat(f.where, " (oldest n^ ",
-                         fmt(f.point ? oldest_command_ms(*f.point) : 0, 0), " ms, ",
-                         fmt(f.point ? mean_safe_periods(*f.point) : 0, 0), " periods safe)"));
+          .push_back(cat(f.where, " (oldest n^ ", fmt(f.point ? oldest_command_ms(*f.point) : 0, 0),
+                         " ms, ", fmt(f.point ? mean_safe_periods(*f.point) : 0, 0),
+                         " periods safe)"));
     md << "With the " << guard << ", split first leaves the band at ";
     for (std::size_t i = 0; i < guarded.size(); ++i) md << (i ? ", " : "") << guarded[i].where;
     md << ". ";
@@ -301,7 +294,8 @@ void sweeps_say(std::ostream& md, const Context& ctx) {
       for (std::size_t i = 0; i < safe.size(); ++i) md << (i ? "; " : "") << safe[i];
       md << ". Each trip costs the hold and then the rejoin (the time-optimal motion of the "
             "offset from the arm back onto the reference, within safety.rejoin_limits), so "
-            "even a few tens of safe periods show as a large ratio. That is the guard doing its job, not the law "
+            "even a few tens of safe periods show as a large ratio. That is the guard doing its "
+            "job, not the law "
             "failing: the delay split tolerates in a deployment is the watchdog bound one "
             "chooses (delays beyond it are treated as a dead MC). ";
     }
@@ -313,7 +307,6 @@ void sweeps_say(std::ostream& md, const Context& ctx) {
     md << "\n\n";
   }
 }
-
 
 void why_the_law_holds(std::ostream& md, const Context& ctx) {
   const Table2Report& r = ctx.r;
@@ -364,13 +357,12 @@ void why_the_law_holds(std::ostream& md, const Context& ctx) {
         "\"Placements\").\n\n";
 }
 
-
 void beta_tolerance(std::ostream& md, const Context& ctx) {
   const Table2Report& r = ctx.r;
   md << "## The beta each SOSM form tolerates\n\n"
      << "Central at 0 ms, sinusoid, " << std::min(r.options.seeds, 3)
-     << " seeds; stable = finite and max |e| < 5 deg on every seed. "
-     << figure_md("beta") << "\n\n";
+     << " seeds; stable = finite and max |e| < 5 deg on every seed. " << figure_md("beta")
+     << "\n\n";
   const std::string paper(name_of(control::kSosmFormNames, control::SosmForm::kPaper));
   const std::string compensated(name_of(control::kSosmFormNames, control::SosmForm::kCompensated));
   md << md_row({"beta [1/s]", paper + " form RMS", compensated + " RMS"});
@@ -390,7 +382,6 @@ void beta_tolerance(std::ostream& md, const Context& ctx) {
   md << "\n\n";
 }
 
-
 void integrator_check(std::ostream& md, const Context& ctx) {
   const Table2Report& r = ctx.r;
   const SweepPoint* eu = point(r.integrator_sweep, {"euler"});
@@ -399,10 +390,9 @@ void integrator_check(std::ostream& md, const Context& ctx) {
     md << "## Plant integrator check\n\nSplit at 30 ms, sinusoid: semi-implicit Euler "
        << vec_cells(eu->mean_rms_deg) << " deg vs RK4 " << vec_cells(rk->mean_rms_deg)
        << " deg; largest relative difference "
-       << fmt(100.0 * ((eu->mean_rms_deg - rk->mean_rms_deg)
-                           .cwiseAbs()
-                           .cwiseQuotient(rk->mean_rms_deg))
-                          .maxCoeff(),
+       << fmt(100.0 *
+                  ((eu->mean_rms_deg - rk->mean_rms_deg).cwiseAbs().cwiseQuotient(rk->mean_rms_deg))
+                      .maxCoeff(),
               2)
        << " %.\n\n";
   }
@@ -433,8 +423,8 @@ void engine_claims(std::ostream& md, const Context& ctx) {
     const Check& a = r.checks[c];
     const Check& b = e.checks[c];
     md << "- " << b.name << ": " << r.engine << " **" << (a.passed ? "holds" : "does not hold")
-       << "** (" << a.detail << "); " << e.engine << " **"
-       << (b.passed ? "holds" : "does not hold") << "** (" << b.detail << ")\n";
+       << "** (" << a.detail << "); " << e.engine << " **" << (b.passed ? "holds" : "does not hold")
+       << "** (" << b.detail << ")\n";
   }
   md << "\n";
 }
@@ -455,7 +445,6 @@ void time_spent(std::ostream& md, const Context& ctx) {
        << " runs\n";
 }
 
-
 using Section = void (*)(std::ostream&, const Context&);
 struct SectionRow {
   Section write;
@@ -463,10 +452,10 @@ struct SectionRow {
 };
 // report.md, in order: a new section is a function above and a row here
 constexpr SectionRow kSections[] = {
-    {header, false},       {beside_the_paper, false}, {claims, false},
-    {what_drives, false},  {figures, false},          {split_limits, true},
-    {sweeps_say, true},    {why_the_law_holds, true}, {beta_tolerance, true},
-    {integrator_check, true}, {engine_claims, false}, {time_spent, false},
+    {header, false},          {beside_the_paper, false}, {claims, false},
+    {what_drives, false},     {figures, false},          {split_limits, true},
+    {sweeps_say, true},       {why_the_law_holds, true}, {beta_tolerance, true},
+    {integrator_check, true}, {engine_claims, false},    {time_spent, false},
 };
 
 }  // namespace
@@ -507,9 +496,13 @@ std::string report_markdown(const Table2Report& r, const std::string& plot_note)
   const scenario::Scenario& base = r.cases.front().runs.front().scenario;
   const dynamics::Model& model = *base.model;
   dynamics::Data data(model);
-  const Context ctx{r, base, model, dynamics::crba(model, data, Vec::Zero(model.nv())), plot_note,
-                  cat("watchdog ", fmt(static_cast<double>(base.safety.stale_after) * 1e-6, 0),
-                      " ms")};
+  const Context ctx{
+      r,
+      base,
+      model,
+      dynamics::crba(model, data, Vec::Zero(model.nv())),
+      plot_note,
+      cat("watchdog ", fmt(static_cast<double>(base.safety.stale_after) * 1e-6, 0), " ms")};
   std::ostringstream md;
   for (const SectionRow& s : kSections)
     if (!s.studies || r.options.studies) s.write(md, ctx);

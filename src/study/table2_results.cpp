@@ -62,7 +62,8 @@ nlohmann::json results_json(const Table2Report& r) {
   // the report's figures by id (report_figures): the file names the plot script writes
   j["figures"] = nlohmann::json::object();
   for (const ReportFigure& f : report_figures())
-    if (f.section == ReportFigure::Section::kFigures || r.options.studies) j["figures"][f.id] = f.file;
+    if (f.section == ReportFigure::Section::kFigures || r.options.studies)
+      j["figures"][f.id] = f.file;
   j["timing"] = {{"cases_wall_s", r.cases_wall_s},
                  {"cases_runs", r.cases_runs},
                  {"cases_plant_substeps", r.cases_substeps},

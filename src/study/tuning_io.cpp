@@ -10,15 +10,16 @@
 #include <nlohmann/json.hpp>
 
 #include "splitloop/core/error.hpp"
-#include "splitloop/scenario/system.hpp"
-#include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/paths.hpp"
+#include "splitloop/scenario/scenario_yaml.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
 
 namespace splitloop::study {
 namespace {
 
-YAML::Node with_overrides(const std::string& path, const std::vector<scenario::Override>& overrides) {
+YAML::Node with_overrides(const std::string& path,
+                          const std::vector<scenario::Override>& overrides) {
   YAML::Node root = scenario::load_yaml(path);
   scenario::apply_overrides(root, overrides);
   return root;
@@ -40,7 +41,8 @@ bool loses(const net::ChannelSpec& c) {
 
 }  // namespace
 
-TuningInput load_for_tuning(const std::string& path, const std::vector<scenario::Override>& overrides) {
+TuningInput load_for_tuning(const std::string& path,
+                            const std::vector<scenario::Override>& overrides) {
   const bool given = has_w_max(with_overrides(path, overrides));
   std::vector<scenario::Override> all = overrides;
   all.emplace_back("controller.law", "sosm");  // any law: tune designs the SOSM's gains
@@ -50,8 +52,8 @@ TuningInput load_for_tuning(const std::string& path, const std::vector<scenario:
     in.given_w_max = in.scenario.law.sosm.w_max;  // its own, or the default (Table 1's, 3 joints)
   } catch (const Error&) {
     if (given) throw;
-    all.emplace_back("controller.w_max", "1");  // a placeholder: what tune computes
-    in.scenario = scenario::load_scenario(path, all);     // throws any other error again
+    all.emplace_back("controller.w_max", "1");         // a placeholder: what tune computes
+    in.scenario = scenario::load_scenario(path, all);  // throws any other error again
   }
   return in;
 }
@@ -70,10 +72,10 @@ tuning::TuningProblem tuning_problem(const scenario::Scenario& sc, double model_
   if (!(model_error_pct >= 0.0 && model_error_pct < 100.0))
     throw Error(
         expected_found("tune: model error", "a percentage in [0, 100)", cat(model_error_pct)));
-  return tuning_problem(sc, model_error_pct > 0.0
-                                ? std::vector<double>(static_cast<std::size_t>(sc.model->nv()),
-                                                      model_error_pct)
-                                : std::vector<double>());
+  return tuning_problem(
+      sc, model_error_pct > 0.0
+              ? std::vector<double>(static_cast<std::size_t>(sc.model->nv()), model_error_pct)
+              : std::vector<double>());
 }
 
 std::vector<double> model_error_from_identification(const std::string& file, int joints,
@@ -90,7 +92,8 @@ std::vector<double> model_error_from_identification(const std::string& file, int
   const auto missing = [&](const std::string& what) {
     return Error(expected_found(file, cat(what, " (splitloop identify --json writes it)"), "none"));
   };
-  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_array()) throw missing("\"joints\"");
+  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_array())
+    throw missing("\"joints\"");
   if (static_cast<int>(j["joints"].size()) != joints)
     throw Error(expected_found(cat(file, ": joints"), cat(joints, " (the model's)"),
                                cat(j["joints"].size())));
@@ -168,7 +171,8 @@ TuneOutcome tune_scenario(const TuningInput& in, const std::vector<double>& erro
   out.result = tuning::tune(out.problem, options);
   out.w_max = round_up(out.result.w_max);
   out.margin = out.result.margin_of(out.w_max);
-  if (in.given_w_max.size() == sc.model->nv()) out.given_margin = out.result.margin_of(in.given_w_max);
+  if (in.given_w_max.size() == sc.model->nv())
+    out.given_margin = out.result.margin_of(in.given_w_max);
   // the one robot the scenario simulates, for its own margin
   tuning::TuningOptions one = options;
   one.samples = 1;
@@ -249,14 +253,16 @@ std::string ErrorBox::text() const {
 
 ErrorBox error_box(double model_error_pct, const std::string& from, double sigmas, int joints) {
   if (model_error_pct > 0 && !from.empty())
-    throw Error(expected_found("tune", "one error box: --model-error-pct or --model-error-from",
-                               "both"));
+    throw Error(
+        expected_found("tune", "one error box: --model-error-pct or --model-error-from", "both"));
   ErrorBox b;
   b.flat_pct = model_error_pct;
   b.from = from;
   b.sigmas = sigmas;
-  if (!from.empty()) b.pct = model_error_from_identification(from, joints, sigmas);
-  else if (model_error_pct > 0) b.pct.assign(static_cast<std::size_t>(joints), model_error_pct);
+  if (!from.empty())
+    b.pct = model_error_from_identification(from, joints, sigmas);
+  else if (model_error_pct > 0)
+    b.pct.assign(static_cast<std::size_t>(joints), model_error_pct);
   return b;
 }
 
@@ -267,8 +273,8 @@ TuneOutcome tune_with_box(const TuningInput& in, const ErrorBox& box,
   } catch (const tuning::BoxTooLarge& too_large) {
     // a box too large for the arm: say so, for which link, and what would pass
     const dynamics::Model& m = *in.scenario.model;
-    const std::string name = cat("joint ", too_large.joint + 1, " ('",
-                                 m.joint(too_large.joint).name, "')");
+    const std::string name =
+        cat("joint ", too_large.joint + 1, " ('", m.joint(too_large.joint).name, "')");
     std::string msg = cat(
         "tune: ", box.pct.empty() ? std::string("the scenario's uncertainty profile") : box.text(),
         " is too large an error box for this arm at margin ", options.margin, ": ");
@@ -280,7 +286,8 @@ TuneOutcome tune_with_box(const TuningInput& in, const ErrorBox& box,
                  "so a parameter error of that size elsewhere is a large acceleration error "
                  "there");
     else  // its own message without its "tune: "
-      msg += std::string(too_large.what()).substr(std::string(too_large.what()).rfind("tune: ", 0) == 0 ? 6 : 0);
+      msg += std::string(too_large.what())
+                 .substr(std::string(too_large.what()).rfind("tune: ", 0) == 0 ? 6 : 0);
     if (!box.pct.empty()) {
       const double scale = largest_passing_scale(in, box.pct, options);
       // the advice, rounded down to what is printed, and checked as tune will
@@ -313,7 +320,8 @@ nlohmann::json tune_json(const TuningInput& in, const ErrorBox& box, const TuneO
   const tuning::TuningResult& r = t.result;
   const scenario::Scenario& sc = in.scenario;
   nlohmann::json coupling = nlohmann::json::array();
-  for (int i = 0; i < r.coupling.rows(); ++i) coupling.push_back(list(r.coupling.row(i).transpose()));
+  for (int i = 0; i < r.coupling.rows(); ++i)
+    coupling.push_back(list(r.coupling.row(i).transpose()));
   nlohmann::json j = {{"scenario", sc.name},
                       {"reference", control::to_string(sc.reference.type)},
                       {"placement", node::to_string(sc.placement)},
@@ -341,8 +349,10 @@ nlohmann::json tune_json(const TuningInput& in, const ErrorBox& box, const TuneO
     j["given_w_max"] = list(in.given_w_max);
     j["given_margin"] = list(t.given_margin);
   }
-  if (t.own_error.empty()) j["plant_margin"] = list(t.own_margin);
-  else j["plant_not_certified"] = t.own_error;
+  if (t.own_error.empty())
+    j["plant_margin"] = list(t.own_margin);
+  else
+    j["plant_not_certified"] = t.own_error;
   return j;
 }
 

@@ -200,8 +200,8 @@ Vec TuningResult::margin_of(const Vec& w) const {
     for (int j = 0; j < n; ++j)
       if (j != i) load += coupling(i, j) * w[j];
     const bool hold = w_hold.size() && held.size() && held[static_cast<std::size_t>(i)];
-    const double need = std::max(sufficient_w_max(load, g_min[i], g_max[i], alpha_star),
-                                 hold ? w_hold[i] : 0.0);
+    const double need =
+        std::max(sufficient_w_max(load, g_min[i], g_max[i], alpha_star), hold ? w_hold[i] : 0.0);
     out[i] = need > 0.0 ? w[i] / need : std::numeric_limits<double>::infinity();
   }
   return out;
@@ -272,8 +272,7 @@ void add_true_robot(const TuningProblem& p, const ModelTrack& m, const dynamics:
   for (int k = 1; k + 1 < points; ++k) {
     const auto K = static_cast<std::size_t>(k);
     const bool reversal = m.sign[K - 1] != m.sign[K] || m.sign[K] != m.sign[K + 1] ||
-                          m.sign_age[K - 1] != m.sign_age[K] ||
-                          m.sign_age[K] != m.sign_age[K + 1];
+                          m.sign_age[K - 1] != m.sign_age[K] || m.sign_age[K] != m.sign_age[K + 1];
     if (reversal || m.corner[K - 1] || m.corner[K]) {
       if (first) ++excluded;
       const Vec jump = eta(m, tt, K + 1, K + 1, false, p.friction_on_rc) -
@@ -343,8 +342,7 @@ Vec solve_w_max(const TuningResult& res, const Vec& k, double factor) {
                            "): the uncertainty box is too large for this arm")),
         radius, worst_i, worst_j, res.coupling(worst_i, worst_j));
   }
-  return Vec(
-      (Mat::Identity(n, n) - mkc).partialPivLu().solve(Vec(factor * k.cwiseProduct(res.f))));
+  return Vec((Mat::Identity(n, n) - mkc).partialPivLu().solve(Vec(factor * k.cwiseProduct(res.f))));
 }
 
 /// The coupled solution w raised to each joint's hold floor (factor x
@@ -402,8 +400,8 @@ TuningResult tune(const TuningProblem& p, const TuningOptions& o) {
   for (int s = 0; s < o.samples; ++s) {
     const plant::UncertaintyProfile prof =
         s == 0 ? p.uncertainty : corner(p.uncertainty, n, rng, Rng::derive(o.seed, 1000 + s));
-    add_true_robot(p, m, dynamics::Model(plant::perturb(p.plant, prof)), points, h, s == 0, tt,
-                   res, excluded);
+    add_true_robot(p, m, dynamics::Model(plant::perturb(p.plant, prof)), points, h, s == 0, tt, res,
+                   excluded);
   }
   res.excluded_points = excluded;
   if (!all_finite(res.f) || !all_finite(res.coupling))

@@ -102,7 +102,8 @@ TEST(ModelCommand, MissingFileAndUnknownFlag) {
   EXPECT_THAT(flag.out, HasSubstr("--frobnicate"));
   const auto none = test::run(kBin + " frobnicate");
   EXPECT_EQ(none.exit_code, 2);
-  EXPECT_THAT(none.out, HasSubstr("splitloop: error: command: expected one of init, model, plan, run,"));
+  EXPECT_THAT(none.out,
+              HasSubstr("splitloop: error: command: expected one of init, model, plan, run,"));
   EXPECT_THAT(none.out, HasSubstr("found 'frobnicate'"));
 }
 

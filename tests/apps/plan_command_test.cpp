@@ -62,8 +62,9 @@ std::string read(const fs::path& p) {
 TEST(PlanCommand, OneCasePrintsTheClosedFormDurationAndWritesTheProfile) {
   // rest to rest reaching every limit: T = dq / V + V / A + A / J = 10 + 0.5 + 0.2
   const fs::path out = scratch() / "one.csv";
-  const auto r = test::run(kBin + " plan --from-q 0 --to-q 10 --vmax 1 --amax 2 --jmax 10 --no-plot --out " +
-                           out.string());
+  const auto r =
+      test::run(kBin + " plan --from-q 0 --to-q 10 --vmax 1 --amax 2 --jmax 10 --no-plot --out " +
+                out.string());
   ASSERT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("duration: 10.7 s (1 joint)"));
   const std::string csv = read(out);
@@ -72,11 +73,13 @@ TEST(PlanCommand, OneCasePrintsTheClosedFormDurationAndWritesTheProfile) {
 }
 
 TEST(PlanCommand, ListsTakeSpacesOrCommasAndOneLimitServesEveryJoint) {
-  const auto spaces = test::run(kBin + " plan --from-q 0 0.5 1 --from-v 0.3 0 -0.2 --to-q 1 -0.5 1.2 " +
-                                "--vmax 1 --amax 2 --jmax 10 --no-plot --out " + (scratch() / "s.csv").string());
-  const auto commas = test::run(kBin + " plan --from-q 0,0.5,1 --from-v 0.3,0,-0.2 --to-q 1,-0.5,1.2 " +
-                                "--vmax 1,1,1 --amax 2,2,2 --jmax 10,10,10 --no-plot --out " +
-                                (scratch() / "c.csv").string());
+  const auto spaces =
+      test::run(kBin + " plan --from-q 0 0.5 1 --from-v 0.3 0 -0.2 --to-q 1 -0.5 1.2 " +
+                "--vmax 1 --amax 2 --jmax 10 --no-plot --out " + (scratch() / "s.csv").string());
+  const auto commas =
+      test::run(kBin + " plan --from-q 0,0.5,1 --from-v 0.3,0,-0.2 --to-q 1,-0.5,1.2 " +
+                "--vmax 1,1,1 --amax 2,2,2 --jmax 10,10,10 --no-plot --out " +
+                (scratch() / "c.csv").string());
   ASSERT_EQ(spaces.exit_code, 0) << spaces.out;
   ASSERT_EQ(commas.exit_code, 0) << commas.out;
   EXPECT_EQ(read(scratch() / "s.csv"), read(scratch() / "c.csv"));
@@ -95,7 +98,8 @@ TEST(PlanCommand, BadFlagsAreRefusedNamingTheFlag) {
       {" --from-q 0 --to-q nan --vmax 1 --amax 1 --jmax 1", "not-finite"},
       {" --from-q 0 --to-q x --vmax 1 --amax 1 --jmax 1", "--to-q"},
       {" --from-q 0 --to-q 1 --vmax 1 --amax 1 --jmax 1 --dt 0", "--dt"},
-      {" --from-q 0 --to-q 1 --vmax 1 --amax 1 --jmax 1 --profiles d", "--profiles DIR goes with --cases"},
+      {" --from-q 0 --to-q 1 --vmax 1 --amax 1 --jmax 1 --profiles d",
+       "--profiles DIR goes with --cases"},
   };
   for (const auto& [flags, message] : cases) {
     const auto r = test::run(base + flags);
@@ -136,8 +140,10 @@ TEST(PlanCommand, CasesFileRowByRowWithProfiles) {
 
 TEST(PlanCommand, AMalformedCasesFileIsRefusedNamingLineAndColumn) {
   const fs::path in = scratch() / "bad.csv";
-  std::ofstream(in) << "q0_1,v0_1,a0_1,q1_1,v1_1,vmax_1,amax_1,jmax_1\n0,0,0,1,0,1,1,1\n0,0,0,one,0,1,1,1\n";
-  const auto r = test::run(kBin + " plan --cases " + in.string() + " --out " + (scratch() / "o.csv").string());
+  std::ofstream(in)
+      << "q0_1,v0_1,a0_1,q1_1,v1_1,vmax_1,amax_1,jmax_1\n0,0,0,1,0,1,1,1\n0,0,0,one,0,1,1,1\n";
+  const auto r =
+      test::run(kBin + " plan --cases " + in.string() + " --out " + (scratch() / "o.csv").string());
   EXPECT_EQ(r.exit_code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr(in.string() + ":3: column q1_1: expected a number, found 'one'"));
   const auto both = test::run(kBin + " plan --cases " + in.string() + " --from-q 0 --out x.csv");

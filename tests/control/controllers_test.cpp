@@ -13,17 +13,17 @@ namespace splitloop {
 namespace {
 
 scenario::Scenario nominal(const std::string& law, node::Placement p) {
-  scenario::Scenario s = scenario::scenario_from_text(
-      "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
-          "}\n"
-          "plant: {quantisation_rad: 0}\n"
-          "uncertainty: {sign_smoothing: 0.01}\n"
-          "controller: {law: " +
-          law +
-          ", sign_smoothing: 0.01}  # the plant's own friction shape\n"
-          "reference: {type: sin}\n"
-          "duration_s: 4\nsettling_s: 1\nnetwork: {t_max_ms: 0}\n",
-      "nominal");
+  scenario::Scenario s =
+      scenario::scenario_from_text("robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+                                       "}\n"
+                                       "plant: {quantisation_rad: 0}\n"
+                                       "uncertainty: {sign_smoothing: 0.01}\n"
+                                       "controller: {law: " +
+                                       law +
+                                       ", sign_smoothing: 0.01}  # the plant's own friction shape\n"
+                                       "reference: {type: sin}\n"
+                                       "duration_s: 4\nsettling_s: 1\nnetwork: {t_max_ms: 0}\n",
+                                   "nominal");
   s.placement = p;
   return s;
 }
@@ -242,10 +242,9 @@ TEST(CoulombFraction, CompensatesThatShareOfTheModelsCoulombFriction) {
     EXPECT_THROW(partial.configure(part), Error) << bad;
   }
   try {
-    (void)scenario::scenario_from_text(
-        "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
-            "}\ncontroller: {coulomb_fraction: 1.5}\n",
-        "fraction");
+    (void)scenario::scenario_from_text("robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
+                                           "}\ncontroller: {coulomb_fraction: 1.5}\n",
+                                       "fraction");
     ADD_FAILURE() << "coulomb_fraction 1.5 accepted";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr("coulomb_fraction"));
@@ -260,10 +259,10 @@ TEST(FrictionVelocity, ReferenceCutsJoint3sErrorOnTable2sSinusoid) {
   const auto run = [](const std::string& mode) {
     scenario::Scenario s =
         scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
-                                  {{"placement", "central"},
-                                   {"network.t_max_ms", "0"},
-                                   {"controller.friction_velocity", mode},
-                                   {"controller.sign_smoothing", "0.01"}});
+                                {{"placement", "central"},
+                                 {"network.t_max_ms", "0"},
+                                 {"controller.friction_velocity", mode},
+                                 {"controller.sign_smoothing", "0.01"}});
     return study::run_scenario(s, false).metrics.rms_deg;
   };
   const Vec est = run("estimated"), ref = run("reference");
@@ -288,9 +287,9 @@ TEST(LawRegistry, EveryLawHasItsRowAndLoadsByName) {
     spec.pd.kp = spec.pd.kd = spec.smc.k = Vec3(1, 1, 1);
     EXPECT_EQ(control::make_law(spec)->name(), row.name);
     EXPECT_EQ(name_of(control::kLawNames, row.type), row.name);
-    const scenario::Scenario sc = scenario::load_scenario(
-        test::source_path("config/experiments/table2.yaml"),
-        {{"controller.law", std::string(row.name)}});
+    const scenario::Scenario sc =
+        scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
+                                {{"controller.law", std::string(row.name)}});
     EXPECT_EQ(sc.law.type, row.type) << row.name;
   }
 }

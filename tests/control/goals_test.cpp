@@ -252,7 +252,8 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
     in.push_back({at, sent, setpoint(sent)});
     if (u(rng) < 0.05) in.push_back({at + 3 * kNsPerMs, sent, setpoint(sent)});  // duplicated
   }
-  in.push_back({4200 * kNsPerMs, 4100 * kNsPerMs, Vec3(0.95, -0.95, 0.9)});  // a jump near the limits
+  in.push_back(
+      {4200 * kNsPerMs, 4100 * kNsPerMs, Vec3(0.95, -0.95, 0.9)});  // a jump near the limits
   std::sort(in.begin(), in.end(), [](const Arrival& a, const Arrival& b) { return a.at < b.at; });
   std::size_t next = 0;
   int followed = 0, old = 0;
@@ -261,7 +262,8 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
   for (int k = 0; k < 6000; ++k) {
     const TimeNs t = k * kNsPerMs;
     for (; next < in.size() && in[next].at <= t; ++next) {
-      const Tracker::StreamResult r = f.tracker.stream(t, in[next].q, in[next].sent, t - in[next].sent, lower, upper);
+      const Tracker::StreamResult r =
+          f.tracker.stream(t, in[next].q, in[next].sent, t - in[next].sent, lower, upper);
       (r == Tracker::StreamResult::kFollowed ? followed : old)++;
       last_arrival = t;
     }
@@ -274,7 +276,7 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
       deviation = std::max(deviation, (f.last.q - setpoint(t)).cwiseAbs().maxCoeff());
   }
   EXPECT_LT(f.worst_excess, 1e-7);  // no limit on velocity, acceleration, jerk exceeded
-  EXPECT_LT(f.worst_jump, 1.0);      // and no jump in q_d, q_d', q_d'' from one period to the next
+  EXPECT_LT(f.worst_jump, 1.0);     // and no jump in q_d, q_d', q_d'' from one period to the next
   // newest wins: a setpoint overtaken by a later one is dropped
   EXPECT_GT(followed, 500);
   EXPECT_GT(old, 1000);
@@ -284,8 +286,9 @@ TEST(Streaming, LateLostDuplicatedOrJumpingSetpointsNeverPassALimitAndSilenceSto
   EXPECT_LT(to_seconds(last_arrival), 4.3);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(f.last.v[i], 0.0, 1e-12);
   // a setpoint older than the last followed, arriving after the stream went quiet, is no newer
-  EXPECT_EQ(f.tracker.stream(6000 * kNsPerMs, Vec3(0.1, 0.1, 0.1), 4000 * kNsPerMs, 0, lower, upper),
-            Tracker::StreamResult::kOld);
+  EXPECT_EQ(
+      f.tracker.stream(6000 * kNsPerMs, Vec3(0.1, 0.1, 0.1), 4000 * kNsPerMs, 0, lower, upper),
+      Tracker::StreamResult::kOld);
   EXPECT_FALSE(f.tracker.streaming());
 }
 
@@ -308,10 +311,12 @@ TEST(StreamingCosim, ASinusoidStreamedThroughJitterAndLossTracksNearTheBuiltInOn
         false);
   };
   const results::RunOutcome built_in = run({});
-  const results::RunOutcome streamed = run({{"stream.link.t_max_ms", "30"}, {"stream.link.loss", "0.1"}});
+  const results::RunOutcome streamed =
+      run({{"stream.link.t_max_ms", "30"}, {"stream.link.loss", "0.1"}});
   ASSERT_TRUE(streamed.metrics.finite);
   std::cout << "[ measured ] RMS after settling [deg], built in "
-            << built_in.metrics.rms_settled_deg.transpose() << ", streamed (30 ms jitter, 10 % loss) "
+            << built_in.metrics.rms_settled_deg.transpose()
+            << ", streamed (30 ms jitter, 10 % loss) "
             << streamed.metrics.rms_settled_deg.transpose() << "; setpoints followed "
             << streamed.result.command.delivered << ", overtaken " << streamed.result.command.stale
             << ", lost " << streamed.result.command.lost << " of " << streamed.result.command.sent

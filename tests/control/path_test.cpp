@@ -13,8 +13,8 @@
 #include <random>
 
 #include "splitloop/control/controller.hpp"
-#include "splitloop/motion/path.hpp"
 #include "splitloop/control/reference.hpp"
+#include "splitloop/motion/path.hpp"
 
 namespace splitloop::control {
 namespace {
@@ -40,7 +40,8 @@ motion::TimedPath path_of(const std::vector<std::pair<double, Vec3>>& points) {
 
 TEST(TimedPath, CheckRefusesWhatTheLimitsCannotMakeNamingThePoint) {
   // fine: slow enough
-  EXPECT_EQ(motion::check_path(path_of({{1.0, Vec3(0.1, 0, 0)}, {2.0, Vec3(0.3, 0.2, -0.1)},
+  EXPECT_EQ(motion::check_path(path_of({{1.0, Vec3(0.1, 0, 0)},
+                                        {2.0, Vec3(0.3, 0.2, -0.1)},
                                         {3.5, Vec3(0.2, 0.0, 0.0)}}),
                                kLimits, kLower, kUpper),
             "");
@@ -61,22 +62,24 @@ TEST(TimedPath, CheckRefusesWhatTheLimitsCannotMakeNamingThePoint) {
   nan.point(0).q[0] = std::nan("");
   EXPECT_THAT(motion::check_path(nan, kLimits, kLower, kUpper), HasSubstr("not a finite number"));
   // arriving fast at a point near the limit carries the motion past it
-  motion::TimedPath over = path_of({{1.0, Vec3(1.5, 0, 0)}, {2.2, Vec3(1.95, 0, 0)},
-                                    {6.0, Vec3(1.0, 0, 0)}});
+  motion::TimedPath over =
+      path_of({{1.0, Vec3(1.5, 0, 0)}, {2.2, Vec3(1.95, 0, 0)}, {6.0, Vec3(1.0, 0, 0)}});
   over.point(1).v[0] = 0.9;
   EXPECT_THAT(motion::check_path(over, kLimits, kLower, kUpper),
               HasSubstr("would pass the joint's limits"));
 }
 
 TEST(TimedPath, VelocitiesForPositionsOnlyRestAtTurnsAndNeverExceedASlope) {
-  const motion::TimedPath p = path_of({{0.0, Vec3(0, 0, 0)}, {1.0, Vec3(0.4, 0.2, 0)},
-                                       {2.0, Vec3(0.6, -0.2, 0)}, {3.0, Vec3(0.7, -0.4, 0)}});
+  const motion::TimedPath p = path_of({{0.0, Vec3(0, 0, 0)},
+                                       {1.0, Vec3(0.4, 0.2, 0)},
+                                       {2.0, Vec3(0.6, -0.2, 0)},
+                                       {3.0, Vec3(0.7, -0.4, 0)}});
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(p.point(0).v[static_cast<std::size_t>(i)], 0.0);
     EXPECT_EQ(p.point(3).v[static_cast<std::size_t>(i)], 0.0);
   }
   EXPECT_NEAR(p.point(1).v[0], 2 * 0.4 * 0.2 / 0.6, 1e-12);  // harmonic mean of 0.4 and 0.2
-  EXPECT_EQ(p.point(1).v[1], 0.0);                          // joint 2 turns at point 2
+  EXPECT_EQ(p.point(1).v[1], 0.0);                           // joint 2 turns at point 2
   EXPECT_LE(p.point(2).v[0], 0.2);
   EXPECT_GE(p.point(2).v[0], 0.1);
   EXPECT_EQ(p.point(1).v[2], 0.0);  // joint 3 rests
@@ -98,10 +101,10 @@ struct Follower {
     const ReferenceSample& r = tracker.reference();
     if (have_last)
       for (int i = 0; i < 3; ++i)
-        worst_jump = std::max(
-            {worst_jump, std::abs(r.q[i] - last.q[i]) / (4.0 * kDt),
-             std::abs(r.v[i] - last.v[i]) / (kLimits.acceleration[i] * kDt * 1.001),
-             std::abs(r.a[i] - last.a[i]) / (kLimits.jerk[i] * kDt * 1.001)});
+        worst_jump =
+            std::max({worst_jump, std::abs(r.q[i] - last.q[i]) / (4.0 * kDt),
+                      std::abs(r.v[i] - last.v[i]) / (kLimits.acceleration[i] * kDt * 1.001),
+                      std::abs(r.a[i] - last.a[i]) / (kLimits.jerk[i] * kDt * 1.001)});
     if (within_limits)
       for (int i = 0; i < 3; ++i)
         worst_excess = std::max({worst_excess, std::abs(r.v[i]) / kLimits.velocity[i] - 1.0,

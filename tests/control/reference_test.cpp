@@ -3,8 +3,8 @@
 
 #include "splitloop/control/reference.hpp"
 
-#include "splitloop/core/error.hpp"
 #include "splitloop/control/reference.hpp"
+#include "splitloop/core/error.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::control {

@@ -19,8 +19,8 @@ WaypointLimits limits(int n, double v, double a, double j) {
   return {Vec::Constant(n, v), Vec::Constant(n, a), Vec::Constant(n, j)};
 }
 
-const std::vector<double> kWaypoints = {0.0, 0.0,   0.6, -0.4,  0.6, -0.7,
-                                        0.6, -0.4,  -0.5, -0.2, 0.0, 0.0};
+const std::vector<double> kWaypoints = {0.0, 0.0,  0.6,  -0.4, 0.6, -0.7,
+                                        0.6, -0.4, -0.5, -0.2, 0.0, 0.0};
 const std::vector<double> kTimes = {0.0, 1.5, 2.5, 3.5, 5.5, 7.5};
 
 TEST(TrajectorySpline, PassesThroughEveryWaypointAtItsTimeAndRestsAtBothEnds) {
@@ -28,7 +28,8 @@ TEST(TrajectorySpline, PassesThroughEveryWaypointAtItsTimeAndRestsAtBothEnds) {
   ReferenceSample s;
   for (std::size_t k = 0; k < kTimes.size(); ++k) {
     t.sample(kTimes[k], s);
-    for (int i = 0; i < 2; ++i) EXPECT_NEAR(s.q[i], kWaypoints[2 * k + static_cast<std::size_t>(i)], 1e-12) << k;
+    for (int i = 0; i < 2; ++i)
+      EXPECT_NEAR(s.q[i], kWaypoints[2 * k + static_cast<std::size_t>(i)], 1e-12) << k;
   }
   for (double at : {0.0, 7.5}) {
     t.sample(at, s);
@@ -73,9 +74,9 @@ TEST(TrajectorySpline, PositionVelocityAndAccelerationAreContinuousJerkBounded) 
   for (double at = 0.0; at <= 7.5; at += 0.0137) {
     t.sample(at, a);
     t.sample(at + h, b);
-    EXPECT_LE((b.q - a.q).cwiseAbs().maxCoeff(), 10 * h);   // |q'| <= 5
-    EXPECT_LE((b.v - a.v).cwiseAbs().maxCoeff(), 100 * h);  // |q''| <= 50
-    EXPECT_LE((b.a - a.a).cwiseAbs().maxCoeff(), 1000 * h); // |q'''| <= 500
+    EXPECT_LE((b.q - a.q).cwiseAbs().maxCoeff(), 10 * h);    // |q'| <= 5
+    EXPECT_LE((b.v - a.v).cwiseAbs().maxCoeff(), 100 * h);   // |q''| <= 50
+    EXPECT_LE((b.a - a.a).cwiseAbs().maxCoeff(), 1000 * h);  // |q'''| <= 500
     // the derivatives are those of the motion
     EXPECT_NEAR((b.q[0] - a.q[0]) / h, a.v[0], 1e-5);
     EXPECT_NEAR((b.v[1] - a.v[1]) / h, a.a[1], 1e-4);
@@ -99,21 +100,24 @@ TEST(TrajectorySpline, BeyondALimitIsRefusedNamingTheSegmentJointAndKey) {
     JerkTable::spline(w, {0.0, 0.1}, 1, limits(1, 2.5, 1e6, 1e9), "fast.csv");
     FAIL() << "no refusal";
   } catch (const Error& e) {
-    EXPECT_THAT(std::string(e.what()),
-                HasSubstr("fast.csv: segment 1 (waypoints 1 to 2, t = 0 to 0.1 s), joint 1: expected "
-                          "|q_d'| <= 2.5 (reference.limits.velocity)"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        HasSubstr("fast.csv: segment 1 (waypoints 1 to 2, t = 0 to 0.1 s), joint 1: expected "
+                  "|q_d'| <= 2.5 (reference.limits.velocity)"));
   }
 }
 
 TEST(TrajectorySpline, BadTimesAndShapesAreRefused) {
-  EXPECT_THROW(JerkTable::spline(kWaypoints, {0, 1, 1, 2, 3, 4}, 2, limits(2, 5, 50, 500), "t"), Error);
+  EXPECT_THROW(JerkTable::spline(kWaypoints, {0, 1, 1, 2, 3, 4}, 2, limits(2, 5, 50, 500), "t"),
+               Error);
   EXPECT_THROW(JerkTable::spline(kWaypoints, {0, 1, 2}, 2, limits(2, 5, 50, 500), "t"), Error);
   EXPECT_THROW(JerkTable::spline({0.0, 1.0}, {0.0}, 2, limits(2, 5, 50, 500), "t"), Error);
   EXPECT_THROW(JerkTable::spline(kWaypoints, kTimes, 2, limits(2, 5, 0, 500), "t"), Error);
   try {
     JerkTable::spline(kWaypoints, {0, 1, 0.5, 2, 3, 4}, 2, limits(2, 5, 50, 500), "t.csv");
   } catch (const Error& e) {
-    EXPECT_THAT(std::string(e.what()), HasSubstr("t.csv: waypoint 3: expected a time after the previous one"));
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr("t.csv: waypoint 3: expected a time after the previous one"));
   }
 }
 

@@ -103,9 +103,11 @@ TEST_F(DdsTrajectory, Ros2BytesBothWaysJointsByNameTimesFromStart) {
   second.stamp_sec = 1'900'000'000;
   second.stamp_nanosec = 250'000'000;
   second.joint_names = {"bc", "def", "a"};
-  second.points = {trajectory_point({0.0, 0.0, 0.0}, 0.5, {0.1, 0.0, -0.2}), trajectory_point({0.2, 0.3, -0.3}, 1.75, {0.3, 0.2, 0.1}),
+  second.points = {trajectory_point({0.0, 0.0, 0.0}, 0.5, {0.1, 0.0, -0.2}),
+                   trajectory_point({0.2, 0.3, -0.3}, 1.75, {0.3, 0.2, 0.1}),
                    trajectory_point({0.4, 0.5, -0.4}, 3.0, {0.0, 0.0, 0.0})};
-  ASSERT_TRUE(test::eventually(10, [&] { return test::DdsSubscriber::write_serialized(w, r, xcdr1(second)); }));
+  ASSERT_TRUE(test::eventually(
+      10, [&] { return test::DdsSubscriber::write_serialized(w, r, xcdr1(second)); }));
   p = newest(10, start);
   ASSERT_TRUE(p);
   EXPECT_EQ(start, 1'900'000'000LL * kNsPerS + 250'000'000);
@@ -168,18 +170,24 @@ TEST(TrajectoryMessage, EveryRefusalNamesWhatIsWrong) {
   EXPECT_THAT(edited([](M& m) { m.points.assign(257, m.points[0]); }), HasSubstr("found 257"));
   EXPECT_THAT(edited([](M& m) { m.points[1].positions.pop_back(); }),
               HasSubstr("point 2: expected 3 positions, found 2"));
-  EXPECT_THAT(edited([](M& m) { m.points[0].velocities = {0, 0, 0}; }),
+  EXPECT_THAT(edited([](M& m) {
+                m.points[0].velocities = {0, 0, 0};
+              }),
               HasSubstr("given on 1 of 2 points"));
   EXPECT_THAT(edited([](M& m) { m.points[1].nanosec = 1'000'000'000u; }),
               HasSubstr("nanosec < 10^9"));
   EXPECT_THAT(edited([](M& m) { m.points[1].sec = -3; }), HasSubstr("sec >= 0"));
-  EXPECT_THAT(edited([](M& m) { m.points[1] = trajectory_point({0.2, 0.2, 0.3}, 1.0); }),
+  EXPECT_THAT(edited([](M& m) {
+                m.points[1] = trajectory_point({0.2, 0.2, 0.3}, 1.0);
+              }),
               HasSubstr("each later than the one before"));
   EXPECT_THAT(edited([](M& m) { m.points[1].positions[1] = 2.5; }),
               HasSubstr("joint 2: position 2.5 outside the joint's limits"));
   EXPECT_THAT(edited([](M& m) { m.points[1].positions[0] = std::nan(""); }),
               HasSubstr("not a finite number"));
-  EXPECT_THAT(edited([](M& m) { m.points[1] = trajectory_point({1.9, 0.2, 0.3}, 1.5); }),
+  EXPECT_THAT(edited([](M& m) {
+                m.points[1] = trajectory_point({1.9, 0.2, 0.3}, 1.5);
+              }),
               HasSubstr("points 1 to 2: 0.5 s apart, but the limits need"));
   EXPECT_THAT(edited([](M& m) {
                 for (auto& p : m.points) p.velocities = {0, 0, 0};

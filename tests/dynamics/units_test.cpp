@@ -53,7 +53,8 @@ TEST(Units, ALengthIsNeverReadFromDegreesNorAnAngleFromMillimetres) {
               HasSubstr("found 'm/s'"));
   for (const char* bad : {"", "abc", "nan", "inf", "1e400", "deg"})
     EXPECT_THAT(test::error_of([&] { parse(bad, kRev, Dim::kPosition, Plain::kSi); }),
-                HasSubstr("expected a number, with or without its unit")) << bad;
+                HasSubstr("expected a number, with or without its unit"))
+        << bad;
 }
 
 TEST(Units, PeopleReadDegreesAndMillimetres) {

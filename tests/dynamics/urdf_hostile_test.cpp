@@ -309,10 +309,11 @@ TEST(UrdfText, OnlyWellFormedUtf8WithoutNulReachesTheParser) {
 }
 
 TEST(UrdfStrict, AJointTypeTypoNamesTheLineAndTheValidTypes) {
-  EXPECT_THAT(parse_error(with("type=\"revolute\"", "type=\"revolut\"")),
-              AllOf(HasSubstr("robot.urdf:3: <joint name=\"j1\"> type"),
-                    HasSubstr("expected revolute, continuous, prismatic, fixed, floating or planar"),
-                    HasSubstr("found 'revolut'")));
+  EXPECT_THAT(
+      parse_error(with("type=\"revolute\"", "type=\"revolut\"")),
+      AllOf(HasSubstr("robot.urdf:3: <joint name=\"j1\"> type"),
+            HasSubstr("expected revolute, continuous, prismatic, fixed, floating or planar"),
+            HasSubstr("found 'revolut'")));
 }
 
 // Wide documents: names are checked in a hash (a list made 10^5 links cost
@@ -344,13 +345,16 @@ TEST(UrdfPlausibility, ValuesInAnotherUnitAreNamedWithTheUnitProbablyMeant) {
     const char* to;
     std::vector<const char*> said;
   } cases[] = {
-      {"upper=\"1\"", "upper=\"92\"",
+      {"upper=\"1\"",
+       "upper=\"92\"",
        {"robot.urdf:6: <joint name=\"j1\"> <limit lower upper>", "degrees?", "1.606 rad"}},
       {"velocity=\"2\"", "velocity=\"180\"", {"<limit velocity>", "deg/s?", "3.142 rad/s"}},
-      {"<origin xyz=\"0 0 0.1\"", "<origin xyz=\"0 0 100\"",
+      {"<origin xyz=\"0 0 0.1\"",
+       "<origin xyz=\"0 0 100\"",
        {"robot.urdf:5: <joint name=\"j1\"> <origin xyz>", "mm?", "0.1 m"}},
       {"rpy=\"0 0 0\"", "rpy=\"0 0 90\"", {"<origin rpy>", "degrees?", "1.571 rad"}},
-      {"<mass value=\"2\"/>", "<mass value=\"2000\"/>",
+      {"<mass value=\"2\"/>",
+       "<mass value=\"2000\"/>",
        {"<link name=\"l1\"> <mass>", "grams?", "2 kg"}},
       {"ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"",
        "ixx=\"1e5\" ixy=\"0\" ixz=\"0\" iyy=\"1e5\" iyz=\"0\" izz=\"1e5\"",

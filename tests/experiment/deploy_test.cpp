@@ -61,11 +61,12 @@ TEST_F(DeployConfig, GoodFilesLoad) {
   const deploy::RcDeployment r = deploy::load_rc_config(rc("mc: 127.0.0.1:47000\nrobots: 3\n"));
   EXPECT_EQ(r.runtime.robots.size(), 3u);
   EXPECT_TRUE(r.authenticated);
-  const deploy::McDeployment m = deploy::load_mc_config(mc("    count: 3\n", "bind: \"[::1]:0\"\n"));
+  const deploy::McDeployment m =
+      deploy::load_mc_config(mc("    count: 3\n", "bind: \"[::1]:0\"\n"));
   EXPECT_EQ(m.runtime.robots.size(), 3u);
   EXPECT_TRUE(m.authenticated);
-  const deploy::RcDeployment lab =
-      deploy::load_rc_config(write("lab.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: none\n"));
+  const deploy::RcDeployment lab = deploy::load_rc_config(
+      write("lab.yaml", "scenario: " + scenario + "\nrobot_id: 1\nkey: none\n"));
   EXPECT_FALSE(lab.authenticated);
 }
 
@@ -80,12 +81,14 @@ TEST_F(DeployConfig, TimesBeyondWhatANanosecondClockHoldsAreRefused) {
     EXPECT_THAT(error_of(deploy::load_rc_config,
                          rc("mc: 127.0.0.1:47000\n" + std::string(name) + ": 5e26\n")),
                 AllOf(HasSubstr(name), HasSubstr("expected")));
-  for (const char* name : {"plant.substep_ms", "safety.stale_ms", "safety.sensor_stale_ms",
-                          "timing.rc_exec_ms", "timing.rc_send_ms", "timing.mc_phase_ms",
-                          "timing.mc_exec_ms", "network.t_max_ms", "network.base_latency_ms",
-                          "network.reorder_extra_ms", "network.outage_start_ms",
-                          "network.outage_end_ms"})
-    EXPECT_THAT(test::error_of([&] { (void)scenario::load_scenario(scenario, {{name, "5e26"}}); }),
+  for (const char* name :
+       {"plant.substep_ms", "safety.stale_ms", "safety.sensor_stale_ms", "timing.rc_exec_ms",
+        "timing.rc_send_ms", "timing.mc_phase_ms", "timing.mc_exec_ms", "network.t_max_ms",
+        "network.base_latency_ms", "network.reorder_extra_ms", "network.outage_start_ms",
+        "network.outage_end_ms"})
+    EXPECT_THAT(test::error_of([&] {
+                  (void)scenario::load_scenario(scenario, {{name, "5e26"}});
+                }),
                 HasSubstr(name));
 }
 
@@ -115,9 +118,9 @@ TEST_F(DeployConfig, KeysMustBePrivateAndPresent) {
   EXPECT_THAT(error_of(deploy::load_rc_config, rc("")),
               AllOf(HasSubstr(key), HasSubstr("expected 0600 or stricter"), HasSubstr("0644")));
   ::chmod(key.c_str(), 0600);
-  EXPECT_THAT(
-      error_of(deploy::load_rc_config, write("nokey.yaml", "scenario: " + scenario + "\nrobot_id: 1\n")),
-      AllOf(HasSubstr("key"), HasSubstr("or `none`"), HasSubstr("found nothing")));
+  EXPECT_THAT(error_of(deploy::load_rc_config,
+                       write("nokey.yaml", "scenario: " + scenario + "\nrobot_id: 1\n")),
+              AllOf(HasSubstr("key"), HasSubstr("or `none`"), HasSubstr("found nothing")));
 }
 
 TEST_F(DeployConfig, WrongShapesAreRefused) {
@@ -150,9 +153,9 @@ TEST_F(DeployConfig, KeysGivenTwiceAreRefusedNamingBothLines) {
   EXPECT_THAT(error_of(deploy::load_rc_config, rc("mc: 127.0.0.1:47000\nmc: 10.0.0.1:47000\n")),
               AllOf(HasSubstr("rc.yaml:5: mc"), HasSubstr("expected each key once"),
                     HasSubstr("first at line 4")));
-  EXPECT_THAT(
-      error_of(deploy::load_rc_config, rc("realtime: {priority: 80, cpu: 1}\nrealtime:\n  priority: 10\n")),
-      AllOf(HasSubstr("rc.yaml:5: realtime"), HasSubstr("first at line 4")));
+  EXPECT_THAT(error_of(deploy::load_rc_config,
+                       rc("realtime: {priority: 80, cpu: 1}\nrealtime:\n  priority: 10\n")),
+              AllOf(HasSubstr("rc.yaml:5: realtime"), HasSubstr("first at line 4")));
   EXPECT_THAT(error_of(deploy::load_rc_config, rc("realtime: {priority: 80, priority: 1}\n")),
               AllOf(HasSubstr("rc.yaml:4: realtime.priority"), HasSubstr("first at line 4")));
   EXPECT_THAT(error_of(deploy::load_mc_config, mc("    key: none\n")),
@@ -171,9 +174,10 @@ TEST_F(DeployConfig, AStandbyIsAnotherMcReachedInsideTheWatchdog) {
   EXPECT_THAT(
       error_of(deploy::load_rc_config, rc("mc: 127.0.0.1:47000\nstandby: 127.0.0.1:47000\n")),
       AllOf(HasSubstr("standby"), HasSubstr("another MC than `mc`"), HasSubstr("127.0.0.1:47000")));
-  EXPECT_THAT(error_of(deploy::load_rc_config, rc("standby: 127.0.0.1:47001\nhandover_after_ms: 50\n")),
-              AllOf(HasSubstr("handover_after_ms"), HasSubstr("less than the watchdog bound"),
-                    HasSubstr("50 ms")));
+  EXPECT_THAT(
+      error_of(deploy::load_rc_config, rc("standby: 127.0.0.1:47001\nhandover_after_ms: 50\n")),
+      AllOf(HasSubstr("handover_after_ms"), HasSubstr("less than the watchdog bound"),
+            HasSubstr("50 ms")));
   EXPECT_THAT(error_of(deploy::load_rc_config, rc("standby: 127.0.0.1\n")), HasSubstr("standby"));
   EXPECT_THAT(error_of(deploy::load_rc_config, rc("handover_after_ms: -1\n")),
               HasSubstr("handover_after_ms"));
@@ -192,7 +196,8 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   mf.realtime.lock_memory = false;
   mf.robots.push_back(
       {4, 2, key, scenario, {{"placement", "central"}, {"network.t_max_ms", "5"}}, true});
-  const deploy::McDeployment m = deploy::load_mc_config(write("written_mc.yaml", deploy::to_yaml(mf)));
+  const deploy::McDeployment m =
+      deploy::load_mc_config(write("written_mc.yaml", deploy::to_yaml(mf)));
   ASSERT_EQ(m.runtime.robots.size(), 2u);
   EXPECT_EQ(m.runtime.robots[1].robot_id, 5u);
   EXPECT_EQ(m.runtime.robots[0].node.placement, node::Placement::kCentral);
@@ -216,7 +221,8 @@ TEST_F(DeployConfig, WrittenFilesReadBackAsWritten) {
   rf.key = "none";
   rf.handshake_timeout_s = 1.5;
   rf.log = false;
-  const deploy::RcDeployment r = deploy::load_rc_config(write("written_rc.yaml", deploy::to_yaml(rf)));
+  const deploy::RcDeployment r =
+      deploy::load_rc_config(write("written_rc.yaml", deploy::to_yaml(rf)));
   ASSERT_EQ(r.runtime.robots.size(), 1u);
   EXPECT_EQ(r.runtime.robots[0].robot_id, 7u);
   EXPECT_EQ(r.runtime.robots[0].mc.text(), "[::1]:47001");

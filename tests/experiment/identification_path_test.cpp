@@ -15,13 +15,13 @@
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/regressor.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/study/identification_io.hpp"
-#include "splitloop/results/outputs.hpp"
-#include "splitloop/study/runner.hpp"
-#include "splitloop/scenario/system.hpp"
-#include "splitloop/study/table2.hpp"
 #include "splitloop/identification/excitation.hpp"
 #include "splitloop/identification/realise.hpp"
+#include "splitloop/results/outputs.hpp"
+#include "splitloop/scenario/system.hpp"
+#include "splitloop/study/identification_io.hpp"
+#include "splitloop/study/runner.hpp"
+#include "splitloop/study/table2.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::study {
@@ -37,7 +37,8 @@ struct PathResult {
 
 /// The log of the excitation designed with `seed`, run on `base`'s plant.
 node::RunLog excitation_run(const dynamics::Model& prior, const std::string& urdf,
-                            const std::string& base, std::uint64_t seed, scenario::Scenario* scenario) {
+                            const std::string& base, std::uint64_t seed,
+                            scenario::Scenario* scenario) {
   identification::ExcitationOptions xo;
   xo.evaluations = 400;
   xo.seed = seed;

@@ -42,8 +42,9 @@ class Csv : public ::testing::Test {
 };
 
 TEST_F(Csv, CosimLogRoundTripsWithSensorAndAppliedTorque) {
-  const scenario::Scenario sc = scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
-                                    {{"duration_s", "1"}, {"settling_s", "0.2"}});
+  const scenario::Scenario sc =
+      scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
+                              {{"duration_s", "1"}, {"settling_s", "0.2"}});
   const node::RunLog log = run_scenario(sc).result.log;
   const std::string p = (dir / "log.csv").string();
   results::write_csv(p, log);
@@ -113,7 +114,8 @@ TEST_F(Csv, LogsNeedTimeReferencePositionAndTorque) {
 TEST(Describe, NamesTheFrictionCompensationChosen) {
   const std::string yaml = "robot: {urdf: " + test::robot_path("smart3s2_planar.urdf") +
                            "}\nplacement: local\ncontroller: ";
-  const nlohmann::json plain = results::describe(scenario::scenario_from_text(yaml + "{}\n", "plain"));
+  const nlohmann::json plain =
+      results::describe(scenario::scenario_from_text(yaml + "{}\n", "plain"));
   EXPECT_EQ(plain["friction_velocity"], "estimated");
   EXPECT_EQ(plain["coulomb_fraction"], 1.0);
   const nlohmann::json chosen = results::describe(scenario::scenario_from_text(
@@ -131,8 +133,9 @@ TEST(RealtimeResults, OneLayoutForOneRobotAndForAFleet) {
   const std::string dir =
       (std::filesystem::temp_directory_path() / ("splitloop_layout_" + std::to_string(::getpid())))
           .string();
-  const scenario::Scenario sc = scenario::load_scenario(
-      test::source_path("config/experiments/split_sin_30ms.yaml"), {{"duration_s", "0.2"}, {"settling_s", "0.1"}});
+  const scenario::Scenario sc =
+      scenario::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"),
+                              {{"duration_s", "0.2"}, {"settling_s", "0.1"}});
   runtime::RcRunResult r;
   for (std::uint32_t id : {4u, 9u}) {
     runtime::RcRobotResult& robot = r.robots.emplace_back();

@@ -32,11 +32,14 @@ Vec four(double a, double b, double c, double d) {
 
 /// A step scenario for the SCARA with `extra` lines appended to `reference:`.
 std::string scara(const std::string& reference, const std::string& more = "") {
-  return "robot: {urdf: " + kArm + "}\n"
+  return "robot: {urdf: " + kArm +
+         "}\n"
          "uncertainty: {sign_smoothing: [0.01, 0.01, 0.001, 0.01]}\n"
-         "reference:\n  type: step\n" + reference +
+         "reference:\n  type: step\n" +
+         reference +
          "controller: {w_max: [600, 1600, 400, 22000]}\n"
-         "duration_s: 2\nsettling_s: 1\n" + more;
+         "duration_s: 2\nsettling_s: 1\n" +
+         more;
 }
 
 TEST(Prismatic, ScenarioValuesAreEachJointsOwn) {
@@ -51,8 +54,8 @@ TEST(Prismatic, ScenarioValuesAreEachJointsOwn) {
   EXPECT_DOUBLE_EQ(sc.sign_smoothing[0], 0.03);
   // a bare number of a _deg key is degrees: never a prismatic joint's length
   EXPECT_THAT(test::error_of([] {
-                (void)scenario::scenario_from_text(scara("  base_deg: [10, -20, -5.73, 0]\n  amplitude_deg: 0\n"),
-                                                   "cell.yaml");
+                (void)scenario::scenario_from_text(
+                    scara("  base_deg: [10, -20, -5.73, 0]\n  amplitude_deg: 0\n"), "cell.yaml");
               }),
               AllOf(HasSubstr("reference.base_deg[2] (joint 3, 'quill')"),
                     HasSubstr("a bare number here is degrees, found -5.73")));
@@ -69,10 +72,10 @@ TEST(Prismatic, ScenarioValuesAreEachJointsOwn) {
       scara("  base_deg: [0, 0, -100 mm, 0]\n  amplitude_deg: 0\n", "plant: {noise_std_rad: 0}\n"),
       "cell.yaml");
   EXPECT_EQ(zero.plant.noise_std[2], 0.0);
-  const scenario::Scenario margin = scenario::scenario_from_text(
-      scara("  base_deg: [0, 0, -100 mm, 0]\n  amplitude_deg: 0\n",
-            "safety: {position_margin: [2 deg, 2 deg, 3 mm, 0.05]}\n"),
-      "cell.yaml");
+  const scenario::Scenario margin =
+      scenario::scenario_from_text(scara("  base_deg: [0, 0, -100 mm, 0]\n  amplitude_deg: 0\n",
+                                         "safety: {position_margin: [2 deg, 2 deg, 3 mm, 0.05]}\n"),
+                                   "cell.yaml");
   EXPECT_NEAR(margin.safety.position_margin[2], 0.003, 1e-15);
   EXPECT_NEAR(margin.safety.position_margin[0], 2 * M_PI / 180, 1e-15);
 }
@@ -90,14 +93,15 @@ TEST(Prismatic, ResultsSayEachJointsUnit) {
   // the quill's error in mm, as its own log column: qd - q times 1000
   const node::RunLog& log = r.result.log;
   const std::size_t k = log.rows() / 2;
-  EXPECT_NEAR(r.metrics.max_abs_deg[2],
-              [&] {
-                double worst = 0;
-                for (std::size_t row = 0; row < log.rows(); ++row)
-                  worst = std::max(worst, std::abs(log.qd[row * 4 + 2] - log.q[row * 4 + 2]));
-                return worst * 1e3;
-              }(),
-              1e-9);
+  EXPECT_NEAR(
+      r.metrics.max_abs_deg[2],
+      [&] {
+        double worst = 0;
+        for (std::size_t row = 0; row < log.rows(); ++row)
+          worst = std::max(worst, std::abs(log.qd[row * 4 + 2] - log.q[row * 4 + 2]));
+        return worst * 1e3;
+      }(),
+      1e-9);
   const std::string dir = test::temp_dir("prismatic_log");
   results::write_csv(dir + "/log.csv", log);
   std::ifstream f(dir + "/log.csv");
@@ -141,9 +145,15 @@ TEST(Prismatic, EndStopsHoldTheTrueArmAtItsLimitsAndCountEachArrival) {
     }
   }
   // on by default for an arm of its own (plant.urdf), off for the model's copy
-  const std::string base = "robot: {urdf: " + kArm + "}\nreference: {type: step, amplitude_deg: [1, 1, 1 mm, 1], base_deg: [0, 0, -100 mm, 0]}\ncontroller: {w_max: [600, 1600, 400, 22000]}\n";
+  const std::string base = "robot: {urdf: " + kArm +
+                           "}\nreference: {type: step, amplitude_deg: [1, 1, 1 mm, 1], base_deg: "
+                           "[0, 0, -100 mm, 0]}\ncontroller: {w_max: [600, 1600, 400, 22000]}\n";
   EXPECT_FALSE(scenario::scenario_from_text(base, "a.yaml").plant.end_stops);
-  EXPECT_TRUE(scenario::scenario_from_text(base + "plant: {urdf: " + test::source_path("tests/data/arms/scara4_true.urdf") + "}\n", "a.yaml").plant.end_stops);
+  EXPECT_TRUE(
+      scenario::scenario_from_text(
+          base + "plant: {urdf: " + test::source_path("tests/data/arms/scara4_true.urdf") + "}\n",
+          "a.yaml")
+          .plant.end_stops);
 }
 
 }  // namespace

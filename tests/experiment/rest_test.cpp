@@ -22,7 +22,7 @@ namespace {
 
 struct Arm {
   std::string name;
-  std::string scenario;  // a shipped scenario, or "" for one `init` writes
+  std::string scenario;     // a shipped scenario, or "" for one `init` writes
   std::string urdf, plant;  // for init: the model and the true arm
   bool strict = false;      // the absolute bound of a user's arm too
 };
@@ -63,9 +63,12 @@ TEST_P(AtRest, AfterAGoalTheArmHoldsStill) {
     csv << "\n";
   }
   csv.close();
-  const scenario::Scenario sc = scenario::load_scenario(
-      file, {{"reference.type", "trajectory"}, {"reference.file", dir + "/goal.csv"},
-             {"duration_s", "32"}, {"settling_s", "1"}, {"robot.start", "on_reference"}});
+  const scenario::Scenario sc =
+      scenario::load_scenario(file, {{"reference.type", "trajectory"},
+                                     {"reference.file", dir + "/goal.csv"},
+                                     {"duration_s", "32"},
+                                     {"settling_s", "1"},
+                                     {"robot.start", "on_reference"}});
   const results::RunOutcome r = study::run_scenario(sc);
   const node::RunLog& log = r.result.log;
   // the reference at rest from the goal's arrival on (its last change)

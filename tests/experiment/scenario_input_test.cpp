@@ -26,8 +26,9 @@ using ::testing::Not;
 
 std::string temp_file(const std::string& name, const std::string& text) {
   static int counter = 0;
-  const auto path = std::filesystem::temp_directory_path() /
-                    (std::to_string(::getpid()) + "_input_" + std::to_string(counter++) + "_" + name);
+  const auto path =
+      std::filesystem::temp_directory_path() /
+      (std::to_string(::getpid()) + "_input_" + std::to_string(counter++) + "_" + name);
   std::ofstream(path) << text;
   return path.string();
 }
@@ -73,11 +74,14 @@ TEST(EndlessYaml, EveryLoaderRefusesAnAliasThatContainsItself) {
   for (const std::string& tree : endless_trees()) {
     SCOPED_TRACE(tree);
     EXPECT_THAT(scenario_error(paper_head() + tree), HasSubstr("does not contain itself"));
-    const std::string rc = temp_file("rc.yaml", "scenario: " + scenario + "\nkey: " + key + "\n" + tree);
-    EXPECT_THAT(refusal_of([&] { (void)deploy::load_rc_config(rc); }), HasSubstr("does not contain itself"));
-    const std::string mc = temp_file("mc.yaml", tree + "robots:\n  - {id: 1, key: none, scenario: " +
-                                                    scenario + "}\n");
-    EXPECT_THAT(refusal_of([&] { (void)deploy::load_mc_config(mc); }), HasSubstr("does not contain itself"));
+    const std::string rc =
+        temp_file("rc.yaml", "scenario: " + scenario + "\nkey: " + key + "\n" + tree);
+    EXPECT_THAT(refusal_of([&] { (void)deploy::load_rc_config(rc); }),
+                HasSubstr("does not contain itself"));
+    const std::string mc = temp_file(
+        "mc.yaml", tree + "robots:\n  - {id: 1, key: none, scenario: " + scenario + "}\n");
+    EXPECT_THAT(refusal_of([&] { (void)deploy::load_mc_config(mc); }),
+                HasSubstr("does not contain itself"));
   }
 }
 
@@ -92,7 +96,8 @@ TEST(EndlessYaml, WideAndDeepTreesAreRefusedNamingTheBound) {
   EXPECT_THAT(scenario_error(paper_head() + list + "1]\n"), HasSubstr("YAML nodes"));
   EXPECT_THAT(scenario_error(paper_head() + "name: " + std::string(300u << 10, 'x') + "\n"),
               HasSubstr("at most 256 KiB"));
-  EXPECT_THAT(scenario_error(paper_head() + "extra: " + std::string(100, '[') + std::string(100, ']') + "\n"),
+  EXPECT_THAT(scenario_error(paper_head() + "extra: " + std::string(100, '[') +
+                             std::string(100, ']') + "\n"),
               HasSubstr("levels deep"));
 }
 
@@ -107,8 +112,9 @@ TEST(MisspeltKeys, AnUnknownTopLevelKeyIsReportedBeforeAMissingValue) {
 }
 
 TEST(MisspeltKeys, AnUnknownKeyInASectionIsReportedBeforeItsDefaults) {
-  EXPECT_THAT(scenario_error(panda_head() + "reference:\n  amplitud_deg: 5\n"),
-              AllOf(HasSubstr("reference.amplitud_deg"), HasSubstr("did you mean 'amplitude_deg'")));
+  EXPECT_THAT(
+      scenario_error(panda_head() + "reference:\n  amplitud_deg: 5\n"),
+      AllOf(HasSubstr("reference.amplitud_deg"), HasSubstr("did you mean 'amplitude_deg'")));
   EXPECT_THAT(scenario_error(paper_head() + "network:\n  uplink:\n    t_max: 3\n"),
               AllOf(HasSubstr("network.uplink.t_max"), HasSubstr("did you mean 't_max_ms'")));
   EXPECT_THAT(scenario_error(paper_head() + "safety:\n  stale: 3\n"),
@@ -141,8 +147,9 @@ TEST(PaperDefaults, AnotherArmMustStateItsAmplitudesAndGains) {
               AllOf(HasSubstr("controller.w_max"), HasSubstr("SMART3-S2")));
   // stated, the same arm loads
   const std::string path =
-      temp_file("ok.yaml", panda_head() + "reference:\n  amplitude_deg: 5\n  base_deg: "
-                                          "[0, 0, 0, -90, 0, 90, 0]\ncontroller:\n  w_max: 100\n");
+      temp_file("ok.yaml", panda_head() +
+                               "reference:\n  amplitude_deg: 5\n  base_deg: "
+                               "[0, 0, 0, -90, 0, 90, 0]\ncontroller:\n  w_max: 100\n");
   EXPECT_EQ(test::error_of([&] { (void)scenario::load_scenario(path); }), "");
   // and the paper's arm keeps its defaults
   const scenario::Scenario sc = scenario::load_scenario(temp_file("paper.yaml", paper_head()));

@@ -11,9 +11,9 @@
 
 #include "splitloop/core/error.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/study/sweep.hpp"
 #include "splitloop/scenario/system.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
+#include "splitloop/study/sweep.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::study {
@@ -63,7 +63,8 @@ TEST(Scenario, UncertaintySeedPinsTheTrueRobotAcrossRunSeeds) {
 }
 
 TEST(Scenario, Table2Defaults) {
-  const scenario::Scenario s = scenario::load_scenario(test::source_path("config/experiments/table2.yaml"));
+  const scenario::Scenario s =
+      scenario::load_scenario(test::source_path("config/experiments/table2.yaml"));
   EXPECT_EQ(s.placement, node::Placement::kSplit);
   EXPECT_EQ(s.downlink.t_max_ms, 30.0);
   EXPECT_EQ(s.uplink.t_max_ms, 30.0);
@@ -90,21 +91,23 @@ TEST(Scenario, GainsTunedForAnotherReferenceAreWarnedAbout) {
            {"reference.amplitude_deg", "[10, 10, 10]"}, {"placement", "central"}}) {
     const std::vector<std::string> w = warnings_of({other});
     ASSERT_EQ(w.size(), 1u) << other.first;
-    EXPECT_THAT(w[0], ::testing::HasSubstr("controller.w_max was tuned for a " + key)) << other.first;
+    EXPECT_THAT(w[0], ::testing::HasSubstr("controller.w_max was tuned for a " + key))
+        << other.first;
   }
   const std::vector<std::string> step =
       warnings_of({{"reference.type", "step"}, {"reference.frequency_hz", "0.5"}});
   ASSERT_EQ(step.size(), 2u);
-  EXPECT_THAT(step[0], ::testing::HasSubstr("reference.frequency_hz=0.5: not used by a step reference"));
+  EXPECT_THAT(step[0],
+              ::testing::HasSubstr("reference.frequency_hz=0.5: not used by a step reference"));
   EXPECT_THAT(step[1], ::testing::HasSubstr("this run is a step reference"));
 }
 
 TEST(Scenario, OverridesApply) {
-  const scenario::Scenario s = scenario::load_scenario(test::source_path("config/experiments/table2.yaml"),
-                                   {{"network.t_max_ms", "12"},
-                                    {"placement", "central"},
-                                    {"controller.w_max", "[1, 2, 3]"},
-                                    {"network.downlink.loss", "0.5"}});
+  const scenario::Scenario s = scenario::load_scenario(
+      test::source_path("config/experiments/table2.yaml"), {{"network.t_max_ms", "12"},
+                                                            {"placement", "central"},
+                                                            {"controller.w_max", "[1, 2, 3]"},
+                                                            {"network.downlink.loss", "0.5"}});
   EXPECT_EQ(s.placement, node::Placement::kCentral);
   EXPECT_EQ(s.uplink.t_max_ms, 12.0);
   EXPECT_EQ(s.downlink.loss, 0.5);
@@ -204,8 +207,8 @@ TEST(Scenario, PlantUrdfIsTheTrueRobotAndMustHaveTheModelsJoints) {
   heavier.joints[2].inertial.mass *= 1.5;
   const std::string urdf = write_temp("heavier.urdf", dynamics::to_urdf(heavier));
   const std::string head = "robot:\n  urdf: " + test::robot_path("smart3s2_planar.urdf") + "\n";
-  const scenario::Scenario s =
-      scenario::scenario_from_text(head + "plant:\n  urdf: " + urdf + "\n", write_temp("s.yaml", ""));
+  const scenario::Scenario s = scenario::scenario_from_text(head + "plant:\n  urdf: " + urdf + "\n",
+                                                            write_temp("s.yaml", ""));
   EXPECT_EQ(s.plant_urdf, urdf);
   EXPECT_DOUBLE_EQ(s.plant_model->joint(2).inertial.mass, heavier.joints[2].inertial.mass);
   EXPECT_DOUBLE_EQ(s.model->joint(2).inertial.mass, heavier.joints[2].inertial.mass / 1.5);
@@ -226,8 +229,8 @@ TEST(Scenario, EngineAndFrictionKeys) {
       head + "plant:\n  engine: " + (scenario::mujoco_available() ? "mujoco" : "splitloop") +
           "\nuncertainty:\n  viscous_add: [1, 2, 3]\n  random_parameter_pct: 30\n",
       write_temp("s.yaml", ""));
-  EXPECT_EQ(s.engine,
-            scenario::mujoco_available() ? scenario::Scenario::Engine::kMujoco : scenario::Scenario::Engine::kSplitloop);
+  EXPECT_EQ(s.engine, scenario::mujoco_available() ? scenario::Scenario::Engine::kMujoco
+                                                   : scenario::Scenario::Engine::kSplitloop);
   EXPECT_EQ(s.uncertainty.viscous_add, (std::vector<double>{1, 2, 3}));
   EXPECT_EQ(s.uncertainty.random_parameter_pct, 30.0);
   EXPECT_THAT(error_of("uncertainty:\n  coulomb_add: -1\n"),
@@ -242,7 +245,7 @@ TEST(Scenario, FourierReference) {
   fourier_a: [[0.1, -0.1], [0.2, -0.2], [0, 0]]
   fourier_b: [[0.2, -0.1], [0, 0], [0.4, -0.2]]
 )",
-                                        write_temp("s.yaml", ""));
+                                                            write_temp("s.yaml", ""));
   EXPECT_EQ(s.reference.type, control::ReferenceType::kFourier);
   EXPECT_EQ(s.reference.harmonics, 2);
   EXPECT_EQ(s.reference.fourier_b[4], 0.4);

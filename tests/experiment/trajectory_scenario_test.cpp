@@ -32,7 +32,8 @@ std::string parse_error(const std::string& text) {
 }
 
 TEST(Waypoints, ColumnsByIndexOrJointNameInAnyOrderWithOrWithoutTime) {
-  const Waypoints a = parse_waypoints("# comment\nt, q_2, q_1, q_3\n0, 1, 2, 3\n\n0.5, 4, 5, 6\r\n", "wp", kJoints);
+  const Waypoints a =
+      parse_waypoints("# comment\nt, q_2, q_1, q_3\n0, 1, 2, 3\n\n0.5, 4, 5, 6\r\n", "wp", kJoints);
   ASSERT_EQ(a.rows(), 2u);
   EXPECT_EQ(a.t, (std::vector<double>{0.0, 0.5}));
   EXPECT_EQ(a.q, (std::vector<double>{2, 1, 3, 5, 4, 6}));
@@ -44,8 +45,10 @@ TEST(Waypoints, ColumnsByIndexOrJointNameInAnyOrderWithOrWithoutTime) {
 TEST(Waypoints, EveryMalformedFileIsRefusedNamingLineAndColumn) {
   EXPECT_THAT(parse_error(""), HasSubstr("wp.csv: expected a header row"));
   EXPECT_THAT(parse_error("t,q_1,q_2\n0,0,0\n"), HasSubstr("none for q_3 ('joint3')"));
-  EXPECT_THAT(parse_error("t,q_1,q_2,q_3,q_4\n"), HasSubstr("wp.csv:1: column 'q_4': expected t or a joint"));
-  EXPECT_THAT(parse_error("t,q_1,joint1,q_2,q_3\n"), HasSubstr("joint 1 ('joint1') has two columns"));
+  EXPECT_THAT(parse_error("t,q_1,q_2,q_3,q_4\n"),
+              HasSubstr("wp.csv:1: column 'q_4': expected t or a joint"));
+  EXPECT_THAT(parse_error("t,q_1,joint1,q_2,q_3\n"),
+              HasSubstr("joint 1 ('joint1') has two columns"));
   EXPECT_THAT(parse_error("t,t,q_1,q_2,q_3\n"), HasSubstr("column 't' appears twice"));
   EXPECT_THAT(parse_error("t,q_1,q_2,q_3\n"), HasSubstr("at least one waypoint"));
   EXPECT_THAT(parse_error("t,q_1,q_2,q_3\n0,0,0\n"), HasSubstr("wp.csv:2: expected 4 values"));
@@ -67,7 +70,8 @@ struct Cell {
     const fs::path p = dir / "cell" / "cell.yaml";
     std::ofstream(p) << "robot:\n  urdf: " << test::robot_path("smart3s2_planar.urdf")
                      << "\nplacement: local\nduration_s: 4\nsettling_s: 0.5\n"
-                     << "reference:\n  type: trajectory\n  file: " << file << "\n" << reference_extra;
+                     << "reference:\n  type: trajectory\n  file: " << file << "\n"
+                     << reference_extra;
     return p.string();
   }
 };
@@ -78,7 +82,8 @@ struct Cell {
 // excursion beyond a limit, not its first (a rounding's 2e-11 m).
 TEST(TrajectoryScenario, AWaypointBeyondItsLimitsIsNamedAndTheWorstExcursionReported) {
   const Cell cell;
-  std::ofstream(cell.dir / "cell" / "paths" / "mm.csv") << "t,q_1,q_2,q_3\n0,0,0,0\n1.5,0,0,300\n3,0,0,0\n";
+  std::ofstream(cell.dir / "cell" / "paths" / "mm.csv")
+      << "t,q_1,q_2,q_3\n0,0,0,0\n1.5,0,0,300\n3,0,0,0\n";
   EXPECT_THAT(test::error_of([&] { load_scenario(cell.scenario("", "paths/mm.csv"), {}); }),
               AllOf(HasSubstr("mm.csv:3: waypoint 2, joint 3 ('joint3')"),
                     HasSubstr("(its URDF limits; the file's values are in rad or m)"),
@@ -89,11 +94,12 @@ TEST(TrajectoryScenario, AWaypointBeyondItsLimitsIsNamedAndTheWorstExcursionRepo
   std::ofstream(cell.dir / "cell" / "paths" / "over.csv")
       << "t,q_1,q_2,q_3\n0,0,0,0\n1," << upper << ",0,0\n2," << upper - 0.05 << ",0,0\n3,0,0,0\n";
   const std::string over = test::error_of([&] {
-    load_scenario(cell.scenario("  limits: {velocity: 5, acceleration: 100, jerk: 1000}\n",
-                                "paths/over.csv"),
-                  {});
+    load_scenario(
+        cell.scenario("  limits: {velocity: 5, acceleration: 100, jerk: 1000}\n", "paths/over.csv"),
+        {});
   });
-  EXPECT_THAT(over, AllOf(HasSubstr("the worst of the run (beyond from"), HasSubstr("joint 'joint1'")));
+  EXPECT_THAT(over,
+              AllOf(HasSubstr("the worst of the run (beyond from"), HasSubstr("joint 'joint1'")));
 }
 
 TEST(TrajectoryScenario, TheFileIsFoundBesideTheScenarioFromAnyFolder) {
@@ -132,23 +138,29 @@ TEST(TrajectoryScenario, TheLimitsDefaultFromTheUrdfAndAreChecked) {
   const Scenario a = load_scenario(cell.scenario("  limits:\n    acceleration: 5\n"), {});
   EXPECT_EQ(a.reference.limits.acceleration[0], 5.0);
   EXPECT_DOUBLE_EQ(a.reference.limits.jerk[0], 5.0 / 0.05);
+  EXPECT_THAT(
+      test::error_of([&] {
+        load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 0.5\n"), {});
+      }),
+      HasSubstr("segment 1 (waypoints 1 to 2, t = 0 to 1.5 s), joint 1: expected |q_d'''| <= 0.5"));
   EXPECT_THAT(test::error_of([&] {
-                load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 0.5\n"), {});
-              }),
-              HasSubstr("segment 1 (waypoints 1 to 2, t = 0 to 1.5 s), joint 1: expected |q_d'''| <= 0.5"));
-  EXPECT_THAT(test::error_of([&] {
-                load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n    snap: 1\n"), {});
+                load_scenario(
+                    cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n    snap: 1\n"),
+                    {});
               }),
               HasSubstr("snap"));
   // a key of another reference type: said, not refused
-  const Scenario other =
-      load_scenario(cell.scenario("  amplitude_deg: 3\n  limits:\n    acceleration: 5\n    jerk: 50\n"), {});
+  const Scenario other = load_scenario(
+      cell.scenario("  amplitude_deg: 3\n  limits:\n    acceleration: 5\n    jerk: 50\n"), {});
   ASSERT_EQ(other.warnings.size(), 1u);
-  EXPECT_THAT(other.warnings[0], HasSubstr("reference.amplitude_deg: not used by a trajectory reference"));
-  EXPECT_THAT(test::error_of([&] {
-                load_scenario(cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n", "nowhere.csv"), {});
-              }),
-              HasSubstr("cannot read the waypoints file '" + (cell.dir / "cell" / "nowhere.csv").string()));
+  EXPECT_THAT(other.warnings[0],
+              HasSubstr("reference.amplitude_deg: not used by a trajectory reference"));
+  EXPECT_THAT(
+      test::error_of([&] {
+        load_scenario(
+            cell.scenario("  limits:\n    acceleration: 5\n    jerk: 50\n", "nowhere.csv"), {});
+      }),
+      HasSubstr("cannot read the waypoints file '" + (cell.dir / "cell" / "nowhere.csv").string()));
 }
 
 TEST(TrajectoryScenario, TheControllerTracksItWithItsJerkFeedForward) {

@@ -37,7 +37,8 @@ TEST(Tuning, Smart3s2GainsAreWithinAFactor3OfTable1sAndTable2sClaimsHold) {
   const std::string dir = testing::TempDir() + "tuning_claims";
   std::filesystem::create_directories(dir);
   const std::string file = dir + "/table2_tuned.yaml";
-  results::write_file(file, tuned_scenario(in.scenario, base, {}, r.w_max, file, {"tuned by the test"}));
+  results::write_file(file,
+                      tuned_scenario(in.scenario, base, {}, r.w_max, file, {"tuned by the test"}));
   ASSERT_TRUE(scenario::load_scenario(file).law.sosm.w_max.isApprox(r.w_max));
   Table2Options o;
   o.studies = false;
@@ -51,9 +52,10 @@ Vec mean_rms(const std::string& file, const std::string& placement, double t_max
   Vec sum;
   const int seeds = 5;
   for (int s = 1; s <= seeds; ++s) {
-    const scenario::Scenario sc = scenario::load_scenario(file, {{"placement", placement},
-                                             {"network.t_max_ms", std::to_string(t_max_ms)},
-                                             {"seed", std::to_string(s)}});
+    const scenario::Scenario sc =
+        scenario::load_scenario(file, {{"placement", placement},
+                                       {"network.t_max_ms", std::to_string(t_max_ms)},
+                                       {"seed", std::to_string(s)}});
     const results::RunOutcome out = run_scenario(sc, false);
     sum = s == 1 ? out.metrics.rms_deg : Vec(sum + out.metrics.rms_deg);
   }
@@ -64,13 +66,13 @@ void expect_tuned_claims(const std::string& arm) {
   SCOPED_TRACE(arm);
   const std::string shipped = test::source_path("config/experiments/" + arm + "_sosm.yaml");
   // the shipped gains are tune's, as tools/identified_arms.sh writes them
-  const TuningInput in =
-      load_for_tuning(test::source_path("config/experiments/" + arm + "_true_plant.yaml"),
-                      {{"robot.urdf", test::source_path("config/robots/" + arm + "_identified.urdf")},
-                       {"plant.urdf", test::source_path("config/robots/" + arm + ".urdf")},
-                       {"placement", "split"},
-                       {"network.t_max_ms", "30"},
-                       {"controller.friction_on_rc", "true"}});
+  const TuningInput in = load_for_tuning(
+      test::source_path("config/experiments/" + arm + "_true_plant.yaml"),
+      {{"robot.urdf", test::source_path("config/robots/" + arm + "_identified.urdf")},
+       {"plant.urdf", test::source_path("config/robots/" + arm + ".urdf")},
+       {"placement", "split"},
+       {"network.t_max_ms", "30"},
+       {"controller.friction_on_rc", "true"}});
   const tuning::TuningResult r = tuning::tune(tuning_problem(in.scenario, 5.0));
   const scenario::Scenario sc = scenario::load_scenario(shipped);
   const int n = sc.model->nv();

@@ -33,19 +33,26 @@ TEST(YamlReader, NumbersParseCompletelyAndFinitely) {
   EXPECT_EQ(r.number("c", 0), -2.0);
   EXPECT_EQ(r.number("missing", 7.5), 7.5);
   for (const char* bad : {"1.5x", "inf", "nan", "1e999", "[1]", "{a: 1}", "''"}) {
-    EXPECT_THAT(refusal(std::string("x: ") + bad, [](scenario::YamlReader& y) { (void)y.number("x", 0); }),
-                AllOf(HasSubstr("f.yaml:1: x"), HasSubstr("expected a"), HasSubstr("number")))
+    EXPECT_THAT(
+        refusal(std::string("x: ") + bad, [](scenario::YamlReader& y) { (void)y.number("x", 0); }),
+        AllOf(HasSubstr("f.yaml:1: x"), HasSubstr("expected a"), HasSubstr("number")))
         << bad;
   }
 }
 
 TEST(YamlReader, RangesIntegersBooleansChoices) {
-  EXPECT_THAT(refusal("x: -1", [](scenario::YamlReader& y) { (void)y.number("x", 0, scenario::at_least(0)); }),
-              HasSubstr("expected a number >= 0, found -1"));
-  EXPECT_THAT(refusal("x: 0", [](scenario::YamlReader& y) { (void)y.number("x", 1, scenario::positive()); }),
-              HasSubstr("expected a number > 0"));
-  EXPECT_THAT(refusal("x: 2", [](scenario::YamlReader& y) { (void)y.number("x", 0, scenario::between(0, 1)); }),
-              HasSubstr("expected a number <= 1"));
+  EXPECT_THAT(
+      refusal("x: -1",
+              [](scenario::YamlReader& y) { (void)y.number("x", 0, scenario::at_least(0)); }),
+      HasSubstr("expected a number >= 0, found -1"));
+  EXPECT_THAT(
+      refusal("x: 0",
+              [](scenario::YamlReader& y) { (void)y.number("x", 1, scenario::positive()); }),
+      HasSubstr("expected a number > 0"));
+  EXPECT_THAT(
+      refusal("x: 2",
+              [](scenario::YamlReader& y) { (void)y.number("x", 0, scenario::between(0, 1)); }),
+      HasSubstr("expected a number <= 1"));
   EXPECT_THAT(refusal("x: 2.5", [](scenario::YamlReader& y) { (void)y.integer("x", 0); }),
               HasSubstr("expected an integer"));
   scenario::YamlReader r = reader("t: yes\nf: off\nc: split\n");
@@ -67,10 +74,13 @@ TEST(YamlReader, PerJointValuesAreOneNumberOrOnePerJoint) {
   EXPECT_EQ(r.per_joint("list", 3, Vec()), Vec(Vec3(1, 2, 3)));
   EXPECT_NEAR(r.per_joint("deg", 3, Vec(), {}, M_PI / 180)[0], M_PI / 2, 1e-15);
   EXPECT_EQ(r.per_joint("missing", 3, Vec()).size(), 0);
-  EXPECT_THAT(refusal("l: [1, 2]", [](scenario::YamlReader& y) { (void)y.per_joint("l", 3, Vec()); }),
-              HasSubstr("expected one number or a list of 3 (one per joint), found a list of 2"));
+  EXPECT_THAT(
+      refusal("l: [1, 2]", [](scenario::YamlReader& y) { (void)y.per_joint("l", 3, Vec()); }),
+      HasSubstr("expected one number or a list of 3 (one per joint), found a list of 2"));
   EXPECT_THAT(refusal("l: [1, -2, 3]",
-                      [](scenario::YamlReader& y) { (void)y.per_joint("l", 3, Vec(), scenario::at_least(0)); }),
+                      [](scenario::YamlReader& y) {
+                        (void)y.per_joint("l", 3, Vec(), scenario::at_least(0));
+                      }),
               HasSubstr("l[1]: expected a number >= 0"));
 }
 
@@ -98,7 +108,8 @@ TEST(YamlReader, SetPathCreatesMapsAndRefusesToGoThroughAValue) {
   EXPECT_EQ(r.child("x").child("y").per_joint("z", 2, Vec()), Vec(Eigen::Vector2d(1, 2)));
   EXPECT_THAT(test::error_of([&] { scenario::set_path(root, "c.d", "1"); }),
               HasSubstr("expected 'c' to be a map"));
-  EXPECT_THAT(test::error_of([&] { scenario::set_path(root, "", "1"); }), HasSubstr("an empty key"));
+  EXPECT_THAT(test::error_of([&] { scenario::set_path(root, "", "1"); }),
+              HasSubstr("an empty key"));
 }
 
 }  // namespace

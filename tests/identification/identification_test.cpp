@@ -258,8 +258,8 @@ TEST(Estimate, ItsStandardDeviationsAreTheSizeOfItsErrorUnderNoise) {
     for (int i = 0; i < 3; ++i) EXPECT_GT(e.sigma[i], 0.0);
   }
   const double rms_z = std::sqrt(sum_z2 / count);
-  std::cout << "[ measured ] " << count << " estimates: RMS of (estimate - truth) / sigma "
-            << rms_z << ", " << within << " within 4 sigma\n";
+  std::cout << "[ measured ] " << count << " estimates: RMS of (estimate - truth) / sigma " << rms_z
+            << ", " << within << " within 4 sigma\n";
   EXPECT_GT(rms_z, 0.5);
   EXPECT_LT(rms_z, 2.0);
   EXPECT_GE(within, count - count / 50 - 1);

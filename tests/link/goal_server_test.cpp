@@ -67,7 +67,8 @@ TEST_F(Port, AGoalThatPassesEveryCheckIsTheNodesAndItsAnswerVerifies) {
   EXPECT_EQ(a.type, net::MsgType::kGoalStatus);
   EXPECT_EQ(a.session, 42u);
   EXPECT_EQ(a.seq, 1u);
-  EXPECT_EQ(net::verify({out.data(), n}, a, net::goal_key(commander_key(7), 3)), net::WireError::kNone);
+  EXPECT_EQ(net::verify({out.data(), n}, a, net::goal_key(commander_key(7), 3)),
+            net::WireError::kNone);
   EXPECT_EQ(net::verify({out.data(), n}, a, net::goal_key(commander_key(7), 4)),
             net::WireError::kUnauthenticated);
   EXPECT_EQ(server.counters().goals, 1u);
@@ -91,8 +92,8 @@ TEST_F(Port, AnotherKeyARobotsOtherKeyOrNoTagIsRefusedSilently) {
   g.send_time = now;
   const std::size_t n = net::encode_goal(g, {net::GoalKind::kStop, 0.0, Vec::Zero(3)}, {}, buf);
   EXPECT_EQ(take({buf.data(), n}, now), GoalServer::Verdict::kDrop);
-  EXPECT_EQ(server.counters().received.refused[static_cast<std::size_t>(
-                net::WireError::kUnauthenticated)],
+  EXPECT_EQ(server.counters()
+                .received.refused[static_cast<std::size_t>(net::WireError::kUnauthenticated)],
             3u);
   EXPECT_EQ(server.counters().goals, 0u);
   EXPECT_EQ(counted(), 3u);
@@ -117,7 +118,8 @@ TEST_F(Port, AReplayedOrTooOldNumberIsRefusedSilentlyANewOneIsTaken) {
 TEST_F(Port, AGoalOutsideTheFreshnessWindowOrFromBeforeTheStartIsAnsweredStale) {
   const TimeNs now = kStart + 10 * kNsPerS;
   for (const TimeNs sent : {now - kFresh - kNsPerMs, now + kFresh + kNsPerMs, kStart - kNsPerMs}) {
-    ASSERT_EQ(take(datagram(42, 1, sent), sent < kStart ? kStart : now), GoalServer::Verdict::kAnswer);
+    ASSERT_EQ(take(datagram(42, 1, sent), sent < kStart ? kStart : now),
+              GoalServer::Verdict::kAnswer);
     EXPECT_EQ(status.verdict, net::GoalVerdict::kStale);
     EXPECT_EQ(status.q.size(), 3);
     EXPECT_GT(server.answer(h, status, now, out), 0u);
@@ -125,7 +127,8 @@ TEST_F(Port, AGoalOutsideTheFreshnessWindowOrFromBeforeTheStartIsAnsweredStale) 
   EXPECT_EQ(status.detail, 1u);  // |skew| in ms: the start case
   // send times at the ends of the range: stale, their skew saturated (found by goals_fuzz:
   // the difference overflowed)
-  for (const TimeNs sent : {std::numeric_limits<TimeNs>::max(), std::numeric_limits<TimeNs>::min()}) {
+  for (const TimeNs sent :
+       {std::numeric_limits<TimeNs>::max(), std::numeric_limits<TimeNs>::min()}) {
     ASSERT_EQ(take(datagram(42, 1, sent), now), GoalServer::Verdict::kAnswer);
     EXPECT_EQ(status.verdict, net::GoalVerdict::kStale);
     EXPECT_EQ(status.detail, 0xFFFFFFFFu);
@@ -139,14 +142,16 @@ TEST_F(Port, AGoalOutsideTheFreshnessWindowOrFromBeforeTheStartIsAnsweredStale) 
 TEST_F(Port, WithEveryCommanderSlotInUseANewOneIsBusyUntilOneHasBeenQuiet) {
   TimeNs now = kStart + kNsPerS;
   for (int c = 1; c <= GoalServer::kCommanders; ++c)
-    ASSERT_EQ(take(datagram(static_cast<std::uint64_t>(c), 1, now), now), GoalServer::Verdict::kGoal);
+    ASSERT_EQ(take(datagram(static_cast<std::uint64_t>(c), 1, now), now),
+              GoalServer::Verdict::kGoal);
   ASSERT_EQ(take(datagram(999, 1, now), now), GoalServer::Verdict::kAnswer);
   EXPECT_EQ(status.verdict, net::GoalVerdict::kBusy);
   EXPECT_EQ(status.detail, static_cast<std::uint32_t>(GoalServer::kCommanders));
   // commanders 2.. keep talking; commander 1 goes quiet for twice the window
   now += 2 * kFresh + kNsPerMs;
   for (int c = 2; c <= GoalServer::kCommanders; ++c)
-    ASSERT_EQ(take(datagram(static_cast<std::uint64_t>(c), 2, now), now), GoalServer::Verdict::kGoal);
+    ASSERT_EQ(take(datagram(static_cast<std::uint64_t>(c), 2, now), now),
+              GoalServer::Verdict::kGoal);
   now += kNsPerMs;
   EXPECT_EQ(take(datagram(999, 2, now), now), GoalServer::Verdict::kGoal);
   // commander 1's old goal cannot come back: it is stale now
@@ -172,7 +177,8 @@ TEST_F(Port, MalformedDatagramsAndOtherTypesAreCountedByReason) {
   net::Sample smp;
   smp.q = smp.v = Vec::Zero(3);
   const std::size_t sn = net::encode_sample(sh, smp, {}, out);
-  EXPECT_EQ(take({out.data(), sn}, now), GoalServer::Verdict::kDrop);  // a type the port never takes
+  EXPECT_EQ(take({out.data(), sn}, now),
+            GoalServer::Verdict::kDrop);  // a type the port never takes
   std::vector<std::uint8_t> huge(net::kMaxDatagram + 1, 0);
   EXPECT_EQ(take(huge, now), GoalServer::Verdict::kDrop);
   const ReceiveCounters& c = server.counters().received;

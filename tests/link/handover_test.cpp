@@ -26,7 +26,8 @@ constexpr TimeNs kMs = kNsPerMs;
 net::MacKey psk() {
   net::crypto_init();
   net::MacKey k;
-  for (std::size_t i = 0; i < k.bytes.size(); ++i) k.bytes[i] = static_cast<std::uint8_t>(7 * i + 1);
+  for (std::size_t i = 0; i < k.bytes.size(); ++i)
+    k.bytes[i] = static_cast<std::uint8_t>(7 * i + 1);
   k.present = true;
   return k;
 }
@@ -69,7 +70,8 @@ struct World {
       net::Command c;
       const RcConnection::Received r = rc.on_datagram(d.bytes, h, e, d.from_mc, now, c, out);
       if (r.reply > 0)
-        in_flight.push_back({r.reply_to == 0 ? Node::kPrimary : Node::kStandby, -1,
+        in_flight.push_back({r.reply_to == 0 ? Node::kPrimary : Node::kStandby,
+                             -1,
                              {out.begin(), out.begin() + static_cast<long>(r.reply)}});
     } else {
       McLink& mc = d.to == Node::kPrimary ? primary : standby;
@@ -77,7 +79,8 @@ struct World {
       net::Sample s;
       const McLink::Result r = mc.on_datagram(d.bytes, h, e, rc_address(), now, a, s, out);
       if (r.answer > 0)
-        in_flight.push_back({Node::kRc, d.to == Node::kPrimary ? 0 : 1,
+        in_flight.push_back({Node::kRc,
+                             d.to == Node::kPrimary ? 0 : 1,
                              {out.begin(), out.begin() + static_cast<long>(r.answer)}});
     }
   }
@@ -88,12 +91,14 @@ struct World {
     int to = 0;
     const bool connecting = !rc.link().connected();
     if (const std::size_t n = rc.period(now, now, !connecting, false, connecting, out, to); n > 0)
-      in_flight.push_back({to == 0 ? Node::kPrimary : Node::kStandby, -1,
+      in_flight.push_back({to == 0 ? Node::kPrimary : Node::kStandby,
+                           -1,
                            {out.begin(), out.begin() + static_cast<long>(n)}});
-    if (const std::size_t n = rc.encode_sample({++sample_seq, now, Vec3(0.1, 0.2, 0.3), Vec3::Zero(), false},
-                                               now, out, to);
+    if (const std::size_t n = rc.encode_sample(
+            {++sample_seq, now, Vec3(0.1, 0.2, 0.3), Vec3::Zero(), false}, now, out, to);
         n > 0)
-      in_flight.push_back({to == 0 ? Node::kPrimary : Node::kStandby, -1,
+      in_flight.push_back({to == 0 ? Node::kPrimary : Node::kStandby,
+                           -1,
                            {out.begin(), out.begin() + static_cast<long>(n)}});
   }
 
@@ -131,8 +136,9 @@ struct Snapshot {
 
 Snapshot snapshot(const World& w) {
   const auto& r = w.rc.handover().records();
-  return {w.rc.link().session().id, w.primary.session().id, w.standby.session().id,
-          w.rc.handover().session_mc(), w.rc.handover().handing_over(), r.size(),
+  return {w.rc.link().session().id,         w.primary.session().id,
+          w.standby.session().id,           w.rc.handover().session_mc(),
+          w.rc.handover().handing_over(),   r.size(),
           !r.empty() && r.back().cancelled, r.empty() ? -1 : r.back().session};
 }
 
@@ -184,7 +190,8 @@ void explore(const World& w, int depth) {
     }
   }
   // an old datagram again (the newest two delivered): nothing changes
-  for (std::size_t k = w.delivered.size() > 2 ? w.delivered.size() - 2 : 0; k < w.delivered.size(); ++k) {
+  for (std::size_t k = w.delivered.size() > 2 ? w.delivered.size() - 2 : 0; k < w.delivered.size();
+       ++k) {
     World next = w;
     const Snapshot before = snapshot(next);
     const std::size_t flying = next.in_flight.size();
@@ -213,9 +220,9 @@ TEST(Handover, EveryOrderingOfQuietResumeCookieWelcomeAndLossKeepsRecordAndBehav
   // a session with the primary, and samples flowing
   w.now = kNsPerS;
   w.rc_period();
-  w.settle();                 // HELLO, COOKIE, HELLO, WELCOME
+  w.settle();  // HELLO, COOKIE, HELLO, WELCOME
   w.now += kMs;
-  w.rc_period();              // the first sample activates the session at the primary
+  w.rc_period();  // the first sample activates the session at the primary
   w.settle();
   ASSERT_TRUE(w.primary.active());
   ASSERT_EQ(w.rc.handover().session_mc(), 0);

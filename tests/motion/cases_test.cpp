@@ -26,7 +26,8 @@ std::string error_of(const std::string& text) {
 TEST(Cases, ColumnsInAnyOrderWithSpacesCommentsAndBlankLines) {
   const auto cases = parse_cases(
       "# two joints\n"
-      "jmax_1, q1_2, q0_1, v0_1, a0_1, q1_1, v1_1, vmax_1, amax_1, q0_2, v0_2, a0_2, v1_2, vmax_2, amax_2, jmax_2\n"
+      "jmax_1, q1_2, q0_1, v0_1, a0_1, q1_1, v1_1, vmax_1, amax_1, q0_2, v0_2, a0_2, v1_2, vmax_2, "
+      "amax_2, jmax_2\n"
       "\n"
       "10, -1, 0.5, 0.1, 0.2, 1, 0, 1, 2, 0, 0, 0, 0.5, 3, 4, 50\r\n"
       "+10, 1e-3, 0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 1, 1\n",
@@ -45,8 +46,8 @@ TEST(Cases, ColumnsInAnyOrderWithSpacesCommentsAndBlankLines) {
 }
 
 TEST(Cases, NonFiniteValuesAreReadForPlanToRefuse) {
-  const auto cases = parse_cases(
-      "q0_1,v0_1,a0_1,q1_1,v1_1,vmax_1,amax_1,jmax_1\nnan,0,0,1,0,1,1,inf\n", "c");
+  const auto cases =
+      parse_cases("q0_1,v0_1,a0_1,q1_1,v1_1,vmax_1,amax_1,jmax_1\nnan,0,0,1,0,1,1,inf\n", "c");
   ASSERT_EQ(cases.size(), 1u);
   Trajectory t;
   EXPECT_EQ(plan(cases[0].from, cases[0].to, cases[0].limits, t), Status::kNotFinite);
@@ -73,9 +74,7 @@ TEST(Cases, EveryMalformedFileIsRefusedNamingLineAndColumn) {
   EXPECT_THAT(error_of(header + "0,0,0,1 2,0,1,1,1\n"), HasSubstr("found '1 2'"));
 }
 
-TEST(Cases, AMissingFileIsAnError) {
-  EXPECT_THROW(read_cases("/nonexistent/cases.csv"), Error);
-}
+TEST(Cases, AMissingFileIsAnError) { EXPECT_THROW(read_cases("/nonexistent/cases.csv"), Error); }
 
 TEST(ProfileCsv, SamplesEveryDtAndEndsExactlyAtTheDuration) {
   State from{Vec::Zero(2), Vec::Zero(2), Vec::Zero(2)};

@@ -39,7 +39,9 @@ Case rest_to_rest(double q0, double q1, double V, double A, double J) {
 /// it can be brought back (a swing of the acceleration, A^2 / 2J, costs at most
 /// half the velocity limit).
 Case random_case(std::mt19937_64& rng, int n, bool within, bool near) {
-  auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto u = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
   Case c;
   for (Vec* v : {&c.from.q, &c.from.v, &c.from.a, &c.to.q, &c.to.v, &c.limits.velocity,
                  &c.limits.acceleration, &c.limits.jerk})
@@ -80,7 +82,8 @@ double worst_excess(const Trajectory& t, const Limits& lim, double from_t = 0.0)
       note(t1, p.v_at(k + 1), V);
       note(t1, p.a_at(k + 1), A);
       const double a = p.a_at(k), j = p.arc_jerk(k);
-      if (j != 0.0 && -a / j > 0 && -a / j < t1 - t0) note(t0 - a / j, p.v_at(k) - a * a / (2 * j), V);
+      if (j != 0.0 && -a / j > 0 && -a / j < t1 - t0)
+        note(t0 - a / j, p.v_at(k) - a * a / (2 * j), V);
     }
     for (int s = 0; s <= 500; ++s) {
       const double ts = t.duration() * s / 500;
@@ -161,9 +164,9 @@ TEST(Otg, EveryJointFinishesAtTheCommonDurationNoSoonerThanItsOwnOptimum) {
     ASSERT_EQ(plan(c.from, c.to, c.limits, t), Status::kOk);
     double slowest = 0.0;
     for (int i = 0; i < 6; ++i) {
-      const double alone = joint_duration(c.from.q[i], c.from.v[i], c.from.a[i], c.to.q[i],
-                                          c.to.v[i], c.limits.velocity[i],
-                                          c.limits.acceleration[i], c.limits.jerk[i]);
+      const double alone =
+          joint_duration(c.from.q[i], c.from.v[i], c.from.a[i], c.to.q[i], c.to.v[i],
+                         c.limits.velocity[i], c.limits.acceleration[i], c.limits.jerk[i]);
       slowest = std::max(slowest, alone);
       ASSERT_NEAR(t.joint(i).duration(), t.duration(), 1e-9 * (1 + t.duration()))
           << "case " << k << " joint " << i + 1;
@@ -259,7 +262,8 @@ TEST(Otg, PlanEachAndInterceptKeepTheLimitsAndMeetTheirTargets) {
     ASSERT_LE(worst_excess(t, c.limits), 1e-9) << "case " << k;
     for (int i = 0; i < 4; ++i) {
       const JointProfile& p = t.joint(i);
-      EXPECT_NEAR(p.q_at(p.arcs()), c.to.q[i] + c.to.v[i] * p.duration(), 1e-9 * (1 + p.duration()));
+      EXPECT_NEAR(p.q_at(p.arcs()), c.to.q[i] + c.to.v[i] * p.duration(),
+                  1e-9 * (1 + p.duration()));
       EXPECT_DOUBLE_EQ(p.v_at(p.arcs()), c.to.v[i]);
       EXPECT_LE(p.snap(), 1e-8);
     }
@@ -278,18 +282,20 @@ TEST(Otg, LooserLimitsNeverMakeAJointSlower) {
   // the set of motions only grows: a shorter optimum must never appear with
   // tighter limits (catches a missed earlier solution)
   std::mt19937_64 rng(5);
-  auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto u = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
   for (int k = 0; k < 5000; ++k) {
     const Case c = random_case(rng, 1, true, k % 2 == 0);
     const double V = c.limits.velocity[0], A = c.limits.acceleration[0], J = c.limits.jerk[0];
-    const double base = joint_duration(c.from.q[0], c.from.v[0], c.from.a[0], c.to.q[0],
-                                       c.to.v[0], V, A, J);
+    const double base =
+        joint_duration(c.from.q[0], c.from.v[0], c.from.a[0], c.to.q[0], c.to.v[0], V, A, J);
     ASSERT_GE(base, 0.0);
     const double f = u(1.0, 2.0);
     for (int which = 0; which < 3; ++which) {
-      const double looser = joint_duration(c.from.q[0], c.from.v[0], c.from.a[0], c.to.q[0],
-                                           c.to.v[0], which == 0 ? V * f : V,
-                                           which == 1 ? A * f : A, which == 2 ? J * f : J);
+      const double looser =
+          joint_duration(c.from.q[0], c.from.v[0], c.from.a[0], c.to.q[0], c.to.v[0],
+                         which == 0 ? V * f : V, which == 1 ? A * f : A, which == 2 ? J * f : J);
       ASSERT_LE(looser, base * (1 + 1e-9) + 1e-12) << "case " << k << " limit " << which;
     }
   }
@@ -333,7 +339,9 @@ TEST(Otg, AStartBeyondTheLimitsBrakesIntoThemAndThenKeepsThem) {
 TEST(Otg, AStartNoMotionCanBringIntoTheLimitsStillEndsAtTheTarget) {
   // A^2 / 2J far above V: near the acceleration limit, every motion overshoots
   std::mt19937_64 rng(4);
-  auto u = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  auto u = [&](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
   Trajectory t;
   for (int k = 0; k < 1000; ++k) {
     Case c = rest_to_rest(u(-1, 1), u(-1, 1), u(0.05, 0.5), u(5, 30), u(5, 50));

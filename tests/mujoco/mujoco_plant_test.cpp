@@ -7,9 +7,9 @@
 // refused with MuJoCo's words; a scenario switches engine with one key.
 
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/study/runner.hpp"
-#include "splitloop/scenario/system.hpp"
 #include "splitloop/mujoco/mujoco_physics.hpp"
+#include "splitloop/scenario/system.hpp"
+#include "splitloop/study/runner.hpp"
 #include "support/random_arm.hpp"
 #include "support/test_support.hpp"
 

@@ -26,10 +26,10 @@ TEST(SourceLimiter, ABurstThenTheRatePerSourceAndRobot) {
   TimeNs now = kNsPerS;
   int allowed = 0;
   for (int k = 0; k < 100; ++k) allowed += l.allow(a, 7, now);
-  EXPECT_EQ(allowed, 20);                // the burst
-  EXPECT_TRUE(l.allow(a, 8, now));       // another robot: its own budget
+  EXPECT_EQ(allowed, 20);                              // the burst
+  EXPECT_TRUE(l.allow(a, 8, now));                     // another robot: its own budget
   EXPECT_TRUE(l.allow(v4(0x0a000001, 4001), 7, now));  // another port: another source
-  now += kNsPerS / 2;                    // half a second: 10 more
+  now += kNsPerS / 2;                                  // half a second: 10 more
   allowed = 0;
   for (int k = 0; k < 100; ++k) allowed += l.allow(a, 7, now);
   EXPECT_EQ(allowed, 10);
@@ -45,8 +45,9 @@ TEST(SourceLimiter, AFloodFromTenThousandSourcesLeavesEveryOtherSourceItsBudget)
   int answered = 0;
   for (int round = 0; round < 20; ++round) {  // 0.2 s of flood, 2 * 10^5 datagrams
     for (int a = 0; a < attackers; ++a)
-      (void)l.allow(v4(0xc0a80000u + static_cast<std::uint32_t>(a / 60), static_cast<std::uint16_t>(1024 + a % 60)), 1,
-                    now + a * 1000);
+      (void)l.allow(v4(0xc0a80000u + static_cast<std::uint32_t>(a / 60),
+                       static_cast<std::uint16_t>(1024 + a % 60)),
+                    1, now + a * 1000);
     now += 10 * kNsPerMs;
     for (int k = 0; k < 15; ++k) {  // 300 legitimate addresses over the flood
       const Endpoint legit = v4(0x0a100000u + static_cast<std::uint32_t>(round * 15 + k), 47000);
@@ -66,7 +67,7 @@ TEST(SourceLimiter, MoreSourcesThanItRemembersStillNeverStarveOne) {
   for (int k = 0; k < 300000; ++k) {
     (void)l.allow(v4(0x64000000u + static_cast<std::uint32_t>(k), 9), 1, now);
     if (k % 10000 == 0) answered += l.allow(legit, 1, now);  // 10/s, within its rate
-    now += 10000;                                              // the flood: 10^5/s
+    now += 10000;                                            // the flood: 10^5/s
   }
   EXPECT_EQ(answered, 30);
   EXPECT_GT(l.evictions(), 0u);
@@ -88,7 +89,8 @@ TEST(SourceLimiter, IPv6SourcesAreTheirOwnToo) {
 TEST(SourceLimiter, AllowAllocatesNothing) {
   SourceLimiter l(20.0, 20.0);
   std::vector<Endpoint> sources;
-  for (int k = 0; k < 20000; ++k) sources.push_back(v4(0x0b000000u + static_cast<std::uint32_t>(k), 1));
+  for (int k = 0; k < 20000; ++k)
+    sources.push_back(v4(0x0b000000u + static_cast<std::uint32_t>(k), 1));
   test::AllocCounter counter;
   TimeNs now = kNsPerS;
   for (const Endpoint& e : sources) (void)l.allow(e, 1, now += 1000);
@@ -108,7 +110,8 @@ TEST(Resolve, DottedNumbersAreAnAddressOrAnErrorAndNumericModeLooksNothingUp) {
       (void)resolve(bad);
       ADD_FAILURE() << bad << " accepted";
     } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("an IPv4 address (four numbers 0..255"), std::string::npos)
+      EXPECT_NE(std::string(e.what()).find("an IPv4 address (four numbers 0..255"),
+                std::string::npos)
           << e.what();
     }
   }

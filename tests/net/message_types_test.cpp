@@ -65,7 +65,8 @@ TEST(MessageTypes, EveryTypeGoesThroughTheGenericCodec) {
       ASSERT_EQ(decode_payload({buf.data(), n}, back, p), WireError::kNone)
           << "decode_payload lacks the type";
       ASSERT_EQ(encode_payload(back, p, k, again), n);
-      EXPECT_TRUE(std::equal(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n), again.begin()));
+      EXPECT_TRUE(
+          std::equal(buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n), again.begin()));
     }
   }
 }
@@ -95,10 +96,12 @@ TEST(MessageTypes, TheIndependentEncoderKnowsEveryType) {
 
 TEST(MessageTypes, TheFuzzerHasASeedOfEveryType) {
   std::set<int> seen;
-  for (const auto& e : std::filesystem::directory_iterator(test::source_path("fuzz/corpus/wire_fuzz"))) {
+  for (const auto& e :
+       std::filesystem::directory_iterator(test::source_path("fuzz/corpus/wire_fuzz"))) {
     std::ifstream f(e.path(), std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(f)), {});
-    if (bytes.size() > 1 + 5) seen.insert(static_cast<std::uint8_t>(bytes[1 + 5]));  // mode byte, then the header's type
+    if (bytes.size() > 1 + 5)
+      seen.insert(static_cast<std::uint8_t>(bytes[1 + 5]));  // mode byte, then the header's type
   }
   for (const MessageType& m : kMessageTypes)
     EXPECT_TRUE(seen.count(static_cast<int>(m.type))) << "fuzz/corpus/wire_fuzz has no " << m.name;

@@ -24,8 +24,8 @@ TEST(Steering, EachRobotIdToItsShardShortDatagramsToTheFirst) {
   UdpSocket sender = UdpSocket::bind("127.0.0.1:0");
   const Endpoint to = shards[0].local();
   // robot ids whose bytes all matter: little-endian u32 at offset 8
-  const std::vector<std::uint32_t> ids = {0, 1, 2, 3, 4, 5, 255, 256, 257, 65536, 65537,
-                                          16777216, 16777217, 0xFFFFFFFFu, 0x01020304u};
+  const std::vector<std::uint32_t> ids = {
+      0, 1, 2, 3, 4, 5, 255, 256, 257, 65536, 65537, 16777216, 16777217, 0xFFFFFFFFu, 0x01020304u};
   for (std::uint32_t id : ids) {
     Header h;
     h.robot_id = id;

@@ -49,8 +49,8 @@ TEST(Cosim, SameSeedGivesByteIdenticalCsv) {
 }
 
 TEST(Cosim, MessagesAddUp) {
-  const results::RunOutcome r = study::run_scenario(
-      table2({{"network.t_max_ms", "30"}, {"network.loss", "0.2"}}), false);
+  const results::RunOutcome r =
+      study::run_scenario(table2({{"network.t_max_ms", "30"}, {"network.loss", "0.2"}}), false);
   for (const node::LinkStats& l : {r.metrics.uplink, r.metrics.downlink}) {
     EXPECT_EQ(l.sent, l.delivered + l.stale + l.lost + l.in_flight);
     EXPECT_GT(l.stale, 0u);  // 30 ms of jitter at 1 kHz reorders
@@ -60,8 +60,8 @@ TEST(Cosim, MessagesAddUp) {
 }
 
 TEST(Cosim, CentralWithoutJitterAppliesTheAnswerToThePreviousSample) {
-  const results::RunOutcome r = study::run_scenario(
-      table2({{"placement", "central"}, {"network.t_max_ms", "0"}}), false);
+  const results::RunOutcome r =
+      study::run_scenario(table2({{"placement", "central"}, {"network.t_max_ms", "0"}}), false);
   // sample at t, MC at t + 0.5 ms, command back at t + 0.8 ms, applied at t + 1 ms
   EXPECT_DOUBLE_EQ(r.metrics.command_age_ms.p50, 1.0);
   EXPECT_DOUBLE_EQ(r.metrics.command_age_ms.max, 1.0);
@@ -78,8 +78,7 @@ TEST(Cosim, AgesFollowTheJitter) {
 }
 
 TEST(Cosim, LocalHasNoNetworkAndRunsAt500Hz) {
-  const results::RunOutcome r =
-      study::run_scenario(table2({{"placement", "local"}}), false);
+  const results::RunOutcome r = study::run_scenario(table2({{"placement", "local"}}), false);
   EXPECT_EQ(r.metrics.uplink.sent, 0u);
   EXPECT_EQ(r.result.rc.ticks, 1001u);
   EXPECT_EQ(r.result.mc.ticks, 0u);

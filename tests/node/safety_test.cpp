@@ -4,8 +4,8 @@
 // answers is as stale; sensors that fail or repeat an old reading; limits
 // and NaN.
 
-#include "splitloop/study/runner.hpp"
 #include "splitloop/scenario/system.hpp"
+#include "splitloop/study/runner.hpp"
 #include "support/faulty_robot.hpp"
 #include "support/test_support.hpp"
 
@@ -33,10 +33,10 @@ TEST_P(Outage, SafeWithinTheBoundHoldsAndResumes) {
     SCOPED_TRACE(placement);
     const results::RunOutcome r =
         study::run_scenario(scenario({{"placement", placement},
-                                           {"safety.mode", GetParam()},
-                                           {"safety.stale_ms", "50"},
-                                           {"network.downlink.outage_start_ms", "1000"},
-                                           {"network.downlink.outage_end_ms", "2000"}}));
+                                      {"safety.mode", GetParam()},
+                                      {"safety.stale_ms", "50"},
+                                      {"network.downlink.outage_start_ms", "1000"},
+                                      {"network.downlink.outage_end_ms", "2000"}}));
     const node::RunLog& log = r.result.log;
     const int n = log.n;
     // the guard's own events: one trip, for stale commands, one resume
@@ -110,8 +110,8 @@ TEST(Rejoin, TheErrorGrowsOnlyByWhatCatchingUpCostsThenTracks) {
                                             {"network.downlink.outage_start_ms", "1500"},
                                             {"network.downlink.outage_end_ms", "2000"}});
     const results::RunOutcome r = study::run_scenario(sc);
-    const results::RunOutcome base = study::run_scenario(
-        scenario({{"placement", placement}, {"duration_s", "6"}}));
+    const results::RunOutcome base =
+        study::run_scenario(scenario({{"placement", placement}, {"duration_s", "6"}}));
     ASSERT_EQ(r.result.safety.resumes, 1u);
     const node::RunLog& log = r.result.log;
     const int n = log.n;
@@ -125,8 +125,8 @@ TEST(Rejoin, TheErrorGrowsOnlyByWhatCatchingUpCostsThenTracks) {
                    J = sc.rejoin_limits.jerk[i];
       double vd = 0.0;  // the reference's largest speed over the catch-up
       for (std::size_t k = k0; k < row_at(log, resumed_at + 0.5); ++k)
-        vd = std::max(vd, std::abs(log.qd[(k + 1) * n + i] - log.qd[k * n + i]) /
-                              (log.t[k + 1] - log.t[k]));
+        vd = std::max(
+            vd, std::abs(log.qd[(k + 1) * n + i] - log.qd[k * n + i]) / (log.t[k + 1] - log.t[k]));
       ASSERT_LE(vd, V);
       const double at_resume = std::abs(log.qd[k0 * n + i] - log.q[k0 * n + i]);
       const double catch_up = vd * vd / (2 * A) + vd * A / J;
@@ -168,10 +168,10 @@ TEST(Safety, NoCommandEverIsStaleAfterTheBound) {
 TEST(Safety, BrakeBoundsTheTorqueRate) {
   const results::RunOutcome r =
       study::run_scenario(scenario({{"placement", "central"},
-                                         {"safety.mode", "brake"},
-                                         {"safety.torque_rate", "500"},
-                                         {"network.downlink.outage_start_ms", "1000"},
-                                         {"network.downlink.outage_end_ms", "3000"}}));
+                                    {"safety.mode", "brake"},
+                                    {"safety.torque_rate", "500"},
+                                    {"network.downlink.outage_start_ms", "1000"},
+                                    {"network.downlink.outage_end_ms", "3000"}}));
   const node::RunLog& log = r.result.log;
   const int n = log.n;
   const std::size_t a = row_at(log, 1.06), b = row_at(log, 2.9);
@@ -199,8 +199,7 @@ TEST(Safety, VelocityLimitLatches) {
 }
 
 TEST(Safety, TorqueClampIsCounted) {
-  const results::RunOutcome r =
-      study::run_scenario(scenario({{"safety.torque_limit", "20"}}));
+  const results::RunOutcome r = study::run_scenario(scenario({{"safety.torque_limit", "20"}}));
   EXPECT_GT(r.result.safety.clamped_ticks, 0u);
   for (double u : r.result.log.u) EXPECT_LE(std::abs(u), 20.0 + 1e-12);
 }
@@ -221,8 +220,7 @@ TEST(SensorWatchdog, FailedOrRepeatedReadingsTripAfterTheBoundAndResume) {
     for (const auto kind : {test::SensorFault::kFail, test::SensorFault::kStale}) {
       SCOPED_TRACE(std::string(placement) +
                    (kind == test::SensorFault::kFail ? " fail" : " stale"));
-      const scenario::Scenario sc =
-          scenario({{"placement", placement}, {"network.t_max_ms", "0"}});
+      const scenario::Scenario sc = scenario({{"placement", placement}, {"network.t_max_ms", "0"}});
       const TimeNs period = sc.active_timing().rc_period;
       const node::RunRecord r = with_sensor_faults(sc, {{kind, from_ms(1000), from_ms(1100)}});
       ASSERT_EQ(r.events.size(), 2u);

@@ -9,8 +9,8 @@
 
 #include <thread>
 
-#include "splitloop/runtime/transport.hpp"
 #include "splitloop/rt/periodic.hpp"
+#include "splitloop/runtime/transport.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop::node {

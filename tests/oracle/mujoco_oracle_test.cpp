@@ -11,9 +11,9 @@
 
 #include <mujoco/mujoco.h>
 
-#include "splitloop/mujoco/oracle.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
+#include "splitloop/mujoco/oracle.hpp"
 #include "support/test_support.hpp"
 
 namespace splitloop {

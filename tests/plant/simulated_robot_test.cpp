@@ -242,7 +242,8 @@ TEST(SimulatedRobot, ArmsWithA100xLighterLinkRunStablyAndAccurately) {
     const Mat B0 = dynamics::crba(model, data, Vec::Zero(n));
     const auto pd = [&](const SimulatedRobot& r) {  // g(q) + B_ii (100 (q* - q) - 20 q')
       Vec u = dynamics::gravity(model, data, r.q());
-      for (int i = 0; i < n; ++i) u[i] += B0(i, i) * (100.0 * (target[i] - r.q()[i]) - 20.0 * r.v()[i]);
+      for (int i = 0; i < n; ++i)
+        u[i] += B0(i, i) * (100.0 * (target[i] - r.q()[i]) - 20.0 * r.v()[i]);
       return u;
     };
     for (int k = 0; k < 300; ++k) {  // 0.3 s at 1 kHz
@@ -255,8 +256,8 @@ TEST(SimulatedRobot, ArmsWithA100xLighterLinkRunStablyAndAccurately) {
     }
     const double dq = (coarse.q() - fine.q()).cwiseAbs().maxCoeff();
     const double dv = (coarse.v() - fine.v()).cwiseAbs().maxCoeff();
-    std::cout << "[ measured ] " << n << " joints: |q - q_ref| " << dq << " rad, |v - v_ref| "
-              << dv << " rad/s after 0.3 s\n";
+    std::cout << "[ measured ] " << n << " joints: |q - q_ref| " << dq << " rad, |v - v_ref| " << dv
+              << " rad/s after 0.3 s\n";
     EXPECT_LT(dq, 1e-3);
     EXPECT_LT(dv, 1e-2);
     // released: gravity and friction only

@@ -10,8 +10,8 @@
 #include <cmath>
 
 #include "process/fault_support.hpp"
-#include "splitloop/results/outputs.hpp"
 #include "splitloop/dds/bridge.hpp"
+#include "splitloop/results/outputs.hpp"
 #include "support/dds_subscriber.hpp"
 #include "support/ros2_cdr.hpp"
 
@@ -123,8 +123,7 @@ TEST(DdsFleet, JointStatesAndHealthOfBothSidesWhileTheyRun) {
   const nlohmann::json mc_run = test::read_json(s.path("mc/mc.json"));
   const std::vector<test::Trip> stalls =
       test::machine_trips(test::read_json(s.path("rc/robot_1/summary.json")),
-                          test::log_of(s.path("rc/robot_1/log.csv")), &mc_run,
-                          test::kWideStaleMs);
+                          test::log_of(s.path("rc/robot_1/log.csv")), &mc_run, test::kWideStaleMs);
   EXPECT_LE(std::stoul(rc1->values.at("safe_state_entries")), stalls.size());
   test::expect_sessions(nlohmann::json(std::stoul(rc1->values.at("sessions"))), 1, stalls,
                         "robot 1's health");
@@ -138,7 +137,8 @@ test::JointTrajectoryC trajectory(const std::vector<std::string>& names,
                                   const std::vector<std::pair<double, Vec3>>& points) {
   dds::TrajectoryMessage m;
   m.joint_names = names;
-  for (const auto& [t, q] : points) m.points.push_back(test::trajectory_point({q[0], q[1], q[2]}, t));
+  for (const auto& [t, q] : points)
+    m.points.push_back(test::trajectory_point({q[0], q[1], q[2]}, t));
   return test::JointTrajectoryC(std::move(m));
 }
 
@@ -200,8 +200,8 @@ TrajectoryRun run_with_trajectories(bool central, const Vec3& a, const Vec3& b, 
   mc->signal(SIGTERM);
   EXPECT_EQ(mc->wait(), 0) << test::read_text(s.path("mc.log"));
   out.node_log = test::read_text(s.path(central ? "mc.log" : "rc.log"));
-  EXPECT_THAT(out.node_log, ::testing::HasSubstr("taking trajectories on /" + ns +
-                                                 "/robot_1/joint_trajectory"));
+  EXPECT_THAT(out.node_log,
+              ::testing::HasSubstr("taking trajectories on /" + ns + "/robot_1/joint_trajectory"));
   EXPECT_THAT(test::read_text(s.path(central ? "rc.log" : "mc.log")),
               ::testing::Not(::testing::HasSubstr("taking trajectories")));
   out.summary = test::read_json(s.path("rc/summary.json"));
@@ -225,7 +225,8 @@ std::vector<test::Trip> expect_counted(const TrajectoryRun& r) {
   EXPECT_THAT(r.node_log, ::testing::HasSubstr(
                               "joint_trajectory for robot 1 refused: joint_names: 'elbow' is not a "
                               "joint of robot 1 (joint1, joint2, joint3)"));
-  EXPECT_THAT(r.node_log, ::testing::HasSubstr("joint trajectories: received 3, followed 2, invalid 1"));
+  EXPECT_THAT(r.node_log,
+              ::testing::HasSubstr("joint trajectories: received 3, followed 2, invalid 1"));
   EXPECT_EQ(r.counts["received"].get<int>(), 3) << r.counts.dump(2);
   EXPECT_EQ(r.counts["invalid"].get<int>(), 1) << r.counts.dump(2);
   EXPECT_EQ(r.counts["followed"].get<int>(), 2) << r.counts.dump(2);
@@ -255,7 +256,8 @@ TEST(DdsTrajectoryProcess, ASplitRcFollowsJointTrajectoriesThroughEveryWaypointO
   // the replaced message's last point never reached
   const node::RunLog& log = r.log;
   ASSERT_GT(log.rows(), 7000u);
-  const double t_c = first_time_at(log, log.qd, kC, 1e-9), t_d = first_time_at(log, log.qd, kD, 1e-9);
+  const double t_c = first_time_at(log, log.qd, kC, 1e-9),
+               t_d = first_time_at(log, log.qd, kD, 1e-9);
   std::cout << "[ measured ] reference at c at t = " << t_c << " s, at d at t = " << t_d << " s\n";
   ASSERT_GT(t_c, 1.5);
   ASSERT_GT(t_d, t_c);
@@ -283,8 +285,8 @@ TEST(DdsTrajectoryProcess, ACentralMcFollowsThemForItsRobot) {
   ASSERT_GT(log.rows(), 7000u);
   const double tol = 0.5 * M_PI / 180;
   const double t_c = first_time_at(log, log.q, kC, tol), t_d = first_time_at(log, log.q, kD, tol);
-  std::cout << "[ measured ] the arm within 0.5 deg of c at t = " << t_c << " s, of d at t = " << t_d
-            << " s\n";
+  std::cout << "[ measured ] the arm within 0.5 deg of c at t = " << t_c
+            << " s, of d at t = " << t_d << " s\n";
   ASSERT_GT(t_c, 1.5);
   ASSERT_GT(t_d, t_c);
   EXPECT_NEAR(t_d - t_c, 0.8, 0.1);

@@ -254,8 +254,8 @@ TEST(Faults, McRestartedWithAnotherKeyTheRcRefusesItAndSaysWhy) {
   ASSERT_GE(all.size(), 1u) << j.dump(2);
   EXPECT_LT(all.back().resumed, 0) << "resumed with the other key's MC";
   const std::vector<Trip> before_kill(all.begin(), all.end() - 1);
-  const std::vector<Trip> stalls = stall_trips(before_kill, 0, results::read_csv(s.path("rc/log.csv")),
-                                               nullptr, test::kWideStaleMs);
+  const std::vector<Trip> stalls = stall_trips(
+      before_kill, 0, results::read_csv(s.path("rc/log.csv")), nullptr, test::kWideStaleMs);
   test::expect_sessions(j["sessions"], 1, stalls, "the RC");  // never one with the other key
   EXPECT_EQ(j["metrics"]["safety"]["resumes"].get<std::size_t>(), stalls.size());
   EXPECT_GT(j["unverified_rejects"].get<int>(), 0);

@@ -11,10 +11,10 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <iterator>
-#include <thread>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "process/fault_support.hpp"
 #include "splitloop/dynamics/urdf.hpp"
@@ -47,7 +47,8 @@ Vec rms_of(const nlohmann::json& summary) {
 struct UserFolder {
   fs::path dir;
   explicit UserFolder(const std::string& arm) {
-    dir = fs::temp_directory_path() / ("splitloop_first_hour_" + arm + "_" + std::to_string(::getpid()));
+    dir = fs::temp_directory_path() /
+          ("splitloop_first_hour_" + arm + "_" + std::to_string(::getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
     for (const std::string& f : {arm + ".urdf", arm + "_true.urdf"})
@@ -73,10 +74,12 @@ TEST(FirstHour, TheDocumentedFlowOnAnArmTheProjectNeverShipped) {
   EXPECT_THAT(first, HasSubstr("integrated implicitly"));  // the light wrist, said so
   step("excite newcomer4.urdf --out ident --base cell.yaml");
   step("run ident/excitation.yaml --out ident/run");
-  step("identify ident/run/log.csv --robot newcomer4.urdf --out identified.urdf --json ident.json "
-       "--validate first/log.csv");
-  step("tune cell.yaml --set robot.urdf=identified.urdf --model-error-from ident.json --out "
-       "tuned.yaml");
+  step(
+      "identify ident/run/log.csv --robot newcomer4.urdf --out identified.urdf --json ident.json "
+      "--validate first/log.csv");
+  step(
+      "tune cell.yaml --set robot.urdf=identified.urdf --model-error-from ident.json --out "
+      "tuned.yaml");
   const std::string tuned = step("run tuned.yaml --out tuned");
   EXPECT_THAT(tuned, Not(HasSubstr("SAFE STATE")));
   step("loopback tuned.yaml --out real");
@@ -101,7 +104,8 @@ TEST(FirstHour, TheDocumentedFlowOnAnArmTheProjectNeverShipped) {
             << real.transpose() << "\n";
   EXPECT_LT(after.maxCoeff(), before.maxCoeff());
   // for real as in virtual time (1.5x and a floor: the VM's smaller stalls)
-  for (int i = 0; i < real.size(); ++i) EXPECT_LT(real[i], 1.5 * after[i] + 0.01) << "joint " << i + 1;
+  for (int i = 0; i < real.size(); ++i)
+    EXPECT_LT(real[i], 1.5 * after[i] + 0.01) << "joint " << i + 1;
 }
 
 // The same first hour on a SCARA whose quill is prismatic (tests/data/arms/
@@ -116,7 +120,9 @@ TEST(FirstHour, APrismaticArmTakesAGoalAStopAndThenHoldsStill) {
   const auto step = [&](const std::string& args) { return user.step(args); };
   step("init scara4.urdf --plant scara4_true.urdf --out cell.yaml --samples 16");
   const std::string first = step("run cell.yaml --out first");
-  EXPECT_THAT(first, HasSubstr("unit of the errors                    deg        deg         mm        deg"));
+  EXPECT_THAT(
+      first,
+      HasSubstr("unit of the errors                    deg        deg         mm        deg"));
   const nlohmann::json run = read_json(dir / "first/summary.json");
   EXPECT_TRUE(run["metrics"]["rms_mm"][2].is_number()) << run["metrics"].dump();
   EXPECT_TRUE(run["metrics"]["rms_deg"][2].is_null());
@@ -144,7 +150,8 @@ TEST(FirstHour, APrismaticArmTakesAGoalAStopAndThenHoldsStill) {
   // a bare number of --deg is never a length: refused, nothing sent
   test::ProcessResult r = move("--to 30 -20 -0.08 45 --deg");
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("--to[3] (joint 3): expected a value with its unit for a prismatic joint"));
+  EXPECT_THAT(r.out,
+              HasSubstr("--to[3] (joint 3): expected a value with its unit for a prismatic joint"));
   r = move("--to 30 -20 -80mm 45 --deg --no-wait");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("goal 30 deg, -20 deg, -80 mm, 45 deg"));
@@ -154,7 +161,8 @@ TEST(FirstHour, APrismaticArmTakesAGoalAStopAndThenHoldsStill) {
   // outside its limits: refused, naming the joint, its value and its limits
   r = move("--to 0 0 100mm 0 --deg --urdf " + (dir / "scara4.urdf").string());
   EXPECT_EQ(r.exit_code, 1) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("the goal of joint 3 ('quill') at 100 mm, its limits -200 mm to 0 mm"));
+  EXPECT_THAT(r.out,
+              HasSubstr("the goal of joint 3 ('quill') at 100 mm, its limits -200 mm to 0 mm"));
   ASSERT_EQ(loop.wait(), 0) << test::read_text((dir / "loopback.log").string());
 
   const node::RunLog log = results::read_csv((dir / "real/log.csv").string());
@@ -174,13 +182,15 @@ TEST(FirstHour, APrismaticArmTakesAGoalAStopAndThenHoldsStill) {
     for (std::size_t i = 0; i < 4; ++i) {
       const double q = log.q[k * 4 + i];
       const auto& l = m.joint(static_cast<int>(i)).limits;
-      EXPECT_TRUE(q >= l.lower && q <= l.upper) << "joint " << i + 1 << " at " << q << ", t = " << log.t[k];
+      EXPECT_TRUE(q >= l.lower && q <= l.upper)
+          << "joint " << i + 1 << " at " << q << ", t = " << log.t[k];
       if (log.t[k] >= from && !test::in_trip(stalls, log.t[k], 1.2))
         worst[i] = std::max(worst[i], std::abs(log.qd[k * 4 + i] - log.q[k * 4 + i]));
     }
-  std::cout << "[ measured ] at rest for " << log.t.back() - from << " s after the stop: |e| at most "
-            << worst[0] * 180 / M_PI << " deg, " << worst[1] * 180 / M_PI << " deg, "
-            << worst[2] * 1e3 << " mm, " << worst[3] * 180 / M_PI << " deg\n";
+  std::cout << "[ measured ] at rest for " << log.t.back() - from
+            << " s after the stop: |e| at most " << worst[0] * 180 / M_PI << " deg, "
+            << worst[1] * 180 / M_PI << " deg, " << worst[2] * 1e3 << " mm, "
+            << worst[3] * 180 / M_PI << " deg\n";
   for (std::size_t i = 0; i < 4; ++i)
     EXPECT_LE(worst[i], i == 2 ? 1e-3 : 0.1 * M_PI / 180) << "joint " << i + 1;
 }

@@ -67,7 +67,8 @@ std::vector<std::uint8_t> raw_goal(const net::MacKey& key, std::uint64_t command
   h.seq = seq;
   h.send_time = sent;
   std::array<std::uint8_t, net::kMaxDatagram> buf{};
-  const std::size_t n = net::encode_goal(h, {net::GoalKind::kMove, 0.0, q}, net::goal_key(key, 1), buf);
+  const std::size_t n =
+      net::encode_goal(h, {net::GoalKind::kMove, 0.0, q}, net::goal_key(key, 1), buf);
   return {buf.begin(), buf.begin() + static_cast<std::ptrdiff_t>(n)};
 }
 
@@ -112,9 +113,9 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
 
   // 1. `splitloop move`, waiting until the arm is there
   const Vec g1 = Vec3(0.3, -0.4, 0.5);
-  const test::ProcessResult moved = test::run(test::kBin + " move --at 127.0.0.1:" +
-                                              std::to_string(cmd) + " --key " + s.path("cmd.key") +
-                                              " --to 0.3,-0.4,0.5 --timeout 10");
+  const test::ProcessResult moved =
+      test::run(test::kBin + " move --at 127.0.0.1:" + std::to_string(cmd) + " --key " +
+                s.path("cmd.key") + " --to 0.3,-0.4,0.5 --timeout 10");
   EXPECT_EQ(moved.exit_code, 0) << moved.out;
   EXPECT_NE(moved.out.find("there after"), std::string::npos) << moved.out;
 
@@ -142,12 +143,13 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
   st = c.stop();
   ASSERT_EQ(st.verdict, net::GoalVerdict::kAccepted) << c.explain(st);
   EXPECT_GT(st.duration_s, 0.0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(static_cast<int>(st.duration_s * 1000) + 300));
+  std::this_thread::sleep_for(
+      std::chrono::milliseconds(static_cast<int>(st.duration_s * 1000) + 300));
   const net::GoalStatus a = c.query();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const net::GoalStatus b = c.query();
   EXPECT_FALSE(b.state & net::kGoalStateMoving);
-  EXPECT_LT((a.q_ref - b.q_ref).cwiseAbs().maxCoeff(), 1e-12);  // the reference at rest
+  EXPECT_LT((a.q_ref - b.q_ref).cwiseAbs().maxCoeff(), 1e-12);              // the reference at rest
   EXPECT_GT((b.q_ref - Vec3(0.9, -0.9, 0.9)).cwiseAbs().maxCoeff(), 0.05);  // short of the goal
 
   // 5. raw datagrams: a replay, a forgery, a stale goal, a NaN
@@ -172,7 +174,8 @@ TEST(GoalsProcess, TheSplitRcTakesGoalsPreemptsStopsAndRefusesWhatItMust) {
   answer = peer.receive(net::MsgType::kGoalStatus, 1000);
   ASSERT_TRUE(answer.has_value());
   net::GoalStatus stale;
-  ASSERT_EQ(net::verify(answer->span(), answer->header, net::goal_key(key, 1)), net::WireError::kNone);
+  ASSERT_EQ(net::verify(answer->span(), answer->header, net::goal_key(key, 1)),
+            net::WireError::kNone);
   ASSERT_EQ(net::decode_goal_status(answer->span(), answer->header, stale), net::WireError::kNone);
   EXPECT_EQ(stale.verdict, net::GoalVerdict::kStale);
   EXPECT_GE(stale.detail, 9000u);
@@ -236,7 +239,8 @@ TEST(GoalsProcess, TheCentralMcTakesGoalsForItsRobots) {
   net::write_key_file(s.path("cmd.key"));
   const int port = test::free_port(), cmd = test::free_port();
   const std::string o = "duration_s=6;settling_s=1;" + test::kWideWatchdog;
-  s.write("mc.yaml", test::mc_yaml(s, port, test::scenario_file(kCentral), o, 1, command_block(s, cmd)));
+  s.write("mc.yaml",
+          test::mc_yaml(s, port, test::scenario_file(kCentral), o, 1, command_block(s, cmd)));
   s.write("rc.yaml", test::rc_yaml(s, port, 0, test::scenario_file(kCentral), o));
   auto mc = test::start_mc(s, "mc.yaml", "mc.log");
   auto rc = test::start_rc(s, "rc.log");
@@ -294,7 +298,8 @@ TEST(GoalsProcess, AStreamThroughJitterAndLossIsFollowedWithinTheLimitsAndThenRe
   for (std::size_t r = 0; r < log.rows() && t_stream < 0; ++r) {
     builtin.sample(from_seconds(log.t[r]), ref);
     for (int i = 0; i < 3; ++i)
-      if (std::abs(ref.q[i] - log.qd[r * 3 + static_cast<std::size_t>(i)]) > 1e-9) t_stream = log.t[r];
+      if (std::abs(ref.q[i] - log.qd[r * 3 + static_cast<std::size_t>(i)]) > 1e-9)
+        t_stream = log.t[r];
   }
   ASSERT_GT(t_stream, 0.0);
   ASSERT_LT(t_stream, 3.0);
@@ -307,7 +312,8 @@ TEST(GoalsProcess, AStreamThroughJitterAndLossIsFollowedWithinTheLimitsAndThenRe
         lo = std::min(lo, q);
         hi = std::max(hi, q);
       }
-      if (log.t[r] > t_stream) worst_v = std::max(worst_v, std::abs(dq) / (log.t[r] - log.t[r - 1]));
+      if (log.t[r] > t_stream)
+        worst_v = std::max(worst_v, std::abs(dq) / (log.t[r] - log.t[r - 1]));
     }
     EXPECT_NEAR(hi - lo, 0.2, 0.03) << "joint " << i + 1;
     EXPECT_LE(worst_v, sc.goal_limits.velocity[i] * 1.001) << "joint " << i + 1;

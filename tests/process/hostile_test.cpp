@@ -12,9 +12,9 @@
 #include <deque>
 
 #include "process/fault_support.hpp"
-#include "splitloop/results/outputs.hpp"
 #include "splitloop/core/random.hpp"
 #include "splitloop/net/wire.hpp"
+#include "splitloop/results/outputs.hpp"
 
 namespace splitloop {
 namespace {

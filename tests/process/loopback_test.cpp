@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "process/fault_support.hpp"
-#include "splitloop/results/outputs.hpp"
 #include "splitloop/net/wire.hpp"
+#include "splitloop/results/outputs.hpp"
 
 namespace splitloop {
 namespace {
@@ -124,8 +124,8 @@ TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
   const auto missed = [](const nlohmann::json& j) -> int { return j["cycles"]["missed_periods"]; };
   std::cout << "[ measured ] RC wake-up p99 " << wake_p99(real.summary) << " us under load, "
             << wake_p99(idle.summary) << " us idle; missed periods " << missed(real.summary)
-            << " of " << real.summary["cycles"]["cycles"] << " under load, "
-            << missed(idle.summary) << " idle\n";
+            << " of " << real.summary["cycles"]["cycles"] << " under load, " << missed(idle.summary)
+            << " idle\n";
   for (std::size_t j = 0; j < 3; ++j) {
     const double r = real.rms[j], v = sim["metrics"]["rms_deg"][j], i = idle.rms[j];
     std::cout << "[ measured ] joint " << j + 1 << ": loaded loopback " << r << " deg, idle " << i

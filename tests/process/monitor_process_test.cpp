@@ -86,10 +86,10 @@ TEST(Monitoring, MetricsOfBothSidesAndTheStateStreamWhileTheyRun) {
   std::cout << "[ measured ] over " << scraped_ms << " ms of the run: MC accepted "
             << mc2.at(accepted) - mc1.at(accepted) << " samples, the RC "
             << rc2.at(commands) - rc1.at(commands) << " commands, " << rc2.at(rtt) - rc1.at(rtt)
-            << " round trips (" << rc2.at(R"(splitloop_rc_round_trip_seconds_bucket{robot="1",le="0.001"})")
-            << " of " << rc2.at(rtt) << " under 1 ms in all); MC loop "
-            << mc2.at(cycles) - mc1.at(cycles) << " cycles; " << states.size()
-            << " state datagrams in 2.5 s\n";
+            << " round trips ("
+            << rc2.at(R"(splitloop_rc_round_trip_seconds_bucket{robot="1",le="0.001"})") << " of "
+            << rc2.at(rtt) << " under 1 ms in all); MC loop " << mc2.at(cycles) - mc1.at(cycles)
+            << " cycles; " << states.size() << " state datagrams in 2.5 s\n";
   // every figure moves as the run does, and no faster than a 1 kHz loop can
   // (publishing lags by a few periods; how many per second is the machine's)
   for (const auto& [a, b, key] :

@@ -311,8 +311,8 @@ TEST_F(Protocol, ACentralSessionWhoseRobotWentQuietIsNoLongerCommanded) {
   peer.send(rc.sample(Vec3(0.1, 0.2, 0.3), Vec3::Zero(), 100 * kNsPerMs));
   EXPECT_FALSE(peer.receive(net::MsgType::kTorque, 200));
   const auto j = mc.stop();
-  std::cout << "[ measured ] " << j["commands_sent"] << " TORQUEs for samples sent over "
-            << span_ms << " ms; the last received " << ms << " ms after the last sample\n";
+  std::cout << "[ measured ] " << j["commands_sent"] << " TORQUEs for samples sent over " << span_ms
+            << " ms; the last received " << ms << " ms after the last sample\n";
   // one TORQUE per MC period from the first sample it heard until 50 ms after
   // the last: however late any process ran (a stall of the MC skips periods,
   // it never adds any; one of this test's own only lengthens the span)

@@ -8,17 +8,17 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
-#include "splitloop/link/commander.hpp"
 #include "splitloop/dynamics/algorithms.hpp"
 #include "splitloop/dynamics/urdf.hpp"
-#include "splitloop/scenario/scenario.hpp"
-#include "splitloop/scenario/system.hpp"
+#include "splitloop/link/commander.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/udp.hpp"
 #include "splitloop/net/wire.hpp"
 #include "splitloop/node/nodes.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
+#include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/system.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/test_support.hpp"
 
@@ -70,8 +70,9 @@ TEST_P(NoAlloc, DynamicsAlgorithms) {
 }
 
 TEST_P(NoAlloc, SimulatedRobotReadWriteAdvance) {
-  for (const plant::Integrator integ : {plant::Integrator::kRk4, plant::Integrator::kSemiImplicitEuler,
-                                        plant::Integrator::kImplicitFriction}) {
+  for (const plant::Integrator integ :
+       {plant::Integrator::kRk4, plant::Integrator::kSemiImplicitEuler,
+        plant::Integrator::kImplicitFriction}) {
     plant::PlantConfig cfg;
     cfg.integrator = integ;
     cfg.quantisation = Vec::Constant(n, 1e-5);
@@ -251,12 +252,12 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   net::crypto_init();
   scenario::Scenario sc =
       scenario::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"),
-                                {{"duration_s", "2.5"},
-                                 {"settling_s", "1"},
-                                 {"network.t_max_ms", "5"},
-                                 {"network.downlink.outage_start_ms", "800"},
-                                 {"network.downlink.outage_end_ms", "1100"},
-                                 {"plant.integrator", "euler"}});
+                              {{"duration_s", "2.5"},
+                               {"settling_s", "1"},
+                               {"network.t_max_ms", "5"},
+                               {"network.downlink.outage_start_ms", "800"},
+                               {"network.downlink.outage_end_ms", "1100"},
+                               {"plant.integrator", "euler"}});
   net::MacKey psk;
   for (std::size_t i = 0; i < psk.bytes.size(); ++i)
     psk.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
@@ -343,8 +344,10 @@ std::pair<std::size_t, std::size_t> run_counting(runtime::McRuntime& mc, runtime
 // thread. Neither loop allocates.
 TEST(NoAllocRuntime, GoalsOnTheCommandPortsAllocateNothing) {
   net::crypto_init();
-  const std::vector<scenario::Override> o = {{"duration_s", "2.5"}, {"settling_s", "1"},
-                                             {"network.t_max_ms", "5"}, {"safety.stale_ms", "200"}};
+  const std::vector<scenario::Override> o = {{"duration_s", "2.5"},
+                                             {"settling_s", "1"},
+                                             {"network.t_max_ms", "5"},
+                                             {"safety.stale_ms", "200"}};
   const scenario::Scenario split =
       scenario::load_scenario(test::source_path("config/experiments/split_sin_30ms.yaml"), o);
   const scenario::Scenario central =
@@ -389,9 +392,8 @@ TEST(NoAllocRuntime, GoalsOnTheCommandPortsAllocateNothing) {
       for (link::Commander* c : {&rc1, &mc2}) {
         try {
           const double x = 0.05 * (k % 3);
-          for (const net::GoalStatus& s :
-               {c->move(Vec3(x, -x, x)), c->query(), c->move(Vec3(50, 0, 0)),
-                k % 2 ? c->stop() : c->query()})
+          for (const net::GoalStatus& s : {c->move(Vec3(x, -x, x)), c->query(),
+                                           c->move(Vec3(50, 0, 0)), k % 2 ? c->stop() : c->query()})
             (s.verdict == net::GoalVerdict::kAccepted ? accepted : refused)++;
           if (rc2.query().verdict == net::GoalVerdict::kUnknownRobot) ++refused;
         } catch (const Error&) {
@@ -423,8 +425,10 @@ TEST(NoAllocRuntime, GoalsOnTheCommandPortsAllocateNothing) {
 TEST(NoAllocRuntime, TimedPathsTakenAndFollowedAllocateNothing) {
   net::crypto_init();
   const scenario::Scenario sc = scenario::load_scenario(
-      test::source_path("config/experiments/split_sin_30ms.yaml"),
-      {{"duration_s", "3"}, {"settling_s", "1"}, {"network.t_max_ms", "5"}, {"safety.stale_ms", "200"}});
+      test::source_path("config/experiments/split_sin_30ms.yaml"), {{"duration_s", "3"},
+                                                                    {"settling_s", "1"},
+                                                                    {"network.t_max_ms", "5"},
+                                                                    {"safety.stale_ms", "200"}});
   net::MacKey psk;
   psk.bytes.fill(4);
   psk.present = true;

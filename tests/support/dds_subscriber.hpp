@@ -4,8 +4,8 @@
 // (reliable, keep last), the samples copied out into plain structs; the
 // publications the domain's discovery announced (what `ros2 topic list -t`
 // shows); and a publisher of JointTrajectory, as a ROS 2 planner publishes
-// it, that can also send bytes of its own making. Tests keep DDS on the loopback interface, in a domain and a
-// namespace of their own, so that runs in parallel never see each other.
+// it, that can also send bytes of its own making. Tests keep DDS on the loopback interface, in a
+// domain and a namespace of their own, so that runs in parallel never see each other.
 
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
@@ -140,8 +140,9 @@ class DdsSubscriber {
   /// A writer of trajectory_msgs/JointTrajectory (reliable, keep last 1,
   /// ROS 2's default publisher QoS).
   dds_entity_t trajectory_writer(const std::string& topic) {
-    const dds_entity_t t = dds_create_topic(
-        participant_, &trajectory_msgs_msg_dds__JointTrajectory__desc, topic.c_str(), nullptr, nullptr);
+    const dds_entity_t t =
+        dds_create_topic(participant_, &trajectory_msgs_msg_dds__JointTrajectory__desc,
+                         topic.c_str(), nullptr, nullptr);
     if (t < 0) throw Error(cat("test publisher: topic ", topic, ": ", dds_strretcode(t)));
     dds_qos_t* qos = dds_create_qos();
     dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));

@@ -44,7 +44,7 @@ struct ControllerConfig {
   const dynamics::Model* identified = nullptr;  // the controller's model (kept by value inside)
   ReferenceSpec reference;
   LawSpec law;
-  double dt = 1e-3;             // control period [s]
+  double dt = 1e-3;  // control period [s]
   /// v_eps of the compensated Coulomb sign tanh(v / v_eps), per joint
   /// [rad/s or m/s]; empty or 0: the exact sign (the paper). Below v_eps the
   /// compensation fades to zero, so that at rest, where the estimate's sign

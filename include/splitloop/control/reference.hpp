@@ -28,10 +28,10 @@
 #include <string>
 #include <vector>
 
+#include "splitloop/control/trajectory.hpp"
 #include "splitloop/core/names.hpp"
 #include "splitloop/core/time.hpp"
 #include "splitloop/core/types.hpp"
-#include "splitloop/control/trajectory.hpp"
 
 namespace splitloop::control {
 

@@ -65,8 +65,8 @@ class JerkTable {
   /// Joint i's rest-to-rest spline through q at times (waypoints first ..),
   /// appended to jt.
   static void append_spline(Joint& jt, int i, const std::vector<double>& q,
-                            const std::vector<double>& times, int first,
-                            const WaypointLimits& lim, const std::string& source);
+                            const std::vector<double>& times, int first, const WaypointLimits& lim,
+                            const std::string& source);
   int n_ = 0;
   double t0_ = 0.0;
   std::vector<Joint> joints_;

@@ -20,7 +20,8 @@ namespace splitloop::control {
 
 enum class EstimatorType : std::uint8_t { kFilteredDifference, kLevant };
 inline constexpr Names<EstimatorType, 2> kEstimatorNames{
-    {{EstimatorType::kFilteredDifference, "filtered_difference"}, {EstimatorType::kLevant, "levant"}}};
+    {{EstimatorType::kFilteredDifference, "filtered_difference"},
+     {EstimatorType::kLevant, "levant"}}};
 
 struct EstimatorSpec {
   EstimatorType type = EstimatorType::kFilteredDifference;

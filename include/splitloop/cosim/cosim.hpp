@@ -64,7 +64,7 @@ void validate(const CosimConfig& config);
 /// Runs one experiment. `mc` is nullptr for the local placement. The RC
 /// reads and commands `io` (default: the simulated robot itself; a wrapper
 /// around it injects sensor faults); the log shows the simulated robot's truth.
-node::RunRecord run_cosim(const CosimConfig& config, plant::SimulatedRobot& robot, node::RcNode& rc, node::McNode* mc,
-                    robot::Robot* io = nullptr);
+node::RunRecord run_cosim(const CosimConfig& config, plant::SimulatedRobot& robot, node::RcNode& rc,
+                          node::McNode* mc, robot::Robot* io = nullptr);
 
 }  // namespace splitloop::cosim

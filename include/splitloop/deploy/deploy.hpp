@@ -7,16 +7,16 @@
 #include <string>
 #include <vector>
 
-#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/runtime/mc_runtime.hpp"
 #include "splitloop/runtime/rc_runtime.hpp"
+#include "splitloop/scenario/scenario.hpp"
 
 namespace splitloop::deploy {
 
 struct RcDeployment {
   runtime::RcRuntimeConfig runtime;
   std::vector<scenario::Scenario> scenarios;  // one per robot
-  std::string out;                  // output folder
+  std::string out;                            // output folder
   bool authenticated = true;
 };
 
@@ -25,7 +25,7 @@ struct McDeployment {
   std::string out;
   std::string address_file;  // written with the bound address once listening ("" = none)
   bool authenticated = true;
-  int shards = 1;  // loops (and cores) sharing the port: runtime::McServer
+  int shards = 1;                     // loops (and cores) sharing the port: runtime::McServer
   std::vector<std::string> warnings;  // its scenarios' (scenario::Scenario::warnings)
 };
 

@@ -13,15 +13,15 @@
 #include <string>
 #include <vector>
 
-#include "splitloop/net/auth.hpp"
 #include "splitloop/dynamics/model.hpp"
+#include "splitloop/net/auth.hpp"
 #include "splitloop/net/udp.hpp"
 
 namespace splitloop::link {
 
 struct CommanderConfig {
-  net::Endpoint node;        // the command port of the node that generates the reference
-  net::MacKey key;           // the commander key (the node's `command.key`)
+  net::Endpoint node;  // the command port of the node that generates the reference
+  net::MacKey key;     // the commander key (the node's `command.key`)
   std::uint32_t robot_id = 1;
   TimeNs answer_timeout = 200 * kNsPerMs;
   int attempts = 5;

@@ -28,12 +28,12 @@ namespace splitloop::link {
 /// Every datagram on the command port ends in exactly one of `received`'s
 /// counters (accepted: handed to the node), `stale` or `busy`.
 struct GoalCounters {
-  ReceiveCounters received;     // by fate; `accepted` = `goals`
-  std::uint64_t goals = 0;      // goals handed to the node (then accepted or refused by it)
-  std::uint64_t stale = 0;      // answered `stale`
-  std::uint64_t busy = 0;       // answered `busy`
-  std::uint64_t answers = 0;    // GOAL_STATUS sent
-  std::uint64_t streamed = 0;   // stream setpoints followed (of `goals`; never answered)
+  ReceiveCounters received;          // by fate; `accepted` = `goals`
+  std::uint64_t goals = 0;           // goals handed to the node (then accepted or refused by it)
+  std::uint64_t stale = 0;           // answered `stale`
+  std::uint64_t busy = 0;            // answered `busy`
+  std::uint64_t answers = 0;         // GOAL_STATUS sent
+  std::uint64_t streamed = 0;        // stream setpoints followed (of `goals`; never answered)
   std::uint64_t stream_dropped = 0;  // stream setpoints not followed: older than the last,
                                      // outside or passing a limit, safe state, other robot
 };
@@ -51,8 +51,8 @@ class GoalServer {
   };
   /// One datagram from the command port. On kGoal / kAnswer, `h` is its
   /// header and `goal` its payload (kGoal).
-  Verdict on_datagram(std::span<const std::uint8_t> d, TimeNs now, net::Header& h,
-                      net::Goal& goal, net::GoalStatus& status) noexcept;
+  Verdict on_datagram(std::span<const std::uint8_t> d, TimeNs now, net::Header& h, net::Goal& goal,
+                      net::GoalStatus& status) noexcept;
   /// Encodes the answer to the GOAL of header `h` (its robot, commander id
   /// and sequence echoed; `joints` the status's size). 0 if it does not fit.
   std::size_t answer(const net::Header& h, const net::GoalStatus& status, TimeNs now,

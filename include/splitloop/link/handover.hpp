@@ -65,9 +65,9 @@ class HandoverMachine {
   TimeNs after_;
   int session_mc_ = 0, hello_mc_ = 0;
   bool handing_over_ = false;
-  int attempts_ = 0;          // HELLOs of this handshake
-  TimeNs started_ = 0;        // monotonic: when the hand-over under way began
-  TimeNs last_command_ = -1;  // monotonic: the last command (or the session's start)
+  int attempts_ = 0;                     // HELLOs of this handshake
+  TimeNs started_ = 0;                   // monotonic: when the hand-over under way began
+  TimeNs last_command_ = -1;             // monotonic: the last command (or the session's start)
   std::vector<HandoverRecord> records_;  // reserved once: kRecords
 };
 

@@ -16,9 +16,9 @@
 #include <array>
 #include <cstdint>
 
+#include "splitloop/link/session.hpp"
 #include "splitloop/net/admission.hpp"
 #include "splitloop/node/nodes.hpp"
-#include "splitloop/link/session.hpp"
 
 namespace splitloop::link {
 
@@ -26,8 +26,9 @@ struct McLinkConfig {
   std::uint32_t robot_id = 1;
   int joints = 0;
   node::Placement placement = node::Placement::kSplit;
-  std::uint32_t period_us = 1000;  // the RC period its HELLO must name (HELLO period_us, RcLinkConfig::period_us)
-  net::MacKey psk;                    // absent: no authentication (lab only)
+  std::uint32_t period_us =
+      1000;         // the RC period its HELLO must name (HELLO period_us, RcLinkConfig::period_us)
+  net::MacKey psk;  // absent: no authentication (lab only)
   TimeNs session_timeout = 5 * kNsPerS;
 };
 

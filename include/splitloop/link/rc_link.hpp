@@ -13,8 +13,8 @@
 #include <cstdint>
 #include <string>
 
-#include "splitloop/node/nodes.hpp"
 #include "splitloop/link/session.hpp"
+#include "splitloop/node/nodes.hpp"
 
 namespace splitloop::link {
 

@@ -8,10 +8,10 @@
 
 #include <cstdint>
 
+#include "splitloop/link/receive_counters.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/udp.hpp"
 #include "splitloop/net/wire.hpp"
-#include "splitloop/link/receive_counters.hpp"
 #include "splitloop/node/nodes.hpp"
 
 namespace splitloop::link {

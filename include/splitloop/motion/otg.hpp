@@ -47,11 +47,11 @@ struct Target {
 
 enum class Status : std::uint8_t {
   kOk,
-  kBadSize,         // vectors of different sizes, empty, or beyond kMaxJoints
-  kNotFinite,       // a NaN or infinity in the state, the target or the limits
-  kBadLimits,       // a limit <= 0
-  kTargetTooFast,   // |target v| above the velocity limit
-  kNoSolution,      // the solver found no duration (a defect: please report the case)
+  kBadSize,        // vectors of different sizes, empty, or beyond kMaxJoints
+  kNotFinite,      // a NaN or infinity in the state, the target or the limits
+  kBadLimits,      // a limit <= 0
+  kTargetTooFast,  // |target v| above the velocity limit
+  kNoSolution,     // the solver found no duration (a defect: please report the case)
 };
 inline constexpr Names<Status, 6> kStatusNames{{{Status::kOk, "ok"},
                                                 {Status::kBadSize, "bad-size"},

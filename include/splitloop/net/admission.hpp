@@ -77,7 +77,7 @@ class SourceLimiter {
   static constexpr std::size_t kKeyBytes = Endpoint::kMaxBytes + 4;
   struct Entry {
     std::array<std::uint8_t, kKeyBytes> key{};  // the address bytes, then the robot id
-    std::uint8_t len = 0;                        // 0: free
+    std::uint8_t len = 0;                       // 0: free
     double tokens = 0.0;
     TimeNs last = 0;
   };

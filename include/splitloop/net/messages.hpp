@@ -36,18 +36,18 @@ struct Command {
 
 /// Commander -> node (docs/motion.md, "Goals at run time"): where to go.
 enum class GoalKind : std::uint8_t {
-  kMove = 1,   // to q (at rest there), in at least min_duration_s
-  kStop = 2,   // to rest now, as fast as the limits allow
-  kQuery = 3,  // nothing: only the status
+  kMove = 1,    // to q (at rest there), in at least min_duration_s
+  kStop = 2,    // to rest now, as fast as the limits allow
+  kQuery = 3,   // nothing: only the status
   kStream = 4,  // a setpoint of a stream: followed, never answered (docs/motion.md, "Streaming")
 };
 
 struct Goal {
   GoalKind kind = GoalKind::kQuery;
   double min_duration_s = 0.0;  // kMove: 0 = time-optimal [s]
-  Vec q;                        // kMove: the goal, kStream: the setpoint [rad or m]; otherwise zeros
-  TimeNs sent = 0;              // not on the wire: the header's send time, set by the receiver
-  TimeNs age = 0;               // not on the wire: the receiver's clock - sent (>= 0) [ns]
+  Vec q;            // kMove: the goal, kStream: the setpoint [rad or m]; otherwise zeros
+  TimeNs sent = 0;  // not on the wire: the header's send time, set by the receiver
+  TimeNs age = 0;   // not on the wire: the receiver's clock - sent (>= 0) [ns]
 };
 
 /// The node's answer to a goal: accepted, or why not.
@@ -88,14 +88,14 @@ inline constexpr std::uint8_t kGoalStateCommanded = 0x04;  // the reference is a
 /// Node -> commander: the verdict on one goal, and the robot's state.
 struct GoalStatus {
   GoalVerdict verdict = GoalVerdict::kAccepted;
-  std::uint8_t state = 0;      // kGoalState* bits
+  std::uint8_t state = 0;  // kGoalState* bits
   /// see GoalVerdict; an accepted query: the prismatic joints, bit i for
   /// joint i + 1 (their values in m, the others' in rad)
   std::uint32_t detail = 0;
-  double duration_s = 0.0;     // accepted kMove / kStop: the planned motion's duration [s]
-  double remaining_s = 0.0;    // what is left of the current motion [s]
-  Vec q;                       // the robot's measured positions (newest)
-  Vec q_ref;                   // the reference's positions now
+  double duration_s = 0.0;   // accepted kMove / kStop: the planned motion's duration [s]
+  double remaining_s = 0.0;  // what is left of the current motion [s]
+  Vec q;                     // the robot's measured positions (newest)
+  Vec q_ref;                 // the reference's positions now
 };
 
 }  // namespace splitloop::net

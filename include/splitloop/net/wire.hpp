@@ -31,13 +31,13 @@ inline constexpr std::size_t kKeySize = 32;
 inline constexpr std::size_t kMaxDatagram = 512;
 
 enum class MsgType : std::uint8_t {
-  kHello = 1,      // RC -> MC: open a session (first without a cookie, then with it)
-  kWelcome = 2,    // MC -> RC: session accepted
-  kReject = 3,     // MC -> RC: session refused (version, joints, placement, period, key)
-  kSample = 4,     // RC -> MC: q, q'
-  kModelTerm = 5,  // MC -> RC: n^ (split)
-  kTorque = 6,     // MC -> RC: u (central)
-  kCookie = 7,     // MC -> RC: prove you receive at your address: HELLO again with this
+  kHello = 1,       // RC -> MC: open a session (first without a cookie, then with it)
+  kWelcome = 2,     // MC -> RC: session accepted
+  kReject = 3,      // MC -> RC: session refused (version, joints, placement, period, key)
+  kSample = 4,      // RC -> MC: q, q'
+  kModelTerm = 5,   // MC -> RC: n^ (split)
+  kTorque = 6,      // MC -> RC: u (central)
+  kCookie = 7,      // MC -> RC: prove you receive at your address: HELLO again with this
   kGoal = 8,        // commander -> node: move, stop, or ask (docs/motion.md)
   kGoalStatus = 9,  // node -> commander: the verdict and the robot's state
 };

@@ -54,12 +54,13 @@ enum class SafeReason : std::uint8_t {
   kNotFinite,  // the controller produced NaN/Inf (latched)
   kSensor,     // no good sensor reading for longer than sensor_stale_after (resumes on good ones)
 };
-inline constexpr Names<SafeReason, 6> kSafeReasonNames{{{SafeReason::kNone, "none"},
-                                                       {SafeReason::kStale, "stale-commands"},
-                                                       {SafeReason::kVelocity, "velocity-limit"},
-                                                       {SafeReason::kPosition, "position-limit"},
-                                                       {SafeReason::kNotFinite, "non-finite-torque"},
-                                                       {SafeReason::kSensor, "sensor-fault"}}};
+inline constexpr Names<SafeReason, 6> kSafeReasonNames{
+    {{SafeReason::kNone, "none"},
+     {SafeReason::kStale, "stale-commands"},
+     {SafeReason::kVelocity, "velocity-limit"},
+     {SafeReason::kPosition, "position-limit"},
+     {SafeReason::kNotFinite, "non-finite-torque"},
+     {SafeReason::kSensor, "sensor-fault"}}};
 const char* to_string(SafeReason r) noexcept;
 
 /// The RC's guard between its controller and the robot (networked
@@ -71,11 +72,11 @@ struct SafetyConfig {
   /// finite, newer than the one before, not older than this) [ns].
   TimeNs sensor_stale_after = 10 * kNsPerMs;
   SafeMode mode = SafeMode::kHold;
-  Vec hold_kp;                    // [N m/rad]; empty: B^_ii(q0) * 15^2
-  Vec hold_kd;                    // [N m s/rad]; empty: B^_ii(q0) * 2 * 0.9 * 15
-  double torque_rate = 2000.0;    // brake: |du/dt| bound [N m/s]
-  Vec torque_limit;               // |u| clamp [N m]; empty: the model's effort limits
-  Vec velocity_limit;             // |q'| trip [rad/s]; empty: the model's velocity limits
+  Vec hold_kp;                  // [N m/rad]; empty: B^_ii(q0) * 15^2
+  Vec hold_kd;                  // [N m s/rad]; empty: B^_ii(q0) * 2 * 0.9 * 15
+  double torque_rate = 2000.0;  // brake: |du/dt| bound [N m/s]
+  Vec torque_limit;             // |u| clamp [N m]; empty: the model's effort limits
+  Vec velocity_limit;           // |q'| trip [rad/s]; empty: the model's velocity limits
   /// Trip this far beyond the model's joint limits, per joint [rad or m];
   /// empty: 0.05 rad for a revolute joint, 5 mm for a prismatic one.
   Vec position_margin;
@@ -231,7 +232,7 @@ class RcNode {
 
 struct McNodeConfig {
   Placement placement = Placement::kSplit;  // central or split
-  control::ControllerConfig control;  // its rejoin limits: central, after the RC was safe
+  control::ControllerConfig control;        // its rejoin limits: central, after the RC was safe
 };
 
 /// Counters the MC node keeps itself.

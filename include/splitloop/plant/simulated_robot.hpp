@@ -25,9 +25,10 @@ enum class Integrator : std::uint8_t {
   /// implicit, stable for any friction (dynamics::friction_implicit_step)
   kImplicitFriction,
 };
-inline constexpr Names<Integrator, 3> kIntegratorNames{{{Integrator::kRk4, "rk4"},
-                                                       {Integrator::kSemiImplicitEuler, "euler"},
-                                                       {Integrator::kImplicitFriction, "implicit"}}};
+inline constexpr Names<Integrator, 3> kIntegratorNames{
+    {{Integrator::kRk4, "rk4"},
+     {Integrator::kSemiImplicitEuler, "euler"},
+     {Integrator::kImplicitFriction, "implicit"}}};
 
 struct PlantConfig {
   /// Integration substep [ns] (default 0.1 ms). Time spans that are not a
@@ -44,7 +45,7 @@ struct PlantConfig {
   /// stays there, its velocity into it taken away (an inelastic stop), as a
   /// real arm's end stop does; each arrival counted. Off: it passes freely.
   bool end_stops = false;
-  std::uint64_t seed = 0;      // sensor noise stream
+  std::uint64_t seed = 0;  // sensor noise stream
 };
 
 /// Rigid-body physics someone else wrote (MuJoCo: splitloop/mujoco/): the

@@ -29,11 +29,11 @@ Distribution distribution(std::vector<double> values);
 /// key: results/outputs.hpp).
 struct Metrics {
   std::vector<dynamics::JointType> types;  // size n (empty: all revolute)
-  Vec rms_deg;          // eq. 20 over the whole run [deg or mm]
-  Vec rms_settled_deg;  // eq. 20 after the settling time [deg or mm]
-  Vec max_abs_deg;      // max |e| over the whole run [deg or mm]
-  Vec chattering_nm;    // RMS of the second difference of u
-  Vec rms_torque_nm;    // RMS of u
+  Vec rms_deg;                             // eq. 20 over the whole run [deg or mm]
+  Vec rms_settled_deg;                     // eq. 20 after the settling time [deg or mm]
+  Vec max_abs_deg;                         // max |e| over the whole run [deg or mm]
+  Vec chattering_nm;                       // RMS of the second difference of u
+  Vec rms_torque_nm;                       // RMS of u
   std::size_t samples = 0;
   Distribution command_age_ms;
   node::LinkStats uplink, downlink;

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "splitloop/results/run_outcome.hpp"
 #include "splitloop/link/goal_server.hpp"
+#include "splitloop/results/run_outcome.hpp"
+#include "splitloop/rt/periodic.hpp"
 #include "splitloop/runtime/path_inbox.hpp"
 #include "splitloop/runtime/transport.hpp"
-#include "splitloop/rt/periodic.hpp"
 
 namespace splitloop::results {
 

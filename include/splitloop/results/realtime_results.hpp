@@ -8,9 +8,9 @@
 #include <string>
 
 #include "splitloop/results/metrics.hpp"
-#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/runtime/mc_runtime.hpp"
 #include "splitloop/runtime/rc_runtime.hpp"
+#include "splitloop/scenario/scenario.hpp"
 
 namespace splitloop::results {
 
@@ -18,7 +18,8 @@ namespace splitloop::results {
 nlohmann::json rc_summary(const scenario::Scenario& sc, const runtime::RcRobotResult& r,
                           const runtime::RcRunResult& run, Metrics& metrics);
 /// One human-readable paragraph per robot.
-std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& r, const Metrics& m);
+std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& r,
+                    const Metrics& m);
 
 nlohmann::json mc_summary(const runtime::McRunResult& r);
 /// One line for the whole MC run.

@@ -43,8 +43,10 @@ class GoalPort {
       if (v == link::GoalServer::Verdict::kDrop) continue;
       if (v == link::GoalServer::Verdict::kGoal) {
         const int index = route(header_.robot_id);
-        if (index < 0) status_.verdict = net::GoalVerdict::kUnknownRobot;
-        else apply(index, goal_, status_);
+        if (index < 0)
+          status_.verdict = net::GoalVerdict::kUnknownRobot;
+        else
+          apply(index, goal_, status_);
         if (goal_.kind == net::GoalKind::kStream) {  // a stream is never answered
           server_.count_stream(status_.verdict == net::GoalVerdict::kAccepted);
           continue;

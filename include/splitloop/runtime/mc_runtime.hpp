@@ -15,13 +15,13 @@
 #include <unordered_map>
 #include <vector>
 
-#include "splitloop/runtime/goal_port.hpp"
-#include "splitloop/runtime/path_inbox.hpp"
-#include "splitloop/runtime/transport.hpp"
 #include "splitloop/link/mc_link.hpp"
 #include "splitloop/node/nodes.hpp"
-#include "splitloop/runtime/telemetry.hpp"
 #include "splitloop/rt/periodic.hpp"
+#include "splitloop/runtime/goal_port.hpp"
+#include "splitloop/runtime/path_inbox.hpp"
+#include "splitloop/runtime/telemetry.hpp"
+#include "splitloop/runtime/transport.hpp"
 
 namespace splitloop::runtime {
 
@@ -64,22 +64,22 @@ struct McLawLog {
 
 struct McRobotResult {
   std::uint32_t robot_id = 0;
-  link::McLinkCounters link;              // received datagrams by fate, sessions, answers
-  node::McCounters node;                  // computations and law faults (non-finite commands)
+  link::McLinkCounters link;        // received datagrams by fate, sessions, answers
+  node::McCounters node;            // computations and law faults (non-finite commands)
   std::uint64_t samples = 0;        // accepted samples
   std::uint64_t stale_samples = 0;  // accepted but older than the newest held
   std::uint64_t commands_sent = 0;
   std::uint64_t injected_losses = 0;
   rt::Histogram service;  // kernel arrival of a sample -> its command sent [ns] (split)
   McLawLog law;
-  bool paths = false;     // timed paths were taken (paths() was called for it)
+  bool paths = false;  // timed paths were taken (paths() was called for it)
   PathCounters path_counters;
 };
 
 struct McRunResult {
   std::vector<McRobotResult> robots;
   link::ReceiveCounters unrouted;  // datagrams refused before a robot was known
-  rt::CycleStats cycles;     // the periodic part
+  rt::CycleStats cycles;           // the periodic part
   rt::RtReport rt;
   std::uint64_t send_failures = 0;
   net::Endpoint bound;

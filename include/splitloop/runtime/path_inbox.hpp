@@ -57,7 +57,7 @@ class PathInbox {
     c.store(c.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);  // one writer
   }
   std::array<std::unique_ptr<Slot>, 3> slots_;
-  std::uint32_t back_ = 0, front_ = 2;   // the writer's slot, the loop's slot
+  std::uint32_t back_ = 0, front_ = 2;    // the writer's slot, the loop's slot
   std::atomic<std::uint32_t> middle_{1};  // the slot in between, | kFresh when posted
   std::atomic<std::uint64_t> received_{0}, invalid_{0}, replaced_{0};
   std::array<std::atomic<std::uint64_t>, net::kGoalVerdictCount> verdicts_{};

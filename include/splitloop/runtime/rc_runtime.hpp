@@ -28,15 +28,15 @@
 #include <unordered_map>
 #include <vector>
 
-#include "splitloop/runtime/goal_port.hpp"
-#include "splitloop/runtime/path_inbox.hpp"
-#include "splitloop/runtime/transport.hpp"
-#include "splitloop/node/nodes.hpp"
 #include "splitloop/link/rc_connection.hpp"
+#include "splitloop/node/nodes.hpp"
 #include "splitloop/node/run_record.hpp"
-#include "splitloop/runtime/telemetry.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "splitloop/rt/periodic.hpp"
+#include "splitloop/runtime/goal_port.hpp"
+#include "splitloop/runtime/path_inbox.hpp"
+#include "splitloop/runtime/telemetry.hpp"
+#include "splitloop/runtime/transport.hpp"
 
 namespace splitloop::runtime {
 
@@ -45,7 +45,7 @@ struct RcRobotSetup {
   std::shared_ptr<const dynamics::Model> identified;  // the controller's model
   std::unique_ptr<robot::Robot> robot;                // what the RC drives
   const plant::SimulatedRobot* truth = nullptr;       // the same, when simulated: for the log
-  node::RcNodeConfig node;                                  // its control.identified -> *identified
+  node::RcNodeConfig node;                            // its control.identified -> *identified
   control::ReferenceSpec reference;                   // the log's ground truth
   net::ChannelSpec uplink;                            // impairment injected on send
   std::uint64_t seed = 1;
@@ -78,7 +78,7 @@ using Handover = link::HandoverRecord;
 
 struct RcRobotResult {
   std::uint32_t robot_id = 0;
-  node::RunRecord run;        // log, link, plant, node and safety counters: what compute_metrics reads
+  node::RunRecord run;  // log, link, plant, node and safety counters: what compute_metrics reads
   link::RcLinkCounters link;  // received datagrams by fate, HELLOs, sessions
   std::uint64_t samples_sent = 0;
   std::uint64_t injected_losses = 0, send_failures = 0, overflows = 0;
@@ -92,14 +92,14 @@ struct RcRobotResult {
 
 struct RcRunResult {
   std::vector<RcRobotResult> robots;
-  link::ReceiveCounters unrouted;         // refused before a robot was known (malformed, unknown id)
+  link::ReceiveCounters unrouted;   // refused before a robot was known (malformed, unknown id)
   std::uint64_t send_failures = 0;  // datagrams the kernel did not take from the batch
   rt::CycleStats cycles;
   rt::RtReport rt;
   double wall_s = 0.0;  // from begin() to finish(), the handshake included [s]
   bool ok = true;
-  bool commands = false;      // a command port was open
-  link::GoalCounters goals;   // what it received and answered
+  bool commands = false;     // a command port was open
+  link::GoalCounters goals;  // what it received and answered
 };
 
 class RcRuntime {

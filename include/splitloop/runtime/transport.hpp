@@ -12,10 +12,10 @@
 #include <thread>
 #include <vector>
 
+#include "splitloop/link/receive_counters.hpp"
 #include "splitloop/net/auth.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/udp.hpp"
-#include "splitloop/link/receive_counters.hpp"
 #include "splitloop/net/wire.hpp"
 #include "splitloop/rt/periodic.hpp"
 

@@ -12,9 +12,9 @@
 #include "splitloop/control/laws.hpp"
 #include "splitloop/control/reference.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
+#include "splitloop/cosim/cosim.hpp"
 #include "splitloop/dynamics/model.hpp"
 #include "splitloop/net/channel.hpp"
-#include "splitloop/cosim/cosim.hpp"
 #include "splitloop/node/nodes.hpp"
 #include "splitloop/plant/simulated_robot.hpp"
 #include "splitloop/plant/uncertainty.hpp"
@@ -129,7 +129,6 @@ Scenario load_scenario(const std::string& path, const std::vector<Override>& ove
 /// relative paths start from (it need not exist).
 Scenario scenario_from_text(const std::string& yaml, const std::string& file,
                             const std::vector<Override>& overrides = {});
-
 
 /// The paper's arm (the SMART3-S2 as shipped, by its URDF's robot name):
 /// the only one the paper's defaults (Table 1's W_max, its reference

@@ -10,10 +10,10 @@
 #include <cstdint>
 #include <memory>
 
-#include "splitloop/scenario/scenario.hpp"
 #include "splitloop/cosim/cosim.hpp"
 #include "splitloop/runtime/mc_runtime.hpp"
 #include "splitloop/runtime/rc_runtime.hpp"
+#include "splitloop/scenario/scenario.hpp"
 
 namespace splitloop::scenario {
 

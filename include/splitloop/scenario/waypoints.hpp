@@ -12,8 +12,8 @@
 namespace splitloop::scenario {
 
 struct Waypoints {
-  std::vector<double> q;  // row-major, rows x n, in the joints' order
-  std::vector<double> t;  // one per row, or empty (no `t` column)
+  std::vector<double> q;   // row-major, rows x n, in the joints' order
+  std::vector<double> t;   // one per row, or empty (no `t` column)
   std::vector<int> lines;  // the file's line of each row (messages)
   std::size_t rows() const noexcept;
   int n = 0;

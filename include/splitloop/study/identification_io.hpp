@@ -41,7 +41,6 @@ identification::MotionLog motion_log(const node::RunLog& run, const LogColumns& 
 /// rest on the reference, `duration_s` long. YAML text; loading it gives
 /// back that reference exactly.
 std::string excitation_scenario(const control::ReferenceSpec& reference, const std::string& urdf,
-                                const std::string& base, double duration_s,
-                                const std::string& out);
+                                const std::string& base, double duration_s, const std::string& out);
 
 }  // namespace splitloop::study

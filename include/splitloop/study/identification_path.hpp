@@ -59,8 +59,8 @@ struct IdentifyOutcome {
   identification::Prepared data{};
   identification::Estimate estimate{};
   identification::Realisation realisation{};
-  identification::Validation self{};                         // the identified model on the log
-  std::optional<identification::Validation> validation{};    // on the second log
+  identification::Validation self{};                       // the identified model on the log
+  std::optional<identification::Validation> validation{};  // on the second log
   std::optional<identification::Validation> prior_on_validation{};
   Eigen::VectorXd truth{};  // the true base parameters (empty without a truth scenario)
   double seconds = 0;

@@ -25,7 +25,7 @@
 namespace splitloop::study {
 
 struct InitOptions {
-  std::string plant_urdf;        // the true robot ("": the model with its error box)
+  std::string plant_urdf;         // the true robot ("": the model with its error box)
   double model_error_pct = 10.0;  // the true plant's parameters within +- this of the model's
   double duration_s = 10.0;
   int tune_samples = 32;

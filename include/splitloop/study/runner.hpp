@@ -28,6 +28,6 @@ struct BatchOptions {
 /// Runs all scenarios; outcomes in the same order. A scenario that fails to
 /// build gives an outcome with `error` set instead of stopping the batch.
 std::vector<results::RunOutcome> run_batch(const std::vector<scenario::Scenario>& scenarios,
-                                  const BatchOptions& options = {});
+                                           const BatchOptions& options = {});
 
 }  // namespace splitloop::study

@@ -26,8 +26,8 @@ struct SweepAxis {
 SweepAxis parse_axis(const std::string& text);
 
 struct SweepPoint {
-  std::vector<std::string> values;  // one per axis
-  std::vector<results::RunOutcome> runs;     // one per seed
+  std::vector<std::string> values;        // one per axis
+  std::vector<results::RunOutcome> runs;  // one per seed
   Vec mean_rms_deg, mean_rms_settled_deg, mean_max_abs_deg;
   std::size_t failed = 0;   // runs that could not be built or were not finite
   std::size_t tripped = 0;  // runs whose RC guard tripped (their RMS is in the means)
@@ -55,8 +55,9 @@ std::vector<SweepAxis> sweep_axes(const std::vector<std::string>& sets, SweepOpt
 
 /// The scenarios of a sweep of the scenario file `base`, in point-major,
 /// seed-minor order.
-std::vector<scenario::Scenario> sweep_scenarios(const std::string& base, const std::vector<SweepAxis>& axes,
-                                      const SweepOptions& options);
+std::vector<scenario::Scenario> sweep_scenarios(const std::string& base,
+                                                const std::vector<SweepAxis>& axes,
+                                                const SweepOptions& options);
 
 SweepResult run_sweep(const std::string& base, const std::vector<SweepAxis>& axes,
                       const SweepOptions& options);

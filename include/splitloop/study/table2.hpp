@@ -46,9 +46,10 @@ struct Check {
 struct Table2Options {
   int seeds = 5;
   std::uint64_t first_seed = 1;
-  bool studies = true;              // the sweeps beyond the paper
-  std::vector<scenario::Override> overrides;  // --set: applied to every run, before each case's own keys
-  BatchOptions batch;               // threads and progress
+  bool studies = true;  // the sweeps beyond the paper
+  std::vector<scenario::Override>
+      overrides;       // --set: applied to every run, before each case's own keys
+  BatchOptions batch;  // threads and progress
 };
 
 /// The twelve cases run once, and the claims checked on them.

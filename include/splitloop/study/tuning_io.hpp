@@ -17,7 +17,8 @@ struct TuningInput {
   scenario::Scenario scenario;
   Vec given_w_max;  // the scenario's own W_max (Table 1's for a 3-joint arm); empty if none
 };
-TuningInput load_for_tuning(const std::string& path, const std::vector<scenario::Override>& overrides);
+TuningInput load_for_tuning(const std::string& path,
+                            const std::vector<scenario::Override>& overrides);
 
 /// The largest age of the model term when the RC uses it [s]: in the split
 /// placement, both channels' base latency and T_max (and reordering's extra
@@ -79,8 +80,8 @@ double largest_passing_scale(const TuningInput& in, const std::vector<double>& e
 /// identification's certainty per joint (`sigmas` times its relative
 /// standard deviations in `identify --json`'s file).
 struct ErrorBox {
-  double flat_pct = 0;   // > 0: every parameter off by up to this much [%]
-  std::string from;      // the identification's JSON ("": none)
+  double flat_pct = 0;  // > 0: every parameter off by up to this much [%]
+  std::string from;     // the identification's JSON ("": none)
   double sigmas = 3;
   std::vector<double> pct;  // per joint [%] (empty: the scenario's profile)
   /// "the model with every parameter off by up to 5 %", ...

@@ -63,8 +63,8 @@ struct TuningOptions {
 
 /// Per joint, size n.
 struct TuningResult {
-  Vec f;             // F: bound of |(G w_eq)_i| along the reference [rad/s^3]
-  Vec f_model;       // the part of F with a fresh model term (age 0)
+  Vec f;        // F: bound of |(G w_eq)_i| along the reference [rad/s^3]
+  Vec f_model;  // the part of F with a fresh model term (age 0)
   /// The W_max that holds each joint against its own breakaway friction
   /// where the reference rests or reverses (the joint may stick there while
   /// the compensation fades: controller.sign_smoothing): beta a / alpha*, a
