@@ -1,19 +1,6 @@
-add_executable(splitloop
-  splitloop/cli.cpp
-  splitloop/cmd_init.cpp
-  splitloop/cmd_model.cpp
-  splitloop/cmd_plan.cpp
-  splitloop/cmd_move.cpp
-  splitloop/cmd_stream.cpp
-  splitloop/cmd_run.cpp
-  splitloop/cmd_table2.cpp
-  splitloop/cmd_sweep.cpp
-  splitloop/cmd_excite.cpp
-  splitloop/cmd_identify.cpp
-  splitloop/cmd_tune.cpp
-  splitloop/cmd_realtime.cpp
-  splitloop/cmd_loopback.cpp
-  splitloop/process.cpp)
+# every cmd_<name>.cpp is a command (docs/design.md, "Where to make a change")
+file(GLOB splitloop_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/splitloop/cmd_*.cpp)
+add_executable(splitloop splitloop/cli.cpp splitloop/process.cpp ${splitloop_commands})
 target_link_libraries(splitloop PRIVATE splitloop::study splitloop::deploy splitloop::monitor splitloop::motion CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 if(SPLITLOOP_WITH_DDS)

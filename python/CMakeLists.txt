@@ -7,7 +7,7 @@ find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-pybind11_add_module(_splitloop MODULE module.cpp)
+pybind11_add_module(_splitloop MODULE module.cpp bind_runs.cpp bind_study.cpp bind_motion.cpp)
 target_link_libraries(_splitloop PRIVATE splitloop::dynamics splitloop::motion splitloop::study
                                          splitloop::link)
 set(SPLITLOOP_PYTHON_DIR ${CMAKE_BINARY_DIR}/python CACHE INTERNAL "")

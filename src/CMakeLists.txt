@@ -28,7 +28,7 @@ splitloop_module(motion
   DEPS splitloop::core)
 
 splitloop_module(dynamics
-  SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp
+  SOURCES dynamics/model.cpp dynamics/algorithms.cpp dynamics/urdf.cpp dynamics/urdf_check.cpp dynamics/urdf_plausibility.cpp
           dynamics/urdf_write.cpp dynamics/regressor.cpp dynamics/units.cpp
   DEPS splitloop::core
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge tinyxml
@@ -63,7 +63,7 @@ splitloop_module(tuning
   DEPS splitloop::control splitloop::plant)
 
 splitloop_module(net
-  SOURCES net/channel.cpp net/wire.cpp net/auth.cpp net/udp.cpp net/admission.cpp
+  SOURCES net/channel.cpp net/wire.cpp net/payload.cpp net/auth.cpp net/udp.cpp net/admission.cpp
   DEPS splitloop::core PkgConfig::SODIUM
   PACKAGE "PKG SODIUM libsodium"
   PC_REQUIRES libsodium)
@@ -86,7 +86,7 @@ splitloop_module(node
 splitloop_module(link
   SOURCES link/receive_counters.cpp link/session.cpp link/rc_link.cpp link/mc_link.cpp
           link/handover.cpp link/rc_connection.cpp link/goal_server.cpp link/commander.cpp
-  DEPS splitloop::node splitloop::net)
+  DEPS splitloop::node splitloop::net splitloop::rt)
 
 # the real-time MC and RC: their loops, transport and live figures
 splitloop_module(runtime
@@ -130,7 +130,8 @@ endif()
 
 # scenarios (YAML), the system builder, paths: from a description to the parts of a run
 splitloop_module(scenario
-  SOURCES scenario/yaml_reader.cpp scenario/paths.cpp scenario/waypoints.cpp scenario/scenario.cpp
+  SOURCES scenario/yaml_reader.cpp scenario/yaml_file.cpp scenario/paths.cpp scenario/waypoints.cpp scenario/scenario.cpp scenario/read_arm.cpp scenario/read_reference.cpp
+          scenario/read_control.cpp scenario/read_safety.cpp scenario/read_network.cpp
           scenario/system.cpp
   DEPS splitloop::runtime splitloop::cosim yaml-cpp
   PACKAGE yaml-cpp
@@ -145,7 +146,7 @@ endif()
 
 # what runs leave and what they measured: logs, summaries, metrics
 splitloop_module(results
-  SOURCES results/outputs.cpp results/metrics.cpp results/realtime_results.cpp results/plots.cpp
+  SOURCES results/outputs.cpp results/log_file.cpp results/metrics.cpp results/realtime_results.cpp results/plots.cpp
   DEPS splitloop::scenario nlohmann_json::nlohmann_json
   PACKAGE "nlohmann_json 3"
   PC_REQUIRES nlohmann_json)
@@ -153,7 +154,7 @@ splitloop_module(results
 # what is done with scenarios: runs, sweeps, Table 2, identification and tuning files, init
 splitloop_module(study
   SOURCES study/runner.cpp study/sweep.cpp study/table2.cpp study/table2_results.cpp
-          study/table2_report.cpp study/tuning_io.cpp study/identification_io.cpp study/init.cpp
+          study/table2_report.cpp study/table2_studies.cpp study/tuning_io.cpp study/identification_io.cpp study/init.cpp
           study/identification_path.cpp
   DEPS splitloop::results splitloop::identification splitloop::tuning Threads::Threads
   PACKAGE Threads)

@@ -33,9 +33,10 @@ function(splitloop_test name)
                        LABELS ${label} ${serial})
 endfunction()
 
-# its own binary: otg_test counts allocations (replaces the global operator new)
+# A binary whose tests count allocations has support/alloc_hook.cpp among its
+# sources (it replaces the global operator new).
 splitloop_test(motion_tests
-  SOURCES motion/otg_test.cpp motion/cases_test.cpp
+  SOURCES motion/otg_test.cpp motion/cases_test.cpp support/alloc_hook.cpp
   LIBS splitloop::motion)
 
 splitloop_test(dynamics_tests
@@ -50,7 +51,7 @@ splitloop_test(plant_tests
 
 splitloop_test(control_tests
   SOURCES control/reference_test.cpp control/trajectory_test.cpp control/sosm_test.cpp control/estimator_test.cpp
-          control/path_test.cpp
+          control/path_test.cpp support/alloc_hook.cpp
   LIBS splitloop::control)
 # the controller in the system it runs in: placements side by side, goals
 # through the nodes, a stream in the co-simulation
@@ -67,8 +68,8 @@ splitloop_test(tuning_tests
   LIBS splitloop::tuning)
 
 splitloop_test(net_tests
-  SOURCES net/channel_test.cpp net/wire_test.cpp net/message_types_test.cpp net/steering_test.cpp net/key_file_test.cpp
-          net/admission_test.cpp
+  SOURCES net/channel_test.cpp net/wire_test.cpp net/auth_test.cpp net/message_types_test.cpp net/steering_test.cpp net/key_file_test.cpp
+          net/admission_test.cpp support/alloc_hook.cpp
   LIBS splitloop::net)
 
 splitloop_test(link_tests
@@ -108,9 +109,9 @@ if(SPLITLOOP_WITH_DDS)
   target_include_directories(dds_tests PRIVATE ${SPLITLOOP_DDS_GENERATED})
 endif()
 
-# Its own binary: it replaces the global operator new to count allocations.
+# Every real-time entry point, counted: the parts, then the runtimes' loops.
 splitloop_test(runtime_noalloc_tests
-  SOURCES runtime/noalloc_test.cpp
+  SOURCES runtime/noalloc_test.cpp runtime/noalloc_runtime_test.cpp support/alloc_hook.cpp
   LIBS splitloop::study splitloop::deploy)
 
 if(SPLITLOOP_WITH_MUJOCO)
@@ -198,3 +199,12 @@ add_test(NAME house.function_lengths
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/function_lengths.py --max 120
                  ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps ${PROJECT_SOURCE_DIR}/python)
 set_tests_properties(house.function_lengths PROPERTIES TIMEOUT 60 LABELS unit)
+
+# The other house rules (tools/house.py): no source file over 500 lines, no
+# C++ file clang-format would change, no doc naming a file that is not there
+# or a module graph that is not CMake's, no include of a module the includer
+# does not depend on
+foreach(check files format docs deps)
+  add_test(NAME house.${check} COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/house.py ${check})
+  set_tests_properties(house.${check} PROPERTIES TIMEOUT 120 LABELS unit)
+endforeach()

@@ -1,5 +1,5 @@
 // `splitloop init ROBOT.urdf --out CELL.yaml`: a first scenario for any arm,
-// commented key by key, that runs as written (experiment/init.hpp).
+// commented key by key, that runs as written (study/init.hpp).
 
 #include <filesystem>
 #include <iostream>

@@ -18,9 +18,11 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 class TiXmlDocument;
+class TiXmlElement;
 
 namespace splitloop::dynamics::detail {
 
@@ -28,12 +30,20 @@ inline constexpr std::size_t kMaxUrdfBytes = 16u << 20;  // 16 MiB: far beyond a
 inline constexpr int kMaxUrdfDepth = 32;               // robot/link/visual/geometry/mesh is 5 deep
 inline constexpr std::size_t kMaxUrdfElements = 4096;  // links, joints: far beyond any arm
 
+/// `<joint name="j1">`: an element as a message names it.
+std::string label(const TiXmlElement& e);
+/// Whitespace as XML attributes separate numbers with.
+bool is_space(char c);
+/// Parses a whole token as a finite double (locale-independent); false otherwise.
+bool parse_number(std::string_view token, double& out);
+
 void check_urdf_text(const std::string& xml, const std::string& origin);
 void check_urdf_document(const TiXmlDocument& doc, const std::string& origin);
 /// What a checked document says that no arm means: values that are most
 /// likely in another unit (limits in degrees, velocities in deg/s, lengths in
 /// mm, rpy in degrees, masses in grams, inertias in kg mm^2), one message per
 /// value naming the file, the line, the element and the unit probably meant.
-std::vector<std::string> plausibility(const TiXmlDocument& doc, const std::string& origin);
+std::vector<std::string> plausibility(const TiXmlDocument& doc,
+                                      const std::string& origin);  // urdf_plausibility.cpp
 
 }  // namespace splitloop::dynamics::detail

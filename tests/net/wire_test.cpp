@@ -11,26 +11,12 @@
 
 #include "splitloop/net/auth.hpp"
 #include "support/test_support.hpp"
+#include "wire_support.hpp"
 
 namespace splitloop::net {
 namespace {
 
-std::string hex(std::span<const std::uint8_t> b) {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (std::uint8_t x : b) {
-    s += d[x >> 4];
-    s += d[x & 15];
-  }
-  return s;
-}
-
-MacKey test_key() {
-  MacKey k;
-  for (int i = 0; i < 32; ++i) k.bytes[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(i);
-  k.present = true;
-  return k;
-}
+using namespace test_wire;
 
 Header sample_header() {
   Header h;
@@ -75,12 +61,6 @@ TEST_F(Wire, GoldenSampleWithKey) {
             "53504c54020401030700000008070605040302012a00000000000000cb04fb711f01000040420f00000000"
             "0000000000000000e03f000000000000f4bf00000000000000400000000000000000000000000000f83f00"
             "000000000008c07bea71a3353c42e717b8fa6b1386b507");
-}
-
-Nonce nonce_16_31() {
-  Nonce n;
-  for (int i = 0; i < 16; ++i) n[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(16 + i);
-  return n;
 }
 
 Header handshake_header(MsgType type, std::uint64_t session, TimeNs send_time) {
@@ -149,19 +129,6 @@ TEST_F(Wire, GoldenHandshake) {
       hex({buf.data(), n}),
       "53504c5402030103070000000000000000000000010000000000000051000000000000000102000000010000"
       "009e421945d77a3da1a371f481a08324c8");
-}
-
-TEST(Keys, GoldenDerivations) {
-  crypto_init();
-  const MacKey hk = hello_key(test_key(), 7);
-  EXPECT_EQ(hex(hk.bytes), "ac1ebb56ac1465a3e8966e6a7a279f2d3855fec56e674308c03659eb84127258");
-  Nonce mc;
-  for (int i = 0; i < 16; ++i)
-    mc[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(0x40 + i);
-  EXPECT_EQ(hex(session_key(test_key(), 7, nonce_16_31(), mc, 0x0102030405060708ULL).bytes),
-            "c58df4c1c4783da839856a6b73e52804cbd21f2c3251ad919ec07e57f69f6c81");
-  EXPECT_EQ(hex(goal_key(test_key(), 7).bytes),
-            "2123bf961c1dcd5402efa6dd9f91a1305c3815d0f72efb20b751a1f24924e9dc");
 }
 
 Header goal_header(MsgType type, TimeNs send_time) {
@@ -459,72 +426,6 @@ TEST_F(Wire, EncoderRefusesWhatDoesNotFit) {
   Header h = sample_header();
   h.joints = 2;  // the vectors have 3
   EXPECT_EQ(encode_sample(h, sample(), {}, buf), 0u);
-}
-
-TEST(ReplayWindow, FreshLateReplayTooOld) {
-  ReplayWindow w;
-  using V = ReplayWindow::Verdict;
-  EXPECT_EQ(w.check_and_mark(100), V::kFresh);
-  EXPECT_EQ(w.check_and_mark(100), V::kReplay);
-  EXPECT_EQ(w.check_and_mark(98), V::kLate);
-  EXPECT_EQ(w.check_and_mark(98), V::kReplay);
-  EXPECT_EQ(w.check_and_mark(101), V::kFresh);
-  EXPECT_EQ(w.check_and_mark(38), V::kLate);  // 64 wide: 38 .. 101
-  EXPECT_EQ(w.check_and_mark(37), V::kTooOld);
-  EXPECT_EQ(w.check_and_mark(500), V::kFresh);  // a jump clears the window
-  EXPECT_EQ(w.check_and_mark(101), V::kTooOld);
-  EXPECT_EQ(w.check_and_mark(499), V::kLate);
-  w.reset();
-  EXPECT_EQ(w.check_and_mark(1), V::kFresh);
-}
-
-TEST(Keys, SessionKeysDifferPerSessionAndRobot) {
-  crypto_init();
-  const MacKey psk = test_key();
-  std::array<std::uint8_t, kNonceSize> a{}, b{};
-  b[0] = 1;
-  const MacKey k1 = session_key(psk, 7, a, b, 1);
-  EXPECT_NE(k1.bytes, session_key(psk, 7, a, b, 2).bytes);
-  EXPECT_NE(k1.bytes, session_key(psk, 8, a, b, 1).bytes);
-  EXPECT_NE(k1.bytes, session_key(psk, 7, b, a, 1).bytes);
-  EXPECT_EQ(k1.bytes, session_key(psk, 7, a, b, 1).bytes);
-  EXPECT_NE(hello_key(psk, 7).bytes, hello_key(psk, 8).bytes);
-  EXPECT_NE(hello_key(psk, 7).bytes, psk.bytes);
-}
-
-// A prepared key (the state after BLAKE2b's key block, kept) tags exactly
-// as the plain keyed hash does, for every length across block boundaries;
-// a key whose bytes changed and were prepared again tags as the new key.
-TEST(Keys, PreparedKeysTagExactlyAsThePlainKeyedHash) {
-  crypto_init();
-  std::vector<std::uint8_t> data(400);
-  random_bytes(data);
-  for (int trial = 0; trial < 20; ++trial) {
-    MacKey plain;
-    random_bytes(plain.bytes);
-    plain.present = true;
-    MacKey prepared = plain;
-    prepare_mac(prepared);
-    ASSERT_TRUE(prepared.prepared);
-    for (std::size_t len : {0ul, 1ul, 63ul, 64ul, 93ul, 127ul, 128ul, 129ul, 256ul, 400ul}) {
-      std::array<std::uint8_t, kTagSize> a{}, b{};
-      mac(plain, {data.data(), len}, a);
-      mac(prepared, {data.data(), len}, b);
-      ASSERT_EQ(a, b) << "length " << len;
-    }
-    prepared.bytes[trial % kKeySize] ^= 1;
-    prepare_mac(prepared);
-    plain.bytes[trial % kKeySize] ^= 1;
-    std::array<std::uint8_t, kTagSize> a{}, b{};
-    mac(plain, {data.data(), 93}, a);
-    mac(prepared, {data.data(), 93}, b);
-    EXPECT_EQ(a, b);
-  }
-  // derived keys come prepared
-  MacKey psk;
-  psk.present = true;
-  EXPECT_TRUE(hello_key(psk, 1).prepared);
-  EXPECT_TRUE(session_key(psk, 1, {}, {}, 2).prepared);
 }
 
 }  // namespace

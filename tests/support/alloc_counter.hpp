@@ -1,6 +1,7 @@
 #pragma once
-// Counts heap allocations made by the current thread. Include in exactly one
-// translation unit of a test binary: it replaces the global operator new.
+// Counts heap allocations made by the current thread. A test binary that
+// counts lists support/alloc_hook.cpp among its sources (it replaces the
+// global operator new, once per binary); any of its files may include this.
 //
 //   AllocCounter c;       // starts counting
 //   hot_path();
@@ -26,24 +27,3 @@ class AllocCounter {
 };
 
 }  // namespace splitloop::test
-
-inline void* splitloop_counted_alloc(std::size_t size) {
-  if (splitloop::test::g_counting) ++splitloop::test::g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-
-void* operator new(std::size_t size) { return splitloop_counted_alloc(size); }
-void* operator new[](std::size_t size) { return splitloop_counted_alloc(size); }
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  if (splitloop::test::g_counting) ++splitloop::test::g_allocations;
-  return std::malloc(size ? size : 1);
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  if (splitloop::test::g_counting) ++splitloop::test::g_allocations;
-  return std::malloc(size ? size : 1);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }

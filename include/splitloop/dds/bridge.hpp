@@ -19,7 +19,7 @@
 //
 // On DDS a ROS topic /a/b is the topic "rt/a/b" of type
 // <package>::msg::dds_::<Type>_. The bridge runs on its own thread, reading
-// the live figures (node/telemetry.hpp); the control loop stays on its own
+// the live figures (runtime/telemetry.hpp); the control loop stays on its own
 // UDP link and never waits for it. docs/monitoring.md says more.
 
 #include <atomic>

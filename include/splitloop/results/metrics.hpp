@@ -1,5 +1,5 @@
 #pragma once
-// What a run measured (docs/metrics.md defines each):
+// What a run measured (docs/cosim.md, "Metrics", defines each):
 // - tracking error e = q_d - q of the true plant, sampled by the logger
 //   (not by the controllers), at the log rate (1 kHz by default);
 // - eq. 20 RMS per joint, sqrt(sum e^2 / (N - 1)) in degrees, over the whole
