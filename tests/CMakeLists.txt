@@ -99,8 +99,8 @@ splitloop_test(experiment_tests
 target_include_directories(experiment_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/study)
 
 splitloop_test(monitor_tests
-  SOURCES monitor/monitor_test.cpp monitor/health_test.cpp
-  LIBS splitloop::monitor PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
+  SOURCES monitor/monitor_test.cpp monitor/health_test.cpp monitor/counter_tables_test.cpp
+  LIBS splitloop::monitor splitloop::results PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 
 if(SPLITLOOP_WITH_DDS)
   splitloop_test(dds_tests
@@ -208,3 +208,12 @@ foreach(check files format docs deps)
   add_test(NAME house.${check} COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/house.py ${check})
   set_tests_properties(house.${check} PROPERTIES TIMEOUT 120 LABELS unit)
 endforeach()
+
+# Each component of the installed package links alone (tests/package/
+# components.sh: a consumer per component, the whole archive linked). Not
+# under the sanitizers: their libraries need their runtime to link.
+if(NOT SPLITLOOP_SANITIZE)
+  add_test(NAME house.components
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/components.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(house.components PROPERTIES TIMEOUT 600 LABELS package)
+endif()

@@ -86,8 +86,9 @@ int run_run(const RunArgs& args) {
               << m.command_age_ms.p99 << ", max " << m.command_age_ms.max << "\n";
   }
   std::cout << "  saturated writes " << m.saturated_writes << ", controller faults "
-            << m.controller_faults << ", RC periods before the first command "
-            << m.rc_without_command << "\n";
+            << m.controller_faults << "\n";
+  std::cout << "  " << results::counters_text(m.rc) << "\n";  // every row (core/counters.hpp)
+  std::cout << "  safety: " << results::counters_text(m.safety) << "\n";
   if (m.end_stop_hits > 0)
     std::cout << "  END STOPS: the arm hit its joints' end stops " << m.end_stop_hits
               << " times, first joint '" << sc.model->joint(m.first_end_stop_joint).name

@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
     server.join();
     std::uint64_t samples = 0, commands = 0, sessions = 0;
     for (const auto& x : r.robots) {
-      samples += x.samples;
-      commands += x.commands_sent;
+      samples += x.counters.samples;
+      commands += x.counters.commands_sent;
       sessions += x.link.sessions;
     }
     std::cout << "served " << sessions << " session(s): " << samples << " samples in, " << commands

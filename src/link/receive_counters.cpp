@@ -3,9 +3,18 @@
 namespace splitloop::link {
 
 std::uint64_t ReceiveCounters::total() const noexcept {
-  std::uint64_t t = accepted + truncated + unknown_robot + wrong_session + wrong_type + replayed +
-                    too_old + handshakes + late;
-  for (std::uint64_t r : refused) t += r;
+  std::uint64_t t = 0;
+  for_each_counter(*this, [&](const CounterRow<ReceiveCounters>&, std::uint64_t v) { t += v; });
+  for (const std::uint64_t r : refused) t += r;
+  return t;
+}
+
+std::uint64_t ReceiveCounters::refused_total() const noexcept {
+  std::uint64_t t = 0;
+  for_each_counter(*this, [&](const CounterRow<ReceiveCounters>& row, std::uint64_t v) {
+    if (row.kind == CounterKind::kRefusal) t += v;
+  });
+  for (const std::uint64_t r : refused) t += r;
   return t;
 }
 

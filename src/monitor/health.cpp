@@ -1,5 +1,8 @@
 #include "splitloop/monitor/health.hpp"
 
+#include <tuple>
+#include <type_traits>
+
 #include "splitloop/core/error.hpp"
 
 namespace splitloop::monitor {
@@ -31,9 +34,30 @@ Health loop_health(const runtime::LiveLoop& loop, std::uint64_t& seen_overruns, 
 }
 
 void put_received(Health& h, const runtime::LiveReceive& r) {
-  put(h, "datagrams_accepted", r.accepted.get());
-  put(h, "datagrams_late", r.late.get());
+  put(h, "datagrams_accepted", r.get(&link::ReceiveCounters::accepted));
+  put(h, "datagrams_late", r.get(&link::ReceiveCounters::late));
   put(h, "datagrams_refused", r.refused_total());
+}
+
+/// Every counter of the robot's tables (Robot::kGroups), named as in the
+/// JSON results: `<name>`, or `<group>_<name>` (safety_trips).
+template <typename Robot>
+void put_counters(Health& h, const Robot& r) {
+  std::apply(
+      [&](auto... group) {
+        (
+            [&] {
+              const auto& live = r.*group;
+              using S = typename std::remove_cvref_t<decltype(live)>::Struct;
+              const auto& rows = CounterTable<S>::rows;
+              const std::string prefix =
+                  CounterTable<S>::group.empty() ? "" : cat(CounterTable<S>::group, "_");
+              for (std::size_t i = 0; i < rows.size(); ++i)
+                put(h, (prefix + std::string(rows[i].name)).c_str(), live.get(i));
+            }(),
+            ...);
+      },
+      Robot::kGroups);
 }
 
 }  // namespace
@@ -54,7 +78,8 @@ std::vector<Health> McHealth::report() {
   for (std::size_t s = 0; s < shards_.size(); ++s) {
     const runtime::McLive& mc = *shards_[s];
     std::uint64_t in_session = 0;
-    for (const runtime::McRobotLive& r : mc.robots) in_session += r.session_active.get();
+    for (const runtime::McRobotLive& r : mc.robots)
+      in_session += r.robot.get(&runtime::McRobotCounters::session_active);
     Health h =
         loop_health(mc.loop, loops_[s].overruns,
                     ns_ + "/mc" + (sharded ? "/shard_" + std::to_string(s) : ""), hardware_id_);
@@ -68,8 +93,9 @@ std::vector<Health> McHealth::report() {
       Health rh;
       rh.name = ns_ + "/mc/robot_" + std::to_string(r.robot_id);
       rh.hardware_id = hardware_id_;
-      const std::uint64_t samples = r.samples.get(), faults = r.law_faults.get();
-      if (r.session_active.get() == 0) {
+      const std::uint64_t samples = r.robot.get(&runtime::McRobotCounters::samples),
+                          faults = r.node.get(&node::McCounters::law_faults);
+      if (r.robot.get(&runtime::McRobotCounters::session_active) == 0) {
         rh.level = Health::kStale;
         rh.message = "no session";
       } else if (faults > seen.law_faults) {
@@ -85,12 +111,7 @@ std::vector<Health> McHealth::report() {
       }
       seen.samples = samples;
       seen.law_faults = faults;
-      put(rh, "samples", samples);
-      put(rh, "stale_samples", r.stale_samples.get());
-      put(rh, "commands_sent", r.commands_sent.get());
-      put(rh, "law_faults", faults);
-      put(rh, "sessions", r.sessions.get());
-      put(rh, "sessions_expired", r.sessions_expired.get());
+      put_counters(rh, r);
       put_received(rh, r.received);
       put(rh, "service_over_1ms", over_1ms(r.service));
       out.push_back(std::move(rh));
@@ -116,9 +137,10 @@ std::vector<Health> RcHealth::report() {
     Health h;
     h.name = ns_ + "/rc/robot_" + std::to_string(r.robot_id);
     h.hardware_id = hardware_id_;
-    const std::uint64_t samples = r.samples_sent.get(), entries = r.safe_entries.get(),
-                        handovers = r.handovers.get();
-    if (r.safe.get() != 0) {
+    const std::uint64_t samples = r.robot.get(&runtime::RcRobotCounters::samples_sent),
+                        entries = r.safety.get(&node::SafetyCounters::trips),
+                        handovers = r.robot.get(&runtime::RcRobotCounters::handovers_begun);
+    if (r.robot.get(&runtime::RcRobotCounters::safe_state) != 0) {
       h.level = Health::kError;
       h.message = "in the safe state";
     } else if (entries > seen.safe_entries) {
@@ -130,7 +152,7 @@ std::vector<Health> RcHealth::report() {
       h.level = Health::kWarn;
       h.message =
           cat(handovers - seen.handovers, " hand-over(s) to another MC since the last report");
-    } else if (r.sessions.get() == 0) {
+    } else if (r.link.get(&link::RcLinkCounters::sessions) == 0) {
       h.level = Health::kStale;
       h.message = "no session with an MC yet";
     } else {
@@ -141,13 +163,7 @@ std::vector<Health> RcHealth::report() {
     seen.samples = samples;
     seen.safe_entries = entries;
     seen.handovers = handovers;
-    put(h, "samples_sent", samples);
-    put(h, "hellos_sent", r.hellos_sent.get());
-    put(h, "sessions", r.sessions.get());
-    put(h, "handovers", handovers);
-    put(h, "safe_state_entries", entries);
-    put(h, "safe_state_resumes", r.resumes.get());
-    put(h, "sensor_faults", r.sensor_faults.get());
+    put_counters(h, r);
     put_received(h, r.received);
     put(h, "round_trips_over_1ms", over_1ms(r.round_trip));
     out.push_back(std::move(h));

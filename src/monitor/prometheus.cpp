@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <functional>
 #include <string_view>
+#include <tuple>
+#include <type_traits>
+#include <utility>
 
 #include "splitloop/net/wire.hpp"
 
@@ -104,13 +107,15 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
         for (std::size_t k = 0; k < shards.size(); ++k)
           f(joined("robot=\"none\"", shard_label(k, shards.size())), shards[k]->unrouted);
       };
+  using RowsOf = CounterTable<link::ReceiveCounters>;
   e.family("datagrams_received_total", "counter",
            "Datagrams received, by fate (refused: see datagrams_refused_total).",
            [&](const Exposition::Emit& emit) {
              each_receive([&](const std::string& l, const runtime::LiveReceive& c) {
-               emit(l + ",fate=\"accepted\"", static_cast<double>(c.accepted.get()));
-               emit(l + ",fate=\"handshakes\"", static_cast<double>(c.handshakes.get()));
-               emit(l + ",fate=\"late\"", static_cast<double>(c.late.get()));
+               for (std::size_t i = 0; i < RowsOf::rows.size(); ++i)
+                 if (RowsOf::rows[i].kind != CounterKind::kRefusal)
+                   emit(quoted(l + ",fate=", std::string(RowsOf::rows[i].name)),
+                        static_cast<double>(c.counters.get(i)));
                emit(l + ",fate=\"refused\"", static_cast<double>(c.refused_total()));
              });
            });
@@ -121,12 +126,10 @@ void receive_families(Exposition& e, const std::vector<const Live*>& shards) {
                for (int k = 1; k < net::kWireErrorCount; ++k)
                  emit(quoted(l + ",reason=", net::to_string(static_cast<net::WireError>(k))),
                       static_cast<double>(c.refused[static_cast<std::size_t>(k)].get()));
-               const std::pair<const char*, const runtime::LiveValue*> others[] = {
-                   {"truncated", &c.truncated},         {"unknown_robot", &c.unknown_robot},
-                   {"wrong_session", &c.wrong_session}, {"wrong_type", &c.wrong_type},
-                   {"replayed", &c.replayed},           {"too_old", &c.too_old}};
-               for (const auto& [name, v] : others)
-                 emit(quoted(l + ",reason=", name), static_cast<double>(v->get()));
+               for (std::size_t i = 0; i < RowsOf::rows.size(); ++i)
+                 if (RowsOf::rows[i].kind == CounterKind::kRefusal)
+                   emit(quoted(l + ",reason=", std::string(RowsOf::rows[i].name)),
+                        static_cast<double>(c.counters.get(i)));
              });
            });
 }
@@ -158,29 +161,52 @@ void loop_families(Exposition& e, const std::vector<const Live*>& shards) {
               each_histogram(&L::compute));
 }
 
-/// A per-robot counter or gauge family: one LiveValue member of each robot.
-template <typename Robot>
-struct Family {
-  const char* name;
-  const char* type;
-  const char* help;
-  runtime::LiveValue Robot::*member;
-};
+/// `safety_trips_total`: a row's family name (its group's prefix, _total for counters).
+template <typename S>
+std::string family_name(const CounterRow<S>& row) {
+  std::string name;
+  if (!CounterTable<S>::group.empty()) name = std::string(CounterTable<S>::group) + "_";
+  name += row.name;
+  if (row.kind != CounterKind::kGauge) name += "_total";
+  return name;
+}
 
-/// Everything: the datagrams, `families` and the histogram `latency` per
-/// robot, then each shard's loop.
-template <typename Live, typename Robot, std::size_t N>
+/// One family per row of each of the robots' counter tables (Robot::kGroups).
+template <typename Live, typename Robot>
+void counter_families(Exposition& e, const std::vector<const Live*>& shards) {
+  std::apply(
+      [&](auto... group) {
+        (
+            [&] {
+              using S = typename std::remove_cvref_t<decltype(std::declval<const Robot&>().*
+                                                              group)>::Struct;
+              const auto& rows = CounterTable<S>::rows;
+              for (std::size_t i = 0; i < rows.size(); ++i) {
+                const std::string name = family_name(rows[i]);
+                const std::string help(rows[i].help);
+                e.family(name.c_str(), rows[i].kind == CounterKind::kGauge ? "gauge" : "counter",
+                         help.c_str(), [&](const Exposition::Emit& emit) {
+                           for (const Live* s : shards)
+                             for (const Robot& r : s->robots)
+                               emit(robot_label(r.robot_id),
+                                    static_cast<double>((r.*group).get(i)));
+                         });
+              }
+            }(),
+            ...);
+      },
+      Robot::kGroups);
+}
+
+/// Everything: the datagrams, the counter tables and the histogram `latency`
+/// per robot, then each shard's loop.
+template <typename Live, typename Robot>
 std::string exposition(const char* prefix, const std::vector<const Live*>& shards,
-                       const Family<Robot> (&families)[N], const char* latency,
-                       const char* latency_help, runtime::LiveHistogram Robot::*histogram) {
+                       const char* latency, const char* latency_help,
+                       runtime::LiveHistogram Robot::*histogram) {
   Exposition e(prefix);
   receive_families(e, shards);
-  for (const Family<Robot>& f : families)
-    e.family(f.name, f.type, f.help, [&](const Exposition::Emit& emit) {
-      for (const Live* s : shards)
-        for (const Robot& r : s->robots)
-          emit(robot_label(r.robot_id), static_cast<double>((r.*f.member).get()));
-    });
+  counter_families<Live, Robot>(e, shards);
   e.histogram(latency, latency_help, [&](const Exposition::EmitHistogram& emit) {
     for (const Live* s : shards)
       for (const Robot& r : s->robots) emit(robot_label(r.robot_id), r.*histogram);
@@ -190,39 +216,14 @@ std::string exposition(const char* prefix, const std::vector<const Live*>& shard
 }
 
 using Mc = runtime::McRobotLive;
-const Family<Mc> kMcFamilies[] = {
-    {"samples_total", "counter", "Samples accepted.", &Mc::samples},
-    {"stale_samples_total", "counter", "Samples accepted but older than the newest held.",
-     &Mc::stale_samples},
-    {"commands_sent_total", "counter", "Commands (model terms, torques) sent.", &Mc::commands_sent},
-    {"nonfinite_outputs_total", "counter",
-     "Samples whose command was not finite (mc.json: nonfinite_outputs).", &Mc::law_faults},
-    {"sessions_total", "counter", "Sessions activated.", &Mc::sessions},
-    {"sessions_expired_total", "counter",
-     "Sessions closed after session_timeout_s without a valid sample.", &Mc::sessions_expired},
-    {"session_active", "gauge", "1 while the robot has an active session.", &Mc::session_active},
-    {"answers_limited_total", "counter",
-     "Handshake answers not sent: the source's budget was spent.", &Mc::answers_limited},
-};
-
 using Rc = runtime::RcRobotLive;
-const Family<Rc> kRcFamilies[] = {
-    {"samples_sent_total", "counter", "Samples sent to the MC.", &Rc::samples_sent},
-    {"hellos_sent_total", "counter", "HELLOs sent.", &Rc::hellos_sent},
-    {"sessions_total", "counter", "Sessions opened (WELCOMEs accepted).", &Rc::sessions},
-    {"handovers_total", "counter", "Hand-overs to the other MC begun.", &Rc::handovers},
-    {"safe_state_entries_total", "counter", "Entries into the safe state.", &Rc::safe_entries},
-    {"safe_state_resumes_total", "counter", "Resumes from the safe state.", &Rc::resumes},
-    {"safe_state", "gauge", "1 while the robot is in its safe state.", &Rc::safe},
-    {"sensor_faults_total", "counter", "Periods whose reading failed, was stale or not finite.",
-     &Rc::sensor_faults},
-};
 
 }  // namespace
 
 std::string prometheus_text(const std::vector<const runtime::McLive*>& shards) {
-  return exposition("splitloop_mc_", shards, kMcFamilies, "service_seconds",
-                    "A split sample's kernel arrival to its command sent.", &Mc::service);
+  return exposition<runtime::McLive, Mc>("splitloop_mc_", shards, "service_seconds",
+                                         "A split sample's kernel arrival to its command sent.",
+                                         &Mc::service);
 }
 
 std::string prometheus_text(const runtime::McLive& mc) {
@@ -230,9 +231,9 @@ std::string prometheus_text(const runtime::McLive& mc) {
 }
 
 std::string prometheus_text(const runtime::RcLive& rc) {
-  return exposition("splitloop_rc_", std::vector<const runtime::RcLive*>{&rc}, kRcFamilies,
-                    "round_trip_seconds", "A sample sent to its command's kernel arrival.",
-                    &Rc::round_trip);
+  return exposition<runtime::RcLive, Rc>(
+      "splitloop_rc_", std::vector<const runtime::RcLive*>{&rc}, "round_trip_seconds",
+      "A sample sent to its command's kernel arrival.", &Rc::round_trip);
 }
 
 }  // namespace splitloop::monitor

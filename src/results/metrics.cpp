@@ -81,9 +81,7 @@ Metrics compute_metrics(const node::RunRecord& r, double settling_s) {
   m.first_end_stop_joint = r.plant.first_end_stop_joint;
   m.rejected_writes = r.plant.rejected_writes;
   m.controller_faults = r.controller_faults();
-  m.rc_without_command = r.rc.without_command;
-  m.sensor_faults = r.rc.sensor_faults;
-  m.writes_refused = r.rc.writes_refused;
+  m.rc = r.rc;
   m.safety = r.safety;
   if (!r.model_term_error.empty()) {
     const std::size_t rows = r.model_term_error.size() / static_cast<std::size_t>(n);

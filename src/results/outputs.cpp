@@ -86,11 +86,9 @@ nlohmann::json to_json(const Metrics& m) {
                       {"end_stop_hits", m.end_stop_hits},
                       {"rejected_writes", m.rejected_writes},
                       {"controller_faults", m.controller_faults},
-                      {"rc_ticks_without_command", m.rc_without_command},
-                      {"sensor_faults", m.sensor_faults},
-                      {"writes_refused", m.writes_refused},
-                      {"safety", to_json(m.safety)},
                       {"finite", m.finite}};
+  put_counters(j, m.rc);
+  put_counters(j, m.safety);
   put_per_kind(j, "rms_deg", "rms_mm", m.rms_deg, m.types);
   put_per_kind(j, "rms_settled_deg", "rms_settled_mm", m.rms_settled_deg, m.types);
   put_per_kind(j, "max_abs_deg", "max_abs_mm", m.max_abs_deg, m.types);
@@ -129,13 +127,9 @@ nlohmann::json to_json(const rt::RtReport& r) {
 }
 
 nlohmann::json to_json(const link::GoalCounters& c) {
-  return {{"received", to_json(c.received)},
-          {"goals", c.goals},
-          {"stale", c.stale},
-          {"busy", c.busy},
-          {"answers", c.answers},
-          {"streamed", c.streamed},
-          {"stream_dropped", c.stream_dropped}};
+  nlohmann::json j = counters_json(c);
+  j["received"] = to_json(c.received);
+  return j;
 }
 
 nlohmann::json to_json(const runtime::PathCounters& c) {
@@ -145,11 +139,10 @@ nlohmann::json to_json(const runtime::PathCounters& c) {
     verdicts[std::string(name_of(net::kGoalVerdictNames, v))] =
         c.verdicts[static_cast<std::size_t>(i)];
   }
-  return {{"received", c.received},
-          {"invalid", c.invalid},
-          {"replaced", c.replaced},
-          {"followed", c.verdicts[static_cast<std::size_t>(net::GoalVerdict::kAccepted)]},
-          {"verdicts", verdicts}};
+  nlohmann::json j = counters_json(c);
+  j["followed"] = c.verdicts[static_cast<std::size_t>(net::GoalVerdict::kAccepted)];
+  j["verdicts"] = verdicts;
+  return j;
 }
 
 nlohmann::json to_json(const link::ReceiveCounters& c) {
@@ -157,29 +150,14 @@ nlohmann::json to_json(const link::ReceiveCounters& c) {
   for (int i = 1; i < net::kWireErrorCount; ++i)
     refused[net::to_string(static_cast<net::WireError>(i))] =
         c.refused[static_cast<std::size_t>(i)];
-  return {{"accepted", c.accepted},
-          {"handshakes", c.handshakes},
-          {"refused", refused},
-          {"truncated", c.truncated},
-          {"unknown_robot", c.unknown_robot},
-          {"wrong_session", c.wrong_session},
-          {"wrong_type", c.wrong_type},
-          {"replayed", c.replayed},
-          {"too_old", c.too_old},
-          {"late", c.late},
-          {"total", c.total()},
-          {"refused_total", c.refused_total()}};
+  nlohmann::json j = counters_json(c);
+  j["refused"] = refused;
+  j["total"] = c.total();
+  j["refused_total"] = c.refused_total();
+  return j;
 }
 
-nlohmann::json to_json(const node::SafetyCounters& s) {
-  return {{"trips", s.trips},
-          {"resumes", s.resumes},
-          {"safe_ticks", s.safe_ticks},
-          {"clamped_ticks", s.clamped_ticks},
-          {"nonfinite", s.nonfinite},
-          {"velocity_violations", s.velocity_violations},
-          {"position_violations", s.position_violations}};
-}
+nlohmann::json to_json(const node::SafetyCounters& s) { return counters_json(s); }
 
 nlohmann::json safety_events_json(const node::RunRecord& r) {
   nlohmann::json events = nlohmann::json::array();

@@ -33,13 +33,9 @@ nlohmann::json rc_summary(const scenario::Scenario& sc, const runtime::RcRobotRe
   j["received"] = to_json(r.link.received);
   j["unrouted"] = to_json(run.unrouted);  // the RC process's, shared by its robots
   j["round_trip"] = to_json(r.round_trip);
-  j["samples_sent"] = r.samples_sent;
-  j["hellos_sent"] = r.link.hellos_sent;
-  j["sessions"] = r.link.sessions;
-  j["cookies"] = r.link.cookies;
-  j["unverified_rejects"] = r.link.unverified_rejects;
-  j["injected_losses"] = r.injected_losses;
-  j["send_failures"] = r.send_failures + run.send_failures;
+  put_counters(j, r.link);                       // the handshake's (core/counters.hpp: every row)
+  put_counters(j, r.counters);                   // the runtime's
+  j["batch_send_failures"] = run.send_failures;  // the RC process's socket, shared by its robots
   nlohmann::json handovers = nlohmann::json::array();
   const auto ms_or_null = [](TimeNs t) -> nlohmann::json {
     return t < 0 ? nlohmann::json() : nlohmann::json(static_cast<double>(t) * 1e-6);
@@ -87,16 +83,15 @@ std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& 
   os << "  RMS " << errors_text(m.rms_deg, m.types) << ", after " << sc.settling_s << " s "
      << errors_text(m.rms_settled_deg, m.types) << ", max |e| "
      << errors_text(m.max_abs_deg, m.types, 3) << "\n";
-  os << "  samples sent " << r.samples_sent << "; commands accepted " << r.link.received.accepted
-     << ", refused " << r.link.received.refused_total() << ", injected losses " << r.injected_losses
-     << "; sessions " << r.link.sessions << "\n";
   os << "  round trip [us] p50 " << r.round_trip.percentile(0.5) / 1000 << ", p99 "
      << r.round_trip.percentile(0.99) / 1000 << ", max " << r.round_trip.max() / 1000
      << "; age of applied command [ms] p99 " << m.command_age_ms.p99 << "\n";
-  os << "  safety: trips " << m.safety.trips << ", resumes " << m.safety.resumes
-     << ", periods safe " << m.safety.safe_ticks << ", torque clamped " << m.safety.clamped_ticks
-     << "; sensor faults " << m.sensor_faults << ", torques refused by the robot "
-     << m.writes_refused << "\n";
+  // every counter, by table (core/counters.hpp)
+  os << "  commands accepted " << r.link.received.accepted << ", refused "
+     << r.link.received.refused_total() << "; " << counters_text(r.link) << "\n";
+  os << "  " << counters_text(r.counters) << "\n";
+  os << "  " << counters_text(m.rc) << "\n";
+  os << "  safety: " << counters_text(m.safety) << "\n";
   os << safety_text(r.run, sc.safety, "    ");
   const auto ms = [](TimeNs t) { return fixed_text(static_cast<double>(t) * 1e-6, 1) + " ms"; };
   for (const runtime::Handover& h : r.handovers) {
@@ -118,22 +113,14 @@ std::string rc_text(const scenario::Scenario& sc, const runtime::RcRobotResult& 
 
 nlohmann::json mc_summary(const runtime::McRunResult& r) {
   nlohmann::json robots = nlohmann::json::array();
-  for (const auto& x : r.robots)
-    robots.push_back({{"robot_id", x.robot_id},
-                      {"received", to_json(x.link.received)},
-                      {"samples", x.samples},
-                      {"stale_samples", x.stale_samples},
-                      {"commands_sent", x.commands_sent},
-                      {"nonfinite_outputs", x.node.law_faults},
-                      {"sessions", x.link.sessions},
-                      {"sessions_expired", x.link.sessions_expired},
-                      {"cookies", x.link.cookies},
-                      {"welcomes", x.link.welcomes},
-                      {"rejects", x.link.rejects},
-                      {"answers_limited", x.link.answers_limited},
-                      {"hellos_repeated", x.link.hellos_repeated},
-                      {"injected_losses", x.injected_losses},
-                      {"service_time", to_json(x.service)}});
+  for (const auto& x : r.robots) {
+    nlohmann::json robot = {{"robot_id", x.robot_id}, {"received", to_json(x.link.received)}};
+    put_counters(robot, x.counters);  // every row of each table (core/counters.hpp)
+    put_counters(robot, x.link);
+    put_counters(robot, x.node);
+    robot["service_time"] = to_json(x.service);
+    robots.push_back(std::move(robot));
+  }
   for (std::size_t i = 0; i < r.robots.size(); ++i)
     if (r.robots[i].paths) robots[i]["trajectories"] = to_json(r.robots[i].path_counters);
   nlohmann::json j = {{"bound", r.bound.text()},         {"robots", robots},
@@ -146,8 +133,8 @@ nlohmann::json mc_summary(const runtime::McRunResult& r) {
 std::string mc_text(const runtime::McRunResult& r) {
   std::uint64_t samples = 0, sent = 0, refused = r.unrouted.refused_total(), sessions = 0;
   for (const auto& x : r.robots) {
-    samples += x.samples;
-    sent += x.commands_sent;
+    samples += x.counters.samples;
+    sent += x.counters.commands_sent;
     refused += x.link.received.refused_total();
     sessions += x.link.sessions;
   }

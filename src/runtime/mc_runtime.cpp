@@ -107,7 +107,7 @@ void McRuntime::serve(Robot& r, TimeNs now, TimeNs arrival) noexcept {
   const std::size_t len = r.link.encode_command(r.tick.command, now, r.out);
   if (len == 0) return;
   transport_.send(*r.sender, {r.out.data(), len}, r.link.peer(), now);
-  ++r.result.commands_sent;
+  ++r.result.counters.commands_sent;
   if (arrival > 0) r.result.service.add(rt::realtime_now() - arrival);
   publish_state(r);
   McLawLog& law = r.result.law;
@@ -145,27 +145,25 @@ void McRuntime::handle(Robot& r, std::span<const std::uint8_t> d, const net::Hea
   if (res.answer > 0) transport_.send(*r.sender, {r.out.data(), res.answer}, from, now);
   if (!res.sample) return;
   if (res.new_session) r.node.begin_session();
-  ++r.result.samples;
+  ++r.result.counters.samples;
   if (!r.node.receive(r.sample)) {
-    ++r.result.stale_samples;
+    ++r.result.counters.stale_samples;
     return;
   }
   if (node::mc_serves_on_arrival(r.setup.node.placement)) serve(r, now, arrival);
 }
 
 void McRuntime::publish(std::size_t i, bool loop) noexcept {
-  const Robot& r = *robots_[i];
+  Robot& r = *robots_[i];
   McRobotLive& l = live_->robots[i];
+  McRobotCounters& counters = r.result.counters;
+  counters.injected_losses = r.sender->injected_losses();
+  counters.session_active = r.link.active() ? 1 : 0;
   const link::McLinkCounters& c = r.link.counters();
   l.received.publish(c.received);
-  l.samples.set(r.result.samples);
-  l.stale_samples.set(r.result.stale_samples);
-  l.commands_sent.set(r.result.commands_sent);
-  l.law_faults.set(r.node.counters().law_faults);
-  l.sessions.set(c.sessions);
-  l.sessions_expired.set(c.sessions_expired);
-  l.session_active.set(r.link.active() ? 1 : 0);
-  l.answers_limited.set(c.answers_limited);
+  l.robot.publish(counters);
+  l.link.publish(c);
+  l.node.publish(r.node.counters());
   l.service.publish(r.result.service);
   if (!loop) return;
   live_->unrouted.publish(result_.unrouted);
@@ -247,7 +245,8 @@ McRunResult McRuntime::finish() {
     Robot& r = *rp;
     r.result.link = r.link.counters();
     r.result.node = r.node.counters();
-    r.result.injected_losses = r.sender->injected_losses();
+    r.result.counters.injected_losses = r.sender->injected_losses();
+    r.result.counters.session_active = r.link.active() ? 1 : 0;
     if (r.paths) {
       r.result.paths = true;
       r.result.path_counters = r.paths->counters();

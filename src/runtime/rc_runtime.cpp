@@ -87,19 +87,25 @@ RcRuntime::RcRuntime(RcRuntimeConfig config)
   }
 }
 
+void RcRuntime::refresh(Robot& r) noexcept {
+  RcRobotCounters& c = r.result.counters;
+  c.injected_losses = r.sender->injected_losses();
+  c.send_failures = r.sender->send_failures();
+  c.overflows = r.sender->overflows();
+  c.handovers_begun = r.conn.handover().records().size();
+  c.safe_state = r.node.safe() ? 1 : 0;
+}
+
 void RcRuntime::publish(std::size_t i, bool loop) noexcept {
-  const Robot& r = *robots_[i];
+  Robot& r = *robots_[i];
   RcRobotLive& l = live_->robots[i];
+  refresh(r);
   const link::RcLinkCounters& c = r.conn.link().counters();
   l.received.publish(c.received);
-  l.samples_sent.set(r.result.samples_sent);
-  l.hellos_sent.set(c.hellos_sent);
-  l.sessions.set(c.sessions);
-  l.handovers.set(r.conn.handover().records().size());
-  l.safe_entries.set(r.node.safety().trips);
-  l.resumes.set(r.node.safety().resumes);
-  l.safe.set(r.node.safe() ? 1 : 0);
-  l.sensor_faults.set(r.node.counters().sensor_faults);
+  l.robot.publish(r.result.counters);
+  l.link.publish(c);
+  l.node.publish(r.node.counters());
+  l.safety.publish(r.node.safety());
   l.round_trip.publish(r.result.round_trip);
   if (!loop) return;
   live_->unrouted.publish(unrouted_);
@@ -235,7 +241,7 @@ void RcRuntime::period(Robot& r, TimeNs deadline) noexcept {
       r.rtt_seq[slot] = r.tick.sample.seq;
       r.rtt_sent[slot] = rt::realtime_now();
       transport_.send(*r.sender, {r.out.data(), len}, r.mcs[to], now);
-      ++r.result.samples_sent;
+      ++r.result.counters.samples_sent;
       ++r.result.run.uplink.sent;
     }
   }
@@ -351,10 +357,8 @@ RcRunResult RcRuntime::finish() {
     }
     r.result.handovers = r.conn.handover().records();
     r.result.link.received.late = r.late;
-    r.result.injected_losses = r.sender->injected_losses();
-    r.result.send_failures = r.sender->send_failures();
-    r.result.overflows = r.sender->overflows();
-    r.result.run.uplink.lost = r.result.injected_losses;
+    refresh(r);
+    r.result.run.uplink.lost = r.result.counters.injected_losses;
     // what the handshake heard but could not trust matters when it never
     // completed, or when the robot ended asking for a new session
     if (r.timed_out || r.node.safe_reason() == node::SafeReason::kStale)

@@ -14,16 +14,17 @@ void LiveHistogram::publish(const rt::Histogram& h) noexcept {
 }
 
 void LiveReceive::publish(const link::ReceiveCounters& c) noexcept {
-  accepted.set(c.accepted);
-  handshakes.set(c.handshakes);
-  late.set(c.late);
+  counters.publish(c);
   for (std::size_t i = 0; i < refused.size(); ++i) refused[i].set(c.refused[i]);
-  truncated.set(c.truncated);
-  unknown_robot.set(c.unknown_robot);
-  wrong_session.set(c.wrong_session);
-  wrong_type.set(c.wrong_type);
-  replayed.set(c.replayed);
-  too_old.set(c.too_old);
+}
+
+std::uint64_t LiveReceive::refused_total() const noexcept {
+  std::uint64_t n = 0;
+  const auto& rows = CounterTable<link::ReceiveCounters>::rows;
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (rows[i].kind == CounterKind::kRefusal) n += counters.get(i);
+  for (const LiveValue& v : refused) n += v.get();
+  return n;
 }
 
 void LiveLoop::publish(const rt::CycleStats& s) noexcept {

@@ -165,7 +165,9 @@ TEST_F(DdsBridge, DiagnosticsCarryEveryShardAndRobotWithItsLevel) {
   runtime::McLive s0(1), s1(1);
   s0.robots[0].robot_id = 2;
   s1.robots[0].robot_id = 5;
-  s0.robots[0].session_active.set(1);
+  runtime::McRobotCounters counters;  // the runtime publishes whole structs
+  counters.session_active = 1;
+  s0.robots[0].robot.publish(counters);
   const auto r = sub.diagnostics();
   dds::Bridge bridge({&s0, &s1}, {}, "host 127.0.0.1:9", config());
   std::vector<std::vector<test::StatusMsg>> arrays;
@@ -180,7 +182,8 @@ TEST_F(DdsBridge, DiagnosticsCarryEveryShardAndRobotWithItsLevel) {
   std::atomic<bool> done{false};
   std::thread writer([&] {
     for (std::uint64_t k = 1; !done.load(); ++k) {
-      s0.robots[0].samples.set(k);
+      counters.samples = k;
+      s0.robots[0].robot.publish(counters);
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   });

@@ -69,7 +69,7 @@ TEST(Metrics, DistributionsAndCounters) {
   r.tick_age_ms = {1, 2, 3};
   const results::Metrics m = results::compute_metrics(r, 0);
   EXPECT_EQ(m.controller_faults, 5u);
-  EXPECT_EQ(m.sensor_faults, 4u);
+  EXPECT_EQ(m.rc.sensor_faults, 4u);
   EXPECT_DOUBLE_EQ(m.command_age_ms.p50, 2.0);
 }
 

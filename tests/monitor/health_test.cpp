@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "splitloop/core/error.hpp"
 
 namespace splitloop {
@@ -22,20 +24,31 @@ TEST(Health, McRobotLevelsFollowSessionSamplesAndLawFaults) {
   r.robot_id = 7;
   monitor::McHealth health({&mc}, "cell", "host a");
   const auto robot = [&] { return named(health.report(), "cell/mc/robot_7"); };
+  // the runtime publishes whole counters structs; so does the test
+  runtime::McRobotCounters counters;
+  node::McCounters node;
+  const auto publish = [&] {
+    r.robot.publish(counters);
+    r.node.publish(node);
+  };
   EXPECT_EQ(robot().level, monitor::Health::kStale);  // no session
-  r.session_active.set(1);
+  counters.session_active = 1;
+  publish();
   EXPECT_EQ(robot().level, monitor::Health::kWarn);  // in session, no sample
-  r.samples.set(100);
+  counters.samples = 100;
+  publish();
   monitor::Health h = robot();
   EXPECT_EQ(h.level, monitor::Health::kOk);
   EXPECT_EQ(h.message, "in session, 100 sample(s) since the last report");
   EXPECT_EQ(h.hardware_id, "host a");
-  r.samples.set(200);
-  r.law_faults.set(2);
+  counters.samples = 200;
+  node.law_faults = 2;
+  publish();
   h = robot();
   EXPECT_EQ(h.level, monitor::Health::kError);
   EXPECT_EQ(h.message, "2 law fault(s) since the last report");
-  r.samples.set(300);
+  counters.samples = 300;
+  publish();
   EXPECT_EQ(robot().level, monitor::Health::kOk);  // over: back to OK
 }
 
@@ -65,29 +78,48 @@ TEST(Health, RcRobotLevelsFollowSafeStateHandOversAndSessions) {
   r.robot_id = 2;
   monitor::RcHealth health(rc, "cell", "host rc");
   const auto robot = [&] { return named(health.report(), "cell/rc/robot_2"); };
+  runtime::RcRobotCounters counters;
+  link::RcLinkCounters link;
+  node::SafetyCounters safety;
+  const auto publish = [&] {
+    r.robot.publish(counters);
+    r.link.publish(link);
+    r.safety.publish(safety);
+  };
   EXPECT_EQ(robot().level, monitor::Health::kStale);  // never in session
-  r.sessions.set(1);
-  r.samples_sent.set(50);
+  link.sessions = 1;
+  counters.samples_sent = 50;
+  publish();
   EXPECT_EQ(robot().level, monitor::Health::kOk);
-  r.safe.set(1);
-  r.safe_entries.set(1);
+  counters.safe_state = 1;
+  safety.trips = 1;
+  publish();
   monitor::Health h = robot();
   EXPECT_EQ(h.level, monitor::Health::kError);
   EXPECT_EQ(h.message, "in the safe state");
-  r.safe.set(0);
-  r.safe_entries.set(2);  // left, entered and left again between two reports
+  counters.safe_state = 0;
+  safety.trips = 2;  // left, entered and left again between two reports
+  publish();
   h = robot();
   EXPECT_EQ(h.level, monitor::Health::kWarn);
   EXPECT_EQ(h.message, "1 safe-state entry since the last report, resumed");
-  r.handovers.set(1);
+  counters.handovers_begun = 1;
+  publish();
   h = robot();
   EXPECT_EQ(h.level, monitor::Health::kWarn);
   EXPECT_EQ(h.message, "1 hand-over(s) to another MC since the last report");
   EXPECT_EQ(robot().level, monitor::Health::kOk);
-  bool found = false;
-  for (const auto& [k, v] : robot().values)
-    if (k == "handovers") found = v == "1";
-  EXPECT_TRUE(found);
+  // every counter of the robot's tables is among the values, named as in
+  // summary.json (a group's with its prefix)
+  std::map<std::string, std::string> values;
+  for (const auto& [k, v] : robot().values) values[k] = v;
+  EXPECT_EQ(values.at("handovers_begun"), "1");
+  EXPECT_EQ(values.at("safety_trips"), "2");
+  EXPECT_EQ(values.at("sessions"), "1");
+  for (const auto& row : CounterTable<node::RcCounters>::rows)
+    EXPECT_TRUE(values.count(std::string(row.name))) << row.name;
+  for (const auto& row : CounterTable<node::SafetyCounters>::rows)
+    EXPECT_TRUE(values.count("safety_" + std::string(row.name))) << row.name;
 }
 
 }  // namespace

@@ -36,8 +36,12 @@ TEST(Prometheus, McFiguresAsPublishedInTheTextFormat) {
   c.refused[static_cast<std::size_t>(net::WireError::kBadFlags)] = 3;
   c.wrong_type = 5;
   live.robots[0].received.publish(c);
-  live.robots[0].commands_sent.set(1234567890123);  // counts print exactly
-  live.robots[1].session_active.set(1);
+  runtime::McRobotCounters counters;       // the runtime publishes whole structs
+  counters.commands_sent = 1234567890123;  // counts print exactly
+  live.robots[0].robot.publish(counters);
+  counters = {};
+  counters.session_active = 1;
+  live.robots[1].robot.publish(counters);
   rt::Histogram h;
   for (TimeNs d : {5'000, 30'000, 2'000'000, 300'000'000}) h.add(d);
   live.robots[0].service.publish(h);
@@ -82,8 +86,11 @@ TEST(Prometheus, ShardsOfOneMcInOneExposition) {
   runtime::McLive a(1), b(1);
   a.robots[0].robot_id = 2;
   b.robots[0].robot_id = 3;
-  a.robots[0].samples.set(10);
-  b.robots[0].samples.set(20);
+  runtime::McRobotCounters counters;
+  counters.samples = 10;
+  a.robots[0].robot.publish(counters);
+  counters.samples = 20;
+  b.robots[0].robot.publish(counters);
   rt::CycleStats loop;
   loop.cycles = 5;
   b.loop.publish(loop);
@@ -105,9 +112,13 @@ TEST(Prometheus, ShardsOfOneMcInOneExposition) {
 TEST(Prometheus, RcFiguresAsPublishedInTheTextFormat) {
   runtime::RcLive live(1);
   live.robots[0].robot_id = 3;
-  live.robots[0].safe_entries.set(2);
-  live.robots[0].safe.set(1);
-  live.robots[0].handovers.set(1);
+  runtime::RcRobotCounters counters;
+  counters.safe_state = 1;
+  counters.handovers_begun = 1;
+  live.robots[0].robot.publish(counters);
+  node::SafetyCounters safety;
+  safety.trips = 2;
+  live.robots[0].safety.publish(safety);
   rt::CycleStats loop;
   loop.cycles = 1000;
   loop.overruns = 4;
@@ -115,9 +126,16 @@ TEST(Prometheus, RcFiguresAsPublishedInTheTextFormat) {
   live.loop.publish(loop);
   const test::Exposition e(prometheus_text(live));
   for (const auto& err : e.errors) ADD_FAILURE() << err;
-  EXPECT_EQ(e.at(R"(splitloop_rc_safe_state_entries_total{robot="3"})"), 2);
+  EXPECT_EQ(e.at(R"(splitloop_rc_safety_trips_total{robot="3"})"), 2);
   EXPECT_EQ(e.at(R"(splitloop_rc_safe_state{robot="3"})"), 1);
-  EXPECT_EQ(e.at(R"(splitloop_rc_handovers_total{robot="3"})"), 1);
+  EXPECT_EQ(e.types.at("splitloop_rc_safe_state"), "gauge");
+  EXPECT_EQ(e.at(R"(splitloop_rc_handovers_begun_total{robot="3"})"), 1);
+  // one family per row of each of the robot's tables
+  for (const auto& row : CounterTable<node::RcCounters>::rows)
+    EXPECT_EQ(e.at("splitloop_rc_" + std::string(row.name) + "_total{robot=\"3\"}"), 0) << row.name;
+  for (const auto& row : CounterTable<link::RcLinkCounters>::rows)
+    EXPECT_EQ(e.types.at("splitloop_rc_" + std::string(row.name) + "_total"), "counter")
+        << row.name;
   EXPECT_EQ(e.at("splitloop_rc_loop_cycles_total"), 1000);
   EXPECT_EQ(e.at("splitloop_rc_loop_deadline_misses_total"), 4);
   EXPECT_EQ(e.at(R"(splitloop_rc_loop_wakeup_seconds_bucket{le="5e-05"})"), 0);

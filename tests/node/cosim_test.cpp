@@ -66,7 +66,7 @@ TEST(Cosim, CentralWithoutJitterAppliesTheAnswerToThePreviousSample) {
   EXPECT_DOUBLE_EQ(r.metrics.command_age_ms.p50, 1.0);
   EXPECT_DOUBLE_EQ(r.metrics.command_age_ms.max, 1.0);
   EXPECT_EQ(r.metrics.downlink.stale, 0u);
-  EXPECT_EQ(r.metrics.rc_without_command, 1u);  // only the very first period
+  EXPECT_EQ(r.metrics.rc.without_command, 1u);  // only the very first period
 }
 
 TEST(Cosim, AgesFollowTheJitter) {

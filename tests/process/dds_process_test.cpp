@@ -124,7 +124,7 @@ TEST(DdsFleet, JointStatesAndHealthOfBothSidesWhileTheyRun) {
   const std::vector<test::Trip> stalls =
       test::machine_trips(test::read_json(s.path("rc/robot_1/summary.json")),
                           test::log_of(s.path("rc/robot_1/log.csv")), &mc_run, test::kWideStaleMs);
-  EXPECT_LE(std::stoul(rc1->values.at("safe_state_entries")), stalls.size());
+  EXPECT_LE(std::stoul(rc1->values.at("safety_trips")), stalls.size());
   test::expect_sessions(nlohmann::json(std::stoul(rc1->values.at("sessions"))), 1, stalls,
                         "robot 1's health");
   EXPECT_THAT(find(*rc_report, ns + "/rc")->hardware_id, ::testing::HasSubstr("rc pid"));

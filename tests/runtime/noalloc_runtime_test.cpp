@@ -79,7 +79,7 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   std::cout << "[ measured ] RC " << rc_cycles << " cycles, " << r.robots[0].link.sessions
             << " sessions, " << r.robots[0].link.hellos_sent << " hellos, "
             << r.robots[0].run.safety.trips << " trips, " << r.robots[0].run.safety.resumes
-            << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].commands_sent
+            << " resumes; MC " << mc_cycles << " cycles, " << m.robots[0].counters.commands_sent
             << " commands\n";
   // while safe the RC said HELLO again (the MC's WELCOMEs were lost in the
   // same outage, so it resumed in its first session once commands came back).
@@ -88,7 +88,7 @@ TEST(NoAllocRuntime, RcAndMcCyclesAllocateNothing) {
   EXPECT_GE(r.robots[0].link.hellos_sent, 2u);
   EXPECT_GE(r.robots[0].run.safety.trips, 1u);
   EXPECT_EQ(r.robots[0].run.safety.resumes, r.robots[0].run.safety.trips);
-  EXPECT_GT(m.robots[0].commands_sent, 1000u);
+  EXPECT_GT(m.robots[0].counters.commands_sent, 1000u);
   EXPECT_EQ(rc_allocs, 0u);
   EXPECT_EQ(mc_allocs, 0u);
 }

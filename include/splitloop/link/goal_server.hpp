@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <span>
 
+#include "splitloop/core/counters.hpp"
 #include "splitloop/link/receive_counters.hpp"
 #include "splitloop/net/auth.hpp"
 
@@ -37,6 +38,29 @@ struct GoalCounters {
   std::uint64_t stream_dropped = 0;  // stream setpoints not followed: older than the last,
                                      // outside or passing a limit, safe state, other robot
 };
+
+}  // namespace splitloop::link
+
+namespace splitloop {
+template <>
+struct CounterTable<link::GoalCounters> {
+  using S = link::GoalCounters;
+  static constexpr std::string_view group = "commands";
+  static constexpr std::array<CounterRow<S>, 6> rows{{
+      {"goals", "goals", "Goals handed to the node (then accepted or refused by it).", &S::goals},
+      {"stale", "goals", "Goals answered stale.", &S::stale},
+      {"busy", "goals", "Goals answered busy.", &S::busy},
+      {"answers", "datagrams", "GOAL_STATUS answers sent.", &S::answers},
+      {"streamed", "setpoints", "Stream setpoints followed.", &S::streamed},
+      {"stream_dropped", "setpoints",
+       "Stream setpoints not followed: older than the last, outside or passing a limit, in the "
+       "safe state, or for another robot.",
+       &S::stream_dropped},
+  }};
+};
+}  // namespace splitloop
+
+namespace splitloop::link {
 
 class GoalServer {
  public:

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 
+#include "splitloop/core/counters.hpp"
 #include "splitloop/link/session.hpp"
 #include "splitloop/net/admission.hpp"
 #include "splitloop/node/nodes.hpp"
@@ -48,6 +49,30 @@ struct McLinkCounters {
   std::uint64_t answers_limited = 0;  // answers not sent: the source's budget was spent
   std::uint64_t hellos_repeated = 0;  // cookie-valid HELLOs whose nonce was already used
 };
+
+}  // namespace splitloop::link
+
+namespace splitloop {
+template <>
+struct CounterTable<link::McLinkCounters> {
+  using S = link::McLinkCounters;
+  static constexpr std::string_view group = "";
+  static constexpr std::array<CounterRow<S>, 7> rows{{
+      {"sessions", "sessions", "Sessions activated (by their first valid sample).", &S::sessions},
+      {"sessions_expired", "sessions",
+       "Sessions closed after session_timeout_s without a valid sample.", &S::sessions_expired},
+      {"cookies", "datagrams", "COOKIEs sent.", &S::cookies},
+      {"welcomes", "datagrams", "WELCOMEs sent.", &S::welcomes},
+      {"rejects", "datagrams", "REJECTs sent.", &S::rejects},
+      {"answers_limited", "datagrams", "Handshake answers not sent: the source's budget was spent.",
+       &S::answers_limited},
+      {"hellos_repeated", "datagrams", "Cookie-valid HELLOs whose nonce was already used.",
+       &S::hellos_repeated},
+  }};
+};
+}  // namespace splitloop
+
+namespace splitloop::link {
 
 class McLink {
  public:

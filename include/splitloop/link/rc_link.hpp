@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <string>
 
+#include "splitloop/core/counters.hpp"
 #include "splitloop/link/session.hpp"
 #include "splitloop/node/nodes.hpp"
 
@@ -34,6 +35,26 @@ struct RcLinkCounters {
   std::uint64_t cookies = 0;             // COOKIEs answered with a HELLO
   std::uint64_t unverified_rejects = 0;  // REJECT "unauthenticated" for our HELLO: reported only
 };
+
+}  // namespace splitloop::link
+
+namespace splitloop {
+template <>
+struct CounterTable<link::RcLinkCounters> {
+  using S = link::RcLinkCounters;
+  static constexpr std::string_view group = "";
+  static constexpr std::array<CounterRow<S>, 4> rows{{
+      {"hellos_sent", "datagrams", "HELLOs sent.", &S::hellos_sent},
+      {"sessions", "sessions", "Sessions opened (WELCOMEs accepted).", &S::sessions},
+      {"cookies", "datagrams", "COOKIEs answered with a HELLO.", &S::cookies},
+      {"unverified_rejects", "datagrams",
+       "REJECT(6) answers to this RC's HELLOs, which cannot be verified: reported, never obeyed.",
+       &S::unverified_rejects},
+  }};
+};
+}  // namespace splitloop
+
+namespace splitloop::link {
 
 class RcLink {
  public:

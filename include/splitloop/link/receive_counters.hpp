@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 
+#include "splitloop/core/counters.hpp"
 #include "splitloop/net/wire.hpp"
 
 namespace splitloop::link {
@@ -23,8 +24,35 @@ struct ReceiveCounters {
   std::uint64_t too_old = 0;        // older than the replay window
   std::uint64_t handshakes = 0;  // HELLO (MC), COOKIE / WELCOME / REJECT (RC) verified and handled
   std::uint64_t late = 0;        // valid traffic that arrived after the robot's run ended
+  /// Every datagram received: the table's rows and `refused`.
   std::uint64_t total() const noexcept;
-  std::uint64_t refused_total() const noexcept { return total() - accepted - handshakes - late; }
+  /// Every refusal: the table's kRefusal rows and `refused`.
+  std::uint64_t refused_total() const noexcept;
 };
 
 }  // namespace splitloop::link
+
+namespace splitloop {
+/// The fates (counters) and the refusals by name beside `refused`'s, which
+/// are by net::WireError (docs/wire-protocol.md, "Counters").
+template <>
+struct CounterTable<link::ReceiveCounters> {
+  using S = link::ReceiveCounters;
+  static constexpr std::string_view group = "received";
+  static constexpr auto kRefusal = CounterKind::kRefusal;
+  static constexpr std::array<CounterRow<S>, 9> rows{{
+      {"accepted", "datagrams", "In session, verified and fresh.", &S::accepted},
+      {"handshakes", "datagrams", "Handshake datagrams verified and handled.", &S::handshakes},
+      {"late", "datagrams", "Valid traffic after the robot's run ended.", &S::late},
+      {"truncated", "datagrams", "Longer than any valid datagram.", &S::truncated, kRefusal},
+      {"unknown_robot", "datagrams", "No such robot id here.", &S::unknown_robot, kRefusal},
+      {"wrong_session", "datagrams",
+       "Not the active (or pending) session, or an answer to another HELLO.", &S::wrong_session,
+       kRefusal},
+      {"wrong_type", "datagrams", "A type this receiver never takes in this placement.",
+       &S::wrong_type, kRefusal},
+      {"replayed", "datagrams", "Seen before (the replay window).", &S::replayed, kRefusal},
+      {"too_old", "datagrams", "Older than the replay window.", &S::too_old, kRefusal},
+  }};
+};
+}  // namespace splitloop

@@ -19,6 +19,7 @@
 
 #include "splitloop/control/controller.hpp"
 #include "splitloop/control/velocity_estimator.hpp"
+#include "splitloop/core/counters.hpp"
 #include "splitloop/core/names.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/messages.hpp"
@@ -118,6 +119,47 @@ struct RcCounters {
   std::uint64_t writes_refused = 0;    // torques the robot refused (robot::Robot::write not ok)
   std::uint64_t writes_saturated = 0;  // torques the robot clipped (kSaturated)
 };
+
+}  // namespace splitloop::node
+
+namespace splitloop {
+template <>
+struct CounterTable<node::SafetyCounters> {
+  using S = node::SafetyCounters;
+  static constexpr std::string_view group = "safety";
+  static constexpr std::array<CounterRow<S>, 7> rows{{
+      {"trips", "entries", "Entries into the safe state.", &S::trips},
+      {"resumes", "resumes", "Resumes from the safe state onto the reference.", &S::resumes},
+      {"safe_ticks", "periods", "Periods spent in the safe state.", &S::safe_ticks},
+      {"clamped_ticks", "periods", "Periods whose torque hit the clamp.", &S::clamped_ticks},
+      {"nonfinite", "outputs", "Controller outputs refused as NaN or Inf.", &S::nonfinite},
+      {"velocity_violations", "periods", "Periods with a joint's speed beyond its limit.",
+       &S::velocity_violations},
+      {"position_violations", "periods", "Periods with a joint beyond its position limits.",
+       &S::position_violations},
+  }};
+};
+template <>
+struct CounterTable<node::RcCounters> {
+  using S = node::RcCounters;
+  static constexpr std::string_view group = "";
+  static constexpr std::array<CounterRow<S>, 6> rows{{
+      {"ticks", "periods", "RC periods run.", &S::ticks},
+      {"ticks_without_command", "periods",
+       "Networked RC periods before any command of the session arrived.", &S::without_command},
+      {"law_faults", "periods", "RC periods whose law refused its inputs or gave NaN or Inf.",
+       &S::law_faults},
+      {"sensor_faults", "periods", "Periods whose reading failed, was stale or not finite.",
+       &S::sensor_faults},
+      {"writes_refused", "torques", "Torques the robot refused (Robot::write not ok).",
+       &S::writes_refused},
+      {"writes_saturated", "torques", "Torques the robot clipped (Robot::write kSaturated).",
+       &S::writes_saturated},
+  }};
+};
+}  // namespace splitloop
+
+namespace splitloop::node {
 
 /// What one RC period produced.
 struct RcTick {
@@ -240,6 +282,25 @@ struct McCounters {
   std::uint64_t ticks = 0;       // computations asked for
   std::uint64_t law_faults = 0;  // samples whose command was not finite (nothing sent)
 };
+
+}  // namespace splitloop::node
+
+namespace splitloop {
+template <>
+struct CounterTable<node::McCounters> {
+  using S = node::McCounters;
+  static constexpr std::string_view group = "";
+  static constexpr std::array<CounterRow<S>, 2> rows{{
+      {"ticks", "computations", "Commands the MC's law was asked to compute.", &S::ticks},
+      {"nonfinite_outputs", "computations",
+       "Computations whose command was not finite, none sent (a split robot's samples; a "
+       "central robot's MC periods, while one absurd sample stays the newest).",
+       &S::law_faults},
+  }};
+};
+}  // namespace splitloop
+
+namespace splitloop::node {
 
 struct McTick {
   bool send = false;

@@ -43,9 +43,7 @@ struct Metrics {
   std::uint64_t end_stop_hits = 0;
   double first_end_stop_s = -1;
   int first_end_stop_joint = -1;
-  std::uint64_t rc_without_command = 0;
-  std::uint64_t sensor_faults = 0;   // RC periods whose reading was refused
-  std::uint64_t writes_refused = 0;  // torques the robot refused
+  node::RcCounters rc;  // the RC node's (periods, faults, refused writes)
   node::SafetyCounters safety;
   bool finite = true;  // no NaN/Inf anywhere in the log
   /// With diagnose_model_term: eq. 14's |d| per joint, RMS and p99 [N m].

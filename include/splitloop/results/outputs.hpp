@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "splitloop/core/counters.hpp"
 #include "splitloop/link/goal_server.hpp"
 #include "splitloop/results/run_outcome.hpp"
 #include "splitloop/rt/periodic.hpp"
@@ -81,6 +82,32 @@ std::string errors_text(const Vec& v, const std::vector<dynamics::JointType>& ty
 nlohmann::json describe(const scenario::Scenario& s);
 /// describe() + metrics + run facts.
 nlohmann::json summary_json(const RunOutcome& run);
+
+/// A counters struct as a JSON object: every row of its table
+/// (core/counters.hpp), name: value, in the table's order.
+template <typename S>
+nlohmann::json counters_json(const S& s) {
+  nlohmann::json j = nlohmann::json::object();
+  for_each_counter(
+      s, [&](const CounterRow<S>& row, std::uint64_t v) { j[std::string(row.name)] = v; });
+  return j;
+}
+/// counters_json(s) into `j`: at its top level, or under the table's group.
+template <typename S>
+void put_counters(nlohmann::json& j, const S& s) {
+  nlohmann::json& to = CounterTable<S>::group.empty() ? j : j[std::string(CounterTable<S>::group)];
+  for_each_counter(
+      s, [&](const CounterRow<S>& row, std::uint64_t v) { to[std::string(row.name)] = v; });
+}
+/// "name 3, other 0" for every row of s's table: the final print.
+template <typename S>
+std::string counters_text(const S& s) {
+  std::string out;
+  for_each_counter(s, [&](const CounterRow<S>& row, std::uint64_t v) {
+    out += (out.empty() ? "" : ", ") + std::string(row.name) + " " + std::to_string(v);
+  });
+  return out;
+}
 
 /// Real-time results.
 nlohmann::json to_json(

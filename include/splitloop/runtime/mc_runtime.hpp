@@ -20,6 +20,7 @@
 #include "splitloop/rt/periodic.hpp"
 #include "splitloop/runtime/goal_port.hpp"
 #include "splitloop/runtime/path_inbox.hpp"
+#include "splitloop/runtime/robot_counters.hpp"
 #include "splitloop/runtime/telemetry.hpp"
 #include "splitloop/runtime/transport.hpp"
 
@@ -64,12 +65,9 @@ struct McLawLog {
 
 struct McRobotResult {
   std::uint32_t robot_id = 0;
-  link::McLinkCounters link;        // received datagrams by fate, sessions, answers
-  node::McCounters node;            // computations and law faults (non-finite commands)
-  std::uint64_t samples = 0;        // accepted samples
-  std::uint64_t stale_samples = 0;  // accepted but older than the newest held
-  std::uint64_t commands_sent = 0;
-  std::uint64_t injected_losses = 0;
+  link::McLinkCounters link;  // received datagrams by fate, sessions, answers
+  node::McCounters node;      // computations and law faults (non-finite commands)
+  McRobotCounters counters;
   rt::Histogram service;  // kernel arrival of a sample -> its command sent [ns] (split)
   McLawLog law;
   bool paths = false;  // timed paths were taken (paths() was called for it)

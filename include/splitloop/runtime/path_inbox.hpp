@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 
+#include "splitloop/core/counters.hpp"
 #include "splitloop/core/time.hpp"
 #include "splitloop/motion/path.hpp"
 #include "splitloop/net/messages.hpp"
@@ -25,6 +26,25 @@ struct PathCounters {
   std::uint64_t replaced = 0;  // replaced by a newer one before the loop took them
   std::array<std::uint64_t, net::kGoalVerdictCount> verdicts{};  // the loop's, by net::GoalVerdict
 };
+
+}  // namespace splitloop::runtime
+
+namespace splitloop {
+template <>
+struct CounterTable<runtime::PathCounters> {
+  using S = runtime::PathCounters;
+  static constexpr std::string_view group = "trajectories";
+  static constexpr std::array<CounterRow<S>, 3> rows{{
+      {"received", "messages", "JointTrajectory messages on the topic.", &S::received},
+      {"invalid", "messages",
+       "Messages refused where they were received (names, sizes, times, limits).", &S::invalid},
+      {"replaced", "messages", "Paths replaced by a newer one before the loop took them.",
+       &S::replaced},
+  }};
+};
+}  // namespace splitloop
+
+namespace splitloop::runtime {
 
 class PathInbox {
  public:

@@ -35,6 +35,7 @@
 #include "splitloop/rt/periodic.hpp"
 #include "splitloop/runtime/goal_port.hpp"
 #include "splitloop/runtime/path_inbox.hpp"
+#include "splitloop/runtime/robot_counters.hpp"
 #include "splitloop/runtime/telemetry.hpp"
 #include "splitloop/runtime/transport.hpp"
 
@@ -72,16 +73,14 @@ struct RcRuntimeConfig {
   CommandPortConfig command;
 };
 
-/// One hand-over from the MC of the session to the other one.
-/// One hand-over (link/handover.hpp writes them).
+/// One hand-over from the MC of the session to the other one (link/handover.hpp writes them).
 using Handover = link::HandoverRecord;
 
 struct RcRobotResult {
   std::uint32_t robot_id = 0;
   node::RunRecord run;  // log, link, plant, node and safety counters: what compute_metrics reads
   link::RcLinkCounters link;  // received datagrams by fate, HELLOs, sessions
-  std::uint64_t samples_sent = 0;
-  std::uint64_t injected_losses = 0, send_failures = 0, overflows = 0;
+  RcRobotCounters counters;
   rt::Histogram round_trip;         // kernel arrival of a command - sending of its sample [ns]
   std::vector<Handover> handovers;  // in order (the first 64)
   std::string failure;              // set if the robot's run failed (rejected, no MC, ...)
@@ -149,6 +148,8 @@ class RcRuntime {
   /// The newest timed path posted for r, applied at this period's time.
   void take_path(Robot& r, TimeNs deadline) noexcept;
   /// Copies robot `i`'s counters (and, with `loop`, the loop's) to live_.
+  /// The robot's runtime counters from their sources (sender, hand-over, node).
+  static void refresh(Robot& r) noexcept;
   void publish(std::size_t i, bool loop) noexcept;
 
   RcRuntimeConfig config_;

@@ -15,14 +15,19 @@
 #include <cstdint>
 #include <vector>
 
+#include <tuple>
+
+#include "splitloop/core/counters.hpp"
 #include "splitloop/core/types.hpp"
+#include "splitloop/link/mc_link.hpp"
+#include "splitloop/link/rc_link.hpp"
 #include "splitloop/link/receive_counters.hpp"
 #include "splitloop/net/wire.hpp"
+#include "splitloop/node/nodes.hpp"
 #include "splitloop/rt/periodic.hpp"
+#include "splitloop/runtime/robot_counters.hpp"
 
 namespace splitloop::runtime {
-
-struct ReceiveCounters;
 
 /// A value one thread writes and any thread reads.
 class LiveValue {
@@ -57,19 +62,38 @@ class LiveHistogram {
   std::atomic<std::int64_t> sum_ns_{0};
 };
 
+/// A counters struct S, live: one value per row of its table
+/// (core/counters.hpp), in the table's order.
+template <typename S>
+class LiveCounters {
+ public:
+  using Struct = S;
+  void publish(const S& s) noexcept {
+    for (std::size_t i = 0; i < values_.size(); ++i)
+      values_[i].set(s.*CounterTable<S>::rows[i].member);
+  }
+  std::uint64_t get(std::size_t row) const noexcept { return values_[row].get(); }
+  /// The value of one member (a row of the table).
+  std::uint64_t get(std::uint64_t S::*member) const noexcept {
+    for (std::size_t i = 0; i < values_.size(); ++i)
+      if (CounterTable<S>::rows[i].member == member) return values_[i].get();
+    return 0;
+  }
+
+ private:
+  std::array<LiveValue, counter_count<S>()> values_;
+};
+
 /// ReceiveCounters, live: every datagram's fate.
 struct LiveReceive {
-  LiveValue accepted, handshakes, late;
+  LiveCounters<link::ReceiveCounters> counters;         // the table's rows
   std::array<LiveValue, net::kWireErrorCount> refused;  // by net::WireError
-  LiveValue truncated, unknown_robot, wrong_session, wrong_type, replayed, too_old;
   void publish(const link::ReceiveCounters& c) noexcept;
-  /// Every refusal, whatever its reason (link::ReceiveCounters::refused_total).
-  std::uint64_t refused_total() const noexcept {
-    std::uint64_t n = truncated.get() + unknown_robot.get() + wrong_session.get() +
-                      wrong_type.get() + replayed.get() + too_old.get();
-    for (const LiveValue& v : refused) n += v.get();
-    return n;
+  std::uint64_t get(std::uint64_t link::ReceiveCounters::*m) const noexcept {
+    return counters.get(m);
   }
+  /// Every refusal, whatever its reason (link::ReceiveCounters::refused_total).
+  std::uint64_t refused_total() const noexcept;
 };
 
 /// A periodic loop's figures (rt::CycleStats).
@@ -106,11 +130,16 @@ class LiveState {
   std::array<std::atomic<double>, kMaxJoints> q_{}, v_{}, q_ref_{}, u_{};
 };
 
+/// One MC robot's figures: its counters by table (`kGroups`: what the
+/// metrics endpoint and the health show, each group's rows in order).
 struct McRobotLive {
   std::uint32_t robot_id = 0;
   LiveReceive received;
-  LiveValue samples, stale_samples, commands_sent, law_faults;
-  LiveValue sessions, sessions_expired, session_active, answers_limited;
+  LiveCounters<McRobotCounters> robot;
+  LiveCounters<link::McLinkCounters> link;
+  LiveCounters<node::McCounters> node;
+  static constexpr auto kGroups =
+      std::make_tuple(&McRobotLive::robot, &McRobotLive::link, &McRobotLive::node);
   LiveHistogram service;  // a sample's kernel arrival to its command sent
   LiveState state;        // the newest sample answered (and central's torque)
 };
@@ -128,8 +157,12 @@ struct RcRobotLive {
   /// shown in mm, the others' in degrees.
   std::array<bool, kMaxJoints> prismatic{};
   LiveReceive received;
-  LiveValue samples_sent, hellos_sent, sessions, handovers;
-  LiveValue safe_entries, resumes, safe, sensor_faults;
+  LiveCounters<RcRobotCounters> robot;
+  LiveCounters<link::RcLinkCounters> link;
+  LiveCounters<node::RcCounters> node;
+  LiveCounters<node::SafetyCounters> safety;
+  static constexpr auto kGroups = std::make_tuple(&RcRobotLive::robot, &RcRobotLive::link,
+                                                  &RcRobotLive::node, &RcRobotLive::safety);
   LiveHistogram round_trip;  // a sample sent to its command's kernel arrival
   LiveState state;
   /// The run's first period's state, kept: a watcher that samples `state`
