@@ -172,17 +172,27 @@ inline double worst_error_deg(const node::RunLog& log, double from, double to,
 
 /// Each joint's RMS tracking error over the rows from `from` on, in
 /// degrees, outside what stalls of the machine spoiled: the windows of
-/// `later` trips (each until 1.2 s after its resume) and the half second
-/// after each gap of 5 ms or more in the RC's log (its loop did not run, and
-/// the robot kept the torque of the period before: a real robot's fate too,
-/// but the machine's doing, not splitloop's). The summary's RMS counts it all.
+/// `later` trips (each until 1.2 s after its resume), the half second after
+/// each gap of 5 ms or more in the RC's log (its loop did not run, and the
+/// robot kept the torque of the period before: a real robot's fate too, but
+/// the machine's doing, not splitloop's), and the half second after each row
+/// whose command is older than `age_stall_ms` (pass the network's worst
+/// injected delay plus 10 ms: a command older than the network made it was
+/// held up by a stall of the MC or of a sender thread, which the RC's log
+/// shows only as that age). The summary's RMS counts it all. Half the rows
+/// at least must be judged, or the run says nothing of splitloop.
 inline std::vector<double> rms_deg_outside(const node::RunLog& log, double from,
-                                           const std::vector<Trip>& later) {
+                                           const std::vector<Trip>& later,
+                                           double age_stall_ms = HUGE_VAL) {
   std::vector<double> sum(static_cast<std::size_t>(log.n), 0.0);
-  std::size_t rows = 0;
+  std::size_t rows = 0, aged = 0;
   double spoiled_until = -1;
   for (std::size_t k = 0; k < log.rows(); ++k) {
     if (k > 0 && log.t[k] - log.t[k - 1] >= 0.005) spoiled_until = log.t[k] + 0.5;
+    if (log.age_ms[k] > age_stall_ms) {
+      spoiled_until = log.t[k] + 0.5;
+      ++aged;
+    }
     if (log.t[k] < from || log.t[k] <= spoiled_until || in_trip(later, log.t[k], 1.2)) continue;
     ++rows;
     for (int i = 0; i < log.n; ++i) {
@@ -193,7 +203,9 @@ inline std::vector<double> rms_deg_outside(const node::RunLog& log, double from,
   }
   for (double& x : sum) x = rows > 1 ? std::sqrt(x / static_cast<double>(rows - 1)) : 0.0;
   std::cout << "[ judged   ] RMS over " << rows << " of " << log.rows()
-            << " log rows (the rest a stall's)\n";
+            << " log rows (the rest a stall's; " << aged << " rows with a command older than "
+            << age_stall_ms << " ms)\n";
+  EXPECT_GE(2 * rows, log.rows()) << "the machine stalled through most of the run";
   return sum;
 }
 

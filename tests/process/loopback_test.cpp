@@ -18,6 +18,11 @@ namespace {
 using test::kBin;
 using ::testing::HasSubstr;
 
+// split_sin_30ms.yaml delays each datagram by at most 30 ms each way, and a
+// command's age counts from the state it answers (both ways): one older than
+// that by 10 ms more was held up by the machine (rms_deg_outside)
+constexpr double kAgeStallMs = 2 * 30.0 + 10.0;
+
 TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   test::Scratch s("loopback");
   const std::string scenario = test::scenario_file("split_sin_30ms.yaml");
@@ -61,7 +66,7 @@ TEST(Loopback, SplitSin30msWithinOneAndAHalfOfVirtualTime) {
   const nlohmann::json mc = test::read_json(s.path("lb/mc/mc.json"));
   const std::vector<test::Trip> stalls =
       test::machine_trips(real, log, mc.is_null() ? nullptr : &mc, test::kWideStaleMs);
-  const std::vector<double> rms = test::rms_deg_outside(log, 0.0, stalls);
+  const std::vector<double> rms = test::rms_deg_outside(log, 0.0, stalls, kAgeStallMs);
   for (int j = 0; j < 3; ++j) {
     const double r = rms[static_cast<std::size_t>(j)], v = sim["metrics"]["rms_deg"][j];
     std::cout << "[ measured ] joint " << j + 1 << ": loopback " << r << " deg, virtual " << v
@@ -98,7 +103,7 @@ TEST(Loopback, FifoLoopsHoldUnderBackgroundLoad) {
     const node::RunLog log = results::read_csv(s.path(out + "/log.csv"));
     const std::vector<test::Trip> stalls =
         test::machine_trips(r.summary, log, mc.is_null() ? nullptr : &mc, test::kWideStaleMs);
-    r.rms = test::rms_deg_outside(log, 0.0, stalls);
+    r.rms = test::rms_deg_outside(log, 0.0, stalls, kAgeStallMs);
     return r;
   };
   const Loaded idle = loopback("idle");
