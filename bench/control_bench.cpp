@@ -8,6 +8,11 @@
 //                          vs MuJoCo kinematics + comPos + mj_crb + mj_mulM (B y alone)
 //   central_step/<model>   reference + SOSM + B^ y + n^: InverseDynamicsController::update
 //                          vs MuJoCo kinematics + comPos + comVel + mj_rne(1) + mj_passive
+//   model_guard/<model>    the RC's model guard for one period: record the sample sent, judge
+//                          the held n^ by the arm's distance from its sample (a new term every
+//                          10 periods, looked up in the ring) vs computing n^ afresh with
+//                          MuJoCo (kinematics + comPos + comVel + mj_rne(0) + mj_passive):
+//                          what an RC would do to judge the held term without the bound
 // MuJoCo rows do no control law: they are the model computations only.
 
 #include <array>
@@ -17,6 +22,7 @@
 #include "splitloop/control/controller.hpp"
 #include "splitloop/dynamics/urdf.hpp"
 #include "splitloop/mujoco/oracle.hpp"
+#include "splitloop/node/model_guard.hpp"
 #include "splitloop/scenario/scenario.hpp"
 #include "support/bench_main.hpp"
 
@@ -150,9 +156,33 @@ void central_step_mujoco(benchmark::State& st, const std::string& m) {
   }
 }
 
+void model_guard_splitloop(benchmark::State& st, const std::string& m) {
+  Fixture& f = fixture(m);
+  const int n = f.model.nv();
+  control::HeldTermBound b;
+  b.k_q = Mat::Constant(n, n, 2.0);
+  b.k_v = Mat::Constant(n, n, 0.5);
+  b.rate = Vec::Constant(n, 1.0);
+  b.load = Mat::Identity(n, n);
+  b.budget = Vec::Constant(n, 1e9);  // never tripped: the whole check every period
+  node::ModelGuard guard(b, 1000 * kNsPerMs, kNsPerMs);
+  std::size_t k = 0;
+  TimeNs held = 0;
+  for (auto _ : st) {
+    const std::size_t i = k % kStates;
+    const TimeNs t = static_cast<TimeNs>(k++) * kNsPerMs;
+    guard.record(t, f.q[i], f.v[i]);
+    if (k % 10 == 0) held = t - 30 * kNsPerMs;  // a new command, answering a sample 30 ms old
+    benchmark::DoNotOptimize(guard.check(held, f.q[i], f.v[i]));
+  }
+}
+// the same as h_block's peer: n^ afresh, the RC's other way to judge a held term
+void model_guard_mujoco(benchmark::State& st, const std::string& m) { h_block_mujoco(st, m); }
+
 SPLITLOOP_MUJOCO_PAIR(h_block);
 SPLITLOOP_MUJOCO_PAIR(lw_block);
 SPLITLOOP_MUJOCO_PAIR(central_step);
+SPLITLOOP_MUJOCO_PAIR(model_guard);
 
 }  // namespace
 }  // namespace splitloop::bench

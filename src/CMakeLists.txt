@@ -50,7 +50,7 @@ endif()
 
 splitloop_module(control
   SOURCES control/reference.cpp control/trajectory.cpp control/velocity_estimator.cpp
-          control/laws.cpp control/controller.cpp
+          control/laws.cpp control/controller.cpp control/held_term_bound.cpp
   DEPS splitloop::dynamics splitloop::motion)
 
 splitloop_module(identification
@@ -59,7 +59,7 @@ splitloop_module(identification
   DEPS splitloop::control)
 
 splitloop_module(tuning
-  SOURCES tuning/gains.cpp
+  SOURCES tuning/gains.cpp tuning/model_guard.cpp
   DEPS splitloop::control splitloop::plant)
 
 splitloop_module(net
@@ -79,7 +79,7 @@ splitloop_module(rt
 
 # the RC and MC step functions and what a run leaves
 splitloop_module(node
-  SOURCES node/nodes.cpp node/run_record.cpp node/goals.cpp
+  SOURCES node/nodes.cpp node/run_record.cpp node/goals.cpp node/model_guard.cpp
   DEPS splitloop::control splitloop::net splitloop::plant splitloop::robot)
 
 # each side's protocol: handshake, sessions, the checks of every datagram, the hand-over
@@ -132,8 +132,8 @@ endif()
 splitloop_module(scenario
   SOURCES scenario/yaml_reader.cpp scenario/yaml_file.cpp scenario/paths.cpp scenario/waypoints.cpp scenario/scenario.cpp scenario/read_arm.cpp scenario/read_reference.cpp
           scenario/read_control.cpp scenario/read_safety.cpp scenario/read_network.cpp
-          scenario/system.cpp
-  DEPS splitloop::runtime splitloop::cosim yaml-cpp
+          scenario/system.cpp scenario/model_guard.cpp
+  DEPS splitloop::runtime splitloop::cosim splitloop::tuning yaml-cpp
   PACKAGE yaml-cpp
   PC_REQUIRES yaml-cpp)
 # data_path: the source tree's files, for a program run from the build tree

@@ -81,11 +81,11 @@ splitloop_test(rt_tests
   LIBS splitloop::rt)
 
 splitloop_test(node_tests
-  SOURCES node/nodes_test.cpp node/sender_test.cpp
+  SOURCES node/nodes_test.cpp node/sender_test.cpp node/model_guard_test.cpp
   LIBS splitloop::runtime)
 # the nodes in a whole run: the co-simulation and the guard, from scenarios
 splitloop_test(cosim_tests
-  SOURCES cosim/cosim_test.cpp cosim/safety_test.cpp
+  SOURCES cosim/cosim_test.cpp cosim/safety_test.cpp cosim/model_guard_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 # a scenario read, run, written and studied: one binary for the four modules

@@ -11,6 +11,7 @@
 #include "splitloop/results/outputs.hpp"
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/study/tuning_io.hpp"
+#include "splitloop/tuning/model_guard.hpp"
 #include "warnings.hpp"
 
 namespace splitloop::app {
@@ -85,6 +86,26 @@ void print_table(const study::TuneOutcome& t, const study::TuningInput& in) {
     std::cout << "the run's plant is not certified: " << t.own_error << "\n";
 }
 
+/// safety.watchdog: model: the bound the guard relies on with the tuned
+/// gains (and the given ones), and how long it holds a term on this
+/// reference; refused (thrown) when W_max leaves it no room.
+void print_model_guard(const study::TuneOutcome& t, const study::TuningInput& in,
+                       const tuning::TuningOptions& options) {
+  const double m = in.scenario.safety.model_margin;
+  const auto show = [&](const char* which, const Vec& w) {
+    const control::HeldTermBound b = tuning::model_guard_bound(t.problem, w, m, options);
+    std::cout << "model guard with the " << which << " W_max (margin " << m << "): budget";
+    for (int i = 0; i < b.budget.size(); ++i)
+      std::cout << (i ? ", " : " ") << fixed(b.budget[i], 1);
+    std::cout << " rad/s3 beside F fresh; a held n^ lasts at least "
+              << fixed(tuning::shortest_hold_s(t.problem, b) * 1e3, 0)
+              << " ms anywhere along the reference (an arm at rest: until safety.stale_ms_max)\n";
+  };
+  std::cout << "\n";
+  show("tuned", t.w_max);
+  if (in.given_w_max.size() == t.w_max.size()) show("given", in.given_w_max);
+}
+
 void write_tuned(const TuneArgs& a, const study::TuningInput& in,
                  const std::vector<scenario::Override>& overrides, const study::TuneOutcome& t) {
   std::ostringstream cmd;
@@ -135,6 +156,8 @@ int run_tune(TuneArgs a) {
             << ", beta " << t.problem.beta << " 1/s, " << control::to_string(t.problem.form)
             << " form, margin " << a.options.margin << "; " << fixed(t.seconds, 2) << " s\n\n";
   print_table(t, in);
+  if (sc.safety.watchdog == node::Watchdog::kModel && sc.placement == node::Placement::kSplit)
+    print_model_guard(t, in, a.options);
   if (!a.out.empty()) write_tuned(a, in, overrides, t);
   return 0;
 }

@@ -41,7 +41,8 @@ estimator:
 placement: split
 
 safety:                      # the RC's guard (docs/safety.md)
-  stale_ms: 50
+  watchdog: age              # the paper's: a command older than stale_ms trips (pinned: Table 2
+  stale_ms: 50               # stays as published; `model` judges the arm instead)
   trip_on_limits: false      # Table 2 measures the controllers: limit violations are only
                              # counted (central's chatter at 12 ms exceeds joint 3's velocity
                              # limit; a guarded cell would stop there: see the report)

@@ -93,19 +93,38 @@ RcNode::RcNode(const RcNodeConfig& config)
     throw Error(expected_found("safety resume_after", ">= 1", cat(sc.resume_after)));
   if (!(sc.torque_rate > 0.0))
     throw Error(expected_found("safety torque_rate", "> 0 [N m/s]", cat(sc.torque_rate)));
+  if (sc.max_error.size() != 0 && (sc.max_error.size() != n || !(sc.max_error.minCoeff() > 0.0)))
+    throw Error(expected_found("safety max_error", cat(n, " values > 0 [rad or m]"),
+                               cat(sc.max_error.size(), " values")));
+  if (sc.enabled && sc.watchdog == Watchdog::kModel && config_.placement == Placement::kSplit) {
+    if (!sc.held_term.valid())
+      throw Error(expected_found("safety watchdog model", "the held term's bound (set_model_guard)",
+                                 "none"));
+    if (sc.stale_max <= 0)
+      throw Error(expected_found("safety stale_max", "> 0 ms", cat(sc.stale_max)));
+    model_guard_ = ModelGuard(sc.held_term, sc.stale_max, from_seconds(config_.control.dt));
+  }
   hold_q_ = Vec::Zero(n);
   last_u_ = Vec::Zero(n);
   last_q_ = Vec::Zero(n);
   zero_v_ = Vec::Zero(n);
 }
 
-void RcNode::trip(SafeReason r, const Vec& q) noexcept {
+void RcNode::trip(SafeReason r, const Vec& q, int joint, double value) noexcept {
   if (safe_reason_ == SafeReason::kNone) {
     ++safety_counters_.trips;
     hold_q_ = q;
   }
-  // a latched reason is never downgraded to a stale one
-  if (safe_reason_ == SafeReason::kNone || safe_reason_ == SafeReason::kStale) safe_reason_ = r;
+  // a latched reason is never downgraded to a recoverable one; the reason
+  // in force names its joint and value
+  if (safe_reason_ == SafeReason::kNone || safe_reason_ == SafeReason::kStale ||
+      safe_reason_ == SafeReason::kModel) {
+    if (safe_reason_ != r) {
+      trip_joint_ = joint;
+      trip_value_ = value;
+    }
+    safe_reason_ = r;
+  }
   fresh_in_row_ = 0;
 }
 
@@ -213,6 +232,7 @@ Status RcNode::compute(const robot::JointMeasurement& m, RcTick& out) noexcept {
     out.sample.t_sample = m.t;
     out.sample.q = m.q;
     out.sample.v = v;
+    model_guard_.record(m.t, m.q, v);
   }
   control::ControllerInput in{m.t, m.q, v, nullptr};
   Status status = Status::kOk;
@@ -245,6 +265,51 @@ Status RcNode::compute(const robot::JointMeasurement& m, RcTick& out) noexcept {
   return status;
 }
 
+bool RcNode::command_fresh(TimeNs now, const net::Command& c, const robot::JointMeasurement& m,
+                           const Vec& v, bool good) noexcept {
+  const SafetyConfig& sc = config_.safety;
+  const TimeNs age = now - c.t_sample;
+  if (!model_guard_.active()) {  // the age watchdog
+    if (age <= sc.stale_after) return true;
+    trip(SafeReason::kStale, last_q_, -1, static_cast<double>(age) * 1e-6);
+    return false;
+  }
+  if (age > sc.stale_max) {  // an MC that is gone is gone
+    trip(SafeReason::kStale, last_q_, -1, static_cast<double>(age) * 1e-6);
+    return false;
+  }
+  if (!good) return false;  // no reading to judge the arm by: the sensor watchdog's
+  const ModelGuard::Verdict verdict = model_guard_.check(c.t_sample, m.q, v);
+  if (verdict.within) return true;
+  trip(SafeReason::kModel, last_q_, verdict.joint, verdict.joint >= 0 ? verdict.value : NAN);
+  return false;
+}
+
+void RcNode::check_limits(const robot::JointMeasurement& m, const Vec& v) noexcept {
+  const SafetyConfig& sc = config_.safety;
+  int fast = -1, far = -1;
+  for (int i = 0; i < m.q.size(); ++i) {
+    if (fast < 0 && std::abs(v[i]) > vel_limit_[i]) fast = i;
+    if (far < 0 && (m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i])) far = i;
+  }
+  safety_counters_.velocity_violations += fast >= 0;
+  safety_counters_.position_violations += far >= 0;
+  if (sc.trip_on_limits && fast >= 0) trip(SafeReason::kVelocity, m.q, fast, v[fast]);
+  if (sc.trip_on_limits && far >= 0) trip(SafeReason::kPosition, m.q, far, m.q[far]);
+  if (!all_finite(u_)) {
+    ++safety_counters_.nonfinite;
+    trip(SafeReason::kNotFinite, m.q);
+  }
+  const control::Tracker* law = tracker();
+  if (sc.max_error.size() == 0 || law == nullptr || safe()) return;
+  const Vec& e = law->error().x1;
+  for (int i = 0; i < e.size(); ++i)
+    if (std::abs(e[i]) > sc.max_error[i]) {
+      trip(SafeReason::kTracking, m.q, i, e[i]);
+      return;
+    }
+}
+
 Status RcNode::guard(bool good, TimeNs now, const robot::JointMeasurement& m, const Vec& v,
                      Status status) noexcept {
   const bool networked = config_.placement != Placement::kLocal;
@@ -252,22 +317,23 @@ Status RcNode::guard(bool good, TimeNs now, const robot::JointMeasurement& m, co
   if (sc.enabled) {
     bool progressing = good && !networked;  // local: a good reading is a healthy period
     if (networked && inbox_.has()) {
-      // watchdog on the newest valid command's age; a fresh stream ends a stale trip
+      // the watchdog on the newest valid command; a fresh stream ends a stale trip
       const net::Command& c = inbox_.get();
-      const bool fresh = now - c.t_sample <= sc.stale_after;
+      const bool fresh = command_fresh(now, c, m, v, good);
       const bool newer = c.seq != last_command_seq_;
       last_command_seq_ = c.seq;
-      if (!fresh) trip(SafeReason::kStale, last_q_);
       progressing = good && fresh && newer;
     }
     if (networked && !inbox_.has()) {
       // nothing from the MC yet in this session: once the bound has passed,
       // as stale as a command that stopped coming
       if (no_command_since_ < 0) no_command_since_ = now;
-      if (now - no_command_since_ > sc.stale_after) trip(SafeReason::kStale, last_q_);
+      if (now - no_command_since_ > sc.stale_after)
+        trip(SafeReason::kStale, last_q_, -1, static_cast<double>(now - no_command_since_) * 1e-6);
     }
     // a recoverable trip ends after resume_after healthy periods in a row
-    if (safe_reason_ == SafeReason::kStale || safe_reason_ == SafeReason::kSensor) {
+    if (safe_reason_ == SafeReason::kStale || safe_reason_ == SafeReason::kSensor ||
+        safe_reason_ == SafeReason::kModel) {
       fresh_in_row_ = progressing ? fresh_in_row_ + 1 : fresh_in_row_;
       if (fresh_in_row_ >= sc.resume_after) {
         safe_reason_ = SafeReason::kNone;
@@ -277,21 +343,7 @@ Status RcNode::guard(bool good, TimeNs now, const robot::JointMeasurement& m, co
         if (config_.placement == Placement::kLocal) full_.rejoin(m.t, m.q, v);
       }
     }
-    if (good) {
-      bool fast = false, far = false;
-      for (int i = 0; i < m.q.size(); ++i) {
-        fast |= std::abs(v[i]) > vel_limit_[i];
-        far |= m.q[i] < pos_lo_[i] || m.q[i] > pos_hi_[i];
-      }
-      safety_counters_.velocity_violations += fast;
-      safety_counters_.position_violations += far;
-      if (sc.trip_on_limits && fast) trip(SafeReason::kVelocity, m.q);
-      if (sc.trip_on_limits && far) trip(SafeReason::kPosition, m.q);
-      if (!all_finite(u_)) {
-        ++safety_counters_.nonfinite;
-        trip(SafeReason::kNotFinite, m.q);
-      }
-    }
+    if (good) check_limits(m, v);
     if (safe_reason_ != SafeReason::kNone) {
       safe_torque(last_q_, v);
       ++safety_counters_.safe_ticks;
@@ -319,6 +371,8 @@ Status RcNode::finish_tick(Status status, RcTick& out) noexcept {
   out.status = status;
   out.safe = safe_reason_ != SafeReason::kNone;
   out.reason = safe_reason_;
+  out.trip_joint = trip_joint_;
+  out.trip_value = trip_value_;
   return status;
 }
 

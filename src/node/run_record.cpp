@@ -34,14 +34,16 @@ void RunRecorder::rc_period(TimeNs t, const RcTick& tick) noexcept {
     rec_.tick_age_ms.push_back(last_age_ms_);
   // an exit carries the reason it ended; a safe state whose reason became a
   // latched one (a limit tripped while holding) is recorded again
-  if (tick.safe != was_safe_ || (tick.safe && tick.reason != last_reason_)) {
+  if (tick.safe != was_safe_ ||
+      (tick.safe && tick.reason != last_reason_ && latched(tick.reason))) {
     if (rec_.events.size() < rec_.events.capacity())
-      rec_.events.push_back({t, tick.safe, tick.safe ? tick.reason : last_reason_});
+      rec_.events.push_back({t, tick.safe, tick.safe ? tick.reason : last_reason_,
+                             tick.safe ? tick.trip_joint : -1, tick.safe ? tick.trip_value : 0.0});
     else
       ++rec_.dropped_events;
   }
+  if (tick.safe && (!was_safe_ || latched(tick.reason))) last_reason_ = tick.reason;
   was_safe_ = tick.safe;
-  if (tick.safe) last_reason_ = tick.reason;
 }
 
 void RunRecorder::row(TimeNs t, const Row& r) noexcept {

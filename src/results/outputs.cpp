@@ -1,6 +1,7 @@
 #include "splitloop/results/outputs.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 
@@ -159,12 +160,62 @@ nlohmann::json to_json(const link::ReceiveCounters& c) {
 
 nlohmann::json to_json(const node::SafetyCounters& s) { return counters_json(s); }
 
+namespace {
+
+/// The unit of an entry's value: a command's age, a held term's load over
+/// its budget, or the joint's position, speed or tracking error in its own unit.
+std::string trip_unit(const node::RunRecord& r, const node::SafetyEvent& e) {
+  const bool prismatic =
+      e.joint >= 0 && static_cast<std::size_t>(e.joint) < r.log.types.size() &&
+      r.log.types[static_cast<std::size_t>(e.joint)] == dynamics::JointType::kPrismatic;
+  switch (e.reason) {
+    case node::SafeReason::kStale:
+      return "ms";
+    case node::SafeReason::kModel:
+      return "of the budget";
+    case node::SafeReason::kPosition:
+    case node::SafeReason::kTracking:
+      return prismatic ? "m" : "rad";
+    case node::SafeReason::kVelocity:
+      return prismatic ? "m/s" : "rad/s";
+    default:
+      return "";
+  }
+}
+
+bool has_value(const node::RunRecord& r, const node::SafetyEvent& e) {
+  return e.entered && std::isfinite(e.value) && !trip_unit(r, e).empty();
+}
+
+/// ": joint 2 at 0.61 rad", ": the command 51 ms old": which joint tripped,
+/// and by how much.
+std::string detail(const node::RunRecord& r, const node::SafetyEvent& e) {
+  if (!e.entered) return "";
+  char value[32] = "";
+  if (has_value(r, e)) std::snprintf(value, sizeof value, "%.4g", e.value);
+  if (e.reason == node::SafeReason::kStale)
+    return value[0] ? cat(", the command ", value, " ms old") : "";
+  std::string out;
+  if (e.joint >= 0) out = cat("joint ", e.joint + 1);
+  if (value[0]) out += cat(out.empty() ? "" : " at ", value, " ", trip_unit(r, e));
+  return out.empty() ? out : cat(": ", out);
+}
+
+}  // namespace
+
 nlohmann::json safety_events_json(const node::RunRecord& r) {
   nlohmann::json events = nlohmann::json::array();
-  for (const node::SafetyEvent& e : r.events)
-    events.push_back({{"t_s", to_seconds(e.t)},
-                      {"event", e.entered ? "safe" : "resumed"},
-                      {"reason", node::to_string(e.reason)}});
+  for (const node::SafetyEvent& e : r.events) {
+    nlohmann::json j = {{"t_s", to_seconds(e.t)},
+                        {"event", e.entered ? "safe" : "resumed"},
+                        {"reason", node::to_string(e.reason)}};
+    if (e.entered && e.joint >= 0) j["joint"] = e.joint + 1;
+    if (has_value(r, e)) {
+      j["value"] = e.value;
+      j["unit"] = trip_unit(r, e);
+    }
+    events.push_back(j);
+  }
   return events;
 }
 
@@ -176,7 +227,9 @@ std::string trip_cause(node::SafeReason r, const node::SafetyConfig& s) {
   const auto ms = [](TimeNs t) { return cat(static_cast<double>(t) * 1e-6, " ms"); };
   switch (r) {
     case node::SafeReason::kStale:
-      return cat("no fresh command for ", ms(s.stale_after), " (the watchdog)");
+      return s.watchdog == node::Watchdog::kModel
+                 ? cat("no command younger than ", ms(s.stale_max), " (the hard age limit)")
+                 : cat("no fresh command for ", ms(s.stale_after), " (the watchdog)");
     case node::SafeReason::kSensor:
       return cat("no good sensor reading for ", ms(s.sensor_stale_after));
     case node::SafeReason::kVelocity:
@@ -185,6 +238,10 @@ std::string trip_cause(node::SafeReason r, const node::SafetyConfig& s) {
       return "a joint beyond its position limit (latched)";
     case node::SafeReason::kNotFinite:
       return "the controller gave a NaN or Inf torque (latched)";
+    case node::SafeReason::kModel:
+      return "the held model term beyond the bound the gains cover (the model guard)";
+    case node::SafeReason::kTracking:
+      return "a tracking error beyond safety.max_error (latched)";
     case node::SafeReason::kNone:
       break;
   }
@@ -212,10 +269,10 @@ std::string safety_text(const node::RunRecord& r, const node::SafetyConfig& s,
     const char* name = node::to_string(e.reason);
     if (e.entered && safe)
       os << indent << "  t = " << to_seconds(e.t) << " s: still safe, now for " << name << ": "
-         << trip_cause(e.reason, s) << "\n";
+         << trip_cause(e.reason, s) << detail(r, e) << "\n";
     else if (e.entered)
       os << indent << "  t = " << to_seconds(e.t) << " s: SAFE STATE (" << name
-         << "): " << trip_cause(e.reason, s) << "; "
+         << "): " << trip_cause(e.reason, s) << detail(r, e) << "; "
          << (s.mode == node::SafeMode::kHold ? "holding" : "braking") << "\n";
     else
       os << indent << "  t = " << to_seconds(e.t) << " s: resumed after " << name << ": "

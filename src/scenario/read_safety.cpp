@@ -55,13 +55,20 @@ void read_rejoin_limits(YamlReader r, Scenario& sc) {
 }  // namespace
 
 void read_safety(YamlReader r, Scenario& sc) {
-  r.known({"enabled", "stale_ms", "sensor_stale_ms", "mode", "hold_kp", "hold_kd", "torque_rate",
-           "torque_limit", "velocity_limit", "position_margin", "position_margin_rad",
-           "trip_on_limits", "resume_after", "rejoin_s", "rejoin_limits"});
+  r.known({"enabled", "watchdog", "stale_ms", "stale_ms_max", "model_margin", "max_error",
+           "sensor_stale_ms", "mode", "hold_kp", "hold_kd", "torque_rate", "torque_limit",
+           "velocity_limit", "position_margin", "position_margin_rad", "trip_on_limits",
+           "resume_after", "rejoin_s", "rejoin_limits"});
   const int n = sc.model->nv();
   node::SafetyConfig& s = sc.safety;
   s.enabled = r.boolean("enabled", true);
+  s.watchdog = r.option("watchdog", node::Watchdog::kAge, node::kWatchdogNames);
   s.stale_after = ms(r.number("stale_ms", 50.0, positive(kMaxMs)));
+  // the model guard's hard age limit and margin (scenario::set_model_guard)
+  s.stale_max = ms(r.number("stale_ms_max", 1000.0, positive(kMaxMs)));
+  s.model_margin = r.number("model_margin", 1.0, at_least(1.0));
+  s.max_error =
+      r.joint_values("max_error", *sc.model, Dim::kPosition, Plain::kSi, Vec(), positive());
   s.sensor_stale_after = ms(r.number("sensor_stale_ms", 10.0, positive(kMaxMs)));
   s.mode = r.option("mode", node::SafeMode::kHold, node::kSafeModeNames);
   s.hold_kp = r.per_joint("hold_kp", n, Vec(), positive());

@@ -10,6 +10,7 @@
 #include "splitloop/scenario/paths.hpp"
 #include "splitloop/scenario/scenario_yaml.hpp"
 #include "splitloop/scenario/system.hpp"
+#include "splitloop/scenario/tuning_problem.hpp"
 #include "splitloop/scenario/yaml_reader.hpp"
 
 namespace splitloop::scenario {
@@ -109,6 +110,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
     throw Error(cat(file, ": ", e.what()));
   }
   check_reference_limits(sc, top);
+  set_model_guard(sc);
   if (!sc.tuned_for.empty() && sc.tuned_for != tuning_key(sc))
     sc.warnings.push_back(cat(top.where("controller"), ": controller.w_max was tuned for a ",
                               sc.tuned_for, ", this run is a ", tuning_key(sc),

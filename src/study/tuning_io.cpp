@@ -31,12 +31,6 @@ bool has_w_max(const YAML::Node& root) {
   return c && c.IsMap() && c["w_max"];
 }
 
-double channel_delay_ms(const net::ChannelSpec& c) { return net::worst_delay_ms(c); }
-
-bool loses(const net::ChannelSpec& c) {
-  return c.loss > 0 || c.burst.enabled || c.outage_start_ms >= 0 || (c.trace && c.trace->loss > 0);
-}
-
 }  // namespace
 
 TuningInput load_for_tuning(const std::string& path,
@@ -54,16 +48,6 @@ TuningInput load_for_tuning(const std::string& path,
     in.scenario = scenario::load_scenario(path, all);  // throws any other error again
   }
   return in;
-}
-
-double model_term_age_bound_s(const scenario::Scenario& sc) {
-  if (sc.placement != node::Placement::kSplit) return 0.0;
-  const cosim::Timing& t = sc.timing;
-  double ms = channel_delay_ms(sc.uplink) + channel_delay_ms(sc.downlink) +
-              to_seconds(t.mc_period + t.mc_exec + t.rc_period) * 1e3;
-  if ((loses(sc.uplink) || loses(sc.downlink)) && sc.safety.enabled)
-    ms = std::max(ms, to_seconds(sc.safety.stale_after) * 1e3);
-  return ms * 1e-3;
 }
 
 tuning::TuningProblem tuning_problem(const scenario::Scenario& sc, double model_error_pct) {
@@ -108,44 +92,6 @@ std::vector<double> model_error_from_identification(const std::string& file, int
     out.push_back(pct);
   }
   return out;
-}
-
-tuning::TuningProblem tuning_problem(const scenario::Scenario& sc,
-                                     const std::vector<double>& model_error_pct_per_joint) {
-  const bool stated = !model_error_pct_per_joint.empty();
-  if (stated && static_cast<int>(model_error_pct_per_joint.size()) != sc.model->nv())
-    throw Error(expected_found("tune: model error per joint", cat(sc.model->nv(), " values"),
-                               cat(model_error_pct_per_joint.size())));
-  tuning::TuningProblem p;
-  p.model = sc.model->spec();
-  p.plant = sc.plant_model->spec();
-  p.uncertainty = sc.uncertainty;
-  // sample 0: the run's plant
-  p.uncertainty.seed = scenario::plant_parameter_seed(sc);
-  if (stated) {
-    p.plant = p.model;
-    plant::UncertaintyProfile box;
-    box.random_parameter_pct_per_joint = model_error_pct_per_joint;
-    box.stribeck_ratio = sc.uncertainty.stribeck_ratio;
-    box.stribeck_velocity = sc.uncertainty.stribeck_velocity;
-    box.sign_smoothing = sc.uncertainty.sign_smoothing;
-    box.seed = p.uncertainty.seed;
-    p.uncertainty = box;
-  }
-  p.reference = sc.reference;
-  p.duration_s = sc.duration_s;
-  p.beta = sc.law.sosm.beta;
-  p.alpha_star = sc.law.sosm.alpha_star;
-  p.form = sc.law.sosm.form;
-  p.model_term_age_s = model_term_age_bound_s(sc);
-  p.friction_on_rc = sc.friction_on_rc;
-  p.period_s = to_seconds(sc.active_timing().rc_period);
-  // the model as the controller compensates with it: its Coulomb sign
-  // smoothed as the controller's is, and the share of the Coulomb friction it
-  // leaves, both uncertainty the gains must dominate (the plant keeps it all;
-  // docs/controller.md)
-  p.model = control::compensated_model(std::move(p.model), sc.sign_smoothing, sc.coulomb_fraction);
-  return p;
 }
 
 Vec round_up(const Vec& w, int digits) {

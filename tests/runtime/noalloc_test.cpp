@@ -177,13 +177,33 @@ TEST_P(NoAlloc, EstimatorsReferencesChannels) {
 }
 
 TEST_P(NoAlloc, NodeTicksAndReceives) {
-  for (const node::Placement p :
-       {node::Placement::kLocal, node::Placement::kCentral, node::Placement::kSplit}) {
+  struct Case {
+    node::Placement p;
+    node::Watchdog watchdog;
+  };
+  for (const Case& cs : {Case{node::Placement::kLocal, node::Watchdog::kAge},
+                         Case{node::Placement::kCentral, node::Watchdog::kAge},
+                         Case{node::Placement::kSplit, node::Watchdog::kAge},
+                         Case{node::Placement::kSplit, node::Watchdog::kModel}}) {
+    const node::Placement p = cs.p;
+    SCOPED_TRACE(name_of(node::kWatchdogNames, cs.watchdog));
     control::ControllerConfig cfg;
     cfg.identified = &model;
     cfg.reference = control::paper_reference(control::ReferenceType::kSin, n);
     cfg.law.sosm.w_max = Vec::Constant(n, 100.0);
-    node::RcNode rc({p, cfg, {}, {}});
+    node::SafetyConfig safety;
+    safety.watchdog = cs.watchdog;
+    if (cs.watchdog == node::Watchdog::kModel) {
+      // a bound every period checks against (and passes: the ticks stay ok),
+      // with a sample lookup for each new command
+      control::HeldTermBound& b = safety.held_term;
+      b.k_q = Mat::Constant(n, n, 1.0);
+      b.k_v = Mat::Constant(n, n, 0.1);
+      b.rate = Vec::Constant(n, 1.0);
+      b.load = Mat::Identity(n, n);
+      b.budget = Vec::Constant(n, 1e6);
+    }
+    node::RcNode rc({p, cfg, {}, safety});
     std::unique_ptr<node::McNode> mc;
     if (p != node::Placement::kLocal)
       mc = std::make_unique<node::McNode>(node::McNodeConfig{p, cfg});

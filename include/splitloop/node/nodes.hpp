@@ -23,6 +23,7 @@
 #include "splitloop/core/names.hpp"
 #include "splitloop/net/channel.hpp"
 #include "splitloop/net/messages.hpp"
+#include "splitloop/node/model_guard.hpp"
 #include "splitloop/robot/robot.hpp"
 
 namespace splitloop::node {
@@ -54,21 +55,48 @@ enum class SafeReason : std::uint8_t {
   kPosition,   // q beyond the limits (latched)
   kNotFinite,  // the controller produced NaN/Inf (latched)
   kSensor,     // no good sensor reading for longer than sensor_stale_after (resumes on good ones)
+  kModel,  // the held n^ no longer within the gains' bound (model guard; resumes on a fresh stream)
+  kTracking,  // |q_d - q| beyond safety.max_error (latched)
 };
-inline constexpr Names<SafeReason, 6> kSafeReasonNames{
+inline constexpr Names<SafeReason, 8> kSafeReasonNames{
     {{SafeReason::kNone, "none"},
      {SafeReason::kStale, "stale-commands"},
      {SafeReason::kVelocity, "velocity-limit"},
      {SafeReason::kPosition, "position-limit"},
      {SafeReason::kNotFinite, "non-finite-torque"},
-     {SafeReason::kSensor, "sensor-fault"}}};
+     {SafeReason::kSensor, "sensor-fault"},
+     {SafeReason::kModel, "model-term"},
+     {SafeReason::kTracking, "tracking-error"}}};
+
+/// What judges a held command (docs/safety.md): its age (the paper's
+/// watchdog), or, in the split placement, how far the arm moved since the
+/// sample its model term answers (the model guard; a hard age limit beside).
+enum class Watchdog : std::uint8_t { kAge, kModel };
+inline constexpr Names<Watchdog, 2> kWatchdogNames{
+    {{Watchdog::kAge, "age"}, {Watchdog::kModel, "model"}}};
 const char* to_string(SafeReason r) noexcept;
+/// A reason that never ends by itself (the others resume on a fresh command
+/// stream or good readings).
+constexpr bool latched(SafeReason r) noexcept {
+  return r == SafeReason::kVelocity || r == SafeReason::kPosition || r == SafeReason::kNotFinite ||
+         r == SafeReason::kTracking;
+}
 
 /// The RC's guard between its controller and the robot (networked
 /// placements; `local` has no network to lose but keeps the limits).
 struct SafetyConfig {
   bool enabled = true;
-  TimeNs stale_after = 50 * kNsPerMs;  // watchdog: age of the newest valid command [ns]
+  Watchdog watchdog = Watchdog::kAge;
+  TimeNs stale_after = 50 * kNsPerMs;  // age watchdog: age of the newest valid command [ns]
+  /// The model guard: the held n^'s bound (scenario::set_model_guard), its
+  /// margin over the sufficient condition, and the hard age limit beside it
+  /// (an MC that is gone is gone) [ns]. The age watchdog's stale_after still
+  /// bounds the wait for a session's first command.
+  control::HeldTermBound held_term;
+  double model_margin = 1.0;
+  TimeNs stale_max = 1000 * kNsPerMs;
+  /// |q_d - q| beyond this trips (latched), per joint [rad or m]; empty: no such trip.
+  Vec max_error;
   /// Sensor watchdog: time since the last good reading (read returned ok,
   /// finite, newer than the one before, not older than this) [ns].
   TimeNs sensor_stale_after = 10 * kNsPerMs;
@@ -173,6 +201,11 @@ struct RcTick {
   TimeNs command_age = -1;  // now - sample time of the command applied; -1 if none
   bool safe = false;        // the torque came from the safe-state law
   SafeReason reason = SafeReason::kNone;
+  /// The trip's joint (0-based; -1: none or all) and value: a command's age
+  /// [ms], a held term's load over its budget, a position [rad or m], a
+  /// speed, a tracking error; NaN where none applies.
+  int trip_joint = -1;
+  double trip_value = 0;
 };
 
 class RcNode {
@@ -260,7 +293,15 @@ class RcNode {
   bool reading_ok(TimeNs t, const robot::JointMeasurement& m, Status read) noexcept;
 
   // safety
-  void trip(SafeReason r, const Vec& q) noexcept;
+  void trip(SafeReason r, const Vec& q, int joint = -1, double value = 0) noexcept;
+  /// The watchdog's verdict on the held command this period: fresh (a
+  /// healthy period if also newer), or it trips.
+  bool command_fresh(TimeNs now, const net::Command& c, const robot::JointMeasurement& m,
+                     const Vec& v, bool good) noexcept;
+  void check_limits(const robot::JointMeasurement& m, const Vec& v) noexcept;
+  ModelGuard model_guard_;
+  int trip_joint_ = -1;
+  double trip_value_ = 0;
   void safe_torque(const Vec& q, const Vec& v) noexcept;
   control::ModelTerms guard_;  // the RC's own model for the safe state
   SafeReason safe_reason_ = SafeReason::kNone;

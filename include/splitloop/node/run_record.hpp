@@ -52,6 +52,9 @@ struct SafetyEvent {
   TimeNs t = 0;  // experiment time [ns]
   bool entered = true;
   SafeReason reason = SafeReason::kNone;
+  /// An entry's joint (0-based; -1: none, or the whole arm) and value (RcTick::trip_value).
+  int joint = -1;
+  double value = 0;
 };
 
 struct RunRecord {

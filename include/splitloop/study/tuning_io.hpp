@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "splitloop/scenario/scenario.hpp"
+#include "splitloop/scenario/tuning_problem.hpp"
 #include "splitloop/tuning/gains.hpp"
 
 namespace splitloop::study {
@@ -20,26 +21,15 @@ struct TuningInput {
 TuningInput load_for_tuning(const std::string& path,
                             const std::vector<scenario::Override>& overrides);
 
-/// The largest age of the model term when the RC uses it [s]: in the split
-/// placement, both channels' base latency and T_max (and reordering's extra
-/// delay), one MC period and its execution, one RC period; the watchdog's
-/// bound when a channel loses datagrams (the newest n^ may be that old). 0
-/// in the local placement. The central placement has no model term: its
-/// delay is inside the loop, which no bound on s'' covers; 0 there too.
-double model_term_age_bound_s(const scenario::Scenario& sc);
-
-/// The problem: the scenario's model, true robot, uncertainty, reference
-/// over its duration, beta, alpha* and form, and the age bound above.
+/// The largest age of the model term when the RC uses it, and the problem
+/// a scenario poses: scenario/tuning_problem.hpp.
+using scenario::model_term_age_bound_s;
+using scenario::tuning_problem;
 /// With model_error_pct > 0, the true robots are the model itself with every
 /// inertial parameter and friction coefficient off by up to that much (and
 /// the scenario's Stribeck peak): the box a designer states for an
 /// identified model, whose error is not the scenario's plant profile.
-tuning::TuningProblem tuning_problem(const scenario::Scenario& sc, double model_error_pct = 0.0);
-/// The same with the model's error stated per joint (its body and friction,
-/// each parameter off by up to that much: an identification's certainty,
-/// identification::joint_uncertainty); size n.
-tuning::TuningProblem tuning_problem(const scenario::Scenario& sc,
-                                     const std::vector<double>& model_error_pct_per_joint);
+tuning::TuningProblem tuning_problem(const scenario::Scenario& sc, double model_error_pct);
 
 /// The per-joint error box an identification found: `sigmas` times each
 /// joint's relative standard deviation in `identify --json`'s file (its
