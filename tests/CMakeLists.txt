@@ -85,7 +85,7 @@ splitloop_test(node_tests
   LIBS splitloop::runtime)
 # the nodes in a whole run: the co-simulation and the guard, from scenarios
 splitloop_test(cosim_tests
-  SOURCES cosim/cosim_test.cpp cosim/safety_test.cpp cosim/model_guard_test.cpp
+  SOURCES cosim/cosim_test.cpp cosim/safety_test.cpp cosim/model_guard_test.cpp cosim/replicas_test.cpp
   LIBS splitloop::study splitloop::deploy)
 
 # a scenario read, run, written and studied: one binary for the four modules

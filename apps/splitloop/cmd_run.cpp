@@ -90,6 +90,11 @@ int run_run(const RunArgs& args) {
             << m.controller_faults << "\n";
   std::cout << "  " << results::counters_text(m.rc) << "\n";  // every row (core/counters.hpp)
   std::cout << "  safety: " << results::counters_text(m.safety) << "\n";
+  for (std::size_t k = 0; k < r.result.replicas.size(); ++k) {
+    const node::ReplicaCounters& c = r.result.replicas[k];
+    std::cout << "  replica " << k + 1 << ": applied " << c.applied << ", superseded "
+              << c.superseded << ", late " << c.late << "\n";
+  }
   if (m.end_stop_hits > 0)
     std::cout << "  END STOPS: the arm hit its joints' end stops " << m.end_stop_hits
               << " times, first joint '" << sc.model->joint(m.first_end_stop_joint).name

@@ -1,5 +1,6 @@
 #include "splitloop/cosim/cosim.hpp"
 
+#include <algorithm>
 #include <queue>
 
 #include "splitloop/core/error.hpp"
@@ -23,8 +24,9 @@ enum class Kind : std::uint8_t {
 struct Event {
   TimeNs t;
   Kind kind;
-  std::uint64_t order;  // insertion order: ties resolved first-in first-out
-  std::uint32_t slot;   // index of the message / torque payload
+  std::uint64_t order;   // insertion order: ties resolved first-in first-out
+  std::uint32_t slot;    // index of the message / torque payload
+  std::uint8_t replica;  // which MC (and its path) a message or MC tick is for
 };
 
 struct Later {
@@ -115,6 +117,13 @@ void validate(const CosimConfig& c) {
     require(c.stream.period > 0, "stream period", "> 0", c.stream.period);
     net::validate(c.stream.link, "stream.link");
   }
+  if (c.replicas < 1 || c.replicas > node::kMaxReplicas)
+    throw Error(expected_found("replicas", cat("1 to ", node::kMaxReplicas), cat(c.replicas)));
+  if (c.replicas > 1 && c.placement == node::Placement::kLocal)
+    throw Error(expected_found("replicas", "1 in the local placement (no MC)", cat(c.replicas)));
+  if (c.replicas > 1 && c.stream.enabled)
+    throw Error(expected_found("replicas", "1 with a stream of setpoints (one commander, one MC)",
+                               cat(c.replicas)));
 }
 
 namespace {
@@ -124,17 +133,16 @@ namespace {
 class Simulation {
  public:
   Simulation(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc,
-             node::McNode* mc, robot::Robot& device)
+             const std::vector<node::McNode*>& mcs, robot::Robot& device)
       : cfg_(cfg),
         tm_(cfg.timing),
         n_(robot.dof()),
         robot_(robot),
         device_(device),
         rc_(rc),
-        mc_(mc),
+        mcs_(mcs),
+        mc_(mcs.empty() ? nullptr : mcs.front()),
         reference_(cfg.reference),
-        uplink_(cfg.uplink, Rng::derive(cfg.seed, 1)),
-        downlink_(cfg.downlink, Rng::derive(cfg.seed, 2)),
         command_link_(cfg.stream.link, Rng::derive(cfg.seed, 4)),
         recorder_(result_, robot.model(),
                   static_cast<std::size_t>(cfg.duration / cfg.log_period) + 1,
@@ -145,15 +153,21 @@ class Simulation {
         d_err_(Vec::Zero(n_)),
         measured_(Vec::Zero(n_)),
         log_noise_(Rng::derive(cfg.seed, 3)),  // the log's sensor reading draws from its own stream
-        law_(rc.tracker() ? rc.tracker() : (mc ? mc->tracker() : nullptr)) {
+        law_(rc.tracker() ? rc.tracker() : (mc_ ? mc_->tracker() : nullptr)) {
     meas_.q = Vec::Zero(n_);
+    // each replica's path its own random streams (the first: a lone MC's)
+    for (std::size_t r = 0; r < std::max<std::size_t>(1, mcs.size()); ++r) {
+      uplinks_.emplace_back(cfg.uplink, Rng::derive(cfg.seed, r == 0 ? 1 : 100 + 2 * r));
+      downlinks_.emplace_back(cfg.downlink, Rng::derive(cfg.seed, r == 0 ? 2 : 101 + 2 * r));
+    }
   }
 
   node::RunRecord run() {
     schedule(0, Kind::kRcTick);
     schedule(0, Kind::kLog);
     if (cfg_.placement != node::Placement::kLocal && !on_arrival_)
-      schedule(tm_.mc_phase, Kind::kMcTick);
+      for (std::size_t r = 0; r < mcs_.size(); ++r)
+        schedule(tm_.mc_phase, Kind::kMcTick, 0, static_cast<std::uint8_t>(r));
     if (cfg_.stream.enabled) schedule(0, Kind::kStreamSend);
     while (!queue_.empty()) {
       const Event ev = queue_.top();
@@ -169,20 +183,20 @@ class Simulation {
   }
 
  private:
-  void schedule(TimeNs t, Kind k, std::uint32_t slot = 0) {
-    if (t <= cfg_.duration) queue_.push({t, k, order_++, slot});
+  void schedule(TimeNs t, Kind k, std::uint32_t slot = 0, std::uint8_t replica = 0) {
+    if (t <= cfg_.duration) queue_.push({t, k, order_++, slot, replica});
   }
   // One message into a channel at t: lost, or delivered after the sender's
   // latency plus the channel's delay (`put` stores it only then).
   template <typename Put>
   void transmit(net::ChannelModel& channel, node::LinkStats& link, TimeNs t, TimeNs latency,
-                Kind deliver, Put&& put) {
+                Kind deliver, Put&& put, std::uint8_t replica = 0) {
     ++link.sent;
     const net::ChannelModel::Fate f = channel.next(t);
     if (f.lost)
       ++link.lost;
     else
-      schedule(t + latency + f.delay, deliver, put());
+      schedule(t + latency + f.delay, deliver, put(), replica);
   }
 
   void handle(const Event& ev) {
@@ -194,19 +208,20 @@ class Simulation {
         rc_.wrote(device_.write(ev.t, torques_.take(ev.slot)));
         break;
       case Kind::kMcTick:
-        mc_tick(ev.t);
+        mc_tick(ev.t, ev.replica);
         break;
       case Kind::kDeliverToMc:
-        if (mc_->receive(samples_.take(ev.slot))) {
+        if (mcs_[ev.replica]->receive(samples_.take(ev.slot))) {
           ++result_.uplink.delivered;
-          if (on_arrival_) schedule(ev.t, Kind::kMcTick);  // served now, sent after mc_exec
+          if (on_arrival_)  // served now, sent after mc_exec
+            schedule(ev.t, Kind::kMcTick, 0, ev.replica);
         } else {
           ++result_.uplink.stale;
         }
         break;
       case Kind::kDeliverToRc:
-        (rc_.receive(commands_.take(ev.slot)) ? result_.downlink.delivered
-                                              : result_.downlink.stale)++;
+        (rc_.receive(commands_.take(ev.slot), ev.replica) ? result_.downlink.delivered
+                                                          : result_.downlink.stale)++;
         break;
       case Kind::kStreamSend:
         transmit(command_link_, result_.command, ev.t, 0, Kind::kDeliverSetpoint,
@@ -230,20 +245,24 @@ class Simulation {
     if (rc_.tracker()) last_y_ = rc_out_.y;
     if (cfg_.diagnose_model_term && rc_.model_term_error(d_err_))
       for (int i = 0; i < n_; ++i) result_.model_term_error.push_back(std::abs(d_err_[i]));
-    if (rc_out_.send)
-      transmit(uplink_, result_.uplink, t, tm_.rc_send, Kind::kDeliverToMc,
-               [&] { return samples_.put(rc_out_.sample); });
+    if (rc_out_.send)  // to every replica, each over its own path
+      for (std::size_t r = 0; r < mcs_.size(); ++r)
+        transmit(
+            uplinks_[r], result_.uplink, t, tm_.rc_send, Kind::kDeliverToMc,
+            [&] { return samples_.put(rc_out_.sample); }, static_cast<std::uint8_t>(r));
     schedule(t + tm_.rc_period, Kind::kRcTick);
   }
 
-  void mc_tick(TimeNs t) {
+  void mc_tick(TimeNs t, std::uint8_t r) {
     // periodic (central) or one per fresh sample (split)
-    (void)mc_->tick(t, mc_out_);  // likewise; mc_out.send says whether to send
-    if (mc_->tracker() && mc_out_.send) last_y_ = mc_out_.y;
+    node::McNode& mc = *mcs_[r];
+    (void)mc.tick(t, mc_out_);  // likewise; mc_out.send says whether to send
+    if (r == 0 && mc.tracker() && mc_out_.send) last_y_ = mc_out_.y;
     if (mc_out_.send)
-      transmit(downlink_, result_.downlink, t, tm_.mc_exec, Kind::kDeliverToRc,
-               [&] { return commands_.put(mc_out_.command); });
-    if (!on_arrival_) schedule(t + tm_.mc_period, Kind::kMcTick);
+      transmit(
+          downlinks_[r], result_.downlink, t, tm_.mc_exec, Kind::kDeliverToRc,
+          [&] { return commands_.put(mc_out_.command); }, r);
+    if (!on_arrival_) schedule(t + tm_.mc_period, Kind::kMcTick, 0, r);
   }
 
   void log(TimeNs t) {
@@ -261,9 +280,11 @@ class Simulation {
   plant::SimulatedRobot& robot_;
   robot::Robot& device_;
   node::RcNode& rc_;
-  node::McNode* mc_;
+  const std::vector<node::McNode*> mcs_;  // the MCs (replicas); empty: local
+  node::McNode* mc_;                      // the first: its law and counters are the run's
   const control::Reference reference_;
-  net::ChannelModel uplink_, downlink_, command_link_;
+  std::vector<net::ChannelModel> uplinks_, downlinks_;  // per replica
+  net::ChannelModel command_link_;
   node::RunRecord result_;
   node::RunRecorder recorder_;
   std::priority_queue<Event, std::vector<Event>, Later> queue_;
@@ -288,13 +309,27 @@ class Simulation {
 
 node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc,
                           node::McNode* mc, robot::Robot* io) {
+  return run_cosim(cfg, robot, rc,
+                   mc ? std::vector<node::McNode*>{mc} : std::vector<node::McNode*>{}, io);
+}
+
+node::RunRecord run_cosim(const CosimConfig& cfg, plant::SimulatedRobot& robot, node::RcNode& rc,
+                          const std::vector<node::McNode*>& mcs, robot::Robot* io) {
   const bool networked = cfg.placement != node::Placement::kLocal;
-  if (networked && mc == nullptr) throw Error("co-simulation: the placement needs an MC node");
+  validate(cfg);
+  if (networked && (mcs.size() != static_cast<std::size_t>(cfg.replicas) ||
+                    std::find(mcs.begin(), mcs.end(), nullptr) != mcs.end()))
+    throw Error(expected_found("co-simulation MC nodes", cat(cfg.replicas, " (the replicas)"),
+                               cat(mcs.size())));
   if (rc.placement() != cfg.placement)
     throw Error(expected_found("co-simulation RC node placement", to_string(cfg.placement),
                                to_string(rc.placement())));
-  validate(cfg);
-  return Simulation(cfg, robot, rc, mc, io ? *io : robot).run();
+  if (rc.replica_count() != cfg.replicas)
+    throw Error(expected_found("co-simulation RC node replicas", cat(cfg.replicas),
+                               cat(rc.replica_count())));
+  return Simulation(cfg, robot, rc, networked ? mcs : std::vector<node::McNode*>{},
+                    io ? *io : robot)
+      .run();
 }
 
 }  // namespace splitloop::cosim

@@ -93,6 +93,11 @@ RcNode::RcNode(const RcNodeConfig& config)
     throw Error(expected_found("safety resume_after", ">= 1", cat(sc.resume_after)));
   if (!(sc.torque_rate > 0.0))
     throw Error(expected_found("safety torque_rate", "> 0 [N m/s]", cat(sc.torque_rate)));
+  if (config_.replicas < 1 || config_.replicas > kMaxReplicas ||
+      (config_.replicas > 1 && config_.placement == Placement::kLocal))
+    throw Error(expected_found(
+        "replicas", cat("1 to ", kMaxReplicas, " (more than 1: networked)"),
+        cat(config_.replicas, " in the ", to_string(config_.placement), " placement")));
   if (sc.max_error.size() != 0 && (sc.max_error.size() != n || !(sc.max_error.minCoeff() > 0.0)))
     throw Error(expected_found("safety max_error", cat(n, " values > 0 [rad or m]"),
                                cat(sc.max_error.size(), " values")));
@@ -193,11 +198,24 @@ const control::Tracker* RcNode::tracker() const noexcept {
   return nullptr;
 }
 
-bool RcNode::receive(const net::Command& c) noexcept {
+bool RcNode::receive(const net::Command& c, int replica) noexcept {
   const auto expected = config_.placement == Placement::kCentral ? net::CommandKind::kTorque
                                                                  : net::CommandKind::kModelTerm;
   if (config_.placement == Placement::kLocal || c.kind != expected) return false;
-  return inbox_.offer(c);
+  if (config_.replicas <= 1) return inbox_.offer(c);
+  if (replica < 0 || replica >= config_.replicas) return false;
+  ReplicaCounters& from = replica_[static_cast<std::size_t>(replica)];
+  if (inbox_.has() && c.t_sample <= inbox_.get().t_sample) {
+    ++from.late;
+    return false;
+  }
+  if (inbox_.has() && held_from_ >= 0 && held_from_ != replica)
+    ++replica_[static_cast<std::size_t>(held_from_)].superseded;
+  inbox_.renumber();  // each MC numbers its own: the sample's time decides
+  (void)inbox_.offer(c);
+  held_from_ = replica;
+  ++from.applied;
+  return true;
 }
 
 bool RcNode::model_term_error(Vec& d) noexcept {
@@ -320,8 +338,12 @@ Status RcNode::guard(bool good, TimeNs now, const robot::JointMeasurement& m, co
       // the watchdog on the newest valid command; a fresh stream ends a stale trip
       const net::Command& c = inbox_.get();
       const bool fresh = command_fresh(now, c, m, v, good);
-      const bool newer = c.seq != last_command_seq_;
+      // newer: another command than last period's (replicas number their
+      // own, so there the sample's time tells)
+      const bool newer =
+          config_.replicas > 1 ? c.t_sample != last_command_t_ : c.seq != last_command_seq_;
       last_command_seq_ = c.seq;
+      last_command_t_ = c.t_sample;
       progressing = good && fresh && newer;
     }
     if (networked && !inbox_.has()) {

@@ -70,6 +70,8 @@ void RunRecorder::finish(const RcNode& rc, const McNode* mc,
                          const plant::PlantCounters* plant) noexcept {
   rec_.rc = rc.counters();
   rec_.safety = rc.safety();
+  if (rc.replica_count() > 1)
+    rec_.replicas.assign(rc.replicas().begin(), rc.replicas().begin() + rc.replica_count());
   if (mc) rec_.mc = mc->counters();
   if (plant) rec_.plant = *plant;
 }

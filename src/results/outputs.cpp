@@ -308,7 +308,8 @@ nlohmann::json describe(const scenario::Scenario& s) {
           {"start", to_string(s.start)},
           {"duration_s", s.duration_s},
           {"settling_s", s.settling_s},
-          {"seed", s.seed}};
+          {"seed", s.seed},
+          {"replicas", s.replicas}};
 }
 
 nlohmann::json summary_json(const RunOutcome& run) {
@@ -325,6 +326,12 @@ nlohmann::json summary_json(const RunOutcome& run) {
   j["plant_integrator"] = name_of(plant::kIntegratorNames, run.plant_integrator);
   if (!run.plant_note.empty()) j["plant_note"] = run.plant_note;
   j["safety_events"] = safety_events_json(run.result);
+  if (!run.result.replicas.empty()) {
+    nlohmann::json replicas = nlohmann::json::array();
+    for (const node::ReplicaCounters& c : run.result.replicas)
+      replicas.push_back({{"applied", c.applied}, {"superseded", c.superseded}, {"late", c.late}});
+    j["replicas"] = replicas;
+  }
   j["dropped"] = {{"log_rows", run.result.dropped_rows},
                   {"safety_events", run.result.dropped_events}};
   if (run.scenario.stream.enabled) {

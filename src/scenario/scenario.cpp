@@ -72,7 +72,7 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
   YamlReader top(root, file, "", flags);
   top.known({"name", "robot", "plant", "uncertainty", "reference", "controller", "estimator",
              "safety", "placement", "timing", "network", "duration_s", "settling_s", "seed",
-             "log_rate_hz", "diagnose_model_term", "goals", "stream"});
+             "log_rate_hz", "diagnose_model_term", "goals", "stream", "replicas"});
   Scenario sc;
   sc.file = file;
   const std::filesystem::path dir = folder_of(file);
@@ -101,6 +101,10 @@ Scenario parse_scenario(const YAML::Node& root, const std::string& file,
   sc.seed = static_cast<std::uint64_t>(top.integer("seed", 1, at_least(0)));
   sc.log_rate_hz = top.number("log_rate_hz", 1000.0, positive(100000));
   sc.diagnose_model_term = top.boolean("diagnose_model_term", false);
+  sc.replicas = static_cast<int>(top.integer("replicas", 1, between(1, node::kMaxReplicas)));
+  if (sc.replicas > 1 && sc.placement == node::Placement::kLocal)
+    throw Error(expected_found(top.where("replicas"),
+                               "1 in the local placement (no MC to replicate)", cat(sc.replicas)));
   top.finish();
 
   // cross-checks that need several sections

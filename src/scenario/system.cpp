@@ -62,7 +62,7 @@ control::ControllerConfig controller_config(const Scenario& sc, TimeNs period) {
 
 node::RcNodeConfig rc_node_config(const Scenario& sc) {
   return {sc.placement, controller_config(sc, sc.active_timing().rc_period), sc.estimator,
-          sc.safety};
+          sc.safety, sc.replicas};
 }
 
 node::McNodeConfig mc_node_config(const Scenario& sc) {
@@ -75,6 +75,7 @@ cosim::CosimConfig cosim_config(const Scenario& sc) {
   cfg.timing = sc.active_timing();
   cfg.uplink = sc.uplink;
   cfg.downlink = sc.downlink;
+  cfg.replicas = sc.replicas;
   cfg.seed = seed_of(sc, Stream::kNetwork);
   cfg.duration = from_seconds(sc.duration_s);
   cfg.log_period = from_seconds(1.0 / sc.log_rate_hz);
@@ -96,6 +97,11 @@ runtime::RcRobotSetup rc_robot_setup(const Scenario& sc, std::uint32_t id,
                                      std::unique_ptr<robot::Robot> driver,
                                      const plant::SimulatedRobot* truth) {
   if (!driver) throw Error("rc_robot_setup: no driver given (a robot::Robot)");
+  if (sc.replicas > 1)
+    throw Error(expected_found(
+        cat(sc.file.empty() ? std::string() : sc.file + ": ", "replicas"),
+        "1 for a real RC (it serves one MC, with a cold standby: docs/safety.md)",
+        cat(sc.replicas, ": replicated MCs run in the co-simulation (splitloop run, sweep)")));
   runtime::RcRobotSetup s;
   s.robot_id = id;
   s.identified = sc.model;

@@ -14,13 +14,17 @@ results::RunOutcome run_scenario(const scenario::Scenario& sc, bool keep_log) {
   const auto start = std::chrono::steady_clock::now();
   const std::unique_ptr<plant::SimulatedRobot> robot = scenario::make_plant(sc);
   node::RcNode rc(scenario::rc_node_config(sc));
-  std::unique_ptr<node::McNode> mc;
+  std::vector<std::unique_ptr<node::McNode>> mcs;  // one per replica
+  std::vector<node::McNode*> replicas;
   if (sc.placement != node::Placement::kLocal)
-    mc = std::make_unique<node::McNode>(scenario::mc_node_config(sc));
+    for (int r = 0; r < sc.replicas; ++r) {
+      mcs.push_back(std::make_unique<node::McNode>(scenario::mc_node_config(sc)));
+      replicas.push_back(mcs.back().get());
+    }
 
   results::RunOutcome out;
   out.scenario = sc;
-  out.result = cosim::run_cosim(scenario::cosim_config(sc), *robot, rc, mc.get());
+  out.result = cosim::run_cosim(scenario::cosim_config(sc), *robot, rc, replicas);
   out.metrics = results::compute_metrics(out.result, sc.settling_s);
   out.plant_integrator = robot->integrator();
   out.plant_note = robot->integrator_note();

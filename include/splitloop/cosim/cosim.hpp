@@ -39,7 +39,11 @@ struct CosimConfig {
   Timing timing;
   net::ChannelSpec uplink;    // RC -> MC
   net::ChannelSpec downlink;  // MC -> RC
-  std::uint64_t seed = 1;     // network randomness
+  /// MCs serving the RC at once (docs/networks.md, "Replicated MCs"): each
+  /// sample goes to every one over a path of its own (these channels, their
+  /// own random streams), and the RC applies the freshest command.
+  int replicas = 1;
+  std::uint64_t seed = 1;  // network randomness
   TimeNs duration = 12 * kNsPerS;
   TimeNs log_period = kNsPerMs;
   control::ReferenceSpec reference;  // the reference the error is measured against
@@ -66,5 +70,9 @@ void validate(const CosimConfig& config);
 /// around it injects sensor faults); the log shows the simulated robot's truth.
 node::RunRecord run_cosim(const CosimConfig& config, plant::SimulatedRobot& robot, node::RcNode& rc,
                           node::McNode* mc, robot::Robot* io = nullptr);
+/// The same with config.replicas MC nodes (the first's law and counters are
+/// the run's; the uplink and downlink counts sum every path).
+node::RunRecord run_cosim(const CosimConfig& config, plant::SimulatedRobot& robot, node::RcNode& rc,
+                          const std::vector<node::McNode*>& mcs, robot::Robot* io = nullptr);
 
 }  // namespace splitloop::cosim

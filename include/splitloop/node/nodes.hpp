@@ -14,6 +14,7 @@
 //   split   - MC computes n^ (H); RC computes the reference, the SOSM and
 //             tau' = B^ y and adds the newest n^ (LW)
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -125,6 +126,19 @@ struct RcNodeConfig {
   control::ControllerConfig control;
   control::EstimatorSpec estimator;
   SafetyConfig safety;
+  /// MCs serving this RC at once, each over its own path (docs/networks.md,
+  /// "Replicated MCs"): the freshest command from any of them is applied.
+  int replicas = 1;
+};
+
+/// Most replicated MCs one RC takes commands from.
+inline constexpr int kMaxReplicas = 8;
+
+/// What became of one replica's commands at the RC.
+struct ReplicaCounters {
+  std::uint64_t applied = 0;     // fresher than the held command: applied
+  std::uint64_t superseded = 0;  // applied, then replaced by another replica's fresher one
+  std::uint64_t late = 0;        // no fresher than the held command (another's, or its own)
 };
 
 /// Counters of the RC's guard.
@@ -225,8 +239,10 @@ class RcNode {
   /// What robot::Robot::write returned for this period's torque (counted).
   void wrote(Status s) noexcept;
   /// A command from the MC arrived (newest-wins by sequence number). False
-  /// if it is not this placement's kind or older than the newest held.
-  bool receive(const net::Command& c) noexcept;
+  /// if it is not this placement's kind or older than the newest held. With
+  /// replicas, `replica` (0-based) names its MC, and the freshest wins by
+  /// the time of the sample it answers (each MC numbers its own).
+  bool receive(const net::Command& c, int replica = 0) noexcept;
   /// A new session (the MC may have restarted and counts from 1 again):
   /// forget the newest command, number samples from 1 again. The watchdog
   /// keeps running: a session that brings no command within the bound is as
@@ -255,6 +271,9 @@ class RcNode {
   net::GoalVerdict follow(TimeNs t, const motion::TimedPath& path, TimeNs start) noexcept;
   const Vec& velocity() const noexcept { return estimator_.velocity(); }
 
+  int replica_count() const noexcept { return config_.replicas; }
+  /// Per replica (the first replica_count()).
+  const std::array<ReplicaCounters, kMaxReplicas>& replicas() const noexcept { return replica_; }
   bool safe() const noexcept { return safe_reason_ != SafeReason::kNone; }
   SafeReason safe_reason() const noexcept { return safe_reason_; }
   const SafetyCounters& safety() const noexcept { return safety_counters_; }
@@ -309,6 +328,9 @@ class RcNode {
   Vec hold_q_, kp_, kd_, tau_limit_, vel_limit_, pos_lo_, pos_hi_, last_u_, zero_v_;
   bool have_position_ = false;  // a good reading has come at least once
   std::uint64_t last_command_seq_ = 0;
+  TimeNs last_command_t_ = -1;  // with replicas: the held command's sample, for "newer"
+  std::array<ReplicaCounters, kMaxReplicas> replica_{};
+  int held_from_ = -1;  // the replica whose command is held
   int fresh_in_row_ = 0;
   TimeNs no_command_since_ = -1;  // the first tick of this session without any command
 };

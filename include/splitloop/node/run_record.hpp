@@ -63,12 +63,13 @@ struct RunRecord {
   /// A stream of setpoints (co-simulation): delivered = followed, stale =
   /// arrived but dropped (overtaken by a newer one, or refused).
   LinkStats command;
-  plant::PlantCounters plant;       // the simulated robot's (all 0 for a hardware robot)
-  RcCounters rc;                    // the RC node's own
-  SafetyCounters safety;            // the RC's guard
-  McCounters mc;                    // the MC node's own (the co-simulation's; 0 on a real RC)
-  std::vector<double> tick_age_ms;  // per RC period, the applied command's age (>= 0 only)
-  std::vector<SafetyEvent> events;  // entries into and exits from the safe state
+  plant::PlantCounters plant;             // the simulated robot's (all 0 for a hardware robot)
+  RcCounters rc;                          // the RC node's own
+  SafetyCounters safety;                  // the RC's guard
+  McCounters mc;                          // the MC node's own (the co-simulation's; 0 on a real RC)
+  std::vector<ReplicaCounters> replicas;  // per replicated MC (empty: one MC)
+  std::vector<double> tick_age_ms;        // per RC period, the applied command's age (>= 0 only)
+  std::vector<SafetyEvent> events;        // entries into and exits from the safe state
   /// diagnose_model_term (co-simulation, split): |d_i| per RC period, n per row [N m].
   std::vector<double> model_term_error;
   /// What did not fit the room allocated before the run (never silently lost).

@@ -101,6 +101,9 @@ struct Scenario {
   cosim::Timing timing;        // networked placements
   cosim::Timing local_timing;  // the local placement (500 Hz)
   net::ChannelSpec uplink, downlink;
+  /// MCs serving the RC at once, each over a path with this network and a
+  /// random stream of its own (docs/networks.md, "Replicated MCs").
+  int replicas = 1;
 
   double duration_s = 12.0;
   double settling_s = 2.0;  // metrics are also reported after this time
