@@ -1,6 +1,6 @@
 # every cmd_<name>.cpp is a command (docs/design.md, "Where to make a change")
 file(GLOB splitloop_commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/splitloop/cmd_*.cpp)
-add_executable(splitloop splitloop/cli.cpp splitloop/process.cpp ${splitloop_commands})
+add_executable(splitloop splitloop/cli.cpp splitloop/cli_studies.cpp splitloop/process.cpp ${splitloop_commands})
 target_link_libraries(splitloop PRIVATE splitloop::study splitloop::deploy splitloop::monitor splitloop::motion CLI11::CLI11 nlohmann_json::nlohmann_json
                                         splitloop_warnings)
 if(SPLITLOOP_WITH_DDS)

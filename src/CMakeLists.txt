@@ -153,7 +153,7 @@ splitloop_module(results
 
 # what is done with scenarios: runs, sweeps, Table 2, identification and tuning files, init
 splitloop_module(study
-  SOURCES study/runner.cpp study/sweep.cpp study/table2.cpp study/table2_results.cpp
+  SOURCES study/runner.cpp study/sweep.cpp study/networks.cpp study/table2.cpp study/table2_results.cpp
           study/table2_report.cpp study/table2_studies.cpp study/tuning_io.cpp study/identification_io.cpp study/init.cpp
           study/identification_path.cpp
   DEPS splitloop::results splitloop::identification splitloop::tuning Threads::Threads

@@ -127,7 +127,7 @@ endif()
 
 splitloop_test(cli_tests
   SOURCES apps/model_command_test.cpp apps/plan_command_test.cpp apps/experiment_commands_test.cpp
-          apps/identification_commands_test.cpp apps/output_paths_test.cpp
+          apps/identification_commands_test.cpp apps/output_paths_test.cpp apps/networks_command_test.cpp
           study/table2_claims_test.cpp
   LIBS splitloop::dynamics nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>"

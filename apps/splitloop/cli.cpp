@@ -1,7 +1,7 @@
 // splitloop: networked robot control with a split sliding-mode controller.
 // One program, one subcommand per job; `splitloop --help` lists them. This
-// file is the command line (every flag of every command, with CLI11); the
-// work is in the cmd_*.cpp files (commands.hpp).
+// file is the command line (with CLI11; the studies' flags in
+// cli_studies.cpp); the work is in the cmd_*.cpp files (commands.hpp).
 
 #include <CLI/CLI.hpp>
 #include <filesystem>
@@ -9,14 +9,13 @@
 #include <iostream>
 #include <map>
 
+#include "cli_commands.hpp"
 #include "commands.hpp"
 #include "splitloop/core/error.hpp"
 #include "warnings.hpp"
 
 namespace splitloop::app {
 namespace {
-
-using Command = std::function<int()>;
 
 Command add_excite_command(CLI::App& app) {
   auto a = std::make_shared<ExciteArgs>();
@@ -331,91 +330,6 @@ Command add_rc_command(CLI::App& app) {
   return [f] { return run_rc(*f); };
 }
 
-Command add_run_command(CLI::App& app) {
-  auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand("run", "Run one scenario in virtual time (deterministic)");
-  cmd->add_option("scenario", args->scenario, "scenario YAML (see config/experiments/)")
-      ->required();
-  cmd->add_option("--out", args->out, "output folder (default results/<name>)");
-  cmd->add_option("--set", args->set,
-                  "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
-  cmd->add_flag("--no-csv", args->no_csv, "write summary.json only");
-  return [args] { return run_run(*args); };
-}
-
-Command add_sweep_command(CLI::App& app) {
-  auto a = std::make_shared<SweepArgs>();
-  CLI::App* cmd =
-      app.add_subcommand("sweep", "Sweep scenario keys over values and seeds, on all cores");
-  cmd->add_option("scenario", a->scenario, "base scenario YAML")->required();
-  cmd->add_option(
-      "--set", a->set,
-      "key=from:step:to, key=a,b,c or key=value (repeatable; the first is the plot's x)");
-  cmd->add_option("--seeds", a->seeds, "seeds per point")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  cmd->add_option("--seed", a->seed, "first seed")->capture_default_str();
-  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
-      ->check(CLI::Range(0, 256));
-  cmd->add_option("--out", a->out, "output folder (default results/sweep)");
-  cmd->add_flag("--no-plot", a->no_plot, "skip the plot");
-  return [a] { return run_sweep(*a); };
-}
-
-Command add_table2_command(CLI::App& app) {
-  auto a = std::make_shared<Table2Args>();
-  CLI::App* cmd = app.add_subcommand(
-      "table2", "Reproduce the paper's Table 2 in simulation, with the report and its figures");
-  cmd->add_option("--scenario", a->scenario, "base scenario")->capture_default_str();
-  cmd->add_option("--out", a->out, "output folder")->capture_default_str();
-  cmd->add_option("--seed", a->seed, "first seed (seeds change delays and sensor offsets)")
-      ->capture_default_str();
-  cmd->add_option("--seeds", a->seeds, "seeds per case")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  cmd->add_option("--threads", a->threads, "worker threads (0: one per core)")
-      ->check(CLI::Range(0, 256));
-  cmd->add_option("--set", a->set,
-                  "override a scenario key on every run, e.g. --set plant.engine=mujoco "
-                  "(repeatable)");
-  cmd->add_flag("--no-studies", a->no_studies, "skip the sweeps beyond the paper");
-  cmd->add_flag("--no-plots", a->no_plots, "skip the figures");
-  return [a] { return run_table2(*a); };
-}
-
-Command add_tune_command(CLI::App& app) {
-  auto a = std::make_shared<TuneArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "tune", "Choose the SOSM's W_max for a scenario's robot, uncertainty, reference and delay");
-  cmd->add_option("scenario", a->scenario, "scenario YAML (any law; controller.w_max optional)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--out", a->out, "write the scenario with the tuned gains to this file");
-  cmd->add_option("--set", a->set, "override a key, e.g. --set network.t_max_ms=12 (repeatable)");
-  cmd->add_option("--samples", a->options.samples, "true robots drawn from the uncertainty box")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  cmd->add_option("--seed", a->options.seed, "seed of the draws")->capture_default_str();
-  cmd->add_option("--margin", a->options.margin, "W_max over the sufficient bound (>= 1)")
-      ->capture_default_str()
-      ->check(CLI::Range(1.0, 100.0));
-  cmd->add_option("--model-error-pct", a->model_error_pct,
-                  "tune for the model with every parameter off by up to this much, not for the "
-                  "scenario's plant profile (an identified model's error)")
-      ->check(CLI::Range(0.0, 99.0));
-  cmd->add_option("--model-error-from", a->errors_from,
-                  "tune for the model off per joint by what identify found: --sigmas times each "
-                  "joint's relative standard deviation in identify --json's file")
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--sigmas", a->sigmas, "with --model-error-from: the box in standard deviations")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
-  cmd->add_option("--step-ms", a->step_ms, "grid along the reference [ms]")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 100.0));
-  return [a] { return run_tune(*a); };
-}
-
 }  // namespace
 }  // namespace splitloop::app
 
@@ -442,6 +356,7 @@ int main(int argc, char** argv) {
   add(&splitloop::app::add_run_command);
   add(&splitloop::app::add_table2_command);
   add(&splitloop::app::add_sweep_command);
+  add(&splitloop::app::add_networks_command);
   add(&splitloop::app::add_excite_command);
   add(&splitloop::app::add_identify_command);
   add(&splitloop::app::add_tune_command);

@@ -12,6 +12,7 @@
 #include "splitloop/identification/identify.hpp"
 #include "splitloop/study/identification_io.hpp"
 #include "splitloop/study/init.hpp"
+#include "splitloop/study/networks.hpp"
 #include "splitloop/tuning/gains.hpp"
 
 namespace splitloop::app {
@@ -109,6 +110,14 @@ struct SweepArgs {
   bool no_plot = false;
 };
 
+struct NetworksArgs {
+  study::NetworksOptions options;
+  std::string out = "results/networks";
+  int threads = 0;
+  bool no_plots = false;
+  std::vector<std::string> set;
+};
+
 struct TuneArgs {
   std::string scenario, out, errors_from;
   std::vector<std::string> set;
@@ -137,6 +146,7 @@ int run_stream(const StreamArgs& args);
 int run_run(const RunArgs& args);
 int run_table2(const Table2Args& args);
 int run_sweep(const SweepArgs& args);
+int run_networks(const NetworksArgs& args);
 int run_excite(const ExciteArgs& args);
 int run_identify(const IdentifyArgs& args);
 int run_tune(TuneArgs args);

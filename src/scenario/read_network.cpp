@@ -120,6 +120,10 @@ void read_network(YamlReader r, const std::filesystem::path& dir, Scenario& sc) 
   r.finish();
 }
 
+}  // namespace splitloop::scenario::detail
+
+namespace splitloop::scenario {
+
 std::vector<std::string> network_profiles() {
   std::vector<std::string> names;
   std::error_code ec;
@@ -129,6 +133,10 @@ std::vector<std::string> network_profiles() {
   std::sort(names.begin(), names.end());
   return names;
 }
+
+}  // namespace splitloop::scenario
+
+namespace splitloop::scenario::detail {
 
 YAML::Node network_with_profile(const YAML::Node& network, const std::string& where,
                                 std::vector<std::string>& warnings) {

@@ -48,8 +48,6 @@ void read_timing(YamlReader r, Scenario& sc);
 void read_safety(YamlReader r, Scenario& sc);
 // read_network.cpp
 void read_network(YamlReader r, const std::filesystem::path& dir, Scenario& sc);
-/// The profiles shipped in config/networks/ (their file names' stems).
-std::vector<std::string> network_profiles();
 /// `network` with the keys of its `profile` (config/networks/NAME.yaml)
 /// beneath the ones it sets itself; `network` unchanged without a profile.
 YAML::Node network_with_profile(const YAML::Node& network, const std::string& where,

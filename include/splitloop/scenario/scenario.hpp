@@ -147,4 +147,8 @@ std::string to_string(Scenario::Engine e);
 /// True when this build has splitloop::mujoco (SPLITLOOP_WITH_MUJOCO).
 bool mujoco_available() noexcept;
 
+/// The network profiles shipped in config/networks/ (their file names'
+/// stems), for `network.profile` (docs/networks.md).
+std::vector<std::string> network_profiles();
+
 }  // namespace splitloop::scenario
