@@ -2,6 +2,7 @@
 // What the fault tests read from a run: the MC and RC processes they start,
 // the safe-state trips and resumes, and the tracking log around them.
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -91,7 +92,8 @@ inline Gap longest_gap(const node::RunLog& log, double from, double to) {
 /// them, to be left out of what the test judges.
 inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t first,
                                      const node::RunLog& rc_log, const nlohmann::json* mc,
-                                     double stale_ms) {
+                                     double stale_ms,
+                                     const std::vector<std::string>& reasons = {"stale-commands"}) {
   constexpr double kStallMs = 10.0;
   const double end = rc_log.rows() > 0 ? rc_log.t.back() : HUGE_VAL;  // no log: no end known
   std::vector<Trip> later;
@@ -110,7 +112,8 @@ inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t f
               << "; the RC's log skipped " << rc_gap << " ms before it";
     if (mc) std::cout << ", the MC's loop woke up to " << mc_stall << " ms late";
     std::cout << "\n";
-    EXPECT_EQ(t.reason, "stale-commands") << "at " << t.safe << " s";
+    EXPECT_NE(std::find(reasons.begin(), reasons.end(), t.reason), reasons.end())
+        << t.reason << " at " << t.safe << " s";
     if (ended) t.resumed = end;
     EXPECT_GT(t.resumed, t.safe) << "at " << t.safe << " s";
     EXPECT_LT(t.resumed - t.safe, 0.5) << "at " << t.safe << " s";
@@ -125,8 +128,10 @@ inline std::vector<Trip> stall_trips(const std::vector<Trip>& all, std::size_t f
 /// (stall_trips). Asserting "no trip" instead fails whenever the machine
 /// stalls, which says nothing of splitloop.
 inline std::vector<Trip> machine_trips(const nlohmann::json& rc_summary, const node::RunLog& rc_log,
-                                       const nlohmann::json* mc, double stale_ms) {
-  return stall_trips(trips(rc_summary), 0, rc_log, mc, stale_ms);
+                                       const nlohmann::json* mc, double stale_ms,
+                                       const std::vector<std::string>& reasons = {
+                                           "stale-commands"}) {
+  return stall_trips(trips(rc_summary), 0, rc_log, mc, stale_ms, reasons);
 }
 
 /// A session count that each stall trip may have raised by one: the RC
