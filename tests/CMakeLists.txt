@@ -141,6 +141,7 @@ splitloop_test(process_tests SERIAL
   SOURCES process/loopback_test.cpp process/hostile_test.cpp process/protocol_test.cpp process/rc_protocol_test.cpp
           process/fault_test.cpp process/standby_test.cpp process/monitor_process_test.cpp
           process/first_hour_test.cpp process/goals_process_test.cpp process/model_guard_process_test.cpp
+          process/impairment_test.cpp
   LIBS splitloop::study splitloop::deploy nlohmann_json::nlohmann_json PkgConfig::HTTPLIB)
 target_compile_definitions(process_tests PRIVATE SPLITLOOP_BIN="$<TARGET_FILE:splitloop>")
 add_dependencies(process_tests splitloop)
