@@ -57,6 +57,23 @@ TEST(NetworksCommand, RunsTheGridOnAProfileAndStatesTheClaims) {
   EXPECT_TRUE(std::filesystem::exists(out + "/networks.png")) << md;
 }
 
+TEST(NetworksCommand, ATinyGridWritesEveryCaseAndTheClaims) {
+  // one profile as shipped, 1 s runs: the study's path in every build (the
+  // sanitizers' too; the grid above is the release build's)
+  const std::string out = scratch();
+  const auto r = test::run(kBin +
+                           " networks --profiles 5g --bursts 0 --seeds 1 --set duration_s=1"
+                           " --set settling_s=0.5 --no-plots --out " +
+                           out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream f(out + "/results.json");
+  const nlohmann::json j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["points"].size(), 6u);
+  for (const auto& p : j["points"]) EXPECT_EQ(p["failed"], 0) << p.dump();
+  EXPECT_THAT(r.out, HasSubstr("The paper's claims on 5g as shipped"));
+  EXPECT_THAT(r.out, HasSubstr("with the model guard: split within 1.5x"));
+}
+
 TEST(NetworksCommand, RefusesBadFlagsByName) {
   const std::string out = scratch();
   for (const auto& [flags, expected] : std::vector<std::pair<std::string, std::string>>{

@@ -39,24 +39,30 @@ TEST(Replicas, TwoIndependentBurstyPathsCutTheAppliedCommandsTailAge) {
     if (std::string(placement) == "split") {
       EXPECT_EQ(two.result.safety.trips, 0u);
     }
-    // every command delivered is counted once: applied (fresher than the held
-    // one) or late; a superseded one was applied first
-    ASSERT_EQ(two.result.replicas.size(), 2u);
-    std::uint64_t applied = 0, late = 0;
-    for (const node::ReplicaCounters& c : two.result.replicas) {
-      EXPECT_GT(c.applied, 0u);  // both paths served
-      EXPECT_LE(c.superseded, c.applied);
-      applied += c.applied;
-      late += c.late;
-    }
-    EXPECT_EQ(applied, two.result.downlink.delivered);
-    EXPECT_EQ(late, two.result.downlink.stale);
-    EXPECT_EQ(two.result.uplink.sent, 2 * one.result.uplink.sent);  // every sample to both
-    EXPECT_TRUE(one.result.replicas.empty());
-    const nlohmann::json j = results::summary_json(two);
-    EXPECT_EQ(j["replicas"].size(), 2u);
-    EXPECT_EQ(j["replicas"][1]["applied"], two.result.replicas[1].applied);
   }
+}
+
+TEST(Replicas, EveryCommandDeliveredIsCountedOnce) {
+  // short, and under the age watchdog: the accounting, not the claim above
+  const Overrides o = {{"safety.watchdog", "age"}, {"duration_s", "2"}, {"settling_s", "1"}};
+  const auto one = study::run_scenario(bursty(1, o), false);
+  const auto two = study::run_scenario(bursty(2, o), false);
+  // applied (fresher than the held one) or late; a superseded one was applied first
+  ASSERT_EQ(two.result.replicas.size(), 2u);
+  std::uint64_t applied = 0, late = 0;
+  for (const node::ReplicaCounters& c : two.result.replicas) {
+    EXPECT_GT(c.applied, 0u);  // both paths served
+    EXPECT_LE(c.superseded, c.applied);
+    applied += c.applied;
+    late += c.late;
+  }
+  EXPECT_EQ(applied, two.result.downlink.delivered);
+  EXPECT_EQ(late, two.result.downlink.stale);
+  EXPECT_EQ(two.result.uplink.sent, 2 * one.result.uplink.sent);  // every sample to both
+  EXPECT_TRUE(one.result.replicas.empty());
+  const nlohmann::json j = results::summary_json(two);
+  EXPECT_EQ(j["replicas"].size(), 2u);
+  EXPECT_EQ(j["replicas"][1]["applied"], two.result.replicas[1].applied);
 }
 
 TEST(Replicas, WhatCannotBeReplicatedIsRefusedByName) {
@@ -67,7 +73,9 @@ TEST(Replicas, WhatCannotBeReplicatedIsRefusedByName) {
   EXPECT_THAT(test::error_of([] { bursty(9); }), ::testing::HasSubstr("replicas"));
   EXPECT_THAT(test::error_of([] { bursty(0); }), ::testing::HasSubstr("replicas"));
   // a real RC serves one MC (and a cold standby)
-  EXPECT_THAT(test::error_of([] { (void)scenario::rc_robot_setup(bursty(2), 1); }),
+  EXPECT_THAT(test::error_of([] {
+                (void)scenario::rc_robot_setup(bursty(2, {{"safety.watchdog", "age"}}), 1);
+              }),
               ::testing::HasSubstr("replicas"));
 }
 
