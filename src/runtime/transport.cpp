@@ -1,5 +1,7 @@
 #include "splitloop/runtime/transport.hpp"
 
+#include <algorithm>
+
 #include <pthread.h>
 #include <sched.h>
 
@@ -79,19 +81,22 @@ void Sender::run() noexcept {
     const bool stopping = stop_.load();
     std::size_t tail = tail_.load(std::memory_order_relaxed);
     const std::size_t head = head_.load(std::memory_order_acquire);
-    for (; tail != head && pending_.size() < pending_.capacity(); ++tail)
-      pending_.push_back(ring_[tail % kRing]);
+    // pending_ stays sorted by due time, equal ones in the order sent
+    // (inserting within the reserved capacity allocates nothing)
+    for (; tail != head && pending_.size() < pending_.capacity(); ++tail) {
+      const Slot& slot = ring_[tail % kRing];
+      const auto at = std::upper_bound(pending_.begin(), pending_.end(), slot.due,
+                                       [](TimeNs due, const Slot& x) { return due < x.due; });
+      pending_.insert(at, slot);
+    }
     tail_.store(tail, std::memory_order_release);
     const TimeNs now = rt::now();
-    for (std::size_t i = 0; i < pending_.size();) {
-      if (pending_[i].due <= now || stopping) {
-        put({pending_[i].bytes.data(), pending_[i].len}, pending_[i].to);
-        pending_[i] = pending_.back();
-        pending_.pop_back();
-      } else {
-        ++i;
-      }
+    std::size_t released = 0;
+    while (released < pending_.size() && (pending_[released].due <= now || stopping)) {
+      put({pending_[released].bytes.data(), pending_[released].len}, pending_[released].to);
+      ++released;
     }
+    pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(released));
     if (stopping) break;
     rt::sleep_until(rt::now() + 50 * kNsPerUs);
   }

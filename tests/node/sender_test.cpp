@@ -8,6 +8,7 @@
 #include <sched.h>
 
 #include <thread>
+#include <vector>
 
 #include "splitloop/rt/periodic.hpp"
 #include "splitloop/runtime/transport.hpp"
@@ -71,7 +72,34 @@ TEST(Sender, ReleasesEachDatagramAtItsDueTimeInDueOrder) {
   // never before its due time (how soon after it is the scheduler's)
   EXPECT_GE(t1 - t0, 20 * kNsPerMs);
   EXPECT_GE(t2 - t0, 25 * kNsPerMs);
+  // the sender thread counts a datagram after the kernel took it: the
+  // receiver may be faster than that count
+  for (int k = 0; k < 2000 && s.sent() < 2; ++k)
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
   EXPECT_EQ(s.sent(), 2u);
+}
+
+TEST(Sender, DatagramsDueTogetherLeaveInTheOrderSent) {
+  Pair p;
+  net::ChannelSpec spec;
+  spec.base_latency_ms = 20.0;
+  runtime::Sender s(p.tx, spec, 1);
+  // 100 datagrams: the odd ones as if sent 1 ms earlier than the even ones,
+  // so due first; all held by the sender before any is due
+  constexpr int kCount = 100;
+  const TimeNs t0 = rt::now();
+  for (int k = 0; k < kCount; ++k)
+    s.send(datagram(static_cast<std::uint8_t>(k)), p.to, t0 + (k % 2 == 0 ? kNsPerMs : 0));
+  const TimeNs took = rt::now() - t0;
+  std::vector<int> order;
+  for (int k = 0; k < kCount; ++k) order.push_back(p.receive(2.0).first);
+  if (took > 15 * kNsPerMs)  // a stall while sending: some were due before the rest existed
+    GTEST_SKIP() << "sending took " << took * 1e-6 << " ms, past the first due time";
+  // every odd one (due at t0 + 20 ms), in the order sent, then every even one
+  std::vector<int> want;
+  for (int k = 1; k < kCount; k += 2) want.push_back(k);
+  for (int k = 0; k < kCount; k += 2) want.push_back(k);
+  EXPECT_EQ(order, want);
 }
 
 TEST(Sender, LosesWhatTheChannelLoses) {
