@@ -101,7 +101,12 @@ TEST(Monitoring, MetricsOfBothSidesAndTheStateStreamWhileTheyRun) {
   // what was scraped is what the run then recorded, up to that moment
   EXPECT_LE(mc2.at(accepted), mc_run["robots"][0]["samples"].get<double>());
   EXPECT_LE(rc2.at(commands), rc_run["received"]["accepted"].get<double>());
-  EXPECT_LE(rc2.at(rtt), rc2.at(commands));
+  // each round trip answers a command accepted: exactly so in the run's own
+  // record; a scrape reads each family as the loop last published it, and
+  // the loop may publish between two families (a period's commands apart)
+  EXPECT_LE(rc_run["round_trip"]["count"].get<double>(),
+            rc_run["received"]["accepted"].get<double>());
+  EXPECT_LE(rc2.at(rtt), rc2.at(commands) + 5);
   EXPECT_EQ(mc2.at(R"(splitloop_mc_session_active{robot="1"})"), 1);
   if (stalls.empty()) {
     EXPECT_EQ(rc2.at(R"(splitloop_rc_safe_state{robot="1"})"), 0);
