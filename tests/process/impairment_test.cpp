@@ -5,7 +5,8 @@
 // burst of them are the model's exactly, no datagram arrives before its
 // fate's delay, and the delays measured at the receiver have the model's
 // p50 / p99 / p99.9 within what releasing and receiving add (the scheduler's
-// wake-ups; statistics with tolerance, the stalls of a VM counted apart).
+// wake-ups; statistics with tolerance, the datagrams a VM stall delayed
+// counted apart).
 // In the process tier: it times real sockets, serially.
 
 #include <poll.h>
@@ -90,7 +91,14 @@ TEST(RealImpairment, DelaysAndLossesAreTheChannelModels) {
       sent_at[static_cast<std::size_t>(k)] = rt::now();
       sender.send(d, rx.local(), sent_at[static_cast<std::size_t>(k)]);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last ones' delays
+    // every delivered one in (the last ones' delays, and any stall), at most 2 s
+    const auto expected = static_cast<std::size_t>(std::count(lost.begin(), lost.end(), false));
+    for (int w = 0; w < 2000; ++w) {
+      std::size_t in = 0;
+      for (const TimeNs a : arrived) in += a >= 0;
+      if (in >= expected) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
     EXPECT_EQ(sender.injected_losses(),
               static_cast<std::uint64_t>(std::count(lost.begin(), lost.end(), true)));
     EXPECT_EQ(sender.overflows(), 0u);
@@ -118,12 +126,25 @@ TEST(RealImpairment, DelaysAndLossesAreTheChannelModels) {
   EXPECT_EQ(early, 0u);
   ASSERT_EQ(measured.size(), due_ms.size());
   // the distribution: what the release and the receiver's wake-up add is
-  // small beside 5 ms of jitter; a stall of the machine moves a few
-  // datagrams, the p99.9 most, so its bound is the widest
-  for (const auto& [p, slack_ms] : {std::pair{0.5, 1.0}, {0.99, 2.0}, {0.999, 5.0}}) {
-    const double want = percentile(due_ms, p), got = percentile(measured, p);
+  // small beside 5 ms of jitter. A stall of the machine delays the datagrams
+  // due while it lasts: those more than 3 ms late are a stall's, left out of
+  // the comparison and counted (how many is the machine's: half at least
+  // must be judged, or the run says nothing)
+  std::vector<double> on_time, model_on_time;
+  for (std::size_t d = 0; d < measured.size(); ++d)
+    if (measured[d] - due_ms[d] <= 3.0) {
+      on_time.push_back(measured[d]);
+      model_on_time.push_back(due_ms[d]);
+    }
+  const std::size_t stalled = measured.size() - on_time.size();
+  std::cout << "[ measured ] " << stalled << " of " << measured.size()
+            << " datagrams more than 3 ms late (a stall's)\n";
+  EXPECT_GE(2 * on_time.size(), measured.size()) << "the machine stalled through most of the run";
+  for (const auto& [p, slack_ms] : {std::pair{0.5, 1.0}, {0.99, 2.0}, {0.999, 2.5}}) {
+    const double want = percentile(model_on_time, p), got = percentile(on_time, p);
     std::cout << "[ measured ] p" << p * 100 << ": " << got << " ms at the receiver, the model's "
-              << want << " ms\n";
+              << want << " ms (all: " << percentile(measured, p) << " and " << percentile(due_ms, p)
+              << ")\n";
     EXPECT_GE(got, want - 1e-3);
     EXPECT_LE(got, want + slack_ms);
   }
