@@ -132,7 +132,7 @@ endif()
 splitloop_module(scenario
   SOURCES scenario/yaml_reader.cpp scenario/yaml_file.cpp scenario/paths.cpp scenario/waypoints.cpp scenario/scenario.cpp scenario/read_arm.cpp scenario/read_reference.cpp
           scenario/read_control.cpp scenario/read_safety.cpp scenario/read_network.cpp
-          scenario/system.cpp scenario/model_guard.cpp
+          scenario/system.cpp scenario/tuning_problem.cpp
   DEPS splitloop::runtime splitloop::cosim splitloop::tuning yaml-cpp
   PACKAGE yaml-cpp
   PC_REQUIRES yaml-cpp)
