@@ -99,12 +99,15 @@ NetworksResult run_networks(const NetworksOptions& o) {
   // the age watchdog as a user sizes it for the network: 50 ms (the paper's),
   // or the profile's worst round trip and two periods, plus 10 ms, where that
   // is longer (a session's first command must be able to arrive in time)
+  std::map<std::string, double> period_ms;
   for (const std::string& profile : r.profiles) {
     const scenario::Scenario probe = load({{"network.profile", profile}}, o.first_seed);
     const double round_trip = net::worst_delay_ms(probe.uplink) +
                               net::worst_delay_ms(probe.downlink) +
                               2 * to_seconds(probe.timing.rc_period) * 1e3;
     r.stale_ms[profile] = std::max(50.0, std::ceil(round_trip + 10.0));
+    // one datagram per control period each way: a burst's length in datagrams
+    period_ms[profile] = to_seconds(probe.timing.rc_period) * 1e3;
   }
   for (const std::string& profile : r.profiles)
     for (double burst : o.bursts_ms)
@@ -116,8 +119,7 @@ NetworksResult run_networks(const NetworksOptions& o) {
                                                   {"network.profile", profile},
                                                   {"replicas", cat(c.replicas)},
                                                   {"safety.stale_ms", cat(r.stale_ms[profile])}};
-          const double period_ms = 1.0;  // one datagram per control period each way
-          for (auto& k : burst_keys(burst, o.burst_share, period_ms)) sets.push_back(k);
+          for (auto& k : burst_keys(burst, o.burst_share, period_ms[profile])) sets.push_back(k);
           scenario::Scenario sc = load(sets, seed);
           if (c.watchdog == "model") {
             sc.safety.watchdog = node::Watchdog::kModel;

@@ -86,9 +86,6 @@ control::HeldTermBound model_guard_bound(TuningProblem problem, const Vec& w, do
   b.load = fresh.coupling;
   b.load.diagonal() = fresh.g_max;
   b.beta = problem.beta;
-  b.margin = margin;
-  b.w_max = w;
-  b.f_fresh = fresh.f;
   b.budget = Vec(n);
   for (int i = 0; i < n; ++i) {
     double others = 0.0;

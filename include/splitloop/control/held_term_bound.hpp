@@ -14,9 +14,6 @@ struct HeldTermBound {
   Mat load;    // diag(G2) + C: how h reaches each joint's s''
   Vec budget;  // W_i / (m k_i) - sum_j C_ij W_j - F_fresh,i [rad/s^3]: > 0
   double beta = 10.0;
-  double margin = 1.0;
-  Vec w_max;    // the gains it was computed for [rad/s^3]
-  Vec f_fresh;  // tune's F with a fresh model term [rad/s^3]
   /// The load of a held term whose sample is `dq`, `dv` away from now
   /// ([rad or m], [rad/s or m/s], absolute values), into `out` (size n).
   void load_of(const Vec& dq, const Vec& dv, Vec& scratch, Vec& out) const noexcept;
